@@ -1,0 +1,28 @@
+# Two entry points (see README): `make demo` and `make test`. Both set up .venv first.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test examples bench clean
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test]'
+	touch $@
+
+demo: $(BIN)/.installed
+	$(BIN)/trajc compile examples/ur5e_palletize.yaml --fields position,velocity,acceleration
+	@echo "wrote examples/ur5e_palletize.csv ($$(wc -l < examples/ur5e_palletize.csv) lines)"
+
+test: $(BIN)/.installed
+	$(BIN)/python -m pytest
+
+examples: $(BIN)/.installed
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(MAKE) -C examples
+
+bench: $(BIN)/.installed
+	$(BIN)/python benchmarks/bench_compile.py
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis
+	$(MAKE) -C examples clean

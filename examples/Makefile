@@ -1,0 +1,20 @@
+# Build every example's set-point CSV and curves JSON: `make -C examples`.
+# A motion program is a source file; its CSV is the object file trajc compiles from it.
+TRAJC ?= trajc
+TASKS := $(wildcard *.yaml)
+
+all: $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json)
+
+%.csv: %.yaml
+	$(TRAJC) compile $< --fields position,velocity,acceleration
+
+%.json: %.yaml
+	$(TRAJC) compile $< --format json
+
+# Every task depends on its robot; rebuild when a URDF changes.
+$(TASKS:.yaml=.csv) $(TASKS:.yaml=.json): $(wildcard ../robots/*.urdf)
+
+clean:
+	rm -f $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json) $(TASKS:.yaml=.png)
+
+.PHONY: all clean

@@ -1,0 +1,117 @@
+"""Hypothesis properties of the schemes and the evaluator over random via points and times."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from trajc.piecewise import Piecewise
+from trajc.schemes import RunInput, Scheme, lower, lspb
+from trajc.validate import piece_extremes
+
+
+@st.composite
+def runs(draw, min_points=2, max_points=7, n_joints=2):
+    n = draw(st.integers(min_points, max_points))
+    durations = draw(st.lists(st.floats(0.05, 5.0), min_size=n - 1, max_size=n - 1))
+    times = np.concatenate([[0.0], np.cumsum(durations)])
+    q = draw(st.lists(st.lists(st.floats(-3.0, 3.0), min_size=n_joints, max_size=n_joints),
+                      min_size=n, max_size=n))
+    return times, np.array(q)
+
+
+def make(times, q, blend=np.nan):
+    nan = np.full(q.shape, np.nan)
+    return RunInput(times, q, nan, nan, np.full(q.shape, blend))
+
+
+def left_right(curve: Piecewise, t: float, order: int):
+    i = int(np.searchsorted(curve.breaks, t)) - 1  # piece ending at t
+    from trajc.piecewise import derivative, horner
+
+    left = horner(derivative(curve.coeffs, order)[[i]], np.array([t - curve.breaks[i]]))[0]
+    right = curve.sample(np.array([t]), order)[0]
+    return left, right
+
+
+def scale(*arrays):
+    return 1.0 + max(float(np.max(np.abs(a))) for a in arrays)
+
+
+@given(runs(), st.sampled_from([Scheme.CUBIC, Scheme.SPLINE, Scheme.QUINTIC]))
+def test_interpolating_schemes_pass_through_every_way_point(data, scheme):
+    times, q = data
+    curve = lower(scheme, make(times, q))
+    assert np.allclose(curve.sample(times), q, atol=1e-9 * scale(q))
+    assert np.allclose(curve.sample(times[[0, -1]], 1), 0.0, atol=1e-9 * scale(q))
+
+
+@given(runs(min_points=3), st.sampled_from([Scheme.CUBIC, Scheme.SPLINE, Scheme.QUINTIC]))
+def test_velocity_continuous_at_every_via(data, scheme):
+    times, q = data
+    curve = lower(scheme, make(times, q))
+    tol = 1e-7 * scale(q) / min(np.diff(times)) ** 2
+    for t in times[1:-1]:
+        left, right = left_right(curve, t, 1)
+        assert np.allclose(left, right, atol=tol)
+
+
+@given(runs(min_points=3), st.sampled_from([Scheme.SPLINE, Scheme.QUINTIC]))
+def test_acceleration_continuous_at_every_via(data, scheme):
+    times, q = data
+    curve = lower(scheme, make(times, q))
+    tol = 1e-6 * scale(q) / min(np.diff(times)) ** 3
+    for t in times[1:-1]:
+        left, right = left_right(curve, t, 2)
+        assert np.allclose(left, right, atol=tol)
+
+
+@given(runs(min_points=2, max_points=6), st.floats(0.5, 50.0))
+def test_lspb_is_c1_and_bounded_by_its_blend_acceleration(data, acc):
+    times, q = data
+    try:
+        curve = lower(Scheme.LSPB, make(times, q, acc))
+    except lspb.LspbInfeasible:
+        return
+    for t in curve.breaks[1:-1]:
+        left, right = left_right(curve, t, 1)
+        assert np.allclose(left, right, atol=1e-7 * scale(q, acc))
+        left, right = left_right(curve, t, 0)
+        assert np.allclose(left, right, atol=1e-9 * scale(q, acc))
+    assert np.all(np.abs(curve.coeffs[:, :, 2] * 2) <= acc * (1 + 1e-9))
+    assert np.allclose(curve.sample(times[[0, -1]]), q[[0, -1]], atol=1e-8 * scale(q, acc))
+    assert np.allclose(curve.sample(times[[0, -1]], 1), 0.0, atol=1e-8 * scale(q, acc))
+
+
+@given(runs(), st.sampled_from(list(Scheme)), st.floats(0, 1))
+def test_derivatives_agree_with_finite_differences(data, scheme, frac):
+    times, q = data
+    try:
+        curve = lower(scheme, make(times, q, 40.0))
+    except lspb.LspbInfeasible:
+        return
+    i = int(frac * (len(curve.breaks) - 2))
+    t0, t1 = curve.breaks[i], curve.breaks[i + 1]
+    h = 1e-6 * (t1 - t0)
+    t = np.array([t0 + 0.5 * (t1 - t0)])
+    for order in (0, 1):
+        fd = (curve.sample(t + h, order) - curve.sample(t - h, order)) / (2 * h)
+        exact = curve.sample(t, order + 1)
+        assert np.allclose(fd, exact, rtol=1e-4, atol=1e-4 * scale(q) / (t1 - t0) ** (order + 1))
+
+
+@given(runs(), st.sampled_from(list(Scheme)))
+def test_exact_extremes_bound_dense_samples(data, scheme):
+    times, q = data
+    try:
+        curve = lower(scheme, make(times, q, 40.0))
+    except lspb.LspbInfeasible:
+        return
+    t = np.linspace(curve.start, curve.end, 4001)
+    for order in range(3):
+        ext = piece_extremes(curve.coeffs, curve.durations, order)
+        dense = curve.sample(t, order)
+        tol = 1e-9 * (1 + np.abs(dense).max())
+        assert np.all(dense.max(axis=0) <= ext.hi.max(axis=0) + tol)
+        assert np.all(dense.min(axis=0) >= ext.lo.min(axis=0) - tol)

@@ -1,0 +1,3 @@
+from trajc.cli import main
+
+main()

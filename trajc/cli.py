@@ -1,0 +1,222 @@
+"""The command line: a thin typer layer over `trajc.compiler`.
+
+Heavy modules (numpy and the pipeline) are imported inside the commands, so that
+`trajc --help` starts fast.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from enum import Enum, IntEnum
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+
+class ExitCode(IntEnum):
+    """Exit codes of every trajc command."""
+
+    OK = 0  # compiled and valid
+    INVALID = 1  # compiled but a limit is violated; nothing written
+    BAD_INPUT = 2  # bad task, URDF or usage
+    INTERNAL = 3  # a bug in trajc; rerun with --debug for the traceback
+
+
+EXIT_CODE_HELP = "; ".join(
+    f"{c.value} {d}"
+    for c, d in zip(
+        ExitCode,
+        (
+            "compiled and valid",
+            "a limit is violated (nothing written unless --allow-violations)",
+            "bad input or usage",
+            "internal error (rerun with --debug)",
+        ),
+    )
+)
+
+
+class Format(str, Enum):
+    csv = "csv"
+    json = "json"
+
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help=f"trajc: compile robot motion tasks (YAML) into controller set-points.\n\nExit codes: {EXIT_CODE_HELP}.",
+)
+
+TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
+RobotOpt = Annotated[Optional[Path], typer.Option("--robot", help="URDF, overrides the task's robot")]
+RateOpt = Annotated[Optional[float], typer.Option("--rate", help="controller rate, Hz")]
+DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
+
+
+def _error(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+@contextmanager
+def _guard(debug: bool) -> Iterator[None]:
+    """Turn errors into one line on stderr and an exit code; never a traceback."""
+    from trajc.errors import TrajcError
+
+    try:
+        yield
+    except TrajcError as exc:
+        _error(str(exc))
+        raise typer.Exit(ExitCode.BAD_INPUT) from None
+    except (typer.Exit, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        if debug:
+            raise
+        _error(f"trajc: internal error: {type(exc).__name__}: {exc}; rerun with --debug for the traceback")
+        raise typer.Exit(ExitCode.INTERNAL) from None
+
+
+def _report(compiled, allow: bool) -> bool:
+    """Print violations (errors, or warnings with --allow-violations) and notes; True if ok."""
+    level = "warning" if allow else "error"
+    for v in compiled.report.violations:
+        angular = compiled.robot.joint(v.joint).is_angular
+        _error(v.message(angular).replace(": segment", f": {level}: segment", 1)
+               if v.span else f"trajc: {level}: {v.message(angular)}")
+    for note in compiled.report.notes:
+        _error(f"{compiled.task.path}: note: {note}")
+    return compiled.report.ok
+
+
+@app.command("compile")
+def compile_(
+    task: TaskArg,
+    output: Annotated[
+        Optional[str], typer.Option("-o", "--output", help="output file; '-' for stdout [default: beside the task]")
+    ] = None,
+    fmt: Annotated[Format, typer.Option("--format", help="csv set-points or json curves")] = Format.csv,
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
+    fields: Annotated[
+        str, typer.Option("--fields", help="CSV columns: position,velocity,acceleration")
+    ] = "position",
+    allow_violations: Annotated[
+        bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
+    ] = False,
+    debug: DebugOpt = False,
+) -> None:
+    """Compile TASK to set-points (CSV) or curves (JSON).
+
+    Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
+    """
+    with _guard(debug):
+        from trajc import writers
+        from trajc.compiler import compile_task
+        from trajc.errors import TrajcError
+
+        chosen = _fields(fields)
+        compiled = compile_task(task, robot, rate)
+        ok = _report(compiled, allow_violations)
+        if not ok and not allow_violations:
+            _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
+            raise typer.Exit(ExitCode.INVALID)
+        target = output or str(task.with_suffix("." + fmt.value))
+        traj, plan_rate = compiled.trajectory, compiled.plan.rate
+        if fmt is Format.csv:
+            chunks = writers.csv_chunks(traj, plan_rate, chosen)
+        else:
+            chunks = iter([writers.json_bytes(writers.curves(traj, plan_rate, compiled.units()))])
+        try:
+            writers.write(target, chunks)
+        except OSError as exc:
+            raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+
+
+def _fields(text: str) -> tuple[str, ...]:
+    from trajc.errors import TrajcError
+    from trajc.writers import FIELDS
+
+    chosen = tuple(f.strip() for f in text.split(",") if f.strip())
+    bad = [f for f in chosen if f not in FIELDS]
+    if bad or not chosen:
+        raise TrajcError(f"--fields: unknown field {bad[0] if bad else text!r}", "choose from " + ",".join(FIELDS))
+    if "position" not in chosen:
+        chosen = ("position",) + chosen
+    return tuple(f for f in FIELDS if f in chosen)
+
+
+@app.command()
+def check(task: TaskArg, robot: RobotOpt = None, rate: RateOpt = None, debug: DebugOpt = False) -> None:
+    """Validate TASK and print the limit report; writes nothing.
+
+    Example: trajc check examples/panda_inspect.yaml
+    """
+    with _guard(debug):
+        from trajc.compiler import compile_task
+        from trajc.report import table
+
+        compiled = compile_task(task, robot, rate)
+        print(table(compiled))
+        if not _report(compiled, allow=False):
+            raise typer.Exit(ExitCode.INVALID)
+
+
+@app.command()
+def info(
+    urdf: Annotated[Path, typer.Argument(help="URDF file", show_default=False)],
+    base: Annotated[Optional[str], typer.Option(help="base link [default: the URDF root]")] = None,
+    tool: Annotated[Optional[str], typer.Option(help="tool link [default: deepest leaf]")] = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Print the chain, joints and limits of a URDF.
+
+    Example: trajc info robots/ur5e.urdf
+    """
+    with _guard(debug):
+        from trajc.report import robot_table
+        from trajc.robot import load_robot
+
+        print(robot_table(load_robot(urdf, base, tool)))
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of the task language (for editors).
+
+    Example: trajc schema > trajc-task.schema.json
+    """
+    import json
+
+    from trajc.task import schema as task_schema
+
+    print(json.dumps(task_schema(), indent=2))
+
+
+@app.command()
+def plot(
+    task: TaskArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Plot position, velocity and acceleration per joint, way-points marked, limits shaded.
+
+    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png
+    """
+    with _guard(debug):
+        from trajc.compiler import compile_task
+        from trajc.plot import plot_trajectory
+
+        compiled = compile_task(task, robot, rate)
+        _report(compiled, allow=True)
+        plot_trajectory(compiled, output)
+
+
+def main() -> None:
+    app()
+
+

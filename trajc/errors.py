@@ -1,0 +1,56 @@
+"""Errors that mean bad input (exit 2) and where in a file they were found."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """A place in an input file: 1-based line and column (0 = unknown)."""
+
+    file: str
+    line: int = 0
+    col: int = 0
+
+    def __str__(self) -> str:
+        if self.line:
+            return f"{self.file}:{self.line}:{self.col}"
+        return self.file
+
+
+class TrajcError(Exception):
+    """Base of every error trajc reports to the user as one line (exit code 2)."""
+
+    def __init__(self, message: str, hint: str = "") -> None:
+        super().__init__(message)
+        self.message, self.hint = message, hint
+
+    def where(self) -> str:
+        return "trajc"
+
+    def __str__(self) -> str:
+        text = f"{self.where()}: error: {self.message}"
+        return f"{text}; {self.hint}" if self.hint else text
+
+
+class TaskError(TrajcError):
+    """Bad task file: the span points at the YAML node that caused it."""
+
+    def __init__(self, span: Span, message: str, hint: str = "") -> None:
+        super().__init__(message, hint)
+        self.span = span
+
+    def where(self) -> str:
+        return str(self.span)
+
+
+class RobotError(TrajcError):
+    """Bad or unusable URDF; `element` names the URDF element, e.g. "joint 'elbow'"."""
+
+    def __init__(self, path: str, element: str, message: str, hint: str = "") -> None:
+        super().__init__(f"{element}: {message}" if element else message, hint)
+        self.path = path
+
+    def where(self) -> str:
+        return self.path

@@ -1,0 +1,276 @@
+"""A small declarative grammar for YAML documents: one declaration both loads a YAML node tree
+(strictly, with file:line:col errors) and emits the JSON Schema of what it accepts.
+
+Loaded values are `Node`s: the value plus the `Span` it was written at, so that later stages can
+point at the line that caused a problem. Leaves are `Quantity` (SI float + unit family) or str.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+
+from trajc.errors import Span, TaskError
+
+#: unit families → {unit: factor to SI}. A plain number is SI in every family.
+UNITS: Mapping[str, Mapping[str, float]] = {
+    "angle": {"rad": 1.0, "deg": math.pi / 180},
+    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2},
+    "time": {"s": 1.0, "ms": 1e-3},
+    "frequency": {"Hz": 1.0, "kHz": 1e3},
+    "angular_velocity": {"rad/s": 1.0, "deg/s": math.pi / 180},
+    "linear_velocity": {"m/s": 1.0, "mm/s": 1e-3},
+    "angular_acceleration": {"rad/s^2": 1.0, "deg/s^2": math.pi / 180},
+    "linear_acceleration": {"m/s^2": 1.0, "mm/s^2": 1e-3},
+}
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z][A-Za-z/^0-9]*)\s*$")
+
+
+@dataclass(frozen=True, slots=True)
+class Quantity:
+    """value in SI; family: the unit family written ("angle", ...), None for a plain number."""
+
+    value: float
+    family: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class Node:
+    value: Any
+    span: Span
+
+
+def span_of(node: yaml.Node, file: str) -> Span:
+    return Span(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+class Decl:
+    """A grammar declaration: `load` a YAML node, or describe itself as JSON Schema."""
+
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        raise NotImplementedError
+
+    def schema(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _describe(self, schema: dict[str, Any]) -> dict[str, Any]:
+        return {"description": self.doc, **schema} if self.doc else schema
+
+
+@dataclass(frozen=True)
+class Number(Decl):
+    """A finite number, plain (SI) or a string with a unit of one of `families`."""
+
+    families: tuple[str, ...] = ()
+    minimum: float | None = None
+    exclusive_minimum: float | None = None
+    maximum: float | None = None
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        q = self._quantity(node, span)
+        if not math.isfinite(q.value):
+            raise TaskError(span, f"{node.value!r} is not a finite number")
+        if self.minimum is not None and q.value < self.minimum:
+            raise TaskError(span, f"{node.value} must be ≥ {self.minimum}")
+        if self.exclusive_minimum is not None and q.value <= self.exclusive_minimum:
+            raise TaskError(span, f"{node.value} must be > {self.exclusive_minimum}")
+        if self.maximum is not None and q.value > self.maximum:
+            raise TaskError(span, f"{node.value} must be ≤ {self.maximum}")
+        return Node(q, span)
+
+    def _quantity(self, node: yaml.Node, span: Span) -> Quantity:
+        if not isinstance(node, yaml.ScalarNode):
+            raise TaskError(span, f"expected a number, got {_kind(node)}")
+        if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
+            return Quantity(float(yaml.safe_load(node.value)), None)
+        match = _QUANTITY.match(node.value) if node.tag == "tag:yaml.org,2002:str" else None
+        if match and self.families:
+            for family in self.families:
+                factor = UNITS[family].get(match.group(2))
+                if factor is not None:
+                    return Quantity(float(match.group(1)) * factor, family)
+        raise TaskError(span, f"expected {self._expected()}, got {node.value!r}")
+
+    def _expected(self) -> str:
+        units = [u for f in self.families for u in UNITS[f]]
+        return f"a number or a string with a unit ({', '.join(units)})" if units else "a number"
+
+    def schema(self) -> dict[str, Any]:
+        number: dict[str, Any] = {"type": "number"}
+        for key, value in (
+            ("minimum", self.minimum),
+            ("exclusiveMinimum", self.exclusive_minimum),
+            ("maximum", self.maximum),
+        ):
+            if value is not None:
+                number[key] = value
+        if not self.families:
+            return self._describe(number)
+        units = "|".join(re.escape(u) for f in self.families for u in UNITS[f])
+        text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*({units})\s*$"}
+        return self._describe({"anyOf": [number, text]})
+
+
+@dataclass(frozen=True)
+class Text(Decl):
+    """A string, optionally one of `choices`."""
+
+    choices: tuple[str, ...] = ()
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
+            raise TaskError(span, f"expected a string, got {_kind(node)}")
+        if self.choices and node.value not in self.choices:
+            near = _nearest(node.value, self.choices)
+            raise TaskError(
+                span, f"{node.value!r} is not one of {', '.join(self.choices)}", near
+            )
+        return Node(node.value, span)
+
+    def schema(self) -> dict[str, Any]:
+        if self.choices:
+            return self._describe({"type": "string", "enum": list(self.choices)})
+        return self._describe({"type": "string"})
+
+
+@dataclass(frozen=True)
+class ListOf(Decl):
+    item: Decl
+    min_items: int = 0
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        if not isinstance(node, yaml.SequenceNode):
+            raise TaskError(span, f"expected a list, got {_kind(node)}")
+        if len(node.value) < self.min_items:
+            raise TaskError(span, f"expected at least {self.min_items} entries")
+        return Node([self.item.load(n, file) for n in node.value], span)
+
+    def schema(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"type": "array", "items": self.item.schema()}
+        if self.min_items:
+            out["minItems"] = self.min_items
+        return self._describe(out)
+
+
+@dataclass(frozen=True)
+class Record(Decl):
+    """A mapping with a fixed set of keys; unknown keys are errors naming the nearest key."""
+
+    fields: Mapping[str, Decl] = field(default_factory=dict)
+    required: tuple[str, ...] = ()
+    exclusive: tuple[tuple[str, str], ...] = ()
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        if not isinstance(node, yaml.MappingNode):
+            raise TaskError(span, f"expected a mapping, got {_kind(node)}")
+        out: dict[str, Node] = {}
+        for key_node, value_node in node.value:
+            key_span = span_of(key_node, file)
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if key not in self.fields:
+                near = _nearest(str(key), tuple(self.fields))
+                raise TaskError(key_span, f"unknown key {key!r}", near or self._valid())
+            if key in out:
+                raise TaskError(key_span, f"duplicate key {key!r}")
+            out[key] = self.fields[key].load(value_node, file)
+        for key in self.required:
+            if key not in out:
+                raise TaskError(span, f"missing required key {key!r}")
+        for a, b in self.exclusive:
+            if a in out and b in out:
+                raise TaskError(out[b].span, f"give either {a!r} or {b!r}, not both")
+        return Node(out, span)
+
+    def _valid(self) -> str:
+        return "valid keys: " + ", ".join(self.fields)
+
+    def schema(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "type": "object",
+            "properties": {k: d.schema() for k, d in self.fields.items()},
+            "additionalProperties": False,
+        }
+        if self.required:
+            out["required"] = list(self.required)
+        if self.exclusive:
+            out["not"] = {"anyOf": [{"required": list(pair)} for pair in self.exclusive]}
+        return self._describe(out)
+
+
+@dataclass(frozen=True)
+class PerJoint(Decl):
+    """One value for every joint, a list in chain order, or a map by joint name.
+
+    Loads to Node(value) where value is a Node (all joints), list[Node] or dict[str, Node]."""
+
+    item: Decl = field(default_factory=Number)
+    allow_scalar: bool = True
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        if isinstance(node, yaml.SequenceNode):
+            return Node([self.item.load(n, file) for n in node.value], span)
+        if isinstance(node, yaml.MappingNode):
+            out: dict[str, Node] = {}
+            for key_node, value_node in node.value:
+                out[str(key_node.value)] = self.item.load(value_node, file)
+            return Node(out, span)
+        if not self.allow_scalar:
+            raise TaskError(span, "expected a list in chain order or a map by joint name")
+        return Node(self.item.load(node, file), span)
+
+    def schema(self) -> dict[str, Any]:
+        item = self.item.schema()
+        forms: list[dict[str, Any]] = [
+            {"type": "array", "items": item},
+            {"type": "object", "additionalProperties": item},
+        ]
+        if self.allow_scalar:
+            forms.insert(0, item)
+        return self._describe({"anyOf": forms})
+
+
+def compose(text: str, file: str) -> yaml.Node:
+    """Parse YAML text to a node tree; syntax errors become TaskError with the position."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        span = Span(file, mark.line + 1, mark.column + 1) if mark else Span(file)
+        raise TaskError(span, f"invalid YAML: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise TaskError(Span(file), f"invalid YAML: {exc}") from None
+    if node is None:
+        raise TaskError(Span(file, 1, 1), "the file is empty")
+    return node
+
+
+def _kind(node: yaml.Node) -> str:
+    if isinstance(node, yaml.MappingNode):
+        return "a mapping"
+    if isinstance(node, yaml.SequenceNode):
+        return "a list"
+    return repr(node.value)
+
+
+def _nearest(word: str, choices: Sequence[str]) -> str:
+    near = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f"did you mean {near[0]!r}?" if near else ""

@@ -1,0 +1,154 @@
+"""Piecewise polynomials in local time: the one curve type every scheme lowers to.
+
+A `Piecewise` holds `breaks` (m+1,) in seconds and `coeffs` (m, n_joints, degree+1):
+piece i covers [breaks[i], breaks[i+1]] and joint j follows
+
+    θ_j(t) = Σ_k coeffs[i, j, k] · τ^k,   τ = t − breaks[i]   (ascending powers, local time)
+
+Evaluation is right-continuous at a break (the later piece is used), except at the final time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+
+from trajc._frozen import readonly
+
+
+@dataclass(frozen=True, slots=True)
+class Piecewise:
+    """breaks: (m+1,) s, strictly increasing; coeffs: (m, n_joints, degree+1), local time."""
+
+    breaks: np.ndarray
+    coeffs: np.ndarray
+
+    def __post_init__(self) -> None:
+        breaks = readonly(np.asarray(self.breaks, dtype=np.float64))
+        coeffs = readonly(np.asarray(self.coeffs, dtype=np.float64))
+        if coeffs.ndim != 3 or breaks.shape != (coeffs.shape[0] + 1,):
+            raise ValueError(f"breaks {breaks.shape} do not fit coeffs {coeffs.shape}")
+        if np.any(np.diff(breaks) <= 0):
+            raise ValueError("breaks must be strictly increasing")
+        object.__setattr__(self, "breaks", breaks)
+        object.__setattr__(self, "coeffs", coeffs)
+
+    @property
+    def n_joints(self) -> int:
+        return self.coeffs.shape[1]
+
+    @property
+    def degree(self) -> int:
+        return self.coeffs.shape[2] - 1
+
+    @property
+    def start(self) -> float:
+        return float(self.breaks[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.breaks[-1])
+
+    @property
+    def durations(self) -> np.ndarray:
+        return np.diff(self.breaks)
+
+    def piece_index(self, t: np.ndarray) -> np.ndarray:
+        """Index of the piece that owns each time (right-continuous, last piece owns the end)."""
+        idx = np.searchsorted(self.breaks, t, side="right") - 1
+        return np.clip(idx, 0, len(self.breaks) - 2)
+
+    def sample(self, t: np.ndarray, order: int = 0) -> np.ndarray:
+        """Derivative `order` at times t (n,) → (n, n_joints). Times outside are clamped."""
+        t = np.clip(np.asarray(t, dtype=np.float64), self.breaks[0], self.breaks[-1])
+        idx = self.piece_index(t)
+        return horner(derivative(self.coeffs, order)[idx], t - self.breaks[idx])
+
+    def with_degree(self, degree: int) -> Piecewise:
+        """The same curve with coefficients padded (never truncated) to `degree`."""
+        pad = degree - self.degree
+        if pad < 0:
+            raise ValueError("cannot lower the degree of a piecewise polynomial")
+        return Piecewise(self.breaks, np.pad(self.coeffs, ((0, 0), (0, 0), (0, pad))))
+
+
+def horner(coeffs: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Evaluate coeffs (n, n_joints, d+1) at tau (n,) → (n, n_joints)."""
+    out = np.zeros(coeffs.shape[:2])
+    tau = tau[:, None]
+    for k in range(coeffs.shape[2] - 1, -1, -1):
+        out = out * tau + coeffs[:, :, k]
+    return out
+
+
+def derivative(coeffs: np.ndarray, order: int) -> np.ndarray:
+    """Coefficients of the order-th derivative, same trailing length (padded with zeros)."""
+    out = np.array(coeffs, dtype=np.float64)
+    n = out.shape[-1]
+    for _ in range(order):
+        out = np.concatenate(
+            [out[..., 1:] * np.arange(1, n), np.zeros(out.shape[:-1] + (1,))], axis=-1
+        )
+    return out
+
+
+def shift(coeffs: np.ndarray, delta: float) -> np.ndarray:
+    """Re-express Σ c_k τ^k in τ' = τ − delta (Taylor shift). coeffs (..., d+1)."""
+    n = coeffs.shape[-1]
+    # new_k = Σ_{m≥k} c_m · C(m, k) · delta^(m−k)
+    mat = np.zeros((n, n))
+    for k in range(n):
+        for m in range(k, n):
+            mat[m, k] = comb(m, k) * delta ** (m - k)
+    return coeffs @ mat
+
+
+def merge_joints(parts: list[Piecewise]) -> Piecewise:
+    """Stack single- or multi-joint curves over one time span onto the union of their breaks."""
+    degree = max(p.degree for p in parts)
+    parts = [p.with_degree(degree) for p in parts]
+    breaks = np.unique(np.concatenate([p.breaks for p in parts]))
+    starts = breaks[:-1]
+    blocks = []
+    for p in parts:
+        idx = np.searchsorted(p.breaks, starts, side="right") - 1
+        idx = np.clip(idx, 0, len(p.breaks) - 2)
+        blocks.append(
+            np.stack([shift(p.coeffs[i], s - p.breaks[i]) for i, s in zip(idx, starts)])
+        )
+    return Piecewise(breaks, np.concatenate(blocks, axis=1))
+
+
+def concat(parts: list[Piecewise]) -> Piecewise:
+    """Join curves end to start in time; each must begin where the previous one ends."""
+    degree = max(p.degree for p in parts)
+    parts = [p.with_degree(degree) for p in parts]
+    for a, b in zip(parts, parts[1:]):
+        if a.breaks[-1] != b.breaks[0]:
+            raise ValueError(f"curves do not meet: {a.breaks[-1]} != {b.breaks[0]}")
+    breaks = np.concatenate([parts[0].breaks] + [p.breaks[1:] for p in parts[1:]])
+    return Piecewise(breaks, np.concatenate([p.coeffs for p in parts], axis=0))
+
+
+def split_at(curve: Piecewise, times: np.ndarray) -> Piecewise:
+    """Insert extra breaks (e.g. way-point times) so that no piece straddles them."""
+    inside = times[(times > curve.breaks[0]) & (times < curve.breaks[-1])]
+    breaks = np.unique(np.concatenate([curve.breaks, inside]))
+    if len(breaks) == len(curve.breaks):
+        return curve
+    starts = breaks[:-1]
+    idx = curve.piece_index(starts)
+    coeffs = np.stack([shift(curve.coeffs[i], s - curve.breaks[i]) for i, s in zip(idx, starts)])
+    return Piecewise(breaks, coeffs)
+
+
+def real_roots_in(poly: np.ndarray, upper: float) -> np.ndarray:
+    """Real roots in the open interval (0, upper) of Σ poly[k] τ^k (ascending)."""
+    nz = np.nonzero(np.abs(poly) > 0)[0]
+    if len(nz) == 0 or nz[-1] == 0:
+        return np.empty(0)
+    roots = np.roots(poly[: nz[-1] + 1][::-1])
+    real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))].real
+    return real[(real > 0) & (real < upper)]

@@ -1,0 +1,59 @@
+"""Plain-text tables for `trajc check` and `trajc info`."""
+
+from __future__ import annotations
+
+import math
+
+from trajc.robot import Robot
+from trajc.validate import UNITS
+
+
+def _fmt(x: float) -> str:
+    return "inf" if math.isinf(x) else f"{x:.6g}"
+
+
+def _grid(rows: list[list[str]]) -> str:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def table(compiled) -> str:
+    """Peak of every limited quantity per joint: value, time, limit, ratio."""
+    rows = [["joint", "quantity", "peak", "unit", "at t [s]", "limit", "ratio"]]
+    for p in compiled.report.peaks:
+        base = "rad" if compiled.robot.joint(p.joint).is_angular else "m"
+        flag = "  VIOLATED" if p.ratio > 1 + 1e-9 else ""
+        rows.append([
+            p.joint, p.kind.value, _fmt(p.value), base + UNITS[p.kind],
+            _fmt(p.time), _fmt(p.limit), f"{p.ratio:.4f}{flag}",
+        ])
+    traj = compiled.trajectory
+    head = (
+        f"{compiled.task.path}: {len(traj.segments)} segments, {traj.duration:.6g} s, "
+        f"{compiled.plan.rate:g} Hz, robot {traj.robot}"
+    )
+    status = "ok" if compiled.report.ok else f"{len(compiled.report.violations)} violation(s)"
+    return f"{head}\n{_grid(rows)}\nresult: {status}"
+
+
+def robot_table(robot: Robot) -> str:
+    """The chain from base to tool and each actuated joint's limits."""
+    rows = [["joint", "type", "lower", "upper", "velocity", "effort", "note"]]
+    for name in robot.chain:
+        j = robot.joint(name)
+        note = f"mimics {j.mimic.leader}" if j.mimic else ""
+        lim = j.limits
+        if j.kind == "fixed":
+            rows.append([name, j.kind, "", "", "", "", note])
+            continue
+        rows.append([name, j.kind, _fmt(lim.lower), _fmt(lim.upper), _fmt(lim.velocity),
+                     _fmt(lim.effort), note])
+    head = (
+        f"robot {robot.name}: chain {robot.base} → {robot.tool}, "
+        f"{robot.n_joints} actuated joints (CSV columns in this order)"
+    )
+    return f"{head}\n{_grid(rows)}"
+
+

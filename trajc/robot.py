@@ -1,0 +1,389 @@
+"""The robot model: a URDF read into joints, limits and inertials, and the chain base → tool.
+
+URDFs are read with the standard library's XML parser into float64 (no meshes are ever
+touched). yourdfpy would do the same job, but importing it (trimesh) costs ~0.9 s, more than a
+whole joint-space compile; it serves as the independent oracle in the tests instead.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from trajc._frozen import readonly
+from trajc.errors import RobotError
+
+ACTUATED = ("revolute", "continuous", "prismatic")
+KNOWN = (*ACTUATED, "fixed", "floating", "planar")
+
+
+@dataclass(frozen=True, slots=True)
+class JointLimits:
+    """Limits of one joint in SI units; inf means unlimited (never None)."""
+
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+
+
+@dataclass(frozen=True, slots=True)
+class Mimic:
+    """value = multiplier · value(leader) + offset."""
+
+    leader: str
+    multiplier: float
+    offset: float
+
+
+@dataclass(frozen=True, slots=True)
+class Inertial:
+    """mass kg; origin (4, 4): COM frame in the link frame; inertia (3, 3) kg·m² about the COM,
+    in the COM frame."""
+
+    mass: float
+    origin: np.ndarray
+    inertia: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", readonly(self.origin))
+        object.__setattr__(self, "inertia", readonly(self.inertia))
+
+
+@dataclass(frozen=True, slots=True)
+class Joint:
+    """origin (4, 4): child frame in the parent frame at zero; axis (3,) unit, child frame."""
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    limits: JointLimits
+    mimic: Mimic | None
+    damping: float
+    friction: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", readonly(self.origin))
+        object.__setattr__(self, "axis", readonly(self.axis))
+
+    @property
+    def is_angular(self) -> bool:
+        return self.kind in ("revolute", "continuous")
+
+
+@dataclass(frozen=True, slots=True)
+class Urdf:
+    """Everything read from a URDF file, before a chain is chosen."""
+
+    name: str
+    path: str
+    joints: dict[str, Joint]
+    inertials: dict[str, Inertial | None]
+
+    @property
+    def root(self) -> str:
+        children = {j.child for j in self.joints.values()}
+        return next(link for link in self.inertials if link not in children)
+
+
+@dataclass(frozen=True, slots=True)
+class Robot:
+    """A serial chain: `chain` are all joints from base to tool; `actuated` the independent
+    ones (revolute, continuous, prismatic, not mimic) in chain order: the CSV columns."""
+
+    urdf: Urdf
+    base: str
+    tool: str
+    chain: tuple[str, ...]
+    actuated: tuple[str, ...]
+
+    @property
+    def name(self) -> str:
+        return self.urdf.name
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.actuated)
+
+    def joint(self, name: str) -> Joint:
+        return self.urdf.joints[name]
+
+    def limit_array(self, field: str) -> np.ndarray:
+        """One JointLimits field for every actuated joint, chain order."""
+        return np.array([getattr(self.joint(n).limits, field) for n in self.actuated])
+
+    def chain_values(self, q: np.ndarray) -> np.ndarray:
+        """Values (..., len(chain)) of every moving chain joint, mimic joints included."""
+        q = np.asarray(q, dtype=np.float64)
+        index = {name: i for i, name in enumerate(self.actuated)}
+        columns = []
+        for name in self.chain:
+            joint = self.joint(name)
+            if joint.mimic is not None:
+                lead = q[..., index[joint.mimic.leader]]
+                columns.append(joint.mimic.multiplier * lead + joint.mimic.offset)
+            elif name in index:
+                columns.append(q[..., index[name]])
+            else:
+                columns.append(np.zeros(q.shape[:-1]))
+        return np.stack(columns, axis=-1)
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Tool pose in the base frame, (..., 4, 4), for joint values q (..., n_joints)."""
+        values = self.chain_values(q)
+        pose = np.broadcast_to(np.eye(4), values.shape[:-1] + (4, 4)).copy()
+        for i, name in enumerate(self.chain):
+            joint = self.joint(name)
+            pose = pose @ joint.origin @ joint_motion(joint, values[..., i])
+        return pose
+
+
+def joint_motion(joint: Joint, value: np.ndarray) -> np.ndarray:
+    """Transform (..., 4, 4) of a joint's motion by `value` (rad or m) about/along its axis."""
+    value = np.asarray(value, dtype=np.float64)
+    out = np.broadcast_to(np.eye(4), value.shape + (4, 4)).copy()
+    if joint.kind in ("revolute", "continuous"):
+        out[..., :3, :3] = rotation(joint.axis, value)
+    elif joint.kind == "prismatic":
+        out[..., :3, 3] = value[..., None] * joint.axis
+    return out
+
+
+def rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotation matrices (..., 3, 3) about a unit axis."""
+    x, y, z = axis
+    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    s, c = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    return np.eye(3) + s * k + (1 - c) * (k @ k)
+
+
+def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+    """URDF roll-pitch-yaw (fixed axes x, y, z): R = Rz(y)·Ry(p)·Rx(r)."""
+    r, p, y = rpy
+    rx = rotation(np.array([1.0, 0, 0]), np.float64(r))
+    ry = rotation(np.array([0, 1.0, 0]), np.float64(p))
+    rz = rotation(np.array([0, 0, 1.0]), np.float64(y))
+    return rz @ ry @ rx
+
+
+def load(path: Path) -> Urdf:
+    """Read a URDF file. Raises RobotError naming the file and element on bad input."""
+    where = str(path)
+    try:
+        root = ET.fromstring(path.read_bytes())
+    except OSError as exc:
+        raise RobotError(where, "", f"cannot read the URDF ({exc.strerror})") from None
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise RobotError(f"{where}:{line}:{col + 1}", "", f"invalid XML: {exc}") from None
+    if root.tag != "robot":
+        raise RobotError(where, f"<{root.tag}>", "the root element must be <robot>")
+    inertials = {
+        _attr(where, el, "name", "link"): _inertial(where, el) for el in root.findall("link")
+    }
+    joints: dict[str, Joint] = {}
+    for el in root.findall("joint"):
+        joint = _joint(where, el, inertials)
+        if joint.name in joints:
+            raise RobotError(where, f"joint '{joint.name}'", "is defined twice")
+        joints[joint.name] = joint
+    _check_tree(where, joints, inertials)
+    return Urdf(root.get("name", path.stem), where, joints, inertials)
+
+
+def _attr(where: str, el: ET.Element, key: str, what: str) -> str:
+    value = el.get(key)
+    if not value:
+        raise RobotError(where, f"<{what}>", f"has no '{key}' attribute")
+    return value
+
+
+def _floats(where: str, element: str, text: str | None, n: int, default: list[float]) -> np.ndarray:
+    if text is None:
+        return np.array(default, dtype=np.float64)
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise RobotError(where, element, f"expected {n} finite numbers, got {text!r}")
+    return np.array(values, dtype=np.float64)
+
+
+def _origin(where: str, element: str, el: ET.Element | None) -> np.ndarray:
+    out = np.eye(4)
+    if el is not None:
+        out[:3, 3] = _floats(where, f"{element} <origin xyz>", el.get("xyz"), 3, [0, 0, 0])
+        out[:3, :3] = rpy_matrix(
+            _floats(where, f"{element} <origin rpy>", el.get("rpy"), 3, [0, 0, 0])
+        )
+    return out
+
+
+def _number(where: str, element: str, el: ET.Element | None, key: str, default: float) -> float:
+    if el is None or el.get(key) is None:
+        return default
+    return float(_floats(where, f"{element} <{el.tag} {key}>", el.get(key), 1, [])[0])
+
+
+def _inertial(where: str, link: ET.Element) -> Inertial | None:
+    el = link.find("inertial")
+    if el is None:
+        return None
+    element = f"link '{link.get('name')}' <inertial>"
+    mass = _number(where, element, el.find("mass"), "value", 0.0)
+    i = el.find("inertia")
+    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    ixx, ixy, ixz, iyy, iyz, izz = (_number(where, element, i, k, 0.0) for k in keys)
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    return Inertial(mass, _origin(where, element, el.find("origin")), inertia)
+
+
+def _joint(where: str, el: ET.Element, links: dict[str, Inertial | None]) -> Joint:
+    name = _attr(where, el, "name", "joint")
+    element = f"joint '{name}'"
+    kind = el.get("type", "")
+    if kind not in KNOWN:
+        raise RobotError(where, element, f"unknown type {kind!r}; expected one of {KNOWN}")
+    parent, child = el.find("parent"), el.find("child")
+    if parent is None or child is None:
+        raise RobotError(where, element, "needs <parent link=...> and <child link=...>")
+    axis = _floats(where, f"{element} <axis xyz>", _get(el.find("axis"), "xyz"), 3, [1, 0, 0])
+    norm = np.linalg.norm(axis)
+    if kind in ACTUATED and norm == 0:
+        raise RobotError(where, element, "has a zero <axis>")
+    mimic = el.find("mimic")
+    dynamics = el.find("dynamics")
+    return Joint(
+        name=name,
+        kind=kind,
+        parent=_attr(where, parent, "link", f"{element} <parent>"),
+        child=_attr(where, child, "link", f"{element} <child>"),
+        origin=_origin(where, element, el.find("origin")),
+        axis=axis / norm if norm else axis,
+        limits=_limits(where, element, kind, el.find("limit")),
+        mimic=None
+        if mimic is None
+        else Mimic(
+            _attr(where, mimic, "joint", f"{element} <mimic>"),
+            _number(where, element, mimic, "multiplier", 1.0),
+            _number(where, element, mimic, "offset", 0.0),
+        ),
+        damping=_number(where, element, dynamics, "damping", 0.0),
+        friction=_number(where, element, dynamics, "friction", 0.0),
+    )
+
+
+def _get(el: ET.Element | None, key: str) -> str | None:
+    return None if el is None else el.get(key)
+
+
+def _limits(where: str, element: str, kind: str, el: ET.Element | None) -> JointLimits:
+    inf = math.inf
+    velocity = _number(where, element, el, "velocity", inf)
+    effort = _number(where, element, el, "effort", inf)
+    if kind in ("revolute", "prismatic"):
+        if el is None:
+            raise RobotError(where, element, f"a {kind} joint needs a <limit> element")
+        lower = _number(where, element, el, "lower", 0.0)
+        upper = _number(where, element, el, "upper", 0.0)
+        if lower > upper:
+            raise RobotError(where, f"{element} <limit>", f"lower {lower} > upper {upper}")
+        return JointLimits(lower, upper, velocity, effort)
+    # continuous joints have no position limit, whatever <limit> says
+    return JointLimits(-inf, inf, velocity, effort)
+
+
+def _check_tree(where: str, joints: dict[str, Joint], links: dict[str, Inertial | None]) -> None:
+    seen_child: dict[str, str] = {}
+    for joint in joints.values():
+        for link in (joint.parent, joint.child):
+            if link not in links:
+                raise RobotError(where, f"joint '{joint.name}'", f"names unknown link '{link}'")
+        if joint.child in seen_child:
+            raise RobotError(
+                where, f"link '{joint.child}'",
+                f"has two parent joints ('{seen_child[joint.child]}', '{joint.name}')",
+            )
+        seen_child[joint.child] = joint.name
+        if joint.mimic and joint.mimic.leader not in joints:
+            raise RobotError(
+                where, f"joint '{joint.name}' <mimic>", f"follows unknown joint '{joint.mimic.leader}'"
+            )
+    roots = [link for link in links if link not in seen_child]
+    if len(roots) != 1:
+        raise RobotError(where, "", f"expected one root link, found {roots or 'none (a cycle)'}")
+
+
+def select_chain(urdf: Urdf, base: str | None = None, tool: str | None = None) -> Robot:
+    """The serial chain from `base` (default: the URDF root) to `tool` (default: the unique
+    deepest leaf below the base). Raises RobotError listing the candidates when ambiguous."""
+    base = base or urdf.root
+    if base not in urdf.inertials:
+        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf.inertials))
+    parent_joint = {j.child: j for j in urdf.joints.values()}
+    tool = tool or _deepest_leaf(urdf, base)
+    if tool not in urdf.inertials:
+        raise RobotError(urdf.path, "", f"no link '{tool}'", _candidates(urdf.inertials))
+    chain: list[str] = []
+    link = tool
+    while link != base:
+        if link not in parent_joint:
+            raise RobotError(urdf.path, "", f"link '{tool}' is not below base link '{base}'")
+        joint = parent_joint[link]
+        if joint.kind in ("floating", "planar"):
+            raise RobotError(
+                urdf.path, f"joint '{joint.name}'", f"{joint.kind} joints cannot be on the chain"
+            )
+        chain.append(joint.name)
+        link = joint.parent
+    chain.reverse()
+    actuated = tuple(
+        n for n in chain if urdf.joints[n].kind in ACTUATED and urdf.joints[n].mimic is None
+    )
+    for name in chain:
+        mimic = urdf.joints[name].mimic
+        if mimic is not None and mimic.leader not in actuated:
+            raise RobotError(
+                urdf.path, f"joint '{name}' <mimic>",
+                f"follows '{mimic.leader}', which is not an independent joint of the chain",
+            )
+    return Robot(urdf, base, tool, tuple(chain), actuated)
+
+
+def _deepest_leaf(urdf: Urdf, base: str) -> str:
+    children: dict[str, list[str]] = {}
+    for joint in urdf.joints.values():
+        children.setdefault(joint.parent, []).append(joint.child)
+    depth, stack, leaves = {base: 0}, [base], []
+    while stack:
+        link = stack.pop()
+        for child in children.get(link, []):
+            depth[child] = depth[link] + 1
+            stack.append(child)
+        if not children.get(link):
+            leaves.append(link)
+    deepest = max(depth[leaf] for leaf in leaves)
+    candidates = sorted(leaf for leaf in leaves if depth[leaf] == deepest)
+    if len(candidates) > 1:
+        raise RobotError(
+            urdf.path, "", f"the tool link is ambiguous: {', '.join(candidates)}",
+            "choose one with 'tool: {link: NAME}' in the task",
+        )
+    return candidates[0]
+
+
+def _candidates(links: dict[str, Inertial | None]) -> str:
+    return "links: " + ", ".join(links)
+
+
+def load_robot(path: Path, base: str | None = None, tool: str | None = None) -> Robot:
+    """Read a URDF and select its chain."""
+    return select_chain(load(path), base, tool)

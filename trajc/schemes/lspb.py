@@ -1,0 +1,170 @@
+"""Linear segments with parabolic blends (notes, "Linear functions with parabolic blends";
+Craig §7.3, eq. 7.24–7.31 for the multi-segment case).
+
+A blend of constant acceleration |θ̈| joins consecutive linear segments. Interior blends are
+centred on their via times, so an interior via point is approached, not passed; the run
+starts and ends at rest, with its first and last blends wholly inside the end segments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc.piecewise import Piecewise, merge_joints
+from trajc.schemes.run import RunInput
+
+_SLACK = 1e-12  # s: a linear phase shorter than −_SLACK is infeasible, not rounding
+
+
+class LspbInfeasible(ValueError):
+    """The durations leave a negative blend or linear time for one joint.
+
+    segment: index within the run; joint: joint index; acceleration: the smallest |θ̈| that
+    would make this run feasible for that joint with the given durations.
+    """
+
+    def __init__(self, segment: int, joint: int, acceleration: float) -> None:
+        super().__init__(f"segment {segment}, joint {joint}: needs |θ̈| ≥ {acceleration}")
+        self.segment, self.joint, self.acceleration = segment, joint, acceleration
+
+
+@dataclass(frozen=True, slots=True)
+class JointBlends:
+    """One joint's LSPB run: blend durations at each point (n,), linear velocities (n−1,),
+    linear-phase durations (n−1,), signed blend accelerations (n,)."""
+
+    blend: np.ndarray
+    velocity: np.ndarray
+    linear: np.ndarray
+    acceleration: np.ndarray
+
+
+def single_blend_time(delta: float, duration: float, acceleration: float) -> float:
+    """t_b = t/2 − √(θ̈²t² − 4θ̈Δ)/(2θ̈), with θ̈ signed like Δ (notes). NaN if infeasible."""
+    if delta == 0.0:
+        return 0.0
+    a = np.copysign(acceleration, delta)
+    disc = a * a * duration * duration - 4 * a * delta
+    return float("nan") if disc < 0 else duration / 2 - np.sqrt(disc) / (2 * a)
+
+
+def min_single_acceleration(delta: float, duration: float) -> float:
+    """The feasibility bound θ̈ ≥ 4|Δθ|/t² of a single LSPB segment."""
+    return 4 * abs(delta) / duration**2
+
+
+def joint_blends(times: np.ndarray, q: np.ndarray, acc: np.ndarray) -> JointBlends:
+    """Craig's multi-segment formulas for one joint, acc (n,) > 0. Infeasible durations show
+    as NaN blend times or negative linear times (see `infeasible_segment`)."""
+    n, td = len(q), np.diff(times)
+    if n == 2:
+        tb = single_blend_time(q[1] - q[0], td[0], acc[0])
+        moving = tb > 0  # False for NaN too
+        v = (q[1] - q[0]) / (td[0] - tb) if moving else 0.0
+        a = np.copysign(acc[0], q[1] - q[0]) if moving else 0.0
+        return JointBlends(np.array([tb, tb]), np.array([v]), td - 2 * tb, np.array([a, -a]))
+    blend, vel, sgn_a = np.zeros(n), np.zeros(n - 1), np.zeros(n)
+    # First blend (eq. 7.27–7.28) and, mirrored, last blend (eq. 7.30–7.31).
+    for point, seg, toward, sign in ((0, 0, q[1] - q[0], 1.0), (n - 1, n - 2, q[-2] - q[-1], -1.0)):
+        if toward == 0.0:
+            continue
+        a = np.copysign(acc[point], toward)
+        disc = td[seg] ** 2 - 2 * toward / a
+        blend[point] = td[seg] - np.sqrt(disc) if disc >= 0 else np.nan
+        vel[seg] = sign * toward / (td[seg] - blend[point] / 2)
+        sgn_a[point] = a
+    vel[1:-1] = np.diff(q)[1:-1] / td[1:-1]
+    dv = np.diff(vel)
+    sgn_a[1:-1] = np.copysign(acc[1:-1], dv) * (dv != 0)
+    blend[1:-1] = np.abs(dv) / acc[1:-1]
+    linear = td - blend[:-1] / 2 - blend[1:] / 2
+    linear[0] -= blend[0] / 2
+    linear[-1] -= blend[-1] / 2
+    return JointBlends(blend, vel, linear, sgn_a)
+
+
+def infeasible_segment(b: JointBlends) -> int | None:
+    """Index of the first segment with no room for its blends, or None when all fit."""
+    bad = np.isnan(b.linear) | (b.linear < -_SLACK)
+    return int(np.argmax(bad)) if np.any(bad) else None
+
+
+def joint_curve(times: np.ndarray, q: np.ndarray, b: JointBlends) -> Piecewise:
+    """Lower one joint's blends to parabolic and linear pieces (degree 2), absolute time."""
+    n = len(q)
+    # Each linear phase k lies on the line through (anchor_t, anchor_q) with slope velocity[k];
+    # the first line passes through the second point (Craig), the others through their start.
+    anchor = np.arange(n - 1)
+    if n > 2:
+        anchor[0] = 1
+    else:
+        anchor[0] = -1  # single segment: the line passes through the midpoint
+    starts, coeffs = [], []
+
+    def line(k: int, t: float) -> float:
+        if anchor[k] < 0:
+            mid_t, mid_q = (times[0] + times[1]) / 2, (q[0] + q[1]) / 2
+            return mid_q + b.velocity[k] * (t - mid_t)
+        return q[anchor[k]] + b.velocity[k] * (t - times[anchor[k]])
+
+    def add(t0: float, t1: float, c: tuple[float, float, float]) -> None:
+        if t1 > t0:
+            starts.append((t0, t1))
+            coeffs.append(c)
+
+    add(times[0], times[0] + b.blend[0], (q[0], 0.0, b.acceleration[0] / 2))
+    for k in range(n - 1):
+        lin0 = times[k] + (b.blend[k] if k == 0 else b.blend[k] / 2)
+        lin1 = times[k + 1] - (b.blend[k + 1] if k == n - 2 else b.blend[k + 1] / 2)
+        add(lin0, lin1, (line(k, lin0), b.velocity[k], 0.0))
+        if k < n - 2:
+            t0 = times[k + 1] - b.blend[k + 1] / 2
+            add(t0, t0 + b.blend[k + 1], (line(k, t0), b.velocity[k], b.acceleration[k + 1] / 2))
+    t0 = times[-1] - b.blend[-1]
+    add(t0, times[-1], (line(n - 2, t0), b.velocity[-1], b.acceleration[-1] / 2))
+    if not coeffs:  # the joint does not move
+        return Piecewise(times[[0, -1]], np.array([[[q[0], 0.0, 0.0]]]))
+    breaks = np.array([s for s, _ in starts] + [starts[-1][1]])
+    return Piecewise(_close(breaks, times), np.array(coeffs)[:, None, :])
+
+
+def _close(breaks: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Snap the first and last breaks onto the run's ends (rounding in blend sums)."""
+    breaks = breaks.copy()
+    breaks[0], breaks[-1] = times[0], times[-1]
+    return breaks
+
+
+def min_feasible_acceleration(times: np.ndarray, q: np.ndarray, acc: float) -> float:
+    """Smallest uniform |θ̈| ≥ acc for which this joint's run is feasible (bisection)."""
+    lo, hi = acc, acc
+    def fits(a: float) -> bool:
+        return infeasible_segment(joint_blends(times, q, np.full(len(q), a))) is None
+
+    while not fits(hi):
+        lo, hi = hi, hi * 2
+        if hi > 1e15:
+            return float("inf")
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        if not fits(mid):
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+def lower_run(run: RunInput) -> Piecewise:
+    """All joints of an LSPB run, merged onto common breaks. Raises LspbInfeasible."""
+    curves = []
+    for j in range(run.positions.shape[1]):
+        q, acc = run.positions[:, j], run.blend_acceleration[:, j]
+        blends = joint_blends(run.times, q, acc)
+        bad = infeasible_segment(blends)
+        if bad is not None:
+            needed = min_feasible_acceleration(run.times, q, float(np.max(acc)))
+            raise LspbInfeasible(bad, j, needed)
+        curves.append(joint_curve(run.times, q, blends))
+    return merge_joints(curves)

@@ -1,0 +1,30 @@
+"""The input every scheme lowers: one run of consecutive segments with the same scheme."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc._frozen import readonly
+
+
+@dataclass(frozen=True, slots=True)
+class RunInput:
+    """times (n,) s; positions (n, n_joints) rad or m; velocities and accelerations (n, n_joints)
+    with NaN where the way-point leaves them to the scheme; blend_acceleration (n, n_joints),
+    the magnitude of the parabolic-blend acceleration at each point (LSPB only, else NaN)."""
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    blend_acceleration: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("times", "positions", "velocities", "accelerations", "blend_acceleration"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
+
+    @property
+    def n_points(self) -> int:
+        return len(self.times)

@@ -1,0 +1,191 @@
+"""The task language: its grammar (the single source of the JSON Schema) and `parse`.
+
+`parse(text, path) -> Task` validates everything that can be checked without the robot;
+per-joint values stay as written (`Node`s with spans) until `plan.resolve` knows the joints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from trajc.errors import Span, TaskError
+from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Text, compose
+from trajc.schemes import Scheme
+
+SPACES = ("joint",)  # "cartesian" joins when Cartesian segments land
+DEFAULT_RATE_HZ = 1000.0
+
+JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
+JOINT_VELOCITY = Number(("angular_velocity", "linear_velocity"), doc="rad/s or m/s")
+JOINT_ACCELERATION = Number(("angular_acceleration", "linear_acceleration"), doc="rad/s² or m/s²")
+POSITIVE_ACCELERATION = Number(
+    ("angular_acceleration", "linear_acceleration"), exclusive_minimum=0, doc="rad/s² or m/s²"
+)
+
+BLEND = Record(
+    {"acceleration": PerJoint(POSITIVE_ACCELERATION, doc="blend acceleration magnitude")},
+    required=("acceleration",),
+    doc="parabolic blends of an lspb segment",
+)
+SEGMENT_OPTIONS: dict[str, Any] = {
+    "space": Text(SPACES, doc="interpolation space of the segment"),
+    "scheme": Text(tuple(s.value for s in Scheme), doc="interpolation scheme of the segment"),
+    "blend": BLEND,
+}
+JOINTS = PerJoint(JOINT_POSITION, allow_scalar=False, doc="list in chain order or map by name")
+
+WAYPOINT = Record(
+    {
+        "name": Text(doc="way-point name used in reports"),
+        "joints": JOINTS,
+        "duration": Number(("time",), exclusive_minimum=0, doc="segment duration, s"),
+        "at": Number(("time",), minimum=0, doc="absolute arrival time, s from the start"),
+        "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
+        "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
+        **SEGMENT_OPTIONS,
+    },
+    required=("joints",),
+    exclusive=(("duration", "at"),),
+    doc="a way-point; the segment options apply to the segment that ends here",
+)
+
+TASK = Record(
+    {
+        "robot": Text(doc="URDF path, relative to the task file"),
+        "base": Text(doc="base link of the chain (default: the URDF root)"),
+        "tool": Record({"link": Text(doc="tool link")}, required=("link",)),
+        "controller": Record(
+            {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
+        ),
+        "limits": Record(
+            {
+                "acceleration": PerJoint(POSITIVE_ACCELERATION, doc="joint acceleration limit"),
+                "velocity_scale": Number(
+                    exclusive_minimum=0, maximum=1, doc="fraction of the URDF velocity limit"
+                ),
+            }
+        ),
+        "defaults": Record(SEGMENT_OPTIONS, doc="segment options for every way-point"),
+        "start": Record({"joints": JOINTS}, required=("joints",), doc="start configuration"),
+        "waypoints": ListOf(WAYPOINT, min_items=1),
+    },
+    required=("start", "waypoints"),
+    doc="trajc task file",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Waypoint:
+    """A way-point as written, with the options of the segment that ends at it (defaults
+    applied). joints, velocity, acceleration, blend: PerJoint nodes, or None."""
+
+    name: str
+    span: Span
+    joints: Node
+    duration: Node | None
+    at: Node | None
+    space: str
+    scheme: Scheme
+    scheme_span: Span
+    velocity: Node | None
+    acceleration: Node | None
+    blend_acceleration: Node | None
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    """A validated task. robot: the URDF path (resolved against the task's folder)."""
+
+    path: Path
+    robot: Path | None
+    robot_span: Span
+    base: Node | None
+    tool_link: Node | None
+    rate: float
+    acceleration_limit: Node | None
+    velocity_scale: float
+    start: Node
+    waypoints: tuple[Waypoint, ...]
+
+
+def schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of the task language, from the grammar itself."""
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "trajc task",
+        **TASK.schema(),
+    }
+
+
+def parse(text: str, path: Path) -> Task:
+    """Parse and validate a task file's text."""
+    file = str(path)
+    doc = TASK.load(compose(text, file), file).value
+    defaults = doc["defaults"].value if "defaults" in doc else {}
+    waypoints = tuple(
+        _waypoint(i, node, defaults) for i, node in enumerate(doc["waypoints"].value)
+    )
+    _check_names(waypoints)
+    robot = doc.get("robot")
+    limits = doc["limits"].value if "limits" in doc else {}
+    rate = doc["controller"].value.get("rate") if "controller" in doc else None
+    scale = limits.get("velocity_scale")
+    return Task(
+        path=path,
+        robot=(path.parent / robot.value) if robot else None,
+        robot_span=robot.span if robot else Span(file, 1, 1),
+        base=doc.get("base"),
+        tool_link=doc["tool"].value["link"] if "tool" in doc else None,
+        rate=rate.value.value if rate else DEFAULT_RATE_HZ,
+        acceleration_limit=limits.get("acceleration"),
+        velocity_scale=scale.value.value if scale else 1.0,
+        start=doc["start"].value["joints"],
+        waypoints=waypoints,
+    )
+
+
+def with_overrides(task: Task, robot: Path | None = None, rate: float | None = None) -> Task:
+    """Apply command-line overrides (`--robot`, `--rate`): the one place they are merged."""
+    if robot is not None:
+        task = replace(task, robot=robot, robot_span=Span(str(robot)))
+    if rate is not None:
+        if not rate > 0:
+            raise TaskError(Span("--rate"), f"rate must be > 0 Hz, got {rate}")
+        task = replace(task, rate=float(rate))
+    return task
+
+
+def _waypoint(index: int, node: Node, defaults: dict[str, Node]) -> Waypoint:
+    fields = node.value
+
+    def option(key: str) -> Node | None:
+        return fields.get(key) or defaults.get(key)
+
+    scheme = option("scheme")
+    space = option("space")
+    blend = option("blend")
+    return Waypoint(
+        name=fields["name"].value if "name" in fields else f"wp{index + 1}",
+        span=node.span,
+        joints=fields["joints"],
+        duration=fields.get("duration"),
+        at=fields.get("at"),
+        space=space.value if space else "joint",
+        scheme=Scheme(scheme.value) if scheme else Scheme.SPLINE,
+        scheme_span=scheme.span if scheme else node.span,
+        velocity=fields.get("velocity"),
+        acceleration=fields.get("acceleration"),
+        blend_acceleration=blend.value["acceleration"] if blend else None,
+    )
+
+
+def _check_names(waypoints: tuple[Waypoint, ...]) -> None:
+    seen: dict[str, Span] = {"start": Span("")}
+    for wp in waypoints:
+        if wp.name in seen:
+            raise TaskError(wp.span, f"way-point name {wp.name!r} is used twice")
+        seen[wp.name] = wp.span
+        if wp.duration is None and wp.at is None:
+            raise TaskError(wp.span, f"way-point {wp.name!r} needs 'duration' or 'at'")

@@ -1,0 +1,66 @@
+"""The compiled trajectory: one piecewise-polynomial curve plus the segment table over it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc.errors import Span
+from trajc.piecewise import Piecewise
+from trajc.schemes import Scheme
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentInfo:
+    """Segment `index` runs from way-point `start` to way-point `end` over [t0, t1] s.
+
+    span: where the target way-point was written (its options define the segment)."""
+
+    index: int
+    start: str
+    end: str
+    t0: float
+    t1: float
+    space: str
+    scheme: Scheme
+    span: Span | None = None
+
+    @property
+    def label(self) -> str:
+        return f"segment {self.index + 1} '{self.start}'→'{self.end}'"
+
+
+@dataclass(frozen=True, slots=True)
+class Trajectory:
+    """joints: actuated joint names, chain order; curve: all joints, breaks at every way-point
+    time (no piece straddles a way-point); segments: in time order, covering the curve."""
+
+    robot: str
+    joints: tuple[str, ...]
+    curve: Piecewise
+    segments: tuple[SegmentInfo, ...]
+
+    @property
+    def duration(self) -> float:
+        return self.curve.end
+
+    def sample(self, t: np.ndarray, order: int = 0) -> np.ndarray:
+        """Derivative `order` at times t (n,) s → (n, n_joints); held constant past the end."""
+        values = self.curve.sample(t, order)
+        if order > 0:
+            values[np.asarray(t) > self.curve.end] = 0.0
+        return values
+
+    def segment_at(self, t: float) -> SegmentInfo:
+        """The segment that owns time t (right-continuous; the last owns the end)."""
+        starts = np.array([s.t0 for s in self.segments])
+        idx = int(np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1))
+        return self.segments[idx]
+
+    def piece_range(self, segment: SegmentInfo) -> range:
+        """Indices of the curve's pieces inside a segment."""
+        b = self.curve.breaks
+        first = int(np.searchsorted(b, segment.t0, side="left"))
+        last = int(np.searchsorted(b, segment.t1, side="left"))
+        return range(first, last)

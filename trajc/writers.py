@@ -1,0 +1,111 @@
+"""Emitters: pure functions from a Trajectory to bytes (set-point CSV, curves JSON), and the
+atomic file writer that puts them on disk."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from trajc.sampling import grid, n_periods
+from trajc.schemes import DEGREE
+from trajc.trajectory import Trajectory
+
+FIELDS = ("position", "velocity", "acceleration")
+CURVES_FORMAT, CURVES_VERSION = "trajc-curves", 1
+CHUNK_ROWS = 20_000
+
+
+def csv_header(joints: Sequence[str], fields: Sequence[str]) -> str:
+    columns = ["time"]
+    for field in fields:
+        columns += [j if field == "position" else f"{j}.{field}" for j in joints]
+    return ",".join(columns)
+
+
+def csv_chunks(traj: Trajectory, rate: float, fields: Sequence[str]) -> Iterator[bytes]:
+    """Set-point CSV at `rate` Hz, streamed in chunks of rows. Numbers are the shortest
+    round-trip repr (lossless); −0.0 is written as 0.0 so output does not depend on it."""
+    yield (csv_header(traj.joints, fields) + "\n").encode()
+    total = n_periods(traj.duration, rate) + 1
+    for first in range(0, total, CHUNK_ROWS):
+        t = grid(traj.duration, rate, first, min(first + CHUNK_ROWS, total))
+        columns = [t[:, None]] + [traj.sample(t, FIELDS.index(f)) for f in fields]
+        rows = (np.hstack(columns) + 0.0).tolist()
+        yield ("\n".join([",".join(map(repr, row)) for row in rows]) + "\n").encode()
+
+
+def curves(traj: Trajectory, rate: float, units: dict[str, str]) -> dict:
+    """The curves document: per segment, per piece θ(k), θ(k+1), Δt, θ̇(k), θ̇(k+1) and the
+    polynomial coefficients per joint (ascending powers of local time)."""
+    curve = traj.curve
+    segments = []
+    for seg in traj.segments:
+        degree = DEGREE[seg.scheme]
+        pieces = []
+        for i in traj.piece_range(seg):
+            t0, t1 = curve.breaks[i], curve.breaks[i + 1]
+            ends = np.array([t0, t1])
+            q, v = curve.sample(ends, 0), curve.sample(ends, 1)
+            # the end of a piece is the left limit: evaluate its own polynomial there
+            q[1], v[1] = _own_end(curve.coeffs[i], t1 - t0)
+            pieces.append({
+                "t0": float(t0),
+                "dt": float(t1 - t0),
+                "q0": q[0].tolist(), "q1": q[1].tolist(),
+                "v0": v[0].tolist(), "v1": v[1].tolist(),
+                "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
+            })
+        segments.append({
+            "index": seg.index + 1, "from": seg.start, "to": seg.end,
+            "space": seg.space, "scheme": seg.scheme.value,
+            "t0": seg.t0, "duration": seg.t1 - seg.t0, "pieces": pieces,
+        })
+    return {
+        "format": CURVES_FORMAT,
+        "version": CURVES_VERSION,
+        "robot": traj.robot,
+        "joints": list(traj.joints),
+        "units": {"time": "s", "joints": units},
+        "rate": rate,
+        "duration": traj.duration,
+        "polynomial": "q(t) = sum_k coefficients[joint][k] * (t - t0)^k",
+        "segments": segments,
+    }
+
+
+def _own_end(coeffs: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    powers = tau ** np.arange(coeffs.shape[1])
+    dpowers = np.concatenate([[0.0], np.arange(1, coeffs.shape[1]) * powers[:-1]])
+    return coeffs @ powers, coeffs @ dpowers
+
+
+def json_bytes(document: dict) -> bytes:
+    return (json.dumps(document, indent=1, allow_nan=False) + "\n").encode()
+
+
+def write(target: str | Path, chunks: Iterable[bytes]) -> None:
+    """Write to a file atomically (temp file in the same folder, then rename), or to stdout
+    for "-". A failure leaves any existing file untouched and no partial file behind."""
+    if str(target) == "-":
+        out = sys.stdout.buffer
+        for chunk in chunks:
+            out.write(chunk)
+        out.flush()
+        return
+    path = Path(target)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            for chunk in chunks:
+                f.write(chunk)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
