@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -82,6 +83,27 @@ def test_lspb_is_c1_and_bounded_by_its_blend_acceleration(data, acc):
     assert np.all(np.abs(curve.coeffs[:, :, 2] * 2) <= acc * (1 + 1e-9))
     assert np.allclose(curve.sample(times[[0, -1]]), q[[0, -1]], atol=1e-8 * scale(q, acc))
     assert np.allclose(curve.sample(times[[0, -1]], 1), 0.0, atol=1e-8 * scale(q, acc))
+
+
+@given(runs(min_points=2, max_points=2, n_joints=1), st.floats(1.0, 10.0))
+def test_lspb_single_segment_feasible_exactly_above_the_bound(data, factor):
+    times, q = data
+    bound = lspb.min_single_acceleration(q[1, 0] - q[0, 0], times[1])
+    if bound == 0:
+        return
+    curve = lower(Scheme.LSPB, make(times, q, bound * factor))  # must not raise
+    assert np.allclose(curve.sample(times), q, atol=1e-9 * scale(q))
+    with pytest.raises(lspb.LspbInfeasible):
+        lower(Scheme.LSPB, make(times, q, bound * 0.999))
+
+
+@given(runs(min_points=3, max_points=6, n_joints=1))
+def test_lspb_multi_via_feasible_above_reported_acceleration(data):
+    times, q = data
+    need = lspb.min_feasible_acceleration(times, q[:, 0], 1e-3)
+    if not np.isfinite(need):
+        return
+    lower(Scheme.LSPB, make(times, q, need * 1.001))  # must not raise
 
 
 @given(runs(), st.sampled_from(list(Scheme)), st.floats(0, 1))

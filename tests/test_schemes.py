@@ -76,6 +76,14 @@ def test_lspb_single_segment():
     assert exc.value.acceleration == pytest.approx(80 / 3, rel=1e-9)
 
 
+def test_lspb_single_segment_downward_mirrors_upward():
+    up = lower(Scheme.LSPB, run([0, 3], [15, 75], blend=40))
+    down = lower(Scheme.LSPB, run([0, 3], [75, 15], blend=40))
+    t = np.linspace(0, 3, 31)
+    assert down.sample(t)[:, 0] == pytest.approx(90 - up.sample(t)[:, 0], abs=1e-9)
+    assert down.breaks == pytest.approx(up.breaks, abs=1e-12)
+
+
 def test_lspb_through_vias_craig():
     times, q = np.array([0, 2, 3, 6.0]), np.array([10, 35, 25, 10.0])
     b = lspb.joint_blends(times, q, np.full(4, 50.0))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -107,11 +108,12 @@ class Number(Decl):
         return f"a number or a string with a unit ({', '.join(units)})" if units else "a number"
 
     def schema(self) -> dict[str, Any]:
+        # finite bounds make the schema reject .inf, as the parser does
         number: dict[str, Any] = {"type": "number"}
         for key, value in (
-            ("minimum", self.minimum),
+            ("minimum", self.minimum if self.minimum is not None else -sys.float_info.max),
             ("exclusiveMinimum", self.exclusive_minimum),
-            ("maximum", self.maximum),
+            ("maximum", self.maximum if self.maximum is not None else sys.float_info.max),
         ):
             if value is not None:
                 number[key] = value
@@ -174,6 +176,7 @@ class Record(Decl):
     fields: Mapping[str, Decl] = field(default_factory=dict)
     required: tuple[str, ...] = ()
     exclusive: tuple[tuple[str, str], ...] = ()
+    one_of: tuple[str, ...] = ()  # at least one of these keys must be given
     doc: str = ""
 
     def load(self, node: yaml.Node, file: str) -> Node:
@@ -196,6 +199,9 @@ class Record(Decl):
         for a, b in self.exclusive:
             if a in out and b in out:
                 raise TaskError(out[b].span, f"give either {a!r} or {b!r}, not both")
+        if self.one_of and not any(k in out for k in self.one_of):
+            keys = " or ".join(repr(k) for k in self.one_of)
+            raise TaskError(span, f"missing {keys}")
         return Node(out, span)
 
     def _valid(self) -> str:
@@ -211,6 +217,8 @@ class Record(Decl):
             out["required"] = list(self.required)
         if self.exclusive:
             out["not"] = {"anyOf": [{"required": list(pair)} for pair in self.exclusive]}
+        if self.one_of:
+            out["anyOf"] = [{"required": [k]} for k in self.one_of]
         return self._describe(out)
 
 

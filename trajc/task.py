@@ -48,6 +48,7 @@ WAYPOINT = Record(
     },
     required=("joints",),
     exclusive=(("duration", "at"),),
+    one_of=("duration", "at"),
     doc="a way-point; the segment options apply to the segment that ends here",
 )
 
@@ -187,5 +188,3 @@ def _check_names(waypoints: tuple[Waypoint, ...]) -> None:
         if wp.name in seen:
             raise TaskError(wp.span, f"way-point name {wp.name!r} is used twice")
         seen[wp.name] = wp.span
-        if wp.duration is None and wp.at is None:
-            raise TaskError(wp.span, f"way-point {wp.name!r} needs 'duration' or 'at'")

@@ -152,11 +152,13 @@ def check(traj: Trajectory, limits: Limits) -> Report:
 def _peak(kind, joint, ext: Extremes, j, starts, lower, upper) -> Peak:
     i_hi, i_lo = int(np.argmax(ext.hi[:, j])), int(np.argmin(ext.lo[:, j]))
     hi, lo = ext.hi[i_hi, j], ext.lo[i_lo, j]
-    if kind is LimitKind.POSITION:
+    if kind is LimitKind.POSITION and np.isfinite(upper - lower):
         mid, half = (upper + lower) / 2, (upper - lower) / 2
-        ratio = 0.0 if not np.isfinite(half) else max(hi - mid, mid - lo) / half if half else 1.0
-        use_hi = hi - mid >= mid - lo if np.isfinite(mid) else hi >= -lo
+        ratio = max(hi - mid, mid - lo) / half if half else 1.0
+        use_hi = hi - mid >= mid - lo
         limit = upper if use_hi else lower
+    elif kind is LimitKind.POSITION:  # continuous joint: no position limit
+        use_hi, limit, ratio = hi >= -lo, upper, 0.0
     else:
         use_hi = hi >= -lo
         limit = upper

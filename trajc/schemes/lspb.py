@@ -42,12 +42,21 @@ class JointBlends:
 
 
 def single_blend_time(delta: float, duration: float, acceleration: float) -> float:
-    """t_b = t/2 − √(θ̈²t² − 4θ̈Δ)/(2θ̈), with θ̈ signed like Δ (notes). NaN if infeasible."""
+    """t_b = t/2 − √(θ̈²t² − 4θ̈|Δ|)/(2θ̈) (notes), θ̈ the blend acceleration's magnitude.
+    The notes write it for Δ > 0; with a signed θ̈ it would pick the other root (t_b > t/2)
+    for downward moves, so magnitudes are used. NaN if infeasible."""
     if delta == 0.0:
         return 0.0
-    a = np.copysign(acceleration, delta)
-    disc = a * a * duration * duration - 4 * a * delta
+    a, d = acceleration, abs(delta)
+    disc = _discriminant(a * a * duration * duration, 4 * a * d)
     return float("nan") if disc < 0 else duration / 2 - np.sqrt(disc) / (2 * a)
+
+
+def _discriminant(square: float, subtract: float) -> float:
+    """square − subtract, with a result within rounding of 0 taken as 0 (at the feasibility
+    bound exactly, the linear phase vanishes instead of the segment becoming infeasible)."""
+    disc = square - subtract
+    return 0.0 if -1e-12 * abs(square) <= disc < 0 else disc
 
 
 def min_single_acceleration(delta: float, duration: float) -> float:
@@ -71,7 +80,7 @@ def joint_blends(times: np.ndarray, q: np.ndarray, acc: np.ndarray) -> JointBlen
         if toward == 0.0:
             continue
         a = np.copysign(acc[point], toward)
-        disc = td[seg] ** 2 - 2 * toward / a
+        disc = _discriminant(td[seg] ** 2, 2 * toward / a)
         blend[point] = td[seg] - np.sqrt(disc) if disc >= 0 else np.nan
         vel[seg] = sign * toward / (td[seg] - blend[point] / 2)
         sgn_a[point] = a

@@ -1,0 +1,6 @@
+# schema: valid
+# expect: 3:8: error: robot file ../../robots/nowhere.urdf not found
+robot: ../../robots/nowhere.urdf
+start: {joints: [0, 0]}
+waypoints:
+  - {joints: [1, 0], duration: 1}

@@ -1,0 +1,6 @@
+# expect: 5:5: error: missing 'duration' or 'at'
+robot: ../../robots/planar2r.urdf
+start: {joints: [0, 0]}
+waypoints:
+  - name: a
+    joints: [1, 0]

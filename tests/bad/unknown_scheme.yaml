@@ -1,0 +1,5 @@
+# expect: 5:43: error: 'splin' is not one of cubic, spline, lspb, quintic; did you mean 'spline'?
+robot: ../../robots/planar2r.urdf
+start: {joints: [0, 0]}
+waypoints:
+  - {joints: [1, 0], duration: 1, scheme: splin}

@@ -1,0 +1,226 @@
+"""End to end: the CLI on the bundled robots and examples."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.polynomial import polynomial as P
+from typer.testing import CliRunner
+
+from conftest import DATA, EXAMPLES, ROOT
+from trajc.cli import ExitCode, app
+
+EXAMPLE_TASKS = sorted(EXAMPLES.glob("*.yaml"))
+ALL_FIELDS = "position,velocity,acceleration"
+
+
+def cli(*args: str):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    lines = path.read_text().splitlines()
+    return lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+
+
+def compile_to(tmp_path: Path, task: Path, name: str, *extra: str) -> Path:
+    out = tmp_path / name
+    result = cli("compile", task, "-o", out, *extra)
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_craig_7_1_golden_values_through_the_cli(tmp_path):
+    header, rows = read_csv(compile_to(tmp_path, EXAMPLES / "craig_7_1.yaml", "a.csv", "--fields", ALL_FIELDS))
+    assert header == ["time", "joint1", "joint2", "joint1.velocity", "joint2.velocity",
+                      "joint1.acceleration", "joint2.acceleration"]
+    assert len(rows) == 301  # 3 s at 100 Hz, both ends
+    at = {round(t, 9): r for t, r in zip(rows[:, 0], rows)}
+    deg = math.pi / 180
+    assert at[1.5][1] == pytest.approx(45 * deg, abs=1e-12)
+    assert at[1.5][3] == pytest.approx(30 * deg, abs=1e-12)
+    assert at[0.0][5] == pytest.approx(40 * deg, abs=1e-12)
+    assert at[3.0][5] == pytest.approx(-40 * deg, abs=1e-12)
+    assert rows[:, 0].tolist() == (np.arange(301) / 100).tolist()  # exactly k / rate
+
+
+def test_craig_lspb_golden_value_through_the_cli(tmp_path):
+    _, rows = read_csv(compile_to(tmp_path, EXAMPLES / "craig_lspb.yaml", "b.csv"))
+    row = rows[np.nonzero(rows[:, 0] == 1.0)[0][0]]
+    assert row[1] == pytest.approx(math.radians(21.602540378443864), abs=1e-12)
+
+
+@pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
+def test_examples_compile_to_identical_bytes_twice(tmp_path, task):
+    for fmt, extra in (("csv", ("--fields", ALL_FIELDS)), ("json", ("--format", "json"))):
+        a = compile_to(tmp_path, task, f"a.{fmt}", *extra).read_bytes()
+        b = compile_to(tmp_path, task, f"b.{fmt}", *extra).read_bytes()
+        assert a == b and len(a) > 100
+
+
+@pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
+def test_json_curves_reproduce_the_csv(tmp_path, task):
+    """An independent reader: evaluate the JSON pieces with numpy.polynomial at the CSV times."""
+    _, rows = read_csv(compile_to(tmp_path, task, "c.csv", "--fields", "position,velocity"))
+    doc = json.loads(compile_to(tmp_path, task, "c.json", "--format", "json").read_text())
+    assert doc["format"] == "trajc-curves" and doc["version"] == 1
+    pieces = [p for s in doc["segments"] for p in s["pieces"]]
+    starts = np.array([p["t0"] for p in pieces])
+    n = len(doc["joints"])
+    for row in rows:
+        t = min(row[0], doc["duration"])
+        piece = pieces[max(0, min(len(pieces) - 1, int(np.searchsorted(starts, t, "right")) - 1))]
+        for j, c in enumerate(piece["coefficients"]):
+            tau = t - piece["t0"]
+            assert P.polyval(tau, c) == pytest.approx(row[1 + j], abs=1e-12)
+            v = P.polyval(tau, P.polyder(c)) if row[0] <= doc["duration"] else 0.0
+            assert v == pytest.approx(row[1 + n + j], abs=1e-11)
+    for p in pieces:  # the controller-ready end data agree with the coefficients
+        for j, c in enumerate(p["coefficients"]):
+            assert P.polyval(p["dt"], c) == pytest.approx(p["q1"][j], abs=1e-12)
+            assert P.polyval(p["dt"], P.polyder(c)) == pytest.approx(p["v1"][j], abs=1e-11)
+
+
+def test_default_output_is_beside_the_task_and_stdout_works(tmp_path):
+    task = tmp_path / "prog.yaml"
+    task.write_text((EXAMPLES / "craig_7_1.yaml").read_text().replace("../robots", str(ROOT / "robots")))
+    assert cli("compile", task).exit_code == 0
+    assert (tmp_path / "prog.csv").exists()
+    assert cli("compile", task, "--format", "json").exit_code == 0
+    assert json.loads((tmp_path / "prog.json").read_text())["robot"] == "planar2r"
+    result = cli("compile", task, "-o", "-")
+    assert result.stdout.encode() == (tmp_path / "prog.csv").read_bytes()
+
+
+VIOLATING = """\
+robot: {robots}/planar2r.urdf
+controller: {{rate: 100}}
+limits: {{acceleration: 1}}
+start: {{joints: [0, 0]}}
+waypoints:
+  - {{name: fast, joints: [3, 0], duration: 1.0, scheme: cubic}}
+"""
+
+
+def test_violation_exits_1_and_writes_nothing(tmp_path):
+    task = tmp_path / "v.yaml"
+    task.write_text(VIOLATING.format(robots=ROOT / "robots"))
+    out = tmp_path / "v.csv"
+    out.write_text("old contents\n")
+    result = cli("compile", task, "-o", out)
+    assert result.exit_code == ExitCode.INVALID
+    assert out.read_text() == "old contents\n"
+    lines = result.stderr.strip().splitlines()
+    # cubic 0 → 3 rad in 1 s: peak velocity 1.5·3/1 = 4.5 rad/s > π; |θ̈| = 6·3 = 18 > 1
+    assert any("segment 1 'start'→'fast': joint1 velocity 4.5 rad/s at t=0.5 s exceeds the limit 3.14159 rad/s" in x for x in lines)
+    assert any("joint1 acceleration 18 rad/s^2 at t=0 s exceeds the limit 1 rad/s^2" in x for x in lines)
+    assert all(x.startswith(f"{task}:6:5: error: ") for x in lines[:-1])
+    assert set(tmp_path.iterdir()) == {task, out}  # no temp file left behind
+
+
+def test_allow_violations_writes_with_warnings(tmp_path):
+    task = tmp_path / "v.yaml"
+    task.write_text(VIOLATING.format(robots=ROOT / "robots"))
+    result = cli("compile", task, "--allow-violations")
+    assert result.exit_code == 0
+    assert "warning: segment 1" in result.stderr
+    assert (tmp_path / "v.csv").exists()
+
+
+def test_check_prints_the_limit_table(tmp_path):
+    result = cli("check", EXAMPLES / "panda_inspect.yaml")
+    assert result.exit_code == 0
+    assert "panda_joint7  acceleration" in result.stdout and "result: ok" in result.stdout
+    task = tmp_path / "v.yaml"
+    task.write_text(VIOLATING.format(robots=ROOT / "robots"))
+    result = cli("check", task)
+    assert result.exit_code == ExitCode.INVALID and "VIOLATED" in result.stdout
+
+
+def test_hold_to_the_next_period_is_reported(tmp_path):
+    out = compile_to(tmp_path, EXAMPLES / "craig_7_1.yaml", "h.csv", "--rate", "7")
+    _, rows = read_csv(out)
+    assert rows[-1, 0] == 21 / 7 and len(rows) == 22  # 3 s → 21 periods exactly
+    result = cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", tmp_path / "h2.csv", "--rate", "8")
+    _, rows = read_csv(tmp_path / "h2.csv")
+    assert rows[-1, 0] == 3.0 and len(rows) == 25
+    result = cli("compile", EXAMPLES / "via_spline.yaml", "-o", tmp_path / "h3.csv", "--rate", "3")
+    _, rows = read_csv(tmp_path / "h3.csv")
+    assert rows[-1, 0] == 17 / 3  # 5.5 s is 16.5 periods: held to the 17th
+    assert rows[-1, 1:] == pytest.approx([0, 0], abs=1e-12)
+    assert "held 0.166667 s" in result.stderr
+
+
+def test_continuous_joint_takes_the_short_way_and_mimic_has_no_column(tmp_path):
+    task = tmp_path / "g.yaml"
+    task.write_text(f"""\
+robot: {DATA}/gripper.urdf
+controller: {{rate: 10}}
+start: {{joints: [0.1, 350deg, 0]}}
+waypoints:
+  - {{joints: [100mm, 10deg, 10mm], duration: 1}}
+""")
+    header, rows = read_csv(compile_to(tmp_path, task, "g.csv"))
+    assert header == ["time", "lift", "spin", "finger_a_joint"]
+    spin = rows[:, 2]
+    assert spin[-1] == pytest.approx(math.radians(370), abs=1e-12)
+    assert np.all(np.diff(spin) >= 0) and np.max(np.abs(np.diff(spin))) < 0.1
+
+
+def test_info_lists_the_chain():
+    result = cli("info", ROOT / "robots" / "ur5e.urdf")
+    assert result.exit_code == 0
+    assert "chain base_link → flange, 6 actuated joints" in result.stdout
+    assert "wrist_3_joint" in result.stdout and "28" in result.stdout
+    result = cli("info", DATA / "two_tips.urdf")
+    assert result.exit_code == 2 and "ambiguous: left, right" in result.stderr
+
+
+def test_internal_error_exit_3_without_traceback(monkeypatch):
+    import trajc.compiler
+
+    def boom(*_a, **_k):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(trajc.compiler, "compile_task", boom)
+    result = cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", "-")
+    assert result.exit_code == ExitCode.INTERNAL
+    assert "internal error: RuntimeError: kaboom; rerun with --debug" in result.stderr
+
+
+def test_bad_fields_is_usage_error():
+    result = cli("compile", EXAMPLES / "craig_7_1.yaml", "--fields", "position,jerk", "-o", "-")
+    assert result.exit_code == 2 and "unknown field 'jerk'" in result.stderr
+
+
+def test_plot_writes_an_image(tmp_path):
+    out = tmp_path / "p.png"
+    result = cli("plot", EXAMPLES / "craig_7_1.yaml", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
+
+
+def test_help_starts_without_heavy_imports():
+    code = (
+        "import sys, runpy\n"
+        "sys.argv = ['trajc', '--help']\n"
+        "try:\n    runpy.run_module('trajc', run_name='__main__')\n"
+        "except SystemExit as e:\n    assert e.code in (0, None)\n"
+        "print(sorted(m for m in ('torch', 'pytorch_kinematics', 'matplotlib', 'numpy', 'yourdfpy')"
+        " if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]"
+    assert "Exit codes: 0 compiled and valid" in out.stdout
+
+
+def test_python_dash_m_and_console_script_agree(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "trajc", "compile", EXAMPLES / "craig_7_1.yaml", "-o", "-"],
+                         capture_output=True, check=True)
+    assert out.stdout == cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", "-").stdout.encode()
