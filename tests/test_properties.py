@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from trajc.piecewise import Piecewise
@@ -89,8 +89,7 @@ def test_lspb_is_c1_and_bounded_by_its_blend_acceleration(data, acc):
 def test_lspb_single_segment_feasible_exactly_above_the_bound(data, factor):
     times, q = data
     bound = lspb.min_single_acceleration(q[1, 0] - q[0, 0], times[1])
-    if bound == 0:
-        return
+    assume(abs(q[1, 0] - q[0, 0]) > 1e-9)  # below that, 0.999 · bound rounds to bound
     curve = lower(Scheme.LSPB, make(times, q, bound * factor))  # must not raise
     assert np.allclose(curve.sample(times), q, atol=1e-9 * scale(q))
     with pytest.raises(lspb.LspbInfeasible):

@@ -119,7 +119,9 @@ def joint_curve(times: np.ndarray, q: np.ndarray, b: JointBlends) -> Piecewise:
         return q[anchor[k]] + b.velocity[k] * (t - times[anchor[k]])
 
     def add(t0: float, t1: float, c: tuple[float, float, float]) -> None:
-        if t1 > t0:
+        # Phases shorter than rounding (a blend of a joint that barely moves, a linear phase
+        # at the feasibility bound) are dropped: the neighbour covers them, off by < 1e-12 s.
+        if t1 - t0 > _SLACK * (1 + abs(t0)) and (not starts or t0 > starts[-1][0]):
             starts.append((t0, t1))
             coeffs.append(c)
 

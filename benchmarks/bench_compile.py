@@ -1,0 +1,108 @@
+"""Benchmark (run by hand, not a test): compile throughput and start-up cost.
+
+    python benchmarks/bench_compile.py [--repeat 3]
+
+1. A joint-space task on the 7-DoF Panda with 1,000,000 set-points (1000 s at 1 kHz, spline
+   through 200 way-points), positions + velocities + accelerations: wall time and peak RSS
+   of the whole `trajc compile` process.
+2. Whole-process wall time of `trajc --help` and of a small joint-space compile, next to
+   `python -c pass` and `python -c "import torch"` measured in the same run.
+
+Timings on shared machines are noisy: medians of --repeat runs, and ratios to the reference
+commands measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+PY = sys.executable
+TRAJC = [PY, "-m", "trajc"]
+
+
+def big_task(folder: Path, n_waypoints: int = 200, segment_s: float = 5.0) -> Path:
+    rng = np.random.default_rng(1)
+    lower = np.array([-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
+    upper = np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
+    mid, half = (lower + upper) / 2, (upper - lower) / 2
+    lines = [
+        f"robot: {ROOT / 'robots' / 'panda.urdf'}",
+        "controller: {rate: 1000}",
+        "defaults: {scheme: spline}",
+        f"start: {{joints: {mid.round(4).tolist()}}}",
+        "waypoints:",
+    ]
+    for k in range(n_waypoints):
+        q = mid + 0.3 * half * rng.uniform(-1, 1, 7)
+        lines.append(f"  - {{name: w{k}, joints: {q.round(4).tolist()}, duration: {segment_s}}}")
+    path = folder / "big.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def run(cmd: list[str]) -> tuple[float, float]:
+    """Wall time (s) and peak RSS (MB) of one child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+    wall = time.perf_counter() - t0
+    # ru_maxrss of children is the max over all children so far: run the big one first
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return wall, max(peak, before) / 1024
+
+
+def median_wall(cmd: list[str], repeat: int) -> float:
+    return statistics.median(run(cmd)[0] for _ in range(repeat))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        task = big_task(Path(tmp))
+        out = Path(tmp) / "big.csv"
+        cmd = TRAJC + ["compile", str(task), "-o", str(out), "--fields", "position,velocity,acceleration"]
+        wall, peak = run(cmd)
+        walls = [wall] + [run(cmd)[0] for _ in range(args.repeat - 1)]
+        rows = sum(1 for _ in out.open()) - 1
+        size = out.stat().st_size / 1e6
+        print(f"1M compile: {rows} set-points x 7 joints x 3 fields, {size:.0f} MB CSV")
+        print(f"  wall median {statistics.median(walls):.2f} s over {len(walls)} runs "
+              f"(min {min(walls):.2f}, max {max(walls):.2f}); peak RSS {peak:.0f} MB")
+        print(f"  throughput {rows / statistics.median(walls) / 1e6:.2f} M set-points/s")
+
+    small = TRAJC + ["compile", "examples/ur5e_palletize.yaml", "-o", os.devnull]
+    reference = {
+        "python -c pass": [PY, "-c", "pass"],
+        "python -c 'import torch'": [PY, "-c", "import torch"],
+        "trajc --help": TRAJC + ["--help"],
+        "trajc compile ur5e_palletize (5,301 set-points)": small,
+    }
+    times = {}
+    for name, cmd in reference.items():
+        try:
+            times[name] = median_wall(cmd, max(args.repeat, 5))
+        except subprocess.CalledProcessError:
+            times[name] = float("nan")
+    base = times["python -c pass"]
+    torch = times["python -c 'import torch'"]
+    print("start-up (median wall, whole process):")
+    for name, t in times.items():
+        rel = f"  = {t / torch:.2f} x import torch" if torch == torch else ""
+        print(f"  {name:<48} {t:.3f} s  ({t / base:.1f} x python -c pass){rel}")
+
+
+if __name__ == "__main__":
+    main()
