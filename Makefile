@@ -15,6 +15,7 @@ demo: $(BIN)/.installed
 	@echo "wrote examples/ur5e_palletize.csv ($$(wc -l < examples/ur5e_palletize.csv) lines)"
 
 test: $(BIN)/.installed
+	$(BIN)/ruff check trajc tests benchmarks robots
 	$(BIN)/python -m pytest
 
 examples: $(BIN)/.installed

@@ -15,6 +15,7 @@ commands measured in the same run.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import resource
 import statistics
@@ -73,14 +74,23 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         task = big_task(Path(tmp))
         out = Path(tmp) / "big.csv"
-        cmd = TRAJC + ["compile", str(task), "-o", str(out), "--fields", "position,velocity,acceleration"]
+        cmd = TRAJC + [
+            "compile",
+            str(task),
+            "-o",
+            str(out),
+            "--fields",
+            "position,velocity,acceleration",
+        ]
         wall, peak = run(cmd)
         walls = [wall] + [run(cmd)[0] for _ in range(args.repeat - 1)]
         rows = sum(1 for _ in out.open()) - 1
         size = out.stat().st_size / 1e6
         print(f"1M compile: {rows} set-points x 7 joints x 3 fields, {size:.0f} MB CSV")
-        print(f"  wall median {statistics.median(walls):.2f} s over {len(walls)} runs "
-              f"(min {min(walls):.2f}, max {max(walls):.2f}); peak RSS {peak:.0f} MB")
+        print(
+            f"  wall median {statistics.median(walls):.2f} s over {len(walls)} runs "
+            f"(min {min(walls):.2f}, max {max(walls):.2f}); peak RSS {peak:.0f} MB"
+        )
         print(f"  throughput {rows / statistics.median(walls) / 1e6:.2f} M set-points/s")
 
     small = TRAJC + ["compile", "examples/ur5e_palletize.yaml", "-o", os.devnull]
@@ -100,7 +110,7 @@ def main() -> None:
     torch = times["python -c 'import torch'"]
     print("start-up (median wall, whole process):")
     for name, t in times.items():
-        rel = f"  = {t / torch:.2f} x import torch" if torch == torch else ""
+        rel = "" if math.isnan(torch) else f"  = {t / torch:.2f} x import torch"
         print(f"  {name:<48} {t:.3f} s  ({t / base:.1f} x python -c pass){rel}")
 
 

@@ -98,7 +98,9 @@ def planar2r() -> str:
         body += f'  <link name="link{k}">\n{inertial_xml(rod, rod.com, (0, 0, 0))}  </link>\n'
     body += '  <link name="tip"/>\n'
     body += joint_xml("joint1", "base", "link1", (0, 0, 0), (0, 0, 0), act=PLANAR_ACT)
-    body += joint_xml("joint2", "link1", "link2", (PLANAR_LENGTHS[0], 0, 0), (0, 0, 0), act=PLANAR_ACT)
+    body += joint_xml(
+        "joint2", "link1", "link2", (PLANAR_LENGTHS[0], 0, 0), (0, 0, 0), act=PLANAR_ACT
+    )
     body += joint_xml("tip_joint", "link2", "tip", (PLANAR_LENGTHS[1], 0, 0), (0, 0, 0), "fixed")
     return urdf("planar2r", body, "the textbook 2R planar arm")
 
@@ -121,8 +123,14 @@ UR5E_COM = (  # centre of mass in DH frame i [m]
 )
 # UR's table gives no inertia tensors: solid cylinders about the COM (radius, length, axis in
 # DH frame i) stand in, with ur_description's link radii and the DH link lengths.
-UR5E_CYLINDER = ((0.06, 0.15, 1), (0.06, 0.425, 0), (0.06, 0.3922, 0), (0.06, 0.12, 1),
-                 (0.06, 0.12, 1), (0.0375, 0.0345, 2))
+UR5E_CYLINDER = (
+    (0.06, 0.15, 1),
+    (0.06, 0.425, 0),
+    (0.06, 0.3922, 0),
+    (0.06, 0.12, 1),
+    (0.06, 0.12, 1),
+    (0.0375, 0.0345, 2),
+)
 UR5E_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 # UR5e technical specification: ±360° on every joint, 180°/s; torques from the UR5e user
 # manual's joint sizes (size 3: 150 N·m, size 1: 28 N·m).
@@ -147,7 +155,8 @@ def ur5e() -> str:
         com = offset @ np.array([*UR5E_COM[i], 1.0])
         r, length, axis = UR5E_CYLINDER[i]
         link = Link(UR5E_MASS[i], UR5E_COM[i], cylinder(UR5E_MASS[i], r, length, axis))
-        body += f'  <link name="{links[i + 1]}">\n{inertial_xml(link, com[:3], (alpha, 0, 0))}  </link>\n'
+        inertial = inertial_xml(link, com[:3], (alpha, 0, 0))
+        body += f'  <link name="{links[i + 1]}">\n{inertial}  </link>\n'
     body += '  <link name="flange"/>\n'
     for i in range(6):
         if i == 0:
@@ -155,7 +164,9 @@ def ur5e() -> str:
         else:
             a, d, alpha = (UR5E_DH[k][i - 1] for k in ("a", "d", "alpha"))
             xyz, rpy = (a, 0, d), (alpha, 0, 0)
-        body += joint_xml(f"{UR5E_NAMES[i]}_joint", links[i], links[i + 1], xyz, rpy, act=UR5E_ACT[i])
+        body += joint_xml(
+            f"{UR5E_NAMES[i]}_joint", links[i], links[i + 1], xyz, rpy, act=UR5E_ACT[i]
+        )
     a, d, alpha = (UR5E_DH[k][5] for k in ("a", "d", "alpha"))
     body += joint_xml("flange_joint", links[6], "flange", (a, 0, d), (alpha, 0, 0), "fixed")
     return urdf("ur5e", body, "Universal Robots' published UR5e DH and dynamics tables")
@@ -178,20 +189,41 @@ PANDA_EFFORT = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 # IEEE RA-L 4(4), 2019, as published in franka_description's inertials (link frames = MDH
 # frames): mass, COM, inertia about the COM (ixx, ixy, ixz, iyy, iyz, izz).
 PANDA_LINKS = (
-    Link(4.970684, (3.875e-03, 2.081e-03, -4.762e-02),
-         (7.0337e-01, -1.3900e-04, 6.7720e-03, 7.0661e-01, 1.9169e-02, 9.1170e-03)),
-    Link(0.646926, (-3.141e-03, -2.872e-02, 3.495e-03),
-         (7.9620e-03, -3.9250e-03, 1.0254e-02, 2.8110e-02, 7.0400e-04, 2.5995e-02)),
-    Link(3.228604, (2.7518e-02, 3.9252e-02, -6.6502e-02),
-         (3.7242e-02, -4.7610e-03, -1.1396e-02, 3.6155e-02, -1.2805e-02, 1.0830e-02)),
-    Link(3.587895, (-5.317e-02, 1.04419e-01, 2.7454e-02),
-         (2.5853e-02, 7.7960e-03, -1.3320e-03, 1.9552e-02, 8.6410e-03, 2.8323e-02)),
-    Link(1.225946, (-1.1953e-02, 4.1065e-02, -3.8437e-02),
-         (3.5549e-02, -2.1170e-03, -4.0370e-03, 2.9474e-02, 2.2900e-04, 8.6270e-03)),
-    Link(1.666555, (6.0149e-02, -1.4117e-02, -1.0517e-02),
-         (1.9640e-03, 1.0900e-04, -1.1580e-03, 4.3540e-03, 3.4100e-04, 5.4330e-03)),
-    Link(7.35522e-01, (1.0517e-02, -4.252e-03, 6.1597e-02),
-         (1.2516e-02, -4.2800e-04, -1.1960e-03, 1.0027e-02, -7.4100e-04, 4.8150e-03)),
+    Link(
+        4.970684,
+        (3.875e-03, 2.081e-03, -4.762e-02),
+        (7.0337e-01, -1.3900e-04, 6.7720e-03, 7.0661e-01, 1.9169e-02, 9.1170e-03),
+    ),
+    Link(
+        0.646926,
+        (-3.141e-03, -2.872e-02, 3.495e-03),
+        (7.9620e-03, -3.9250e-03, 1.0254e-02, 2.8110e-02, 7.0400e-04, 2.5995e-02),
+    ),
+    Link(
+        3.228604,
+        (2.7518e-02, 3.9252e-02, -6.6502e-02),
+        (3.7242e-02, -4.7610e-03, -1.1396e-02, 3.6155e-02, -1.2805e-02, 1.0830e-02),
+    ),
+    Link(
+        3.587895,
+        (-5.317e-02, 1.04419e-01, 2.7454e-02),
+        (2.5853e-02, 7.7960e-03, -1.3320e-03, 1.9552e-02, 8.6410e-03, 2.8323e-02),
+    ),
+    Link(
+        1.225946,
+        (-1.1953e-02, 4.1065e-02, -3.8437e-02),
+        (3.5549e-02, -2.1170e-03, -4.0370e-03, 2.9474e-02, 2.2900e-04, 8.6270e-03),
+    ),
+    Link(
+        1.666555,
+        (6.0149e-02, -1.4117e-02, -1.0517e-02),
+        (1.9640e-03, 1.0900e-04, -1.1580e-03, 4.3540e-03, 3.4100e-04, 5.4330e-03),
+    ),
+    Link(
+        7.35522e-01,
+        (1.0517e-02, -4.252e-03, 6.1597e-02),
+        (1.2516e-02, -4.2800e-04, -1.1960e-03, 1.0027e-02, -7.4100e-04, 4.8150e-03),
+    ),
 )
 
 

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DATA, EXAMPLES, ROOT
 from numpy.polynomial import polynomial as P
 from typer.testing import CliRunner
 
-from conftest import DATA, EXAMPLES, ROOT
 from trajc.cli import ExitCode, app
 
 EXAMPLE_TASKS = sorted(EXAMPLES.glob("*.yaml"))
@@ -26,7 +26,9 @@ def cli(*args: str):
 
 def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     lines = path.read_text().splitlines()
-    return lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    return lines[0].split(","), np.array(
+        [[float(x) for x in line.split(",")] for line in lines[1:]]
+    )
 
 
 def compile_to(tmp_path: Path, task: Path, name: str, *extra: str) -> Path:
@@ -37,9 +39,18 @@ def compile_to(tmp_path: Path, task: Path, name: str, *extra: str) -> Path:
 
 
 def test_craig_7_1_golden_values_through_the_cli(tmp_path):
-    header, rows = read_csv(compile_to(tmp_path, EXAMPLES / "craig_7_1.yaml", "a.csv", "--fields", ALL_FIELDS))
-    assert header == ["time", "joint1", "joint2", "joint1.velocity", "joint2.velocity",
-                      "joint1.acceleration", "joint2.acceleration"]
+    header, rows = read_csv(
+        compile_to(tmp_path, EXAMPLES / "craig_7_1.yaml", "a.csv", "--fields", ALL_FIELDS)
+    )
+    assert header == [
+        "time",
+        "joint1",
+        "joint2",
+        "joint1.velocity",
+        "joint2.velocity",
+        "joint1.acceleration",
+        "joint2.acceleration",
+    ]
     assert len(rows) == 301  # 3 s at 100 Hz, both ends
     at = {round(t, 9): r for t, r in zip(rows[:, 0], rows)}
     deg = math.pi / 180
@@ -89,7 +100,9 @@ def test_json_curves_reproduce_the_csv(tmp_path, task):
 
 def test_default_output_is_beside_the_task_and_stdout_works(tmp_path):
     task = tmp_path / "prog.yaml"
-    task.write_text((EXAMPLES / "craig_7_1.yaml").read_text().replace("../robots", str(ROOT / "robots")))
+    task.write_text(
+        (EXAMPLES / "craig_7_1.yaml").read_text().replace("../robots", str(ROOT / "robots"))
+    )
     assert cli("compile", task).exit_code == 0
     assert (tmp_path / "prog.csv").exists()
     assert cli("compile", task, "--format", "json").exit_code == 0
@@ -118,8 +131,14 @@ def test_violation_exits_1_and_writes_nothing(tmp_path):
     assert out.read_text() == "old contents\n"
     lines = result.stderr.strip().splitlines()
     # cubic 0 → 3 rad in 1 s: peak velocity 1.5·3/1 = 4.5 rad/s > π; |θ̈| = 6·3 = 18 > 1
-    assert any("segment 1 'start'→'fast': joint1 velocity 4.5 rad/s at t=0.5 s exceeds the limit 3.14159 rad/s" in x for x in lines)
-    assert any("joint1 acceleration 18 rad/s^2 at t=0 s exceeds the limit 1 rad/s^2" in x for x in lines)
+    assert any(
+        "segment 1 'start'→'fast': joint1 velocity 4.5 rad/s at t=0.5 s "
+        "exceeds the limit 3.14159 rad/s" in x
+        for x in lines
+    )
+    assert any(
+        "joint1 acceleration 18 rad/s^2 at t=0 s exceeds the limit 1 rad/s^2" in x for x in lines
+    )
     assert all(x.startswith(f"{task}:6:5: error: ") for x in lines[:-1])
     assert set(tmp_path.iterdir()) == {task, out}  # no temp file left behind
 
@@ -221,6 +240,33 @@ def test_help_starts_without_heavy_imports():
 
 
 def test_python_dash_m_and_console_script_agree(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "trajc", "compile", EXAMPLES / "craig_7_1.yaml", "-o", "-"],
-                         capture_output=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "trajc", "compile", EXAMPLES / "craig_7_1.yaml", "-o", "-"],
+        capture_output=True,
+        check=True,
+    )
     assert out.stdout == cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", "-").stdout.encode()
+
+
+def test_examples_makefile_builds_every_example(tmp_path):
+    """`make -C examples` with pattern rules, on a copy so the tree stays clean."""
+    import shutil
+
+    shutil.copytree(EXAMPLES, tmp_path / "examples")
+    shutil.copytree(ROOT / "robots", tmp_path / "robots")
+    trajc = f"{sys.executable} -m trajc"
+    subprocess.run(
+        ["make", "-s", "-j2", "-C", tmp_path / "examples", f"TRAJC={trajc}"],
+        check=True,
+        capture_output=True,
+    )
+    built = {p.name for p in (tmp_path / "examples").iterdir()}
+    for task in EXAMPLE_TASKS:
+        assert f"{task.stem}.csv" in built and f"{task.stem}.json" in built
+    again = subprocess.run(
+        ["make", "-C", tmp_path / "examples", f"TRAJC={trajc}"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    assert "Nothing to be done" in again.stdout  # up to date: make trusts the outputs

@@ -17,8 +17,13 @@ def runs(draw, min_points=2, max_points=7, n_joints=2):
     n = draw(st.integers(min_points, max_points))
     durations = draw(st.lists(st.floats(0.05, 5.0), min_size=n - 1, max_size=n - 1))
     times = np.concatenate([[0.0], np.cumsum(durations)])
-    q = draw(st.lists(st.lists(st.floats(-3.0, 3.0), min_size=n_joints, max_size=n_joints),
-                      min_size=n, max_size=n))
+    q = draw(
+        st.lists(
+            st.lists(st.floats(-3.0, 3.0), min_size=n_joints, max_size=n_joints),
+            min_size=n,
+            max_size=n,
+        )
+    )
     return times, np.array(q)
 
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yourdfpy
-
 from conftest import DATA, ROBOTS
+
 from trajc.errors import RobotError
 from trajc.robot import load, load_robot, select_chain
 
@@ -19,7 +19,9 @@ BUNDLED = ["planar2r", "ur5e", "panda"]
 def test_ur5e_flange_at_zero_matches_published_dh():
     # UR5e DH: flange at (a2 + a3, −(d4 + d6), d1 − d5) in the DH base frame, q = 0
     pose = load_robot(ROBOTS / "ur5e.urdf").fk(np.zeros(6))
-    assert pose[:3, 3] == pytest.approx([-0.425 - 0.3922, -(0.1333 + 0.0996), 0.1625 - 0.0997], abs=1e-12)
+    assert pose[:3, 3] == pytest.approx(
+        [-0.425 - 0.3922, -(0.1333 + 0.0996), 0.1625 - 0.0997], abs=1e-12
+    )
 
 
 def test_panda_flange_at_zero_matches_franka_table():
@@ -33,7 +35,11 @@ def test_planar_arm_closed_form():
     arm = load_robot(ROBOTS / "planar2r.urdf")
     q1, q2 = math.radians(30), math.radians(45)
     tip = arm.fk(np.array([q1, q2]))[:3, 3]
-    expected = [0.5 * math.cos(q1) + 0.4 * math.cos(q1 + q2), 0.5 * math.sin(q1) + 0.4 * math.sin(q1 + q2), 0]
+    expected = [
+        0.5 * math.cos(q1) + 0.4 * math.cos(q1 + q2),
+        0.5 * math.sin(q1) + 0.4 * math.sin(q1 + q2),
+        0,
+    ]
     assert tip == pytest.approx(expected, abs=1e-15)
 
 
@@ -57,7 +63,11 @@ def test_limits_agree_with_yourdfpy(name):
         lim = oracle.joint_map[joint].limit
         ours = robot.joint(joint).limits
         assert (ours.lower, ours.upper, ours.velocity, ours.effort) == (
-            lim.lower, lim.upper, lim.velocity, lim.effort)
+            lim.lower,
+            lim.upper,
+            lim.velocity,
+            lim.effort,
+        )
 
 
 @pytest.mark.parametrize("name", BUNDLED)
@@ -115,12 +125,26 @@ def test_tool_not_below_base():
 @pytest.mark.parametrize(
     "body, match",
     [
-        ('<joint name="j" type="hinge"><parent link="a"/><child link="b"/></joint>', "unknown type 'hinge'"),
-        ('<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>', "needs a <limit>"),
-        ('<joint name="j" type="revolute"><parent link="a"/><child link="c"/>'
-         '<limit lower="0" upper="1" velocity="1" effort="1"/></joint>', "unknown link 'c'"),
-        ('<joint name="j" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1 2"/></joint>',
-         "<origin xyz>: expected 3 finite numbers"),
+        (
+            '<joint name="j" type="hinge"><parent link="a"/><child link="b"/></joint>',
+            "unknown type 'hinge'",
+        ),
+        (
+            '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>',
+            "needs a <limit>",
+        ),
+        (
+            (
+                '<joint name="j" type="revolute"><parent link="a"/><child link="c"/>'
+                '<limit lower="0" upper="1" velocity="1" effort="1"/></joint>'
+            ),
+            "unknown link 'c'",
+        ),
+        (
+            '<joint name="j" type="fixed"><parent link="a"/><child link="b"/>'
+            '<origin xyz="1 2"/></joint>',
+            "<origin xyz>: expected 3 finite numbers",
+        ),
     ],
 )
 def test_bad_urdf_names_the_element(tmp_path: Path, body, match):

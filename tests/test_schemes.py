@@ -15,7 +15,8 @@ def run(times, q, blend=None, velocities=None, accelerations=None) -> RunInput:
     q = np.asarray(q, float).reshape(len(t), -1)
     nan = np.full(q.shape, np.nan)
     return RunInput(
-        t, q,
+        t,
+        q,
         nan if velocities is None else np.asarray(velocities, float).reshape(q.shape),
         nan if accelerations is None else np.asarray(accelerations, float).reshape(q.shape),
         nan if blend is None else np.full(q.shape, blend),
@@ -94,7 +95,9 @@ def test_lspb_through_vias_craig():
     assert b.velocity[1] == -10.0
     assert b.linear == pytest.approx([1.498076, 0.716888, 2.849138], abs=1e-6)
     curve = lower(Scheme.LSPB, run(times, q, blend=50))
-    assert curve.sample(np.array([1.0]))[0, 0] == pytest.approx(35 - 25 / (2 - b.blend[0] / 2), abs=1e-9)
+    assert curve.sample(np.array([1.0]))[0, 0] == pytest.approx(
+        35 - 25 / (2 - b.blend[0] / 2), abs=1e-9
+    )
     assert curve.sample(np.array([1.0]))[0, 0] == pytest.approx(21.602540, abs=1e-6)
     # via points are approached, not passed; start and goal are reached at rest
     assert curve.sample(np.array([2.0]))[0, 0] != pytest.approx(35, abs=1e-3)
@@ -123,8 +126,14 @@ def test_quintic_rest_to_rest():
 
 
 def test_quintic_boundary_velocity_and_acceleration():
-    c = quintic.coefficients(*(np.array([x]) for x in (1.0, 4.0)), 2.0,
-                             np.array([0.5]), np.array([-1.0]), np.array([2.0]), np.array([0.3]))
+    c = quintic.coefficients(
+        *(np.array([x]) for x in (1.0, 4.0)),
+        2.0,
+        np.array([0.5]),
+        np.array([-1.0]),
+        np.array([2.0]),
+        np.array([0.3]),
+    )
     from trajc.piecewise import Piecewise
 
     curve = Piecewise(np.array([0, 2.0]), c[None])

@@ -10,9 +10,9 @@ from pathlib import Path
 import jsonschema
 import pytest
 import yaml
+from conftest import EXAMPLES
 from typer.testing import CliRunner
 
-from conftest import EXAMPLES
 from trajc.cli import app
 from trajc.task import schema
 
@@ -22,7 +22,7 @@ BAD_CASES = sorted(BAD.glob("*.yaml"))
 
 def expectation(path: Path) -> tuple[str, bool]:
     lines = path.read_text().splitlines()
-    expect = next(line for line in lines if line.startswith("# expect: "))[len("# expect: "):]
+    expect = next(line for line in lines if line.startswith("# expect: "))[len("# expect: ") :]
     return expect, any(line.startswith("# schema: valid") for line in lines)
 
 

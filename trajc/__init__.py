@@ -33,7 +33,26 @@ _EXPORTS = {
     "RobotError": "trajc.errors",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "Compiled",
+    "Piecewise",
+    "Plan",
+    "Report",
+    "Robot",
+    "RobotError",
+    "Scheme",
+    "Task",
+    "TaskError",
+    "TrajcError",
+    "Trajectory",
+    "Violation",
+    "build",
+    "check",
+    "compile_task",
+    "load_robot",
+    "parse",
+    "resolve",
+]
 
 
 def __getattr__(name: str) -> Any:

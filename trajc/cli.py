@@ -11,7 +11,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from enum import Enum, IntEnum
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -47,12 +47,13 @@ class Format(str, Enum):
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
-    help=f"trajc: compile robot motion tasks (YAML) into controller set-points.\n\nExit codes: {EXIT_CODE_HELP}.",
+    help="trajc: compile robot motion tasks (YAML) into controller set-points.\n\n"
+    f"Exit codes: {EXIT_CODE_HELP}.",
 )
 
 TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
-RobotOpt = Annotated[Optional[Path], typer.Option("--robot", help="URDF, overrides the task's robot")]
-RateOpt = Annotated[Optional[float], typer.Option("--rate", help="controller rate, Hz")]
+RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
+RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
 
 
@@ -75,7 +76,10 @@ def _guard(debug: bool) -> Iterator[None]:
     except Exception as exc:
         if debug:
             raise
-        _error(f"trajc: internal error: {type(exc).__name__}: {exc}; rerun with --debug for the traceback")
+        _error(
+            f"trajc: internal error: {type(exc).__name__}: {exc}; "
+            "rerun with --debug for the traceback"
+        )
         raise typer.Exit(ExitCode.INTERNAL) from None
 
 
@@ -84,8 +88,11 @@ def _report(compiled, allow: bool) -> bool:
     level = "warning" if allow else "error"
     for v in compiled.report.violations:
         angular = compiled.robot.joint(v.joint).is_angular
-        _error(v.message(angular).replace(": segment", f": {level}: segment", 1)
-               if v.span else f"trajc: {level}: {v.message(angular)}")
+        _error(
+            v.message(angular).replace(": segment", f": {level}: segment", 1)
+            if v.span
+            else f"trajc: {level}: {v.message(angular)}"
+        )
     for note in compiled.report.notes:
         _error(f"{compiled.task.path}: note: {note}")
     return compiled.report.ok
@@ -95,9 +102,14 @@ def _report(compiled, allow: bool) -> bool:
 def compile_(
     task: TaskArg,
     output: Annotated[
-        Optional[str], typer.Option("-o", "--output", help="output file; '-' for stdout [default: beside the task]")
+        str | None,
+        typer.Option(
+            "-o", "--output", help="output file; '-' for stdout [default: beside the task]"
+        ),
     ] = None,
-    fmt: Annotated[Format, typer.Option("--format", help="csv set-points or json curves")] = Format.csv,
+    fmt: Annotated[
+        Format, typer.Option("--format", help="csv set-points or json curves")
+    ] = Format.csv,
     robot: RobotOpt = None,
     rate: RateOpt = None,
     fields: Annotated[
@@ -142,14 +154,19 @@ def _fields(text: str) -> tuple[str, ...]:
     chosen = tuple(f.strip() for f in text.split(",") if f.strip())
     bad = [f for f in chosen if f not in FIELDS]
     if bad or not chosen:
-        raise TrajcError(f"--fields: unknown field {bad[0] if bad else text!r}", "choose from " + ",".join(FIELDS))
+        raise TrajcError(
+            f"--fields: unknown field {bad[0] if bad else text!r}",
+            "choose from " + ",".join(FIELDS),
+        )
     if "position" not in chosen:
         chosen = ("position",) + chosen
     return tuple(f for f in FIELDS if f in chosen)
 
 
 @app.command()
-def check(task: TaskArg, robot: RobotOpt = None, rate: RateOpt = None, debug: DebugOpt = False) -> None:
+def check(
+    task: TaskArg, robot: RobotOpt = None, rate: RateOpt = None, debug: DebugOpt = False
+) -> None:
     """Validate TASK and print the limit report; writes nothing.
 
     Example: trajc check examples/panda_inspect.yaml
@@ -167,8 +184,8 @@ def check(task: TaskArg, robot: RobotOpt = None, rate: RateOpt = None, debug: De
 @app.command()
 def info(
     urdf: Annotated[Path, typer.Argument(help="URDF file", show_default=False)],
-    base: Annotated[Optional[str], typer.Option(help="base link [default: the URDF root]")] = None,
-    tool: Annotated[Optional[str], typer.Option(help="tool link [default: deepest leaf]")] = None,
+    base: Annotated[str | None, typer.Option(help="base link [default: the URDF root]")] = None,
+    tool: Annotated[str | None, typer.Option(help="tool link [default: deepest leaf]")] = None,
     debug: DebugOpt = False,
 ) -> None:
     """Print the chain, joints and limits of a URDF.
@@ -218,5 +235,3 @@ def plot(
 
 def main() -> None:
     app()
-
-

@@ -20,9 +20,7 @@ class Compiled:
 
     def units(self) -> dict[str, str]:
         """Position unit per joint (rad or m)."""
-        return {
-            n: "rad" if self.robot.joint(n).is_angular else "m" for n in self.robot.actuated
-        }
+        return {n: "rad" if self.robot.joint(n).is_angular else "m" for n in self.robot.actuated}
 
 
 def read_task(path: Path, robot_path: Path | None = None, rate: float | None = None) -> task.Task:
@@ -39,7 +37,9 @@ def read_task(path: Path, robot_path: Path | None = None, rate: float | None = N
 def load_robot(t: task.Task) -> robot.Robot:
     """The task's robot, with its base and tool link; chain errors point at the task."""
     if t.robot is None:
-        raise TaskError(Span(str(t.path), 1, 1), "no robot given", "add 'robot: PATH' or pass --robot")
+        raise TaskError(
+            Span(str(t.path), 1, 1), "no robot given", "add 'robot: PATH' or pass --robot"
+        )
     if not t.robot.is_file():
         raise TaskError(t.robot_span, f"robot file {t.robot} not found")
     urdf = robot.load(t.robot)
@@ -49,7 +49,9 @@ def load_robot(t: task.Task) -> robot.Robot:
         return robot.select_chain(urdf, base, tool)
     except TrajcError as exc:
         # point at the task line that chose the link the message is about
-        named = [n for n in (t.base, t.tool_link) if n is not None and f"'{n.value}'" in exc.message]
+        named = [
+            n for n in (t.base, t.tool_link) if n is not None and f"'{n.value}'" in exc.message
+        ]
         if not named:
             raise
         raise TaskError(named[0].span, exc.message, exc.hint) from None

@@ -137,9 +137,7 @@ class Text(Decl):
             raise TaskError(span, f"expected a string, got {_kind(node)}")
         if self.choices and node.value not in self.choices:
             near = _nearest(node.value, self.choices)
-            raise TaskError(
-                span, f"{node.value!r} is not one of {', '.join(self.choices)}", near
-            )
+            raise TaskError(span, f"{node.value!r} is not one of {', '.join(self.choices)}", near)
         return Node(node.value, span)
 
     def schema(self) -> dict[str, Any]:

@@ -19,8 +19,14 @@ def build(plan: Plan) -> Trajectory:
     curve = split_at(concat([_lower_run(plan, run) for run in plan.runs]), plan.times)
     segments = tuple(
         SegmentInfo(
-            s.index, s.start, s.end, float(plan.times[s.index]), float(plan.times[s.index + 1]),
-            s.space, s.scheme, s.span,
+            s.index,
+            s.start,
+            s.end,
+            float(plan.times[s.index]),
+            float(plan.times[s.index + 1]),
+            s.space,
+            s.scheme,
+            s.span,
         )
         for s in plan.segments
     )
@@ -53,5 +59,3 @@ def _lspb_error(plan: Plan, run: Run, exc: LspbInfeasible) -> TaskError:
         f"of {joint} leaves no time for the linear phase",
         hint,
     )
-
-

@@ -11,6 +11,7 @@ Evaluation is right-continuous at a break (the later piece is used), except at t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 from math import comb
 
 import numpy as np
@@ -115,9 +116,7 @@ def merge_joints(parts: list[Piecewise]) -> Piecewise:
     for p in parts:
         idx = np.searchsorted(p.breaks, starts, side="right") - 1
         idx = np.clip(idx, 0, len(p.breaks) - 2)
-        blocks.append(
-            np.stack([shift(p.coeffs[i], s - p.breaks[i]) for i, s in zip(idx, starts)])
-        )
+        blocks.append(np.stack([shift(p.coeffs[i], s - p.breaks[i]) for i, s in zip(idx, starts)]))
     return Piecewise(breaks, np.concatenate(blocks, axis=1))
 
 
@@ -125,7 +124,7 @@ def concat(parts: list[Piecewise]) -> Piecewise:
     """Join curves end to start in time; each must begin where the previous one ends."""
     degree = max(p.degree for p in parts)
     parts = [p.with_degree(degree) for p in parts]
-    for a, b in zip(parts, parts[1:]):
+    for a, b in pairwise(parts):
         if a.breaks[-1] != b.breaks[0]:
             raise ValueError(f"curves do not meet: {a.breaks[-1]} != {b.breaks[0]}")
     breaks = np.concatenate([parts[0].breaks] + [p.breaks[1:] for p in parts[1:]])

@@ -81,8 +81,11 @@ class Plan:
     def run_input(self, run: Run) -> RunInput:
         s = slice(run.first, run.last + 1)
         return RunInput(
-            self.times[s], self.positions[s], self.velocities[s],
-            self.accelerations[s], self.blend[s],
+            self.times[s],
+            self.positions[s],
+            self.velocities[s],
+            self.accelerations[s],
+            self.blend[s],
         )
 
 
@@ -114,8 +117,17 @@ def resolve(task: Task, robot: Robot) -> Plan:
     for run in runs:
         _check_run(run, wps, velocities, accels, blend)
     return Plan(
-        robot, task.rate, names, readonly(_times(wps)), readonly(positions),
-        readonly(velocities), readonly(accels), readonly(blend), segments, runs, limits,
+        robot,
+        task.rate,
+        names,
+        readonly(_times(wps)),
+        readonly(positions),
+        readonly(velocities),
+        readonly(accels),
+        readonly(blend),
+        segments,
+        runs,
+        limits,
     )
 
 
@@ -136,7 +148,9 @@ def per_joint(node: Node, robot: Robot, angular: list[bool], kind: int) -> np.nd
         unknown = [k for k in value if k not in names]
         if unknown:
             raise TaskError(
-                value[unknown[0]].span, f"unknown joint {unknown[0]!r}", "joints: " + ", ".join(names)
+                value[unknown[0]].span,
+                f"unknown joint {unknown[0]!r}",
+                "joints: " + ", ".join(names),
             )
         missing = [n for n in names if n not in value]
         if missing:
@@ -169,8 +183,7 @@ def _times(wps: tuple[Waypoint, ...]) -> np.ndarray:
             if t <= times[-1]:
                 raise TaskError(
                     wp.at.span,
-                    f"way-point '{wp.name}' at {t} s is not after the previous one "
-                    f"({times[-1]} s)",
+                    f"way-point '{wp.name}' at {t} s is not after the previous one ({times[-1]} s)",
                     "times must increase",
                 )
         else:
@@ -215,12 +228,12 @@ def _check_run(run: Run, wps, velocities, accels, blend) -> None:
                 f"'velocity' at '{wp.name}' inside a {run.scheme.value} run is set by the scheme",
                 "remove it, or change the scheme of one adjacent segment to end the run here",
             )
-        if wp.velocity is not None and not interior and run.scheme is Scheme.LSPB:
-            if np.any(velocities[point] != 0):
-                raise TaskError(
-                    wp.velocity.span,
-                    "an lspb run starts and ends at rest; a non-zero 'velocity' cannot be met",
-                )
+        at_run_end = wp.velocity is not None and not interior
+        if at_run_end and run.scheme is Scheme.LSPB and np.any(velocities[point] != 0):
+            raise TaskError(
+                wp.velocity.span,
+                "an lspb run starts and ends at rest; a non-zero 'velocity' cannot be met",
+            )
         if wp.acceleration is not None and run.scheme is not Scheme.QUINTIC:
             raise TaskError(
                 wp.acceleration.span, "'acceleration' at a way-point needs scheme 'quintic'"

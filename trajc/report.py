@@ -25,10 +25,17 @@ def table(compiled) -> str:
     for p in compiled.report.peaks:
         base = "rad" if compiled.robot.joint(p.joint).is_angular else "m"
         flag = "  VIOLATED" if p.ratio > 1 + 1e-9 else ""
-        rows.append([
-            p.joint, p.kind.value, _fmt(p.value), base + UNITS[p.kind],
-            _fmt(p.time), _fmt(p.limit), f"{p.ratio:.4f}{flag}",
-        ])
+        rows.append(
+            [
+                p.joint,
+                p.kind.value,
+                _fmt(p.value),
+                base + UNITS[p.kind],
+                _fmt(p.time),
+                _fmt(p.limit),
+                f"{p.ratio:.4f}{flag}",
+            ]
+        )
     traj = compiled.trajectory
     head = (
         f"{compiled.task.path}: {len(traj.segments)} segments, {traj.duration:.6g} s, "
@@ -48,12 +55,19 @@ def robot_table(robot: Robot) -> str:
         if j.kind == "fixed":
             rows.append([name, j.kind, "", "", "", "", note])
             continue
-        rows.append([name, j.kind, _fmt(lim.lower), _fmt(lim.upper), _fmt(lim.velocity),
-                     _fmt(lim.effort), note])
+        rows.append(
+            [
+                name,
+                j.kind,
+                _fmt(lim.lower),
+                _fmt(lim.upper),
+                _fmt(lim.velocity),
+                _fmt(lim.effort),
+                note,
+            ]
+        )
     head = (
         f"robot {robot.name}: chain {robot.base} → {robot.tool}, "
         f"{robot.n_joints} actuated joints (CSV columns in this order)"
     )
     return f"{head}\n{_grid(rows)}"
-
-

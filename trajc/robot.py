@@ -309,13 +309,16 @@ def _check_tree(where: str, joints: dict[str, Joint], links: dict[str, Inertial 
                 raise RobotError(where, f"joint '{joint.name}'", f"names unknown link '{link}'")
         if joint.child in seen_child:
             raise RobotError(
-                where, f"link '{joint.child}'",
+                where,
+                f"link '{joint.child}'",
                 f"has two parent joints ('{seen_child[joint.child]}', '{joint.name}')",
             )
         seen_child[joint.child] = joint.name
         if joint.mimic and joint.mimic.leader not in joints:
             raise RobotError(
-                where, f"joint '{joint.name}' <mimic>", f"follows unknown joint '{joint.mimic.leader}'"
+                where,
+                f"joint '{joint.name}' <mimic>",
+                f"follows unknown joint '{joint.mimic.leader}'",
             )
     roots = [link for link in links if link not in seen_child]
     if len(roots) != 1:
@@ -352,7 +355,8 @@ def select_chain(urdf: Urdf, base: str | None = None, tool: str | None = None) -
         mimic = urdf.joints[name].mimic
         if mimic is not None and mimic.leader not in actuated:
             raise RobotError(
-                urdf.path, f"joint '{name}' <mimic>",
+                urdf.path,
+                f"joint '{name}' <mimic>",
                 f"follows '{mimic.leader}', which is not an independent joint of the chain",
             )
     return Robot(urdf, base, tool, tuple(chain), actuated)
@@ -374,7 +378,9 @@ def _deepest_leaf(urdf: Urdf, base: str) -> str:
     candidates = sorted(leaf for leaf in leaves if depth[leaf] == deepest)
     if len(candidates) > 1:
         raise RobotError(
-            urdf.path, "", f"the tool link is ambiguous: {', '.join(candidates)}",
+            urdf.path,
+            "",
+            f"the tool link is ambiguous: {', '.join(candidates)}",
             "choose one with 'tool: {link: NAME}' in the task",
         )
     return candidates[0]

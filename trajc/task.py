@@ -125,9 +125,7 @@ def parse(text: str, path: Path) -> Task:
     file = str(path)
     doc = TASK.load(compose(text, file), file).value
     defaults = doc["defaults"].value if "defaults" in doc else {}
-    waypoints = tuple(
-        _waypoint(i, node, defaults) for i, node in enumerate(doc["waypoints"].value)
-    )
+    waypoints = tuple(_waypoint(i, node, defaults) for i, node in enumerate(doc["waypoints"].value))
     _check_names(waypoints)
     robot = doc.get("robot")
     limits = doc["limits"].value if "limits" in doc else {}

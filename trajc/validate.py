@@ -10,7 +10,7 @@ from enum import Enum
 import numpy as np
 
 from trajc.errors import Span
-from trajc.piecewise import derivative, horner
+from trajc.piecewise import derivative
 from trajc.plan import Limits
 from trajc.trajectory import Trajectory
 
@@ -101,8 +101,11 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     lo_v = np.where(inside, values, np.inf)
     hi_v = np.where(inside, values, -np.inf)
     lo_i, hi_i = np.argmin(lo_v, axis=-1), np.argmax(hi_v, axis=-1)
-    pick = lambda a, i: np.take_along_axis(a, i[..., None], axis=-1)[..., 0]  # noqa: E731
-    return Extremes(pick(lo_v, lo_i), pick(tau, lo_i), pick(hi_v, hi_i), pick(tau, hi_i))
+    return Extremes(_pick(lo_v, lo_i), _pick(tau, lo_i), _pick(hi_v, hi_i), _pick(tau, hi_i))
+
+
+def _pick(values: np.ndarray, index: np.ndarray) -> np.ndarray:
+    return np.take_along_axis(values, index[..., None], axis=-1)[..., 0]
 
 
 def _real_roots(polys: np.ndarray) -> np.ndarray:
@@ -174,10 +177,12 @@ def _violations(traj, kind, joint, ext: Extremes, j, starts, lower, upper) -> li
     under = ext.lo[:, j] < lower - _REL * abs(lower) - _ABS
     for seg in traj.segments:
         pieces = np.array(traj.piece_range(seg))
-        excess = np.concatenate([
-            np.where(over[pieces], ext.hi[pieces, j] - upper, -np.inf),
-            np.where(under[pieces], lower - ext.lo[pieces, j], -np.inf),
-        ])
+        excess = np.concatenate(
+            [
+                np.where(over[pieces], ext.hi[pieces, j] - upper, -np.inf),
+                np.where(under[pieces], lower - ext.lo[pieces, j], -np.inf),
+            ]
+        )
         if not np.isfinite(excess.max()):
             continue
         k = int(np.argmax(excess))
@@ -186,8 +191,17 @@ def _violations(traj, kind, joint, ext: Extremes, j, starts, lower, upper) -> li
         value = ext.hi[i, j] if high else ext.lo[i, j]
         tau = ext.hi_tau[i, j] if high else ext.lo_tau[i, j]
         limit = upper if high else lower
-        out.append(Violation(
-            kind, seg.index, seg.start, seg.end, float(starts[i] + tau), joint,
-            float(value), float(abs(limit) if kind is not LimitKind.POSITION else limit), seg.span,
-        ))
+        out.append(
+            Violation(
+                kind,
+                seg.index,
+                seg.start,
+                seg.end,
+                float(starts[i] + tau),
+                joint,
+                float(value),
+                float(abs(limit) if kind is not LimitKind.POSITION else limit),
+                seg.span,
+            )
+        )
     return out

@@ -68,18 +68,29 @@ def curves(traj: Trajectory, rate: float, units: dict[str, str]) -> dict:
             q, v = curve.sample(ends, 0), curve.sample(ends, 1)
             # the end of a piece is the left limit: evaluate its own polynomial there
             q[1], v[1] = _own_end(curve.coeffs[i], t1 - t0)
-            pieces.append({
-                "t0": float(t0),
-                "dt": float(t1 - t0),
-                "q0": q[0].tolist(), "q1": q[1].tolist(),
-                "v0": v[0].tolist(), "v1": v[1].tolist(),
-                "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
-            })
-        segments.append({
-            "index": seg.index + 1, "from": seg.start, "to": seg.end,
-            "space": seg.space, "scheme": seg.scheme.value,
-            "t0": seg.t0, "duration": seg.t1 - seg.t0, "pieces": pieces,
-        })
+            pieces.append(
+                {
+                    "t0": float(t0),
+                    "dt": float(t1 - t0),
+                    "q0": q[0].tolist(),
+                    "q1": q[1].tolist(),
+                    "v0": v[0].tolist(),
+                    "v1": v[1].tolist(),
+                    "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
+                }
+            )
+        segments.append(
+            {
+                "index": seg.index + 1,
+                "from": seg.start,
+                "to": seg.end,
+                "space": seg.space,
+                "scheme": seg.scheme.value,
+                "t0": seg.t0,
+                "duration": seg.t1 - seg.t0,
+                "pieces": pieces,
+            }
+        )
     return {
         "format": CURVES_FORMAT,
         "version": CURVES_VERSION,

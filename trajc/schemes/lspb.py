@@ -151,6 +151,7 @@ def _close(breaks: np.ndarray, times: np.ndarray) -> np.ndarray:
 def min_feasible_acceleration(times: np.ndarray, q: np.ndarray, acc: float) -> float:
     """Smallest uniform |θ̈| ≥ acc for which this joint's run is feasible (bisection)."""
     lo, hi = acc, acc
+
     def fits(a: float) -> bool:
         return infeasible_segment(joint_blends(times, q, np.full(len(q), a))) is None
 
