@@ -30,7 +30,8 @@ def plot_trajectory(compiled, output: Path) -> None:
     times = compiled.plan.times
     for order in range(3):
         values = traj.sample(t, order)
-        at_wp = traj.sample(times, order)
+        # positions: the way-points as written (LSPB approaches its vias without passing them)
+        at_wp = compiled.plan.positions if order == 0 else traj.sample(times, order)
         for j, joint in enumerate(traj.joints):
             ax = axes[order, j]
             ax.plot(t, values[:, j], lw=1.2)
@@ -53,7 +54,7 @@ def plot_trajectory(compiled, output: Path) -> None:
 def _shade(ax, values: np.ndarray, lower: float, upper: float) -> None:
     """Shade the forbidden region beyond each finite limit; keep the data in view."""
     lo, hi = float(np.min(values)), float(np.max(values))
-    span = max(hi - lo, 1e-9)
+    span = max(hi - lo, 0.05 * max(1.0, abs(hi)))  # a constant signal still gets an axis
     view_lo, view_hi = lo - 0.15 * span, hi + 0.15 * span
     if np.isfinite(upper):
         view_hi = max(view_hi, upper + 0.05 * span) if upper - hi < 0.5 * span else view_hi
