@@ -22,5 +22,11 @@ def test_exit_code_table_in_help_comes_from_the_enum():
 
 
 def test_limit_kinds_and_curves_format():
-    assert [k.value for k in LimitKind] == ["position", "velocity", "acceleration"]
+    assert [k.value for k in LimitKind] == [
+        "position",
+        "velocity",
+        "acceleration",
+        "jerk",
+        "effort",
+    ]
     assert (CURVES_FORMAT, CURVES_VERSION) == ("trajc-curves", 1)

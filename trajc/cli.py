@@ -88,10 +88,12 @@ def _report(compiled, allow: bool) -> bool:
     level = "warning" if allow else "error"
     for v in compiled.report.violations:
         angular = compiled.robot.joint(v.joint).is_angular
+        _error(f"{v.span or compiled.task.path}: {level}: {v.message(angular)}")
+    for r in compiled.report.retimed:
         _error(
-            v.message(angular).replace(": segment", f": {level}: segment", 1)
-            if v.span
-            else f"trajc: {level}: {v.message(angular)}"
+            f"{compiled.task.path}: note: retimed segments {r.segments[0] + 1}–{r.segments[-1] + 1} "
+            f"'{r.start}'→'{r.end}' from {r.before:.6g} s to {r.after:.6g} s "
+            f"(bound by {r.joint} {r.kind.value})"
         )
     for note in compiled.report.notes:
         _error(f"{compiled.task.path}: note: {note}")

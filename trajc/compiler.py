@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from trajc import lowering, plan, robot, task, validate
+import numpy as np
+
+from trajc import dynamics, lowering, plan, retime, robot, task, validate
 from trajc.errors import Span, TaskError, TrajcError
 from trajc.sampling import hold_time
 
@@ -17,13 +19,23 @@ class Compiled:
     plan: plan.Plan
     trajectory: lowering.Trajectory
     report: validate.Report
+    model: dynamics.Model
 
     def units(self) -> dict[str, str]:
         """Position unit per joint (rad or m)."""
         return {n: "rad" if self.robot.joint(n).is_angular else "m" for n in self.robot.actuated}
 
+    def torques(self, t: np.ndarray) -> np.ndarray:
+        """Joint torques (len(t), n_joints) N·m or N at times t."""
+        return validate.torques(self.trajectory, t, self.inverse_dynamics)
 
-def read_task(path: Path, robot_path: Path | None = None, rate: float | None = None) -> task.Task:
+    def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        return dynamics.rnea(self.model, q, qd, qdd)
+
+
+def read_task(
+    path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
+) -> task.Task:
     """Parse a task file and apply the command-line overrides."""
     try:
         text = path.read_text(encoding="utf-8")
@@ -31,7 +43,7 @@ def read_task(path: Path, robot_path: Path | None = None, rate: float | None = N
         raise TrajcError(f"cannot read task file {path}: {exc.strerror}") from None
     except UnicodeDecodeError:
         raise TaskError(Span(str(path)), "the task file is not UTF-8 text") from None
-    return task.with_overrides(task.parse(text, path), robot_path, rate)
+    return task.with_overrides(task.parse(text, path), robot_path, rate, retime)
 
 
 def load_robot(t: task.Task) -> robot.Robot:
@@ -57,15 +69,91 @@ def load_robot(t: task.Task) -> robot.Robot:
         raise TaskError(named[0].span, exc.message, exc.hint) from None
 
 
-def compile_task(path: Path, robot_path: Path | None = None, rate: float | None = None) -> Compiled:
+def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
+    """The chain's rigid-body model with the task's payload and gravity."""
+    payload = None
+    if t.payload is not None:
+        ixx, iyy, izz, ixy, ixz, iyz = t.payload.inertia
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        payload = dynamics.Body(t.payload.mass, np.array(t.payload.com), inertia)
+    gravity = None if t.gravity is None else np.array(t.gravity)
+    return dynamics.model(r, payload, gravity)
+
+
+def compile_task(
+    path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
+) -> Compiled:
     """Run every stage; raises TrajcError for bad input, returns a Report for limit checks."""
-    t = read_task(path, robot_path, rate)
+    t = read_task(path, robot_path, rate, retime)
     r = load_robot(t)
+    model = dynamic_model(t, r)
     p = plan.resolve(t, r)
     traj = lowering.build(p)
-    report = validate.check(traj, p.limits)
+    retimed: tuple[validate.Retiming, ...] = ()
+    if any(run.retime for run in p.runs):
+        p, retimed = retime_plan(p, traj, model)
+        traj = lowering.build(p) if retimed else traj
+    report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
+    report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
     held = hold_time(traj.duration, p.rate)
     if held > 0:
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"
-        report = replace(report, notes=report.notes + (note,))
-    return Compiled(t, r, p, traj, report)
+        report = replace(report, notes=(*report.notes, note))
+    return Compiled(t, r, p, traj, report, model)
+
+
+def retime_plan(p: plan.Plan, traj, model) -> tuple[plan.Plan, tuple[validate.Retiming, ...]]:
+    return retime.apply(p, traj, model)
+
+
+def _inverse_dynamics(model: dynamics.Model, p: plan.Plan):
+    if not np.any(np.isfinite(p.limits.effort)):
+        return None  # no effort limits: nothing to check torques against
+
+    def inverse(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        return dynamics.rnea(model, q, qd, qdd)
+
+    return inverse
+
+
+_TIMED = (
+    validate.LimitKind.VELOCITY,
+    validate.LimitKind.ACCELERATION,
+    validate.LimitKind.JERK,
+    validate.LimitKind.EFFORT,
+)
+
+
+def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
+    """Say what to do: the least duration of the violating run that would satisfy its limits,
+    or that no timing can (static torque above the limit)."""
+    if not report.violations:
+        return report.violations
+    cache: dict[int, retime.Stretch] = {}
+    out = []
+    for v in report.violations:
+        if v.kind not in _TIMED:
+            out.append(
+                replace(v, hint="position limits do not depend on timing; move the way-point")
+            )
+            continue
+        index = p.runs.index(p.run_of(v.segment))
+        if index not in cache:
+            cache[index] = retime.run_stretch(traj, p, p.runs[index], model)
+        s = cache[index]
+        run = p.runs[index]
+        first, last = p.segments[run.first], p.segments[run.last - 1]
+        if s.static_infeasible is not None:
+            joint, time = s.static_infeasible
+            hint = (
+                f"the static (gravity and friction) torque of {joint} at t={time:.6g} s alone "
+                "exceeds its limit: no timing can satisfy it; reduce the payload or change the path"
+            )
+        else:
+            before = float(p.times[run.last] - p.times[run.first])
+            hint = (
+                f"stretch '{first.start}'→'{last.end}' from {before:.6g} s to ≥ "
+                f"{before * s.factor:.6g} s (×{s.factor:.4g}), or set 'retime: on'"
+            )
+        out.append(replace(v, hint=hint))
+    return tuple(out)

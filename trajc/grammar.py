@@ -29,6 +29,8 @@ UNITS: Mapping[str, Mapping[str, float]] = {
     "linear_velocity": {"m/s": 1.0, "mm/s": 1e-3},
     "angular_acceleration": {"rad/s^2": 1.0, "deg/s^2": math.pi / 180},
     "linear_acceleration": {"m/s^2": 1.0, "mm/s^2": 1e-3},
+    "angular_jerk": {"rad/s^3": 1.0, "deg/s^3": math.pi / 180},
+    "linear_jerk": {"m/s^3": 1.0, "mm/s^3": 1e-3},
 }
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z][A-Za-z/^0-9]*)\s*$")
@@ -147,9 +149,29 @@ class Text(Decl):
 
 
 @dataclass(frozen=True)
+class Switch(Decl):
+    """on/off (YAML 1.1 also reads true/false, yes/no as booleans). Loads to bool."""
+
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str) -> Node:
+        span = span_of(node, file)
+        if isinstance(node, yaml.ScalarNode):
+            if node.tag == "tag:yaml.org,2002:bool":
+                return Node(bool(yaml.safe_load(node.value)), span)
+            if node.value in ("on", "off"):
+                return Node(node.value == "on", span)
+        raise TaskError(span, f"expected on or off, got {_kind(node)}")
+
+    def schema(self) -> dict[str, Any]:
+        return self._describe({"anyOf": [{"type": "boolean"}, {"enum": ["on", "off"]}]})
+
+
+@dataclass(frozen=True)
 class ListOf(Decl):
     item: Decl
     min_items: int = 0
+    max_items: int | None = None
     doc: str = ""
 
     def load(self, node: yaml.Node, file: str) -> Node:
@@ -158,12 +180,16 @@ class ListOf(Decl):
             raise TaskError(span, f"expected a list, got {_kind(node)}")
         if len(node.value) < self.min_items:
             raise TaskError(span, f"expected at least {self.min_items} entries")
+        if self.max_items is not None and len(node.value) > self.max_items:
+            raise TaskError(span, f"expected at most {self.max_items} entries")
         return Node([self.item.load(n, file) for n in node.value], span)
 
     def schema(self) -> dict[str, Any]:
         out: dict[str, Any] = {"type": "array", "items": self.item.schema()}
         if self.min_items:
             out["minItems"] = self.min_items
+        if self.max_items is not None:
+            out["maxItems"] = self.max_items
         return self._describe(out)
 
 

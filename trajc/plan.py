@@ -8,7 +8,7 @@ output never jumps by 2π.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -16,12 +16,13 @@ from trajc._frozen import readonly
 from trajc.errors import Span, TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
+from trajc.sampling import TIME_TOLERANCE_S
 from trajc.schemes import RunInput, Scheme
 from trajc.task import Task, Waypoint
 
-_FAMILY = {
-    True: ("angle", "angular_velocity", "angular_acceleration"),
-    False: ("length", "linear_velocity", "linear_acceleration"),
+_FAMILY = {  # unit family of a joint value by (angular?, derivative order)
+    True: ("angle", "angular_velocity", "angular_acceleration", "angular_jerk"),
+    False: ("length", "linear_velocity", "linear_acceleration", "linear_jerk"),
 }
 
 
@@ -33,10 +34,11 @@ class Limits:
     upper: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    jerk: np.ndarray
     effort: np.ndarray
 
     def __post_init__(self) -> None:
-        for name in ("lower", "upper", "velocity", "acceleration", "effort"):
+        for name in ("lower", "upper", "velocity", "acceleration", "jerk", "effort"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
 
 
@@ -50,15 +52,22 @@ class PlannedSegment:
     space: str
     scheme: Scheme
     span: Span
+    at_span: Span | None = None  # set when the target way-point's time is absolute (`at:`)
+    retime: bool = False
 
 
 @dataclass(frozen=True, slots=True)
 class Run:
-    """Consecutive segments with one scheme: points first..last (inclusive)."""
+    """Consecutive segments with one scheme: points first..last (inclusive).
+
+    scale: the run's time is stretched by this factor (retiming); velocities at its points
+    scale by 1/scale, accelerations (and LSPB blends) by 1/scale², so the path is the same."""
 
     scheme: Scheme
     first: int
     last: int
+    retime: bool = False
+    scale: float = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,13 +89,37 @@ class Plan:
 
     def run_input(self, run: Run) -> RunInput:
         s = slice(run.first, run.last + 1)
+        k = run.scale
         return RunInput(
             self.times[s],
             self.positions[s],
-            self.velocities[s],
-            self.accelerations[s],
-            self.blend[s],
+            self.velocities[s] / k,
+            self.accelerations[s] / k**2,
+            self.blend[s] / k**2,
         )
+
+    def run_of(self, segment: int) -> Run:
+        return next(r for r in self.runs if r.first <= segment < r.last)
+
+
+def stretched(plan: Plan, scales: dict[int, float]) -> Plan:
+    """The plan with run i's durations multiplied by scales[i]; later way-points shift.
+    A way-point given an absolute time (`at:`) that would move is an error naming it."""
+    runs = tuple(replace(r, scale=r.scale * scales.get(i, 1.0)) for i, r in enumerate(plan.runs))
+    durations = np.diff(plan.times)
+    for i, run in enumerate(plan.runs):
+        durations[run.first : run.last] *= scales.get(i, 1.0)
+    times = np.concatenate([[0.0], np.cumsum(durations)])
+    for seg in plan.segments:
+        old, new = plan.times[seg.index + 1], times[seg.index + 1]
+        if seg.at_span is not None and abs(new - old) > TIME_TOLERANCE_S:
+            raise TaskError(
+                seg.at_span,
+                f"retiming moves way-point '{seg.end}' from its 'at' time {old:.6g} s "
+                f"to {new:.6g} s",
+                "give it a 'duration' instead, or lengthen the segments before it",
+            )
+    return replace(plan, times=readonly(times), runs=runs)
 
 
 def resolve(task: Task, robot: Robot) -> Plan:
@@ -110,7 +143,16 @@ def resolve(task: Task, robot: Robot) -> Plan:
     blend = np.vstack([blend[:1], blend])  # the run's first point uses its first segment's
     names = ("start",) + tuple(w.name for w in wps)
     segments = tuple(
-        PlannedSegment(i, names[i], names[i + 1], w.space, w.scheme, w.span)
+        PlannedSegment(
+            i,
+            names[i],
+            names[i + 1],
+            w.space,
+            w.scheme,
+            w.span,
+            w.at.span if w.at is not None else None,
+            w.retime,
+        )
         for i, w in enumerate(wps)
     )
     runs = _runs(segments)
@@ -198,11 +240,17 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
         if task.acceleration_limit is not None
         else np.full(robot.n_joints, np.inf)
     )
+    jerk = (
+        per_joint(task.jerk_limit, robot, angular, 3)
+        if task.jerk_limit is not None
+        else np.full(robot.n_joints, np.inf)
+    )
     return Limits(
         robot.limit_array("lower"),
         robot.limit_array("upper"),
         robot.limit_array("velocity") * task.velocity_scale,
         acc,
+        jerk,
         robot.limit_array("effort"),
     )
 
@@ -211,9 +259,17 @@ def _runs(segments: tuple[PlannedSegment, ...]) -> tuple[Run, ...]:
     runs: list[Run] = []
     for seg in segments:
         if runs and runs[-1].scheme == seg.scheme and seg.space == segments[runs[-1].first].space:
-            runs[-1] = Run(seg.scheme, runs[-1].first, seg.index + 1)
+            first = segments[runs[-1].first]
+            if seg.retime != first.retime:
+                raise TaskError(
+                    seg.span,
+                    f"'retime' of segment '{seg.start}'→'{seg.end}' differs from the rest of "
+                    f"its {seg.scheme.value} run, which is stretched as one curve",
+                    "give every segment of the run the same 'retime'",
+                )
+            runs[-1] = replace(runs[-1], last=seg.index + 1)
         else:
-            runs.append(Run(seg.scheme, seg.index, seg.index + 1))
+            runs.append(Run(seg.scheme, seg.index, seg.index + 1, seg.retime))
     return tuple(runs)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from trajc.robot import Robot
-from trajc.validate import UNITS
+from trajc.validate import unit
 
 
 def _fmt(x: float) -> str:
@@ -23,14 +23,14 @@ def table(compiled) -> str:
     """Peak of every limited quantity per joint: value, time, limit, ratio."""
     rows = [["joint", "quantity", "peak", "unit", "at t [s]", "limit", "ratio"]]
     for p in compiled.report.peaks:
-        base = "rad" if compiled.robot.joint(p.joint).is_angular else "m"
+        angular = compiled.robot.joint(p.joint).is_angular
         flag = "  VIOLATED" if p.ratio > 1 + 1e-9 else ""
         rows.append(
             [
                 p.joint,
                 p.kind.value,
                 _fmt(p.value),
-                base + UNITS[p.kind],
+                unit(p.kind, angular),
                 _fmt(p.time),
                 _fmt(p.limit),
                 f"{p.ratio:.4f}{flag}",

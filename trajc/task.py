@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from trajc.errors import Span, TaskError
-from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Text, compose
+from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
 from trajc.schemes import Scheme
 
 SPACES = ("joint",)  # "cartesian" joins when Cartesian segments land
@@ -33,7 +33,23 @@ SEGMENT_OPTIONS: dict[str, Any] = {
     "space": Text(SPACES, doc="interpolation space of the segment"),
     "scheme": Text(tuple(s.value for s in Scheme), doc="interpolation scheme of the segment"),
     "blend": BLEND,
+    "retime": Switch(doc="stretch this segment's run in time until every limit holds"),
 }
+PAYLOAD = Record(
+    {
+        "mass": Number(minimum=0, doc="kg"),
+        "com": ListOf(Number(("length",)), 3, 3, doc="centre of mass in the tool link frame, m"),
+        "inertia": Record(
+            {
+                k: Number(doc="kg·m² about the COM")
+                for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            },
+            doc="inertia about the COM, tool link axes (default: a point mass)",
+        ),
+    },
+    required=("mass",),
+    doc="payload rigidly attached to the tool link",
+)
 JOINTS = PerJoint(JOINT_POSITION, allow_scalar=False, doc="list in chain order or map by name")
 
 WAYPOINT = Record(
@@ -60,9 +76,18 @@ TASK = Record(
         "controller": Record(
             {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
         ),
+        "gravity": ListOf(
+            Number(("linear_acceleration",)), 3, 3, doc="gravity in the base frame, m/s²"
+        ),
+        "payload": PAYLOAD,
+        "retime": Switch(doc="default for every segment: stretch time until limits hold"),
         "limits": Record(
             {
                 "acceleration": PerJoint(POSITIVE_ACCELERATION, doc="joint acceleration limit"),
+                "jerk": PerJoint(
+                    Number(("angular_jerk", "linear_jerk"), exclusive_minimum=0),
+                    doc="joint jerk limit, rad/s³ or m/s³",
+                ),
                 "velocity_scale": Number(
                     exclusive_minimum=0, maximum=1, doc="fraction of the URDF velocity limit"
                 ),
@@ -93,6 +118,16 @@ class Waypoint:
     velocity: Node | None
     acceleration: Node | None
     blend_acceleration: Node | None
+    retime: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Payload:
+    """kg; com (3,) m and inertia (ixx, iyy, izz, ixy, ixz, iyz) kg·m², tool link frame."""
+
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float, float, float, float]
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,7 +141,10 @@ class Task:
     tool_link: Node | None
     rate: float
     acceleration_limit: Node | None
+    jerk_limit: Node | None
     velocity_scale: float
+    gravity: tuple[float, float, float] | None
+    payload: Payload | None
     start: Node
     waypoints: tuple[Waypoint, ...]
 
@@ -125,7 +163,10 @@ def parse(text: str, path: Path) -> Task:
     file = str(path)
     doc = TASK.load(compose(text, file), file).value
     defaults = doc["defaults"].value if "defaults" in doc else {}
-    waypoints = tuple(_waypoint(i, node, defaults) for i, node in enumerate(doc["waypoints"].value))
+    task_retime = doc["retime"].value if "retime" in doc else False
+    waypoints = tuple(
+        _waypoint(i, node, defaults, task_retime) for i, node in enumerate(doc["waypoints"].value)
+    )
     _check_names(waypoints)
     robot = doc.get("robot")
     limits = doc["limits"].value if "limits" in doc else {}
@@ -139,14 +180,22 @@ def parse(text: str, path: Path) -> Task:
         tool_link=doc["tool"].value["link"] if "tool" in doc else None,
         rate=rate.value.value if rate else DEFAULT_RATE_HZ,
         acceleration_limit=limits.get("acceleration"),
+        jerk_limit=limits.get("jerk"),
         velocity_scale=scale.value.value if scale else 1.0,
+        gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
+        payload=_payload(doc["payload"].value) if "payload" in doc else None,
         start=doc["start"].value["joints"],
         waypoints=waypoints,
     )
 
 
-def with_overrides(task: Task, robot: Path | None = None, rate: float | None = None) -> Task:
-    """Apply command-line overrides (`--robot`, `--rate`): the one place they are merged."""
+def with_overrides(
+    task: Task, robot: Path | None = None, rate: float | None = None, retime: bool = False
+) -> Task:
+    """Apply command-line overrides (`--robot`, `--rate`, `--retime`): the one place they are
+    merged."""
+    if retime:
+        task = replace(task, waypoints=tuple(replace(w, retime=True) for w in task.waypoints))
     if robot is not None:
         task = replace(task, robot=robot, robot_span=Span(str(robot)))
     if rate is not None:
@@ -156,7 +205,15 @@ def with_overrides(task: Task, robot: Path | None = None, rate: float | None = N
     return task
 
 
-def _waypoint(index: int, node: Node, defaults: dict[str, Node]) -> Waypoint:
+def _payload(fields: dict[str, Node]) -> Payload:
+    com = tuple(n.value.value for n in fields["com"].value) if "com" in fields else (0.0,) * 3
+    written = fields["inertia"].value if "inertia" in fields else {}
+    keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+    inertia = tuple(written[k].value.value if k in written else 0.0 for k in keys)
+    return Payload(fields["mass"].value.value, com, inertia)
+
+
+def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bool) -> Waypoint:
     fields = node.value
 
     def option(key: str) -> Node | None:
@@ -177,6 +234,7 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node]) -> Waypoint:
         velocity=fields.get("velocity"),
         acceleration=fields.get("acceleration"),
         blend_acceleration=blend.value["acceleration"] if blend else None,
+        retime=option("retime").value if option("retime") else task_retime,
     )
 
 

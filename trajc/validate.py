@@ -1,10 +1,16 @@
-"""Check a trajectory against joint limits, exactly: every polynomial piece is examined at its
-ends and at the real roots of its next derivative, so a limit exceeded between two set-points
-is found as surely as one exceeded at a set-point."""
+"""Check a trajectory against every joint limit.
+
+Position, velocity, acceleration and jerk are checked exactly: every polynomial piece is examined
+at its ends and at the real roots of its next derivative, so a limit exceeded between two
+set-points is found as surely as one exceeded at a set-point. Torque is not a polynomial in time;
+it is evaluated by inverse dynamics at every set-point, every break, and every time where a
+piece's velocity or acceleration peaks (where the inertial and velocity-product terms do).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
@@ -12,18 +18,38 @@ import numpy as np
 from trajc.errors import Span
 from trajc.piecewise import derivative
 from trajc.plan import Limits
+from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
+_CHUNK = 50_000  # samples per inverse-dynamics batch
+
+#: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
+InverseDynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
 class LimitKind(str, Enum):
     POSITION = "position"
     VELOCITY = "velocity"
     ACCELERATION = "acceleration"
+    JERK = "jerk"
+    EFFORT = "effort"
 
 
-UNITS = {LimitKind.POSITION: "", LimitKind.VELOCITY: "/s", LimitKind.ACCELERATION: "/s^2"}
+#: derivative order of each kinematic limit
+ORDER = {LimitKind.POSITION: 0, LimitKind.VELOCITY: 1, LimitKind.ACCELERATION: 2, LimitKind.JERK: 3}
+UNITS = {
+    LimitKind.POSITION: "",
+    LimitKind.VELOCITY: "/s",
+    LimitKind.ACCELERATION: "/s^2",
+    LimitKind.JERK: "/s^3",
+}
+
+
+def unit(kind: LimitKind, angular: bool) -> str:
+    if kind is LimitKind.EFFORT:
+        return "N·m" if angular else "N"
+    return ("rad" if angular else "m") + UNITS[kind]
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,15 +65,16 @@ class Violation:
     value: float
     limit: float
     span: Span | None
+    hint: str = ""
 
     def message(self, angular: bool) -> str:
-        unit = ("rad" if angular else "m") + UNITS[self.kind]
-        where = f"{self.span}: " if self.span else ""
-        return (
-            f"{where}segment {self.segment + 1} '{self.start}'→'{self.end}': {self.joint} "
-            f"{self.kind.value} {self.value:.6g} {unit} at t={self.time:.6g} s exceeds "
-            f"the limit {self.limit:.6g} {unit}"
+        u = unit(self.kind, angular)
+        text = (
+            f"segment {self.segment + 1} '{self.start}'→'{self.end}': {self.joint} "
+            f"{self.kind.value} {self.value:.6g} {u} at t={self.time:.6g} s exceeds "
+            f"the limit {self.limit:.6g} {u}"
         )
+        return f"{text}; {self.hint}" if self.hint else text
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,10 +91,29 @@ class Peak:
 
 
 @dataclass(frozen=True, slots=True)
+class Retiming:
+    """One run stretched in time: its segments, durations before and after (s), and the
+    limit that bound the stretch."""
+
+    segments: tuple[int, ...]
+    start: str
+    end: str
+    before: float
+    after: float
+    kind: LimitKind
+    joint: str
+
+
+@dataclass(frozen=True, slots=True)
 class Report:
+    """peaks: per limit and joint; violations: time order; segment_effort: per segment the
+    peak |torque| of each joint (empty when torques were not computed)."""
+
     peaks: tuple[Peak, ...]
     violations: tuple[Violation, ...]
     notes: tuple[str, ...] = ()
+    segment_effort: tuple[tuple[float, ...], ...] = ()
+    retimed: tuple[Retiming, ...] = field(default=())
 
     @property
     def ok(self) -> bool:
@@ -76,16 +122,19 @@ class Report:
 
 @dataclass(frozen=True, slots=True)
 class Extremes:
-    """Per piece and joint: the min and max of a derivative and where they occur (local τ)."""
+    """For each of m intervals (pieces, or single samples) and joint: the min and max of a
+    quantity and the absolute times where they occur; owner: the segment of each interval."""
 
     lo: np.ndarray
-    lo_tau: np.ndarray
+    lo_t: np.ndarray
     hi: np.ndarray
-    hi_tau: np.ndarray
+    hi_t: np.ndarray
+    owner: np.ndarray
 
 
 def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
-    """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1)."""
+    """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1).
+    Times are local (τ); owner is left empty (see `kinematic_extremes`)."""
     f = derivative(coeffs, order)
     df = derivative(coeffs, order + 1)
     m, nj, width = coeffs.shape
@@ -101,7 +150,9 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     lo_v = np.where(inside, values, np.inf)
     hi_v = np.where(inside, values, -np.inf)
     lo_i, hi_i = np.argmin(lo_v, axis=-1), np.argmax(hi_v, axis=-1)
-    return Extremes(_pick(lo_v, lo_i), _pick(tau, lo_i), _pick(hi_v, hi_i), _pick(tau, hi_i))
+    return Extremes(
+        _pick(lo_v, lo_i), _pick(tau, lo_i), _pick(hi_v, hi_i), _pick(tau, hi_i), np.empty(0)
+    )
 
 
 def _pick(values: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -130,29 +181,92 @@ def _real_roots(polys: np.ndarray) -> np.ndarray:
     return out
 
 
-def check(traj: Trajectory, limits: Limits) -> Report:
-    """Every limit on every piece; one Violation per (limit, joint, segment) at its worst."""
+def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
+    """Segment index of each time (right-continuous; the end belongs to the last segment)."""
+    starts = np.array([s.t0 for s in traj.segments])
+    return np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+
+
+def kinematic_extremes(traj: Trajectory, order: int) -> Extremes:
+    """Exact per-piece extremes of derivative `order`, in absolute time, with owners."""
     curve = traj.curve
-    durations = curve.durations
-    starts = curve.breaks[:-1]
-    peaks: list[Peak] = []
-    violations: list[Violation] = []
+    ext = piece_extremes(curve.coeffs, curve.durations, order)
+    starts = curve.breaks[:-1, None]
+    return Extremes(
+        ext.lo, ext.lo_t + starts, ext.hi, ext.hi_t + starts, _owner(traj, starts[:, 0])
+    )
+
+
+def effort_times(traj: Trajectory, rate: float) -> np.ndarray:
+    """Set-points, breaks, and the times of every piece's velocity and acceleration extremes."""
+    extra = [traj.curve.breaks]
+    for order in (1, 2):
+        ext = kinematic_extremes(traj, order)
+        extra += [ext.lo_t.ravel(), ext.hi_t.ravel()]
+    t = np.concatenate([grid(traj.duration, rate)] + extra)
+    return np.unique(np.clip(t, 0.0, traj.duration))
+
+
+def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
+    """Joint torques (len(t), n_joints) along the trajectory, in batches."""
+    out = np.empty((len(t), len(traj.joints)))
+    for s in range(0, len(t), _CHUNK):
+        chunk = t[s : s + _CHUNK]
+        q, qd, qdd = (traj.sample(chunk, k) for k in range(3))
+        out[s : s + _CHUNK] = inverse_dynamics(q, qd, qdd)
+    return out
+
+
+def effort_extremes(traj: Trajectory, t: np.ndarray, tau: np.ndarray) -> Extremes:
+    """Samples as zero-length intervals."""
+    times = np.broadcast_to(t[:, None], tau.shape)
+    return Extremes(tau, times, tau, times, _owner(traj, t))
+
+
+def check(
+    traj: Trajectory,
+    limits: Limits,
+    inverse_dynamics: InverseDynamics | None = None,
+    rate: float = 1000.0,
+) -> Report:
+    """Every limit; one Violation per (limit, joint, segment) at its worst. Torques need
+    `inverse_dynamics` and are sampled at `rate` plus the kinematic extremes."""
     bounds = {
         LimitKind.POSITION: (limits.lower, limits.upper),
         LimitKind.VELOCITY: (-limits.velocity, limits.velocity),
         LimitKind.ACCELERATION: (-limits.acceleration, limits.acceleration),
+        LimitKind.JERK: (-limits.jerk, limits.jerk),
+        LimitKind.EFFORT: (-limits.effort, limits.effort),
     }
-    for order, kind in enumerate(LimitKind):
-        ext = piece_extremes(curve.coeffs, durations, order)
+    extremes = {kind: kinematic_extremes(traj, order) for kind, order in ORDER.items()}
+    segment_effort: tuple[tuple[float, ...], ...] = ()
+    if inverse_dynamics is not None:
+        t = effort_times(traj, rate)
+        tau = torques(traj, t, inverse_dynamics)
+        extremes[LimitKind.EFFORT] = effort_extremes(traj, t, tau)
+        segment_effort = _segment_peaks(traj, t, tau)
+    peaks: list[Peak] = []
+    violations: list[Violation] = []
+    for kind, ext in extremes.items():
         lower, upper = bounds[kind]
         for j, joint in enumerate(traj.joints):
-            peaks.append(_peak(kind, joint, ext, j, starts, lower[j], upper[j]))
-            violations += _violations(traj, kind, joint, ext, j, starts, lower[j], upper[j])
+            peaks.append(_peak(kind, joint, ext, j, lower[j], upper[j]))
+            violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
     violations.sort(key=lambda v: (v.time, v.joint))
-    return Report(tuple(peaks), tuple(violations))
+    return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
 
 
-def _peak(kind, joint, ext: Extremes, j, starts, lower, upper) -> Peak:
+def _segment_peaks(
+    traj: Trajectory, t: np.ndarray, tau: np.ndarray
+) -> tuple[tuple[float, ...], ...]:
+    owner = _owner(traj, t)
+    return tuple(
+        tuple(float(x) for x in np.abs(tau[owner == s.index]).max(axis=0, initial=0.0))
+        for s in traj.segments
+    )
+
+
+def _peak(kind, joint, ext: Extremes, j, lower, upper) -> Peak:
     i_hi, i_lo = int(np.argmax(ext.hi[:, j])), int(np.argmin(ext.lo[:, j]))
     hi, lo = ext.hi[i_hi, j], ext.lo[i_lo, j]
     if kind is LimitKind.POSITION and np.isfinite(upper - lower):
@@ -166,41 +280,39 @@ def _peak(kind, joint, ext: Extremes, j, starts, lower, upper) -> Peak:
         use_hi = hi >= -lo
         limit = upper
         ratio = max(hi, -lo) / upper if np.isfinite(upper) and upper > 0 else 0.0
-    i = i_hi if use_hi else i_lo
-    value, tau = (hi, ext.hi_tau[i, j]) if use_hi else (lo, ext.lo_tau[i, j])
-    return Peak(kind, joint, float(value), float(starts[i] + tau), float(limit), float(ratio))
+    value, time = (hi, ext.hi_t[i_hi, j]) if use_hi else (lo, ext.lo_t[i_lo, j])
+    return Peak(kind, joint, float(value), float(time), float(limit), float(ratio))
 
 
-def _violations(traj, kind, joint, ext: Extremes, j, starts, lower, upper) -> list[Violation]:
+def _violations(traj, kind, joint, ext: Extremes, j, lower, upper) -> list[Violation]:
+    over = ext.hi[:, j] - (upper + _REL * abs(upper) + _ABS)
+    under = (lower - _REL * abs(lower) - _ABS) - ext.lo[:, j]
     out = []
-    over = ext.hi[:, j] > upper + _REL * abs(upper) + _ABS
-    under = ext.lo[:, j] < lower - _REL * abs(lower) - _ABS
     for seg in traj.segments:
-        pieces = np.array(traj.piece_range(seg))
-        excess = np.concatenate(
-            [
-                np.where(over[pieces], ext.hi[pieces, j] - upper, -np.inf),
-                np.where(under[pieces], lower - ext.lo[pieces, j], -np.inf),
-            ]
-        )
-        if not np.isfinite(excess.max()):
+        mine = np.nonzero(ext.owner == seg.index)[0]
+        if len(mine) == 0:
             continue
-        k = int(np.argmax(excess))
-        high = k < len(pieces)
-        i = pieces[k % len(pieces)]
+        i_over, i_under = mine[np.argmax(over[mine])], mine[np.argmax(under[mine])]
+        if over[i_over] <= 0 and under[i_under] <= 0:
+            continue
+        above = ext.hi[i_over, j] - upper if over[i_over] > 0 else -np.inf
+        below = lower - ext.lo[i_under, j] if under[i_under] > 0 else -np.inf
+        high = above >= below
+        i = i_over if high else i_under
         value = ext.hi[i, j] if high else ext.lo[i, j]
-        tau = ext.hi_tau[i, j] if high else ext.lo_tau[i, j]
+        time = ext.hi_t[i, j] if high else ext.lo_t[i, j]
         limit = upper if high else lower
+        shown = limit if kind is LimitKind.POSITION else abs(limit)
         out.append(
             Violation(
                 kind,
                 seg.index,
                 seg.start,
                 seg.end,
-                float(starts[i] + tau),
+                float(time),
                 joint,
                 float(value),
-                float(abs(limit) if kind is not LimitKind.POSITION else limit),
+                float(shown),
                 seg.span,
             )
         )
