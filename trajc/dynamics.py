@@ -135,52 +135,79 @@ def rnea(
     gravity: bool = True,
     friction: bool = True,
 ) -> np.ndarray:
-    """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m."""
+    """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m.
+
+    Vectors are held component-major, (3, N), so that every step is a handful of contiguous
+    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues)."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
     values, rates, accels = robot.chain_values(q), chain_rates(robot, qd), chain_rates(robot, qdd)
     n, count = len(q), len(robot.chain)
-    w, dw = np.zeros((n, 3)), np.zeros((n, 3))
-    a = np.broadcast_to(-m.gravity if gravity else np.zeros(3), (n, 3)).copy()  # base accel
+    w, dw = np.zeros((3, n)), np.zeros((3, n))
+    base = -m.gravity if gravity else np.zeros(3)  # base acceleration stands in for gravity
+    a = np.repeat(base[:, None], n, axis=1)
     rot, pos, forces, moments = [], [], [], []
     for i, name in enumerate(robot.chain):  # outward: velocities and accelerations (6.45–6.50)
         joint = robot.joint(name)
-        pose = joint.origin @ joint_motion(joint, values[:, i])  # (n, 4, 4) child in parent
-        r, p = pose[:, :3, :3], pose[:, :3, 3]
-        rt = np.swapaxes(r, 1, 2)
-        a = _apply(rt, a + np.cross(dw, p) + np.cross(w, np.cross(w, p)))
-        w, dw = _apply(rt, w), _apply(rt, dw)
-        z = joint.axis
+        z = joint.axis[:, None]
+        r, p = _child_in_parent(joint, values[:, i])
+        a = _rt_apply(r, a + _cross(dw, p) + _cross(w, _cross(w, p)))
+        w, dw = _rt_apply(r, w), _rt_apply(r, dw)
         if joint.kind in ("revolute", "continuous"):
-            dw = dw + np.cross(w, rates[:, i, None] * z) + accels[:, i, None] * z
-            w = w + rates[:, i, None] * z
+            dw = dw + rates[:, i] * _cross(w, z) + accels[:, i] * z
+            w = w + rates[:, i] * z
         elif joint.kind == "prismatic":
-            a = a + 2 * np.cross(w, rates[:, i, None] * z) + accels[:, i, None] * z
+            a = a + 2 * rates[:, i] * _cross(w, z) + accels[:, i] * z
         body = m.bodies[i]
-        ac = a + np.cross(dw, body.com) + np.cross(w, np.cross(w, body.com))
-        iw = w @ body.inertia.T
-        forces.append(body.mass * ac)
-        moments.append(dw @ body.inertia.T + np.cross(w, iw))
+        c = body.com[:, None]
+        forces.append(body.mass * (a + _cross(dw, c) + _cross(w, _cross(w, c))))
+        moments.append(body.inertia @ dw + _cross(w, body.inertia @ w))
         rot.append(r)
         pos.append(p)
     tau = np.zeros((n, count))
-    f, nm = np.zeros((n, 3)), np.zeros((n, 3))
+    f, nm = np.zeros((3, n)), np.zeros((3, n))
     for i in range(count - 1, -1, -1):  # inward: forces and moments (6.51–6.53)
         if i + 1 < count:
-            f_child = _apply(rot[i + 1], f)
-            nm = _apply(rot[i + 1], nm) + np.cross(pos[i + 1], f_child)
-            f = f_child
-        com = m.bodies[i].com
-        nm = nm + moments[i] + np.cross(com, forces[i])
+            f = _apply(rot[i + 1], f)
+            nm = _apply(rot[i + 1], nm) + _cross(pos[i + 1], f)
+        nm = nm + moments[i] + _cross(m.bodies[i].com[:, None], forces[i])
         f = f + forces[i]
         joint = robot.joint(robot.chain[i])
-        tau[:, i] = (f if joint.kind == "prismatic" else nm) @ joint.axis
+        tau[:, i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
     return _to_actuated(robot, tau, qd if friction else None)
 
 
+def _child_in_parent(joint, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame."""
+    r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
+    n = len(value)
+    if joint.kind in ("revolute", "continuous"):
+        x, y, zz = joint.axis
+        k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
+        m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
+        r = r0[:, :, None] + m1[:, :, None] * np.sin(value) + m2[:, :, None] * (1 - np.cos(value))
+        return r, np.repeat(p0[:, None], n, axis=1)
+    r = np.repeat(r0[:, :, None], n, axis=2)
+    if joint.kind == "prismatic":
+        return r, p0[:, None] + (r0 @ joint.axis)[:, None] * value
+    return r, np.repeat(p0[:, None], n, axis=1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of (3, N) (or (3, 1)) component-major vectors."""
+    return np.stack(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def _apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Batched matrix-vector product: (n, 3, 3) @ (n, 3) → (n, 3)."""
-    return np.einsum("nij,nj->ni", r, v)
+    """R·v for rotations (3, 3, N) and vectors (3, N)."""
+    return r[:, 0] * v[0] + r[:, 1] * v[1] + r[:, 2] * v[2]
+
+
+def _rt_apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rᵀ·v for rotations (3, 3, N) and vectors (3, N)."""
+    return r[0] * v[0] + r[1] * v[1] + r[2] * v[2]
 
 
 def _to_actuated(robot: Robot, tau_chain: np.ndarray, qd: np.ndarray | None) -> np.ndarray:

@@ -22,7 +22,7 @@ from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
-_CHUNK = 50_000  # samples per inverse-dynamics batch
+_CHUNK = 10_000  # samples per inverse-dynamics batch
 
 #: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
 InverseDynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -288,11 +288,14 @@ def _violations(traj, kind, joint, ext: Extremes, j, lower, upper) -> list[Viola
     over = ext.hi[:, j] - (upper + _REL * abs(upper) + _ABS)
     under = (lower - _REL * abs(lower) - _ABS) - ext.lo[:, j]
     out = []
+    # owners are non-decreasing (intervals come in time order): one slice per segment
+    bounds = np.searchsorted(ext.owner, np.arange(len(traj.segments) + 1))
     for seg in traj.segments:
-        mine = np.nonzero(ext.owner == seg.index)[0]
-        if len(mine) == 0:
+        lo, hi = bounds[seg.index], bounds[seg.index + 1]
+        if hi == lo or (over[lo:hi].max() <= 0 and under[lo:hi].max() <= 0):
             continue
-        i_over, i_under = mine[np.argmax(over[mine])], mine[np.argmax(under[mine])]
+        i_over = lo + int(np.argmax(over[lo:hi]))
+        i_under = lo + int(np.argmax(under[lo:hi]))
         if over[i_over] <= 0 and under[i_under] <= 0:
             continue
         above = ext.hi[i_over, j] - upper if over[i_over] > 0 else -np.inf
