@@ -55,6 +55,9 @@ TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=F
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
+RetimeOpt = Annotated[
+    bool, typer.Option("--retime", help="stretch time wherever limits are exceeded (all runs)")
+]
 
 
 def _error(message: str) -> None:
@@ -90,8 +93,9 @@ def _report(compiled, allow: bool) -> bool:
         angular = compiled.robot.joint(v.joint).is_angular
         _error(f"{v.span or compiled.task.path}: {level}: {v.message(angular)}")
     for r in compiled.report.retimed:
+        first, last = r.segments[0] + 1, r.segments[-1] + 1
         _error(
-            f"{compiled.task.path}: note: retimed segments {r.segments[0] + 1}–{r.segments[-1] + 1} "
+            f"{compiled.task.path}: note: retimed segments {first}–{last} "
             f"'{r.start}'→'{r.end}' from {r.before:.6g} s to {r.after:.6g} s "
             f"(bound by {r.joint} {r.kind.value})"
         )
@@ -120,6 +124,7 @@ def compile_(
     allow_violations: Annotated[
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
     ] = False,
+    retime: RetimeOpt = False,
     debug: DebugOpt = False,
 ) -> None:
     """Compile TASK to set-points (CSV) or curves (JSON).
@@ -132,7 +137,7 @@ def compile_(
         from trajc.errors import TrajcError
 
         chosen = _fields(fields)
-        compiled = compile_task(task, robot, rate)
+        compiled = compile_task(task, robot, rate, retime)
         ok = _report(compiled, allow_violations)
         if not ok and not allow_violations:
             _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
@@ -140,9 +145,12 @@ def compile_(
         target = output or str(task.with_suffix("." + fmt.value))
         traj, plan_rate = compiled.trajectory, compiled.plan.rate
         if fmt is Format.csv:
-            chunks = writers.csv_chunks(traj, plan_rate, chosen)
+            chunks = writers.csv_chunks(traj, plan_rate, chosen, compiled.torques)
         else:
-            chunks = iter([writers.json_bytes(writers.curves(traj, plan_rate, compiled.units()))])
+            document = writers.curves(
+                traj, plan_rate, compiled.units(), compiled.report.segment_effort
+            )
+            chunks = iter([writers.json_bytes(document)])
         try:
             writers.write(target, chunks)
         except OSError as exc:
@@ -167,7 +175,11 @@ def _fields(text: str) -> tuple[str, ...]:
 
 @app.command()
 def check(
-    task: TaskArg, robot: RobotOpt = None, rate: RateOpt = None, debug: DebugOpt = False
+    task: TaskArg,
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
+    retime: RetimeOpt = False,
+    debug: DebugOpt = False,
 ) -> None:
     """Validate TASK and print the limit report; writes nothing.
 
@@ -177,7 +189,7 @@ def check(
         from trajc.compiler import compile_task
         from trajc.report import table
 
-        compiled = compile_task(task, robot, rate)
+        compiled = compile_task(task, robot, rate, retime)
         print(table(compiled))
         if not _report(compiled, allow=False):
             raise typer.Exit(ExitCode.INVALID)
@@ -220,19 +232,22 @@ def plot(
     output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
     robot: RobotOpt = None,
     rate: RateOpt = None,
+    effort: Annotated[bool, typer.Option("--effort", help="add the joint torque panel")] = False,
+    retime: RetimeOpt = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Plot position, velocity and acceleration per joint, way-points marked, limits shaded.
+    """Plot position, velocity and acceleration (and torque) per joint against time, with
+    way-points marked and limits shaded.
 
-    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png
+    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png --effort
     """
     with _guard(debug):
         from trajc.compiler import compile_task
         from trajc.plot import plot_trajectory
 
-        compiled = compile_task(task, robot, rate)
+        compiled = compile_task(task, robot, rate, retime)
         _report(compiled, allow=True)
-        plot_trajectory(compiled, output)
+        plot_trajectory(compiled, output, effort)
 
 
 def main() -> None:

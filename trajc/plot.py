@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from trajc.sampling import grid
+from trajc.validate import LimitKind, unit
 
 
-def plot_trajectory(compiled, output: Path) -> None:
+def plot_trajectory(compiled, output: Path, effort: bool = False) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -18,30 +19,32 @@ def plot_trajectory(compiled, output: Path) -> None:
 
     traj, limits = compiled.trajectory, compiled.plan.limits
     t = grid(traj.duration, max(compiled.plan.rate, 2000 / max(traj.duration, 1e-9)))
-    bounds = [
-        (limits.lower, limits.upper),
-        (-limits.velocity, limits.velocity),
-        (-limits.acceleration, limits.acceleration),
+    panels = [
+        ("position", lambda k: traj.sample(k, 0), (limits.lower, limits.upper)),
+        ("velocity", lambda k: traj.sample(k, 1), (-limits.velocity, limits.velocity)),
+        ("acceleration", lambda k: traj.sample(k, 2), (-limits.acceleration, limits.acceleration)),
     ]
-    titles = ("position", "velocity", "acceleration")
-    units = ("", "/s", "/s²")
+    if effort:
+        panels.append(("effort", compiled.torques, (-limits.effort, limits.effort)))
     n = len(traj.joints)
-    fig, axes = plt.subplots(3, n, figsize=(3.2 * n, 7.5), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(
+        len(panels), n, figsize=(3.2 * n, 2.5 * len(panels)), sharex=True, squeeze=False
+    )
     times = compiled.plan.times
-    for order in range(3):
-        values = traj.sample(t, order)
+    for row, (title, evaluate, (lower, upper)) in enumerate(panels):
+        values = evaluate(t)
         # positions: the way-points as written (LSPB approaches its vias without passing them)
-        at_wp = compiled.plan.positions if order == 0 else traj.sample(times, order)
+        at_wp = compiled.plan.positions if row == 0 else evaluate(times)
         for j, joint in enumerate(traj.joints):
-            ax = axes[order, j]
+            ax = axes[row, j]
             ax.plot(t, values[:, j], lw=1.2)
             ax.plot(times, at_wp[:, j], "o", ms=3.5, color="k")
-            _shade(ax, values[:, j], bounds[order][0][j], bounds[order][1][j])
-            base = "rad" if compiled.robot.joint(joint).is_angular else "m"
-            ax.set_ylabel(f"{titles[order]} [{base}{units[order]}]")
-            if order == 0:
+            _shade(ax, values[:, j], lower[j], upper[j])
+            kind = LimitKind(title)
+            ax.set_ylabel(f"{title} [{unit(kind, compiled.robot.joint(joint).is_angular)}]")
+            if row == 0:
                 ax.set_title(joint, fontsize=9)
-            if order == 2:
+            if row == len(panels) - 1:
                 ax.set_xlabel("time [s]")
             for tw in times:
                 ax.axvline(tw, color="0.85", lw=0.6, zorder=0)

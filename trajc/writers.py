@@ -7,7 +7,7 @@ import json
 import os
 import sys
 import tempfile
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +17,9 @@ from trajc.sampling import grid, n_periods
 from trajc.schemes import DEGREE
 from trajc.trajectory import Trajectory
 
-FIELDS = ("position", "velocity", "acceleration")
+FIELDS = ("position", "velocity", "acceleration", "effort")
+#: joint torques (len(t), n_joints) at times t, N·m or N
+Torques = Callable[[np.ndarray], np.ndarray]
 CURVES_FORMAT, CURVES_VERSION = "trajc-curves", 1
 CHUNK_ROWS = 20_000
 
@@ -29,15 +31,19 @@ def csv_header(joints: Sequence[str], fields: Sequence[str]) -> str:
     return ",".join(columns)
 
 
-def csv_chunks(traj: Trajectory, rate: float, fields: Sequence[str]) -> Iterator[bytes]:
+def csv_chunks(
+    traj: Trajectory, rate: float, fields: Sequence[str], torques: Torques | None = None
+) -> Iterator[bytes]:
     """Set-point CSV at `rate` Hz, streamed in chunks of rows, so memory stays flat however
     long the program. Numbers are shortest round-trip decimals (lossless); −0.0 is written as
-    0.0 so that output does not depend on the sign of a zero."""
+    0.0 so that output does not depend on the sign of a zero. "effort" needs `torques`."""
     yield (csv_header(traj.joints, fields) + "\n").encode()
     total = n_periods(traj.duration, rate) + 1
     for first in range(0, total, CHUNK_ROWS):
         t = grid(traj.duration, rate, first, min(first + CHUNK_ROWS, total))
-        columns = [t[:, None]] + [traj.sample(t, FIELDS.index(f)) for f in fields]
+        columns = [t[:, None]] + [
+            torques(t) if f == "effort" else traj.sample(t, FIELDS.index(f)) for f in fields
+        ]
         yield format_rows(np.hstack(columns) + 0.0)
 
 
@@ -54,9 +60,15 @@ def format_rows(block: np.ndarray) -> bytes:
     return text[2:-2].replace(b"],[", b"\n") + b"\n"
 
 
-def curves(traj: Trajectory, rate: float, units: dict[str, str]) -> dict:
+def curves(
+    traj: Trajectory,
+    rate: float,
+    units: dict[str, str],
+    segment_effort: Sequence[Sequence[float]] = (),
+) -> dict:
     """The curves document: per segment, per piece θ(k), θ(k+1), Δt, θ̇(k), θ̇(k+1) and the
-    polynomial coefficients per joint (ascending powers of local time)."""
+    polynomial coefficients per joint (ascending powers of local time); per segment the peak
+    |torque| of each joint when computed."""
     curve = traj.curve
     segments = []
     for seg in traj.segments:
@@ -79,18 +91,18 @@ def curves(traj: Trajectory, rate: float, units: dict[str, str]) -> dict:
                     "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
                 }
             )
-        segments.append(
-            {
-                "index": seg.index + 1,
-                "from": seg.start,
-                "to": seg.end,
-                "space": seg.space,
-                "scheme": seg.scheme.value,
-                "t0": seg.t0,
-                "duration": seg.t1 - seg.t0,
-                "pieces": pieces,
-            }
-        )
+        entry = {
+            "index": seg.index + 1,
+            "from": seg.start,
+            "to": seg.end,
+            "space": seg.space,
+            "scheme": seg.scheme.value,
+            "t0": seg.t0,
+            "duration": seg.t1 - seg.t0,
+        }
+        if segment_effort:
+            entry["peak_effort"] = list(segment_effort[seg.index])
+        segments.append({**entry, "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
         "version": CURVES_VERSION,

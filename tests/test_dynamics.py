@@ -1,0 +1,149 @@
+"""Inverse dynamics against an independent oracle, pinocchio, on every bundled robot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import ROBOTS
+
+from trajc import dynamics
+from trajc.robot import load_robot
+
+BUNDLED = ["planar2r", "ur5e", "panda"]
+TOL = 1e-9  # N·m
+
+
+def setup(name: str, path: Path | None = None):
+    path = path or ROBOTS / f"{name}.urdf"
+    robot = load_robot(path)
+    model = pin.buildModelFromUrdf(str(path))
+    index = [model.idx_vs[model.getJointId(n)] for n in robot.actuated]
+    return robot, model, model.createData(), index
+
+
+def states(robot, n=40, seed=3):
+    rng = np.random.default_rng(seed)
+    lo = np.maximum(robot.limit_array("lower"), -3)
+    hi = np.minimum(robot.limit_array("upper"), 3)
+    return rng.uniform(lo, hi, (n, robot.n_joints)), rng.normal(size=(2, n, robot.n_joints)) * 2
+
+
+def full(model, index, x):
+    out = np.zeros(model.nv)
+    out[index] = x
+    return out
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_rnea_matches_pinocchio(name):
+    robot, model, data, index = setup(name)
+    q, (qd, qdd) = states(robot)
+    ours = dynamics.rnea(dynamics.model(robot), q, qd, qdd)
+    for k in range(len(q)):
+        ref = pin.rnea(
+            model,
+            data,
+            full(model, index, q[k]),
+            full(model, index, qd[k]),
+            full(model, index, qdd[k]),
+        )[index]
+        assert np.abs(ours[k] - ref).max() < TOL
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_gravity_velocity_product_and_inertia_terms_separately(name):
+    robot, model, data, index = setup(name)
+    m = dynamics.model(robot)
+    q, (qd, qdd) = states(robot, seed=5)
+    zero = np.zeros_like(q)
+    gravity = dynamics.rnea(m, q, zero, zero)
+    coriolis = dynamics.rnea(m, q, qd, zero, gravity=False)
+    inertial = dynamics.rnea(m, q, zero, qdd, gravity=False)
+    terms = dynamics.torque_terms(m, q, qd, qdd)
+    for k in range(len(q)):
+        qq, vv = full(model, index, q[k]), full(model, index, qd[k])
+        g = pin.computeGeneralizedGravity(model, data, qq)[index]
+        assert np.abs(gravity[k] - g).max() < TOL
+        c = pin.nonLinearEffects(model, data, qq, vv)[index] - g
+        assert np.abs(coriolis[k] - c).max() < TOL
+        mass = pin.crba(model, data, qq)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        assert np.abs(inertial[k] - (mass @ full(model, index, qdd[k]))[index]).max() < TOL
+        assert np.abs(terms.static[k] - g).max() < TOL
+        assert np.abs(terms.inertial[k] - (c + inertial[k])).max() < TOL
+
+
+@pytest.mark.parametrize("name", ["ur5e", "panda"])
+def test_payload_changes_torques_as_the_oracle_says(name):
+    robot, model, data, index = setup(name)
+    mass, com = 3.5, np.array([0.01, -0.02, 0.08])
+    inertia = np.array([[0.02, 0.001, 0.0], [0.001, 0.03, 0.002], [0.0, 0.002, 0.01]])
+    ours_model = dynamics.model(robot, dynamics.Body(mass, com, inertia))
+    frame = model.frames[model.getFrameId(robot.tool)]
+    model.inertias[frame.parentJoint] += frame.placement.act(pin.Inertia(mass, com, inertia))
+    data = model.createData()
+    q, (qd, qdd) = states(robot, seed=8)
+    ours = dynamics.rnea(ours_model, q, qd, qdd)
+    bare = dynamics.rnea(dynamics.model(robot), q, qd, qdd)
+    assert np.abs(ours - bare).max() > 1.0  # the payload matters
+    for k in range(len(q)):
+        ref = pin.rnea(
+            model,
+            data,
+            full(model, index, q[k]),
+            full(model, index, qd[k]),
+            full(model, index, qdd[k]),
+        )[index]
+        assert np.abs(ours[k] - ref).max() < TOL
+
+
+def test_gravity_vector_is_configurable():
+    robot, model, data, index = setup("panda")
+    g = np.array([9.81, 0.0, 0.0])  # wall-mounted
+    model.gravity.linear = g
+    q, (qd, qdd) = states(robot, n=10)
+    ours = dynamics.rnea(dynamics.model(robot, gravity=g), q, qd, qdd)
+    for k in range(len(q)):
+        ref = pin.rnea(
+            model,
+            data,
+            full(model, index, q[k]),
+            full(model, index, qd[k]),
+            full(model, index, qdd[k]),
+        )[index]
+        assert np.abs(ours[k] - ref).max() < TOL
+
+
+def test_off_chain_links_and_friction(tmp_path):
+    text = (ROBOTS / "planar2r.urdf").read_text()
+    extra = (
+        '  <link name="camera"><inertial><origin xyz="0.1 0.05 0.02" rpy="0 0 0"/>'
+        '<mass value="0.8"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.003"/>'
+        "</inertial></link>\n"
+        '  <joint name="camera_mount" type="fixed"><parent link="link1"/><child link="camera"/>'
+        '<origin xyz="0.2 0 0.05" rpy="0.3 0 0"/></joint>\n</robot>'
+    )
+    path = tmp_path / "arm.urdf"
+    path.write_text(text.replace("</robot>", extra))
+    robot, model, data, _ = setup("arm", path)
+    assert robot.tool == "tip"  # the camera is off the chain
+    q, (qd, qdd) = states(robot, n=10)
+    m = dynamics.model(robot, gravity=np.array([0.0, -9.81, 0.0]))
+    model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    ours = dynamics.rnea(m, q, qd, qdd)
+    for k in range(len(q)):
+        ref = pin.rnea(model, data, q[k], qd[k], qdd[k])
+        assert np.abs(ours[k] - ref).max() < TOL
+    damped = path.read_text().replace(
+        '<joint name="joint2" type="revolute">',
+        '<joint name="joint2" type="revolute"><dynamics damping="0.7" friction="0.2"/>',
+    )
+    path.write_text(damped)
+    robot2 = load_robot(path)
+    with_friction = dynamics.rnea(dynamics.model(robot2, gravity=m.gravity), q, qd, qdd)
+    expected = ours[:, 1] + 0.7 * qd[:, 1] + 0.2 * np.sign(qd[:, 1])
+    assert np.abs(with_friction[:, 1] - expected).max() < 1e-12
+    assert np.abs(with_friction[:, 0] - ours[:, 0]).max() < 1e-12

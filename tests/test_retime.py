@@ -1,0 +1,141 @@
+"""Limit validation of jerk and effort, and automatic time rescaling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROBOTS
+from typer.testing import CliRunner
+
+from trajc.cli import ExitCode, app
+from trajc.compiler import compile_task
+from trajc.errors import TaskError
+from trajc.validate import LimitKind
+
+FAST = """\
+robot: {robots}/planar2r.urdf
+controller: {{rate: 100}}
+{extra}
+start: {{joints: [0, 0]}}
+waypoints:
+  - {{name: a, joints: [3, -1], duration: 1.0, scheme: cubic}}
+  - {{name: b, joints: [0.5, 1], duration: 0.8, scheme: cubic}}
+"""
+VERTICAL = "gravity: [0, -9.81, 0]"  # the planar arm moving in a vertical plane
+
+
+def task(write_task, extra: str = "", name: str = "t.yaml"):
+    return write_task(FAST.format(robots=ROBOTS, extra=extra), name)
+
+
+def dense_ratios(compiled) -> dict[LimitKind, float]:
+    """Largest value/limit of each timed quantity on a 20 kHz sampling."""
+    traj, limits = compiled.trajectory, compiled.plan.limits
+    t = np.linspace(0, traj.duration, int(traj.duration * 20000) + 1)
+    out = {}
+    for kind, order, limit in (
+        (LimitKind.VELOCITY, 1, limits.velocity),
+        (LimitKind.ACCELERATION, 2, limits.acceleration),
+        (LimitKind.JERK, 3, limits.jerk),
+    ):
+        out[kind] = float(np.max(np.abs(traj.sample(t, order)) / limit))
+    out[LimitKind.EFFORT] = float(np.max(np.abs(compiled.torques(t)) / limits.effort))
+    return out
+
+
+def test_velocity_bound_retime_meets_the_limit_without_needless_slowing(write_task):
+    before = compile_task(task(write_task))
+    assert {v.kind for v in before.report.violations} >= {LimitKind.VELOCITY}
+    after = compile_task(task(write_task, "retime: on"))
+    assert after.report.ok
+    ratios = dense_ratios(after)
+    assert max(ratios.values()) <= 1 + 1e-9
+    assert max(ratios.values()) >= 0.99  # the least added time, to a period of rounding
+    assert after.trajectory.duration > before.trajectory.duration
+    (record,) = after.report.retimed
+    assert record.kind is LimitKind.VELOCITY and record.joint == "joint1"
+    assert round(record.after * 100) == pytest.approx(record.after * 100, abs=1e-9)  # periods
+
+
+@pytest.mark.parametrize(
+    "extra, kind",
+    [
+        ("limits: {acceleration: 2}", LimitKind.ACCELERATION),
+        ("limits: {jerk: 5}", LimitKind.JERK),
+        (VERTICAL + "\npayload: {mass: 0.5, com: [0.05, 0, 0]}", LimitKind.EFFORT),
+    ],
+)
+def test_each_limit_can_bind_the_retime(write_task, extra, kind):
+    text = FAST.format(robots=ROBOTS, extra=extra + "\nretime: on")
+    if kind is LimitKind.EFFORT:  # short, quick moves: torque binds before velocity
+        text = text.replace("[3, -1], duration: 1.0", "[1, -0.5], duration: 0.5")
+        text = text.replace("[0.5, 1], duration: 0.8", "[0.2, 0.3], duration: 0.5")
+    compiled = compile_task(write_task(text))
+    assert compiled.report.ok, [v.message(True) for v in compiled.report.violations]
+    ratios = dense_ratios(compiled)
+    assert max(ratios.values()) <= 1 + 1e-9
+    assert ratios[kind] >= 0.99
+    assert compiled.report.retimed and compiled.report.retimed[0].kind is kind
+
+
+def test_feasible_task_is_left_untouched(write_task):
+    slow = FAST.format(robots=ROBOTS, extra="").replace("1.0, scheme", "5.0, scheme")
+    slow = slow.replace("0.8, scheme", "5.0, scheme")
+    off = write_task(slow, "off.yaml")
+    on = write_task(slow.replace("start:", "retime: on\nstart:"), "on.yaml")
+    a, b = compile_task(off), compile_task(on)
+    assert a.report.ok and not b.report.retimed
+    assert np.array_equal(a.trajectory.curve.coeffs, b.trajectory.curve.coeffs)
+
+
+def test_violation_message_gives_the_least_duration(write_task):
+    result = CliRunner().invoke(app, ["compile", str(task(write_task)), "-o", "-"])
+    assert result.exit_code == ExitCode.INVALID
+    assert "stretch 'start'→'b' from 1.8 s to ≥ " in result.stderr
+    assert "or set 'retime: on'" in result.stderr
+
+
+def test_cli_retime_flag(write_task):
+    result = CliRunner().invoke(app, ["compile", str(task(write_task)), "-o", "-", "--retime"])
+    assert result.exit_code == 0, result.stderr
+    assert "note: retimed segments 1–2 'start'→'b' from 1.8 s to " in result.stderr
+    assert "(bound by joint1 velocity)" in result.stderr
+
+
+def test_static_torque_above_the_limit_is_infeasible_at_any_speed(write_task):
+    heavy = VERTICAL + "\npayload: {mass: 10, com: [0, 0, 0]}\nretime: on"
+    result = CliRunner().invoke(app, ["compile", str(task(write_task, heavy)), "-o", "-"])
+    assert result.exit_code == ExitCode.INVALID
+    assert "effort" in result.stderr and "no timing can satisfy it" in result.stderr
+
+
+def test_retime_that_would_move_an_at_time_is_an_error(write_task):
+    text = FAST.format(robots=ROBOTS, extra="retime: on").replace(
+        "duration: 0.8, scheme: cubic}", "at: 1.8, scheme: cubic}"
+    )
+    moved = r"retiming moves way-point 'b' from its 'at' time 1\.8 s"
+    with pytest.raises(TaskError, match=moved):
+        compile_task(write_task(text))
+
+
+def test_segment_retime_must_agree_within_a_run(write_task):
+    text = FAST.format(robots=ROBOTS, extra="").replace(
+        "duration: 0.8, scheme: cubic}", "duration: 0.8, scheme: cubic, retime: on}"
+    )
+    with pytest.raises(TaskError, match="'retime' of segment 'a'→'b' differs"):
+        compile_task(write_task(text))
+
+
+def test_effort_columns_and_segment_peaks(write_task, tmp_path):
+    path = task(write_task, VERTICAL + "\nretime: on")
+    out = tmp_path / "e.csv"
+    result = CliRunner().invoke(app, ["compile", str(path), "-o", str(out), "--fields", "effort"])
+    assert result.exit_code == 0, result.stderr
+    header = out.read_text().splitlines()[0].split(",")
+    assert header == ["time", "joint1", "joint2", "joint1.effort", "joint2.effort"]
+    compiled = compile_task(path)
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert np.abs(rows[:, 3:] - compiled.torques(rows[:, 0])).max() < 1e-12
+    peaks = np.array(compiled.report.segment_effort)
+    assert peaks.shape == (2, 2) and np.all(peaks > 0)
+    assert peaks.max() == pytest.approx(np.abs(rows[:, 3:]).max(), rel=0.05)
