@@ -67,6 +67,8 @@ def test_velocity_bound_retime_meets_the_limit_without_needless_slowing(write_ta
 )
 def test_each_limit_can_bind_the_retime(write_task, extra, kind):
     text = FAST.format(robots=ROBOTS, extra=extra + "\nretime: on")
+    if kind is LimitKind.JERK:  # cubic vias step in acceleration: jerk needs a C² scheme
+        text = text.replace("scheme: cubic", "scheme: quintic")
     if kind is LimitKind.EFFORT:  # short, quick moves: torque binds before velocity
         text = text.replace("[3, -1], duration: 1.0", "[1, -0.5], duration: 0.5")
         text = text.replace("[0.5, 1], duration: 0.8", "[0.2, 0.3], duration: 0.5")
@@ -139,3 +141,10 @@ def test_effort_columns_and_segment_peaks(write_task, tmp_path):
     peaks = np.array(compiled.report.segment_effort)
     assert peaks.shape == (2, 2) and np.all(peaks > 0)
     assert peaks.max() == pytest.approx(np.abs(rows[:, 3:]).max(), rel=0.05)
+
+
+def test_acceleration_step_under_a_jerk_limit_is_reported(write_task):
+    compiled = compile_task(task(write_task, "limits: {jerk: 1000}"))
+    steps = [v for v in compiled.report.violations if v.kind is LimitKind.JERK]
+    assert steps and all(v.value == np.inf and v.time == 1.0 for v in steps)  # at via 'a'
+    assert "use a C² scheme" in steps[0].hint

@@ -132,6 +132,9 @@ def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
     cache: dict[int, retime.Stretch] = {}
     out = []
     for v in report.violations:
+        if v.hint:  # the check already knows what to do
+            out.append(v)
+            continue
         if v.kind not in _TIMED:
             out.append(
                 replace(v, hint="position limits do not depend on timing; move the way-point")

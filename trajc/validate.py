@@ -252,8 +252,44 @@ def check(
         for j, joint in enumerate(traj.joints):
             peaks.append(_peak(kind, joint, ext, j, lower[j], upper[j]))
             violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
+    violations += _acceleration_steps(traj, limits)
     violations.sort(key=lambda v: (v.time, v.joint))
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
+
+
+def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+    """With a jerk limit, a step in acceleration (LSPB blends, cubic vias, a junction between
+    runs) is an unbounded jerk that no retiming can remove: one Violation per joint and break."""
+    curve = traj.curve
+    inner = curve.breaks[1:-1]
+    if not len(inner) or not np.any(np.isfinite(limits.jerk)):
+        return []
+    tau = np.diff(curve.breaks)[:-1]
+    acc = derivative(curve.coeffs[:-1], 2)
+    left = np.einsum("mjk,mk->mj", acc, tau[:, None] ** np.arange(acc.shape[2]))
+    right = curve.sample(inner, 2)
+    step = np.abs(right - left)
+    scale = 1e-9 * (1 + np.maximum(np.abs(left), np.abs(right)))
+    out = []
+    owner = _owner(traj, inner)
+    for m, j in zip(*np.nonzero((step > scale) & np.isfinite(limits.jerk))):
+        seg = traj.segments[owner[m]]
+        out.append(
+            Violation(
+                LimitKind.JERK,
+                seg.index,
+                seg.start,
+                seg.end,
+                float(inner[m]),
+                traj.joints[j],
+                np.inf,
+                float(limits.jerk[j]),
+                seg.span,
+                f"acceleration steps by {step[m, j]:.6g} here; with a jerk limit use a C² scheme "
+                "(spline, quintic) across this point",
+            )
+        )
+    return out
 
 
 def _segment_peaks(
