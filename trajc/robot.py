@@ -16,6 +16,7 @@ import numpy as np
 
 from trajc._frozen import readonly
 from trajc.errors import RobotError
+from trajc.rotations import axis_angle_matrix, rpy_matrix
 
 ACTUATED = ("revolute", "continuous", "prismatic")
 KNOWN = (*ACTUATED, "fixed", "floating", "planar")
@@ -150,27 +151,10 @@ def joint_motion(joint: Joint, value: np.ndarray) -> np.ndarray:
     value = np.asarray(value, dtype=np.float64)
     out = np.broadcast_to(np.eye(4), value.shape + (4, 4)).copy()
     if joint.kind in ("revolute", "continuous"):
-        out[..., :3, :3] = rotation(joint.axis, value)
+        out[..., :3, :3] = axis_angle_matrix(joint.axis, value)
     elif joint.kind == "prismatic":
         out[..., :3, 3] = value[..., None] * joint.axis
     return out
-
-
-def rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotation matrices (..., 3, 3) about a unit axis."""
-    x, y, z = axis
-    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    s, c = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
-    return np.eye(3) + s * k + (1 - c) * (k @ k)
-
-
-def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
-    """URDF roll-pitch-yaw (fixed axes x, y, z): R = Rz(y)·Ry(p)·Rx(r)."""
-    r, p, y = rpy
-    rx = rotation(np.array([1.0, 0, 0]), np.float64(r))
-    ry = rotation(np.array([0, 1.0, 0]), np.float64(p))
-    rz = rotation(np.array([0, 0, 1.0]), np.float64(y))
-    return rz @ ry @ rx
 
 
 def load(path: Path) -> Urdf:
