@@ -7,6 +7,9 @@ BIN := $(VENV)/bin
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
+	# torch first and pinned: on these machines 2.13.0 is a local CPU build, while an
+	# unpinned request would download a multi-GB CUDA build
+	$(BIN)/pip install --quiet --disable-pip-version-check torch==2.13.0
 	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $@
 

@@ -67,10 +67,13 @@ def _error(message: str) -> None:
 @contextmanager
 def _guard(debug: bool) -> Iterator[None]:
     """Turn errors into one line on stderr and an exit code; never a traceback."""
-    from trajc.errors import TrajcError
+    from trajc.errors import InfeasibleError, TrajcError
 
     try:
         yield
+    except InfeasibleError as exc:
+        _error(str(exc))
+        raise typer.Exit(ExitCode.INVALID) from None
     except TrajcError as exc:
         _error(str(exc))
         raise typer.Exit(ExitCode.BAD_INPUT) from None

@@ -87,7 +87,7 @@ def compile_task(
     t = read_task(path, robot_path, rate, retime)
     r = load_robot(t)
     model = dynamic_model(t, r)
-    p = plan.resolve(t, r)
+    p = plan.resolve(t, r, lambda: ik_solver(t, r))
     traj = lowering.build(p)
     retimed: tuple[validate.Retiming, ...] = ()
     if any(run.retime for run in p.runs):
@@ -100,6 +100,20 @@ def compile_task(
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"
         report = replace(report, notes=(*report.notes, note))
     return Compiled(t, r, p, traj, report, model)
+
+
+def ik_solver(t: task.Task, r: robot.Robot):
+    """The IK solver of a task that needs one (imports torch and pytorch-kinematics)."""
+    from trajc import ik
+
+    settings = t.ik
+    options = ik.IkOptions(
+        settings.position_tolerance,
+        settings.orientation_tolerance,
+        settings.restarts,
+        seed=settings.seed,
+    )
+    return ik.Solver.of(r, t.tool_offset, options)
 
 
 def retime_plan(p: plan.Plan, traj, model) -> tuple[plan.Plan, tuple[validate.Retiming, ...]]:

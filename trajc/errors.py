@@ -54,3 +54,8 @@ class RobotError(TrajcError):
 
     def where(self) -> str:
         return self.path
+
+
+class InfeasibleError(TaskError):
+    """The task is well formed but cannot be carried out: a pose out of reach, a Cartesian
+    segment through a singularity. Exit code 1 (invalid), not 2 (bad input)."""

@@ -200,7 +200,7 @@ class Record(Decl):
     fields: Mapping[str, Decl] = field(default_factory=dict)
     required: tuple[str, ...] = ()
     exclusive: tuple[tuple[str, str], ...] = ()
-    one_of: tuple[str, ...] = ()  # at least one of these keys must be given
+    one_of: tuple[tuple[str, ...], ...] = ()  # from each group, at least one key is given
     doc: str = ""
 
     def load(self, node: yaml.Node, file: str) -> Node:
@@ -223,9 +223,9 @@ class Record(Decl):
         for a, b in self.exclusive:
             if a in out and b in out:
                 raise TaskError(out[b].span, f"give either {a!r} or {b!r}, not both")
-        if self.one_of and not any(k in out for k in self.one_of):
-            keys = " or ".join(repr(k) for k in self.one_of)
-            raise TaskError(span, f"missing {keys}")
+        for group in self.one_of:
+            if not any(k in out for k in group):
+                raise TaskError(span, f"missing {' or '.join(repr(k) for k in group)}")
         return Node(out, span)
 
     def _valid(self) -> str:
@@ -242,7 +242,8 @@ class Record(Decl):
         if self.exclusive:
             out["not"] = {"anyOf": [{"required": list(pair)} for pair in self.exclusive]}
         if self.one_of:
-            out["anyOf"] = [{"required": [k]} for k in self.one_of]
+            groups = [{"anyOf": [{"required": [k]} for k in group]} for group in self.one_of]
+            out["allOf"] = groups
         return self._describe(out)
 
 

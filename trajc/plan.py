@@ -8,12 +8,14 @@ output never jumps by 2π.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.errors import Span, TaskError
+from trajc.cartesian import CartesianPath
+from trajc.errors import InfeasibleError, Span, TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
 from trajc.sampling import TIME_TOLERANCE_S
@@ -70,6 +72,31 @@ class Run:
     scale: float = 1.0
 
 
+@dataclass(frozen=True)
+class CartesianSegment:
+    """A Cartesian segment's path (TCP, base frame), the geometric IK continuation along it
+    (fractions (k,), joint values (k, n)) and its LSPB blend as a path acceleration s̈, 1/s²
+    (NaN when not lspb)."""
+
+    path: CartesianPath
+    followed_s: np.ndarray
+    followed_q: np.ndarray
+    path_blend: float = math.nan
+
+
+@dataclass(frozen=True, slots=True)
+class WaypointIk:
+    """How a pose way-point was solved: errors by numpy FK (m, rad), candidates that met the
+    tolerances out of those tried, and whether the orientation was left free."""
+
+    name: str
+    position_error: float
+    orientation_error: float
+    solutions: int
+    starts: int
+    orientation_free: bool
+
+
 @dataclass(frozen=True, slots=True)
 class Plan:
     """names (n+1,) way-points with the start first; times (n+1,) s; positions, velocities,
@@ -86,6 +113,12 @@ class Plan:
     segments: tuple[PlannedSegment, ...]
     runs: tuple[Run, ...]
     limits: Limits
+    cartesian: dict[int, CartesianSegment] = field(default_factory=dict)  # by segment index
+    ik: tuple[WaypointIk, ...] = ()
+    solver: object | None = None  # trajc.ik.Solver where the task needs IK
+    length_scale: float = 1.0  # the arm's reach, m: scales angular rows of the Jacobian
+    singularity_threshold: float = 1e-2
+    station: np.ndarray = field(default_factory=lambda: np.eye(4))  # in the base frame
 
     def run_input(self, run: Run) -> RunInput:
         s = slice(run.first, run.last + 1)
@@ -122,8 +155,10 @@ def stretched(plan: Plan, scales: dict[int, float]) -> Plan:
     return replace(plan, times=readonly(times), runs=runs)
 
 
-def resolve(task: Task, robot: Robot) -> Plan:
-    """Resolve every way-point and segment of the task for this robot."""
+def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | None = None) -> Plan:
+    """Resolve every way-point and segment of the task for this robot. Pose way-points and
+    Cartesian segments need IK: `solver_factory()` builds the solver (trajc.ik.Solver) then,
+    so that tasks in joint space never import torch."""
     n_joints = robot.n_joints
     angular = [robot.joint(n).is_angular for n in robot.actuated]
     wps = task.waypoints
@@ -133,14 +168,22 @@ def resolve(task: Task, robot: Robot) -> Plan:
             return np.full(n_joints, fill)
         return per_joint(node, robot, angular, kind)
 
-    positions = np.array([values(task.start, 0, 0.0)] + [values(w.joints, 0, 0.0) for w in wps])
-    _unwrap_continuous(positions, robot)
-    velocities = np.array([np.zeros(n_joints)] + [values(w.velocity, 1, np.nan) for w in wps])
-    accels = np.array([np.zeros(n_joints)] + [values(w.acceleration, 2, np.nan) for w in wps])
+    needs_ik = task.start_pose is not None or any(
+        w.pose is not None or w.space == "cartesian" for w in wps
+    )
+    if needs_ik and solver_factory is None:
+        raise TaskError(wps[0].span, "this task needs inverse kinematics, which is not available")
+    solver = solver_factory() if needs_ik else None
     limits = _limits(task, robot, angular)
-    blend = np.array([values(w.blend_acceleration, 2, np.nan) for w in wps])
+    blend = np.array(
+        [values(w.blend_acceleration if w.space == "joint" else None, 2, np.nan) for w in wps]
+    )
     blend = np.where(np.isnan(blend), limits.acceleration, blend)
     blend = np.vstack([blend[:1], blend])  # the run's first point uses its first segment's
+    configurations = _Configurations(task, robot, solver, values)
+    positions = configurations.solve()
+    velocities = np.array([np.zeros(n_joints)] + [values(w.velocity, 1, np.nan) for w in wps])
+    accels = np.array([np.zeros(n_joints)] + [values(w.acceleration, 2, np.nan) for w in wps])
     names = ("start",) + tuple(w.name for w in wps)
     segments = tuple(
         PlannedSegment(
@@ -158,6 +201,7 @@ def resolve(task: Task, robot: Robot) -> Plan:
     runs = _runs(segments)
     for run in runs:
         _check_run(run, wps, velocities, accels, blend)
+    cartesian = {i: _with_blend(c, wps[i]) for i, c in configurations.cartesian.items()}
     return Plan(
         robot,
         task.rate,
@@ -170,7 +214,188 @@ def resolve(task: Task, robot: Robot) -> Plan:
         segments,
         runs,
         limits,
+        cartesian,
+        tuple(configurations.ik),
+        solver,
+        configurations.length_scale,
+        task.ik.singularity_threshold,
+        task.station,
     )
+
+
+class _Configurations:
+    """Joint values of every way-point in program order: as written, or by IK from the
+    previous way-point's configuration (closest solution; along the path for Cartesian
+    segments)."""
+
+    def __init__(self, task: Task, robot: Robot, solver, values) -> None:
+        self.task, self.robot, self.solver, self.values = task, robot, solver, values
+        self.cartesian: dict[int, CartesianSegment] = {}
+        self.ik: list[WaypointIk] = []
+        self.length_scale = length_scale(robot, task)
+
+    def tcp(self, q: np.ndarray) -> np.ndarray:
+        return self.robot.fk(np.atleast_2d(q)) @ self.task.tool_offset
+
+    def solve(self) -> np.ndarray:
+        task = self.task
+        if task.start_pose is not None:
+            seed = self.values(task.start_seed, 0, 0.0)
+            target = task.station @ task.start_pose.matrix
+            free = task.start_pose.orientation_free
+            previous = self.closest("start", task.start_pose.span, [seed], target, free)
+            self.previous_target = self.tcp(previous)[0] if free else target
+        else:
+            previous = self.values(task.start, 0, 0.0)
+            self.previous_target = self.tcp(previous)[0]
+        out = [previous]
+        for index, wp in enumerate(self.task.waypoints):
+            if wp.pose is not None:
+                target = self.task.station @ wp.pose.matrix
+                free = wp.pose.orientation_free
+            else:
+                given = _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot)
+                target, free = self.tcp(given)[0], False
+            if wp.space == "cartesian":
+                q = self.follow(index, wp, previous, target, free)
+                if wp.joints is not None and np.max(np.abs(q - given)) > 1e-6:
+                    raise TaskError(
+                        wp.space_span,
+                        f"the Cartesian path to '{wp.name}' arrives in another configuration "
+                        f"than its joints (by {np.max(np.abs(q - given)):.3g})",
+                        "give the way-point as a 'pose', or move there in joint space",
+                    )
+            elif wp.pose is not None:
+                seeds = [previous]
+                if wp.seed is not None:
+                    seeds.append(self.values(wp.seed, 0, 0.0))
+                q = self.closest(wp.name, wp.pose.span, seeds, target, free)
+            else:
+                q = given
+            out.append(q)
+            previous = q
+            self.previous_target = self.tcp(q)[0] if free else target
+        return np.array(out)
+
+    def closest(self, name: str, span: Span, seeds: list, target: np.ndarray, free: bool):
+        """The IK solution closest to seeds[0] among those from every seed and random start."""
+        previous = seeds[0]
+        key = np.array([_key(name)])
+        found = self.solver.solve(target[None], np.array(seeds)[None], free, key)
+        ok = found.ok[0]
+        if not np.any(ok):
+            raise self.unreachable(name, span, target, found)
+        candidates = np.array([_unwrapped(q, previous, self.robot) for q in found.q[0][ok]])
+        distance = np.linalg.norm(candidates - previous, axis=1)
+        best = int(np.argmin(distance))  # ties: the first, i.e. the seeds before random starts
+        index = np.nonzero(ok)[0][best]
+        self.ik.append(
+            WaypointIk(
+                name,
+                float(found.position_error[0, index]),
+                float(found.orientation_error[0, index]),
+                int(np.count_nonzero(ok)),
+                len(ok),
+                free,
+            )
+        )
+        return candidates[best]
+
+    def unreachable(self, name: str, span: Span, target: np.ndarray, found) -> InfeasibleError:
+        origin, reach = self.robot.reach()[0], self.length_scale
+        distance = float(np.linalg.norm(target[:3, 3] - origin))
+        score = found.position_error[0] + found.orientation_error[0] * reach
+        best = int(np.argmin(score))
+        pos, rot = found.position_error[0, best], found.orientation_error[0, best]
+        where = (
+            f"the target is {distance:.4g} m from the first joint, beyond the arm's reach of "
+            f"{reach:.4g} m"
+            if distance > reach
+            else f"the target is {distance:.4g} m from the first joint, within the reach of "
+            f"{reach:.4g} m, so the orientation or the joint limits exclude it"
+        )
+        return InfeasibleError(
+            span,
+            f"way-point '{name}' is unreachable: best error {pos:.3g} m, {rot:.3g} rad "
+            f"from {found.q.shape[1]} starts; {where}",
+            "move the way-point (or the station), change its orientation, or give a 'seed'",
+        )
+
+    def follow(self, index: int, wp: Waypoint, previous, target, free: bool) -> np.ndarray:
+        # from the exact pose the previous way-point asked for, not FK of its IK solution
+        path = CartesianPath(self.previous_target, target, free)
+        result = self.solver_follow(path, previous)
+        if not isinstance(result, tuple):
+            start = "start" if index == 0 else self.task.waypoints[index - 1].name
+            if result.sigma_min < self.task.ik.singularity_threshold:
+                cause = (
+                    f"the smallest singular value of the reach-scaled Jacobian falls to "
+                    f"{result.sigma_min:.3g} there (threshold "
+                    f"{self.task.ik.singularity_threshold:.3g}): a singularity"
+                )
+            elif result.jump > 0.2:
+                cause = f"the joints would jump by {result.jump:.3g} (an IK branch change)"
+            else:
+                cause = (
+                    f"IK reaches only {result.position_error:.3g} m, "
+                    f"{result.orientation_error:.3g} rad: the path leaves the workspace or "
+                    "the joint limits"
+                )
+            raise InfeasibleError(
+                wp.space_span,
+                f"Cartesian segment '{start}'→'{wp.name}' cannot be followed at "
+                f"{100 * result.s:.3g}% of its path: {cause}",
+                "add a way-point to go around, or use 'space: joint' for this move",
+            )
+        followed_s, followed_q = result
+        self.cartesian[index] = CartesianSegment(path, readonly(followed_s), readonly(followed_q))
+        return followed_q[-1]
+
+    def solver_follow(self, path: CartesianPath, previous: np.ndarray):
+        from trajc import ik  # torch: only tasks that need IK get here
+
+        return ik.follow(
+            self.solver,
+            path.poses,
+            previous,
+            path.follow_fractions(),
+            path.free_orientation,
+            self.length_scale,
+        )
+
+
+def length_scale(robot: Robot, task: Task) -> float:
+    """The characteristic length of the Jacobian's scaling: the reach to the TCP, m."""
+    return robot.reach()[1] + float(np.linalg.norm(task.tool_offset[:3, 3]))
+
+
+def _key(name: str) -> int:
+    """A stable integer of a way-point name: seeds its random IK starts, so the answer does
+    not depend on where the way-point stands in the program or on Python's hash seed."""
+    return int.from_bytes(name.encode("utf-8")[:16].ljust(16, b"\0"), "little") % (2**63)
+
+
+def _unwrapped(q: np.ndarray, previous: np.ndarray, robot: Robot) -> np.ndarray:
+    """q with each continuous joint moved by whole turns to the value nearest `previous`."""
+    q = np.array(q, dtype=np.float64)
+    for j, name in enumerate(robot.actuated):
+        if robot.joint(name).kind == "continuous":
+            q[j] -= np.round((q[j] - previous[j]) / (2 * math.pi)) * 2 * math.pi
+    return q
+
+
+def _with_blend(segment: CartesianSegment, wp: Waypoint) -> CartesianSegment:
+    if wp.scheme is not Scheme.LSPB:
+        return segment
+    node = wp.blend_acceleration
+    if node is None or not isinstance(node.value, Node):
+        raise TaskError(
+            node.span if node is not None else wp.scheme_span,
+            f"Cartesian lspb segment to '{wp.name}' needs one blend acceleration of the tool",
+            "give 'blend: {acceleration: ...}' in m/s² (rad/s² for a pure rotation)",
+        )
+    a = node.value.value.value
+    return replace(segment, path_blend=segment.path.path_acceleration(a))
 
 
 def per_joint(node: Node, robot: Robot, angular: list[bool], kind: int) -> np.ndarray:
@@ -207,14 +432,6 @@ def _si(item: Node, angular: bool, kind: int, joint: str) -> float:
         what = "revolute" if angular else "prismatic"
         raise TaskError(item.span, f"joint '{joint}' is {what}; a {q.family} does not fit it")
     return q.value
-
-
-def _unwrap_continuous(positions: np.ndarray, robot: Robot) -> None:
-    for j, name in enumerate(robot.actuated):
-        if robot.joint(name).kind == "continuous":
-            for k in range(1, len(positions)):
-                turns = np.round((positions[k, j] - positions[k - 1, j]) / (2 * math.pi))
-                positions[k, j] -= turns * 2 * math.pi
 
 
 def _times(wps: tuple[Waypoint, ...]) -> np.ndarray:
@@ -258,7 +475,10 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
 def _runs(segments: tuple[PlannedSegment, ...]) -> tuple[Run, ...]:
     runs: list[Run] = []
     for seg in segments:
-        if runs and runs[-1].scheme == seg.scheme and seg.space == segments[runs[-1].first].space:
+        same = (
+            runs and runs[-1].scheme == seg.scheme and segments[runs[-1].first].space == seg.space
+        )
+        if same and seg.space == "joint":  # each Cartesian segment is a run of its own
             first = segments[runs[-1].first]
             if seg.retime != first.retime:
                 raise TaskError(
@@ -275,6 +495,19 @@ def _runs(segments: tuple[PlannedSegment, ...]) -> tuple[Run, ...]:
 
 def _check_run(run: Run, wps, velocities, accels, blend) -> None:
     """Reject options a scheme would otherwise have to ignore."""
+    wp = wps[run.first]
+    if wp.space == "cartesian":
+        for point in (run.first, run.last):
+            given = wps[point - 1].velocity if point > 0 else None
+            if given is not None and np.any(velocities[point] != 0):
+                raise TaskError(
+                    given.span,
+                    f"the Cartesian segment to '{wp.name}' starts and ends at rest; "
+                    "a non-zero 'velocity' cannot be met",
+                )
+        if wp.acceleration is not None:
+            raise TaskError(wp.acceleration.span, "'acceleration' needs a joint-space quintic")
+        return
     for point in range(max(run.first, 1), run.last + 1):
         wp = wps[point - 1]
         interior = run.first < point < run.last

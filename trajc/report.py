@@ -42,7 +42,40 @@ def table(compiled) -> str:
         f"{compiled.plan.rate:g} Hz, robot {traj.robot}"
     )
     status = "ok" if compiled.report.ok else f"{len(compiled.report.violations)} violation(s)"
-    return f"{head}\n{_grid(rows)}\nresult: {status}"
+    extra = "".join(line + "\n" for line in ik_lines(compiled))
+    return f"{head}\n{_grid(rows)}\n{extra}result: {status}"
+
+
+def ik_lines(compiled) -> list[str]:
+    """What IK achieved: per pose way-point and per Cartesian segment."""
+    out = []
+    for w in compiled.plan.ik:
+        error = f"{w.position_error:.3g} m" + (
+            ", orientation free" if w.orientation_free else f", {w.orientation_error:.3g} rad"
+        )
+        out.append(
+            f"ik: way-point '{w.name}': error {error} ({w.solutions} of {w.starts} starts "
+            "met the tolerances)"
+        )
+    for seg in compiled.trajectory.segments:
+        c = seg.cartesian
+        if c is None:
+            continue
+        turn = (
+            "orientation free"
+            if c.orientation_free
+            else f"{math.degrees(c.angle):.4g}° {c.orientation}"
+        )
+        out.append(
+            f"cartesian: {seg.label}: line {c.length:.4g} m, {turn}; IK error ≤ "
+            f"{c.position_error:.3g} m"
+            + ("" if c.orientation_free else f", {c.orientation_error:.3g} rad")
+            + "; Hermite deviation ≤ "
+            f"{c.knot_deviation_position:.3g} m, {c.knot_deviation_orientation:.3g} rad; "
+            f"σ_min {c.sigma_min:.4g} at t={c.sigma_time:.6g} s; manipulability ≥ "
+            f"{c.manipulability:.4g} at t={c.manipulability_time:.6g} s"
+        )
+    return out
 
 
 def robot_table(robot: Robot) -> str:

@@ -136,6 +136,22 @@ class Robot:
                 columns.append(np.zeros(q.shape[:-1]))
         return np.stack(columns, axis=-1)
 
+    def reach(self) -> tuple[np.ndarray, float]:
+        """The first moving joint's origin (3,) in the base frame, and an upper bound of the
+        tool link's distance from it: the sum of the later link offsets plus prismatic travel."""
+        pose, total, first = np.eye(4), 0.0, None
+        for name in self.chain:
+            joint = self.joint(name)
+            if first is None:
+                pose = pose @ joint.origin
+                if joint.kind != "fixed":
+                    first = pose[:3, 3].copy()
+                continue
+            total += float(np.linalg.norm(joint.origin[:3, 3]))
+            if joint.kind == "prismatic":
+                total += max(abs(joint.limits.lower), abs(joint.limits.upper))
+        return (pose[:3, 3] if first is None else first), total
+
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Tool pose in the base frame, (..., 4, 4), for joint values q (..., n_joints)."""
         values = self.chain_values(q)

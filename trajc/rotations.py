@@ -25,7 +25,8 @@ def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
     r, p, y = rpy
     return (
-        axis_angle_matrix([0, 0, 1], y) @ axis_angle_matrix([0, 1, 0], p)
+        axis_angle_matrix([0, 0, 1], y)
+        @ axis_angle_matrix([0, 1, 0], p)
         @ axis_angle_matrix([1, 0, 0], r)
     )
 
@@ -33,11 +34,13 @@ def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrix of a (w, x, y, z) quaternion (normalised first)."""
     w, x, y, z = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def log(r: np.ndarray) -> np.ndarray:
@@ -47,8 +50,10 @@ def log(r: np.ndarray) -> np.ndarray:
     trace = np.trace(r, axis1=-2, axis2=-1)
     cos = np.clip((trace - 1) / 2, -1.0, 1.0)
     angle = np.arccos(cos)
-    vee = np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0],
-                    r[..., 1, 0] - r[..., 0, 1]], axis=-1)
+    vee = np.stack(
+        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
+        axis=-1,
+    )
     sin = np.sin(angle)
     small = sin < 1e-6
     # away from π: ω = θ / (2 sin θ) · vee(R − Rᵀ); near 0 the ratio tends to 1/2
@@ -90,3 +95,49 @@ def inverse(t: np.ndarray) -> np.ndarray:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, t[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrices (..., 3, 3) of vectors (..., 3): skew(a) @ b = a × b."""
+    v = np.asarray(v, dtype=np.float64)
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
+
+
+def exp(w: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of rotation vectors (..., 3) (Rodrigues; exact near 0)."""
+    w = np.asarray(w, dtype=np.float64)
+    angle = np.linalg.norm(w, axis=-1)
+    small = angle < 1e-6
+    safe = np.where(small, 1.0, angle)
+    a = np.where(small, 1 - angle**2 / 6, np.sin(angle) / safe)
+    b = np.where(small, 0.5 - angle**2 / 24, (1 - np.cos(angle)) / safe**2)
+    k = skew(w)
+    return np.eye(3) + a[..., None, None] * k + b[..., None, None] * (k @ k)
+
+
+def slerp(r0: np.ndarray, r1: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Shortest-path interpolation R0·exp(s·log(R0ᵀR1)) at fractions s (...,) → (..., 3, 3).
+    On matrices, so a quaternion's sign (q and −q) cannot send it the long way round."""
+    w = log(np.asarray(r0).T @ np.asarray(r1))
+    return np.asarray(r0) @ exp(np.asarray(s, dtype=np.float64)[..., None] * w)
+
+
+def matrix_quaternion(r: np.ndarray) -> np.ndarray:
+    """The (w, x, y, z) quaternion of a rotation matrix, w ≥ 0 (one of ±q, fixed)."""
+    w = log(np.asarray(r, dtype=np.float64)[None])[0]
+    angle = float(np.linalg.norm(w))
+    if angle < 1e-300:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * w / angle])
+
+
+def pose_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """(N, 6): position error and rotation vector of target·currentᵀ, both in the frame the
+    poses (N, 4, 4) are given in."""
+    e_p = target[:, :3, 3] - current[:, :3, 3]
+    e_r = log(target[:, :3, :3] @ np.swapaxes(current[:, :3, :3], 1, 2))
+    return np.concatenate([e_p, e_r], axis=1)

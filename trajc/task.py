@@ -7,14 +7,19 @@ per-joint values stay as written (`Node`s with spans) until `plan.resolve` knows
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from itertools import combinations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from trajc import rotations
 from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
 from trajc.schemes import Scheme
 
-SPACES = ("joint",)  # "cartesian" joins when Cartesian segments land
+SPACES = ("joint", "cartesian")
+ORIENTATIONS = ("slerp",)  # interpolation of the tool orientation on Cartesian segments
 DEFAULT_RATE_HZ = 1000.0
 
 JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
@@ -25,12 +30,18 @@ POSITIVE_ACCELERATION = Number(
 )
 
 BLEND = Record(
-    {"acceleration": PerJoint(POSITIVE_ACCELERATION, doc="blend acceleration magnitude")},
+    {
+        "acceleration": PerJoint(
+            POSITIVE_ACCELERATION,
+            doc="blend acceleration magnitude (Cartesian segments: of the tool, m/s²)",
+        )
+    },
     required=("acceleration",),
     doc="parabolic blends of an lspb segment",
 )
 SEGMENT_OPTIONS: dict[str, Any] = {
     "space": Text(SPACES, doc="interpolation space of the segment"),
+    "orientation": Text(ORIENTATIONS, doc="orientation interpolation of a Cartesian segment"),
     "scheme": Text(tuple(s.value for s in Scheme), doc="interpolation scheme of the segment"),
     "blend": BLEND,
     "retime": Switch(doc="stretch this segment's run in time until every limit holds"),
@@ -51,20 +62,37 @@ PAYLOAD = Record(
     doc="payload rigidly attached to the tool link",
 )
 JOINTS = PerJoint(JOINT_POSITION, allow_scalar=False, doc="list in chain order or map by name")
+ANGLE = Number(("angle",), doc="rad or e.g. '90deg'")
+POSE = Record(
+    {
+        "xyz": ListOf(Number(("length",)), 3, 3, doc="position, m or e.g. '100mm'"),
+        "rpy": ListOf(ANGLE, 3, 3, doc="roll, pitch, yaw about fixed x, y, z (URDF)"),
+        "orientation": Text(("free",), doc="leave the orientation to the solver"),
+        "quaternion": Record({k: Number() for k in "wxyz"}, required=tuple("wxyz")),
+        "axis_angle": Record(
+            {"axis": ListOf(Number(), 3, 3), "angle": ANGLE}, required=("axis", "angle")
+        ),
+    },
+    required=("xyz",),
+    exclusive=tuple(combinations(("rpy", "quaternion", "axis_angle", "orientation"), 2)),
+    one_of=(("rpy", "quaternion", "axis_angle", "orientation"),),
+    doc="a pose: position and one orientation form",
+)
 
 WAYPOINT = Record(
     {
         "name": Text(doc="way-point name used in reports"),
         "joints": JOINTS,
+        "pose": POSE,
+        "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for this pose"),
         "duration": Number(("time",), exclusive_minimum=0, doc="segment duration, s"),
         "at": Number(("time",), minimum=0, doc="absolute arrival time, s from the start"),
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
         **SEGMENT_OPTIONS,
     },
-    required=("joints",),
-    exclusive=(("duration", "at"),),
-    one_of=("duration", "at"),
+    exclusive=(("duration", "at"), ("joints", "pose")),
+    one_of=(("joints", "pose"), ("duration", "at")),
     doc="a way-point; the segment options apply to the segment that ends here",
 )
 
@@ -72,7 +100,25 @@ TASK = Record(
     {
         "robot": Text(doc="URDF path, relative to the task file"),
         "base": Text(doc="base link of the chain (default: the URDF root)"),
-        "tool": Record({"link": Text(doc="tool link")}, required=("link",)),
+        "tool": Record(
+            {"link": Text(doc="tool link"), "offset": POSE},
+            doc="tool link (default: the deepest leaf) and the TCP as an offset from it",
+        ),
+        "station": Record({"pose": POSE}, required=("pose",), doc="station frame in the base"),
+        "ik": Record(
+            {
+                "position_tolerance": Number(("length",), exclusive_minimum=0, doc="m"),
+                "orientation_tolerance": Number(("angle",), exclusive_minimum=0, doc="rad"),
+                "restarts": Number(minimum=0, doc="random starts per way-point"),
+                "seed": Number(minimum=0, doc="seed of the random starts"),
+                "singularity_threshold": Number(
+                    exclusive_minimum=0,
+                    doc="least smallest singular value of the reach-scaled Jacobian along "
+                    "Cartesian segments (dimensionless)",
+                ),
+            },
+            doc="inverse kinematics of pose way-points and Cartesian segments",
+        ),
         "controller": Record(
             {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
         ),
@@ -94,12 +140,43 @@ TASK = Record(
             }
         ),
         "defaults": Record(SEGMENT_OPTIONS, doc="segment options for every way-point"),
-        "start": Record({"joints": JOINTS}, required=("joints",), doc="start configuration"),
+        "start": Record(
+            {
+                "joints": JOINTS,
+                "pose": POSE,
+                "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for the pose"),
+            },
+            exclusive=(("joints", "pose"),),
+            one_of=(("joints", "pose"),),
+            doc="start configuration: joints, or a TCP pose in the station frame (the IK "
+            "solution closest to 'seed', default all zeros)",
+        ),
         "waypoints": ListOf(WAYPOINT, min_items=1),
     },
     required=("start", "waypoints"),
     doc="trajc task file",
 )
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """A rigid transform (4, 4) as written (m, rad); orientation_free: only the position
+    is constrained."""
+
+    matrix: np.ndarray
+    span: Span
+    orientation_free: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class IkSettings:
+    """Tolerances in m and rad; restarts: random starts per way-point; seed of their draws."""
+
+    position_tolerance: float = 1e-9
+    orientation_tolerance: float = 1e-9
+    restarts: int = 24
+    seed: int = 0
+    singularity_threshold: float = 1e-2
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,10 +186,14 @@ class Waypoint:
 
     name: str
     span: Span
-    joints: Node
+    joints: Node | None
+    pose: Pose | None
+    seed: Node | None
     duration: Node | None
     at: Node | None
     space: str
+    space_span: Span
+    orientation: str
     scheme: Scheme
     scheme_span: Span
     velocity: Node | None
@@ -145,7 +226,12 @@ class Task:
     velocity_scale: float
     gravity: tuple[float, float, float] | None
     payload: Payload | None
-    start: Node
+    station: np.ndarray  # (4, 4) station frame in the base frame
+    tool_offset: np.ndarray  # (4, 4) the TCP in the tool link frame
+    ik: IkSettings
+    start: Node | None  # joints
+    start_pose: Pose | None
+    start_seed: Node | None
     waypoints: tuple[Waypoint, ...]
 
 
@@ -184,7 +270,12 @@ def parse(text: str, path: Path) -> Task:
         velocity_scale=scale.value.value if scale else 1.0,
         gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
         payload=_payload(doc["payload"].value) if "payload" in doc else None,
-        start=doc["start"].value["joints"],
+        station=_pose(doc["station"].value["pose"]).matrix if "station" in doc else np.eye(4),
+        tool_offset=_tool_offset(doc),
+        ik=_ik(doc["ik"].value) if "ik" in doc else IkSettings(),
+        start=_seed_needs_pose(doc["start"].value) or doc["start"].value.get("joints"),
+        start_pose=_pose(doc["start"].value["pose"]) if "pose" in doc["start"].value else None,
+        start_seed=doc["start"].value.get("seed"),
         waypoints=waypoints,
     )
 
@@ -205,6 +296,57 @@ def with_overrides(
     return task
 
 
+def _seed_needs_pose(fields: dict[str, Node]) -> None:
+    if "seed" in fields and "pose" not in fields:
+        raise TaskError(fields["seed"].span, "'seed' starts IK and needs a 'pose'")
+
+
+def _tool_offset(doc: dict[str, Node]) -> np.ndarray:
+    tool = doc["tool"].value if "tool" in doc else {}
+    if "offset" not in tool:
+        return np.eye(4)
+    offset = _pose(tool["offset"])
+    if offset.orientation_free:
+        raise TaskError(offset.span, "a tool offset needs an orientation", "give 'rpy: [0, 0, 0]'")
+    return offset.matrix
+
+
+def _ik(fields: dict[str, Node]) -> IkSettings:
+    out = IkSettings()
+    for key in ("position_tolerance", "orientation_tolerance", "singularity_threshold"):
+        if key in fields:
+            out = replace(out, **{key: fields[key].value.value})
+    for key in ("restarts", "seed"):
+        if key in fields:
+            value = fields[key].value.value
+            if value != int(value):
+                raise TaskError(fields[key].span, f"'{key}' must be a whole number")
+            out = replace(out, **{key: int(value)})
+    return out
+
+
+def _pose(node: Node) -> Pose:
+    """A POSE node → Pose, every orientation form normalised to a rotation matrix."""
+    f = node.value
+    xyz = np.array([n.value.value for n in f["xyz"].value])
+    if "rpy" in f:
+        rotation = rotations.rpy_matrix(np.array([n.value.value for n in f["rpy"].value]))
+    elif "quaternion" in f:
+        q = np.array([f["quaternion"].value[k].value.value for k in "wxyz"])
+        if not np.linalg.norm(q) > 1e-9:
+            raise TaskError(f["quaternion"].span, "the quaternion has zero length")
+        rotation = rotations.quaternion_matrix(q)
+    elif "axis_angle" in f:
+        aa = f["axis_angle"].value
+        axis = np.array([n.value.value for n in aa["axis"].value])
+        if not np.linalg.norm(axis) > 1e-9:
+            raise TaskError(aa["axis"].span, "the rotation axis has zero length")
+        rotation = rotations.axis_angle_matrix(axis, aa["angle"].value.value)
+    else:
+        return Pose(rotations.pose(np.eye(3), xyz), node.span, orientation_free=True)
+    return Pose(rotations.pose(rotation, xyz), node.span)
+
+
 def _payload(fields: dict[str, Node]) -> Payload:
     com = tuple(n.value.value for n in fields["com"].value) if "com" in fields else (0.0,) * 3
     written = fields["inertia"].value if "inertia" in fields else {}
@@ -215,20 +357,26 @@ def _payload(fields: dict[str, Node]) -> Payload:
 
 def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bool) -> Waypoint:
     fields = node.value
+    _seed_needs_pose(fields)
 
     def option(key: str) -> Node | None:
         return fields.get(key) or defaults.get(key)
 
     scheme = option("scheme")
     space = option("space")
+    orientation = option("orientation")
     blend = option("blend")
     return Waypoint(
         name=fields["name"].value if "name" in fields else f"wp{index + 1}",
         span=node.span,
-        joints=fields["joints"],
+        joints=fields.get("joints"),
+        pose=_pose(fields["pose"]) if "pose" in fields else None,
+        seed=fields.get("seed"),
         duration=fields.get("duration"),
         at=fields.get("at"),
         space=space.value if space else "joint",
+        space_span=space.span if space else node.span,
+        orientation=orientation.value if orientation else "slerp",
         scheme=Scheme(scheme.value) if scheme else Scheme.SPLINE,
         scheme_span=scheme.span if scheme else node.span,
         velocity=fields.get("velocity"),

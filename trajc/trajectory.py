@@ -12,6 +12,30 @@ from trajc.schemes import Scheme
 
 
 @dataclass(frozen=True, slots=True)
+class CartesianStats:
+    """What IK met along a Cartesian segment's set-points: largest pose errors (m, rad, by
+    numpy FK), the smallest singular value of the reach-scaled Jacobian and the smallest
+    manipulability with their times (s), the largest deviation of the cubic Hermite pieces
+    from exact IK between knots (m, rad of the TCP), and the path's length and angle."""
+
+    position_error: float
+    orientation_error: float
+    sigma_min: float
+    sigma_time: float
+    manipulability: float
+    manipulability_time: float
+    knot_deviation_position: float
+    knot_deviation_orientation: float
+    length: float
+    angle: float
+    start_pose: tuple[float, ...]  # TCP xyz + quaternion wxyz, station frame
+    end_pose: tuple[float, ...]
+    orientation: str = "slerp"
+    orientation_free: bool = False
+    timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
+
+
+@dataclass(frozen=True, slots=True)
 class SegmentInfo:
     """Segment `index` runs from way-point `start` to way-point `end` over [t0, t1] s.
 
@@ -25,6 +49,7 @@ class SegmentInfo:
     space: str
     scheme: Scheme
     span: Span | None = None
+    cartesian: CartesianStats | None = None
 
     @property
     def label(self) -> str:

@@ -72,7 +72,7 @@ def curves(
     curve = traj.curve
     segments = []
     for seg in traj.segments:
-        degree = DEGREE[seg.scheme]
+        degree = 3 if seg.cartesian is not None else DEGREE[seg.scheme]
         pieces = []
         for i in traj.piece_range(seg):
             t0, t1 = curve.breaks[i], curve.breaks[i + 1]
@@ -102,6 +102,8 @@ def curves(
         }
         if segment_effort:
             entry["peak_effort"] = list(segment_effort[seg.index])
+        if seg.cartesian is not None:
+            entry["cartesian"] = _cartesian(seg.cartesian)
         segments.append({**entry, "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
@@ -113,6 +115,49 @@ def curves(
         "duration": traj.duration,
         "polynomial": "q(t) = sum_k coefficients[joint][k] * (t - t0)^k",
         "segments": segments,
+    }
+
+
+def _cartesian(c) -> dict:
+    """The Cartesian curve of a segment (station frame) beside the joint pieces that
+    reproduce its set-points: cubic Hermite knots at the controller samples, with positions
+    and the exact joint velocities of IK."""
+
+    def pose(p: tuple[float, ...]) -> dict:
+        return {"xyz": list(p[:3]), "quaternion": dict(zip("wxyz", p[3:]))}
+
+    law = c.timing
+    return {
+        "frame": "station",
+        "path": "line",
+        "orientation": "free" if c.orientation_free else c.orientation,
+        "start": pose(c.start_pose),
+        "end": pose(c.end_pose),
+        "length": c.length,
+        "angle": c.angle,
+        "timing": {
+            "polynomial": "s(t) = sum_k coefficients[k] * (t - t0)^k, s from 0 to 1",
+            "pieces": [
+                {
+                    "t0": float(law.breaks[i]),
+                    "dt": float(law.durations[i]),
+                    "coefficients": law.coeffs[i, 0].tolist(),
+                }
+                for i in range(len(law.durations))
+            ],
+        },
+        "joint_pieces": "cubic Hermite between IK solutions at every controller sample",
+        "knot_deviation": {
+            "position": c.knot_deviation_position,
+            "orientation": c.knot_deviation_orientation,
+        },
+        "ik_error": {"position": c.position_error, "orientation": c.orientation_error},
+        "singularity": {
+            "sigma_min": c.sigma_min,
+            "t": c.sigma_time,
+            "manipulability_min": c.manipulability,
+            "manipulability_t": c.manipulability_time,
+        },
     }
 
 

@@ -1,0 +1,201 @@
+"""Station-frame way-points and Cartesian segments, end to end on the bundled arms."""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from typer.testing import CliRunner
+
+from trajc import rotations
+from trajc.cli import app
+from trajc.compiler import compile_task
+from trajc.sampling import grid
+
+pytest.importorskip("trajc.ik")
+
+
+@cache
+def compiled(name: str):
+    return compile_task(EXAMPLES / name)
+
+
+def tcp_at(c, t: np.ndarray) -> np.ndarray:
+    """TCP poses in the station frame at times t, by trajc's numpy FK of the set-points."""
+    q = c.trajectory.sample(t)
+    tcp = c.robot.fk(q) @ c.task.tool_offset
+    return rotations.inverse(c.task.station) @ tcp
+
+
+def setpoint_times(c, seg) -> np.ndarray:
+    t = grid(c.trajectory.duration, c.plan.rate)
+    return t[(t >= seg.t0) & (t <= seg.t1)]
+
+
+@pytest.mark.parametrize(
+    "name", ["pick_place_ur5e.yaml", "pick_place_panda.yaml", "ur5e_weld_seam.yaml"]
+)
+def test_cartesian_set_points_stay_on_the_line_with_the_slerp_orientation(name):
+    c = compiled(name)
+    assert c.report.ok
+    cartesian = [s for s in c.trajectory.segments if s.space == "cartesian"]
+    assert cartesian
+    for seg in cartesian:
+        t = setpoint_times(c, seg)
+        poses = tcp_at(c, t)
+        start, end = tcp_at(c, np.array([seg.t0, seg.t1]))
+        d = end[:3, 3] - start[:3, 3]
+        rel = poses[:, :3, 3] - start[:3, 3]
+        s = rel @ d / (d @ d)
+        off_line = np.linalg.norm(rel - s[:, None] * d, axis=1)
+        assert np.max(off_line) <= 1e-9
+        assert np.all(np.diff(s) >= -1e-12)  # moves forward along the line, never back
+        want = rotations.slerp(start[:3, :3], end[:3, :3], s)
+        err = rotations.log(want @ np.swapaxes(poses[:, :3, :3], 1, 2))
+        assert np.max(np.linalg.norm(err, axis=1)) <= 1e-9
+        stats = seg.cartesian
+        assert stats.position_error <= 1e-9 and stats.orientation_error <= 1e-9
+        assert stats.knot_deviation_position <= 1e-9
+
+
+@pytest.mark.parametrize("name", ["pick_place_ur5e.yaml", "pick_place_panda.yaml"])
+def test_pose_way_points_are_reached_and_no_joint_step_exceeds_the_velocity_bound(name):
+    c = compiled(name)
+    names = c.plan.names
+    t = np.asarray(c.plan.times)
+    reached = tcp_at(c, t)
+    text = (EXAMPLES / name).read_text()
+    assert "above_pick" in names and "retreat" in names
+    for w in c.task.waypoints:
+        k = names.index(w.name)
+        err = rotations.pose_error(reached[k : k + 1], w.pose.matrix[None])[0]
+        assert np.linalg.norm(err[:3]) <= 1e-9 and np.linalg.norm(err[3:]) <= 1e-9
+    times = grid(c.trajectory.duration, c.plan.rate)
+    q = c.trajectory.sample(times)
+    step = np.max(np.abs(np.diff(q, axis=0)), axis=0)
+    assert np.all(step <= c.plan.limits.velocity / c.plan.rate * (1 + 1e-9))
+    assert "space: cartesian" in text
+
+
+def test_the_same_station_program_runs_on_two_arms():
+    """The two pick-and-place files differ only in robot, tool, station and start; both put
+    the TCP on the same station-frame poses at the same times."""
+    marker = "# --- the program"
+    a = (EXAMPLES / "pick_place_ur5e.yaml").read_text()
+    b = (EXAMPLES / "pick_place_panda.yaml").read_text()
+    assert a.split(marker)[1] == b.split(marker)[1]
+    ur5e, panda = compiled("pick_place_ur5e.yaml"), compiled("pick_place_panda.yaml")
+    assert np.array_equal(ur5e.plan.times, panda.plan.times)
+    pa, pb = tcp_at(ur5e, ur5e.plan.times), tcp_at(panda, panda.plan.times)
+    assert np.max(np.abs(pa[1:] - pb[1:])) <= 1e-9
+
+
+def test_weld_seam_runs_at_constant_speed():
+    c = compiled("ur5e_weld_seam.yaml")
+    seg = c.trajectory.segments[1]
+    blend = 0.02 / 0.5  # V / a
+    t = setpoint_times(c, seg)
+    t = t[(t > seg.t0 + blend + 0.01) & (t < seg.t1 - blend - 0.01)]
+    p = tcp_at(c, t)[:, :3, 3]
+    speed = np.linalg.norm(np.diff(p, axis=0), axis=1) * c.plan.rate
+    assert np.allclose(speed, 0.02, atol=1e-9)
+
+
+def test_planar_arm_reaches_positions_with_orientation_free():
+    c = compiled("planar2r_position.yaml")
+    assert [w.name for w in c.plan.ik] == ["left"] and c.plan.ik[0].orientation_free
+    for w in c.task.waypoints:
+        if w.pose is None:
+            continue
+        k = c.plan.names.index(w.name)
+        tip = tcp_at(c, c.plan.times[k : k + 1])[0, :3, 3]
+        assert np.linalg.norm(tip - w.pose.matrix[:3, 3]) <= 1e-9
+    assert c.trajectory.segments[1].cartesian.orientation_free
+
+
+def test_slerp_golden_cases():
+    rz = lambda deg: rotations.axis_angle_matrix([0, 0, 1], math.radians(deg))  # noqa: E731
+    half = math.radians(10)
+    minus_q20 = rotations.quaternion_matrix(-np.array([math.cos(half), 0, 0, math.sin(half)]))
+    assert np.allclose(rotations.slerp(rz(0), minus_q20, 0.5), rz(10), atol=1e-15)
+    assert np.allclose(rotations.slerp(rz(170), rz(-170), 0.5), rz(180), atol=1e-15)
+
+
+def run_cli(*args: str):
+    return CliRunner().invoke(app, list(args))
+
+
+def test_unreachable_way_point_is_exit_1_naming_it(tmp_path):
+    task = tmp_path / "far.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - name: moon\n"
+        "    pose: {xyz: [3.0, 0, 0.3], rpy: [180deg, 0, 0]}\n"
+        "    duration: 2\n"
+    )
+    result = run_cli("compile", str(task), "-o", str(tmp_path / "out.csv"))
+    assert result.exit_code == 1, result.output
+    line = result.stderr.strip().splitlines()[0]
+    assert line.startswith(f"{task}:5:11: error: way-point 'moon' is unreachable: best error")
+    assert "beyond the arm's reach" in line
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_singular_cartesian_segment_is_refused_with_the_remedy(tmp_path):
+    result = run_cli("check", str(EXAMPLES / "failing" / "ur5e_singular.yaml"))
+    assert result.exit_code == 1, result.output
+    message = result.stderr.strip()
+    assert "ur5e_singular.yaml:13:12: error: Cartesian segment 'near_axis'→'across'" in message
+    assert "a singularity" in message and "use 'space: joint'" in message
+
+
+def test_json_records_the_cartesian_curve(tmp_path):
+    import json
+
+    out = tmp_path / "w.json"
+    result = run_cli(
+        "compile", str(EXAMPLES / "ur5e_weld_seam.yaml"), "--format", "json", "-o", str(out)
+    )
+    assert result.exit_code == 0, result.output
+    seg = json.loads(out.read_text())["segments"][1]
+    cart = seg["cartesian"]
+    assert seg["space"] == "cartesian" and cart["frame"] == "station"
+    assert cart["start"]["xyz"] == pytest.approx([0, 0, 0.02], abs=1e-9)
+    assert cart["end"]["xyz"] == pytest.approx([0.3, 0, 0.02], abs=1e-9)
+    assert cart["knot_deviation"]["position"] <= 1e-9
+    law = cart["timing"]["pieces"]
+    assert len(law) == 3  # lspb: blend, linear, blend
+    assert law[1]["coefficients"][1] == pytest.approx(0.02 / 0.3, rel=1e-12)  # ṡ = V / L
+
+
+def test_seed_without_pose_is_bad_input(tmp_path):
+    task = tmp_path / "seed.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'planar2r.urdf'}\n"
+        "start: {joints: [0, 0]}\n"
+        "waypoints:\n"
+        "  - joints: [0, 1]\n"
+        "    seed: [0, 1]\n"
+        "    duration: 1\n"
+    )
+    result = run_cli("compile", str(task), "-o", str(tmp_path / "o.csv"))
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"{task}:5:11: error: 'seed' starts IK and needs a 'pose'"
+
+
+def test_joint_space_tasks_do_not_import_torch(tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from trajc.compiler import compile_task; "
+        f"compile_task(__import__('pathlib').Path({str(EXAMPLES / 'craig_7_1.yaml')!r})); "
+        "print('torch' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

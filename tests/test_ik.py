@@ -1,0 +1,103 @@
+"""pytorch-kinematics chain in float64, batch IK: accuracy, success and determinism."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trajc import rotations
+from trajc.robot import load, select_chain
+
+ROBOTS = Path(__file__).resolve().parent.parent / "robots"
+
+ik = pytest.importorskip("trajc.ik")
+kinematics = pytest.importorskip("trajc.kinematics")
+
+
+def chain(name: str):
+    return select_chain(load(ROBOTS / f"{name}.urdf"), None, None)
+
+
+def random_q(robot, n: int, seed: int) -> np.ndarray:
+    lo, hi = ik.sample_limits(robot)
+    # stay inside the limits so the targets are reachable without touching a bound
+    return np.random.default_rng(seed).uniform(lo + 0.05, hi - 0.05, (n, len(lo)))
+
+
+@pytest.mark.parametrize("name", ["planar2r", "ur5e", "panda"])
+def test_pk_fk_matches_yourdfpy(name):
+    yourdfpy = pytest.importorskip("yourdfpy")
+    robot = chain(name)
+    kin = kinematics.Kinematics.of(robot)
+    model = yourdfpy.URDF.load(str(ROBOTS / f"{name}.urdf"), load_meshes=False)
+    q = random_q(robot, 20, 1)
+    ours = kin.fk(q)
+    for k in range(len(q)):
+        model.update_cfg(dict(zip(robot.actuated, q[k])))
+        theirs = model.get_transform(robot.tool, robot.base)
+        assert np.max(np.abs(ours[k] - theirs)) <= 1e-12
+
+
+@pytest.mark.parametrize("name", ["ur5e", "panda"])
+def test_jacobian_matches_finite_differences(name):
+    robot = chain(name)
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), ik.IkOptions())
+    q = random_q(robot, 3, 2)
+    jac, pose = solver.jacobian(q)
+    h = 1e-6
+    for j in range(robot.n_joints):
+        dq = np.zeros(robot.n_joints)
+        dq[j] = h
+        plus, minus = solver.tcp(q + dq), solver.tcp(q - dq)
+        v = (plus[:, :3, 3] - minus[:, :3, 3]) / (2 * h)
+        w = rotations.log(plus[:, :3, :3] @ np.swapaxes(minus[:, :3, :3], 1, 2)) / (2 * h)
+        assert np.allclose(jac[:, :3, j], v, atol=1e-7)
+        assert np.allclose(jac[:, 3:, j], w, atol=1e-7)
+    assert np.allclose(pose, solver.tcp(q), atol=1e-14)
+
+
+@pytest.mark.parametrize(("name", "restarts"), [("ur5e", 8), ("panda", 24)])
+def test_round_trip_random_reachable_poses(name, restarts):
+    robot = chain(name)
+    options = ik.IkOptions(restarts=restarts)
+    solver = ik.Solver.of(robot, np.eye(4), options)
+    targets = solver.tcp(random_q(robot, 60, 3))
+    seeds = np.zeros((len(targets), 0, robot.n_joints))
+    found = solver.solve(targets, seeds)
+    solved = found.ok.any(axis=1)
+    assert solved.all(), f"{np.count_nonzero(~solved)} of {len(targets)} unsolved"
+    best = np.argmax(found.ok, axis=1)
+    rows = np.arange(len(targets))
+    q = found.q[rows, best]
+    # verified independently: numpy FK of the answer against the target
+    err = rotations.pose_error(robot.fk(q), targets)
+    assert np.max(np.linalg.norm(err[:, :3], axis=1)) <= 1e-9
+    assert np.max(np.linalg.norm(err[:, 3:], axis=1)) <= 1e-9
+    lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
+    assert np.all((q >= lower) & (q <= upper))
+
+
+def test_answers_do_not_depend_on_batch_composition():
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, np.eye(4), ik.IkOptions(restarts=6))
+    targets = solver.tcp(random_q(robot, 12, 4))
+    keys = np.arange(100, 112)
+    none = np.zeros((12, 0, 7))
+    together = solver.solve(targets, none, target_key=keys)
+    alone = solver.solve(targets[5:6], none[5:6], target_key=keys[5:6])
+    assert together.q[5].tobytes() == alone.q[0].tobytes()
+    reordered = solver.solve(targets[::-1], none, target_key=keys[::-1])
+    assert reordered.q[::-1].tobytes() == together.q.tobytes()
+
+
+def test_position_only_on_the_planar_arm():
+    robot = chain("planar2r")
+    solver = ik.Solver.of(robot, np.eye(4), ik.IkOptions(restarts=4))
+    target = solver.tcp(np.array([[0.3, 1.1]]))
+    target[:, :3, :3] = np.eye(3)  # an orientation the arm cannot take: ignored when free
+    found = solver.solve(target, np.zeros((1, 0, 2)), free_orientation=True)
+    assert found.ok.any()
+    q = found.q[0, np.argmax(found.ok[0])]
+    assert np.linalg.norm(robot.fk(q)[:3, 3] - target[0, :3, 3]) <= 1e-9

@@ -1,0 +1,284 @@
+"""Batch inverse kinematics: damped least squares (Levenberg–Marquardt) Newton steps on
+pytorch-kinematics' batched FK and Jacobian, multi-start, joint limits kept by projection.
+
+Why our own Newton step rather than pk's `PseudoInverseIK`: its answers depend on the other
+targets in the batch under early stopping, and it has no per-target seeds (DESIGN.md). Here
+every candidate iterates on its own — the batch only vectorises the arithmetic — so a target's
+answer is the same whatever else is solved with it, and the random starts are drawn from a
+generator seeded per target, never from global state.
+
+Targets are poses of the TCP (the tool link composed with the task's tool offset) in the base
+frame. With the orientation free only the three position rows are solved.
+
+Every answer is verified independently with trajc's own numpy FK (`Robot.fk`), not pk's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc.kinematics import Kinematics
+from trajc.robot import Robot
+from trajc.rotations import pose_error, skew
+
+
+@dataclass(frozen=True, slots=True)
+class IkOptions:
+    """Tolerances m and rad; restarts: random starts per target besides the seeds given."""
+
+    position_tolerance: float = 1e-9
+    orientation_tolerance: float = 1e-9
+    restarts: int = 24
+    iterations: int = 200
+    seed: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class IkSolutions:
+    """Per target (n,) and candidate (c,): joint values (n, c, n_joints), errors (n, c) m and
+    rad measured by trajc's own FK, and whether each candidate meets the tolerances."""
+
+    q: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    ok: np.ndarray
+
+
+@dataclass(frozen=True)
+class Solver:
+    """IK of one robot's TCP: the chain's kinematics and the tool offset (4, 4), link frame."""
+
+    kinematics: Kinematics
+    offset: np.ndarray
+    options: IkOptions
+
+    @classmethod
+    def of(cls, robot: Robot, offset: np.ndarray, options: IkOptions) -> Solver:
+        return cls(Kinematics.of(robot), np.asarray(offset, dtype=np.float64), options)
+
+    @property
+    def robot(self) -> Robot:
+        return self.kinematics.robot
+
+    def tcp(self, q: np.ndarray) -> np.ndarray:
+        """TCP poses (N, 4, 4) in the base frame by trajc's numpy FK (the verifying FK)."""
+        return self.robot.fk(np.atleast_2d(q)) @ self.offset
+
+    def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Geometric Jacobians (N, 6, n) of the TCP, rows [v; ω] in the base frame, and the
+        TCP poses (N, 4, 4), from pk's batched FK and Jacobian."""
+        jac, link = self.kinematics.jacobian(q)
+        pose = link @ self.offset
+        r = pose[:, :3, 3] - link[:, :3, 3]  # link origin → TCP, base frame
+        jac = jac.copy()
+        jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
+        return jac, pose
+
+    def errors(self, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position (m) and orientation (rad) errors of q against TCP targets, by numpy FK."""
+        e = pose_error(self.tcp(q), targets)
+        return np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+
+    def solve(
+        self,
+        targets: np.ndarray,
+        seeds: np.ndarray,
+        free_orientation: bool = False,
+        target_key: np.ndarray | None = None,
+    ) -> IkSolutions:
+        """Solve TCP poses `targets` (n, 4, 4) from each seed (n, s, n_joints) and from
+        `restarts` random starts per target."""
+        options = self.options
+        n = len(targets)
+        key = np.arange(n) if target_key is None else target_key
+        q0 = starts(self.robot, seeds, options, key)
+        c = q0.shape[1]
+        many = np.repeat(targets, c, axis=0)
+        q, _ = self.newton(many, q0.reshape(n * c, -1), free_orientation)
+        pos, rot = self.errors(q, many)
+        pos, rot = pos.reshape(n, c), rot.reshape(n, c)
+        ok = pos <= options.position_tolerance
+        if not free_orientation:
+            ok &= rot <= options.orientation_tolerance
+        return IkSolutions(q.reshape(n, c, -1), pos, rot, ok)
+
+    def newton(
+        self,
+        targets: np.ndarray,
+        q: np.ndarray,
+        free_orientation: bool = False,
+        iterations: int | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Levenberg–Marquardt on the pose error; each row independent of the others. Steps
+        that do not reduce a row's error are rejected and its damping raised. Returns the joint
+        values and the TCP Jacobians there."""
+        options = self.options
+        robot = self.robot
+        lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
+        rows = slice(0, 3) if free_orientation else slice(0, 6)
+        q = np.clip(np.array(q, dtype=np.float64), lower, upper)
+        damping = np.full(len(q), 1e-3)
+        jac, pose = self.jacobian(q)
+        err = pose_error(pose, targets)[:, rows]
+        cost = np.einsum("ni,ni->n", err, err)
+        tol = options.position_tolerance
+        if not free_orientation:
+            tol = min(tol, options.orientation_tolerance)
+        goal = (tol * 1e-2) ** 2
+        eye = np.eye(err.shape[1])
+        for _ in range(options.iterations if iterations is None else iterations):
+            active = cost > goal
+            if not np.any(active):
+                break
+            idx = np.nonzero(active)[0]
+            j, e = jac[idx][:, rows], err[idx]
+            jjt = j @ np.swapaxes(j, 1, 2)
+            lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
+            y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
+            trial = np.clip(q[idx] + np.einsum("nji,nj->ni", j, y), lower, upper)
+            tj, tpose = self.jacobian(trial)
+            terr = pose_error(tpose, targets[idx])[:, rows]
+            tcost = np.einsum("ni,ni->n", terr, terr)
+            better = tcost < cost[idx]
+            keep = idx[better]
+            q[keep], jac[keep], err[keep], cost[keep] = (
+                trial[better],
+                tj[better],
+                terr[better],
+                tcost[better],
+            )
+            damping[keep] = np.maximum(damping[keep] / 3, 1e-12)
+            worse = idx[~better]
+            damping[worse] = np.minimum(damping[worse] * 4, 1e6)
+        return q, jac
+
+
+#: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
+#: before the step is halved: larger means the solver jumped to another IK branch.
+FOLLOW_JUMP = 0.2
+FOLLOW_MIN_STEP = 1e-5  # fraction of the path
+
+
+@dataclass(frozen=True, slots=True)
+class FollowFailure:
+    """Following a path failed at fraction s: the best errors reached there and why."""
+
+    s: float
+    position_error: float
+    orientation_error: float
+    jump: float
+    sigma_min: float  # reach-scaled, at the last configuration reached
+
+
+@dataclass(frozen=True, slots=True)
+class Tracked:
+    """IK along a timed path, per sample (N,): joint values and velocities (N, n), pose errors
+    by numpy FK, smallest singular value of the reach-scaled Jacobian and manipulability."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    sigma_min: np.ndarray
+    manipulability: np.ndarray
+
+
+def follow(
+    solver: Solver,
+    poses,
+    q_start: np.ndarray,
+    fractions: np.ndarray,
+    free: bool,
+    length_scale: float,
+) -> tuple[np.ndarray, np.ndarray] | FollowFailure:
+    """Continuation along a path: each geometric sample's IK starts from its neighbour's
+    solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
+    that fails or jumps more than FOLLOW_JUMP is halved. Returns (fractions, q) or a failure."""
+    tol_p, tol_r = solver.options.position_tolerance, solver.options.orientation_tolerance
+    out_s, out_q = [0.0], [np.asarray(q_start, dtype=np.float64)]
+    pending = list(fractions[1:][::-1])
+    while pending:
+        s = pending[-1]
+        target = poses(np.array([s]))
+        q, _ = solver.newton(target, out_q[-1][None], free, iterations=60)
+        pos, rot = solver.errors(q, target)
+        jump = float(np.max(np.abs(q[0] - out_q[-1])))
+        good = pos[0] <= tol_p and (free or rot[0] <= tol_r) and jump <= FOLLOW_JUMP
+        if good:
+            out_s.append(s)
+            out_q.append(q[0])
+            pending.pop()
+            continue
+        if s - out_s[-1] <= FOLLOW_MIN_STEP:
+            jac, _ = solver.jacobian(out_q[-1][None])
+            sigma = sigma_min(jac, free, length_scale)[0]
+            return FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
+        pending.append((s + out_s[-1]) / 2)
+    return np.array(out_s), np.array(out_q)
+
+
+def track(
+    solver: Solver,
+    poses: np.ndarray,
+    twists: np.ndarray,
+    s: np.ndarray,
+    s_dot: np.ndarray,
+    followed_s: np.ndarray,
+    followed_q: np.ndarray,
+    free: bool,
+    length_scale: float,
+) -> Tracked:
+    """IK at every sample of a timed path in one batch, each seeded by interpolating the
+    geometric continuation (`follow`) at its path fraction, so every sample lands on the
+    followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
+    redundant arms the null-space motion the samples themselves make."""
+    seeds = np.stack(
+        [np.interp(s, followed_s, followed_q[:, j]) for j in range(followed_q.shape[1])], axis=1
+    )
+    q, jac = solver.newton(poses, seeds, free)
+    pos, rot = solver.errors(q, poses)
+    rows = slice(0, 3) if free else slice(0, 6)
+    j = jac[:, rows]
+    pinv = np.linalg.pinv(j)
+    n = q.shape[1]
+    fd = np.gradient(q, axis=0) if len(q) > 2 else np.zeros_like(q)
+    ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
+    # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
+    qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
+    null = np.eye(n) - pinv @ j
+    qd = np.einsum("nij,nj->ni", pinv, twists[:, rows]) + np.einsum("nij,nj->ni", null, qd_fd)
+    manip = np.prod(np.linalg.svd(j, compute_uv=False), axis=1)
+    return Tracked(q, qd, pos, rot, sigma_min(jac, free, length_scale), manip)
+
+
+def sigma_min(jac: np.ndarray, free: bool, length_scale: float) -> np.ndarray:
+    """Smallest singular value (N,) of the constrained rows of TCP Jacobians (N, 6, n) with
+    the linear rows divided by a characteristic length (the reach): dimensionless, 0 at a
+    singularity, comparable across arms and between translation and rotation."""
+    scaled = (
+        jac[:, :3] / length_scale
+        if free
+        else np.concatenate([jac[:, :3] / length_scale, jac[:, 3:]], axis=1)
+    )
+    return np.linalg.svd(scaled, compute_uv=False)[:, -1]
+
+
+def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds to draw random starts from: the joint limits, ±π for continuous joints."""
+    lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
+    return np.where(np.isfinite(lower), lower, -np.pi), np.where(np.isfinite(upper), upper, np.pi)
+
+
+def starts(
+    robot: Robot, seeds: np.ndarray, options: IkOptions, target_key: np.ndarray
+) -> np.ndarray:
+    """Candidates (n, s + restarts, n_joints): the given seeds (n, s, n_joints) then random
+    starts from a generator seeded by (options.seed, target_key[i]) — never by batch position."""
+    lo, hi = sample_limits(robot)
+    draws = [
+        np.random.default_rng([options.seed, int(k)]).uniform(lo, hi, (options.restarts, len(lo)))
+        for k in target_key
+    ]
+    return np.concatenate([seeds, np.stack(draws)], axis=1)

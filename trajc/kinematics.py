@@ -1,0 +1,94 @@
+"""Batched forward kinematics and geometric Jacobians with pytorch-kinematics, in float64.
+
+The only module that imports torch, and only when a task needs inverse kinematics.
+
+pytorch-kinematics' own URDF parser converts every origin through float32 (its
+`urdf._convert_transform` builds the rpy tensor as float32), so `.to(torch.float64)` still
+leaves FK wrong by ~1e-7 m. We therefore build its chain from trajc's own float64 parse of the
+URDF (`robot.Robot`), frame by frame, and let pk do what it does well: batched FK and
+Jacobians. pk also ignores `<mimic>`: the pk chain has one degree of freedom per moving joint of
+the chain, and `chain_jacobian` folds mimic columns onto their leaders.
+(Regression test: tests/test_kinematics.py compares pk FK with yourdfpy's to 1e-12 m.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytorch_kinematics as pk
+import torch
+from pytorch_kinematics import frame as pk_frame
+
+from trajc.robot import Robot
+
+DTYPE = torch.float64
+_PK_TYPE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+
+
+def _transform(matrix: np.ndarray) -> pk.Transform3d:
+    return pk.Transform3d(matrix=torch.tensor(matrix[None], dtype=DTYPE), dtype=DTYPE)
+
+
+def build_chain(robot: Robot) -> pk.SerialChain:
+    """A pk serial chain base → tool with exact float64 origins and axes from our parse."""
+    root = pk_frame.Frame(robot.base)
+    root.joint = pk_frame.Joint(dtype=DTYPE)
+    root.link = pk_frame.Link(robot.base)
+    parent = root
+    for name in robot.chain:
+        joint = robot.joint(name)
+        child = pk_frame.Frame(joint.child)
+        child.joint = pk_frame.Joint(
+            name,
+            offset=_transform(joint.origin),
+            joint_type=_PK_TYPE.get(joint.kind, "fixed"),
+            axis=torch.tensor(joint.axis, dtype=DTYPE),
+            dtype=DTYPE,
+        )
+        child.link = pk_frame.Link(joint.child)
+        parent.children = [child]
+        parent = child
+    chain = pk.Chain(root, dtype=DTYPE)
+    return pk.SerialChain(chain, robot.tool, robot.base, dtype=DTYPE)
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """FK and Jacobian of a robot's chain in its actuated coordinates (mimic joints folded)."""
+
+    robot: Robot
+    chain: pk.SerialChain
+
+    @classmethod
+    def of(cls, robot: Robot) -> Kinematics:
+        return cls(robot, build_chain(robot))
+
+    def _chain_q(self, q: np.ndarray) -> torch.Tensor:
+        values = self.robot.chain_values(q)
+        moving = [i for i, n in enumerate(self.robot.chain) if self.robot.joint(n).kind != "fixed"]
+        return torch.from_numpy(np.ascontiguousarray(values[:, moving]))
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Tool link poses (N, 4, 4) in the base frame."""
+        t = self.chain.forward_kinematics(self._chain_q(np.atleast_2d(q)))
+        return t.get_matrix().numpy()
+
+    def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Geometric Jacobians (N, 6, n_joints), rows [v; ω] in the base frame at the tool
+        link origin, and the tool link poses (N, 4, 4)."""
+        jac, pose = self.chain.jacobian(self._chain_q(np.atleast_2d(q)), ret_eef_pose=True)
+        return self._fold_mimic(jac.numpy()), pose.numpy()
+
+    def _fold_mimic(self, jac: np.ndarray) -> np.ndarray:
+        robot = self.robot
+        index = {name: i for i, name in enumerate(robot.actuated)}
+        moving = [n for n in robot.chain if robot.joint(n).kind != "fixed"]
+        out = np.zeros(jac.shape[:2] + (robot.n_joints,))
+        for column, name in enumerate(moving):
+            mimic = robot.joint(name).mimic
+            if mimic is not None:
+                out[:, :, index[mimic.leader]] += mimic.multiplier * jac[:, :, column]
+            else:
+                out[:, :, index[name]] += jac[:, :, column]
+        return out
