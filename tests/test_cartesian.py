@@ -185,7 +185,7 @@ def test_seed_without_pose_is_bad_input(tmp_path):
     )
     result = run_cli("compile", str(task), "-o", str(tmp_path / "o.csv"))
     assert result.exit_code == 2
-    assert result.stderr.strip() == f"{task}:5:11: error: 'seed' starts IK and needs a 'pose'"
+    assert result.stderr.strip() == f"{task}:5:11: error: 'seed' chooses among IK solutions and needs a 'pose'"
 
 
 def test_joint_space_tasks_do_not_import_torch(tmp_path):
@@ -199,3 +199,60 @@ def test_joint_space_tasks_do_not_import_torch(tmp_path):
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_branch_preference_picks_the_elbow_sign(tmp_path):
+    task = tmp_path / "branch.yaml"
+    body = (
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - name: up\n"
+        "    pose: {xyz: [0.4, 0.2, 0.3], rpy: [180deg, 0, 0]}\n"
+        "    branch: {elbow_joint: positive}\n"
+        "    duration: 3\n"
+        "  - name: down\n"
+        "    pose: {xyz: [0.4, 0.2, 0.3], rpy: [180deg, 0, 0]}\n"
+        "    branch: {elbow_joint: BRANCH}\n"
+        "    duration: 3\n"
+    )
+    task.write_text(body.replace("BRANCH", "negative"))
+    c = compile_task(task)
+    elbow = c.robot.actuated.index("elbow_joint")
+    wrap = lambda x: (x + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    assert wrap(c.plan.positions[1, elbow]) > 0 and wrap(c.plan.positions[2, elbow]) < 0
+    tcp = c.robot.fk(c.plan.positions[1:])
+    assert np.allclose(tcp[0], tcp[1], atol=1e-9)  # the same pose, on the other branch
+    # a branch no solution lies on is refused, exit 1: on the planar arm both IK solutions
+    # of (0.3, -0.6) have the shoulder negative (−1.742 and −0.472 rad)
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'planar2r.urdf'}\n"
+        "start: {joints: [0, 0]}\n"
+        "waypoints:\n"
+        "  - name: low\n"
+        "    pose: {xyz: [0.3, -0.6, 0], orientation: free}\n"
+        "    branch: {joint1: positive}\n"
+        "    duration: 1\n"
+    )
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1, result.output
+    assert result.stderr.startswith(
+        f"{task}:6:13: error: no IK solution of 'low' found among 25 starts has joint1 positive"
+    )
+
+
+def test_space_auto_moves_short_approaches_in_cartesian_space(tmp_path):
+    text = (EXAMPLES / "pick_place_ur5e.yaml").read_text()
+    text = text.replace("space: cartesian", "space: auto")
+    text = text.replace("defaults: {scheme: quintic}", "defaults: {scheme: quintic, space: auto}")
+    text = text.replace("../robots/", f"{EXAMPLES.parent / 'robots'}/")
+    task = tmp_path / "auto.yaml"
+    task.write_text(text)
+    c = compile_task(task)
+    spaces = [s.space for s in c.trajectory.segments]
+    # 0.15 m approach/retreat moves ≤ 0.2 m: Cartesian; the transfers travel farther
+    assert spaces == ["joint", "cartesian", "cartesian", "joint", "cartesian", "cartesian"]
+    assert all(s.space_auto for s in c.trajectory.segments)
+    assert "0.35 m > 0.2 m" in c.trajectory.segments[3].space_auto
+    task.write_text(text.replace("controller:", "auto: {distance: 100mm}\ncontroller:"))
+    assert {s.space for s in compile_task(task).trajectory.segments} == {"joint"}

@@ -20,8 +20,8 @@ from trajc.rotations import exp, log
 from trajc.schemes import RunInput, Scheme, lower
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
-FOLLOW_STEP_M = 0.005
-FOLLOW_STEP_RAD = math.radians(2.0)
+FOLLOW_STEP_M = 0.02
+FOLLOW_STEP_RAD = math.radians(5.0)
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ class CartesianPath:
         return np.hstack([s_dot * self.displacement, s_dot * (self.start[:3, :3] @ self.rotation)])
 
     def follow_fractions(self) -> np.ndarray:
-        """Fractions at which IK follows the path geometrically (≤ 5 mm and ≤ 2° apart)."""
+        """Fractions at which IK follows the path geometrically (≤ 20 mm and ≤ 5° apart)."""
         n = max(8, math.ceil(self.length / FOLLOW_STEP_M), math.ceil(self.angle / FOLLOW_STEP_RAD))
         return np.linspace(0.0, 1.0, n + 1)
 

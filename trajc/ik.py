@@ -33,6 +33,7 @@ class IkOptions:
     restarts: int = 24
     iterations: int = 200
     seed: int = 0
+    damping: float = 1e-6  # initial Levenberg–Marquardt damping, relative to trace(J·Jᵀ)
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,14 +120,14 @@ class Solver:
         lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
         rows = slice(0, 3) if free_orientation else slice(0, 6)
         q = np.clip(np.array(q, dtype=np.float64), lower, upper)
-        damping = np.full(len(q), 1e-3)
+        damping = np.full(len(q), self.options.damping)
         jac, pose = self.jacobian(q)
         err = pose_error(pose, targets)[:, rows]
         cost = np.einsum("ni,ni->n", err, err)
         tol = options.position_tolerance
         if not free_orientation:
             tol = min(tol, options.orientation_tolerance)
-        goal = (tol * 1e-2) ** 2
+        goal = (tol * 1e-1) ** 2
         eye = np.eye(err.shape[1])
         for _ in range(options.iterations if iterations is None else iterations):
             active = cost > goal
@@ -149,7 +150,7 @@ class Solver:
                 terr[better],
                 tcost[better],
             )
-            damping[keep] = np.maximum(damping[keep] / 3, 1e-12)
+            damping[keep] = np.maximum(damping[keep] / 10, 1e-15)
             worse = idx[~better]
             damping[worse] = np.minimum(damping[worse] * 4, 1e6)
         return q, jac
@@ -234,22 +235,25 @@ def track(
     geometric continuation (`follow`) at its path fraction, so every sample lands on the
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make."""
-    seeds = np.stack(
-        [np.interp(s, followed_s, followed_q[:, j]) for j in range(followed_q.shape[1])], axis=1
-    )
+    seeds = _interpolate(s, followed_s, followed_q)
     q, jac = solver.newton(poses, seeds, free)
     pos, rot = solver.errors(q, poses)
     rows = slice(0, 3) if free else slice(0, 6)
     j = jac[:, rows]
-    pinv = np.linalg.pinv(j)
+    jt = np.swapaxes(j, 1, 2)
     n = q.shape[1]
+    wide = j.shape[1] <= n
+    gram = j @ jt if wide else jt @ j  # full rank away from singularities (refused there)
+    pinv = jt @ np.linalg.inv(gram) if wide else np.linalg.inv(gram) @ jt
     fd = np.gradient(q, axis=0) if len(q) > 2 else np.zeros_like(q)
     ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
     # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
     qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
-    null = np.eye(n) - pinv @ j
-    qd = np.einsum("nij,nj->ni", pinv, twists[:, rows]) + np.einsum("nij,nj->ni", null, qd_fd)
-    manip = np.prod(np.linalg.svd(j, compute_uv=False), axis=1)
+    twist = twists[:, rows]
+    qd = np.einsum("nij,nj->ni", pinv, twist)
+    if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
+        qd += qd_fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, qd_fd))
+    manip = np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
     return Tracked(q, qd, pos, rot, sigma_min(jac, free, length_scale), manip)
 
 
@@ -262,7 +266,24 @@ def sigma_min(jac: np.ndarray, free: bool, length_scale: float) -> np.ndarray:
         if free
         else np.concatenate([jac[:, :3] / length_scale, jac[:, 3:]], axis=1)
     )
-    return np.linalg.svd(scaled, compute_uv=False)[:, -1]
+    st = np.swapaxes(scaled, 1, 2)
+    gram = scaled @ st if scaled.shape[1] <= scaled.shape[2] else st @ scaled
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, 0], 0.0))
+
+
+def _interpolate(s: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of samples ys (k, n) at xs (k,), slopes by finite
+    differences: seeds a few orders of magnitude closer than linear ones, so Newton needs
+    one or two steps."""
+    if len(xs) < 3:
+        return np.stack([np.interp(s, xs, ys[:, j]) for j in range(ys.shape[1])], axis=1)
+    slopes = np.gradient(ys, xs, axis=0)
+    i = np.clip(np.searchsorted(xs, s, side="right") - 1, 0, len(xs) - 2)
+    h = (xs[i + 1] - xs[i])[:, None]
+    u = ((s - xs[i])[:, None]) / h
+    h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+    h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+    return h00 * ys[i] + h10 * h * slopes[i] + h01 * ys[i + 1] + h11 * h * slopes[i + 1]
 
 
 def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:

@@ -39,6 +39,7 @@ def build(plan: Plan) -> Trajectory:
             s.scheme,
             s.span,
             stats.get(s.index),
+            s.space_auto,
         )
         for s in plan.segments
     )
@@ -97,7 +98,11 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
     path, solver = cart.path, plan.solver
     t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
     law = timing(seg.scheme, t0, t1, cart.path_blend / run.scale**2)
+    # knots at every sample and at the timing law's own breaks (LSPB blend ends), so that no
+    # Hermite piece straddles a jump of the path acceleration
     times = knot_times(t0, t1, plan.rate)
+    times = np.unique(np.concatenate([times, law.breaks]))
+    times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
     s, s_dot = law.sample(times)[:, 0], law.sample(times, 1)[:, 0]
     s[0], s[-1] = 0.0, 1.0
     free = path.free_orientation

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from trajc import rotations
 from trajc._frozen import readonly
 from trajc.cartesian import CartesianPath
 from trajc.errors import InfeasibleError, Span, TaskError
@@ -56,6 +57,7 @@ class PlannedSegment:
     span: Span
     at_span: Span | None = None  # set when the target way-point's time is absolute (`at:`)
     retime: bool = False
+    space_auto: str = ""  # with `space: auto`: why `space` was chosen
 
 
 @dataclass(frozen=True, slots=True)
@@ -161,13 +163,14 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
     so that tasks in joint space never import torch."""
     n_joints = robot.n_joints
     angular = [robot.joint(n).is_angular for n in robot.actuated]
-    wps = task.waypoints
 
     def values(node: Node | None, kind: int, fill: float) -> np.ndarray:
         if node is None:
             return np.full(n_joints, fill)
         return per_joint(node, robot, angular, kind)
 
+    task = _choose_spaces(task, robot, values)
+    wps = task.waypoints
     needs_ik = task.start_pose is not None or any(
         w.pose is not None or w.space == "cartesian" for w in wps
     )
@@ -195,6 +198,7 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
             w.span,
             w.at.span if w.at is not None else None,
             w.retime,
+            w.space_auto,
         )
         for i, w in enumerate(wps)
     )
@@ -243,7 +247,9 @@ class _Configurations:
             seed = self.values(task.start_seed, 0, 0.0)
             target = task.station @ task.start_pose.matrix
             free = task.start_pose.orientation_free
-            previous = self.closest("start", task.start_pose.span, [seed], target, free)
+            previous = self.closest(
+                "start", task.start_pose.span, [seed], target, free, task.start_branch
+            )
             self.previous_target = self.tcp(previous)[0] if free else target
         else:
             previous = self.values(task.start, 0, 0.0)
@@ -269,7 +275,7 @@ class _Configurations:
                 seeds = [previous]
                 if wp.seed is not None:
                     seeds.append(self.values(wp.seed, 0, 0.0))
-                q = self.closest(wp.name, wp.pose.span, seeds, target, free)
+                q = self.closest(wp.name, wp.pose.span, seeds, target, free, wp.branch)
             else:
                 q = given
             out.append(q)
@@ -277,14 +283,30 @@ class _Configurations:
             self.previous_target = self.tcp(q)[0] if free else target
         return np.array(out)
 
-    def closest(self, name: str, span: Span, seeds: list, target: np.ndarray, free: bool):
-        """The IK solution closest to seeds[0] among those from every seed and random start."""
+    def closest(self, name: str, span: Span, seeds: list, target, free: bool, branch=None):
+        """The IK solution closest to seeds[0] among those from every seed and random start
+        that lie on the `branch` asked for."""
         previous = seeds[0]
         key = np.array([_key(name)])
         found = self.solver.solve(target[None], np.array(seeds)[None], free, key)
         ok = found.ok[0]
         if not np.any(ok):
             raise self.unreachable(name, span, target, found)
+        if branch is not None:
+            signs = _branch_signs(branch, self.robot)
+            on_branch = np.all((signs == 0) | (np.sign(self.wrapped(found.q[0])) == signs), axis=1)
+            if not np.any(ok & on_branch):
+                asked = ", ".join(
+                    f"{n} {'positive' if g > 0 else 'negative'}"
+                    for n, g in zip(self.robot.actuated, signs)
+                    if g != 0
+                )
+                raise InfeasibleError(
+                    branch.span,
+                    f"no IK solution of '{name}' found among {len(ok)} starts has {asked}",
+                    "drop or change 'branch', or give a 'seed' on that branch",
+                )
+            ok = ok & on_branch
         candidates = np.array([_unwrapped(q, previous, self.robot) for q in found.q[0][ok]])
         distance = np.linalg.norm(candidates - previous, axis=1)
         best = int(np.argmin(distance))  # ties: the first, i.e. the seeds before random starts
@@ -300,6 +322,12 @@ class _Configurations:
             )
         )
         return candidates[best]
+
+    def wrapped(self, q: np.ndarray) -> np.ndarray:
+        """Angular joint values wrapped into [−π, π): the branch a value lies on does not
+        change by whole turns (a UR elbow at −270° is the elbow at +90°)."""
+        angular = np.array([self.robot.joint(n).is_angular for n in self.robot.actuated])
+        return np.where(angular, (q + math.pi) % (2 * math.pi) - math.pi, q)
 
     def unreachable(self, name: str, span: Span, target: np.ndarray, found) -> InfeasibleError:
         origin, reach = self.robot.reach()[0], self.length_scale
@@ -364,9 +392,71 @@ class _Configurations:
         )
 
 
+def _choose_spaces(task: Task, robot: Robot, values) -> Task:
+    """Decide every `space: auto` segment from the TCP travel and rotation between its
+    way-points (known without IK: poses as written, FK of joint way-points)."""
+    if not any(w.space == "auto" for w in task.waypoints):
+        return task
+
+    def tcp(q: np.ndarray) -> np.ndarray:
+        return robot.fk(q) @ task.tool_offset
+
+    if task.start_pose is not None:
+        previous = task.station @ task.start_pose.matrix
+    else:
+        previous = tcp(values(task.start, 0, 0.0))
+    out = []
+    for w in task.waypoints:
+        target = (
+            task.station @ w.pose.matrix if w.pose is not None else tcp(values(w.joints, 0, 0.0))
+        )
+        if w.space == "auto":
+            distance = float(np.linalg.norm(target[:3, 3] - previous[:3, 3]))
+            free = w.pose is not None and w.pose.orientation_free
+            angle = (
+                0.0
+                if free
+                else float(
+                    np.linalg.norm(
+                        rotations.log(
+                            previous[None, :3, :3].transpose(0, 2, 1) @ target[None, :3, :3]
+                        )
+                    )
+                )
+            )
+            short = distance <= task.auto_distance and angle <= task.auto_angle
+            why = (
+                f"TCP travel {distance:.4g} m {'≤' if distance <= task.auto_distance else '>'} "
+                f"{task.auto_distance:.4g} m, rotation {math.degrees(angle):.4g}° "
+                f"{'≤' if angle <= task.auto_angle else '>'} {math.degrees(task.auto_angle):.4g}°"
+            )
+            w = replace(w, space="cartesian" if short else "joint", space_auto=why)
+        out.append(w)
+        previous = target
+    return replace(task, waypoints=tuple(out))
+
+
 def length_scale(robot: Robot, task: Task) -> float:
     """The characteristic length of the Jacobian's scaling: the reach to the TCP, m."""
     return robot.reach()[1] + float(np.linalg.norm(task.tool_offset[:3, 3]))
+
+
+def _branch_signs(node: Node, robot: Robot) -> np.ndarray:
+    """A `branch:` node → (n_joints,) required signs: +1, −1, 0 for any."""
+    names, value = robot.actuated, node.value
+    sign = {"positive": 1.0, "negative": -1.0, "any": 0.0}
+    if isinstance(value, list):
+        if len(value) != len(names):
+            raise TaskError(
+                node.span, f"expected {len(names)} values, one per joint, got {len(value)}"
+            )
+        return np.array([sign[v.value] for v in value])
+    unknown = [k for k in value if k not in names]
+    if unknown:
+        raise TaskError(
+            value[unknown[0]].span, f"unknown joint {unknown[0]!r}", "joints: " + ", ".join(names)
+        )
+    return np.array([sign[value[n].value] if n in value else 0.0 for n in names])
 
 
 def _key(name: str) -> int:

@@ -58,6 +58,8 @@ def ik_lines(compiled) -> list[str]:
             "met the tolerances)"
         )
     for seg in compiled.trajectory.segments:
+        if seg.space_auto:
+            out.append(f"auto: {seg.label}: {seg.space} space ({seg.space_auto})")
         c = seg.cartesian
         if c is None:
             continue

@@ -18,7 +18,9 @@ from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
 from trajc.schemes import Scheme
 
-SPACES = ("joint", "cartesian")
+SPACES = ("joint", "cartesian", "auto")
+AUTO_DISTANCE_M = 0.2  # `space: auto`: Cartesian up to this TCP travel ...
+AUTO_ANGLE_RAD = 0.7853981633974483  # ... and this rotation (45°), joint space beyond
 ORIENTATIONS = ("slerp",)  # interpolation of the tool orientation on Cartesian segments
 DEFAULT_RATE_HZ = 1000.0
 
@@ -79,12 +81,19 @@ POSE = Record(
     doc="a pose: position and one orientation form",
 )
 
+BRANCH = PerJoint(
+    Text(("positive", "negative", "any")),
+    allow_scalar=False,
+    doc="IK branch: the sign each joint's value must have, e.g. {elbow_joint: positive}",
+)
+
 WAYPOINT = Record(
     {
         "name": Text(doc="way-point name used in reports"),
         "joints": JOINTS,
         "pose": POSE,
         "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for this pose"),
+        "branch": BRANCH,
         "duration": Number(("time",), exclusive_minimum=0, doc="segment duration, s"),
         "at": Number(("time",), minimum=0, doc="absolute arrival time, s from the start"),
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
@@ -119,6 +128,14 @@ TASK = Record(
             },
             doc="inverse kinematics of pose way-points and Cartesian segments",
         ),
+        "auto": Record(
+            {
+                "distance": Number(("length",), minimum=0, doc="m; default 0.2"),
+                "angle": Number(("angle",), minimum=0, doc="rad; default 45deg"),
+            },
+            doc="space: auto moves in Cartesian space when the TCP travels at most this far "
+            "and turns at most this much, in joint space otherwise",
+        ),
         "controller": Record(
             {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
         ),
@@ -145,6 +162,7 @@ TASK = Record(
                 "joints": JOINTS,
                 "pose": POSE,
                 "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for the pose"),
+                "branch": BRANCH,
             },
             exclusive=(("joints", "pose"),),
             one_of=(("joints", "pose"),),
@@ -189,6 +207,7 @@ class Waypoint:
     joints: Node | None
     pose: Pose | None
     seed: Node | None
+    branch: Node | None
     duration: Node | None
     at: Node | None
     space: str
@@ -200,6 +219,7 @@ class Waypoint:
     acceleration: Node | None
     blend_acceleration: Node | None
     retime: bool
+    space_auto: str = ""  # with `space: auto`, why `space` was chosen
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,9 +249,12 @@ class Task:
     station: np.ndarray  # (4, 4) station frame in the base frame
     tool_offset: np.ndarray  # (4, 4) the TCP in the tool link frame
     ik: IkSettings
+    auto_distance: float
+    auto_angle: float
     start: Node | None  # joints
     start_pose: Pose | None
     start_seed: Node | None
+    start_branch: Node | None
     waypoints: tuple[Waypoint, ...]
 
 
@@ -273,9 +296,12 @@ def parse(text: str, path: Path) -> Task:
         station=_pose(doc["station"].value["pose"]).matrix if "station" in doc else np.eye(4),
         tool_offset=_tool_offset(doc),
         ik=_ik(doc["ik"].value) if "ik" in doc else IkSettings(),
+        auto_distance=_get(doc, "auto", "distance", AUTO_DISTANCE_M),
+        auto_angle=_get(doc, "auto", "angle", AUTO_ANGLE_RAD),
         start=_seed_needs_pose(doc["start"].value) or doc["start"].value.get("joints"),
         start_pose=_pose(doc["start"].value["pose"]) if "pose" in doc["start"].value else None,
         start_seed=doc["start"].value.get("seed"),
+        start_branch=doc["start"].value.get("branch"),
         waypoints=waypoints,
     )
 
@@ -296,9 +322,17 @@ def with_overrides(
     return task
 
 
+def _get(doc: dict[str, Node], record: str, key: str, default: float) -> float:
+    fields = doc[record].value if record in doc else {}
+    return fields[key].value.value if key in fields else default
+
+
 def _seed_needs_pose(fields: dict[str, Node]) -> None:
-    if "seed" in fields and "pose" not in fields:
-        raise TaskError(fields["seed"].span, "'seed' starts IK and needs a 'pose'")
+    for key in ("seed", "branch"):
+        if key in fields and "pose" not in fields:
+            raise TaskError(
+                fields[key].span, f"'{key}' chooses among IK solutions and needs a 'pose'"
+            )
 
 
 def _tool_offset(doc: dict[str, Node]) -> np.ndarray:
@@ -372,6 +406,7 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         joints=fields.get("joints"),
         pose=_pose(fields["pose"]) if "pose" in fields else None,
         seed=fields.get("seed"),
+        branch=fields.get("branch"),
         duration=fields.get("duration"),
         at=fields.get("at"),
         space=space.value if space else "joint",

@@ -50,6 +50,7 @@ class SegmentInfo:
     scheme: Scheme
     span: Span | None = None
     cartesian: CartesianStats | None = None
+    space_auto: str = ""  # with `space: auto`: why `space` was chosen
 
     @property
     def label(self) -> str:

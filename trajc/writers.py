@@ -102,6 +102,8 @@ def curves(
         }
         if segment_effort:
             entry["peak_effort"] = list(segment_effort[seg.index])
+        if seg.space_auto:
+            entry["space_auto"] = seg.space_auto
         if seg.cartesian is not None:
             entry["cartesian"] = _cartesian(seg.cartesian)
         segments.append({**entry, "pieces": pieces})
