@@ -25,7 +25,10 @@ examples: $(BIN)/.installed
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(MAKE) -C examples
 
 bench: $(BIN)/.installed
+	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test,bench]'
 	$(BIN)/python benchmarks/bench_compile.py
+	$(BIN)/python benchmarks/bench_dynamics.py
+	$(BIN)/python benchmarks/bench_cartesian_ik.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -185,7 +185,10 @@ def test_seed_without_pose_is_bad_input(tmp_path):
     )
     result = run_cli("compile", str(task), "-o", str(tmp_path / "o.csv"))
     assert result.exit_code == 2
-    assert result.stderr.strip() == f"{task}:5:11: error: 'seed' chooses among IK solutions and needs a 'pose'"
+    assert (
+        result.stderr.strip()
+        == f"{task}:5:11: error: 'seed' chooses among IK solutions and needs a 'pose'"
+    )
 
 
 def test_joint_space_tasks_do_not_import_torch(tmp_path):
@@ -237,7 +240,7 @@ def test_branch_preference_picks_the_elbow_sign(tmp_path):
     result = run_cli("check", str(task))
     assert result.exit_code == 1, result.output
     assert result.stderr.startswith(
-        f"{task}:6:13: error: no IK solution of 'low' found among 25 starts has joint1 positive"
+        f"{task}:6:13: error: no IK solution of 'low' found among 26 starts has joint1 positive"
     )
 
 

@@ -101,3 +101,21 @@ def test_position_only_on_the_planar_arm():
     assert found.ok.any()
     q = found.q[0, np.argmax(found.ok[0])]
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[0, :3, 3]) <= 1e-9
+
+
+def test_pk_core_import_leaves_the_full_package_importable():
+    """trajc.kinematics loads pk's chain modules without pk's __init__ (0.7 s of imports);
+    a later plain import must still give the whole package, sharing those modules."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, trajc.kinematics as k; "
+        "assert 'pytorch_kinematics.ik' not in sys.modules; "
+        "import pytorch_kinematics as pk; "
+        "assert pk.SerialChain is k._pk_chain.SerialChain; "
+        "assert callable(pk.build_chain_from_urdf) and hasattr(pk, 'PseudoInverseIK'); "
+        "print('ok')"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "ok", out.stderr

@@ -33,7 +33,8 @@ class IkOptions:
     restarts: int = 24
     iterations: int = 200
     seed: int = 0
-    damping: float = 1e-6  # initial Levenberg–Marquardt damping, relative to trace(J·Jᵀ)
+    damping: float = 1e-3  # initial LM damping of random starts, relative to trace(J·Jᵀ)
+    near_damping: float = 1e-6  # ... of starts close to the answer (tracking): Gauss–Newton
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,12 +106,22 @@ class Solver:
             ok &= rot <= options.orientation_tolerance
         return IkSolutions(q.reshape(n, c, -1), pos, rot, ok)
 
+    def refine(self, targets: np.ndarray, q0: np.ndarray, free_orientation: bool = False):
+        """Newton from starts close to the answer (n, n_joints), one candidate per target."""
+        q, _ = self.newton(targets, np.array(q0, dtype=np.float64), free_orientation, near=True)
+        pos, rot = self.errors(q, targets)
+        ok = pos <= self.options.position_tolerance
+        if not free_orientation:
+            ok &= rot <= self.options.orientation_tolerance
+        return IkSolutions(q[:, None], pos[:, None], rot[:, None], ok[:, None])
+
     def newton(
         self,
         targets: np.ndarray,
         q: np.ndarray,
         free_orientation: bool = False,
         iterations: int | None = None,
+        near: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Levenberg–Marquardt on the pose error; each row independent of the others. Steps
         that do not reduce a row's error are rejected and its damping raised. Returns the joint
@@ -120,7 +131,7 @@ class Solver:
         lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
         rows = slice(0, 3) if free_orientation else slice(0, 6)
         q = np.clip(np.array(q, dtype=np.float64), lower, upper)
-        damping = np.full(len(q), self.options.damping)
+        damping = np.full(len(q), options.near_damping if near else options.damping)
         jac, pose = self.jacobian(q)
         err = pose_error(pose, targets)[:, rows]
         cost = np.einsum("ni,ni->n", err, err)
@@ -203,7 +214,7 @@ def follow(
     while pending:
         s = pending[-1]
         target = poses(np.array([s]))
-        q, _ = solver.newton(target, out_q[-1][None], free, iterations=60)
+        q, _ = solver.newton(target, out_q[-1][None], free, iterations=60, near=True)
         pos, rot = solver.errors(q, target)
         jump = float(np.max(np.abs(q[0] - out_q[-1])))
         good = pos[0] <= tol_p and (free or rot[0] <= tol_r) and jump <= FOLLOW_JUMP
@@ -236,7 +247,7 @@ def track(
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make."""
     seeds = _interpolate(s, followed_s, followed_q)
-    q, jac = solver.newton(poses, seeds, free)
+    q, jac = solver.newton(poses, seeds, free, near=True)
     pos, rot = solver.errors(q, poses)
     rows = slice(0, 3) if free else slice(0, 6)
     j = jac[:, rows]

@@ -13,24 +13,53 @@ the chain, and `chain_jacobian` folds mimic columns onto their leaders.
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 from dataclasses import dataclass
 
 import numpy as np
-import pytorch_kinematics as pk
 import torch
-from pytorch_kinematics import frame as pk_frame
 
 from trajc.robot import Robot
+
+
+def _import_pk_core():
+    """pytorch-kinematics' chain, frame and transforms modules, without its package __init__.
+
+    That __init__ imports pk's URDF and MJCF parsers, its SDF and IK modules and through them
+    matplotlib: about 0.7 s of a Cartesian compile's ~3 s, none of it used here (trajc builds
+    the chain itself and has its own IK). The package is registered unexecuted only while the
+    three modules load, then removed, so a later `import pytorch_kinematics` runs the real
+    __init__ (which finds these modules already loaded). Regression test:
+    tests/test_ik.py::test_pk_core_import_leaves_the_full_package_importable."""
+    if "pytorch_kinematics" in sys.modules:
+        import pytorch_kinematics.chain as chain
+        import pytorch_kinematics.frame as frame
+        import pytorch_kinematics.transforms as transforms
+
+        return chain, frame, transforms
+    spec = importlib.util.find_spec("pytorch_kinematics")
+    sys.modules["pytorch_kinematics"] = importlib.util.module_from_spec(spec)
+    try:
+        import pytorch_kinematics.chain as chain
+        import pytorch_kinematics.frame as frame
+        import pytorch_kinematics.transforms as transforms
+    finally:
+        del sys.modules["pytorch_kinematics"]
+    return chain, frame, transforms
+
+
+_pk_chain, pk_frame, _pk_transforms = _import_pk_core()
 
 DTYPE = torch.float64
 _PK_TYPE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 
 
-def _transform(matrix: np.ndarray) -> pk.Transform3d:
-    return pk.Transform3d(matrix=torch.tensor(matrix[None], dtype=DTYPE), dtype=DTYPE)
+def _transform(matrix: np.ndarray) -> _pk_transforms.Transform3d:
+    return _pk_transforms.Transform3d(matrix=torch.tensor(matrix[None], dtype=DTYPE), dtype=DTYPE)
 
 
-def build_chain(robot: Robot) -> pk.SerialChain:
+def build_chain(robot: Robot) -> _pk_chain.SerialChain:
     """A pk serial chain base → tool with exact float64 origins and axes from our parse."""
     root = pk_frame.Frame(robot.base)
     root.joint = pk_frame.Joint(dtype=DTYPE)
@@ -49,8 +78,8 @@ def build_chain(robot: Robot) -> pk.SerialChain:
         child.link = pk_frame.Link(joint.child)
         parent.children = [child]
         parent = child
-    chain = pk.Chain(root, dtype=DTYPE)
-    return pk.SerialChain(chain, robot.tool, robot.base, dtype=DTYPE)
+    chain = _pk_chain.Chain(root, dtype=DTYPE)
+    return _pk_chain.SerialChain(chain, robot.tool, robot.base, dtype=DTYPE)
 
 
 @dataclass(frozen=True)
@@ -58,7 +87,7 @@ class Kinematics:
     """FK and Jacobian of a robot's chain in its actuated coordinates (mimic joints folded)."""
 
     robot: Robot
-    chain: pk.SerialChain
+    chain: _pk_chain.SerialChain
 
     @classmethod
     def of(cls, robot: Robot) -> Kinematics:

@@ -87,6 +87,17 @@ class CartesianSegment:
 
 
 @dataclass(frozen=True, slots=True)
+class IkCandidates:
+    """IK answers per target (n,) and candidate (c,): q (n, c, n_joints), errors (n, c) m and
+    rad by numpy FK, ok (n, c): within the tolerances (the shape of trajc.ik.IkSolutions)."""
+
+    q: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    ok: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
 class WaypointIk:
     """How a pose way-point was solved: errors by numpy FK (m, rad), candidates that met the
     tolerances out of those tried, and whether the orientation was left free."""
@@ -241,14 +252,60 @@ class _Configurations:
     def tcp(self, q: np.ndarray) -> np.ndarray:
         return self.robot.fk(np.atleast_2d(q)) @ self.task.tool_offset
 
+    def prepare(self) -> None:
+        """Multi-start IK of every pose way-point solved in joint space (and a start pose),
+        all in one batch per kind of constraint: the per-iteration overhead is shared, and
+        each target's answers stay independent of the batch (seeded by name)."""
+        task = self.task
+        default = self.values(task.start, 0, 0.0) if task.start is not None else None
+        jobs = []  # (name, target, free, seed)
+        if task.start_pose is not None:
+            seed = self.values(task.start_seed, 0, 0.0)
+            jobs.append(
+                (
+                    "start",
+                    task.station @ task.start_pose.matrix,
+                    task.start_pose.orientation_free,
+                    seed,
+                )
+            )
+        for wp in task.waypoints:
+            if wp.pose is not None and wp.space != "cartesian":
+                seed = self.values(wp.seed, 0, 0.0) if wp.seed is not None else default
+                if seed is None:
+                    seed = np.zeros(self.robot.n_joints)
+                jobs.append(
+                    (wp.name, task.station @ wp.pose.matrix, wp.pose.orientation_free, seed)
+                )
+        self.prepared = {}
+        for free in (False, True):
+            group = [j for j in jobs if j[2] == free]
+            if not group:
+                continue
+            found = self.solver.solve(
+                np.array([j[1] for j in group]),
+                np.array([j[3] for j in group])[:, None],
+                free,
+                np.array([_key(j[0]) for j in group]),
+            )
+            for k, job in enumerate(group):
+                self.prepared[job[0]] = (
+                    found.q[k],
+                    found.position_error[k],
+                    found.orientation_error[k],
+                    found.ok[k],
+                )
+
     def solve(self) -> np.ndarray:
         task = self.task
+        if self.solver is not None:
+            self.prepare()
         if task.start_pose is not None:
             seed = self.values(task.start_seed, 0, 0.0)
             target = task.station @ task.start_pose.matrix
             free = task.start_pose.orientation_free
             previous = self.closest(
-                "start", task.start_pose.span, [seed], target, free, task.start_branch
+                "start", task.start_pose.span, seed, target, free, task.start_branch
             )
             self.previous_target = self.tcp(previous)[0] if free else target
         else:
@@ -272,10 +329,7 @@ class _Configurations:
                         "give the way-point as a 'pose', or move there in joint space",
                     )
             elif wp.pose is not None:
-                seeds = [previous]
-                if wp.seed is not None:
-                    seeds.append(self.values(wp.seed, 0, 0.0))
-                q = self.closest(wp.name, wp.pose.span, seeds, target, free, wp.branch)
+                q = self.closest(wp.name, wp.pose.span, previous, target, free, wp.branch)
             else:
                 q = given
             out.append(q)
@@ -283,12 +337,17 @@ class _Configurations:
             self.previous_target = self.tcp(q)[0] if free else target
         return np.array(out)
 
-    def closest(self, name: str, span: Span, seeds: list, target, free: bool, branch=None):
-        """The IK solution closest to seeds[0] among those from every seed and random start
-        that lie on the `branch` asked for."""
-        previous = seeds[0]
-        key = np.array([_key(name)])
-        found = self.solver.solve(target[None], np.array(seeds)[None], free, key)
+    def closest(self, name: str, span: Span, previous, target, free: bool, branch=None):
+        """The IK solution closest to `previous` that lies on the `branch` asked for, among
+        Newton from `previous` itself and the prepared multi-start candidates."""
+        q0, pos0, rot0, ok0 = self.prepared[name]
+        near = self.solver.refine(target[None], previous[None], free)
+        found = IkCandidates(
+            np.vstack([near.q[0], q0])[None],
+            np.concatenate([near.position_error[0], pos0])[None],
+            np.concatenate([near.orientation_error[0], rot0])[None],
+            np.concatenate([near.ok[0], ok0])[None],
+        )
         ok = found.ok[0]
         if not np.any(ok):
             raise self.unreachable(name, span, target, found)
@@ -309,7 +368,7 @@ class _Configurations:
             ok = ok & on_branch
         candidates = np.array([_unwrapped(q, previous, self.robot) for q in found.q[0][ok]])
         distance = np.linalg.norm(candidates - previous, axis=1)
-        best = int(np.argmin(distance))  # ties: the first, i.e. the seeds before random starts
+        best = int(np.argmin(distance))  # ties: the first, i.e. Newton from `previous`
         index = np.nonzero(ok)[0][best]
         self.ik.append(
             WaypointIk(

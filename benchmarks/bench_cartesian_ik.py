@@ -1,0 +1,148 @@
+"""Benchmark (run by hand): a Cartesian program on the 7-DoF Panda, 10 s at 1 kHz (10,001
+set-points), five straight lspb segments with slerp (benchmarks/panda_cartesian_10s.yaml),
+next to the Robotics Toolbox for Python's C++ LM solver on the same poses, in the same run.
+
+    python benchmarks/bench_cartesian_ik.py [--repeat 5]
+
+Needs the bench extra (`pip install -e '.[bench]'`: roboticstoolbox-python). Prints medians:
+trajc's whole `trajc compile` process, its stages in process (geometric continuation,
+set-point IK, the rest), set-points per second of the IK stage, the largest pose error of the
+set-points by trajc's numpy FK; the Toolbox script's whole process and solve loop, its
+poses per second and its largest error; and the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from trajc import ik, rotations
+from trajc.compiler import compile_task
+from trajc.sampling import grid
+
+HERE = Path(__file__).resolve().parent
+TASK = HERE / "panda_cartesian_10s.yaml"
+URDF = HERE.parent / "robots" / "panda.urdf"
+
+
+def timed(stage: dict[str, float], name: str, f):
+    def wrapper(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            stage[name] += time.perf_counter() - start
+
+    return wrapper
+
+
+def setpoint_targets(compiled) -> tuple[np.ndarray, np.ndarray]:
+    """Times (N,) of every set-point and the TCP pose the path asks for there (N, 4, 4)."""
+    t = grid(compiled.trajectory.duration, compiled.plan.rate)
+    poses = np.empty((len(t), 4, 4))
+    for seg in compiled.trajectory.segments:
+        law, cart = seg.cartesian.timing, compiled.plan.cartesian[seg.index]
+        inside = (t >= seg.t0) & (t <= seg.t1)
+        poses[inside] = cart.path.poses(law.sample(t[inside])[:, 0])
+    return t, poses
+
+
+def pose_errors(robot, q: np.ndarray, targets: np.ndarray, offset: np.ndarray):
+    e = rotations.pose_error(robot.fk(q) @ offset, targets)
+    return np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+
+    stage = {"follow": 0.0, "track": 0.0}
+    ik.follow, ik.track = timed(stage, "follow", ik.follow), timed(stage, "track", ik.track)
+    compiled = compile_task(TASK)  # warm: imports and first-call costs out of the figures
+    follows, tracks, totals = [], [], []
+    for _ in range(args.repeat):
+        stage.update(follow=0.0, track=0.0)
+        start = time.perf_counter()
+        compiled = compile_task(TASK)
+        totals.append(time.perf_counter() - start)
+        follows.append(stage["follow"])
+        tracks.append(stage["track"])
+    t, targets = setpoint_targets(compiled)
+    q = compiled.trajectory.sample(t)
+    offset = compiled.task.tool_offset
+    trajc_pos, trajc_rot = pose_errors(compiled.robot, q, targets, offset)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        np.save(out / "poses.npy", targets @ rotations.inverse(offset))
+        np.save(out / "q0.npy", compiled.plan.positions[0])
+        trajc_proc, rtb_proc, rtb_loop = [], [], []
+        for _ in range(args.repeat):
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "trajc", "compile", str(TASK), "-o", str(out / "t.csv")],
+                check=True,
+            )
+            trajc_proc.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            done = subprocess.run(
+                [
+                    sys.executable,
+                    str(HERE / "rtb_ik.py"),
+                    str(URDF),
+                    str(out / "poses.npy"),
+                    str(out / "q0.npy"),
+                    str(out / "rtb.npy"),
+                ],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            rtb_proc.append(time.perf_counter() - start)
+            rtb_loop.append(float(done.stdout.strip().splitlines()[-1]))
+        rtb_q = np.load(out / "rtb.npy")
+    rtb_pos, rtb_rot = pose_errors(compiled.robot, rtb_q, targets, offset)
+
+    n = len(t)
+    med = statistics.median
+    ik_time = med(tracks)
+    print(
+        f"program: {TASK.name}, {n} set-points, robot {compiled.robot.name}, "
+        f"median of {args.repeat}"
+    )
+    print("trajc")
+    print(f"  whole process (trajc compile → CSV)   {med(trajc_proc):8.3f} s")
+    print(f"  compile in process                    {med(totals):8.3f} s")
+    print(f"    geometric continuation (follow)     {med(follows):8.3f} s")
+    print(
+        f"    set-point IK (track)                {ik_time:8.3f} s  "
+        f"= {n / ik_time:,.0f} set-points/s"
+    )
+    rest = med(totals) - med(follows) - ik_time
+    print(f"    rest (plan, Hermite, validation)    {rest:8.3f} s")
+    print(
+        f"  max pose error (numpy FK)             {trajc_pos.max():.3g} m, "
+        f"{trajc_rot.max():.3g} rad"
+    )
+    print("Robotics Toolbox ik_LM (C++), seeded with the previous solution")
+    print(f"  whole process (import, load, solve)   {med(rtb_proc):8.3f} s")
+    print(
+        f"  solve loop                            {med(rtb_loop):8.3f} s  "
+        f"= {n / med(rtb_loop):,.0f} poses/s"
+    )
+    print(f"  max pose error (numpy FK)             {rtb_pos.max():.3g} m, {rtb_rot.max():.3g} rad")
+    print("ratios")
+    print(f"  whole process trajc / toolbox         {med(trajc_proc) / med(rtb_proc):8.3f}")
+    print(f"  IK stage trajc / toolbox solve loop   {ik_time / med(rtb_loop):8.3f}")
+
+
+if __name__ == "__main__":
+    main()
