@@ -259,3 +259,43 @@ def test_space_auto_moves_short_approaches_in_cartesian_space(tmp_path):
     assert "0.35 m > 0.2 m" in c.trajectory.segments[3].space_auto
     task.write_text(text.replace("controller:", "auto: {distance: 100mm}\ncontroller:"))
     assert {s.space for s in compile_task(task).trajectory.segments} == {"joint"}
+
+
+def test_euler_orientation_follows_roll_pitch_yaw_about_the_start(tmp_path):
+    task = tmp_path / "euler.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "start: {pose: {xyz: [0.4, 0.1, 0.3], rpy: [180deg, 0, 0]}, "
+        "seed: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - name: turned\n"
+        "    pose: {xyz: [0.4, -0.1, 0.35], rpy: [150deg, 20deg, 40deg]}\n"
+        "    duration: 3\n"
+        "    space: cartesian\n"
+        "    scheme: quintic\n"
+        "    orientation: ORIENTATION\n"
+    )
+    text = task.read_text()
+    task.write_text(text.replace("ORIENTATION", "euler"))
+    c = compile_task(task)
+    seg = c.trajectory.segments[0]
+    assert seg.cartesian.orientation == "euler"
+    # the joint rates come from ω = E(η)·η̇: wrong rates would show as Hermite deviation
+    assert seg.cartesian.knot_deviation_orientation <= 1e-9
+    t = setpoint_times(c, seg)
+    poses = tcp_at(c, t)
+    r0, r1 = poses[0, :3, :3], poses[-1, :3, :3]
+    d = poses[-1, :3, 3] - poses[0, :3, 3]
+    s = (poses[:, :3, 3] - poses[0, :3, 3]) @ d / (d @ d)
+    eta = rotations.matrix_rpy(r1 @ r0.T)
+    want = rotations.rpy_matrices(s[:, None] * eta) @ r0
+    err = rotations.log(want @ np.swapaxes(poses[:, :3, :3], 1, 2))
+    assert np.max(np.linalg.norm(err, axis=1)) <= 1e-9
+    # a different path from slerp's: they part in the middle
+    task.write_text(text.replace("ORIENTATION", "slerp"))
+    slerp = compile_task(task)
+    mid = np.array([1.5])
+    apart = rotations.log(
+        tcp_at(c, mid)[:, :3, :3] @ np.swapaxes(tcp_at(slerp, mid)[:, :3, :3], 1, 2)
+    )
+    assert np.linalg.norm(apart) > 1e-2

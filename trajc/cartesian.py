@@ -1,8 +1,10 @@
 """Cartesian segments: the tool's path in SE(3) and its timing law, pure numpy.
 
 A Cartesian segment moves the TCP on a straight line from its start pose to its end pose while
-the orientation turns about one fixed axis, the shortest way (slerp, R(s) = R0·exp(s·ω̂),
-ω = log(R0ᵀR1)). Position and orientation share one timing law s(t), 0 → 1, which is the
+the orientation turns either about one fixed axis, the shortest way (`slerp`,
+R(s) = R0·exp(s·ω̂), ω = log(R0ᵀR1)), or by roll-pitch-yaw angles about R0 (`euler`, the notes'
+R(s) = R(s·η1)·R0 with R(η1) = R1·R0ᵀ, ω = E(η)·η̇ through the Euler-rate Jacobian E).
+Position and orientation share one timing law s(t), 0 → 1, which is the
 segment's scheme applied to the scalar s: so they reach the way-point together, and the line
 stays a line whatever the scheme. LSPB blends are given as the tool's linear acceleration
 (m/s²), or as an angular one (rad/s²) for a pure rotation, and converted to s̈ = a / length.
@@ -16,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.piecewise import Piecewise
-from trajc.rotations import exp, log
+from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
 from trajc.schemes import RunInput, Scheme, lower
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
@@ -32,6 +34,12 @@ class CartesianPath:
     start: np.ndarray
     end: np.ndarray
     free_orientation: bool = False
+    orientation: str = "slerp"  # or "euler"
+
+    @property
+    def euler_angles(self) -> np.ndarray:
+        """η1 = rpy(R1·R0ᵀ): the roll-pitch-yaw angles the `euler` orientation sweeps."""
+        return matrix_rpy(self.end[:3, :3] @ self.start[:3, :3].T)
 
     @property
     def displacement(self) -> np.ndarray:
@@ -58,13 +66,20 @@ class CartesianPath:
         out = np.zeros((len(s), 4, 4))
         out[:, 3, 3] = 1.0
         out[:, :3, 3] = self.start[:3, 3] + s[:, None] * self.displacement
-        out[:, :3, :3] = self.start[:3, :3] @ exp(s[:, None] * self.rotation)
+        if self.orientation == "euler" and not self.free_orientation:
+            out[:, :3, :3] = rpy_matrices(s[:, None] * self.euler_angles) @ self.start[:3, :3]
+        else:
+            out[:, :3, :3] = self.start[:3, :3] @ exp(s[:, None] * self.rotation)
         return out
 
-    def twist(self, s_dot: np.ndarray) -> np.ndarray:
-        """TCP twists (N, 6) [v; ω], base frame, at path rates ṡ (N,) 1/s. The slerp axis is
-        fixed, so ω = ṡ·R0·ω whatever s is."""
+    def twist(self, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
+        """TCP twists (N, 6) [v; ω], base frame, at fractions s and path rates ṡ (N,) 1/s.
+        slerp: the axis is fixed, ω = ṡ·R0·ω; euler: ω = E(s·η1)·η1·ṡ."""
         s_dot = np.asarray(s_dot, dtype=np.float64)[:, None]
+        if self.orientation == "euler" and not self.free_orientation:
+            eta = self.euler_angles
+            rates = rpy_rate_matrix(np.asarray(s, dtype=np.float64)[:, None] * eta) @ eta
+            return np.hstack([s_dot * self.displacement, s_dot * rates])
         return np.hstack([s_dot * self.displacement, s_dot * (self.start[:3, :3] @ self.rotation)])
 
     def follow_fractions(self) -> np.ndarray:

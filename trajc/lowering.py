@@ -110,7 +110,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
     tracked = ik.track(
         solver,
         poses,
-        path.twist(s_dot),
+        path.twist(s, s_dot),
         s,
         s_dot,
         cart.followed_s,
@@ -171,7 +171,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
         path.angle,
         _pose_tuple(station_inverse @ path.start),
         _pose_tuple(station_inverse @ path.end),
-        "slerp",
+        path.orientation,
         free,
         law,
     )

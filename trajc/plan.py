@@ -410,7 +410,17 @@ class _Configurations:
 
     def follow(self, index: int, wp: Waypoint, previous, target, free: bool) -> np.ndarray:
         # from the exact pose the previous way-point asked for, not FK of its IK solution
-        path = CartesianPath(self.previous_target, target, free)
+        path = CartesianPath(self.previous_target, target, free, wp.orientation)
+        if wp.orientation == "euler" and not free:
+            try:
+                path.euler_angles  # noqa: B018 (validates the rotation)
+            except ValueError:
+                raise TaskError(
+                    wp.span,
+                    f"the rotation to '{wp.name}' has a pitch of ±90° about the start "
+                    "orientation, where roll-pitch-yaw angles are singular",
+                    "use 'orientation: slerp' for this segment",
+                ) from None
         result = self.solver_follow(path, previous)
         if not isinstance(result, tuple):
             start = "start" if index == 0 else self.task.waypoints[index - 1].name

@@ -141,3 +141,49 @@ def pose_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
     e_p = target[:, :3, 3] - current[:, :3, 3]
     e_r = log(target[:, :3, :3] @ np.swapaxes(current[:, :3, :3], 1, 2))
     return np.concatenate([e_p, e_r], axis=1)
+
+
+def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
+    """Batched rpy_matrix: (..., 3) → (..., 3, 3), R = Rz(y)·Ry(p)·Rx(r)."""
+    rpy = np.asarray(rpy, dtype=np.float64)
+    cr, sr = np.cos(rpy[..., 0]), np.sin(rpy[..., 0])
+    cp, sp = np.cos(rpy[..., 1]), np.sin(rpy[..., 1])
+    cy, sy = np.cos(rpy[..., 2]), np.sin(rpy[..., 2])
+    out = np.empty(rpy.shape[:-1] + (3, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = (
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+    )
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = (
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+    )
+    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = -sp, cp * sr, cp * cr
+    return out
+
+
+def matrix_rpy(r: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (3,) of a rotation matrix, pitch in [−π/2, π/2]. Raises ValueError at
+    the gimbal singularity (|pitch| = 90°), where roll and yaw are not separable."""
+    r = np.asarray(r, dtype=np.float64)
+    cos_p = float(np.hypot(r[0, 0], r[1, 0]))
+    if cos_p < 1e-9:
+        raise ValueError("pitch is ±90°: roll-pitch-yaw angles are singular")
+    return np.array(
+        [np.arctan2(r[2, 1], r[2, 2]), np.arctan2(-r[2, 0], cos_p), np.arctan2(r[1, 0], r[0, 0])]
+    )
+
+
+def rpy_rate_matrix(rpy: np.ndarray) -> np.ndarray:
+    """The Euler-rate Jacobian E (..., 3, 3) of roll-pitch-yaw: ω = E(η)·η̇, ω in the fixed
+    frame. Columns: the roll axis Rz(y)Ry(p)·x, the pitch axis Rz(y)·y, and z."""
+    rpy = np.asarray(rpy, dtype=np.float64)
+    cp, sp = np.cos(rpy[..., 1]), np.sin(rpy[..., 1])
+    cy, sy = np.cos(rpy[..., 2]), np.sin(rpy[..., 2])
+    out = np.zeros(rpy.shape[:-1] + (3, 3))
+    out[..., 0, 0], out[..., 1, 0], out[..., 2, 0] = cy * cp, sy * cp, -sp
+    out[..., 0, 1], out[..., 1, 1] = -sy, cy
+    out[..., 2, 2] = 1.0
+    return out

@@ -21,7 +21,7 @@ from trajc.schemes import Scheme
 SPACES = ("joint", "cartesian", "auto")
 AUTO_DISTANCE_M = 0.2  # `space: auto`: Cartesian up to this TCP travel ...
 AUTO_ANGLE_RAD = 0.7853981633974483  # ... and this rotation (45°), joint space beyond
-ORIENTATIONS = ("slerp",)  # interpolation of the tool orientation on Cartesian segments
+ORIENTATIONS = ("slerp", "euler")  # orientation interpolation of Cartesian segments
 DEFAULT_RATE_HZ = 1000.0
 
 JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
