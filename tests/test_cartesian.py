@@ -299,3 +299,44 @@ def test_euler_orientation_follows_roll_pitch_yaw_about_the_start(tmp_path):
         tcp_at(c, mid)[:, :3, :3] @ np.swapaxes(tcp_at(slerp, mid)[:, :3, :3], 1, 2)
     )
     assert np.linalg.norm(apart) > 1e-2
+
+
+def test_lspb_run_of_lines_is_straight_between_blends_and_smooth_through_them():
+    c = compiled("panda_lspb_lines.yaml")
+    assert c.report.ok and len(c.plan.runs) == 1  # five segments, one run of lines and blends
+    curve = c.plan.cartesian[0].spec.curve(c.plan.times)
+    taus, via_t = curve.blend_half_widths, np.array(c.plan.times, dtype=float)
+    via_t[0], via_t[-1] = via_t[0] + taus[0], via_t[-1] - taus[-1]
+    t = grid(c.trajectory.duration, c.plan.rate)
+    poses = tcp_at(c, t)
+    station = rotations.inverse(c.task.station)
+    points = (station @ c.plan.cartesian[0].spec.points)[:, :3, 3]
+    for k in range(len(points) - 1):
+        on_line = (t > via_t[k] + taus[k] + 1e-9) & (t < via_t[k + 1] - taus[k + 1] - 1e-9)
+        assert np.count_nonzero(on_line) > 100
+        a, b = points[k], points[k + 1]
+        rel = poses[on_line, :3, 3] - a
+        d = b - a
+        off = np.linalg.norm(rel - np.outer(rel @ d / (d @ d), d), axis=1)
+        assert np.max(off) <= 1e-9
+        speed = np.linalg.norm(np.diff(poses[on_line, :3, 3], axis=0), axis=1) * c.plan.rate
+        assert np.ptp(speed) <= 1e-6  # constant speed on the line
+    # through the blends the TCP velocity changes by at most a·dt per period (a = 0.5 m/s²)
+    v = np.diff(poses[:, :3, 3], axis=0) * c.plan.rate
+    assert np.max(np.linalg.norm(np.diff(v, axis=0), axis=1)) <= 0.5 / c.plan.rate * 1.01
+    # vias are approached, not passed; the report says by how much
+    passing = [s.cartesian.via_passing for s in c.trajectory.segments[:-1]]
+    assert all(0 < p[0] < 0.02 for p in passing)
+
+
+def test_lspb_run_too_short_for_its_blend_names_the_least_acceleration(tmp_path):
+    text = (EXAMPLES / "panda_lspb_lines.yaml").read_text()
+    text = text.replace("blend: {acceleration: 0.5}", "blend: {acceleration: 0.1}")
+    text = text.replace("../robots/", f"{EXAMPLES.parent / 'robots'}/")
+    task = tmp_path / "short.yaml"
+    task.write_text(text)
+    result = run_cli("check", str(task))
+    assert result.exit_code == 2, result.output
+    # the first segment moves 0.3 m in 2 s from rest: its start blend needs a ≥ 2·0.3/2²
+    assert "Cartesian lspb segment to 'p1' needs a blend acceleration ≥ 0.15" in result.stderr
+    assert "raise 'blend: {acceleration: ...}' or lengthen the segment" in result.stderr

@@ -87,12 +87,18 @@ class CartesianPath:
         n = max(8, math.ceil(self.length / FOLLOW_STEP_M), math.ceil(self.angle / FOLLOW_STEP_RAD))
         return np.linspace(0.0, 1.0, n + 1)
 
-    def path_acceleration(self, blend: float) -> float:
-        """s̈ (1/s²) of a tool blend acceleration: m/s² along the line, or rad/s² for a pure
-        rotation."""
+    def path_acceleration(self, blend: float, angular: float = math.inf) -> float:
+        """s̈ (1/s²) of the tool's blend accelerations: `blend` m/s² along the line and, where
+        given, `angular` rad/s² of the rotation (the stricter one holds); a pure rotation uses
+        `angular`, else `blend` read as rad/s²."""
         if self.length > 1e-12:
-            return blend / self.length
-        return blend / self.angle if self.angle > 1e-12 else math.inf
+            s_ddot = blend / self.length
+            if math.isfinite(angular) and self.angle > 1e-12:
+                s_ddot = min(s_ddot, angular / self.angle)
+            return s_ddot
+        if self.angle > 1e-12:
+            return (angular if math.isfinite(angular) else blend) / self.angle
+        return math.inf
 
 
 def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise:
@@ -115,3 +121,267 @@ def hermite(times: np.ndarray, q: np.ndarray, qd: np.ndarray) -> Piecewise:
     a2 = (3 * (q1 - q0) / h - 2 * v0 - v1) / h
     a3 = (2 * (q0 - q1) / h + v0 + v1) / h**2
     return Piecewise(times, np.stack([q0, v0, a2, a3], axis=2))
+
+
+class BlendInfeasible(ValueError):
+    """Blend windows of an lspb run do not fit: `segment` (0-based in the run) is too short
+    for the blend acceleration."""
+
+    def __init__(self, segment: int, message: str) -> None:
+        super().__init__(message)
+        self.segment = segment
+
+
+@dataclass(frozen=True)
+class LineSegment:
+    """One Cartesian segment as a function of time: a path and its timing law s(t)."""
+
+    path: CartesianPath
+    law: Piecewise
+
+    @property
+    def t0(self) -> float:
+        return self.law.start
+
+    @property
+    def t1(self) -> float:
+        return self.law.end
+
+    @property
+    def breaks(self) -> np.ndarray:
+        return self.law.breaks
+
+    @property
+    def free_orientation(self) -> bool:
+        return self.path.free_orientation
+
+    def fractions(self, t: np.ndarray) -> np.ndarray:
+        s = np.clip(self.law.sample(t)[:, 0], 0.0, 1.0)
+        s[np.asarray(t) >= self.t1] = 1.0
+        return s
+
+    def poses(self, t: np.ndarray) -> np.ndarray:
+        return self.path.poses(self.fractions(t))
+
+    def twist(self, t: np.ndarray) -> np.ndarray:
+        return self.path.twist(self.fractions(t), self.law.sample(t, 1)[:, 0])
+
+    def via_passing(self) -> list[tuple[float, float]]:
+        return []
+
+
+@dataclass(frozen=True)
+class BlendedLines:
+    """An lspb run of Cartesian segments through via points: straight lines with slerp
+    orientation at constant linear and angular velocity, joined by blend windows.
+
+    In the window of half-width τ about a via (P, R) at time c, with u = t − c,
+    f = (u + τ)²/(4τ) and g = u − f:
+
+        p(t) = P + g·v_in + f·v_out,      R(t) = exp(f·ω_out)·exp(g·ω_in)·R
+
+    so velocity and angular velocity change continuously from the incoming to the outgoing
+    line (ω = ḟ·ω_out + ġ·exp(f·ω_out)·ω_in, ḟ + ġ = 1), with linear acceleration
+    (v_out − v_in)/2τ and bounded angular acceleration; the via itself is approached, not
+    passed (`via_passing`). The run starts and ends at rest with windows of the same form
+    (v_in = 0, v_out = 0) centred τ after the start and before the end, as in single-segment
+    LSPB. τ at each via is the larger of |Δv|/(2·a) and |Δω|/(2·α)."""
+
+    points: np.ndarray  # (m+1, 3) m
+    rotations: np.ndarray  # (m+1, 3, 3)
+    times: np.ndarray  # (m+1,) s
+    acceleration: float  # m/s², the tool's blend acceleration
+    angular_acceleration: float = math.inf  # rad/s² (inf: the linear one sets τ alone)
+    free_orientation: bool = False
+
+    def __post_init__(self) -> None:
+        p, r, t = self.points, self.rotations, np.asarray(self.times, dtype=np.float64)
+        m = len(t) - 1
+        a, alpha = self.acceleration, self.angular_acceleration
+        dp = np.diff(p, axis=0)
+        dr = np.zeros((m, 3)) if self.free_orientation else log(r[1:] @ np.swapaxes(r[:-1], 1, 2))
+        durations = np.diff(t)
+
+        def end_tau(k: int, share: float) -> float:
+            """τ of an end window from τ·(T − share·τ) = |Δ|/(2a), the larger over p and R."""
+            best = 0.0
+            for delta, acc in ((np.linalg.norm(dp[k]), a), (np.linalg.norm(dr[k]), alpha)):
+                if delta == 0 or math.isinf(acc):
+                    continue
+                disc = durations[k] ** 2 - 4 * share * delta / (2 * acc)
+                if disc < 0:
+                    least = 4 * share * delta / (2 * durations[k] ** 2)
+                    raise BlendInfeasible(
+                        k, f"needs a blend acceleration ≥ {least:.6g} for this duration"
+                    )
+                best = max(best, (durations[k] - math.sqrt(disc)) / (2 * share))
+            return best
+
+        if m == 1:
+            tau_s = tau_e = end_tau(0, 2.0)
+        else:
+            tau_s, tau_e = end_tau(0, 1.0), end_tau(m - 1, 1.0)
+        via_t = t.copy()
+        via_t[0], via_t[-1] = t[0] + tau_s, t[-1] - tau_e
+        line_t = np.diff(via_t)
+        v, w = dp / line_t[:, None], dr / line_t[:, None]
+        taus = [tau_s]
+        for k in range(1, m):
+            tau = np.linalg.norm(v[k] - v[k - 1]) / (2 * a)
+            if not math.isinf(alpha):
+                tau = max(tau, np.linalg.norm(w[k] - w[k - 1]) / (2 * alpha))
+            elif np.linalg.norm(w[k] - w[k - 1]) > 1e-12 and tau == 0:
+                raise BlendInfeasible(
+                    k, "the angular velocity changes at a via the line does not turn at"
+                )
+            taus.append(float(tau))
+        taus.append(tau_e)
+        taus = np.array(taus)
+        # windows: [t0, t0 + 2τs], [t_k − τ_k, t_k + τ_k], [t_m − 2τe, t_m]
+        lo = via_t - taus
+        hi = via_t + taus
+        for k in range(m):
+            if hi[k] > lo[k + 1] + 1e-12:
+                raise BlendInfeasible(
+                    k, "its blend windows overlap; raise the blend acceleration or lengthen it"
+                )
+        object.__setattr__(self, "_via_t", via_t)
+        object.__setattr__(self, "_taus", taus)
+        object.__setattr__(self, "_v", np.vstack([np.zeros(3), v, np.zeros(3)]))
+        object.__setattr__(self, "_w", np.vstack([np.zeros(3), w, np.zeros(3)]))
+
+    @property
+    def t0(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def t1(self) -> float:
+        return float(self.times[-1])
+
+    @property
+    def blend_half_widths(self) -> np.ndarray:
+        return self._taus
+
+    @property
+    def breaks(self) -> np.ndarray:
+        edges = np.concatenate([self._via_t - self._taus, self._via_t + self._taus])
+        return np.unique(np.clip(edges, self.t0, self.t1))
+
+    def _evaluate(self, t: np.ndarray, velocity: bool) -> np.ndarray:
+        t = np.clip(np.asarray(t, dtype=np.float64), self.t0, self.t1)
+        via_t, taus, v, w = self._via_t, self._taus, self._v, self._w
+        p, r = self.points, self.rotations
+        out = np.zeros((len(t), 6)) if velocity else np.zeros((len(t), 4, 4))
+        if not velocity:
+            out[:, 3, 3] = 1.0
+        # which via window or line each time falls in
+        k = np.clip(np.searchsorted(via_t, t, side="right") - 1, 0, len(via_t) - 1)
+        near = np.where(
+            (k + 1 < len(via_t)) & (via_t[np.minimum(k + 1, len(via_t) - 1)] - t < t - via_t[k]),
+            k + 1,
+            k,
+        )
+        u = t - via_t[near]
+        in_window = np.abs(u) <= taus[near]
+        # lines: segment i (1-based in v) from via i−1
+        seg = np.clip(np.searchsorted(via_t, t, side="right"), 1, len(via_t) - 1)
+        line = ~in_window
+        if np.any(line):
+            i = seg[line]
+            dt = t[line] - via_t[i - 1]
+            if velocity:
+                out[line, :3], out[line, 3:] = v[i], w[i]
+            else:
+                out[line, :3, 3] = p[i - 1] + dt[:, None] * v[i]
+                out[line, :3, :3] = exp(dt[:, None] * w[i]) @ r[i - 1]
+        if np.any(in_window):
+            j, uu = near[in_window], u[in_window]
+            tau = taus[j]
+            safe = np.where(tau > 0, tau, 1.0)
+            f = np.where(tau > 0, (uu + tau) ** 2 / (4 * safe), np.maximum(uu, 0))
+            g = uu - f
+            v_in, v_out, w_in, w_out = v[j], v[j + 1], w[j], w[j + 1]
+            if velocity:
+                fd = np.where(tau > 0, (uu + tau) / (2 * safe), 1.0)[:, None]
+                out[in_window, :3] = (1 - fd) * v_in + fd * v_out
+                turned = np.einsum("nij,nj->ni", exp(f[:, None] * w_out), w_in)
+                out[in_window, 3:] = fd * w_out + (1 - fd) * turned
+            else:
+                out[in_window, :3, 3] = p[j] + g[:, None] * v_in + f[:, None] * v_out
+                out[in_window, :3, :3] = exp(f[:, None] * w_out) @ exp(g[:, None] * w_in) @ r[j]
+        if self.free_orientation and velocity:
+            out[:, 3:] = 0.0
+        return out
+
+    def poses(self, t: np.ndarray) -> np.ndarray:
+        return self._evaluate(t, velocity=False)
+
+    def twist(self, t: np.ndarray) -> np.ndarray:
+        return self._evaluate(t, velocity=True)
+
+    def via_passing(self) -> list[tuple[float, float]]:
+        """Per interior via: the closest the blended path comes to its position (m) and to its
+        orientation (rad), from 201 samples of its window."""
+        out = []
+        for k in range(1, len(self.times) - 1):
+            tau = self._taus[k]
+            t = self._via_t[k] + np.linspace(-tau, tau, 201)
+            poses = self.poses(t)
+            dist = np.linalg.norm(poses[:, :3, 3] - self.points[k], axis=1)
+            turn = np.linalg.norm(log(poses[:, :3, :3] @ self.rotations[k].T), axis=1)
+            out.append((float(dist.min()), 0.0 if self.free_orientation else float(turn.min())))
+        return out
+
+
+def follow_times(curve, n_dense: int = 2049) -> np.ndarray:
+    """Times at which IK follows a timed path geometrically: equally spaced in path measure
+    (steps ≤ FOLLOW_STEP_M of travel and ≤ FOLLOW_STEP_RAD of rotation), at least 8."""
+    t = np.linspace(curve.t0, curve.t1, n_dense)
+    poses = curve.poses(t)
+    travel = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1) / FOLLOW_STEP_M
+    turn = np.zeros_like(travel)
+    if not curve.free_orientation:
+        turn = (
+            np.linalg.norm(log(poses[1:, :3, :3] @ np.swapaxes(poses[:-1, :3, :3], 1, 2)), axis=1)
+            / FOLLOW_STEP_RAD
+        )
+    measure = np.concatenate([[0.0], np.cumsum(np.maximum(travel, turn))])
+    n = max(8, math.ceil(measure[-1]))
+    if measure[-1] <= 0:
+        return np.linspace(curve.t0, curve.t1, n + 1)
+    return np.interp(np.linspace(0.0, measure[-1], n + 1), measure, t)
+
+
+@dataclass(frozen=True)
+class CartesianRunSpec:
+    """What defines a run of Cartesian segments, independent of its timing: the TCP poses of
+    its way-points (m+1, 4, 4) in the base frame, the scheme and orientation interpolation,
+    and for lspb the tool's blend accelerations (m/s², rad/s²; NaN and inf when not given)."""
+
+    points: np.ndarray
+    scheme: Scheme
+    orientation: str = "slerp"
+    free_orientation: bool = False
+    blend: float = math.nan
+    angular_blend: float = math.inf
+
+    def curve(self, times: np.ndarray, scale: float = 1.0):
+        """The run as a function of time over `times` (m+1,) s; `scale`: its retiming
+        stretch (blend accelerations scale by 1/scale², so the path stays the same)."""
+        times = np.asarray(times, dtype=np.float64)
+        if len(self.points) == 2:
+            path = CartesianPath(
+                self.points[0], self.points[1], self.free_orientation, self.orientation
+            )
+            blend = math.nan
+            if self.scheme is Scheme.LSPB:
+                blend = path.path_acceleration(self.blend, self.angular_blend) / scale**2
+            return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
+        return BlendedLines(
+            self.points[:, :3, 3],
+            self.points[:, :3, :3],
+            times,
+            self.blend / scale**2,
+            self.angular_blend / scale**2,
+            self.free_orientation,
+        )

@@ -209,7 +209,7 @@ def follow(
     solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
     that fails or jumps more than FOLLOW_JUMP is halved. Returns (fractions, q) or a failure."""
     tol_p, tol_r = solver.options.position_tolerance, solver.options.orientation_tolerance
-    out_s, out_q = [0.0], [np.asarray(q_start, dtype=np.float64)]
+    out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
     while pending:
         s = pending[-1]
@@ -246,7 +246,7 @@ def track(
     geometric continuation (`follow`) at its path fraction, so every sample lands on the
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make."""
-    seeds = _interpolate(s, followed_s, followed_q)
+    seeds = interpolate(s, followed_s, followed_q)
     q, jac = solver.newton(poses, seeds, free, near=True)
     pos, rot = solver.errors(q, poses)
     rows = slice(0, 3) if free else slice(0, 6)
@@ -282,7 +282,7 @@ def sigma_min(jac: np.ndarray, free: bool, length_scale: float) -> np.ndarray:
     return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, 0], 0.0))
 
 
-def _interpolate(s: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+def interpolate(s: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     """Cubic Hermite interpolation of samples ys (k, n) at xs (k,), slopes by finite
     differences: seeds a few orders of magnitude closer than linear ones, so Newton needs
     one or two steps."""

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from trajc import rotations
-from trajc.cartesian import hermite, timing
+from trajc.cartesian import hermite
 from trajc.errors import InfeasibleError, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
 from trajc.plan import Plan, Run
@@ -23,7 +23,8 @@ def build(plan: Plan) -> Trajectory:
     curves = []
     for run in plan.runs:
         if plan.segments[run.first].space == "cartesian":
-            curve, stats[run.first] = _lower_cartesian(plan, run)
+            curve, run_stats = _lower_cartesian(plan, run)
+            stats.update(run_stats)
             curves.append(curve)
         else:
             curves.append(_lower_run(plan, run))
@@ -88,45 +89,50 @@ def knot_times(t0: float, t1: float, rate: float) -> np.ndarray:
     return np.concatenate([[t0], inner, [t1]])
 
 
-def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
-    """IK at every controller sample of a Cartesian segment, joined by cubic Hermite pieces
-    with the exact joint velocities; refused where IK fails, jumps or nears a singularity."""
+def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, CartesianStats]]:
+    """IK at every controller sample of a Cartesian run, joined by cubic Hermite pieces with
+    the exact joint velocities; refused where IK fails, jumps or nears a singularity."""
     from trajc import ik  # torch: only Cartesian tasks get here
 
-    seg = plan.segments[run.first]
     cart = plan.cartesian[run.first]
-    path, solver = cart.path, plan.solver
-    t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
-    law = timing(seg.scheme, t0, t1, cart.path_blend / run.scale**2)
-    # knots at every sample and at the timing law's own breaks (LSPB blend ends), so that no
-    # Hermite piece straddles a jump of the path acceleration
-    times = knot_times(t0, t1, plan.rate)
-    times = np.unique(np.concatenate([times, law.breaks]))
+    spec, solver = cart.spec, plan.solver
+    times_run = plan.times[run.first : run.last + 1]
+    t0, t1 = float(times_run[0]), float(times_run[-1])
+    curve = spec.curve(times_run, run.scale)
+    # knots at every sample and at the curve's own breaks (blend ends), so that no Hermite
+    # piece straddles a jump of the path acceleration
+    times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
     times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
-    s, s_dot = law.sample(times)[:, 0], law.sample(times, 1)[:, 0]
-    s[0], s[-1] = 0.0, 1.0
-    free = path.free_orientation
-    poses = path.poses(s)
+    times[-1] = t1
+    free = spec.free_orientation
+    poses = curve.poses(times)
+    u = (times - t0) / (t1 - t0)
     tracked = ik.track(
         solver,
         poses,
-        path.twist(s, s_dot),
-        s,
-        s_dot,
-        cart.followed_s,
+        curve.twist(times),
+        u,
+        np.full(len(u), 1.0 / (t1 - t0)),
+        cart.followed_u,
         cart.followed_q,
         free,
         plan.length_scale,
     )
     q, qd = tracked.q.copy(), tracked.qd
     q[0], q[-1] = plan.positions[run.first], plan.positions[run.last]
-    label = f"Cartesian segment {seg.index + 1} '{seg.start}'→'{seg.end}'"
+
+    def segment_at(t: float):
+        k = int(np.clip(np.searchsorted(times_run, t, side="right") - 1, 0, len(times_run) - 2))
+        seg = plan.segments[run.first + k]
+        return seg, f"Cartesian segment {seg.index + 1} '{seg.start}'→'{seg.end}'"
+
     options = solver.options
     bad = (tracked.position_error > options.position_tolerance) | (
         ~np.asarray(free) & (tracked.orientation_error > options.orientation_tolerance)
     )
     if np.any(bad):
         k = int(np.argmax(bad))
+        seg, label = segment_at(times[k])
         raise InfeasibleError(
             seg.span,
             f"{label}: IK fails at t={times[k]:.6g} s (error {tracked.position_error[k]:.3g} m, "
@@ -135,6 +141,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
         )
     k = int(np.argmin(tracked.sigma_min))
     if tracked.sigma_min[k] < plan.singularity_threshold:
+        seg, label = segment_at(times[k])
         raise InfeasibleError(
             seg.span,
             f"{label} passes a singularity: the smallest singular value of the reach-scaled "
@@ -148,6 +155,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
     jumps = step > np.where(np.isfinite(allowed), allowed, np.inf)
     if np.any(jumps):
         i, j = np.argwhere(jumps)[0]
+        seg, label = segment_at(times[i])
         raise InfeasibleError(
             seg.span,
             f"{label}: {plan.robot.actuated[j]} would move {step[i, j]:.3g}/s between "
@@ -155,38 +163,48 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, CartesianStats]:
             "(an IK branch change or a singularity)",
             "slow the segment, add a way-point, or use 'space: joint' for this move",
         )
-    curve = hermite(times, q, qd)
-    deviation = _knot_deviation(solver, path, law, curve, times, free)
-    station_inverse = rotations.inverse(plan.station)
-    stats = CartesianStats(
-        float(np.max(tracked.position_error)),
-        float(np.max(tracked.orientation_error)),
-        float(tracked.sigma_min[k]),
-        float(times[k]),
-        float(np.min(tracked.manipulability)),
-        float(times[int(np.argmin(tracked.manipulability))]),
-        deviation[0],
-        deviation[1],
-        path.length,
-        path.angle,
-        _pose_tuple(station_inverse @ path.start),
-        _pose_tuple(station_inverse @ path.end),
-        path.orientation,
-        free,
-        law,
-    )
-    return curve, stats
-
-
-def _knot_deviation(solver, path, law, curve, times, free) -> tuple[float, float]:
-    """How far the TCP of the Hermite pieces strays from the path between knots (at each
-    piece's midpoint, the farthest a cubic's error gets from its two exact ends)."""
+    joint_curve = hermite(times, q, qd)
     mid = (times[:-1] + times[1:]) / 2
-    got = solver.tcp(curve.sample(mid))
-    want = path.poses(law.sample(mid)[:, 0])
-    error = rotations.pose_error(got, want)
-    rot = 0.0 if free else float(np.max(np.linalg.norm(error[:, 3:], axis=1)))
-    return float(np.max(np.linalg.norm(error[:, :3], axis=1))), rot
+    error = rotations.pose_error(solver.tcp(joint_curve.sample(mid)), curve.poses(mid))
+    dev_p = np.linalg.norm(error[:, :3], axis=1)
+    dev_r = np.zeros(len(mid)) if free else np.linalg.norm(error[:, 3:], axis=1)
+    station_inverse = rotations.inverse(plan.station)
+    passing = curve.via_passing()
+    half_widths = getattr(curve, "blend_half_widths", None)
+    stats = {}
+    for k in range(run.last - run.first):
+        a, b = float(times_run[k]), float(times_run[k + 1])
+        here = (times >= a) & (times <= b)
+        between = (mid >= a) & (mid <= b)
+        lowest = np.nonzero(here)[0][np.argmin(tracked.sigma_min[here])]
+        least = np.nonzero(here)[0][np.argmin(tracked.manipulability[here])]
+        start, end = spec.points[k], spec.points[k + 1]
+        stats[run.first + k] = CartesianStats(
+            float(np.max(tracked.position_error[here])),
+            float(np.max(tracked.orientation_error[here])),
+            float(tracked.sigma_min[lowest]),
+            float(times[lowest]),
+            float(tracked.manipulability[least]),
+            float(times[least]),
+            float(np.max(dev_p[between])) if np.any(between) else 0.0,
+            float(np.max(dev_r[between])) if np.any(between) else 0.0,
+            float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
+            0.0
+            if free
+            else float(
+                np.linalg.norm(
+                    rotations.log(start[None, :3, :3].transpose(0, 2, 1) @ end[None, :3, :3])
+                )
+            ),
+            _pose_tuple(station_inverse @ start),
+            _pose_tuple(station_inverse @ end),
+            spec.orientation,
+            free,
+            getattr(curve, "law", None),
+            None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1])),
+            passing[k] if k < len(passing) else None,
+        )
+    return joint_curve, stats
 
 
 def _pose_tuple(t: np.ndarray) -> tuple[float, ...]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from trajc import rotations
 from trajc._frozen import readonly
-from trajc.cartesian import CartesianPath
+from trajc.cartesian import BlendInfeasible, CartesianRunSpec, follow_times
 from trajc.errors import InfeasibleError, Span, TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
@@ -75,15 +75,14 @@ class Run:
 
 
 @dataclass(frozen=True)
-class CartesianSegment:
-    """A Cartesian segment's path (TCP, base frame), the geometric IK continuation along it
-    (fractions (k,), joint values (k, n)) and its LSPB blend as a path acceleration s̈, 1/s²
-    (NaN when not lspb)."""
+class CartesianRun:
+    """A run of Cartesian segments: what defines its path, and the geometric IK continuation
+    along it at normalised times u = (t − t_first)/(t_last − t_first) (k,), joint values
+    (k, n) — invariant under retiming, which stretches the run uniformly."""
 
-    path: CartesianPath
-    followed_s: np.ndarray
+    spec: CartesianRunSpec
+    followed_u: np.ndarray
     followed_q: np.ndarray
-    path_blend: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,7 +125,7 @@ class Plan:
     segments: tuple[PlannedSegment, ...]
     runs: tuple[Run, ...]
     limits: Limits
-    cartesian: dict[int, CartesianSegment] = field(default_factory=dict)  # by segment index
+    cartesian: dict[int, CartesianRun] = field(default_factory=dict)  # by first segment
     ik: tuple[WaypointIk, ...] = ()
     solver: object | None = None  # trajc.ik.Solver where the task needs IK
     length_scale: float = 1.0  # the arm's reach, m: scales angular rows of the Jacobian
@@ -194,11 +193,10 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
     )
     blend = np.where(np.isnan(blend), limits.acceleration, blend)
     blend = np.vstack([blend[:1], blend])  # the run's first point uses its first segment's
-    configurations = _Configurations(task, robot, solver, values)
-    positions = configurations.solve()
     velocities = np.array([np.zeros(n_joints)] + [values(w.velocity, 1, np.nan) for w in wps])
     accels = np.array([np.zeros(n_joints)] + [values(w.acceleration, 2, np.nan) for w in wps])
     names = ("start",) + tuple(w.name for w in wps)
+    times = _times(wps)
     segments = tuple(
         PlannedSegment(
             i,
@@ -213,15 +211,16 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
         )
         for i, w in enumerate(wps)
     )
-    runs = _runs(segments)
+    runs = _runs(segments, wps)
     for run in runs:
         _check_run(run, wps, velocities, accels, blend)
-    cartesian = {i: _with_blend(c, wps[i]) for i, c in configurations.cartesian.items()}
+    configurations = _Configurations(task, robot, solver, values, runs, times)
+    positions = configurations.solve()
     return Plan(
         robot,
         task.rate,
         names,
-        readonly(_times(wps)),
+        readonly(times),
         readonly(positions),
         readonly(velocities),
         readonly(accels),
@@ -229,7 +228,7 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
         segments,
         runs,
         limits,
-        cartesian,
+        configurations.cartesian,
         tuple(configurations.ik),
         solver,
         configurations.length_scale,
@@ -243,9 +242,11 @@ class _Configurations:
     previous way-point's configuration (closest solution; along the path for Cartesian
     segments)."""
 
-    def __init__(self, task: Task, robot: Robot, solver, values) -> None:
+    def __init__(self, task: Task, robot: Robot, solver, values, runs, times) -> None:
         self.task, self.robot, self.solver, self.values = task, robot, solver, values
-        self.cartesian: dict[int, CartesianSegment] = {}
+        self.runs = {run.first: run for run in runs}
+        self.times = times
+        self.cartesian: dict[int, CartesianRun] = {}
         self.ik: list[WaypointIk] = []
         self.length_scale = length_scale(robot, task)
 
@@ -312,30 +313,37 @@ class _Configurations:
             previous = self.values(task.start, 0, 0.0)
             self.previous_target = self.tcp(previous)[0]
         out = [previous]
-        for index, wp in enumerate(self.task.waypoints):
+        wps = self.task.waypoints
+        index = 0
+        while index < len(wps):
+            wp = wps[index]
+            if wp.space == "cartesian":
+                run = self.runs[index]
+                configurations = self.follow(run, previous)
+                out.extend(configurations)
+                previous = configurations[-1]
+                index = run.last
+                continue
             if wp.pose is not None:
                 target = self.task.station @ wp.pose.matrix
+                q = self.closest(
+                    wp.name, wp.pose.span, previous, target, wp.pose.orientation_free, wp.branch
+                )
                 free = wp.pose.orientation_free
             else:
-                given = _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot)
-                target, free = self.tcp(given)[0], False
-            if wp.space == "cartesian":
-                q = self.follow(index, wp, previous, target, free)
-                if wp.joints is not None and np.max(np.abs(q - given)) > 1e-6:
-                    raise TaskError(
-                        wp.space_span,
-                        f"the Cartesian path to '{wp.name}' arrives in another configuration "
-                        f"than its joints (by {np.max(np.abs(q - given)):.3g})",
-                        "give the way-point as a 'pose', or move there in joint space",
-                    )
-            elif wp.pose is not None:
-                q = self.closest(wp.name, wp.pose.span, previous, target, free, wp.branch)
-            else:
-                q = given
+                q = _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot)
+                target, free = self.tcp(q)[0], False
             out.append(q)
             previous = q
             self.previous_target = self.tcp(q)[0] if free else target
+            index += 1
         return np.array(out)
+
+    def target(self, wp: Waypoint, previous: np.ndarray) -> np.ndarray:
+        """The TCP pose (base frame) a way-point asks for: its pose, or FK of its joints."""
+        if wp.pose is not None:
+            return self.task.station @ wp.pose.matrix
+        return self.tcp(_unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot))[0]
 
     def closest(self, name: str, span: Span, previous, target, free: bool, branch=None):
         """The IK solution closest to `previous` that lies on the `branch` asked for, among
@@ -408,57 +416,120 @@ class _Configurations:
             "move the way-point (or the station), change its orientation, or give a 'seed'",
         )
 
-    def follow(self, index: int, wp: Waypoint, previous, target, free: bool) -> np.ndarray:
-        # from the exact pose the previous way-point asked for, not FK of its IK solution
-        path = CartesianPath(self.previous_target, target, free, wp.orientation)
-        if wp.orientation == "euler" and not free:
-            try:
-                path.euler_angles  # noqa: B018 (validates the rotation)
-            except ValueError:
-                raise TaskError(
-                    wp.span,
-                    f"the rotation to '{wp.name}' has a pitch of ±90° about the start "
-                    "orientation, where roll-pitch-yaw angles are singular",
-                    "use 'orientation: slerp' for this segment",
-                ) from None
-        result = self.solver_follow(path, previous)
-        if not isinstance(result, tuple):
-            start = "start" if index == 0 else self.task.waypoints[index - 1].name
-            if result.sigma_min < self.task.ik.singularity_threshold:
-                cause = (
-                    f"the smallest singular value of the reach-scaled Jacobian falls to "
-                    f"{result.sigma_min:.3g} there (threshold "
-                    f"{self.task.ik.singularity_threshold:.3g}): a singularity"
-                )
-            elif result.jump > 0.2:
-                cause = f"the joints would jump by {result.jump:.3g} (an IK branch change)"
-            else:
-                cause = (
-                    f"IK reaches only {result.position_error:.3g} m, "
-                    f"{result.orientation_error:.3g} rad: the path leaves the workspace or "
-                    "the joint limits"
-                )
-            raise InfeasibleError(
-                wp.space_span,
-                f"Cartesian segment '{start}'→'{wp.name}' cannot be followed at "
-                f"{100 * result.s:.3g}% of its path: {cause}",
-                "add a way-point to go around, or use 'space: joint' for this move",
-            )
-        followed_s, followed_q = result
-        self.cartesian[index] = CartesianSegment(path, readonly(followed_s), readonly(followed_q))
-        return followed_q[-1]
-
-    def solver_follow(self, path: CartesianPath, previous: np.ndarray):
+    def follow(self, run: Run, previous: np.ndarray) -> list[np.ndarray]:
+        """IK continuation along a run of Cartesian segments from `previous`: the joint values
+        at each of its later way-point times (a blended run approaches its vias, so those are
+        the configurations it passes then, not IK of the via poses)."""
         from trajc import ik  # torch: only tasks that need IK get here
 
-        return ik.follow(
-            self.solver,
-            path.poses,
-            previous,
-            path.follow_fractions(),
-            path.free_orientation,
-            self.length_scale,
+        wps = self.task.waypoints[run.first : run.last]
+        first = wps[0]
+        free = first.pose is not None and first.pose.orientation_free
+        # from the exact pose the previous way-point asked for, not FK of its IK solution
+        points = np.array([self.previous_target] + [self.target(w, previous) for w in wps])
+        spec = CartesianRunSpec(points, first.scheme, first.orientation, free, *_run_blend(wps))
+        times = self.times[run.first : run.last + 1]
+        try:
+            curve = spec.curve(times)
+        except BlendInfeasible as exc:
+            wp = wps[exc.segment]
+            raise TaskError(
+                wp.scheme_span,
+                f"Cartesian lspb segment to '{wp.name}' {exc}",
+                "raise 'blend: {acceleration: ...}' or lengthen the segment",
+            ) from None
+        except ValueError:  # Euler angles singular for this rotation
+            raise TaskError(
+                first.span,
+                f"the rotation to '{first.name}' has a pitch of ±90° about the start "
+                "orientation, where roll-pitch-yaw angles are singular",
+                "use 'orientation: slerp' for this segment",
+            ) from None
+        result = ik.follow(
+            self.solver, curve.poses, previous, follow_times(curve), free, self.length_scale
         )
+        if not isinstance(result, tuple):
+            raise self.follow_failure(run, result)
+        followed_t, followed_q = result
+        duration = times[-1] - times[0]
+        self.cartesian[run.first] = CartesianRun(
+            spec, readonly((followed_t - times[0]) / duration), readonly(followed_q)
+        )
+        at_vias = ik.interpolate(times[1:], followed_t, followed_q)
+        at_vias[-1] = followed_q[-1]
+        last = wps[-1]
+        if last.joints is not None:
+            given = _unwrapped(self.values(last.joints, 0, 0.0), at_vias[-1], self.robot)
+            if np.max(np.abs(at_vias[-1] - given)) > 1e-6:
+                raise TaskError(
+                    last.space_span,
+                    f"the Cartesian path to '{last.name}' arrives in another configuration "
+                    f"than its joints (by {np.max(np.abs(at_vias[-1] - given)):.3g})",
+                    "give the way-point as a 'pose', or move there in joint space",
+                )
+        self.previous_target = self.tcp(at_vias[-1])[0] if free else points[-1]
+        return list(at_vias)
+
+    def follow_failure(self, run: Run, result) -> InfeasibleError:
+        times = self.times
+        k = int(
+            np.clip(np.searchsorted(times, result.s, side="right") - 1, run.first, run.last - 1)
+        )
+        wp = self.task.waypoints[k]
+        start = "start" if k == 0 else self.task.waypoints[k - 1].name
+        share = (result.s - times[k]) / (times[k + 1] - times[k])
+        if result.sigma_min < self.task.ik.singularity_threshold:
+            cause = (
+                f"the smallest singular value of the reach-scaled Jacobian falls to "
+                f"{result.sigma_min:.3g} there (threshold "
+                f"{self.task.ik.singularity_threshold:.3g}): a singularity"
+            )
+        elif result.jump > ik_jump():
+            cause = f"the joints would jump by {result.jump:.3g} (an IK branch change)"
+        else:
+            cause = (
+                f"IK reaches only {result.position_error:.3g} m, "
+                f"{result.orientation_error:.3g} rad: the path leaves the workspace or "
+                "the joint limits"
+            )
+        return InfeasibleError(
+            wp.space_span,
+            f"Cartesian segment '{start}'→'{wp.name}' cannot be followed at t={result.s:.6g} s "
+            f"({100 * share:.3g}% of the segment): {cause}",
+            "add a way-point to go around, or use 'space: joint' for this move",
+        )
+
+
+def ik_jump() -> float:
+    from trajc import ik
+
+    return ik.FOLLOW_JUMP
+
+
+def _run_blend(wps) -> tuple[float, float]:
+    """The tool's blend accelerations of an lspb run (m/s², rad/s²): one value for the run."""
+    first = wps[0]
+    if first.scheme is not Scheme.LSPB:
+        return math.nan, math.inf
+    found = []
+    for wp in wps:
+        node = wp.blend_acceleration
+        if node is None or not isinstance(node.value, Node):
+            raise TaskError(
+                node.span if node is not None else wp.scheme_span,
+                f"Cartesian lspb segment to '{wp.name}' needs one blend acceleration of the tool",
+                "give 'blend: {acceleration: ...}' in m/s² (rad/s² for a pure rotation)",
+            )
+        angular = wp.blend_angular.value.value if wp.blend_angular is not None else math.inf
+        found.append((node.value.value.value, angular, node.span))
+    for a, alpha, span in found[1:]:
+        if (a, alpha) != found[0][:2]:
+            raise TaskError(
+                span,
+                "the segments of a Cartesian lspb run share one blend",
+                "give every segment of the run the same 'blend'",
+            )
+    return found[0][0], found[0][1]
 
 
 def _choose_spaces(task: Task, robot: Robot, values) -> Task:
@@ -543,20 +614,6 @@ def _unwrapped(q: np.ndarray, previous: np.ndarray, robot: Robot) -> np.ndarray:
     return q
 
 
-def _with_blend(segment: CartesianSegment, wp: Waypoint) -> CartesianSegment:
-    if wp.scheme is not Scheme.LSPB:
-        return segment
-    node = wp.blend_acceleration
-    if node is None or not isinstance(node.value, Node):
-        raise TaskError(
-            node.span if node is not None else wp.scheme_span,
-            f"Cartesian lspb segment to '{wp.name}' needs one blend acceleration of the tool",
-            "give 'blend: {acceleration: ...}' in m/s² (rad/s² for a pure rotation)",
-        )
-    a = node.value.value.value
-    return replace(segment, path_blend=segment.path.path_acceleration(a))
-
-
 def per_joint(node: Node, robot: Robot, angular: list[bool], kind: int) -> np.ndarray:
     """A PerJoint node → (n_joints,) SI array; kind 0/1/2 = position/velocity/acceleration."""
     names, value = robot.actuated, node.value
@@ -631,13 +688,25 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
     )
 
 
-def _runs(segments: tuple[PlannedSegment, ...]) -> tuple[Run, ...]:
+def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
+    """Consecutive Cartesian lspb segments with slerp form one run of lines and blends."""
+    free = [w.pose is not None and w.pose.orientation_free for w in (a, b)]
+    return (
+        a.space == b.space == "cartesian"
+        and a.scheme is b.scheme is Scheme.LSPB
+        and a.orientation == b.orientation == "slerp"
+        and free[0] == free[1]
+    )
+
+
+def _runs(segments: tuple[PlannedSegment, ...], wps: tuple[Waypoint, ...]) -> tuple[Run, ...]:
     runs: list[Run] = []
     for seg in segments:
         same = (
             runs and runs[-1].scheme == seg.scheme and segments[runs[-1].first].space == seg.space
         )
-        if same and seg.space == "joint":  # each Cartesian segment is a run of its own
+        cartesian = seg.index > 0 and _joins_cartesian_run(wps[seg.index - 1], wps[seg.index])
+        if same and (seg.space == "joint" or cartesian):
             first = segments[runs[-1].first]
             if seg.retime != first.retime:
                 raise TaskError(
@@ -656,17 +725,24 @@ def _check_run(run: Run, wps, velocities, accels, blend) -> None:
     """Reject options a scheme would otherwise have to ignore."""
     wp = wps[run.first]
     if wp.space == "cartesian":
-        for point in (run.first, run.last):
+        for point in range(run.first, run.last + 1):
             given = wps[point - 1].velocity if point > 0 else None
-            if given is not None and np.any(velocities[point] != 0):
+            interior = run.first < point < run.last
+            if given is not None and (interior or np.any(velocities[point] != 0)):
                 raise TaskError(
                     given.span,
-                    f"the Cartesian segment to '{wp.name}' starts and ends at rest; "
-                    "a non-zero 'velocity' cannot be met",
+                    "a Cartesian run starts and ends at rest and sets its own velocity at "
+                    f"its vias; 'velocity' at '{wps[point - 1].name}' cannot be met",
                 )
-        if wp.acceleration is not None:
-            raise TaskError(wp.acceleration.span, "'acceleration' needs a joint-space quintic")
+        for w in wps[run.first : run.last]:
+            if w.acceleration is not None:
+                raise TaskError(w.acceleration.span, "'acceleration' needs a joint-space quintic")
         return
+    for w in wps[run.first : run.last]:
+        if w.blend_angular is not None:
+            raise TaskError(
+                w.blend_angular.span, "'angular_acceleration' blends Cartesian segments only"
+            )
     for point in range(max(run.first, 1), run.last + 1):
         wp = wps[point - 1]
         interior = run.first < point < run.last

@@ -76,6 +76,11 @@ def ik_lines(compiled) -> list[str]:
             f"{c.knot_deviation_position:.3g} m, {c.knot_deviation_orientation:.3g} rad; "
             f"σ_min {c.sigma_min:.4g} at t={c.sigma_time:.6g} s; manipulability ≥ "
             f"{c.manipulability:.4g} at t={c.manipulability_time:.6g} s"
+            + (
+                f"; blends past '{seg.end}' at {c.via_passing[0]:.3g} m, {c.via_passing[1]:.3g} rad"
+                if c.via_passing is not None
+                else ""
+            )
         )
     return out
 

@@ -36,7 +36,12 @@ BLEND = Record(
         "acceleration": PerJoint(
             POSITIVE_ACCELERATION,
             doc="blend acceleration magnitude (Cartesian segments: of the tool, m/s²)",
-        )
+        ),
+        "angular_acceleration": Number(
+            ("angular_acceleration",),
+            exclusive_minimum=0,
+            doc="Cartesian segments: the tool's angular blend acceleration, rad/s²",
+        ),
     },
     required=("acceleration",),
     doc="parabolic blends of an lspb segment",
@@ -218,6 +223,7 @@ class Waypoint:
     velocity: Node | None
     acceleration: Node | None
     blend_acceleration: Node | None
+    blend_angular: Node | None
     retime: bool
     space_auto: str = ""  # with `space: auto`, why `space` was chosen
 
@@ -417,6 +423,7 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         velocity=fields.get("velocity"),
         acceleration=fields.get("acceleration"),
         blend_acceleration=blend.value["acceleration"] if blend else None,
+        blend_angular=blend.value.get("angular_acceleration") if blend else None,
         retime=option("retime").value if option("retime") else task_retime,
     )
 

@@ -33,6 +33,8 @@ class CartesianStats:
     orientation: str = "slerp"
     orientation_free: bool = False
     timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
+    blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
+    via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad
 
 
 @dataclass(frozen=True, slots=True)

@@ -129,7 +129,7 @@ def _cartesian(c) -> dict:
         return {"xyz": list(p[:3]), "quaternion": dict(zip("wxyz", p[3:]))}
 
     law = c.timing
-    return {
+    out = {
         "frame": "station",
         "path": "line",
         "orientation": "free" if c.orientation_free else c.orientation,
@@ -137,7 +137,9 @@ def _cartesian(c) -> dict:
         "end": pose(c.end_pose),
         "length": c.length,
         "angle": c.angle,
-        "timing": {
+    }
+    if law is not None:
+        out["timing"] = {
             "polynomial": "s(t) = sum_k coefficients[k] * (t - t0)^k, s from 0 to 1",
             "pieces": [
                 {
@@ -147,7 +149,22 @@ def _cartesian(c) -> dict:
                 }
                 for i in range(len(law.durations))
             ],
-        },
+        }
+    if c.blend_half_widths is not None:
+        out["blends"] = {
+            "form": "lines at constant velocity joined by parabolic blends of half-width tau "
+            "about each via: p = P + g*v_in + f*v_out, R = exp(f*w_out) exp(g*w_in) R_via, "
+            "u = t - t_via, f = (u + tau)^2 / (4 tau), g = u - f",
+            "half_width_start": c.blend_half_widths[0],
+            "half_width_end": c.blend_half_widths[1],
+        }
+        if c.via_passing is not None:
+            out["blends"]["end_via_passing"] = {
+                "position": c.via_passing[0],
+                "orientation": c.via_passing[1],
+            }
+    return {
+        **out,
         "joint_pieces": "cubic Hermite between IK solutions at every controller sample",
         "knot_deviation": {
             "position": c.knot_deviation_position,
