@@ -106,14 +106,14 @@ def test_weld_seam_runs_at_constant_speed():
 
 def test_planar_arm_reaches_positions_with_orientation_free():
     c = compiled("planar2r_position.yaml")
-    assert [w.name for w in c.plan.ik] == ["left"] and c.plan.ik[0].orientation_free
+    assert [w.name for w in c.plan.ik] == ["left"] and c.plan.ik[0].constraint == "position"
     for w in c.task.waypoints:
         if w.pose is None:
             continue
         k = c.plan.names.index(w.name)
         tip = tcp_at(c, c.plan.times[k : k + 1])[0, :3, 3]
         assert np.linalg.norm(tip - w.pose.matrix[:3, 3]) <= 1e-9
-    assert c.trajectory.segments[1].cartesian.orientation_free
+    assert c.trajectory.segments[1].cartesian.constraint == "position"
 
 
 def test_slerp_golden_cases():
@@ -340,3 +340,43 @@ def test_lspb_run_too_short_for_its_blend_names_the_least_acceleration(tmp_path)
     # the first segment moves 0.3 m in 2 s from rest: its start blend needs a ≥ 2·0.3/2²
     assert "Cartesian lspb segment to 'p1' needs a blend acceleration ≥ 0.15" in result.stderr
     assert "raise 'blend: {acceleration: ...}' or lengthen the segment" in result.stderr
+
+
+def test_tool_axis_way_points_leave_the_rotation_about_the_axis_free(tmp_path):
+    """A symmetric tool (drill, torch): only the direction of the TCP z axis is prescribed.
+    The UR5e then has a spare degree of freedom; IK keeps the axis and the position."""
+    task = tmp_path / "drill.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "tool: {link: flange, offset: {xyz: [0, 0, 0.12], rpy: [0, 0, 0]}}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - name: above\n"
+        "    pose: {xyz: [0.45, 0.1, 0.3], tool_axis: [0, 0, -1]}\n"
+        "    duration: 2\n"
+        "  - name: tilted\n"
+        "    pose: {xyz: [0.45, -0.1, 0.2], tool_axis: [0.3, 0, -1]}\n"
+        "    duration: 2\n"
+        "    space: cartesian\n"
+        "    scheme: quintic\n"
+    )
+    c = compile_task(task)
+    assert c.report.ok
+    assert [w.constraint for w in c.plan.ik] == ["axis"]
+    seg = c.trajectory.segments[1]
+    assert seg.cartesian.constraint == "axis"
+    t = setpoint_times(c, seg)
+    poses = tcp_at(c, t)
+    z0, z1 = np.array([0, 0, -1.0]), np.array([0.3, 0, -1.0]) / np.linalg.norm([0.3, 0, -1])
+    assert np.allclose(poses[0, :3, 2], z0, atol=1e-9) and np.allclose(
+        poses[-1, :3, 2], z1, atol=1e-9
+    )
+    a, b = np.array([0.45, 0.1, 0.3]), np.array([0.45, -0.1, 0.2])
+    s = (poses[:, :3, 3] - a) @ (b - a) / ((b - a) @ (b - a))
+    assert np.max(np.linalg.norm(poses[:, :3, 3] - (a + np.outer(s, b - a)), axis=1)) <= 1e-9
+    # the axis turns on the great circle from z0 to z1, in step with the position
+    angle = math.acos(z0 @ z1)
+    want = (np.sin((1 - s) * angle)[:, None] * z0 + np.sin(s * angle)[:, None] * z1) / math.sin(
+        angle
+    )
+    assert np.max(np.linalg.norm(poses[:, :3, 2] - want, axis=1)) <= 1e-9

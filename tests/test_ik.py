@@ -97,7 +97,7 @@ def test_position_only_on_the_planar_arm():
     solver = ik.Solver.of(robot, np.eye(4), ik.IkOptions(restarts=4))
     target = solver.tcp(np.array([[0.3, 1.1]]))
     target[:, :3, :3] = np.eye(3)  # an orientation the arm cannot take: ignored when free
-    found = solver.solve(target, np.zeros((1, 0, 2)), free_orientation=True)
+    found = solver.solve(target, np.zeros((1, 0, 2)), constraint="position")
     assert found.ok.any()
     q = found.q[0, np.argmax(found.ok[0])]
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[0, :3, 3]) <= 1e-9

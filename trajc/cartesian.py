@@ -361,9 +361,13 @@ class CartesianRunSpec:
     points: np.ndarray
     scheme: Scheme
     orientation: str = "slerp"
-    free_orientation: bool = False
+    constraint: str = "full"  # what IK holds: "full", "axis" (tool z axis), "position"
     blend: float = math.nan
     angular_blend: float = math.inf
+
+    @property
+    def free_orientation(self) -> bool:
+        return self.constraint == "position"
 
     def curve(self, times: np.ndarray, scale: float = 1.0):
         """The run as a function of time over `times` (m+1,) s; `scale`: its retiming

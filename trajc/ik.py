@@ -8,7 +8,9 @@ answer is the same whatever else is solved with it, and the random starts are dr
 generator seeded per target, never from global state.
 
 Targets are poses of the TCP (the tool link composed with the task's tool offset) in the base
-frame. With the orientation free only the three position rows are solved.
+frame. A target constrains the TCP fully ("full"), or its position and the direction of its
+z axis, leaving the rotation about that axis free ("axis": symmetric tools, 5-DoF arms), or
+only its position ("position": orientation free).
 
 Every answer is verified independently with trajc's own numpy FK (`Robot.fk`), not pk's.
 """
@@ -78,16 +80,32 @@ class Solver:
         jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
         return jac, pose
 
-    def errors(self, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Position (m) and orientation (rad) errors of q against TCP targets, by numpy FK."""
-        e = pose_error(self.tcp(q), targets)
-        return np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+    def errors(
+        self, q: np.ndarray, targets: np.ndarray, constraint: str = "full"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Position (m) and orientation (rad) errors of q against TCP targets, by numpy FK;
+        for "axis", the angle between the z axes; for "position", 0."""
+        current = self.tcp(q)
+        e = pose_error(current, targets)
+        pos = np.linalg.norm(e[:, :3], axis=1)
+        if constraint == "position":
+            return pos, np.zeros(len(q))
+        if constraint == "axis":
+            z, zt = current[:, :3, 2], targets[:, :3, 2]
+            cross = np.linalg.norm(np.cross(z, zt), axis=1)
+            return pos, np.arctan2(cross, np.einsum("ni,ni->n", z, zt))
+        return pos, np.linalg.norm(e[:, 3:], axis=1)
+
+    def ok(self, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
+        return (pos <= self.options.position_tolerance) & (
+            rot <= self.options.orientation_tolerance
+        )
 
     def solve(
         self,
         targets: np.ndarray,
         seeds: np.ndarray,
-        free_orientation: bool = False,
+        constraint: str = "full",
         target_key: np.ndarray | None = None,
     ) -> IkSolutions:
         """Solve TCP poses `targets` (n, 4, 4) from each seed (n, s, n_joints) and from
@@ -98,28 +116,22 @@ class Solver:
         q0 = starts(self.robot, seeds, options, key)
         c = q0.shape[1]
         many = np.repeat(targets, c, axis=0)
-        q, _ = self.newton(many, q0.reshape(n * c, -1), free_orientation)
-        pos, rot = self.errors(q, many)
+        q, _ = self.newton(many, q0.reshape(n * c, -1), constraint)
+        pos, rot = self.errors(q, many, constraint)
         pos, rot = pos.reshape(n, c), rot.reshape(n, c)
-        ok = pos <= options.position_tolerance
-        if not free_orientation:
-            ok &= rot <= options.orientation_tolerance
-        return IkSolutions(q.reshape(n, c, -1), pos, rot, ok)
+        return IkSolutions(q.reshape(n, c, -1), pos, rot, self.ok(pos, rot))
 
-    def refine(self, targets: np.ndarray, q0: np.ndarray, free_orientation: bool = False):
+    def refine(self, targets: np.ndarray, q0: np.ndarray, constraint: str = "full"):
         """Newton from starts close to the answer (n, n_joints), one candidate per target."""
-        q, _ = self.newton(targets, np.array(q0, dtype=np.float64), free_orientation, near=True)
-        pos, rot = self.errors(q, targets)
-        ok = pos <= self.options.position_tolerance
-        if not free_orientation:
-            ok &= rot <= self.options.orientation_tolerance
-        return IkSolutions(q[:, None], pos[:, None], rot[:, None], ok[:, None])
+        q, _ = self.newton(targets, np.array(q0, dtype=np.float64), constraint, near=True)
+        pos, rot = self.errors(q, targets, constraint)
+        return IkSolutions(q[:, None], pos[:, None], rot[:, None], self.ok(pos, rot)[:, None])
 
     def newton(
         self,
         targets: np.ndarray,
         q: np.ndarray,
-        free_orientation: bool = False,
+        constraint: str = "full",
         iterations: int | None = None,
         near: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -129,14 +141,13 @@ class Solver:
         options = self.options
         robot = self.robot
         lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
-        rows = slice(0, 3) if free_orientation else slice(0, 6)
         q = np.clip(np.array(q, dtype=np.float64), lower, upper)
         damping = np.full(len(q), options.near_damping if near else options.damping)
         jac, pose = self.jacobian(q)
-        err = pose_error(pose, targets)[:, rows]
+        err, rows_j = residual(jac, pose, targets, constraint)
         cost = np.einsum("ni,ni->n", err, err)
         tol = options.position_tolerance
-        if not free_orientation:
+        if constraint != "position":
             tol = min(tol, options.orientation_tolerance)
         goal = (tol * 1e-1) ** 2
         eye = np.eye(err.shape[1])
@@ -145,16 +156,17 @@ class Solver:
             if not np.any(active):
                 break
             idx = np.nonzero(active)[0]
-            j, e = jac[idx][:, rows], err[idx]
+            j, e = rows_j[idx], err[idx]
             jjt = j @ np.swapaxes(j, 1, 2)
             lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
             y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
             trial = np.clip(q[idx] + np.einsum("nji,nj->ni", j, y), lower, upper)
             tj, tpose = self.jacobian(trial)
-            terr = pose_error(tpose, targets[idx])[:, rows]
+            terr, trows = residual(tj, tpose, targets[idx], constraint)
             tcost = np.einsum("ni,ni->n", terr, terr)
             better = tcost < cost[idx]
             keep = idx[better]
+            rows_j[keep] = trows[better]
             q[keep], jac[keep], err[keep], cost[keep] = (
                 trial[better],
                 tj[better],
@@ -165,6 +177,38 @@ class Solver:
             worse = idx[~better]
             damping[worse] = np.minimum(damping[worse] * 4, 1e6)
         return q, jac
+
+
+def axis_basis(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (N, 3) perpendicular to unit vectors z (N, 3) and to each other."""
+    helper = np.where(np.abs(z[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(z, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(z, e1)
+
+
+def residual(
+    jac: np.ndarray, pose: np.ndarray, target: np.ndarray, constraint: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """The error (N, r) a constraint leaves and the matching Jacobian rows (N, r, n).
+    "axis": the rotation that turns the TCP's z axis onto the target's, in a basis
+    perpendicular to it, against the angular rows seen in that basis (rotation about the
+    axis is free)."""
+    e = pose_error(pose, target)
+    if constraint == "full":
+        return e, jac
+    if constraint == "position":
+        return e[:, :3], jac[:, :3]
+    z, zt = pose[:, :3, 2], target[:, :3, 2]
+    cross = np.cross(z, zt)
+    sin = np.linalg.norm(cross, axis=1)
+    angle = np.arctan2(sin, np.einsum("ni,ni->n", z, zt))
+    turn = cross * np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)[:, None]
+    e1, e2 = axis_basis(z)
+    basis = np.stack([e1, e2], axis=1)  # (N, 2, 3)
+    error = np.concatenate([e[:, :3], np.einsum("nki,ni->nk", basis, turn)], axis=1)
+    rows = np.concatenate([jac[:, :3], basis @ jac[:, 3:]], axis=1)
+    return error, rows
 
 
 #: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
@@ -202,30 +246,29 @@ def follow(
     poses,
     q_start: np.ndarray,
     fractions: np.ndarray,
-    free: bool,
+    constraint: str,
     length_scale: float,
 ) -> tuple[np.ndarray, np.ndarray] | FollowFailure:
     """Continuation along a path: each geometric sample's IK starts from its neighbour's
     solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
     that fails or jumps more than FOLLOW_JUMP is halved. Returns (fractions, q) or a failure."""
-    tol_p, tol_r = solver.options.position_tolerance, solver.options.orientation_tolerance
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
     while pending:
         s = pending[-1]
         target = poses(np.array([s]))
-        q, _ = solver.newton(target, out_q[-1][None], free, iterations=60, near=True)
-        pos, rot = solver.errors(q, target)
+        q, _ = solver.newton(target, out_q[-1][None], constraint, iterations=60, near=True)
+        pos, rot = solver.errors(q, target, constraint)
         jump = float(np.max(np.abs(q[0] - out_q[-1])))
-        good = pos[0] <= tol_p and (free or rot[0] <= tol_r) and jump <= FOLLOW_JUMP
+        good = bool(solver.ok(pos, rot)[0]) and jump <= FOLLOW_JUMP
         if good:
             out_s.append(s)
             out_q.append(q[0])
             pending.pop()
             continue
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
-            jac, _ = solver.jacobian(out_q[-1][None])
-            sigma = sigma_min(jac, free, length_scale)[0]
+            jac, pose = solver.jacobian(out_q[-1][None])
+            sigma = sigma_min(residual(jac, pose, pose, constraint)[1], length_scale)[0]
             return FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
         pending.append((s + out_s[-1]) / 2)
     return np.array(out_s), np.array(out_q)
@@ -239,7 +282,7 @@ def track(
     s_dot: np.ndarray,
     followed_s: np.ndarray,
     followed_q: np.ndarray,
-    free: bool,
+    constraint: str,
     length_scale: float,
 ) -> Tracked:
     """IK at every sample of a timed path in one batch, each seeded by interpolating the
@@ -247,10 +290,10 @@ def track(
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make."""
     seeds = interpolate(s, followed_s, followed_q)
-    q, jac = solver.newton(poses, seeds, free, near=True)
-    pos, rot = solver.errors(q, poses)
-    rows = slice(0, 3) if free else slice(0, 6)
-    j = jac[:, rows]
+    q, jac = solver.newton(poses, seeds, constraint, near=True)
+    pos, rot = solver.errors(q, poses, constraint)
+    pose = solver.tcp(q)
+    _, j = residual(jac, pose, poses, constraint)
     jt = np.swapaxes(j, 1, 2)
     n = q.shape[1]
     wide = j.shape[1] <= n
@@ -260,23 +303,29 @@ def track(
     ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
     # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
     qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
-    twist = twists[:, rows]
+    if constraint == "full":
+        twist = twists
+    elif constraint == "position":
+        twist = twists[:, :3]
+    else:
+        e1, e2 = axis_basis(pose[:, :3, 2])
+        w = twists[:, 3:]
+        twist = np.column_stack(
+            [twists[:, :3], np.einsum("ni,ni->n", e1, w), np.einsum("ni,ni->n", e2, w)]
+        )
     qd = np.einsum("nij,nj->ni", pinv, twist)
     if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
         qd += qd_fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, qd_fd))
     manip = np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
-    return Tracked(q, qd, pos, rot, sigma_min(jac, free, length_scale), manip)
+    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale), manip)
 
 
-def sigma_min(jac: np.ndarray, free: bool, length_scale: float) -> np.ndarray:
-    """Smallest singular value (N,) of the constrained rows of TCP Jacobians (N, 6, n) with
-    the linear rows divided by a characteristic length (the reach): dimensionless, 0 at a
-    singularity, comparable across arms and between translation and rotation."""
-    scaled = (
-        jac[:, :3] / length_scale
-        if free
-        else np.concatenate([jac[:, :3] / length_scale, jac[:, 3:]], axis=1)
-    )
+def sigma_min(rows: np.ndarray, length_scale: float) -> np.ndarray:
+    """Smallest singular value (N,) of constrained TCP Jacobian rows (N, r, n) (linear rows
+    first) with the linear rows divided by a characteristic length (the reach):
+    dimensionless, 0 at a singularity, comparable across arms and between translation and
+    rotation."""
+    scaled = np.concatenate([rows[:, :3] / length_scale, rows[:, 3:]], axis=1)
     st = np.swapaxes(scaled, 1, 2)
     gram = scaled @ st if scaled.shape[1] <= scaled.shape[2] else st @ scaled
     return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, 0], 0.0))

@@ -104,7 +104,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
     times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
     times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
     times[-1] = t1
-    free = spec.free_orientation
+    constraint = spec.constraint
     poses = curve.poses(times)
     u = (times - t0) / (t1 - t0)
     tracked = ik.track(
@@ -115,7 +115,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
         np.full(len(u), 1.0 / (t1 - t0)),
         cart.followed_u,
         cart.followed_q,
-        free,
+        constraint,
         plan.length_scale,
     )
     q, qd = tracked.q.copy(), tracked.qd
@@ -126,10 +126,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
         seg = plan.segments[run.first + k]
         return seg, f"Cartesian segment {seg.index + 1} '{seg.start}'→'{seg.end}'"
 
-    options = solver.options
-    bad = (tracked.position_error > options.position_tolerance) | (
-        ~np.asarray(free) & (tracked.orientation_error > options.orientation_tolerance)
-    )
+    bad = ~solver.ok(tracked.position_error, tracked.orientation_error)
     if np.any(bad):
         k = int(np.argmax(bad))
         seg, label = segment_at(times[k])
@@ -165,9 +162,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
         )
     joint_curve = hermite(times, q, qd)
     mid = (times[:-1] + times[1:]) / 2
-    error = rotations.pose_error(solver.tcp(joint_curve.sample(mid)), curve.poses(mid))
-    dev_p = np.linalg.norm(error[:, :3], axis=1)
-    dev_r = np.zeros(len(mid)) if free else np.linalg.norm(error[:, 3:], axis=1)
+    dev_p, dev_r = solver.errors(joint_curve.sample(mid), curve.poses(mid), constraint)
     station_inverse = rotations.inverse(plan.station)
     passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
@@ -190,7 +185,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             float(np.max(dev_r[between])) if np.any(between) else 0.0,
             float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
             0.0
-            if free
+            if constraint == "position"
             else float(
                 np.linalg.norm(
                     rotations.log(start[None, :3, :3].transpose(0, 2, 1) @ end[None, :3, :3])
@@ -199,7 +194,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             _pose_tuple(station_inverse @ start),
             _pose_tuple(station_inverse @ end),
             spec.orientation,
-            free,
+            constraint,
             getattr(curve, "law", None),
             None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1])),
             passing[k] if k < len(passing) else None,

@@ -99,14 +99,15 @@ class IkCandidates:
 @dataclass(frozen=True, slots=True)
 class WaypointIk:
     """How a pose way-point was solved: errors by numpy FK (m, rad), candidates that met the
-    tolerances out of those tried, and whether the orientation was left free."""
+    tolerances out of those tried, and what the pose constrained ("full", "axis",
+    "position")."""
 
     name: str
     position_error: float
     orientation_error: float
     solutions: int
     starts: int
-    orientation_free: bool
+    constraint: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -259,14 +260,14 @@ class _Configurations:
         each target's answers stay independent of the batch (seeded by name)."""
         task = self.task
         default = self.values(task.start, 0, 0.0) if task.start is not None else None
-        jobs = []  # (name, target, free, seed)
+        jobs = []  # (name, target, constraint, seed)
         if task.start_pose is not None:
             seed = self.values(task.start_seed, 0, 0.0)
             jobs.append(
                 (
                     "start",
                     task.station @ task.start_pose.matrix,
-                    task.start_pose.orientation_free,
+                    task.start_pose.constraint,
                     seed,
                 )
             )
@@ -275,18 +276,16 @@ class _Configurations:
                 seed = self.values(wp.seed, 0, 0.0) if wp.seed is not None else default
                 if seed is None:
                     seed = np.zeros(self.robot.n_joints)
-                jobs.append(
-                    (wp.name, task.station @ wp.pose.matrix, wp.pose.orientation_free, seed)
-                )
+                jobs.append((wp.name, task.station @ wp.pose.matrix, wp.pose.constraint, seed))
         self.prepared = {}
-        for free in (False, True):
-            group = [j for j in jobs if j[2] == free]
+        for constraint in ("full", "axis", "position"):
+            group = [j for j in jobs if j[2] == constraint]
             if not group:
                 continue
             found = self.solver.solve(
                 np.array([j[1] for j in group]),
                 np.array([j[3] for j in group])[:, None],
-                free,
+                constraint,
                 np.array([_key(j[0]) for j in group]),
             )
             for k, job in enumerate(group):
@@ -304,11 +303,11 @@ class _Configurations:
         if task.start_pose is not None:
             seed = self.values(task.start_seed, 0, 0.0)
             target = task.station @ task.start_pose.matrix
-            free = task.start_pose.orientation_free
+            constraint = task.start_pose.constraint
             previous = self.closest(
-                "start", task.start_pose.span, seed, target, free, task.start_branch
+                "start", task.start_pose.span, seed, target, constraint, task.start_branch
             )
-            self.previous_target = self.tcp(previous)[0] if free else target
+            self.previous_target = self.tcp(previous)[0] if constraint != "full" else target
         else:
             previous = self.values(task.start, 0, 0.0)
             self.previous_target = self.tcp(previous)[0]
@@ -327,15 +326,15 @@ class _Configurations:
             if wp.pose is not None:
                 target = self.task.station @ wp.pose.matrix
                 q = self.closest(
-                    wp.name, wp.pose.span, previous, target, wp.pose.orientation_free, wp.branch
+                    wp.name, wp.pose.span, previous, target, wp.pose.constraint, wp.branch
                 )
-                free = wp.pose.orientation_free
+                constraint = wp.pose.constraint
             else:
                 q = _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot)
-                target, free = self.tcp(q)[0], False
+                target, constraint = self.tcp(q)[0], "full"
             out.append(q)
             previous = q
-            self.previous_target = self.tcp(q)[0] if free else target
+            self.previous_target = self.tcp(q)[0] if constraint != "full" else target
             index += 1
         return np.array(out)
 
@@ -345,11 +344,11 @@ class _Configurations:
             return self.task.station @ wp.pose.matrix
         return self.tcp(_unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot))[0]
 
-    def closest(self, name: str, span: Span, previous, target, free: bool, branch=None):
+    def closest(self, name: str, span: Span, previous, target, constraint: str, branch=None):
         """The IK solution closest to `previous` that lies on the `branch` asked for, among
         Newton from `previous` itself and the prepared multi-start candidates."""
         q0, pos0, rot0, ok0 = self.prepared[name]
-        near = self.solver.refine(target[None], previous[None], free)
+        near = self.solver.refine(target[None], previous[None], constraint)
         found = IkCandidates(
             np.vstack([near.q[0], q0])[None],
             np.concatenate([near.position_error[0], pos0])[None],
@@ -385,7 +384,7 @@ class _Configurations:
                 float(found.orientation_error[0, index]),
                 int(np.count_nonzero(ok)),
                 len(ok),
-                free,
+                constraint,
             )
         )
         return candidates[best]
@@ -424,10 +423,19 @@ class _Configurations:
 
         wps = self.task.waypoints[run.first : run.last]
         first = wps[0]
-        free = first.pose is not None and first.pose.orientation_free
+        constraint = first.pose.constraint if first.pose is not None else "full"
         # from the exact pose the previous way-point asked for, not FK of its IK solution
-        points = np.array([self.previous_target] + [self.target(w, previous) for w in wps])
-        spec = CartesianRunSpec(points, first.scheme, first.orientation, free, *_run_blend(wps))
+        points = [self.previous_target]
+        for w in wps:
+            point = self.target(w, previous)
+            if constraint == "axis":  # turn the tool axis the shortest way, nothing more
+                turn = rotations.rotation_between(points[-1][:3, 2], point[:3, 2])
+                point = rotations.pose(turn @ points[-1][:3, :3], point[:3, 3])
+            points.append(point)
+        points = np.array(points)
+        spec = CartesianRunSpec(
+            points, first.scheme, first.orientation, constraint, *_run_blend(wps)
+        )
         times = self.times[run.first : run.last + 1]
         try:
             curve = spec.curve(times)
@@ -446,7 +454,12 @@ class _Configurations:
                 "use 'orientation: slerp' for this segment",
             ) from None
         result = ik.follow(
-            self.solver, curve.poses, previous, follow_times(curve), free, self.length_scale
+            self.solver,
+            curve.poses,
+            previous,
+            follow_times(curve),
+            constraint,
+            self.length_scale,
         )
         if not isinstance(result, tuple):
             raise self.follow_failure(run, result)
@@ -467,7 +480,8 @@ class _Configurations:
                     f"than its joints (by {np.max(np.abs(at_vias[-1] - given)):.3g})",
                     "give the way-point as a 'pose', or move there in joint space",
                 )
-        self.previous_target = self.tcp(at_vias[-1])[0] if free else points[-1]
+        full = constraint == "full"
+        self.previous_target = points[-1] if full else self.tcp(at_vias[-1])[0]
         return list(at_vias)
 
     def follow_failure(self, run: Run, result) -> InfeasibleError:
@@ -552,10 +566,13 @@ def _choose_spaces(task: Task, robot: Robot, values) -> Task:
         )
         if w.space == "auto":
             distance = float(np.linalg.norm(target[:3, 3] - previous[:3, 3]))
-            free = w.pose is not None and w.pose.orientation_free
+            constraint = w.pose.constraint if w.pose is not None else "full"
+            z0, z1 = previous[:3, 2], target[:3, 2]
             angle = (
                 0.0
-                if free
+                if constraint == "position"
+                else float(np.arctan2(np.linalg.norm(np.cross(z0, z1)), z0 @ z1))
+                if constraint == "axis"
                 else float(
                     np.linalg.norm(
                         rotations.log(
@@ -690,12 +707,12 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
 
 def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
     """Consecutive Cartesian lspb segments with slerp form one run of lines and blends."""
-    free = [w.pose is not None and w.pose.orientation_free for w in (a, b)]
+    kinds = [w.pose.constraint if w.pose is not None else "full" for w in (a, b)]
     return (
         a.space == b.space == "cartesian"
         and a.scheme is b.scheme is Scheme.LSPB
         and a.orientation == b.orientation == "slerp"
-        and free[0] == free[1]
+        and kinds[0] == kinds[1]
     )
 
 

@@ -46,13 +46,19 @@ def table(compiled) -> str:
     return f"{head}\n{_grid(rows)}\n{extra}result: {status}"
 
 
+def _orientation(constraint: str, error: float) -> str:
+    if constraint == "position":
+        return ", orientation free"
+    if constraint == "axis":
+        return f", tool axis {error:.3g} rad (rotation about it free)"
+    return f", {error:.3g} rad"
+
+
 def ik_lines(compiled) -> list[str]:
     """What IK achieved: per pose way-point and per Cartesian segment."""
     out = []
     for w in compiled.plan.ik:
-        error = f"{w.position_error:.3g} m" + (
-            ", orientation free" if w.orientation_free else f", {w.orientation_error:.3g} rad"
-        )
+        error = f"{w.position_error:.3g} m" + _orientation(w.constraint, w.orientation_error)
         out.append(
             f"ik: way-point '{w.name}': error {error} ({w.solutions} of {w.starts} starts "
             "met the tolerances)"
@@ -65,13 +71,14 @@ def ik_lines(compiled) -> list[str]:
             continue
         turn = (
             "orientation free"
-            if c.orientation_free
+            if c.constraint == "position"
             else f"{math.degrees(c.angle):.4g}° {c.orientation}"
+            + (", rotation about the tool axis free" if c.constraint == "axis" else "")
         )
         out.append(
             f"cartesian: {seg.label}: line {c.length:.4g} m, {turn}; IK error ≤ "
             f"{c.position_error:.3g} m"
-            + ("" if c.orientation_free else f", {c.orientation_error:.3g} rad")
+            + _orientation(c.constraint, c.orientation_error)
             + "; Hermite deviation ≤ "
             f"{c.knot_deviation_position:.3g} m, {c.knot_deviation_orientation:.3g} rad; "
             f"σ_min {c.sigma_min:.4g} at t={c.sigma_time:.6g} s; manipulability ≥ "

@@ -187,3 +187,17 @@ def rpy_rate_matrix(rpy: np.ndarray) -> np.ndarray:
     out[..., 0, 1], out[..., 1, 1] = -sy, cy
     out[..., 2, 2] = 1.0
     return out
+
+
+def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation (3, 3) that turns direction a onto direction b."""
+    a = np.asarray(a, dtype=np.float64) / np.linalg.norm(a)
+    b = np.asarray(b, dtype=np.float64) / np.linalg.norm(b)
+    cross = np.cross(a, b)
+    sin, cos = float(np.linalg.norm(cross)), float(a @ b)
+    if sin < 1e-12:
+        if cos > 0:
+            return np.eye(3)
+        helper = np.array([1.0, 0, 0]) if abs(a[0]) < 0.9 else np.array([0, 1.0, 0])
+        return axis_angle_matrix(np.cross(a, helper), np.pi)
+    return axis_angle_matrix(cross, np.arctan2(sin, cos))

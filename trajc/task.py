@@ -75,14 +75,19 @@ POSE = Record(
         "xyz": ListOf(Number(("length",)), 3, 3, doc="position, m or e.g. '100mm'"),
         "rpy": ListOf(ANGLE, 3, 3, doc="roll, pitch, yaw about fixed x, y, z (URDF)"),
         "orientation": Text(("free",), doc="leave the orientation to the solver"),
+        "tool_axis": ListOf(
+            Number(), 3, 3, doc="direction the TCP's z axis points (rotation about it free)"
+        ),
         "quaternion": Record({k: Number() for k in "wxyz"}, required=tuple("wxyz")),
         "axis_angle": Record(
             {"axis": ListOf(Number(), 3, 3), "angle": ANGLE}, required=("axis", "angle")
         ),
     },
     required=("xyz",),
-    exclusive=tuple(combinations(("rpy", "quaternion", "axis_angle", "orientation"), 2)),
-    one_of=(("rpy", "quaternion", "axis_angle", "orientation"),),
+    exclusive=tuple(
+        combinations(("rpy", "quaternion", "axis_angle", "orientation", "tool_axis"), 2)
+    ),
+    one_of=(("rpy", "quaternion", "axis_angle", "orientation", "tool_axis"),),
     doc="a pose: position and one orientation form",
 )
 
@@ -183,12 +188,17 @@ TASK = Record(
 
 @dataclass(frozen=True, slots=True)
 class Pose:
-    """A rigid transform (4, 4) as written (m, rad); orientation_free: only the position
-    is constrained."""
+    """A rigid transform (4, 4) as written (m, rad). constraint: "full"; "axis" (only the
+    direction of the TCP's z axis, the matrix's third column, is prescribed); "position"
+    (orientation free)."""
 
     matrix: np.ndarray
     span: Span
-    orientation_free: bool = False
+    constraint: str = "full"
+
+    @property
+    def orientation_free(self) -> bool:
+        return self.constraint == "position"
 
 
 @dataclass(frozen=True, slots=True)
@@ -346,7 +356,7 @@ def _tool_offset(doc: dict[str, Node]) -> np.ndarray:
     if "offset" not in tool:
         return np.eye(4)
     offset = _pose(tool["offset"])
-    if offset.orientation_free:
+    if offset.constraint != "full":
         raise TaskError(offset.span, "a tool offset needs an orientation", "give 'rpy: [0, 0, 0]'")
     return offset.matrix
 
@@ -382,8 +392,14 @@ def _pose(node: Node) -> Pose:
         if not np.linalg.norm(axis) > 1e-9:
             raise TaskError(aa["axis"].span, "the rotation axis has zero length")
         rotation = rotations.axis_angle_matrix(axis, aa["angle"].value.value)
+    elif "tool_axis" in f:
+        axis = np.array([n.value.value for n in f["tool_axis"].value])
+        if not np.linalg.norm(axis) > 1e-9:
+            raise TaskError(f["tool_axis"].span, "the tool axis has zero length")
+        rotation = rotations.rotation_between(np.array([0.0, 0.0, 1.0]), axis)
+        return Pose(rotations.pose(rotation, xyz), node.span, constraint="axis")
     else:
-        return Pose(rotations.pose(np.eye(3), xyz), node.span, orientation_free=True)
+        return Pose(rotations.pose(np.eye(3), xyz), node.span, constraint="position")
     return Pose(rotations.pose(rotation, xyz), node.span)
 
 

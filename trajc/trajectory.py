@@ -31,7 +31,7 @@ class CartesianStats:
     start_pose: tuple[float, ...]  # TCP xyz + quaternion wxyz, station frame
     end_pose: tuple[float, ...]
     orientation: str = "slerp"
-    orientation_free: bool = False
+    constraint: str = "full"  # what IK held: "full", "axis" (the tool z axis), "position"
     timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
     blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
     via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad

@@ -132,7 +132,8 @@ def _cartesian(c) -> dict:
     out = {
         "frame": "station",
         "path": "line",
-        "orientation": "free" if c.orientation_free else c.orientation,
+        "orientation": c.orientation,
+        "constraint": c.constraint,
         "start": pose(c.start_pose),
         "end": pose(c.end_pose),
         "length": c.length,
