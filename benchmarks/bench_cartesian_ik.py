@@ -45,12 +45,13 @@ def timed(stage: dict[str, float], name: str, f):
 
 def setpoint_targets(compiled) -> tuple[np.ndarray, np.ndarray]:
     """Times (N,) of every set-point and the TCP pose the path asks for there (N, 4, 4)."""
-    t = grid(compiled.trajectory.duration, compiled.plan.rate)
+    plan = compiled.plan
+    t = grid(compiled.trajectory.duration, plan.rate)
     poses = np.empty((len(t), 4, 4))
-    for seg in compiled.trajectory.segments:
-        law, cart = seg.cartesian.timing, compiled.plan.cartesian[seg.index]
-        inside = (t >= seg.t0) & (t <= seg.t1)
-        poses[inside] = cart.path.poses(law.sample(t[inside])[:, 0])
+    for run in plan.runs:
+        curve = plan.cartesian[run.first].spec.curve(plan.times[run.first : run.last + 1])
+        inside = (t >= curve.t0) & (t <= curve.t1)
+        poses[inside] = curve.poses(t[inside])
     return t, poses
 
 

@@ -101,7 +101,8 @@ def test_weld_seam_runs_at_constant_speed():
     t = t[(t > seg.t0 + blend + 0.01) & (t < seg.t1 - blend - 0.01)]
     p = tcp_at(c, t)[:, :3, 3]
     speed = np.linalg.norm(np.diff(p, axis=0), axis=1) * c.plan.rate
-    assert np.allclose(speed, 0.02, atol=1e-9)
+    # each set-point within 1e-9 m of the path: speeds from differences within 2e-9·rate
+    assert np.allclose(speed, 0.02, rtol=0, atol=2e-9 * c.plan.rate)
 
 
 def test_planar_arm_reaches_positions_with_orientation_free():
@@ -285,8 +286,8 @@ def test_euler_orientation_follows_roll_pitch_yaw_about_the_start(tmp_path):
     t = setpoint_times(c, seg)
     poses = tcp_at(c, t)
     r0, r1 = poses[0, :3, :3], poses[-1, :3, :3]
-    d = poses[-1, :3, 3] - poses[0, :3, 3]
-    s = (poses[:, :3, 3] - poses[0, :3, 3]) @ d / (d @ d)
+    tau = (t - seg.t0) / (seg.t1 - seg.t0)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5  # the quintic timing law, rest to rest
     eta = rotations.matrix_rpy(r1 @ r0.T)
     want = rotations.rpy_matrices(s[:, None] * eta) @ r0
     err = rotations.log(want @ np.swapaxes(poses[:, :3, :3], 1, 2))
@@ -320,7 +321,7 @@ def test_lspb_run_of_lines_is_straight_between_blends_and_smooth_through_them():
         off = np.linalg.norm(rel - np.outer(rel @ d / (d @ d), d), axis=1)
         assert np.max(off) <= 1e-9
         speed = np.linalg.norm(np.diff(poses[on_line, :3, 3], axis=0), axis=1) * c.plan.rate
-        assert np.ptp(speed) <= 1e-6  # constant speed on the line
+        assert np.ptp(speed) <= 4e-9 * c.plan.rate  # constant, to the set-points' accuracy
     # through the blends the TCP velocity changes by at most a·dt per period (a = 0.5 m/s²)
     v = np.diff(poses[:, :3, 3], axis=0) * c.plan.rate
     assert np.max(np.linalg.norm(np.diff(v, axis=0), axis=1)) <= 0.5 / c.plan.rate * 1.01

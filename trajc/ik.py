@@ -81,11 +81,16 @@ class Solver:
         return jac, pose
 
     def errors(
-        self, q: np.ndarray, targets: np.ndarray, constraint: str = "full"
+        self,
+        q: np.ndarray,
+        targets: np.ndarray,
+        constraint: str = "full",
+        current: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Position (m) and orientation (rad) errors of q against TCP targets, by numpy FK;
-        for "axis", the angle between the z axes; for "position", 0."""
-        current = self.tcp(q)
+        """Position (m) and orientation (rad) errors of q against TCP targets, by numpy FK
+        (`current`: those FK poses if already computed); for "axis", the angle between the z
+        axes; for "position", 0."""
+        current = self.tcp(q) if current is None else current
         e = pose_error(current, targets)
         pos = np.linalg.norm(e[:, :3], axis=1)
         if constraint == "position":
@@ -149,7 +154,9 @@ class Solver:
         tol = options.position_tolerance
         if constraint != "position":
             tol = min(tol, options.orientation_tolerance)
-        goal = (tol * 1e-1) ** 2
+        # converge well inside the tolerance, which trajc's own FK then verifies; from close
+        # starts (tracking) half of it is enough and saves an iteration on most rows
+        goal = (tol * (0.5 if near else 0.1)) ** 2
         eye = np.eye(err.shape[1])
         for _ in range(options.iterations if iterations is None else iterations):
             active = cost > goal
@@ -284,38 +291,22 @@ def track(
     followed_q: np.ndarray,
     constraint: str,
     length_scale: float,
+    followed_slopes: np.ndarray | None = None,
 ) -> Tracked:
     """IK at every sample of a timed path in one batch, each seeded by interpolating the
     geometric continuation (`follow`) at its path fraction, so every sample lands on the
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make."""
-    seeds = interpolate(s, followed_s, followed_q)
+    seeds = interpolate(s, followed_s, followed_q, followed_slopes)
     q, jac = solver.newton(poses, seeds, constraint, near=True)
-    pos, rot = solver.errors(q, poses, constraint)
     pose = solver.tcp(q)
+    pos, rot = solver.errors(q, poses, constraint, pose)
     _, j = residual(jac, pose, poses, constraint)
-    jt = np.swapaxes(j, 1, 2)
-    n = q.shape[1]
-    wide = j.shape[1] <= n
-    gram = j @ jt if wide else jt @ j  # full rank away from singularities (refused there)
-    pinv = jt @ np.linalg.inv(gram) if wide else np.linalg.inv(gram) @ jt
     fd = np.gradient(q, axis=0) if len(q) > 2 else np.zeros_like(q)
     ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
     # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
     qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
-    if constraint == "full":
-        twist = twists
-    elif constraint == "position":
-        twist = twists[:, :3]
-    else:
-        e1, e2 = axis_basis(pose[:, :3, 2])
-        w = twists[:, 3:]
-        twist = np.column_stack(
-            [twists[:, :3], np.einsum("ni,ni->n", e1, w), np.einsum("ni,ni->n", e2, w)]
-        )
-    qd = np.einsum("nij,nj->ni", pinv, twist)
-    if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
-        qd += qd_fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, qd_fd))
+    qd, gram = _rates(j, constrained_twist(twists, pose, constraint), qd_fd)
     manip = np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
     return Tracked(q, qd, pos, rot, sigma_min(j, length_scale), manip)
 
@@ -331,13 +322,55 @@ def sigma_min(rows: np.ndarray, length_scale: float) -> np.ndarray:
     return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, 0], 0.0))
 
 
-def interpolate(s: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-    """Cubic Hermite interpolation of samples ys (k, n) at xs (k,), slopes by finite
-    differences: seeds a few orders of magnitude closer than linear ones, so Newton needs
-    one or two steps."""
-    if len(xs) < 3:
+def joint_rates(
+    solver: Solver, q: np.ndarray, twists: np.ndarray, fd: np.ndarray, constraint: str
+) -> np.ndarray:
+    """q̇ = J⁺·V + (I − J⁺J)·q̇_fd at configurations q (N, n) for TCP twists V (N, 6): the
+    exact rate the path demands, plus for redundant arms the null-space part of the finite
+    difference estimate q̇_fd (N, n)."""
+    jac, pose = solver.jacobian(q)
+    _, j = residual(jac, pose, pose, constraint)
+    return _rates(j, constrained_twist(twists, pose, constraint), fd)[0]
+
+
+def _rates(j: np.ndarray, twist: np.ndarray, fd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r),
+    and the Gram matrices J·Jᵀ (or JᵀJ for tall J), full rank away from singularities
+    (which are refused before this matters)."""
+    jt = np.swapaxes(j, 1, 2)
+    n = j.shape[2]
+    wide = j.shape[1] <= n
+    gram = j @ jt if wide else jt @ j
+    pinv = jt @ np.linalg.inv(gram) if wide else np.linalg.inv(gram) @ jt
+    qd = np.einsum("nij,nj->ni", pinv, twist)
+    if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
+        qd += fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, fd))
+    return qd, gram
+
+
+def constrained_twist(twists: np.ndarray, pose: np.ndarray, constraint: str) -> np.ndarray:
+    """The rows of TCP twists (N, 6) that a constraint holds (as `residual` orders them)."""
+    if constraint == "full":
+        return twists
+    if constraint == "position":
+        return twists[:, :3]
+    e1, e2 = axis_basis(pose[:, :3, 2])
+    w = twists[:, 3:]
+    return np.column_stack(
+        [twists[:, :3], np.einsum("ni,ni->n", e1, w), np.einsum("ni,ni->n", e2, w)]
+    )
+
+
+def interpolate(
+    s: np.ndarray, xs: np.ndarray, ys: np.ndarray, slopes: np.ndarray | None = None
+) -> np.ndarray:
+    """Cubic Hermite interpolation of samples ys (k, n) at xs (k,) with the given slopes
+    (default: finite differences): seeds orders of magnitude closer than linear ones, so
+    Newton needs one step."""
+    if slopes is None and len(xs) < 3:
         return np.stack([np.interp(s, xs, ys[:, j]) for j in range(ys.shape[1])], axis=1)
-    slopes = np.gradient(ys, xs, axis=0)
+    if slopes is None:
+        slopes = np.gradient(ys, xs, axis=0)
     i = np.clip(np.searchsorted(xs, s, side="right") - 1, 0, len(xs) - 2)
     h = (xs[i + 1] - xs[i])[:, None]
     u = ((s - xs[i])[:, None]) / h

@@ -117,6 +117,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
         cart.followed_q,
         constraint,
         plan.length_scale,
+        cart.followed_slopes,
     )
     q, qd = tracked.q.copy(), tracked.qd
     q[0], q[-1] = plan.positions[run.first], plan.positions[run.last]

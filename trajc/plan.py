@@ -83,6 +83,7 @@ class CartesianRun:
     spec: CartesianRunSpec
     followed_u: np.ndarray
     followed_q: np.ndarray
+    followed_slopes: np.ndarray  # dq/du there (k, n): the exact rates the path demands
 
 
 @dataclass(frozen=True, slots=True)
@@ -465,8 +466,13 @@ class _Configurations:
             raise self.follow_failure(run, result)
         followed_t, followed_q = result
         duration = times[-1] - times[0]
+        fd = np.gradient(followed_q, followed_t, axis=0)
+        rates = ik.joint_rates(self.solver, followed_q, curve.twist(followed_t), fd, constraint)
         self.cartesian[run.first] = CartesianRun(
-            spec, readonly((followed_t - times[0]) / duration), readonly(followed_q)
+            spec,
+            readonly((followed_t - times[0]) / duration),
+            readonly(followed_q),
+            readonly(rates * duration),
         )
         at_vias = ik.interpolate(times[1:], followed_t, followed_q)
         at_vias[-1] = followed_q[-1]
