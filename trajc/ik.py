@@ -158,8 +158,15 @@ class Solver:
         # starts (tracking) half of it is enough and saves an iteration on most rows
         goal = (tol * (0.5 if near else 0.1)) ** 2
         eye = np.eye(err.shape[1])
-        for _ in range(options.iterations if iterations is None else iterations):
-            active = cost > goal
+        # a start that has not cut its error by 1% in STALL_ITERATIONS iterations while still far
+        # from the goal sits in a local minimum or against a joint limit: let it go
+        stuck = np.zeros(len(q), dtype=bool)
+        checkpoint = cost.copy()
+        for k in range(options.iterations if iterations is None else iterations):
+            if k and k % STALL_ITERATIONS == 0:
+                stuck |= (cost > 0.99 * checkpoint) & (cost > goal * 1e6)
+                checkpoint = cost.copy()
+            active = (cost > goal) & ~stuck
             if not np.any(active):
                 break
             idx = np.nonzero(active)[0]
@@ -222,6 +229,7 @@ def residual(
 #: before the step is halved: larger means the solver jumped to another IK branch.
 FOLLOW_JUMP = 0.2
 FOLLOW_MIN_STEP = 1e-5  # fraction of the path
+STALL_ITERATIONS = 25
 
 
 @dataclass(frozen=True, slots=True)
