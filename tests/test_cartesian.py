@@ -381,3 +381,38 @@ def test_tool_axis_way_points_leave_the_rotation_about_the_axis_free(tmp_path):
         angle
     )
     assert np.max(np.linalg.norm(poses[:, :3, 2] - want, axis=1)) <= 1e-9
+
+
+def test_spline_run_with_euler_orientation_passes_its_vias_smoothly(tmp_path):
+    task = tmp_path / "vias.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "start: {pose: {xyz: [0.4, 0.15, 0.3], rpy: [180deg, 0, 0]}, "
+        "seed: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "defaults: {space: cartesian, scheme: spline, orientation: euler}\n"
+        "waypoints:\n"
+        "  - name: a\n"
+        "    pose: {xyz: [0.45, 0.05, 0.25], rpy: [170deg, 10deg, 20deg]}\n"
+        "    duration: 1.5\n"
+        "  - name: b\n"
+        "    pose: {xyz: [0.4, -0.05, 0.3], rpy: [180deg, -10deg, 40deg]}\n"
+        "    duration: 1.5\n"
+        "  - name: c\n"
+        "    pose: {xyz: [0.35, -0.15, 0.25], rpy: [175deg, 0, 10deg]}\n"
+        "    duration: 2\n"
+    )
+    c = compile_task(task)
+    assert c.report.ok and len(c.plan.runs) == 1  # one curve through a and b
+    reached = tcp_at(c, np.asarray(c.plan.times))
+    for k, w in enumerate(c.task.waypoints, start=1):
+        err = rotations.pose_error(reached[k : k + 1], w.pose.matrix[None])[0]
+        assert np.linalg.norm(err[:3]) <= 1e-9 and np.linalg.norm(err[3:]) <= 1e-9
+    assert all(s.cartesian.knot_deviation_position <= 1e-9 for s in c.trajectory.segments)
+    # linear and angular velocity continuous through the vias (C¹), from the set-points
+    dt = 1 / c.plan.rate
+    for tv in c.plan.times[1:-1]:
+        p = tcp_at(c, np.array([tv - 2 * dt, tv - dt, tv, tv + dt, tv + 2 * dt]))
+        w = rotations.log(p[1:, :3, :3] @ np.swapaxes(p[:-1, :3, :3], 1, 2)) / dt
+        v = np.diff(p[:, :3, 3], axis=0) / dt
+        assert np.linalg.norm(w[2] - w[1]) < 0.01 and np.linalg.norm(v[2] - v[1]) < 0.002
+        assert np.linalg.norm(v[2]) > 0.02 and np.linalg.norm(w[2]) > 0.05  # passes, not stops

@@ -20,6 +20,7 @@ import numpy as np
 from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
 from trajc.schemes import RunInput, Scheme, lower
+from trajc.schemes.cubic import coefficients as cubic_coefficients
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
 FOLLOW_STEP_M = 0.02
@@ -333,6 +334,84 @@ class BlendedLines:
         return out
 
 
+@dataclass(frozen=True)
+class ViaCurve:
+    """A cubic, spline or quintic run of Cartesian segments through via points, passing each
+    via at its time. Position: the scheme's curve as a vector (per axis, as in joint space,
+    from rest to rest). Orientation: the notes' cubic in roll-pitch-yaw angles about each
+    segment's start, R(t) = R(η(t))·R_k with η(t_k) = 0 and R(η_{k+1}) = R_{k+1}·R_kᵀ, its
+    boundary rates from the angular velocities Ω_k at the vias through the Euler-rate
+    Jacobian, η̇ = E(η)⁻¹·Ω; Ω_k is the mean of the adjacent segments' average angular
+    velocities (zero at the ends), so the angular velocity is continuous at every via."""
+
+    points: np.ndarray  # (m+1, 3)
+    rotations: np.ndarray  # (m+1, 3, 3)
+    times: np.ndarray  # (m+1,)
+    scheme: Scheme
+    free_orientation: bool = False
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=np.float64)
+        m = len(t) - 1
+        nan = np.full((m + 1, 3), np.nan)
+        run = RunInput(t, self.points, nan.copy(), nan.copy(), nan.copy())
+        object.__setattr__(self, "_position", lower(self.scheme, run))
+        if self.free_orientation:
+            object.__setattr__(self, "_eta", None)
+            return
+        r = self.rotations
+        etas = [matrix_rpy(r[k + 1] @ r[k].T) for k in range(m)]
+        mean = log(r[1:] @ np.swapaxes(r[:-1], 1, 2)) / np.diff(t)[:, None]  # world frame
+        omega = np.zeros((m + 1, 3))
+        omega[1:-1] = 0.5 * (mean[:-1] + mean[1:])
+        coeffs = []
+        for k in range(m):
+            e0 = np.linalg.solve(rpy_rate_matrix(np.zeros(3)), omega[k])
+            e1 = np.linalg.solve(rpy_rate_matrix(etas[k]), omega[k + 1])
+            coeffs.append(cubic_coefficients(np.zeros(3), etas[k], t[k + 1] - t[k], e0, e1))
+        object.__setattr__(self, "_eta", Piecewise(t, np.array(coeffs)))
+
+    @property
+    def t0(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def t1(self) -> float:
+        return float(self.times[-1])
+
+    @property
+    def breaks(self) -> np.ndarray:
+        return self._position.breaks
+
+    def _segment(self, t: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.times) - 2)
+
+    def poses(self, t: np.ndarray) -> np.ndarray:
+        t = np.clip(np.asarray(t, dtype=np.float64), self.t0, self.t1)
+        out = np.zeros((len(t), 4, 4))
+        out[:, 3, 3] = 1.0
+        out[:, :3, 3] = self._position.sample(t)
+        k = self._segment(t)
+        if self._eta is None:
+            out[:, :3, :3] = self.rotations[0]
+        else:
+            out[:, :3, :3] = rpy_matrices(self._eta.sample(t)) @ self.rotations[k]
+        return out
+
+    def twist(self, t: np.ndarray) -> np.ndarray:
+        t = np.clip(np.asarray(t, dtype=np.float64), self.t0, self.t1)
+        out = np.zeros((len(t), 6))
+        out[:, :3] = self._position.sample(t, 1)
+        if self._eta is not None:
+            out[:, 3:] = np.einsum(
+                "nij,nj->ni", rpy_rate_matrix(self._eta.sample(t)), self._eta.sample(t, 1)
+            )
+        return out
+
+    def via_passing(self) -> list[tuple[float, float]]:
+        return [(0.0, 0.0)] * (len(self.times) - 2)  # every via is passed exactly
+
+
 def follow_times(curve, n_dense: int = 2049) -> np.ndarray:
     """Times at which IK follows a timed path geometrically: equally spaced in path measure
     (steps ≤ FOLLOW_STEP_M of travel and ≤ FOLLOW_STEP_RAD of rotation), at least 8."""
@@ -381,6 +460,14 @@ class CartesianRunSpec:
             if self.scheme is Scheme.LSPB:
                 blend = path.path_acceleration(self.blend, self.angular_blend) / scale**2
             return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
+        if self.scheme is not Scheme.LSPB:
+            return ViaCurve(
+                self.points[:, :3, 3],
+                self.points[:, :3, :3],
+                times,
+                self.scheme,
+                self.free_orientation,
+            )
         return BlendedLines(
             self.points[:, :3, 3],
             self.points[:, :3, :3],

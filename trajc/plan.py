@@ -712,14 +712,15 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
 
 
 def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
-    """Consecutive Cartesian lspb segments with slerp form one run of lines and blends."""
+    """Consecutive Cartesian lspb segments with slerp form one run of lines and blends;
+    cubic, spline or quintic segments with euler orientation one run through their vias."""
     kinds = [w.pose.constraint if w.pose is not None else "full" for w in (a, b)]
-    return (
-        a.space == b.space == "cartesian"
-        and a.scheme is b.scheme is Scheme.LSPB
-        and a.orientation == b.orientation == "slerp"
-        and kinds[0] == kinds[1]
-    )
+    if not (a.space == b.space == "cartesian" and a.scheme is b.scheme and kinds[0] == kinds[1]):
+        return False
+    if a.scheme is Scheme.LSPB:  # lines and blends: slerp on every line
+        return a.orientation == b.orientation == "slerp"
+    # through the vias: the position curve of the scheme, orientation by Euler-angle cubics
+    return a.orientation == b.orientation == "euler"
 
 
 def _runs(segments: tuple[PlannedSegment, ...], wps: tuple[Waypoint, ...]) -> tuple[Run, ...]:
