@@ -171,8 +171,22 @@ class LineSegment:
         return []
 
 
+class _OverTimes:
+    """A run over way-point times `times` (m+1,): it spans [t0, t1]."""
+
+    times: np.ndarray
+
+    @property
+    def t0(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def t1(self) -> float:
+        return float(self.times[-1])
+
+
 @dataclass(frozen=True)
-class BlendedLines:
+class BlendedLines(_OverTimes):
     """An lspb run of Cartesian segments through via points: straight lines with slerp
     orientation at constant linear and angular velocity, joined by blend windows.
 
@@ -252,14 +266,6 @@ class BlendedLines:
         object.__setattr__(self, "_w", np.vstack([np.zeros(3), w, np.zeros(3)]))
 
     @property
-    def t0(self) -> float:
-        return float(self.times[0])
-
-    @property
-    def t1(self) -> float:
-        return float(self.times[-1])
-
-    @property
     def blend_half_widths(self) -> np.ndarray:
         return self._taus
 
@@ -335,7 +341,7 @@ class BlendedLines:
 
 
 @dataclass(frozen=True)
-class ViaCurve:
+class ViaCurve(_OverTimes):
     """A cubic, spline or quintic run of Cartesian segments through via points, passing each
     via at its time. Position: the scheme's curve as a vector (per axis, as in joint space,
     from rest to rest). Orientation: the notes' cubic in roll-pitch-yaw angles about each
@@ -370,14 +376,6 @@ class ViaCurve:
             e1 = np.linalg.solve(rpy_rate_matrix(etas[k]), omega[k + 1])
             coeffs.append(cubic_coefficients(np.zeros(3), etas[k], t[k + 1] - t[k], e0, e1))
         object.__setattr__(self, "_eta", Piecewise(t, np.array(coeffs)))
-
-    @property
-    def t0(self) -> float:
-        return float(self.times[0])
-
-    @property
-    def t1(self) -> float:
-        return float(self.times[-1])
 
     @property
     def breaks(self) -> np.ndarray:

@@ -242,6 +242,11 @@ class FollowFailure:
     jump: float
     sigma_min: float  # reach-scaled, at the last configuration reached
 
+    @property
+    def branch_jump(self) -> bool:
+        """The step failed because the joints would jump (another IK branch)."""
+        return self.jump > FOLLOW_JUMP
+
 
 @dataclass(frozen=True, slots=True)
 class Tracked:

@@ -504,7 +504,7 @@ class _Configurations:
                 f"{result.sigma_min:.3g} there (threshold "
                 f"{self.task.ik.singularity_threshold:.3g}): a singularity"
             )
-        elif result.jump > ik_jump():
+        elif result.branch_jump:
             cause = f"the joints would jump by {result.jump:.3g} (an IK branch change)"
         else:
             cause = (
@@ -518,12 +518,6 @@ class _Configurations:
             f"({100 * share:.3g}% of the segment): {cause}",
             "add a way-point to go around, or use 'space: joint' for this move",
         )
-
-
-def ik_jump() -> float:
-    from trajc import ik
-
-    return ik.FOLLOW_JUMP
 
 
 def _run_blend(wps) -> tuple[float, float]:
