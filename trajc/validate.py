@@ -171,6 +171,18 @@ def _real_roots(polys: np.ndarray) -> np.ndarray:
         if len(rows) == 0:
             continue
         p = polys[rows, : d + 1]
+        if d == 1:
+            out[rows, 0] = -p[:, 0] / p[:, 1]
+            continue
+        if d == 2:  # closed form, in the cancellation-free arrangement
+            c, b, a = p[:, 0], p[:, 1], p[:, 2]
+            disc = b * b - 4 * a * c
+            real = disc >= 0
+            q = -0.5 * (b + np.where(b >= 0, 1.0, -1.0) * np.sqrt(np.where(real, disc, 0.0)))
+            safe_q = np.where(q != 0, q, 1.0)
+            out[rows, 0] = np.where(real, q / a, np.nan)
+            out[rows, 1] = np.where(real & (q != 0), c / safe_q, np.where(real, 0.0, np.nan))
+            continue
         companion = np.zeros((len(rows), d, d))
         companion[:, 0, :] = -p[:, d - 1 :: -1] / p[:, d : d + 1]
         if d > 1:
