@@ -9,7 +9,7 @@ import numpy as np
 
 from trajc import dynamics, lowering, plan, retime, robot, task, validate
 from trajc.errors import Span, TaskError, TrajcError
-from trajc.sampling import hold_time
+from trajc.sampling import TIME_TOLERANCE_S, hold_time
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,7 +96,7 @@ def compile_task(
     report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
     report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
     held = hold_time(traj.duration, p.rate)
-    if held > 0:
+    if held > TIME_TOLERANCE_S:
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"
         report = replace(report, notes=(*report.notes, note))
     return Compiled(t, r, p, traj, report, model)

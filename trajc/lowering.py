@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 
-from trajc import rotations
+from trajc import rotations, timeopt
 from trajc.cartesian import hermite
 from trajc.errors import InfeasibleError, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
 from trajc.plan import Plan, Run
 from trajc.sampling import TIME_TOLERANCE_S
-from trajc.schemes import lower
+from trajc.schemes import Scheme, lower
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
 from trajc.trajectory import CartesianStats, SegmentInfo, Trajectory
 
@@ -48,6 +48,11 @@ def build(plan: Plan) -> Trajectory:
 
 
 def _lower_run(plan: Plan, run: Run) -> Piecewise:
+    if run.scheme is Scheme.TIME_OPTIMAL:
+        opt = plan.optimal[run.first]
+        return timeopt.lower(
+            opt.path, opt.profile.stretched(run.scale), float(plan.times[run.first])
+        )
     try:
         return lower(run.scheme, plan.run_input(run))
     except LspbInfeasible as exc:

@@ -13,13 +13,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from trajc import rotations
+from trajc import rotations, timeopt
 from trajc._frozen import readonly
 from trajc.cartesian import BlendInfeasible, CartesianRunSpec, follow_times
 from trajc.errors import InfeasibleError, Span, TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
-from trajc.sampling import TIME_TOLERANCE_S
+from trajc.sampling import TIME_TOLERANCE_S, n_periods
 from trajc.schemes import RunInput, Scheme
 from trajc.task import Task, Waypoint
 
@@ -86,6 +86,19 @@ class CartesianRun:
     followed_slopes: np.ndarray  # dq/du there (k, n): the exact rates the path demands
 
 
+@dataclass(frozen=True)
+class TimeOptimalRun:
+    """A time-optimal run: its chord-length path, the optimal profile (rounded up to whole
+    controller periods), the durations of its segments, the user's bounds (s, NaN where none)
+    and the limit shrink that made the result hold between grid points (≥ 1)."""
+
+    path: timeopt.ChordPath
+    profile: timeopt.Profile
+    segment_durations: tuple[float, ...]
+    bounds: tuple[float, ...]
+    margin: float
+
+
 @dataclass(frozen=True, slots=True)
 class IkCandidates:
     """IK answers per target (n,) and candidate (c,): q (n, c, n_joints), errors (n, c) m and
@@ -133,6 +146,7 @@ class Plan:
     length_scale: float = 1.0  # the arm's reach, m: scales angular rows of the Jacobian
     singularity_threshold: float = 1e-2
     station: np.ndarray = field(default_factory=lambda: np.eye(4))  # in the base frame
+    optimal: dict[int, TimeOptimalRun] = field(default_factory=dict)  # by first segment
 
     def run_input(self, run: Run) -> RunInput:
         s = slice(run.first, run.last + 1)
@@ -218,6 +232,14 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
         _check_run(run, wps, velocities, accels, blend)
     configurations = _Configurations(task, robot, solver, values, runs, times)
     positions = configurations.solve()
+    optimal = _time_optimal(task, robot, runs, positions, limits)
+    if optimal:
+        durations = {}
+        for first, opt in optimal.items():
+            durations.update(
+                zip(range(first, first + len(opt.segment_durations)), opt.segment_durations)
+            )
+        times = _times(wps, durations)
     return Plan(
         robot,
         task.rate,
@@ -236,6 +258,7 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
         configurations.length_scale,
         task.ik.singularity_threshold,
         task.station,
+        optimal,
     )
 
 
@@ -546,6 +569,84 @@ def _run_blend(wps) -> tuple[float, float]:
     return found[0][0], found[0][1]
 
 
+def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits) -> dict:
+    """Solve every time-optimal run (joint space, rest to rest) for its fastest timing."""
+    out = {}
+    wps = task.waypoints
+    for run in runs:
+        if run.scheme is not Scheme.TIME_OPTIMAL:
+            continue
+        seg_wps = wps[run.first : run.last]
+        first = seg_wps[0]
+        if first.space == "cartesian":
+            raise TaskError(
+                first.scheme_span,
+                "time-optimal Cartesian segments are not supported",
+                "use 'space: joint' for a time-optimal move",
+            )
+        if not np.all(np.isfinite(limits.acceleration)):
+            raise TaskError(
+                first.scheme_span,
+                "a time-optimal segment needs acceleration limits for every joint",
+                "give 'limits: {acceleration: ...}'",
+            )
+        points = positions[run.first : run.last + 1]
+        try:
+            path = timeopt.chord_path(points)
+        except ValueError:
+            raise TaskError(
+                first.scheme_span,
+                "consecutive way-points of a time-optimal run coincide: there is no path to time",
+            ) from None
+        profile, margin = _verified_profile(path, limits, robot.actuated)
+        total = profile.duration
+        rounded = n_periods(total, task.rate) / task.rate
+        profile = profile.stretched(rounded / total)
+        at_knots = profile.time_at(path.knots)
+        durations = tuple(float(d) for d in np.diff(at_knots))
+        bounds = tuple(
+            w.duration.value.value if w.duration is not None else math.nan for w in seg_wps
+        )
+        for w, d, b in zip(seg_wps, durations, bounds):
+            if d > b + TIME_TOLERANCE_S:
+                raise InfeasibleError(
+                    w.duration.span,
+                    f"time-optimal segment to '{w.name}' needs {d:.6g} s under the limits, "
+                    f"more than its bound of {b:.6g} s",
+                    "raise the bound, or relax the velocity or acceleration limits",
+                )
+        out[run.first] = TimeOptimalRun(path, profile, durations, bounds, margin)
+    return out
+
+
+def _verified_profile(path: timeopt.ChordPath, limits: Limits, names):
+    """The optimal profile on the grid, then made to hold between grid points: the exact
+    peaks of the lowered curve shrink the limits that overshoot (twice), and any overshoot
+    left is removed by a uniform stretch. Returns the profile and the velocity/acceleration
+    shrink applied (1 = none)."""
+    from trajc.validate import piece_extremes
+
+    v, a = limits.velocity.copy(), limits.acceleration.copy()
+    for _ in range(3):
+        profile = timeopt.solve(path, v, a, names)
+        curve = timeopt.lower(path, profile, 0.0)
+        ratios = []
+        for order, limit in ((1, limits.velocity), (2, limits.acceleration)):
+            ext = piece_extremes(curve.coeffs, curve.durations, order)
+            peak = np.maximum(np.abs(ext.lo).max(axis=0), np.abs(ext.hi).max(axis=0))
+            ratios.append(peak / limit)
+        rv, ra = ratios
+        if max(rv.max(), ra.max()) <= 1 + 1e-9:
+            break
+        v = v / np.maximum(rv, 1.0)
+        a = a / np.maximum(ra, 1.0)
+    stretch = max(1.0, float(rv.max()), float(np.sqrt(ra.max())))
+    if stretch > 1.0:
+        profile = profile.stretched(stretch * (1 + 1e-12))
+    margin = float(max((limits.velocity / v).max(), (limits.acceleration / a).max()))
+    return profile, margin
+
+
 def _choose_spaces(task: Task, robot: Robot, values) -> Task:
     """Decide every `space: auto` segment from the TCP travel and rotation between its
     way-points (known without IK: poses as written, FK of joint way-points)."""
@@ -667,10 +768,18 @@ def _si(item: Node, angular: bool, kind: int, joint: str) -> float:
     return q.value
 
 
-def _times(wps: tuple[Waypoint, ...]) -> np.ndarray:
+def _times(wps: tuple[Waypoint, ...], computed: dict[int, float] | None = None) -> np.ndarray:
+    """Way-point times: `computed` durations by segment (time-optimal), else as written; a
+    time-optimal segment not computed yet counts 1 s (only Cartesian runs, whose own
+    durations are written, use the times before then)."""
+    computed = computed or {}
     times = [0.0]
-    for wp in wps:
-        if wp.at is not None:
+    for i, wp in enumerate(wps):
+        if i in computed:
+            t = times[-1] + computed[i]
+        elif wp.duration is None and wp.at is None:
+            t = times[-1] + 1.0
+        elif wp.at is not None:
             t = wp.at.value.value
             if t <= times[-1]:
                 raise TaskError(

@@ -111,7 +111,7 @@ WAYPOINT = Record(
         **SEGMENT_OPTIONS,
     },
     exclusive=(("duration", "at"), ("joints", "pose")),
-    one_of=(("joints", "pose"), ("duration", "at")),
+    one_of=(("joints", "pose"),),  # and 'duration' or 'at' unless time-optimal (parse)
     doc="a way-point; the segment options apply to the segment that ends here",
 )
 
@@ -422,6 +422,15 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
     space = option("space")
     orientation = option("orientation")
     blend = option("blend")
+    chosen = Scheme(scheme.value) if scheme else Scheme.SPLINE
+    if chosen is Scheme.TIME_OPTIMAL and "at" in fields:
+        raise TaskError(
+            fields["at"].span,
+            "a time-optimal segment's time is computed; 'at' cannot be met",
+            "give a 'duration' as the bound it must not exceed, or none",
+        )
+    if chosen is not Scheme.TIME_OPTIMAL and "duration" not in fields and "at" not in fields:
+        raise TaskError(node.span, "missing 'duration' or 'at'")
     return Waypoint(
         name=fields["name"].value if "name" in fields else f"wp{index + 1}",
         span=node.span,

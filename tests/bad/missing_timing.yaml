@@ -1,4 +1,5 @@
-# expect: 5:5: error: missing 'duration' or 'at'
+# expect: 6:5: error: missing 'duration' or 'at'
+# schema: valid
 robot: ../../robots/planar2r.urdf
 start: {joints: [0, 0]}
 waypoints:

@@ -17,6 +17,7 @@ class Scheme(str, Enum):
     SPLINE = "spline"
     LSPB = "lspb"
     QUINTIC = "quintic"
+    TIME_OPTIMAL = "time-optimal"  # trajc.timeopt: the fastest timing along the run's path
 
 
 #: Polynomial degree each scheme's pieces need (the JSON writes this many coefficients + 1).
@@ -25,6 +26,7 @@ DEGREE: Mapping[Scheme, int] = {
     Scheme.SPLINE: 3,
     Scheme.LSPB: 2,
     Scheme.QUINTIC: 5,
+    Scheme.TIME_OPTIMAL: 6,  # a cubic in s composed with s(t) quadratic per grid step
 }
 
 SCHEMES: Mapping[Scheme, Callable[[RunInput], Piecewise]] = {
@@ -36,7 +38,8 @@ SCHEMES: Mapping[Scheme, Callable[[RunInput], Piecewise]] = {
 
 
 def lower(scheme: Scheme, run: RunInput) -> Piecewise:
-    """Lower one run with its scheme."""
+    """Lower one run with its scheme (time-optimal runs are lowered by trajc.timeopt, which
+    needs the limits as well)."""
     return SCHEMES[scheme](run)
 
 

@@ -1,0 +1,124 @@
+"""Time-optimal segments: analytic profiles, limits between grid points, never slower than a
+feasible user timing of the same path."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from typer.testing import CliRunner
+
+from trajc import timeopt
+from trajc.cli import app
+from trajc.compiler import compile_task
+
+ROBOTS = EXAMPLES.parent / "robots"
+
+
+@pytest.mark.parametrize(
+    ("delta", "v", "a"),
+    [(1.0, 0.5, 1.0), (0.1, 0.5, 1.0), (2.0, 3.0, 0.7), (0.37, 0.2, 4.0)],
+)
+def test_single_joint_is_the_analytic_trapezoid_or_triangle(delta, v, a):
+    path = timeopt.chord_path(np.array([[0.2, -0.4], [0.2 + delta, -0.4]]))
+    profile = timeopt.solve(path, np.array([v, 9.0]), np.array([a, 9.0]), ("j1", "j2"))
+    # trapezoid when the velocity limit is reached, else bang-bang with peak √(aΔ)
+    want = delta / v + v / a if delta >= v * v / a else 2 * math.sqrt(delta / a)
+    assert profile.duration == pytest.approx(want, abs=1e-6)
+    curve = timeopt.lower(path, profile, 0.0)
+    t = np.linspace(0, profile.duration, 20001)
+    assert np.max(np.abs(curve.sample(t, 1)[:, 0])) <= v * (1 + 1e-9)
+    assert np.max(np.abs(curve.sample(t, 2)[:, 0])) <= a * (1 + 1e-9)
+    end = curve.sample(np.array([profile.duration]))[0]
+    assert end == pytest.approx([0.2 + delta, -0.4], abs=1e-12)
+
+
+def task_text(scheme: str, extra: str = "") -> str:
+    return (
+        f"robot: {ROBOTS / 'panda.urdf'}\n"
+        "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+        "limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], velocity_scale: 0.8}\n"
+        f"defaults: {{scheme: {scheme}}}\n"
+        "waypoints:\n"
+        "  - name: a\n"
+        "    joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5]\n"
+        f"    {extra}\n"
+        "  - name: b\n"
+        "    joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9]\n"
+        f"    {extra}\n"
+        "  - name: c\n"
+        "    joints: [-0.3, -0.2, 0.4, -1.8, 0.3, 1.5, 0.2]\n"
+        f"    {extra}\n"
+    )
+
+
+def test_limits_hold_on_dense_samples_and_the_run_reaches_every_via(tmp_path):
+    task = tmp_path / "fast.yaml"
+    task.write_text(task_text("time-optimal"))
+    c = compile_task(task)
+    assert c.report.ok
+    t = np.linspace(0, c.trajectory.duration, 100_001)
+    lim = c.plan.limits
+    assert np.max(np.abs(c.trajectory.sample(t, 1)) / lim.velocity) <= 1 + 1e-6
+    ratio = np.max(np.abs(c.trajectory.sample(t, 2)) / lim.acceleration)
+    assert 0.99 < ratio <= 1 + 1e-6  # some limit binds: it is time-optimal, and holds
+    for k in range(len(c.plan.times)):
+        q = c.trajectory.sample(np.array([c.plan.times[k]]))[0]
+        assert np.allclose(q, c.plan.positions[k], atol=1e-9)
+    assert c.trajectory.duration * c.plan.rate == pytest.approx(
+        round(c.trajectory.duration * c.plan.rate), abs=1e-6
+    )  # rounded up to whole periods
+
+
+@pytest.mark.parametrize("scheme", ["cubic", "quintic", "spline"])
+def test_never_slower_than_a_feasible_user_timing_of_the_same_path(tmp_path, scheme):
+    """Two-point segments are straight lines in joint space for every scheme: the same path."""
+    text = (
+        f"robot: {ROBOTS / 'panda.urdf'}\n"
+        "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+        "limits: {acceleration: 5}\n"
+        "retime: on\n"
+        "waypoints:\n"
+        "  - joints: [0.8, -0.2, 0.3, -1.9, 0.2, 1.4, 0.3]\n"
+        "    duration: 0.2\n"
+        f"    scheme: {scheme}\n"
+    )
+    task = tmp_path / "user.yaml"
+    task.write_text(text)
+    user = compile_task(task)
+    assert user.report.ok and user.report.retimed
+    task.write_text(
+        text.replace(f"scheme: {scheme}", "scheme: time-optimal").replace(
+            "duration: 0.2", "duration: 10"
+        )
+    )
+    fast = compile_task(task)
+    assert fast.report.ok
+    assert fast.trajectory.duration <= user.trajectory.duration
+
+
+def run_cli(*args: str):
+    return CliRunner().invoke(app, list(args))
+
+
+def test_a_bound_below_the_optimum_is_refused(tmp_path):
+    task = tmp_path / "bound.yaml"
+    task.write_text(task_text("time-optimal", "duration: 0.1"))
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1
+    assert "error: time-optimal segment to 'a' needs" in result.stderr
+    assert "more than its bound of 0.1 s" in result.stderr
+
+
+def test_time_optimal_needs_acceleration_limits(tmp_path):
+    task = tmp_path / "nolimits.yaml"
+    task.write_text(
+        task_text("time-optimal").replace(
+            "limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], velocity_scale: 0.8}\n", ""
+        )
+    )
+    result = run_cli("check", str(task))
+    assert result.exit_code == 2
+    assert "a time-optimal segment needs acceleration limits for every joint" in result.stderr
