@@ -14,7 +14,7 @@ from trajc.plan import Plan, Run
 from trajc.sampling import TIME_TOLERANCE_S
 from trajc.schemes import Scheme, lower
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
-from trajc.trajectory import CartesianStats, SegmentInfo, Trajectory
+from trajc.trajectory import CartesianStats, SegmentInfo, TimeOptimalInfo, Trajectory
 
 
 def build(plan: Plan) -> Trajectory:
@@ -29,6 +29,7 @@ def build(plan: Plan) -> Trajectory:
         else:
             curves.append(_lower_run(plan, run))
     curve = split_at(concat(curves), plan.times)
+    optimal = _time_optimal_info(plan)
     segments = tuple(
         SegmentInfo(
             s.index,
@@ -41,10 +42,35 @@ def build(plan: Plan) -> Trajectory:
             s.span,
             stats.get(s.index),
             s.space_auto,
+            optimal.get(s.index),
         )
         for s in plan.segments
     )
     return Trajectory(plan.robot.name, plan.robot.actuated, curve, segments)
+
+
+def _time_optimal_info(plan: Plan) -> dict[int, TimeOptimalInfo]:
+    """Per time-optimal segment: its path interval, bound and binding constraints."""
+    out = {}
+    for first, opt in plan.optimal.items():
+        prof, knots = opt.profile, opt.path.knots
+        merged: list[list] = []
+        for a, b, label in zip(prof.s[:-1], prof.s[1:], prof.active):
+            if merged and merged[-1][2] == label:
+                merged[-1][1] = b
+            else:
+                merged.append([a, b, label])
+        for k in range(len(knots) - 1):
+            lo, hi = knots[k], knots[k + 1]
+            active = tuple(
+                (float(max(a, lo)), float(min(b, hi)), label)
+                for a, b, label in merged
+                if b > lo + 1e-12 and a < hi - 1e-12
+            )
+            out[first + k] = TimeOptimalInfo(
+                float(lo), float(hi), opt.path.length, opt.bounds[k], active
+            )
+    return out
 
 
 def _lower_run(plan: Plan, run: Run) -> Piecewise:

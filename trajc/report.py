@@ -64,6 +64,16 @@ def ik_lines(compiled) -> list[str]:
             "met the tolerances)"
         )
     for seg in compiled.trajectory.segments:
+        o = seg.time_optimal
+        if o is not None:
+            took = seg.t1 - seg.t0
+            speed = (
+                f"bound {o.bound:.6g} s, {o.bound / took:.3g}× faster"
+                if not math.isnan(o.bound)
+                else "no user timing"
+            )
+            where = "; ".join(f"s {a:.4g}–{b:.4g}: {c}" for a, b, c in o.active)
+            out.append(f"time-optimal: {seg.label}: {took:.6g} s ({speed}); {where}")
         if seg.space_auto:
             out.append(f"auto: {seg.label}: {seg.space} space ({seg.space_auto})")
         c = seg.cartesian

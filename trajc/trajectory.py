@@ -38,6 +38,19 @@ class CartesianStats:
 
 
 @dataclass(frozen=True, slots=True)
+class TimeOptimalInfo:
+    """A time-optimal segment: its stretch of the run's chord-length path (s0, s1 of
+    `length`, m or rad), the user's duration bound (NaN: none) and which constraint binds
+    where: (s_from, s_to, what) intervals."""
+
+    s0: float
+    s1: float
+    length: float
+    bound: float
+    active: tuple[tuple[float, float, str], ...]
+
+
+@dataclass(frozen=True, slots=True)
 class SegmentInfo:
     """Segment `index` runs from way-point `start` to way-point `end` over [t0, t1] s.
 
@@ -53,6 +66,7 @@ class SegmentInfo:
     span: Span | None = None
     cartesian: CartesianStats | None = None
     space_auto: str = ""  # with `space: auto`: why `space` was chosen
+    time_optimal: TimeOptimalInfo | None = None
 
     @property
     def label(self) -> str:

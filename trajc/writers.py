@@ -4,6 +4,7 @@ atomic file writer that puts them on disk."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 import tempfile
@@ -106,6 +107,17 @@ def curves(
             entry["space_auto"] = seg.space_auto
         if seg.cartesian is not None:
             entry["cartesian"] = _cartesian(seg.cartesian)
+        if seg.time_optimal is not None:
+            o = seg.time_optimal
+            entry["time_optimal"] = {
+                "parameterisation": "chord length: s is the joint-space distance along the "
+                "C2 spline through the run's points",
+                "s0": o.s0,
+                "s1": o.s1,
+                "path_length": o.length,
+                "bound": None if math.isnan(o.bound) else o.bound,
+                "active": [{"s0": a, "s1": b, "constraint": c} for a, b, c in o.active],
+            }
         segments.append({**entry, "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
