@@ -163,7 +163,11 @@ def solve(
 ) -> Profile:
     """The fastest rest-to-rest timing of the path under joint velocity limits v and
     acceleration limits a (n,)."""
-    s = np.unique(np.concatenate([np.linspace(0.0, path.length, grid_points + 1), path.knots]))
+    uniform = np.linspace(0.0, path.length, grid_points + 1)
+    step = path.length / grid_points
+    # the via knots join the grid; uniform points too close to one would make a sliver step
+    near = np.min(np.abs(uniform[:, None] - path.knots[None, :]), axis=1) < 1e-3 * step
+    s = np.unique(np.concatenate([uniform[~near], path.knots]))
     d1, d2, xmax = _constraints(path, s, v, a)
     m = len(s) - 1
     delta = np.diff(s)
@@ -193,7 +197,7 @@ def solve(
             slope = (hi[i + 1] - hi[i]) / delta[i]
             denom = 2 * u_hi - slope
             sigma = (hi[i] - x) / denom if denom > 0 else -1.0
-            if 1e-12 * delta[i] < sigma < delta[i] * (1 - 1e-12) and math.isfinite(u_hi):
+            if 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6) and math.isfinite(u_hi):
                 x_mid = x + 2 * u_hi * sigma
                 s_out.append(s[i] + sigma)
                 x_out.append(x_mid)
@@ -209,7 +213,7 @@ def solve(
                 sigma = -1.0
                 if math.isfinite(u2) and u1 > u2:
                     sigma = (hi[i + 1] - x - 2 * u2 * delta[i]) / (2 * (u1 - u2))
-                if 1e-12 * delta[i] < sigma < delta[i] * (1 - 1e-12):
+                if 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6):
                     x_mid = x + 2 * u1 * sigma
                     s_out.append(s[i] + sigma)
                     x_out.append(x_mid)
