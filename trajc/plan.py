@@ -626,20 +626,29 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names):
     shrink applied (1 = none)."""
     from trajc.validate import piece_extremes
 
-    v, a = limits.velocity.copy(), limits.acceleration.copy()
-    for _ in range(3):
+    points = timeopt.grid(path)
+    n = len(limits.velocity)
+    v = np.tile(limits.velocity, (len(points), 1))
+    a = np.tile(limits.acceleration, (len(points), 1))
+    for _ in range(4):
         profile = timeopt.solve(path, v, a, names)
         curve = timeopt.lower(path, profile, 0.0)
         ratios = []
         for order, limit in ((1, limits.velocity), (2, limits.acceleration)):
             ext = piece_extremes(curve.coeffs, curve.durations, order)
-            peak = np.maximum(np.abs(ext.lo).max(axis=0), np.abs(ext.hi).max(axis=0))
-            ratios.append(peak / limit)
+            ratios.append(np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / limit)  # (pieces, n)
         rv, ra = ratios
         if max(rv.max(), ra.max()) <= 1 + 1e-9:
             break
-        v = v / np.maximum(rv, 1.0)
-        a = a / np.maximum(ra, 1.0)
+        # tighten the limits only where a step overshoots: at the grid points bounding it
+        first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
+        last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)
+        shrink_v, shrink_a = np.ones((len(points), n)), np.ones((len(points), n))
+        for k in np.nonzero((rv > 1).any(axis=1) | (ra > 1).any(axis=1))[0]:
+            span = slice(first[k], last[k] + 1)
+            shrink_v[span] = np.maximum(shrink_v[span], rv[k])
+            shrink_a[span] = np.maximum(shrink_a[span], ra[k])
+        v, a = v / shrink_v, a / shrink_a
     stretch = max(1.0, float(rv.max()), float(np.sqrt(ra.max())))
     if stretch > 1.0:
         profile = profile.stretched(stretch * (1 + 1e-12))

@@ -154,6 +154,15 @@ def _stage_interval(d1, d2, xmax, a, delta, nxt_lo, nxt_hi) -> tuple[float, floa
     return float(max(xs[feasible].min(), 0.0)), float(xs[feasible].max())
 
 
+def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
+    """The grid a path is solved on: uniform steps and the via knots."""
+    uniform = np.linspace(0.0, path.length, grid_points + 1)
+    step = path.length / grid_points
+    # the via knots join the grid; uniform points too close to one would make a sliver step
+    near = np.min(np.abs(uniform[:, None] - path.knots[None, :]), axis=1) < 1e-3 * step
+    return np.unique(np.concatenate([uniform[~near], path.knots]))
+
+
 def solve(
     path: ChordPath,
     v: np.ndarray,
@@ -162,22 +171,20 @@ def solve(
     grid_points: int = GRID_POINTS,
 ) -> Profile:
     """The fastest rest-to-rest timing of the path under joint velocity limits v and
-    acceleration limits a (n,)."""
-    uniform = np.linspace(0.0, path.length, grid_points + 1)
-    step = path.length / grid_points
-    # the via knots join the grid; uniform points too close to one would make a sliver step
-    near = np.min(np.abs(uniform[:, None] - path.knots[None, :]), axis=1) < 1e-3 * step
-    s = np.unique(np.concatenate([uniform[~near], path.knots]))
+    acceleration limits a: (n,), or (g, n) per point of `grid(path, grid_points)`."""
+    s = grid(path, grid_points)
+    v = np.broadcast_to(v, (len(s), len(names)))
+    a = np.broadcast_to(a, (len(s), len(names)))
     d1, d2, xmax = _constraints(path, s, v, a)
     m = len(s) - 1
     delta = np.diff(s)
     lo, hi = np.zeros(m + 1), np.zeros(m + 1)
     for i in range(m - 1, -1, -1):  # backward: from where can the end be reached at rest
-        interval = _stage_interval(d1[i], d2[i], xmax[i], a, delta[i], lo[i + 1], hi[i + 1])
+        interval = _stage_interval(d1[i], d2[i], xmax[i], a[i], delta[i], lo[i + 1], hi[i + 1])
         if interval is None:
             j = int(
                 np.argmin(
-                    np.where(np.abs(d1[i]) > 0, v**2 / np.maximum(d1[i] ** 2, 1e-300), np.inf)
+                    np.where(np.abs(d1[i]) > 0, v[i] ** 2 / np.maximum(d1[i] ** 2, 1e-300), np.inf)
                 )
             )
             raise ToppInfeasible(
@@ -188,7 +195,7 @@ def solve(
     s_out, x_out, u_out, labels = [s[0]], [0.0], [], []
     x = 0.0
     for i in range(m):
-        u_lo, u_hi, _, j_hi = _u_bounds(d1[i], d2[i], x, a)
+        u_lo, u_hi, _, j_hi = _u_bounds(d1[i], d2[i], x, a[i])
         cap = (hi[i + 1] - x) / (2 * delta[i])
         if u_hi <= cap:
             u, label = u_hi, f"acceleration {names[j_hi]}" if j_hi >= 0 else "none"
@@ -227,7 +234,7 @@ def solve(
                     u = (hi[i + 1] - x) / (2 * (delta[i] - sigma))
                 else:
                     u = cap
-            label = _boundary_label(u, d1[i], d2[i], x, a, xmax[i + 1], hi[i + 1], names)
+            label = _boundary_label(u, d1[i], d2[i], x, a[i], xmax[i + 1], hi[i + 1], names)
         u = max(u, u_lo) if math.isfinite(u_lo) else u
         x_next = max(x + 2 * u * (s[i + 1] - s_out[-1]), 0.0)
         s_out.append(s[i + 1])
