@@ -29,6 +29,7 @@ bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/bench_compile.py
 	$(BIN)/python benchmarks/bench_dynamics.py
 	$(BIN)/python benchmarks/bench_cartesian_ik.py
+	$(BIN)/python benchmarks/bench_time_optimal.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis
