@@ -9,6 +9,7 @@ import pytest
 
 from trajc import rotations
 from trajc.robot import load, select_chain
+from trajc.task import IkSettings
 
 ROBOTS = Path(__file__).resolve().parent.parent / "robots"
 
@@ -43,7 +44,7 @@ def test_pk_fk_matches_yourdfpy(name):
 @pytest.mark.parametrize("name", ["ur5e", "panda"])
 def test_jacobian_matches_finite_differences(name):
     robot = chain(name)
-    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), ik.IkOptions())
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
     q = random_q(robot, 3, 2)
     jac, pose = solver.jacobian(q)
     h = 1e-6
@@ -61,7 +62,7 @@ def test_jacobian_matches_finite_differences(name):
 @pytest.mark.parametrize(("name", "restarts"), [("ur5e", 8), ("panda", 24)])
 def test_round_trip_random_reachable_poses(name, restarts):
     robot = chain(name)
-    options = ik.IkOptions(restarts=restarts)
+    options = IkSettings(restarts=restarts)
     solver = ik.Solver.of(robot, np.eye(4), options)
     targets = solver.tcp(random_q(robot, 60, 3))
     seeds = np.zeros((len(targets), 0, robot.n_joints))
@@ -81,7 +82,7 @@ def test_round_trip_random_reachable_poses(name, restarts):
 
 def test_answers_do_not_depend_on_batch_composition():
     robot = chain("panda")
-    solver = ik.Solver.of(robot, np.eye(4), ik.IkOptions(restarts=6))
+    solver = ik.Solver.of(robot, np.eye(4), IkSettings(restarts=6))
     targets = solver.tcp(random_q(robot, 12, 4))
     keys = np.arange(100, 112)
     none = np.zeros((12, 0, 7))
@@ -94,7 +95,7 @@ def test_answers_do_not_depend_on_batch_composition():
 
 def test_position_only_on_the_planar_arm():
     robot = chain("planar2r")
-    solver = ik.Solver.of(robot, np.eye(4), ik.IkOptions(restarts=4))
+    solver = ik.Solver.of(robot, np.eye(4), IkSettings(restarts=4))
     target = solver.tcp(np.array([[0.3, 1.1]]))
     target[:, :3, :3] = np.eye(3)  # an orientation the arm cannot take: ignored when free
     found = solver.solve(target, np.zeros((1, 0, 2)), constraint="position")

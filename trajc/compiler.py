@@ -106,14 +106,7 @@ def ik_solver(t: task.Task, r: robot.Robot):
     """The IK solver of a task that needs one (imports torch and pytorch-kinematics)."""
     from trajc import ik
 
-    settings = t.ik
-    options = ik.IkOptions(
-        settings.position_tolerance,
-        settings.orientation_tolerance,
-        settings.restarts,
-        seed=settings.seed,
-    )
-    return ik.Solver.of(r, t.tool_offset, options)
+    return ik.Solver.of(r, t.tool_offset, t.ik)
 
 
 def retime_plan(p: plan.Plan, traj, model) -> tuple[plan.Plan, tuple[validate.Retiming, ...]]:

@@ -24,19 +24,7 @@ import numpy as np
 from trajc.kinematics import Kinematics
 from trajc.robot import Robot
 from trajc.rotations import pose_error, skew
-
-
-@dataclass(frozen=True, slots=True)
-class IkOptions:
-    """Tolerances m and rad; restarts: random starts per target besides the seeds given."""
-
-    position_tolerance: float = 1e-9
-    orientation_tolerance: float = 1e-9
-    restarts: int = 24
-    iterations: int = 200
-    seed: int = 0
-    damping: float = 1e-3  # initial LM damping of random starts, relative to trace(J·Jᵀ)
-    near_damping: float = 1e-6  # ... of starts close to the answer (tracking): Gauss–Newton
+from trajc.task import IkSettings
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,10 +44,10 @@ class Solver:
 
     kinematics: Kinematics
     offset: np.ndarray
-    options: IkOptions
+    options: IkSettings
 
     @classmethod
-    def of(cls, robot: Robot, offset: np.ndarray, options: IkOptions) -> Solver:
+    def of(cls, robot: Robot, offset: np.ndarray, options: IkSettings) -> Solver:
         return cls(Kinematics.of(robot), np.asarray(offset, dtype=np.float64), options)
 
     @property
@@ -399,7 +387,7 @@ def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
 
 def starts(
-    robot: Robot, seeds: np.ndarray, options: IkOptions, target_key: np.ndarray
+    robot: Robot, seeds: np.ndarray, options: IkSettings, target_key: np.ndarray
 ) -> np.ndarray:
     """Candidates (n, s + restarts, n_joints): the given seeds (n, s, n_joints) then random
     starts from a generator seeded by (options.seed, target_key[i]) — never by batch position."""

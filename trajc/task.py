@@ -203,13 +203,18 @@ class Pose:
 
 @dataclass(frozen=True, slots=True)
 class IkSettings:
-    """Tolerances in m and rad; restarts: random starts per way-point; seed of their draws."""
+    """The `ik:` options, read by trajc.ik: tolerances in m and rad; restarts: random starts
+    per way-point; seed of their draws; the least σ_min along Cartesian segments. The last
+    three are the solver's own (not in the task language)."""
 
     position_tolerance: float = 1e-9
     orientation_tolerance: float = 1e-9
     restarts: int = 24
     seed: int = 0
     singularity_threshold: float = 1e-2
+    iterations: int = 200
+    damping: float = 1e-3  # initial LM damping of random starts, relative to trace(J·Jᵀ)
+    near_damping: float = 1e-6  # ... of starts close to the answer (tracking): Gauss–Newton
 
 
 @dataclass(frozen=True, slots=True)
