@@ -83,11 +83,6 @@ class CartesianPath:
             return np.hstack([s_dot * self.displacement, s_dot * rates])
         return np.hstack([s_dot * self.displacement, s_dot * (self.start[:3, :3] @ self.rotation)])
 
-    def follow_fractions(self) -> np.ndarray:
-        """Fractions at which IK follows the path geometrically (≤ 20 mm and ≤ 5° apart)."""
-        n = max(8, math.ceil(self.length / FOLLOW_STEP_M), math.ceil(self.angle / FOLLOW_STEP_RAD))
-        return np.linspace(0.0, 1.0, n + 1)
-
     def path_acceleration(self, blend: float, angular: float = math.inf) -> float:
         """s̈ (1/s²) of the tool's blend accelerations: `blend` m/s² along the line and, where
         given, `angular` rad/s² of the rotation (the stricter one holds); a pure rotation uses
