@@ -23,7 +23,7 @@ import numpy as np
 
 from trajc.kinematics import Kinematics
 from trajc.robot import Robot
-from trajc.rotations import pose_error, skew
+from trajc.rotations import pose_error, skew, turn
 from trajc.task import IkSettings
 
 
@@ -79,15 +79,8 @@ class Solver:
         (`current`: those FK poses if already computed); for "axis", the angle between the z
         axes; for "position", 0."""
         current = self.tcp(q) if current is None else current
-        e = pose_error(current, targets)
-        pos = np.linalg.norm(e[:, :3], axis=1)
-        if constraint == "position":
-            return pos, np.zeros(len(q))
-        if constraint == "axis":
-            z, zt = current[:, :3, 2], targets[:, :3, 2]
-            cross = np.linalg.norm(np.cross(z, zt), axis=1)
-            return pos, np.arctan2(cross, np.einsum("ni,ni->n", z, zt))
-        return pos, np.linalg.norm(e[:, 3:], axis=1)
+        pos = np.linalg.norm(targets[:, :3, 3] - current[:, :3, 3], axis=1)
+        return pos, turn(current, targets, constraint)
 
     def ok(self, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
         return (pos <= self.options.position_tolerance) & (
@@ -197,20 +190,29 @@ def residual(
     perpendicular to it, against the angular rows seen in that basis (rotation about the
     axis is free)."""
     e = pose_error(pose, target)
+    rows = constrained_rows(jac, pose, constraint)
     if constraint == "full":
-        return e, jac
+        return e, rows
     if constraint == "position":
-        return e[:, :3], jac[:, :3]
+        return e[:, :3], rows
     z, zt = pose[:, :3, 2], target[:, :3, 2]
     cross = np.cross(z, zt)
     sin = np.linalg.norm(cross, axis=1)
     angle = np.arctan2(sin, np.einsum("ni,ni->n", z, zt))
-    turn = cross * np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)[:, None]
-    e1, e2 = axis_basis(z)
-    basis = np.stack([e1, e2], axis=1)  # (N, 2, 3)
-    error = np.concatenate([e[:, :3], np.einsum("nki,ni->nk", basis, turn)], axis=1)
-    rows = np.concatenate([jac[:, :3], basis @ jac[:, 3:]], axis=1)
-    return error, rows
+    rotation = cross * np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)[:, None]
+    basis = np.stack(axis_basis(z), axis=1)  # (N, 2, 3)
+    return np.concatenate([e[:, :3], np.einsum("nki,ni->nk", basis, rotation)], axis=1), rows
+
+
+def constrained_rows(jac: np.ndarray, pose: np.ndarray, constraint: str) -> np.ndarray:
+    """The rows (N, r, n) of TCP Jacobians that a constraint holds at poses (N, 4, 4),
+    linear rows first; "axis": the angular rows seen in a basis perpendicular to the z axis."""
+    if constraint == "full":
+        return jac
+    if constraint == "position":
+        return jac[:, :3]
+    basis = np.stack(axis_basis(pose[:, :3, 2]), axis=1)
+    return np.concatenate([jac[:, :3], basis @ jac[:, 3:]], axis=1)
 
 
 #: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
@@ -276,7 +278,7 @@ def follow(
             continue
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
             jac, pose = solver.jacobian(out_q[-1][None])
-            sigma = sigma_min(residual(jac, pose, pose, constraint)[1], length_scale)[0]
+            sigma = sigma_min(constrained_rows(jac, pose, constraint), length_scale)[0]
             return FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
         pending.append((s + out_s[-1]) / 2)
     return np.array(out_s), np.array(out_q)
@@ -302,7 +304,7 @@ def track(
     q, jac = solver.newton(poses, seeds, constraint, near=True)
     pose = solver.tcp(q)
     pos, rot = solver.errors(q, poses, constraint, pose)
-    _, j = residual(jac, pose, poses, constraint)
+    j = constrained_rows(jac, pose, constraint)
     fd = np.gradient(q, axis=0) if len(q) > 2 else np.zeros_like(q)
     ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
     # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
@@ -330,7 +332,7 @@ def joint_rates(
     exact rate the path demands, plus for redundant arms the null-space part of the finite
     difference estimate q̇_fd (N, n)."""
     jac, pose = solver.jacobian(q)
-    _, j = residual(jac, pose, pose, constraint)
+    j = constrained_rows(jac, pose, constraint)
     return _rates(j, constrained_twist(twists, pose, constraint), fd)[0]
 
 

@@ -216,13 +216,7 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             float(np.max(dev_p[between])) if np.any(between) else 0.0,
             float(np.max(dev_r[between])) if np.any(between) else 0.0,
             float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
-            0.0
-            if constraint == "position"
-            else float(
-                np.linalg.norm(
-                    rotations.log(start[None, :3, :3].transpose(0, 2, 1) @ end[None, :3, :3])
-                )
-            ),
+            float(rotations.turn(start[None], end[None], constraint)[0]),
             _pose_tuple(station_inverse @ start),
             _pose_tuple(station_inverse @ end),
             spec.orientation,

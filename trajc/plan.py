@@ -276,7 +276,7 @@ class _Configurations:
         self.length_scale = length_scale(robot, task)
 
     def tcp(self, q: np.ndarray) -> np.ndarray:
-        return self.robot.fk(np.atleast_2d(q)) @ self.task.tool_offset
+        return _tcp(self.task, self.robot, q)
 
     def prepare(self) -> None:
         """Multi-start IK of every pose way-point solved in joint space (and a start pose),
@@ -662,35 +662,21 @@ def _choose_spaces(task: Task, robot: Robot, values) -> Task:
     if not any(w.space == "auto" for w in task.waypoints):
         return task
 
-    def tcp(q: np.ndarray) -> np.ndarray:
-        return robot.fk(q) @ task.tool_offset
-
     if task.start_pose is not None:
         previous = task.station @ task.start_pose.matrix
     else:
-        previous = tcp(values(task.start, 0, 0.0))
+        previous = _tcp(task, robot, values(task.start, 0, 0.0))[0]
     out = []
     for w in task.waypoints:
         target = (
-            task.station @ w.pose.matrix if w.pose is not None else tcp(values(w.joints, 0, 0.0))
+            task.station @ w.pose.matrix
+            if w.pose is not None
+            else _tcp(task, robot, values(w.joints, 0, 0.0))[0]
         )
         if w.space == "auto":
             distance = float(np.linalg.norm(target[:3, 3] - previous[:3, 3]))
             constraint = w.pose.constraint if w.pose is not None else "full"
-            z0, z1 = previous[:3, 2], target[:3, 2]
-            angle = (
-                0.0
-                if constraint == "position"
-                else float(np.arctan2(np.linalg.norm(np.cross(z0, z1)), z0 @ z1))
-                if constraint == "axis"
-                else float(
-                    np.linalg.norm(
-                        rotations.log(
-                            previous[None, :3, :3].transpose(0, 2, 1) @ target[None, :3, :3]
-                        )
-                    )
-                )
-            )
+            angle = float(rotations.turn(previous[None], target[None], constraint)[0])
             short = distance <= task.auto_distance and angle <= task.auto_angle
             why = (
                 f"TCP travel {distance:.4g} m {'≤' if distance <= task.auto_distance else '>'} "
@@ -701,6 +687,11 @@ def _choose_spaces(task: Task, robot: Robot, values) -> Task:
         out.append(w)
         previous = target
     return replace(task, waypoints=tuple(out))
+
+
+def _tcp(task: Task, robot: Robot, q: np.ndarray) -> np.ndarray:
+    """TCP poses (N, 4, 4) in the base frame of joint values q, by trajc's numpy FK."""
+    return robot.fk(np.atleast_2d(q)) @ task.tool_offset
 
 
 def length_scale(robot: Robot, task: Task) -> float:

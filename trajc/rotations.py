@@ -201,3 +201,16 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         helper = np.array([1.0, 0, 0]) if abs(a[0]) < 0.9 else np.array([0, 1.0, 0])
         return axis_angle_matrix(np.cross(a, helper), np.pi)
     return axis_angle_matrix(cross, np.arctan2(sin, cos))
+
+
+def turn(current: np.ndarray, target: np.ndarray, constraint: str = "full") -> np.ndarray:
+    """How far the orientations of poses (N, 4, 4) are apart, rad (N,), as far as a constraint
+    sees it: "full" the angle of the relative rotation, "axis" the angle between the z axes,
+    "position" nothing (0)."""
+    if constraint == "position":
+        return np.zeros(len(current))
+    if constraint == "axis":
+        z, zt = current[:, :3, 2], target[:, :3, 2]
+        return np.arctan2(np.linalg.norm(np.cross(z, zt), axis=1), np.einsum("ni,ni->n", z, zt))
+    relative = target[:, :3, :3] @ np.swapaxes(current[:, :3, :3], 1, 2)
+    return np.linalg.norm(log(relative), axis=1)
