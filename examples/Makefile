@@ -11,8 +11,9 @@ all: $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json)
 %.json: %.yaml
 	$(TRAJC) compile $< --format json
 
-# Every task depends on its robot; rebuild when a URDF changes.
+# Every task depends on its robot; rebuild when a URDF changes (or a station profile).
 $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json): $(wildcard ../robots/*.urdf)
+belt_profile_ur5e.csv belt_profile_ur5e.json: profiles/belt_speedup.csv
 
 clean:
 	rm -f $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json) $(TASKS:.yaml=.png)

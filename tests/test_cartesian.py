@@ -27,7 +27,7 @@ def tcp_at(c, t: np.ndarray) -> np.ndarray:
     """TCP poses in the station frame at times t, by trajc's numpy FK of the set-points."""
     q = c.trajectory.sample(t)
     tcp = c.robot.fk(q) @ c.task.tool_offset
-    return rotations.inverse(c.task.station) @ tcp
+    return rotations.inverse(c.task.station.poses(t)) @ tcp
 
 
 def setpoint_times(c, seg) -> np.ndarray:
@@ -310,8 +310,7 @@ def test_lspb_run_of_lines_is_straight_between_blends_and_smooth_through_them():
     via_t[0], via_t[-1] = via_t[0] + taus[0], via_t[-1] - taus[-1]
     t = grid(c.trajectory.duration, c.plan.rate)
     poses = tcp_at(c, t)
-    station = rotations.inverse(c.task.station)
-    points = (station @ c.plan.cartesian[0].spec.points)[:, :3, 3]
+    points = c.plan.cartesian[0].spec.points[:, :3, 3]  # written in the station frame
     for k in range(len(points) - 1):
         on_line = (t > via_t[k] + taus[k] + 1e-9) & (t < via_t[k + 1] - taus[k + 1] - 1e-9)
         assert np.count_nonzero(on_line) > 100

@@ -13,10 +13,11 @@ stays a line whatever the scheme. LSPB blends are given as the tool's linear acc
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from trajc import station as stations
 from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
 from trajc.schemes import RunInput, Scheme, lower
@@ -405,6 +406,31 @@ class ViaCurve(_OverTimes):
         return [(0.0, 0.0)] * (len(self.times) - 2)  # every via is passed exactly
 
 
+@dataclass(frozen=True)
+class OnStation:
+    """A Cartesian curve written in the station frame, seen from the base: poses S(t)·P(t),
+    twists composed with the station's own motion (trajc.station). Everything else (its
+    breaks, timing law, blends, via passing) is the relative curve's."""
+
+    relative: LineSegment | BlendedLines | ViaCurve
+    station: stations.Station
+
+    def __getattr__(self, name: str):
+        return getattr(self.relative, name)
+
+    def poses(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=np.float64)
+        return self.station.poses(t) @ self.relative.poses(t)
+
+    def twist(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=np.float64)
+        rel_poses, rel_twists = self.relative.poses(t), self.relative.twist(t)
+        twists = stations.compose(self.station, t, rel_poses, rel_twists)[1]
+        if self.relative.free_orientation:
+            twists[:, 3:] = 0.0  # orientation left to IK: only the position is prescribed
+        return twists
+
+
 def follow_times(curve, n_dense: int = 2049) -> np.ndarray:
     """Times at which IK follows a timed path geometrically: equally spaced in path measure
     (steps ≤ FOLLOW_STEP_M of travel and ≤ FOLLOW_STEP_RAD of rotation), at least 8."""
@@ -436,14 +462,20 @@ class CartesianRunSpec:
     constraint: str = "full"  # what IK holds: "full", "axis" (tool z axis), "position"
     blend: float = math.nan
     angular_blend: float = math.inf
+    station: stations.Station = field(default_factory=lambda: stations.Fixed(np.eye(4)))
 
     @property
     def free_orientation(self) -> bool:
         return self.constraint == "position"
 
-    def curve(self, times: np.ndarray, scale: float = 1.0):
-        """The run as a function of time over `times` (m+1,) s; `scale`: its retiming
-        stretch (blend accelerations scale by 1/scale², so the path stays the same)."""
+    def curve(self, times: np.ndarray, scale: float = 1.0) -> OnStation:
+        """The run as a function of time over `times` (m+1,) s, in the base frame; `scale`:
+        its retiming stretch (blend accelerations scale by 1/scale², so the path stays the
+        same)."""
+        return OnStation(self.relative_curve(times, scale), self.station)
+
+    def relative_curve(self, times: np.ndarray, scale: float = 1.0):
+        """The run in the station frame, where its points are written."""
         times = np.asarray(times, dtype=np.float64)
         if len(self.points) == 2:
             path = CartesianPath(

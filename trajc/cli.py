@@ -151,7 +151,11 @@ def compile_(
             chunks = writers.csv_chunks(traj, plan_rate, chosen, compiled.torques)
         else:
             document = writers.curves(
-                traj, plan_rate, compiled.units(), compiled.report.segment_effort
+                traj,
+                plan_rate,
+                compiled.units(),
+                compiled.report.segment_effort,
+                compiled.plan.station.describe(),
             )
             chunks = iter([writers.json_bytes(document)])
         try:

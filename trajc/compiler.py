@@ -165,5 +165,11 @@ def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
                 f"stretch '{first.start}'→'{last.end}' from {before:.6g} s to ≥ "
                 f"{before * s.factor:.6g} s (×{s.factor:.4g}), or set 'retime: on'"
             )
+            if p.station.moving:  # the path moves with the timing: no exact factor
+                hint = (
+                    f"lengthen '{first.start}'→'{last.end}' ({before:.6g} s; on this path "
+                    f"about ×{s.factor:.4g}, but on a moving station the path changes with "
+                    "the timing)"
+                )
         out.append(replace(v, hint=hint))
     return tuple(out)

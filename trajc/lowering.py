@@ -10,7 +10,7 @@ from trajc import rotations, timeopt
 from trajc.cartesian import hermite
 from trajc.errors import InfeasibleError, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
-from trajc.plan import Plan, Run
+from trajc.plan import Plan, Run, moving_hint
 from trajc.sampling import TIME_TOLERANCE_S
 from trajc.schemes import Scheme, lower
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
@@ -150,8 +150,12 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
         plan.length_scale,
         cart.followed_slopes,
     )
-    q, qd = tracked.q.copy(), tracked.qd
+    q, qd = tracked.q.copy(), tracked.qd.copy()
     q[0], q[-1] = plan.positions[run.first], plan.positions[run.last]
+    # the run starts and ends at rest relative to the station: the joint rates there are the
+    # plan's (zero, or those carrying the tool with a moving station), shared with the
+    # neighbouring joint-space runs, so the velocity is continuous across the junction
+    qd[0], qd[-1] = plan.velocities[run.first], plan.velocities[run.last]
 
     def segment_at(t: float):
         k = int(np.clip(np.searchsorted(times_run, t, side="right") - 1, 0, len(times_run) - 2))
@@ -166,7 +170,8 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             seg.span,
             f"{label}: IK fails at t={times[k]:.6g} s (error {tracked.position_error[k]:.3g} m, "
             f"{tracked.orientation_error[k]:.3g} rad)",
-            "add a way-point, or use 'space: joint' for this move",
+            moving_hint(plan.station, seg.end, float(times[k]))
+            or "add a way-point, or use 'space: joint' for this move",
         )
     k = int(np.argmin(tracked.sigma_min))
     if tracked.sigma_min[k] < plan.singularity_threshold:
@@ -195,7 +200,6 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
     joint_curve = hermite(times, q, qd)
     mid = (times[:-1] + times[1:]) / 2
     dev_p, dev_r = solver.errors(joint_curve.sample(mid), curve.poses(mid), constraint)
-    station_inverse = rotations.inverse(plan.station)
     passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
     stats = {}
@@ -217,13 +221,14 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             float(np.max(dev_r[between])) if np.any(between) else 0.0,
             float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
             float(rotations.turn(start[None], end[None], constraint)[0]),
-            _pose_tuple(station_inverse @ start),
-            _pose_tuple(station_inverse @ end),
+            _pose_tuple(start),
+            _pose_tuple(end),
             spec.orientation,
             constraint,
             getattr(curve, "law", None),
             None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1])),
             passing[k] if k < len(passing) else None,
+            "hold" if plan.segments[run.first + k].hold else "line",
         )
     return joint_curve, stats
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from trajc import rotations, timeopt
+from trajc import station as stations
 from trajc._frozen import readonly
 from trajc.cartesian import BlendInfeasible, CartesianRunSpec, follow_times
 from trajc.errors import InfeasibleError, Span, TaskError
@@ -58,6 +59,7 @@ class PlannedSegment:
     at_span: Span | None = None  # set when the target way-point's time is absolute (`at:`)
     retime: bool = False
     space_auto: str = ""  # with `space: auto`: why `space` was chosen
+    hold: bool = False  # the tool stays at the previous pose relative to the station
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +86,7 @@ class CartesianRun:
     followed_u: np.ndarray
     followed_q: np.ndarray
     followed_slopes: np.ndarray  # dq/du there (k, n): the exact rates the path demands
+    boundary_rates: np.ndarray  # (2, n) joint rates at its ends, at rest on the station
 
 
 @dataclass(frozen=True)
@@ -145,7 +148,7 @@ class Plan:
     solver: object | None = None  # trajc.ik.Solver where the task needs IK
     length_scale: float = 1.0  # the arm's reach, m: scales angular rows of the Jacobian
     singularity_threshold: float = 1e-2
-    station: np.ndarray = field(default_factory=lambda: np.eye(4))  # in the base frame
+    station: stations.Station = field(default_factory=lambda: stations.Fixed(np.eye(4)))
     optimal: dict[int, TimeOptimalRun] = field(default_factory=dict)  # by first segment
 
     def run_input(self, run: Run) -> RunInput:
@@ -224,14 +227,20 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
             w.at.span if w.at is not None else None,
             w.retime,
             w.space_auto,
+            w.hold,
         )
         for i, w in enumerate(wps)
     )
     runs = _runs(segments, wps)
     for run in runs:
         _check_run(run, wps, velocities, accels, blend)
+    if task.station.moving:
+        _check_moving(task, runs, times)
     configurations = _Configurations(task, robot, solver, values, runs, times)
     positions = configurations.solve()
+    for first, cart in configurations.cartesian.items():  # at rest relative to the station
+        last = next(r.last for r in runs if r.first == first)
+        velocities[first], velocities[last] = cart.boundary_rates
     optimal = _time_optimal(task, robot, runs, positions, limits)
     if optimal:
         durations = {}
@@ -265,7 +274,9 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
 class _Configurations:
     """Joint values of every way-point in program order: as written, or by IK from the
     previous way-point's configuration (closest solution; along the path for Cartesian
-    segments)."""
+    segments). Poses are kept in the station frame and placed in the base frame at the
+    way-point's time, S(t)·P: on a moving station a way-point reached at t is at its pose
+    relative to the station as it is at t."""
 
     def __init__(self, task: Task, robot: Robot, solver, values, runs, times) -> None:
         self.task, self.robot, self.solver, self.values = task, robot, solver, values
@@ -274,9 +285,18 @@ class _Configurations:
         self.cartesian: dict[int, CartesianRun] = {}
         self.ik: list[WaypointIk] = []
         self.length_scale = length_scale(robot, task)
+        self.station = task.station
 
     def tcp(self, q: np.ndarray) -> np.ndarray:
         return _tcp(self.task, self.robot, q)
+
+    def placed(self, pose: np.ndarray, point: int) -> np.ndarray:
+        """A station-frame pose in the base frame at way-point `point`'s time."""
+        return stations.at(self.station, self.times[point]) @ pose
+
+    def relative(self, q: np.ndarray, point: int) -> np.ndarray:
+        """The TCP pose of joint values q in the station frame at way-point `point`'s time."""
+        return rotations.inverse(stations.at(self.station, self.times[point])) @ self.tcp(q)[0]
 
     def prepare(self) -> None:
         """Multi-start IK of every pose way-point solved in joint space (and a start pose),
@@ -287,20 +307,15 @@ class _Configurations:
         jobs = []  # (name, target, constraint, seed)
         if task.start_pose is not None:
             seed = self.values(task.start_seed, 0, 0.0)
-            jobs.append(
-                (
-                    "start",
-                    task.station @ task.start_pose.matrix,
-                    task.start_pose.constraint,
-                    seed,
-                )
-            )
-        for wp in task.waypoints:
+            target = self.placed(task.start_pose.matrix, 0)
+            jobs.append(("start", target, task.start_pose.constraint, seed))
+        for point, wp in enumerate(task.waypoints, start=1):
             if wp.pose is not None and wp.space != "cartesian":
                 seed = self.values(wp.seed, 0, 0.0) if wp.seed is not None else default
                 if seed is None:
                     seed = np.zeros(self.robot.n_joints)
-                jobs.append((wp.name, task.station @ wp.pose.matrix, wp.pose.constraint, seed))
+                target = self.placed(wp.pose.matrix, point)
+                jobs.append((wp.name, target, wp.pose.constraint, seed))
         self.prepared = {}
         for constraint in ("full", "axis", "position"):
             group = [j for j in jobs if j[2] == constraint]
@@ -321,20 +336,32 @@ class _Configurations:
                 )
 
     def solve(self) -> np.ndarray:
+        """Joint values at every way-point. Tracks the previous way-point's pose in the
+        station frame (`self.previous_pose`: as asked for where the pose is full, else FK of
+        its solution) and what it constrained, from which Cartesian runs and holds start."""
         task = self.task
         if self.solver is not None:
             self.prepare()
         if task.start_pose is not None:
             seed = self.values(task.start_seed, 0, 0.0)
-            target = task.station @ task.start_pose.matrix
             constraint = task.start_pose.constraint
             previous = self.closest(
-                "start", task.start_pose.span, seed, target, constraint, task.start_branch
+                "start",
+                task.start_pose.span,
+                seed,
+                self.placed(task.start_pose.matrix, 0),
+                constraint,
+                task.start_branch,
+                0,
             )
-            self.previous_target = self.tcp(previous)[0] if constraint != "full" else target
+            self.previous_constraint = constraint
+            self.previous_pose = (
+                task.start_pose.matrix if constraint == "full" else self.relative(previous, 0)
+            )
         else:
             previous = self.values(task.start, 0, 0.0)
-            self.previous_target = self.tcp(previous)[0]
+            self.previous_constraint = "full"
+            self.previous_pose = self.relative(previous, 0)
         out = [previous]
         wps = self.task.waypoints
         index = 0
@@ -347,30 +374,39 @@ class _Configurations:
                 previous = configurations[-1]
                 index = run.last
                 continue
+            point = index + 1
             if wp.pose is not None:
-                target = self.task.station @ wp.pose.matrix
-                q = self.closest(
-                    wp.name, wp.pose.span, previous, target, wp.pose.constraint, wp.branch
-                )
                 constraint = wp.pose.constraint
+                target = self.placed(wp.pose.matrix, point)
+                q = self.closest(
+                    wp.name, wp.pose.span, previous, target, constraint, wp.branch, point
+                )
             else:
                 q = _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot)
-                target, constraint = self.tcp(q)[0], "full"
+                constraint = "full"
             out.append(q)
             previous = q
-            self.previous_target = self.tcp(q)[0] if constraint != "full" else target
+            self.previous_constraint = constraint
+            full_pose = wp.pose is not None and constraint == "full"
+            self.previous_pose = wp.pose.matrix if full_pose else self.relative(q, point)
             index += 1
         return np.array(out)
 
-    def target(self, wp: Waypoint, previous: np.ndarray) -> np.ndarray:
-        """The TCP pose (base frame) a way-point asks for: its pose, or FK of its joints."""
+    def target(self, wp: Waypoint, previous: np.ndarray, point: int, start: np.ndarray):
+        """The TCP pose (station frame) a way-point of a Cartesian run asks for: its pose, FK
+        of its joints at its time, or for a hold the pose the run is at (`start`)."""
+        if wp.hold:
+            return start
         if wp.pose is not None:
-            return self.task.station @ wp.pose.matrix
-        return self.tcp(_unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot))[0]
+            return wp.pose.matrix
+        return self.relative(
+            _unwrapped(self.values(wp.joints, 0, 0.0), previous, self.robot), point
+        )
 
-    def closest(self, name: str, span: Span, previous, target, constraint: str, branch=None):
+    def closest(self, name: str, span: Span, previous, target, constraint: str, branch, point: int):
         """The IK solution closest to `previous` that lies on the `branch` asked for, among
-        Newton from `previous` itself and the prepared multi-start candidates."""
+        Newton from `previous` itself and the prepared multi-start candidates (way-point
+        `point`: its time places a moving station)."""
         q0, pos0, rot0, ok0 = self.prepared[name]
         near = self.solver.refine(target[None], previous[None], constraint)
         found = IkCandidates(
@@ -381,7 +417,7 @@ class _Configurations:
         )
         ok = found.ok[0]
         if not np.any(ok):
-            raise self.unreachable(name, span, target, found)
+            raise self.unreachable(name, span, target, found, point, constraint)
         if branch is not None:
             signs = _branch_signs(branch, self.robot)
             on_branch = np.all((signs == 0) | (np.sign(self.wrapped(found.q[0])) == signs), axis=1)
@@ -419,7 +455,9 @@ class _Configurations:
         angular = np.array([self.robot.joint(n).is_angular for n in self.robot.actuated])
         return np.where(angular, (q + math.pi) % (2 * math.pi) - math.pi, q)
 
-    def unreachable(self, name: str, span: Span, target: np.ndarray, found) -> InfeasibleError:
+    def unreachable(
+        self, name: str, span: Span, target: np.ndarray, found, point: int, constraint: str
+    ) -> InfeasibleError:
         origin, reach = self.robot.reach()[0], self.length_scale
         distance = float(np.linalg.norm(target[:3, 3] - origin))
         score = found.position_error[0] + found.orientation_error[0] * reach
@@ -432,33 +470,64 @@ class _Configurations:
             else f"the target is {distance:.4g} m from the first joint, within the reach of "
             f"{reach:.4g} m, so the orientation or the joint limits exclude it"
         )
+        hint = "move the way-point (or the station), change its orientation, or give a 'seed'"
+        when = ""
+        if self.station.moving:
+            t = float(self.times[point])
+            when = f" at t={t:.6g} s, where the moving station has taken it"
+            hint = self.earlier(target, t, constraint, name)
         return InfeasibleError(
             span,
-            f"way-point '{name}' is unreachable: best error {pos:.3g} m, {rot:.3g} rad "
+            f"way-point '{name}' is unreachable{when}: best error {pos:.3g} m, {rot:.3g} rad "
             f"from {found.q.shape[1]} starts; {where}",
-            "move the way-point (or the station), change its orientation, or give a 'seed'",
+            hint,
+        )
+
+    def earlier(self, target: np.ndarray, t: float, constraint: str, name: str) -> str:
+        """On a moving station: the latest time before t (of 32 tried from 0) at which the
+        way-point's pose would be reachable, as a suggestion."""
+        relative = rotations.inverse(stations.at(self.station, t)) @ target
+        tries = np.linspace(0.0, t, 33)[:-1]
+        targets = self.station.poses(tries) @ relative
+        seeds = np.zeros((len(tries), 1, self.robot.n_joints))
+        found = self.solver.solve(targets, seeds, constraint, np.full(len(tries), _key(name)))
+        reachable = np.nonzero(found.ok.any(axis=1))[0]
+        if not len(reachable):
+            return "it is out of reach at every earlier time too: move the way-point or the station"
+        return (
+            f"the part is within reach at t={tries[reachable[-1]]:.4g} s: reach '{name}' "
+            "earlier ('at' or shorter durations before it), or shift the station's 'time'"
         )
 
     def follow(self, run: Run, previous: np.ndarray) -> list[np.ndarray]:
         """IK continuation along a run of Cartesian segments from `previous`: the joint values
         at each of its later way-point times (a blended run approaches its vias, so those are
-        the configurations it passes then, not IK of the via poses)."""
+        the configurations it passes then, not IK of the via poses). The path is defined in
+        the station frame and followed in the base frame, S(t)·P(t)."""
         from trajc import ik  # torch: only tasks that need IK get here
 
         wps = self.task.waypoints[run.first : run.last]
         first = wps[0]
-        constraint = first.pose.constraint if first.pose is not None else "full"
+        if first.hold:
+            constraint = self.previous_constraint
+        else:
+            constraint = first.pose.constraint if first.pose is not None else "full"
         # from the exact pose the previous way-point asked for, not FK of its IK solution
-        points = [self.previous_target]
-        for w in wps:
-            point = self.target(w, previous)
+        points = [self.previous_pose]
+        for point, w in enumerate(wps, start=run.first + 1):
+            pose = self.target(w, previous, point, points[-1])
             if constraint == "axis":  # turn the tool axis the shortest way, nothing more
-                turn = rotations.rotation_between(points[-1][:3, 2], point[:3, 2])
-                point = rotations.pose(turn @ points[-1][:3, :3], point[:3, 3])
-            points.append(point)
+                turn = rotations.rotation_between(points[-1][:3, 2], pose[:3, 2])
+                pose = rotations.pose(turn @ points[-1][:3, :3], pose[:3, 3])
+            points.append(pose)
         points = np.array(points)
         spec = CartesianRunSpec(
-            points, first.scheme, first.orientation, constraint, *_run_blend(wps)
+            points,
+            first.scheme,
+            first.orientation,
+            constraint,
+            *_run_blend(wps),
+            station=self.station,
         )
         times = self.times[run.first : run.last + 1]
         try:
@@ -491,11 +560,20 @@ class _Configurations:
         duration = times[-1] - times[0]
         fd = np.gradient(followed_q, followed_t, axis=0)
         rates = ik.joint_rates(self.solver, followed_q, curve.twist(followed_t), fd, constraint)
+        ends = followed_q[[0, -1]]
+        if self.station.moving:  # at rest on the station: the tool moves with it
+            _, carried = stations.compose(
+                self.station, times[[0, -1]], points[[0, -1]], np.zeros((2, 6))
+            )
+            boundary = ik.joint_rates(self.solver, ends, carried, np.zeros_like(ends), constraint)
+        else:
+            boundary = np.zeros_like(ends)
         self.cartesian[run.first] = CartesianRun(
             spec,
             readonly((followed_t - times[0]) / duration),
             readonly(followed_q),
             readonly(rates * duration),
+            readonly(boundary),
         )
         at_vias = ik.interpolate(times[1:], followed_t, followed_q)
         at_vias[-1] = followed_q[-1]
@@ -509,8 +587,10 @@ class _Configurations:
                     f"than its joints (by {np.max(np.abs(at_vias[-1] - given)):.3g})",
                     "give the way-point as a 'pose', or move there in joint space",
                 )
-        full = constraint == "full"
-        self.previous_target = points[-1] if full else self.tcp(at_vias[-1])[0]
+        self.previous_constraint = constraint
+        self.previous_pose = (
+            points[-1] if constraint == "full" else self.relative(at_vias[-1], run.last)
+        )
         return list(at_vias)
 
     def follow_failure(self, run: Run, result) -> InfeasibleError:
@@ -539,8 +619,80 @@ class _Configurations:
             wp.space_span,
             f"Cartesian segment '{start}'→'{wp.name}' cannot be followed at t={result.s:.6g} s "
             f"({100 * share:.3g}% of the segment): {cause}",
-            "add a way-point to go around, or use 'space: joint' for this move",
+            moving_hint(self.station, wp.name, result.s)
+            or "add a way-point to go around, or use 'space: joint' for this move",
         )
+
+
+def moving_hint(station: stations.Station, name: str, t: float) -> str:
+    """What to do when a path on a moving station fails at time t: be done before then."""
+    if not station.moving:
+        return ""
+    return (
+        f"the station carries the path out of the arm's reach or dexterity by t={t:.6g} s: "
+        f"reach '{name}' before then (shorter durations or an earlier 'at'), or shift the "
+        "station's 'time' so the part arrives earlier"
+    )
+
+
+def _check_moving(task: Task, runs: tuple[Run, ...], times: np.ndarray) -> None:
+    """What a moving station rules out. Joint-space runs next to a Cartesian run start or end
+    at the joint rates that carry the tool with the station, which lspb and time-optimal
+    runs (at rest at their ends) cannot; the program starts and ends at rest, so it cannot
+    begin or end on the moving station; retiming would move every way-point on it."""
+    wps, span = task.waypoints, task.station_span
+    cartesian = [wps[r.first].space == "cartesian" for r in runs]
+    if cartesian[0] or cartesian[-1]:
+        w = wps[runs[0].first] if cartesian[0] else wps[runs[-1].first]
+        raise TaskError(
+            w.space_span,
+            f"the program {'starts' if cartesian[0] else 'ends'} with a Cartesian segment on a "
+            "moving station: the tool would have to jump to (or from) the station's speed",
+            "add a joint-space move at the start and at the end",
+        )
+    for i, run in enumerate(runs):
+        w = wps[run.first]
+        if run.retime:
+            raise TaskError(
+                span,
+                "retiming cannot be combined with a moving station: stretching time moves "
+                f"where the part is at every way-point (segment to '{w.name}' asks for it)",
+                "lengthen the durations the violation hints name instead",
+            )
+        if run.scheme is Scheme.TIME_OPTIMAL:
+            raise TaskError(
+                w.scheme_span,
+                "time-optimal segments cannot be combined with a moving station: the times "
+                "of the way-points on it must be known before IK",
+                "give this segment a scheme and a duration",
+            )
+        next_to = (i > 0 and cartesian[i - 1]) or (i + 1 < len(runs) and cartesian[i + 1])
+        if run.scheme is Scheme.LSPB and not cartesian[i] and next_to:
+            raise TaskError(
+                w.scheme_span,
+                "an lspb joint-space run starts and ends at rest, but next to a Cartesian "
+                "segment on a moving station it must move with the station",
+                "use cubic, spline or quintic for this move",
+            )
+        if cartesian[i]:
+            for point in (run.first, run.last):
+                given = wps[point - 1].velocity if point > 0 else None
+                if given is not None:
+                    raise TaskError(
+                        given.span,
+                        "on a moving station a Cartesian run starts and ends at rest relative "
+                        "to the station, so its joint velocity there is set by the station",
+                        "remove 'velocity'",
+                    )
+    if isinstance(task.station, stations.Profile):
+        lo, hi = task.station.window
+        if lo > TIME_TOLERANCE_S or hi < times[-1] - TIME_TOLERANCE_S:
+            raise TaskError(
+                task.station.span,
+                f"the program runs from t=0 to {times[-1]:.6g} s but the station profile "
+                f"covers t={lo:.6g}–{hi:.6g} s",
+                "extend the profile, or shift it with the station's 'time'",
+            )
 
 
 def _run_blend(wps) -> tuple[float, float]:
@@ -658,21 +810,26 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names):
 
 def _choose_spaces(task: Task, robot: Robot, values) -> Task:
     """Decide every `space: auto` segment from the TCP travel and rotation between its
-    way-points (known without IK: poses as written, FK of joint way-points)."""
+    way-points relative to the station (known without IK: poses as written, FK of joint
+    way-points placed in the station frame at their times)."""
     if not any(w.space == "auto" for w in task.waypoints):
         return task
+    times = _times(task.waypoints)
+
+    def relative(q: np.ndarray, point: int) -> np.ndarray:
+        frame = stations.at(task.station, times[point])
+        return rotations.inverse(frame) @ _tcp(task, robot, q)[0]
 
     if task.start_pose is not None:
-        previous = task.station @ task.start_pose.matrix
+        previous = task.start_pose.matrix
     else:
-        previous = _tcp(task, robot, values(task.start, 0, 0.0))[0]
+        previous = relative(values(task.start, 0, 0.0), 0)
     out = []
-    for w in task.waypoints:
-        target = (
-            task.station @ w.pose.matrix
-            if w.pose is not None
-            else _tcp(task, robot, values(w.joints, 0, 0.0))[0]
-        )
+    for point, w in enumerate(task.waypoints, start=1):
+        if w.hold:
+            out.append(w)
+            continue
+        target = w.pose.matrix if w.pose is not None else relative(values(w.joints, 0, 0.0), point)
         if w.space == "auto":
             distance = float(np.linalg.norm(target[:3, 3] - previous[:3, 3]))
             constraint = w.pose.constraint if w.pose is not None else "full"
@@ -816,7 +973,10 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
 
 def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
     """Consecutive Cartesian lspb segments with slerp form one run of lines and blends;
-    cubic, spline or quintic segments with euler orientation one run through their vias."""
+    cubic, spline or quintic segments with euler orientation one run through their vias.
+    A hold is a run of its own."""
+    if a.hold or b.hold:
+        return False
     kinds = [w.pose.constraint if w.pose is not None else "full" for w in (a, b)]
     if not (a.space == b.space == "cartesian" and a.scheme is b.scheme and kinds[0] == kinds[1]):
         return False

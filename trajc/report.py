@@ -55,8 +55,14 @@ def _orientation(constraint: str, error: float) -> str:
 
 
 def ik_lines(compiled) -> list[str]:
-    """What IK achieved: per pose way-point and per Cartesian segment."""
+    """What IK achieved: per pose way-point and per Cartesian segment; a moving station."""
     out = []
+    station = compiled.plan.station
+    if station.moving:
+        out.append(
+            f"station: {station.label()}; poses are relative to it at their times, joint-space "
+            "segments move relative to the base between them"
+        )
     for w in compiled.plan.ik:
         error = f"{w.position_error:.3g} m" + _orientation(w.constraint, w.orientation_error)
         out.append(
@@ -85,8 +91,13 @@ def ik_lines(compiled) -> list[str]:
             else f"{math.degrees(c.angle):.4g}° {c.orientation}"
             + (", rotation about the tool axis free" if c.constraint == "axis" else "")
         )
+        path = (
+            f"hold {seg.t1 - seg.t0:.6g} s, still relative to the station"
+            if c.path == "hold"
+            else f"line {c.length:.4g} m, {turn}"
+        )
         out.append(
-            f"cartesian: {seg.label}: line {c.length:.4g} m, {turn}; IK error ≤ "
+            f"cartesian: {seg.label}: {path}; IK error ≤ "
             f"{c.position_error:.3g} m"
             + _orientation(c.constraint, c.orientation_error)
             + "; Hermite deviation ≤ "

@@ -17,6 +17,7 @@ from trajc import rotations
 from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
 from trajc.schemes import Scheme
+from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
 
 SPACES = ("joint", "cartesian", "auto")
 AUTO_DISTANCE_M = 0.2  # `space: auto`: Cartesian up to this TCP travel ...
@@ -91,10 +92,70 @@ POSE = Record(
     doc="a pose: position and one orientation form",
 )
 
+DIRECTION = ListOf(Number(), 3, 3, doc="a direction in the base frame (need not be unit)")
+STATION = Record(
+    {
+        "pose": POSE,
+        "time": Number(
+            ("time",),
+            doc="program time at which a moving station is at 'pose' (a profile: "
+            "the program time of its t = 0), s; default 0",
+        ),
+        "conveyor": Record(
+            {"direction": DIRECTION, "speed": Number(("linear_velocity",), doc="m/s")},
+            required=("direction", "speed"),
+            doc="the station moves at constant velocity (a conveyor belt)",
+        ),
+        "turntable": Record(
+            {
+                "axis": DIRECTION,
+                "centre": ListOf(
+                    Number(("length",)),
+                    3,
+                    3,
+                    doc="a point on the axis, base frame, m; default the station origin",
+                ),
+                "rate": Number(("angular_velocity",), doc="rad/s, right-handed about the axis"),
+            },
+            required=("axis", "rate"),
+            doc="the station turns at a constant rate about an axis (a turntable)",
+        ),
+        "profile": Text(
+            doc="CSV of station poses in the base frame over time, relative to the task file: "
+            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)"
+        ),
+    },
+    exclusive=(
+        ("conveyor", "turntable"),
+        ("conveyor", "profile"),
+        ("turntable", "profile"),
+        ("pose", "profile"),
+    ),
+    one_of=(("pose", "profile"),),
+    doc="station frame in the base frame: fixed, or moving as a conveyor, a turntable or a "
+    "sampled profile",
+)
+
 BRANCH = PerJoint(
     Text(("positive", "negative", "any")),
     allow_scalar=False,
     doc="IK branch: the sign each joint's value must have, e.g. {elbow_joint: positive}",
+)
+
+#: what a `hold` way-point decides itself: it stays at the previous pose for its duration
+HOLD_EXCLUDES = (
+    "joints",
+    "pose",
+    "seed",
+    "branch",
+    "duration",
+    "at",
+    "velocity",
+    "acceleration",
+    "space",
+    "orientation",
+    "scheme",
+    "blend",
 )
 
 WAYPOINT = Record(
@@ -106,12 +167,22 @@ WAYPOINT = Record(
         "branch": BRANCH,
         "duration": Number(("time",), exclusive_minimum=0, doc="segment duration, s"),
         "at": Number(("time",), minimum=0, doc="absolute arrival time, s from the start"),
+        "hold": Number(
+            ("time",),
+            exclusive_minimum=0,
+            doc="keep the tool still relative to the station for this long, s (on a moving "
+            "station it tracks the part)",
+        ),
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
         **SEGMENT_OPTIONS,
     },
-    exclusive=(("duration", "at"), ("joints", "pose")),
-    one_of=(("joints", "pose"),),  # and 'duration' or 'at' unless time-optimal (parse)
+    exclusive=(
+        ("duration", "at"),
+        ("joints", "pose"),
+        *(("hold", k) for k in HOLD_EXCLUDES),
+    ),
+    one_of=(("joints", "pose", "hold"),),  # and 'duration' or 'at' unless time-optimal (parse)
     doc="a way-point; the segment options apply to the segment that ends here",
 )
 
@@ -123,7 +194,7 @@ TASK = Record(
             {"link": Text(doc="tool link"), "offset": POSE},
             doc="tool link (default: the deepest leaf) and the TCP as an offset from it",
         ),
-        "station": Record({"pose": POSE}, required=("pose",), doc="station frame in the base"),
+        "station": STATION,
         "ik": Record(
             {
                 "position_tolerance": Number(("length",), exclusive_minimum=0, doc="m"),
@@ -241,6 +312,7 @@ class Waypoint:
     blend_angular: Node | None
     retime: bool
     space_auto: str = ""  # with `space: auto`, why `space` was chosen
+    hold: bool = False  # the tool stays at the previous pose (station frame); space cartesian
 
 
 @dataclass(frozen=True, slots=True)
@@ -267,7 +339,8 @@ class Task:
     velocity_scale: float
     gravity: tuple[float, float, float] | None
     payload: Payload | None
-    station: np.ndarray  # (4, 4) station frame in the base frame
+    station: Station  # the station frame in the base frame, fixed or moving (trajc.station)
+    station_span: Span
     tool_offset: np.ndarray  # (4, 4) the TCP in the tool link frame
     ik: IkSettings
     auto_distance: float
@@ -314,7 +387,8 @@ def parse(text: str, path: Path) -> Task:
         velocity_scale=scale.value.value if scale else 1.0,
         gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
         payload=_payload(doc["payload"].value) if "payload" in doc else None,
-        station=_pose(doc["station"].value["pose"]).matrix if "station" in doc else np.eye(4),
+        station=_station(doc["station"], path) if "station" in doc else Fixed(np.eye(4)),
+        station_span=doc["station"].span if "station" in doc else Span(file, 1, 1),
         tool_offset=_tool_offset(doc),
         ik=_ik(doc["ik"].value) if "ik" in doc else IkSettings(),
         auto_distance=_get(doc, "auto", "distance", AUTO_DISTANCE_M),
@@ -408,6 +482,39 @@ def _pose(node: Node) -> Pose:
     return Pose(rotations.pose(rotation, xyz), node.span)
 
 
+def _station(node: Node, path: Path) -> Station:
+    """The `station:` record → its motion. Directions are normalised; a zero direction is an
+    error (a zero speed is not: it is the fixed station)."""
+    f = node.value
+    time = f["time"].value.value if "time" in f else 0.0
+    if "profile" in f:
+        return read_profile(path.parent / f["profile"].value, f["profile"].span, time)
+    pose = _pose(f["pose"])
+    if pose.constraint != "full":
+        raise TaskError(pose.span, "the station pose needs an orientation", "give 'rpy: [0, 0, 0]'")
+
+    def direction(key: str, record: Node) -> np.ndarray:
+        v = np.array([n.value.value for n in record.value[key].value])
+        if not np.linalg.norm(v) > 1e-9:
+            raise TaskError(record.value[key].span, f"the {key} has zero length")
+        return v / np.linalg.norm(v)
+
+    if "conveyor" in f:
+        belt = f["conveyor"]
+        speed = belt.value["speed"].value.value
+        return Conveyor(pose.matrix, time, direction("direction", belt) * speed)
+    if "turntable" in f:
+        table = f["turntable"]
+        centre = (
+            np.array([n.value.value for n in table.value["centre"].value])
+            if "centre" in table.value
+            else pose.matrix[:3, 3].copy()
+        )
+        rate = table.value["rate"].value.value
+        return Turntable(pose.matrix, time, direction("axis", table), centre, rate)
+    return Fixed(pose.matrix)
+
+
 def _payload(fields: dict[str, Node]) -> Payload:
     com = tuple(n.value.value for n in fields["com"].value) if "com" in fields else (0.0,) * 3
     written = fields["inertia"].value if "inertia" in fields else {}
@@ -419,6 +526,15 @@ def _payload(fields: dict[str, Node]) -> Payload:
 def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bool) -> Waypoint:
     fields = node.value
     _seed_needs_pose(fields)
+    name = fields["name"].value if "name" in fields else f"wp{index + 1}"
+    retime = fields.get("retime") or defaults.get("retime")
+    if "hold" in fields:  # a Cartesian segment that stays at the previous pose
+        hold = fields["hold"]
+        return Waypoint(
+            name, node.span, None, None, None, None, hold, None, "cartesian", hold.span,
+            "slerp", Scheme.CUBIC, hold.span, None, None, None, None,
+            retime.value if retime else task_retime, hold=True,
+        )  # fmt: skip
 
     def option(key: str) -> Node | None:
         return fields.get(key) or defaults.get(key)
@@ -437,7 +553,7 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
     if chosen is not Scheme.TIME_OPTIMAL and "duration" not in fields and "at" not in fields:
         raise TaskError(node.span, "missing 'duration' or 'at'")
     return Waypoint(
-        name=fields["name"].value if "name" in fields else f"wp{index + 1}",
+        name=name,
         span=node.span,
         joints=fields.get("joints"),
         pose=_pose(fields["pose"]) if "pose" in fields else None,

@@ -243,9 +243,12 @@ def solve(
         labels.append(label)
         x = x_next
     s_arr, x_arr, u_arr = np.array(s_out), np.array(x_out), np.array(u_out)
-    x_arr[-1] = 0.0
-    speeds = np.sqrt(x_arr)
+    x_arr[-1] = 0.0  # rest at the end: the last step lands within rounding of it
     steps = np.diff(s_arr)
+    # s̈ of each step from its end speeds, so that ṡ(t) is continuous between steps and the
+    # last step really ends at rest (its u was chosen for the unrounded end)
+    u_arr = np.diff(x_arr) / (2 * steps)
+    speeds = np.sqrt(x_arr)
     dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), tuple(labels))
 

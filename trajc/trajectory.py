@@ -35,6 +35,7 @@ class CartesianStats:
     timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
     blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
     via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad
+    path: str = "line"  # or "hold": the tool stays still relative to the station
 
 
 @dataclass(frozen=True, slots=True)

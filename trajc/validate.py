@@ -264,41 +264,72 @@ def check(
         for j, joint in enumerate(traj.joints):
             peaks.append(_peak(kind, joint, ext, j, lower[j], upper[j]))
             violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
+    violations += _velocity_steps(traj, limits)
     violations += _acceleration_steps(traj, limits)
     violations.sort(key=lambda v: (v.time, v.joint))
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
 
 
+def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+    """A step in velocity at a break (a junction whose runs disagree, e.g. a path that moves
+    with a station meeting one that does not) is an unbounded acceleration: one Violation
+    per joint and break, whatever the acceleration limit."""
+    return _steps(
+        traj,
+        1,
+        LimitKind.ACCELERATION,
+        limits.acceleration,
+        np.ones(len(traj.joints), dtype=bool),
+        "velocity steps by {step:.6g} here: the runs meeting at this point disagree (a defect "
+        "of trajc; do not run this trajectory)",
+    )
+
+
 def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
     """With a jerk limit, a step in acceleration (LSPB blends, cubic vias, a junction between
     runs) is an unbounded jerk that no retiming can remove: one Violation per joint and break."""
+    return _steps(
+        traj,
+        2,
+        LimitKind.JERK,
+        limits.jerk,
+        np.isfinite(limits.jerk),
+        "acceleration steps by {step:.6g} here; with a jerk limit use a C² scheme (spline, "
+        "quintic) across this point",
+    )
+
+
+def _steps(
+    traj: Trajectory, order: int, kind: LimitKind, limit: np.ndarray, checked, hint: str
+) -> list[Violation]:
+    """Violations where derivative `order` jumps at a break (relative 1e-9) for the joints
+    `checked`: the next derivative is unbounded there."""
     curve = traj.curve
     inner = curve.breaks[1:-1]
-    if not len(inner) or not np.any(np.isfinite(limits.jerk)):
+    if not len(inner) or not np.any(checked):
         return []
     tau = np.diff(curve.breaks)[:-1]
-    acc = derivative(curve.coeffs[:-1], 2)
-    left = np.einsum("mjk,mk->mj", acc, tau[:, None] ** np.arange(acc.shape[2]))
-    right = curve.sample(inner, 2)
+    d = derivative(curve.coeffs[:-1], order)
+    left = np.einsum("mjk,mk->mj", d, tau[:, None] ** np.arange(d.shape[2]))
+    right = curve.sample(inner, order)
     step = np.abs(right - left)
     scale = 1e-9 * (1 + np.maximum(np.abs(left), np.abs(right)))
-    out = []
     owner = _owner(traj, inner)
-    for m, j in zip(*np.nonzero((step > scale) & np.isfinite(limits.jerk))):
+    out = []
+    for m, j in zip(*np.nonzero((step > scale) & checked)):
         seg = traj.segments[owner[m]]
         out.append(
             Violation(
-                LimitKind.JERK,
+                kind,
                 seg.index,
                 seg.start,
                 seg.end,
                 float(inner[m]),
                 traj.joints[j],
                 np.inf,
-                float(limits.jerk[j]),
+                float(limit[j]),
                 seg.span,
-                f"acceleration steps by {step[m, j]:.6g} here; with a jerk limit use a C² scheme "
-                "(spline, quintic) across this point",
+                hint.format(step=step[m, j]),
             )
         )
     return out

@@ -66,10 +66,12 @@ def curves(
     rate: float,
     units: dict[str, str],
     segment_effort: Sequence[Sequence[float]] = (),
+    station: dict | None = None,
 ) -> dict:
     """The curves document: per segment, per piece θ(k), θ(k+1), Δt, θ̇(k), θ̇(k+1) and the
     polynomial coefficients per joint (ascending powers of local time); per segment the peak
-    |torque| of each joint when computed."""
+    |torque| of each joint when computed; the station frame's motion (`station`) that the
+    Cartesian curves, written in the station frame, are composed with."""
     curve = traj.curve
     segments = []
     for seg in traj.segments:
@@ -128,6 +130,7 @@ def curves(
         "rate": rate,
         "duration": traj.duration,
         "polynomial": "q(t) = sum_k coefficients[joint][k] * (t - t0)^k",
+        **({"station": station} if station is not None else {}),
         "segments": segments,
     }
 
@@ -143,7 +146,7 @@ def _cartesian(c) -> dict:
     law = c.timing
     out = {
         "frame": "station",
-        "path": "line",
+        "path": c.path,
         "orientation": c.orientation,
         "constraint": c.constraint,
         "start": pose(c.start_pose),
