@@ -1,14 +1,17 @@
-"""Benchmark (run by hand): time-optimal timing on the 7-DoF Panda through 3 to 10 via points
-under joint velocity and acceleration limits, trajc's next to toppra's (TOPP-RA) on the same
-path and the same grid, in the same process.
+"""Benchmark (run by hand): time-optimal timing on the 7-DoF Panda through 3 to 10 via points,
+trajc's next to toppra's (TOPP-RA) on the same path and the same grid, in the same process:
+first under joint velocity and acceleration limits, then also under torque limits scaled down
+(`--effort-scale`, default 0.4, with acceleration limits 3× Franka's) so that torque binds.
 
-    python benchmarks/bench_time_optimal.py [--repeat 5] [--grid 1000]
+    python benchmarks/bench_time_optimal.py [--repeat 5] [--grid 1000] [--effort-scale 0.4]
 
 Needs the bench extra (toppra). Both solve the identical path (trajc's chord-length spline,
-handed to toppra as its geometric path). Prints per case: the durations and their ratio, the
-largest ratio of |velocity| and |acceleration| to the limit along each trajectory (densely
-sampled, 200,001 points), and the median solve times and their ratio. trajc's time includes
-its between-grid-points verification (exact peaks, re-solve, stretch).
+handed to toppra as its geometric path) with the same inverse dynamics (trajc's RNEA, which
+tests check against pinocchio, given to toppra's JointTorqueConstraint). Prints per case: the
+durations and their ratio, the largest ratio of |velocity|, |acceleration| and |torque| to
+the limit along each trajectory (densely sampled, 200,001 points), and the median solve times
+and their ratio. trajc's time includes its between-grid-points verification (exact peaks,
+dense torque samples, re-solve, stretch).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import toppra.algorithm
 import toppra.constraint
 from toppra.interpolator import AbstractGeometricPath
 
-from trajc import timeopt
+from trajc import dynamics, timeopt
 from trajc.plan import Limits, _verified_profile
 from trajc.robot import load_robot
 
@@ -55,71 +58,99 @@ class Path_(AbstractGeometricPath):
         return None
 
 
-def peaks(sample, duration: float, v: np.ndarray, a: np.ndarray) -> tuple[float, float]:
+def peaks(sample, duration, v, a, model=None, effort=None) -> tuple[float, float, float]:
     t = np.linspace(0, duration, 200_001)
-    return (
-        float(np.max(np.abs(sample(t, 1)) / v)),
-        float(np.max(np.abs(sample(t, 2)) / a)),
-    )
+    q, qd, qdd = (sample(t, k) for k in range(3))
+    torque = 0.0
+    if model is not None:
+        torque = float(np.max(np.abs(dynamics.rnea(model, q, qd, qdd)) / effort))
+    return float(np.max(np.abs(qd) / v)), float(np.max(np.abs(qdd) / a)), torque
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--grid", type=int, default=1000)
+    parser.add_argument("--effort-scale", type=float, default=0.4)
     args = parser.parse_args()
     toppra.setup_logging("WARNING")
     robot = load_robot(URDF)
+    model = dynamics.model(robot)
     n = robot.n_joints
     v = robot.limit_array("velocity")
-    a = np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])  # Franka's published limits
+    franka = np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])  # published acceleration limits
     lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
-    limits = Limits(lower, upper, v, a, np.full(n, np.inf), np.full(n, np.inf))
-    rng = np.random.default_rng(7)
-    print(f"panda, velocity and acceleration limits, grid {args.grid}, median of {args.repeat}")
-    print(
-        " vias | T trajc [s] | T toppra [s] | ratio  | peak v/a trajc    | "
-        "peak v/a toppra   | t trajc [ms] | t toppra [ms] | ratio"
+    effort = robot.limit_array("effort") * args.effort_scale
+    inf = np.full(n, np.inf)
+    cases = (
+        ("v+a", Limits(lower, upper, v, franka, inf, inf), None),
+        ("v+a+torque", Limits(lower, upper, v, 3 * franka, inf, effort), model),
     )
+    print(
+        f"panda, grid {args.grid}, median of {args.repeat}; torque case: effort x "
+        f"{args.effort_scale}, acceleration 3x Franka's"
+    )
+    print(
+        " vias | limits     | T trajc [s] | T toppra [s] | ratio  | peak v/a/tau trajc     | "
+        "peak v/a/tau toppra    | t trajc [ms] | t toppra [ms] | ratio"
+    )
+    rng = np.random.default_rng(7)
     for vias in (3, 5, 10):
         points = rng.uniform(lower * 0.6, upper * 0.6, (vias + 2, n))
         path = timeopt.chord_path(points)
         grid = np.linspace(0, path.length, args.grid + 1)
+        for name, limits, torque in cases:
+            a = limits.acceleration
 
-        def ours(path=path):
-            return _verified_profile(path, limits, robot.actuated)[0]
+            def ours(path=path, limits=limits, torque=torque):
+                return _verified_profile(path, limits, robot.actuated, torque)[0]
 
-        def theirs(path=path, grid=grid):
-            constraints = [
-                toppra.constraint.JointVelocityConstraint(np.stack([-v, v], axis=1)),
-                toppra.constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)),
-            ]
-            algo = toppra.algorithm.TOPPRA(constraints, Path_(path), gridpoints=grid)
-            return algo.compute_trajectory(0, 0)
+            def theirs(path=path, grid=grid, a=a, torque=torque):
+                constraints = [
+                    toppra.constraint.JointVelocityConstraint(np.stack([-v, v], axis=1)),
+                    toppra.constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)),
+                ]
+                if torque is not None:
+                    constraints.append(
+                        toppra.constraint.JointTorqueConstraint(
+                            lambda q, qd, qdd: dynamics.rnea(model, q[None], qd[None], qdd[None])[
+                                0
+                            ],
+                            np.stack([-effort, effort], axis=1),
+                            np.zeros(n),
+                        )
+                    )
+                algo = toppra.algorithm.TOPPRA(constraints, Path_(path), gridpoints=grid)
+                return algo.compute_trajectory(0, 0)
 
-        t_ours, t_theirs = [], []
-        for _ in range(args.repeat):
-            start = time.perf_counter()
-            profile = ours()
-            t_ours.append(time.perf_counter() - start)
-            start = time.perf_counter()
-            traj = theirs()
-            t_theirs.append(time.perf_counter() - start)
-        raw = timeopt.solve(path, v, a, robot.actuated)  # grid constraints only, unverified
-        raw_peaks = peaks(timeopt.lower(path, raw, 0.0).sample, raw.duration, v, a)
-        curve = timeopt.lower(path, profile, 0.0)
-        mine = peaks(curve.sample, profile.duration, v, a)
-        other = peaks(lambda t, k, traj=traj: traj(t, k), traj.duration, v, a)
-        mo, mt = statistics.median(t_ours) * 1e3, statistics.median(t_theirs) * 1e3
-        print(
-            f" {vias:4d} | {profile.duration:11.6f} | {traj.duration:12.6f} | "
-            f"{profile.duration / traj.duration:6.4f} | {mine[0]:.6f} {mine[1]:.6f} | "
-            f"{other[0]:.6f} {other[1]:.6f} | {mo:12.1f} | {mt:13.1f} | {mo / mt:.2f}"
-        )
-        print(
-            f"      grid constraints only (unverified): T {raw.duration:.6f} s, ratio "
-            f"{raw.duration / traj.duration:.4f}, peak v/a {raw_peaks[0]:.6f} {raw_peaks[1]:.6f}"
-        )
+            t_ours, t_theirs = [], []
+            for _ in range(args.repeat):
+                start = time.perf_counter()
+                profile = ours()
+                t_ours.append(time.perf_counter() - start)
+                start = time.perf_counter()
+                traj = theirs()
+                t_theirs.append(time.perf_counter() - start)
+            e = effort if torque is not None else None
+            curve = timeopt.lower(path, profile, 0.0)
+            mine = peaks(curve.sample, profile.duration, v, a, torque, e)
+            other = peaks(lambda t, k, traj=traj: traj(t, k), traj.duration, v, a, torque, e)
+            mo, mt = statistics.median(t_ours) * 1e3, statistics.median(t_theirs) * 1e3
+            print(
+                f" {vias:4d} | {name:10s} | {profile.duration:11.6f} | {traj.duration:12.6f} | "
+                f"{profile.duration / traj.duration:6.4f} | "
+                f"{mine[0]:.5f} {mine[1]:.5f} {mine[2]:.5f} | "
+                f"{other[0]:.5f} {other[1]:.5f} {other[2]:.5f} | {mo:12.1f} | {mt:13.1f} | "
+                f"{mo / mt:.2f}"
+            )
+            if torque is None:
+                raw = timeopt.solve(path, v, a, robot.actuated)  # grid constraints only
+                raw_peaks = peaks(timeopt.lower(path, raw, 0.0).sample, raw.duration, v, a)
+                print(
+                    f"      grid constraints only (unverified): T {raw.duration:.6f} s, ratio "
+                    f"{raw.duration / traj.duration:.4f}, peak v/a {raw_peaks[0]:.6f} "
+                    f"{raw_peaks[1]:.6f}"
+                )
 
 
 if __name__ == "__main__":

@@ -122,3 +122,114 @@ def test_time_optimal_needs_acceleration_limits(tmp_path):
     result = run_cli("check", str(task))
     assert result.exit_code == 2
     assert "a time-optimal segment needs acceleration limits for every joint" in result.stderr
+
+
+# --- torque limits: through the inverse dynamics ---
+
+
+def planar_path_and_effort(scale: float):
+    """The planar arm (no gravity in its plane) on a path with a sharp bend, its torque
+    limits derated by `scale`, velocity and acceleration limits out of the way."""
+    from trajc import dynamics, robot
+    from trajc.plan import _effort
+
+    arm = robot.select_chain(robot.load(ROBOTS / "planar2r.urdf"), None, None)
+    model = dynamics.model(arm)
+    path = timeopt.chord_path(np.array([[-2.0, 2.0], [0.0, 2.0], [0.0, 0.5], [2.0, 0.5]]))
+    s = timeopt.grid(path)
+    limit = np.tile(arm.limit_array("effort") * scale, (len(s), 1))
+    return arm, model, path, s, limit, _effort(path, s, model, limit)
+
+
+def torque_mvc(model, path, s, limit, x_cap):
+    """The maximum-velocity curve of the torque limits, from RNEA directly: at each grid
+    point the largest x ≤ x_cap for which some s̈ keeps every |τ(s̈, x)| within the limit
+    (τ is affine in s̈ at fixed x: its value at s̈ = 0 and 1 gives the interval)."""
+    from trajc import dynamics
+
+    q, d1, d2 = (path.curve.sample(s, k) for k in range(3))
+
+    def feasible(x: np.ndarray) -> np.ndarray:
+        qd = d1 * np.sqrt(x)[:, None]
+        t0 = dynamics.rnea(model, q, qd, d2 * x[:, None])
+        t1 = dynamics.rnea(model, q, qd, d1 + d2 * x[:, None])
+        slope = t1 - t0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            b1, b2 = (-limit - t0) / slope, (limit - t0) / slope
+        lo = np.where(slope != 0, np.minimum(b1, b2), -np.inf).max(axis=1)
+        hi = np.where(slope != 0, np.maximum(b1, b2), np.inf).min(axis=1)
+        return lo <= hi
+
+    lo, hi = np.zeros(len(s)), np.full(len(s), x_cap)
+    top = feasible(hi)
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        ok = feasible(mid)
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    return np.where(top, x_cap, lo)
+
+
+def test_torque_binds_and_the_profile_touches_its_maximum_velocity_curve_mid_path():
+    arm, model, path, s, limit, effort = planar_path_and_effort(0.5)
+    v, a = np.full(2, 50.0), np.full(2, 1e3)  # out of the way: torque binds
+    profile = timeopt.solve(path, v, a, arm.actuated, effort=effort)
+    x = np.interp(s, profile.s, profile.x)
+    mvc = torque_mvc(model, path, s, limit, 1e4)
+    ratio = x / mvc
+    assert ratio.max() <= 1 + 1e-6  # never above the curve
+    middle = (s > 0.1 * path.length) & (s < 0.9 * path.length)
+    touch = np.argmax(np.where(middle, ratio, 0))
+    assert ratio[touch] >= 1 - 1e-6  # ... and it touches it mid-path
+    assert mvc[touch] < 0.1 * np.min(v**2 / path.curve.sample(s[touch : touch + 1], 1) ** 2)
+    assert any(label.startswith("torque") for label in profile.active)
+
+
+def dense_torque_ratio(c) -> float:
+    t = np.linspace(0, c.trajectory.duration, 100_001)
+    return float(np.max(np.abs(c.torques(t)) / c.plan.limits.effort))
+
+
+def test_torque_limits_hold_between_grid_points_and_bind():
+    c = compile_task(EXAMPLES / "panda_time_optimal_torque.yaml")
+    assert c.report.ok
+    ratio = dense_torque_ratio(c)
+    assert 0.999 < ratio <= 1 + 1e-6
+    labels = {label for opt in c.plan.optimal.values() for label in opt.profile.active}
+    assert any(label.startswith("torque") for label in labels)
+
+
+def test_a_static_torque_above_the_limit_is_reported_with_position_time_and_joint(tmp_path):
+    task = tmp_path / "weak.yaml"
+    text = (EXAMPLES / "panda_time_optimal_torque.yaml").read_text()
+    task.write_text(
+        text.replace("../robots/", f"{ROBOTS}/").replace("effort_scale: 0.4", "effort_scale: 0.25")
+    )
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1, result.output
+    message = result.stderr
+    assert "time-optimal segment 'reach'→'over' is infeasible at path position s=" in message
+    assert "the run starts at t=0 s), joint panda_joint2" in message
+    assert "static torque (gravity and friction) of panda_joint2" in message
+
+
+def test_with_torque_never_slower_than_a_feasible_user_timing(tmp_path):
+    """A short move: torque, not velocity, sets the retimed quintic's duration."""
+    text = (
+        f"robot: {ROBOTS / 'panda.urdf'}\n"
+        "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+        "limits: {acceleration: 100, effort_scale: 0.35}\n"
+        "retime: on\n"
+        "waypoints:\n"
+        "  - joints: [0.05, -0.70, 0.05, -2.30, 0.05, 1.6, 0.8]\n"
+        "    duration: 0.01\n"
+        "    scheme: quintic\n"
+    )
+    task = tmp_path / "user.yaml"
+    task.write_text(text)
+    user = compile_task(task)
+    assert user.report.ok and user.report.retimed
+    assert user.report.retimed[0].kind.value == "effort"  # torque set the user's timing
+    task.write_text(text.replace("scheme: quintic", "scheme: time-optimal").replace("0.01", "10"))
+    fast = compile_task(task)
+    assert fast.report.ok and dense_torque_ratio(fast) <= 1 + 1e-6
+    assert fast.trajectory.duration <= user.trajectory.duration

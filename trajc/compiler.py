@@ -87,7 +87,7 @@ def compile_task(
     t = read_task(path, robot_path, rate, retime)
     r = load_robot(t)
     model = dynamic_model(t, r)
-    p = plan.resolve(t, r, lambda: ik_solver(t, r))
+    p = plan.resolve(t, r, lambda: ik_solver(t, r), model)
     traj = lowering.build(p)
     retimed: tuple[validate.Retiming, ...] = ()
     if any(run.retime for run in p.runs):

@@ -186,10 +186,16 @@ def stretched(plan: Plan, scales: dict[int, float]) -> Plan:
     return replace(plan, times=readonly(times), runs=runs)
 
 
-def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | None = None) -> Plan:
+def resolve(
+    task: Task,
+    robot: Robot,
+    solver_factory: Callable[[], object] | None = None,
+    model=None,
+) -> Plan:
     """Resolve every way-point and segment of the task for this robot. Pose way-points and
     Cartesian segments need IK: `solver_factory()` builds the solver (trajc.ik.Solver) then,
-    so that tasks in joint space never import torch."""
+    so that tasks in joint space never import torch. `model` (trajc.dynamics.Model): the
+    torque limits of time-optimal runs need it."""
     n_joints = robot.n_joints
     angular = [robot.joint(n).is_angular for n in robot.actuated]
 
@@ -241,7 +247,7 @@ def resolve(task: Task, robot: Robot, solver_factory: Callable[[], object] | Non
     for first, cart in configurations.cartesian.items():  # at rest relative to the station
         last = next(r.last for r in runs if r.first == first)
         velocities[first], velocities[last] = cart.boundary_rates
-    optimal = _time_optimal(task, robot, runs, positions, limits)
+    optimal = _time_optimal(task, robot, runs, positions, limits, model)
     if optimal:
         durations = {}
         for first, opt in optimal.items():
@@ -721,10 +727,13 @@ def _run_blend(wps) -> tuple[float, float]:
     return found[0][0], found[0][1]
 
 
-def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits) -> dict:
-    """Solve every time-optimal run (joint space, rest to rest) for its fastest timing."""
+def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, model=None) -> dict:
+    """Solve every time-optimal run (joint space, rest to rest) for its fastest timing, under
+    the velocity and acceleration limits and, with a dynamic `model` and effort limits, the
+    torque limits."""
     out = {}
     wps = task.waypoints
+    times = _times(wps)
     for run in runs:
         if run.scheme is not Scheme.TIME_OPTIMAL:
             continue
@@ -750,7 +759,25 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits) -> 
                 first.scheme_span,
                 "consecutive way-points of a time-optimal run coincide: there is no path to time",
             ) from None
-        profile, margin = _verified_profile(path, limits, robot.actuated)
+        torque = model if model is not None and np.any(np.isfinite(limits.effort)) else None
+        try:
+            profile, margin = _verified_profile(path, limits, robot.actuated, torque)
+        except timeopt.ToppInfeasible as exc:
+            k = int(
+                np.clip(np.searchsorted(path.knots, exc.s, side="right") - 1, 0, len(seg_wps) - 1)
+            )
+            w = seg_wps[k]
+            start = "start" if run.first + k == 0 else wps[run.first + k - 1].name
+            share = (exc.s - path.knots[k]) / (path.knots[k + 1] - path.knots[k])
+            raise InfeasibleError(
+                w.scheme_span,
+                f"time-optimal segment '{start}'→'{w.name}' is infeasible at path position "
+                f"s={exc.s:.6g} of {path.length:.6g} ({100 * share:.3g}% of the segment; the "
+                f"run starts at t={times[run.first]:.6g} s), joint {robot.actuated[exc.joint]}: "
+                f"{exc}",
+                "no timing can pass this point: reduce the payload, move the way-points, or "
+                "raise 'effort_scale'",
+            ) from None
         total = profile.duration
         rounded = n_periods(total, task.rate) / task.rate
         profile = profile.stretched(rounded / total)
@@ -765,47 +792,111 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits) -> 
                     w.duration.span,
                     f"time-optimal segment to '{w.name}' needs {d:.6g} s under the limits, "
                     f"more than its bound of {b:.6g} s",
-                    "raise the bound, or relax the velocity or acceleration limits",
+                    "raise the bound, or relax the velocity, acceleration or effort limits",
                 )
         out[run.first] = TimeOptimalRun(path, profile, durations, bounds, margin)
     return out
 
 
-def _verified_profile(path: timeopt.ChordPath, limits: Limits, names):
+#: torque samples per step of the lowered profile when checking it between grid points
+_TORQUE_SAMPLES = 8
+#: the torque limits the solver aims at, inside the URDF's: samples between grid points move
+_TORQUE_AIM = 1 - 1e-7
+
+
+def _effort(path: timeopt.ChordPath, s: np.ndarray, model, limit: np.ndarray) -> timeopt.Effort:
+    """Torque along the path at grid s as inertia·s̈ + velocity·ṡ² + static (timeopt.Effort),
+    from three batched RNEA calls: M·q' = RNEA(q, 0, q'), M·q'' + C(q, q')·q' = RNEA(q, q', q'')
+    without gravity (the velocity terms are quadratic in ṡ), and gravity + Coulomb friction
+    in the direction the path moves each joint."""
+    from trajc import dynamics
+
+    q, d1, d2 = (path.curve.sample(s, k) for k in range(3))
+    zero = np.zeros_like(q)
+    inertia = dynamics.rnea(model, q, zero, d1, gravity=False, friction=False)
+    velocity = dynamics.rnea(model, q, d1, d2, gravity=False, friction=False)
+    gravity = dynamics.rnea(model, q, zero, zero, gravity=True, friction=False)
+    coulomb = np.array([model.robot.joint(n).friction for n in model.robot.actuated])
+    return timeopt.Effort(inertia, velocity, gravity + coulomb * np.sign(d1), limit)
+
+
+def _torque_ratios(curve, model, limit: np.ndarray):
+    """|τ|/limit of the lowered curve (with viscous friction) at _TORQUE_SAMPLES + 1 points of
+    every piece: (pieces, n), and the torque terms there for a stretch."""
+    from trajc import dynamics
+
+    fractions = np.linspace(0.0, 1.0, _TORQUE_SAMPLES + 1)
+    t = (curve.breaks[:-1, None] + curve.durations[:, None] * fractions).ravel()
+    t = np.minimum(t, curve.end)
+    terms = dynamics.torque_terms(model, *(curve.sample(t, k) for k in range(3)))
+    tau = terms.at_scale(1.0)
+    ratio = np.abs(tau) / limit
+    return ratio.reshape(len(curve.durations), len(fractions), -1).max(axis=1), terms
+
+
+def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None):
     """The optimal profile on the grid, then made to hold between grid points: the exact
-    peaks of the lowered curve shrink the limits that overshoot (twice), and any overshoot
-    left is removed by a uniform stretch. Returns the profile and the velocity/acceleration
-    shrink applied (1 = none)."""
+    peaks of the lowered curve (velocity, acceleration) and dense torque samples shrink the
+    limits that overshoot at the grid points around them (up to four passes), and any
+    overshoot left is removed by a uniform stretch. Returns the profile and the largest
+    limit shrink applied (1 = none)."""
     from trajc.validate import piece_extremes
 
     points = timeopt.grid(path)
     n = len(limits.velocity)
     v = np.tile(limits.velocity, (len(points), 1))
     a = np.tile(limits.acceleration, (len(points), 1))
+    f = np.tile(limits.effort * _TORQUE_AIM, (len(points), 1))
+    base = _effort(path, points, model, f) if model is not None else None
     for _ in range(4):
-        profile = timeopt.solve(path, v, a, names)
+        effort = None if base is None else replace(base, limit=f)
+        profile = timeopt.solve(path, v, a, names, effort=effort)
         curve = timeopt.lower(path, profile, 0.0)
         ratios = []
         for order, limit in ((1, limits.velocity), (2, limits.acceleration)):
             ext = piece_extremes(curve.coeffs, curve.durations, order)
             ratios.append(np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / limit)  # (pieces, n)
         rv, ra = ratios
-        if max(rv.max(), ra.max()) <= 1 + 1e-9:
+        rt = np.zeros_like(rv)
+        if model is not None:
+            rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
+        if max(rv.max(), ra.max(), rt.max()) <= 1 + 1e-9:
             break
         # tighten the limits only where a step overshoots: at the grid points bounding it
         first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
         last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)
-        shrink_v, shrink_a = np.ones((len(points), n)), np.ones((len(points), n))
-        for k in np.nonzero((rv > 1).any(axis=1) | (ra > 1).any(axis=1))[0]:
+        shrink = [np.ones((len(points), n)) for _ in range(3)]
+        over = (rv > 1).any(axis=1) | (ra > 1).any(axis=1) | (rt > 1).any(axis=1)
+        for k in np.nonzero(over)[0]:
             span = slice(first[k], last[k] + 1)
-            shrink_v[span] = np.maximum(shrink_v[span], rv[k])
-            shrink_a[span] = np.maximum(shrink_a[span], ra[k])
-        v, a = v / shrink_v, a / shrink_a
+            for sh, r in zip(shrink, (rv, ra, rt)):
+                sh[span] = np.maximum(sh[span], r[k])
+        v, a, f = v / shrink[0], a / shrink[1], f / shrink[2]
     stretch = max(1.0, float(rv.max()), float(np.sqrt(ra.max())))
+    if model is not None and rt.max() > 1 + 1e-9:
+        stretch = max(stretch, _torque_stretch(terms, limits.effort * _TORQUE_AIM))
     if stretch > 1.0:
         profile = profile.stretched(stretch * (1 + 1e-12))
-    margin = float(max((limits.velocity / v).max(), (limits.acceleration / a).max()))
-    return profile, margin
+    shrinks = [(limits.velocity / v).max(), (limits.acceleration / a).max()]
+    if model is not None:
+        shrinks.append((limits.effort * _TORQUE_AIM / f).max())
+    return profile, float(max(shrinks))
+
+
+def _torque_stretch(terms, limit: np.ndarray) -> float:
+    """The least uniform stretch k at which static + viscous/k + inertial/k² holds the limit
+    at every sample (bisection; the static part is within it, or the solver had refused)."""
+
+    def fits(k: float) -> bool:
+        return bool(np.all(np.abs(terms.at_scale(k)) <= limit))
+
+    lo, hi = 1.0, 2.0
+    while not fits(hi):
+        lo, hi = hi, hi * 2
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    return hi
 
 
 def _choose_spaces(task: Task, robot: Robot, values) -> Task:
@@ -967,7 +1058,7 @@ def _limits(task: Task, robot: Robot, angular: list[bool]) -> Limits:
         robot.limit_array("velocity") * task.velocity_scale,
         acc,
         jerk,
-        robot.limit_array("effort"),
+        robot.limit_array("effort") * task.effort_scale,
     )
 
 

@@ -235,6 +235,11 @@ TASK = Record(
                 "velocity_scale": Number(
                     exclusive_minimum=0, maximum=1, doc="fraction of the URDF velocity limit"
                 ),
+                "effort_scale": Number(
+                    exclusive_minimum=0,
+                    maximum=1,
+                    doc="fraction of the URDF effort (torque) limit: a derating",
+                ),
             }
         ),
         "defaults": Record(SEGMENT_OPTIONS, doc="segment options for every way-point"),
@@ -337,6 +342,7 @@ class Task:
     acceleration_limit: Node | None
     jerk_limit: Node | None
     velocity_scale: float
+    effort_scale: float
     gravity: tuple[float, float, float] | None
     payload: Payload | None
     station: Station  # the station frame in the base frame, fixed or moving (trajc.station)
@@ -385,6 +391,7 @@ def parse(text: str, path: Path) -> Task:
         acceleration_limit=limits.get("acceleration"),
         jerk_limit=limits.get("jerk"),
         velocity_scale=scale.value.value if scale else 1.0,
+        effort_scale=limits["effort_scale"].value.value if "effort_scale" in limits else 1.0,
         gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
         payload=_payload(doc["payload"].value) if "payload" in doc else None,
         station=_station(doc["station"], path) if "station" in doc else Fixed(np.eye(4)),

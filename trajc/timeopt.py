@@ -101,54 +101,112 @@ class Profile:
         return Profile(self.s, self.x / factor**2, self.u / factor**2, self.t * factor, self.active)
 
 
-def _constraints(path: ChordPath, s: np.ndarray, v: np.ndarray, a: np.ndarray):
-    """Per grid point: q' and q'' (m+1, n) and the maximum-velocity curve x_max (m+1,)."""
+@dataclass(frozen=True)
+class Effort:
+    """Torque as a function of the path, per grid point (g,) and joint (n,):
+    τ = inertia·u + velocity·x + static with x = ṡ², u = s̈, where inertia = M(q)·q',
+    velocity = M(q)·q'' + C(q, q')·q' and static = g(q) + Coulomb friction·sign(q'); limit the
+    |τ| allowed. (Viscous friction, ∝ ṡ, is not linear in x: `plan` checks the lowered result
+    with it and tightens `limit` where it adds.)"""
+
+    inertia: np.ndarray
+    velocity: np.ndarray
+    static: np.ndarray
+    limit: np.ndarray
+
+
+@dataclass(frozen=True)
+class Rows:
+    """The linear constraints lo ≤ a·u + b·x ≤ hi at every grid point (g,) and row (r,):
+    the joints' accelerations (a = q', b = q'', ± the limit) and, with `Effort`, their
+    torques; `kinds` and `joints` name each row. xmax (g,): the bound on x of the velocity
+    limits and of rows whose u-coefficient vanishes there (singular arcs)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    kinds: tuple[str, ...]
+    joints: tuple[int, ...]
+    xmax: np.ndarray
+
+    def label(self, row: int, names: tuple[str, ...], accelerating: bool) -> str:
+        joint = names[self.joints[row]]
+        if self.kinds[row] == "acceleration":
+            return f"{'acceleration' if accelerating else 'deceleration'} {joint}"
+        return f"torque {joint} ({'accelerating' if accelerating else 'braking'})"
+
+
+def _singular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Rows whose u-coefficient vanishes (relative to the row): they bound x alone."""
+    return np.abs(a) <= 1e-12 * np.maximum(1.0, np.abs(b))
+
+
+def constraints(
+    path: ChordPath, s: np.ndarray, v: np.ndarray, acc: np.ndarray, effort: Effort | None = None
+) -> Rows:
+    """The rows of the velocity, acceleration and (optionally) torque limits on grid s."""
     d1, d2 = path.curve.sample(s, 1), path.curve.sample(s, 2)
-    with np.errstate(divide="ignore"):
-        xv = np.where(np.abs(d1) > 1e-12, v**2 / d1**2, np.inf)
-        # where q' vanishes (a singular arc) the acceleration bound limits x alone
-        xa = np.where((np.abs(d1) <= 1e-12) & (np.abs(d2) > 0), a / np.abs(d2), np.inf)
-    return d1, d2, np.minimum(xv, xa).min(axis=1)
+    n = d1.shape[1]
+    a, b, lo, hi = [d1], [d2], [-acc], [acc]
+    kinds, joints = ["acceleration"] * n, list(range(n))
+    if effort is not None:
+        a.append(effort.inertia)
+        b.append(effort.velocity)
+        lo.append(-effort.limit - effort.static)
+        hi.append(effort.limit - effort.static)
+        kinds += ["torque"] * n
+        joints += list(range(n))
+    a, b, lo, hi = (np.hstack(m) for m in (a, b, lo, hi))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xv = np.where(np.abs(d1) > 1e-12, v**2 / d1**2, np.inf).min(axis=1)
+        # a singular row bounds b·x within [lo, hi]: x ≤ hi/b (b > 0) or lo/b (b < 0)
+        cap = np.where(b > 0, hi / b, np.where(b < 0, lo / b, np.inf))
+        cap = np.where(_singular(a, b) & np.isfinite(lo), np.maximum(cap, 0.0), np.inf)
+    return Rows(a, b, lo, hi, tuple(kinds), tuple(joints), np.minimum(xv, cap.min(axis=1)))
 
 
-def _u_bounds(
-    d1: np.ndarray, d2: np.ndarray, x: float, a: np.ndarray
-) -> tuple[float, float, int, int]:
-    """Interval of s̈ the acceleration limits allow at path speed² x, and the joints that bind
-    each end (−1: none)."""
-    lo, hi, jl, jh = -math.inf, math.inf, -1, -1
-    for j in range(len(a)):
-        if abs(d1[j]) <= 1e-12:
-            continue
-        b1, b2 = (-a[j] - d2[j] * x) / d1[j], (a[j] - d2[j] * x) / d1[j]
-        low, high = min(b1, b2), max(b1, b2)
-        if high < hi:
-            hi, jh = high, j
-        if low > lo:
-            lo, jl = low, j
-    return lo, hi, jl, jh
+def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
+    """Interval of s̈ the rows allow at grid point i and path speed² x, and the rows that
+    bind each end (−1: none)."""
+    a, b, lo, hi = rows.a[i], rows.b[i], rows.lo[i], rows.hi[i]
+    live = ~_singular(a, b) & np.isfinite(lo)
+    if not np.any(live):
+        return -math.inf, math.inf, -1, -1
+    safe = np.where(live, a, 1.0)
+    b1, b2 = (lo - b * x) / safe, (hi - b * x) / safe
+    low = np.where(live, np.minimum(b1, b2), -np.inf)
+    high = np.where(live, np.maximum(b1, b2), np.inf)
+    jl, jh = int(np.argmax(low)), int(np.argmin(high))
+    return float(low[jl]), float(high[jh]), jl, jh
 
 
-def _stage_interval(d1, d2, xmax, a, delta, nxt_lo, nxt_hi) -> tuple[float, float] | None:
-    """The x at a grid point from which some admissible u reaches [nxt_lo, nxt_hi] after a
+def _stage_interval(rows: Rows, i: int, delta, nxt_lo, nxt_hi) -> tuple[float, float] | None:
+    """The x at grid point i from which some admissible u reaches [nxt_lo, nxt_hi] after a
     step of length delta: a 2-variable LP, solved exactly by its vertices."""
-    rows, rhs = [], []
-    for j in range(len(a)):  # q'u + q''x ≤ a and −(q'u + q''x) ≤ a, as [x, u] rows
-        rows += [[d2[j], d1[j]], [-d2[j], -d1[j]]]
-        rhs += [a[j], a[j]]
-    rows += [[1.0, 0.0], [-1.0, 0.0], [1.0, 2 * delta], [-1.0, -2 * delta]]
-    rhs += [xmax, 0.0, nxt_hi, -nxt_lo]
-    g, h = np.array(rows), np.array(rhs)
+    a, b = rows.a[i], rows.b[i]
+    # a·u + b·x ≤ hi and −(a·u + b·x) ≤ −lo, as [x, u] rows
+    g = np.vstack(
+        [
+            np.column_stack([b, a]),
+            np.column_stack([-b, -a]),
+            [[1.0, 0.0], [-1.0, 0.0], [1.0, 2 * delta], [-1.0, -2 * delta]],
+        ]
+    )
+    h = np.concatenate([rows.hi[i], -rows.lo[i], [rows.xmax[i], 0.0, nxt_hi, -nxt_lo]])
     finite = np.isfinite(h)
     g, h = g[finite], h[finite]
     i, j = np.triu_indices(len(g), 1)
     det = g[i, 0] * g[j, 1] - g[i, 1] * g[j, 0]
-    ok = np.abs(det) > 1e-14
+    ok = np.abs(det) > 1e-14 * np.maximum(1.0, np.abs(g[i]).max(axis=1) * np.abs(g[j]).max(axis=1))
     i, j, det = i[ok], j[ok], det[ok]
     xs = (h[i] * g[j, 1] - g[i, 1] * h[j]) / det
     us = (g[i, 0] * h[j] - h[i] * g[j, 0]) / det
     slack = g @ np.vstack([xs, us]) - h[:, None]
-    feasible = np.all(slack <= 1e-9 * np.maximum(1.0, np.abs(h))[:, None], axis=0)
+    tol = 1e-9 * np.maximum(1.0, np.abs(h))[:, None] + 1e-12 * np.abs(g) @ np.abs(
+        np.vstack([xs, us])
+    )
+    feasible = np.all(slack <= tol, axis=0)
     if not np.any(feasible):
         return None
     return float(max(xs[feasible].min(), 0.0)), float(xs[feasible].max())
@@ -163,53 +221,87 @@ def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
     return np.unique(np.concatenate([uniform[~near], path.knots]))
 
 
+def _infeasible(rows: Rows, i: int, s: float, names: tuple[str, ...]) -> ToppInfeasible:
+    """Why no path speed works at grid point i: a static torque (gravity and Coulomb
+    friction) above its limit, else the two rows whose s̈ intervals do not meet at rest."""
+    torque = [r for r, k in enumerate(rows.kinds) if k == "torque"]
+    if torque:
+        static = -(rows.lo[i, torque] + rows.hi[i, torque]) / 2  # rows are ±limit − static
+        limit = (rows.hi[i, torque] - rows.lo[i, torque]) / 2
+        ratio = np.abs(static) / limit
+        j = int(np.argmax(ratio))
+        if ratio[j] > 1:
+            return ToppInfeasible(
+                s,
+                j,
+                f"the static torque (gravity and friction) of {names[j]} is "
+                f"{static[j]:.6g} N·m at s={s:.6g}, above its limit of {limit[j]:.6g}",
+            )
+    _, _, jl, jh = _u_bounds(rows, i, 0.0)
+    j = rows.joints[jh] if jh >= 0 else 0
+    return ToppInfeasible(
+        s,
+        j,
+        f"no path speed satisfies the limits at s={s:.6g}: the {rows.kinds[jl]} limit of "
+        f"{names[rows.joints[jl]]} and the {rows.kinds[jh]} limit of {names[j]} admit no s̈ "
+        "together",
+    )
+
+
 def solve(
     path: ChordPath,
     v: np.ndarray,
     a: np.ndarray,
     names: tuple[str, ...],
     grid_points: int = GRID_POINTS,
+    effort: Effort | None = None,
 ) -> Profile:
     """The fastest rest-to-rest timing of the path under joint velocity limits v and
-    acceleration limits a: (n,), or (g, n) per point of `grid(path, grid_points)`."""
+    acceleration limits a: (n,), or (g, n) per point of `grid(path, grid_points)`; and
+    torque limits where `effort` (on that grid) is given."""
     s = grid(path, grid_points)
     v = np.broadcast_to(v, (len(s), len(names)))
     a = np.broadcast_to(a, (len(s), len(names)))
-    d1, d2, xmax = _constraints(path, s, v, a)
+    rows = constraints(path, s, v, a, effort)
+    xmax = rows.xmax
     m = len(s) - 1
     delta = np.diff(s)
     lo, hi = np.zeros(m + 1), np.zeros(m + 1)
-    for i in range(m - 1, -1, -1):  # backward: from where can the end be reached at rest
-        interval = _stage_interval(d1[i], d2[i], xmax[i], a[i], delta[i], lo[i + 1], hi[i + 1])
+    for i in range(m, -1, -1):  # backward: from where can the end be reached at rest
+        if i == m:  # at rest at the end: the limits must admit some s̈ with ṡ = 0
+            u_lo, u_hi, _, _ = _u_bounds(rows, i, 0.0)
+            if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[i] < 0:
+                raise _infeasible(rows, i, float(s[i]), names)
+            continue
+        interval = _stage_interval(rows, i, delta[i], lo[i + 1], hi[i + 1])
         if interval is None:
-            j = int(
-                np.argmin(
-                    np.where(np.abs(d1[i]) > 0, v[i] ** 2 / np.maximum(d1[i] ** 2, 1e-300), np.inf)
-                )
-            )
-            raise ToppInfeasible(
-                float(s[i]), j, f"no path speed satisfies the limits at s={s[i]:.6g}"
-            )
+            raise _infeasible(rows, i, float(s[i]), names)
         lo[i], hi[i] = interval
     # forward: accelerate as hard as the limits and the reachable set allow
     s_out, x_out, u_out, labels = [s[0]], [0.0], [], []
     x = 0.0
     for i in range(m):
-        u_lo, u_hi, _, j_hi = _u_bounds(d1[i], d2[i], x, a[i])
+        u_lo, u_hi, _, j_hi = _u_bounds(rows, i, x)
+        pushing = rows.label(j_hi, names, True) if j_hi >= 0 else "none"
         cap = (hi[i + 1] - x) / (2 * delta[i])
         if u_hi <= cap:
-            u, label = u_hi, f"acceleration {names[j_hi]}" if j_hi >= 0 else "none"
+            u, label = u_hi, pushing
         else:
             # the forward line meets the boundary inside the step: split there, exactly
             slope = (hi[i + 1] - hi[i]) / delta[i]
             denom = 2 * u_hi - slope
             sigma = (hi[i] - x) / denom if denom > 0 else -1.0
-            if 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6) and math.isfinite(u_hi):
+            inside = 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6) and math.isfinite(u_hi)
+            if inside:  # the boundary is not linear between grid points: the braking onto
+                # it after the split must itself be admissible, or the step is not split
+                after = (hi[i + 1] - x - 2 * u_hi * sigma) / (2 * (delta[i] - sigma))
+                inside = not math.isfinite(u_lo) or after >= u_lo
+            if inside:
                 x_mid = x + 2 * u_hi * sigma
                 s_out.append(s[i] + sigma)
                 x_out.append(x_mid)
                 u_out.append(u_hi)
-                labels.append(f"acceleration {names[j_hi]}")
+                labels.append(pushing)
                 x, rest = x_mid, delta[i] - sigma
                 u = (hi[i + 1] - x) / (2 * rest)
             else:
@@ -225,16 +317,12 @@ def solve(
                     s_out.append(s[i] + sigma)
                     x_out.append(x_mid)
                     u_out.append(u1)
-                    labels.append(
-                        "velocity (maximum-velocity curve)"
-                        if u1 < u_hi
-                        else f"acceleration {names[j_hi]}"
-                    )
+                    labels.append("velocity (maximum-velocity curve)" if u1 < u_hi else pushing)
                     x = x_mid
                     u = (hi[i + 1] - x) / (2 * (delta[i] - sigma))
                 else:
                     u = cap
-            label = _boundary_label(u, d1[i], d2[i], x, a[i], xmax[i + 1], hi[i + 1], names)
+            label = _boundary_label(rows, i, u, x, hi[i + 1], names)
         u = max(u, u_lo) if math.isfinite(u_lo) else u
         x_next = max(x + 2 * u * (s[i + 1] - s_out[-1]), 0.0)
         s_out.append(s[i + 1])
@@ -242,7 +330,7 @@ def solve(
         u_out.append(u)
         labels.append(label)
         x = x_next
-    s_arr, x_arr, u_arr = np.array(s_out), np.array(x_out), np.array(u_out)
+    s_arr, x_arr = np.array(s_out), np.array(x_out)
     x_arr[-1] = 0.0  # rest at the end: the last step lands within rounding of it
     steps = np.diff(s_arr)
     # s̈ of each step from its end speeds, so that ṡ(t) is continuous between steps and the
@@ -253,12 +341,12 @@ def solve(
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), tuple(labels))
 
 
-def _boundary_label(u, d1, d2, x, a, xmax_next, hi_next, names) -> str:
-    if hi_next >= xmax_next * (1 - 1e-9):
+def _boundary_label(rows: Rows, i: int, u: float, x: float, hi_next: float, names) -> str:
+    if hi_next >= rows.xmax[i + 1] * (1 - 1e-9):
         return "velocity (maximum-velocity curve)"
-    lo, _, j_lo, _ = _u_bounds(d1, d2, x, a)
+    lo, _, j_lo, _ = _u_bounds(rows, i, x)
     if j_lo >= 0 and abs(u - lo) <= 1e-9 * max(1.0, abs(lo)):
-        return f"deceleration {names[j_lo]}"
+        return rows.label(j_lo, names, False)
     return "deceleration (reachable set)"
 
 
