@@ -1,9 +1,9 @@
 """Benchmark (run by hand): time-optimal timing on the 7-DoF Panda through 3 to 10 via points,
 trajc's next to toppra's (TOPP-RA) on the same path and the same grid, in the same process:
 first under joint velocity and acceleration limits, then also under torque limits scaled down
-(`--effort-scale`, default 0.4, with acceleration limits 3× Franka's) so that torque binds.
+(`--effort-scale`, default 0.6, with acceleration limits 3× Franka's) so that torque binds.
 
-    python benchmarks/bench_time_optimal.py [--repeat 5] [--grid 1000] [--effort-scale 0.4]
+    python benchmarks/bench_time_optimal.py [--repeat 5] [--grid 1000] [--effort-scale 0.6]
 
 Needs the bench extra (toppra). Both solve the identical path (trajc's chord-length spline,
 handed to toppra as its geometric path) with the same inverse dynamics (trajc's RNEA, which
@@ -71,7 +71,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--grid", type=int, default=1000)
-    parser.add_argument("--effort-scale", type=float, default=0.4)
+    parser.add_argument("--effort-scale", type=float, default=0.6)
     args = parser.parse_args()
     toppra.setup_logging("WARNING")
     robot = load_robot(URDF)

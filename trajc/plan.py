@@ -824,11 +824,14 @@ def _torque_ratios(curve, model, limit: np.ndarray):
     """|τ|/limit of the lowered curve (with viscous friction) at _TORQUE_SAMPLES + 1 points of
     every piece: (pieces, n), and the torque terms there for a stretch."""
     from trajc import dynamics
+    from trajc.piecewise import derivative, horner
 
     fractions = np.linspace(0.0, 1.0, _TORQUE_SAMPLES + 1)
-    t = (curve.breaks[:-1, None] + curve.durations[:, None] * fractions).ravel()
-    t = np.minimum(t, curve.end)
-    terms = dynamics.torque_terms(model, *(curve.sample(t, k) for k in range(3)))
+    # each piece's own polynomial, its end included: s̈ steps between pieces, so does torque
+    piece = np.repeat(np.arange(len(curve.durations)), len(fractions))
+    tau = np.tile(fractions, len(curve.durations)) * curve.durations[piece]
+    states = [horner(derivative(curve.coeffs, k)[piece], tau) for k in range(3)]
+    terms = dynamics.torque_terms(model, *states)
     tau = terms.at_scale(1.0)
     ratio = np.abs(tau) / limit
     return ratio.reshape(len(curve.durations), len(fractions), -1).max(axis=1), terms

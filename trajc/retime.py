@@ -18,7 +18,7 @@ from trajc import dynamics
 from trajc.plan import Limits, Plan, Run, stretched
 from trajc.sampling import n_periods
 from trajc.trajectory import Trajectory
-from trajc.validate import LimitKind, Retiming, effort_times, kinematic_extremes
+from trajc.validate import LimitKind, Retiming, effort_times, kinematic_extremes, left_limits
 
 _TORQUE_MARGIN = 1e-7  # aim this far inside the torque limit: samples move when time stretches
 _DENSITY = 4  # torque samples per controller period when computing a stretch
@@ -69,7 +69,12 @@ def _torque_stretch(
 ) -> Stretch:
     t = effort_times(traj, rate * _DENSITY)
     t = t[(t >= t0) & (t <= t1)]
-    terms = dynamics.torque_terms(model, *(traj.sample(t, k) for k in range(3)))
+    states = [traj.sample(t, k) for k in range(3)]
+    t_left, left, _ = left_limits(traj)  # each side of an acceleration step
+    mine = (t_left > t0) & (t_left <= t1)
+    t = np.concatenate([t, t_left[mine]])
+    states = [np.vstack([a, b[mine]]) for a, b in zip(states, left)]
+    terms = dynamics.torque_terms(model, *states)
     cap = limits.effort * (1 - _TORQUE_MARGIN)
     static = np.abs(terms.static) / limits.effort
     if np.any(static > 1):

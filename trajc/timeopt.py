@@ -166,10 +166,25 @@ def constraints(
     return Rows(a, b, lo, hi, tuple(kinds), tuple(joints), np.minimum(xv, cap.min(axis=1)))
 
 
-def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
-    """Interval of s̈ the rows allow at grid point i and path speed² x, and the rows that
-    bind each end (−1: none)."""
-    a, b, lo, hi = rows.a[i], rows.b[i], rows.lo[i], rows.hi[i]
+def _step(rows: Rows, i: int, delta: float | None):
+    """The rows a step from grid point i (length delta) must keep with its one s̈ = u, as
+    (a, b, lo, hi) in (u, x_i): those at i, and those at i + 1 with x_{i+1} = x_i + 2·delta·u
+    (so the arrival is admissible too: the "interpolation" discretisation of TOPP-RA, which
+    keeps what a step does between grid points within O(delta²) of the limits). Without
+    delta (the last point): those at i alone. Row r of the result is row r mod R of `rows`."""
+    own = (rows.a[i], rows.b[i], rows.lo[i], rows.hi[i])
+    if delta is None:
+        return own
+    nxt = (rows.a[i + 1] + 2 * delta * rows.b[i + 1], rows.b[i + 1], rows.lo[i + 1], rows.hi[i + 1])
+    return tuple(np.concatenate([p, q]) for p, q in zip(own, nxt))
+
+
+def _u_bounds(
+    rows: Rows, i: int, x: float, delta: float | None = None
+) -> tuple[float, float, int, int]:
+    """Interval of s̈ the rows allow at grid point i and path speed² x for a step of length
+    delta from it (`_step`), and the rows (mod R) that bind each end (−1: none)."""
+    a, b, lo, hi = _step(rows, i, delta)
     live = ~_singular(a, b) & np.isfinite(lo)
     if not np.any(live):
         return -math.inf, math.inf, -1, -1
@@ -178,13 +193,14 @@ def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
     low = np.where(live, np.minimum(b1, b2), -np.inf)
     high = np.where(live, np.maximum(b1, b2), np.inf)
     jl, jh = int(np.argmax(low)), int(np.argmin(high))
-    return float(low[jl]), float(high[jh]), jl, jh
+    r = len(rows.kinds)
+    return float(low[jl]), float(high[jh]), jl % r, jh % r
 
 
 def _stage_interval(rows: Rows, i: int, delta, nxt_lo, nxt_hi) -> tuple[float, float] | None:
     """The x at grid point i from which some admissible u reaches [nxt_lo, nxt_hi] after a
     step of length delta: a 2-variable LP, solved exactly by its vertices."""
-    a, b = rows.a[i], rows.b[i]
+    a, b, lo, hi = _step(rows, i, delta)
     # a·u + b·x ≤ hi and −(a·u + b·x) ≤ −lo, as [x, u] rows
     g = np.vstack(
         [
@@ -193,7 +209,7 @@ def _stage_interval(rows: Rows, i: int, delta, nxt_lo, nxt_hi) -> tuple[float, f
             [[1.0, 0.0], [-1.0, 0.0], [1.0, 2 * delta], [-1.0, -2 * delta]],
         ]
     )
-    h = np.concatenate([rows.hi[i], -rows.lo[i], [rows.xmax[i], 0.0, nxt_hi, -nxt_lo]])
+    h = np.concatenate([hi, -lo, [rows.xmax[i], 0.0, nxt_hi, -nxt_lo]])
     finite = np.isfinite(h)
     g, h = g[finite], h[finite]
     i, j = np.triu_indices(len(g), 1)
@@ -281,7 +297,7 @@ def solve(
     s_out, x_out, u_out, labels = [s[0]], [0.0], [], []
     x = 0.0
     for i in range(m):
-        u_lo, u_hi, _, j_hi = _u_bounds(rows, i, x)
+        u_lo, u_hi, _, j_hi = _u_bounds(rows, i, x, delta[i])
         pushing = rows.label(j_hi, names, True) if j_hi >= 0 else "none"
         cap = (hi[i + 1] - x) / (2 * delta[i])
         if u_hi <= cap:
@@ -322,7 +338,7 @@ def solve(
                     u = (hi[i + 1] - x) / (2 * (delta[i] - sigma))
                 else:
                     u = cap
-            label = _boundary_label(rows, i, u, x, hi[i + 1], names)
+            label = _boundary_label(rows, i, u, x, hi[i + 1], names, delta[i])
         u = max(u, u_lo) if math.isfinite(u_lo) else u
         x_next = max(x + 2 * u * (s[i + 1] - s_out[-1]), 0.0)
         s_out.append(s[i + 1])
@@ -341,10 +357,10 @@ def solve(
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), tuple(labels))
 
 
-def _boundary_label(rows: Rows, i: int, u: float, x: float, hi_next: float, names) -> str:
+def _boundary_label(rows: Rows, i: int, u, x, hi_next, names, delta) -> str:
     if hi_next >= rows.xmax[i + 1] * (1 - 1e-9):
         return "velocity (maximum-velocity curve)"
-    lo, _, j_lo, _ = _u_bounds(rows, i, x)
+    lo, _, j_lo, _ = _u_bounds(rows, i, x, delta)
     if j_lo >= 0 and abs(u - lo) <= 1e-9 * max(1.0, abs(lo)):
         return rows.label(j_lo, names, False)
     return "deceleration (reachable set)"

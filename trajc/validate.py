@@ -16,7 +16,7 @@ from enum import Enum
 import numpy as np
 
 from trajc.errors import Span
-from trajc.piecewise import derivative
+from trajc.piecewise import derivative, horner
 from trajc.plan import Limits
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
@@ -219,6 +219,25 @@ def effort_times(traj: Trajectory, rate: float) -> np.ndarray:
     return np.unique(np.clip(t, 0.0, traj.duration))
 
 
+def left_limits(traj: Trajectory) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
+    """The motion just before every inner break where the acceleration steps (samples are
+    right-continuous, so torque there would otherwise be seen from one side only): times,
+    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece."""
+    curve = traj.curve
+    if len(curve.breaks) <= 2:
+        empty = np.zeros((0, curve.n_joints))
+        return np.zeros(0), (empty, empty, empty), np.zeros(0, dtype=int)
+    inner = curve.breaks[1:-1]
+    tau = curve.durations[:-1]
+    coeffs = curve.coeffs[:-1]
+    qdd = horner(derivative(coeffs, 2), tau)
+    right = curve.sample(inner, 2)
+    steps = np.any(np.abs(qdd - right) > 1e-12 * (1 + np.abs(right)), axis=1)
+    k = np.nonzero(steps)[0]
+    states = tuple(horner(derivative(coeffs[k], order), tau[k]) for order in range(3))
+    return inner[k], states, _owner(traj, curve.breaks[k])
+
+
 def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
     """Joint torques (len(t), n_joints) along the trajectory, in batches."""
     out = np.empty((len(t), len(traj.joints)))
@@ -229,10 +248,12 @@ def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) 
     return out
 
 
-def effort_extremes(traj: Trajectory, t: np.ndarray, tau: np.ndarray) -> Extremes:
-    """Samples as zero-length intervals."""
-    times = np.broadcast_to(t[:, None], tau.shape)
-    return Extremes(tau, times, tau, times, _owner(traj, t))
+def _batched(inverse_dynamics: InverseDynamics, q, qd, qdd) -> np.ndarray:
+    out = np.empty_like(q)
+    for s in range(0, len(q), _CHUNK):
+        part = slice(s, s + _CHUNK)
+        out[part] = inverse_dynamics(q[part], qd[part], qdd[part])
+    return out
 
 
 def check(
@@ -255,8 +276,14 @@ def check(
     if inverse_dynamics is not None:
         t = effort_times(traj, rate)
         tau = torques(traj, t, inverse_dynamics)
-        extremes[LimitKind.EFFORT] = effort_extremes(traj, t, tau)
-        segment_effort = _segment_peaks(traj, t, tau)
+        owner = _owner(traj, t)
+        t_left, state, owner_left = left_limits(traj)
+        if len(t_left):
+            tau = np.vstack([tau, _batched(inverse_dynamics, *state)])
+            t, owner = np.concatenate([t, t_left]), np.concatenate([owner, owner_left])
+        times = np.broadcast_to(t[:, None], tau.shape)
+        extremes[LimitKind.EFFORT] = Extremes(tau, times, tau, times, owner)
+        segment_effort = _segment_peaks(traj, owner, tau)
     peaks: list[Peak] = []
     violations: list[Violation] = []
     for kind, ext in extremes.items():
@@ -336,9 +363,8 @@ def _steps(
 
 
 def _segment_peaks(
-    traj: Trajectory, t: np.ndarray, tau: np.ndarray
+    traj: Trajectory, owner: np.ndarray, tau: np.ndarray
 ) -> tuple[tuple[float, ...], ...]:
-    owner = _owner(traj, t)
     return tuple(
         tuple(float(x) for x in np.abs(tau[owner == s.index]).max(axis=0, initial=0.0))
         for s in traj.segments
