@@ -139,7 +139,7 @@ def main() -> None:
             print(
                 f" {vias:4d} | {name:10s} | {profile.duration:11.6f} | {traj.duration:12.6f} | "
                 f"{profile.duration / traj.duration:6.4f} | "
-                f"{mine[0]:.5f} {mine[1]:.5f} {mine[2]:.5f} | "
+                f"{mine[0]:.6f} {mine[1]:.6f} {mine[2]:.6f} | "
                 f"{other[0]:.5f} {other[1]:.5f} {other[2]:.5f} | {mo:12.1f} | {mt:13.1f} | "
                 f"{mo / mt:.2f}"
             )

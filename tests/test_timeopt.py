@@ -235,3 +235,53 @@ def test_with_torque_never_slower_than_a_feasible_user_timing(tmp_path):
     fast = compile_task(task)
     assert fast.report.ok and dense_torque_ratio(fast) <= 1 + 1e-6
     assert fast.trajectory.duration <= user.trajectory.duration
+
+
+def vertex_lp(a, b, lo, hi, xmax, delta, nxt_lo, nxt_hi):
+    """The reference 2-variable LP: min and max x over {lo ≤ a·u + b·x ≤ hi, 0 ≤ x ≤ xmax,
+    nxt_lo ≤ x + 2·delta·u ≤ nxt_hi} by enumerating the vertices of every pair of rows."""
+    g = np.vstack(
+        [
+            np.column_stack([b, a]),
+            np.column_stack([-b, -a]),
+            [[1.0, 0.0], [-1.0, 0.0], [1.0, 2 * delta], [-1.0, -2 * delta]],
+        ]
+    )
+    h = np.concatenate([hi, -lo, [xmax, 0.0, nxt_hi, -nxt_lo]])
+    i, j = np.triu_indices(len(g), 1)
+    det = g[i, 0] * g[j, 1] - g[i, 1] * g[j, 0]
+    ok = np.abs(det) > 1e-12
+    i, j, det = i[ok], j[ok], det[ok]
+    xs = (h[i] * g[j, 1] - g[i, 1] * h[j]) / det
+    us = (g[i, 0] * h[j] - h[i] * g[j, 0]) / det
+    feasible = np.all(g @ np.vstack([xs, us]) - h[:, None] <= 1e-9, axis=0)
+    return (xs[feasible].min(), xs[feasible].max()) if np.any(feasible) else None
+
+
+def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
+    """`_Stages` eliminates s̈ (Fourier–Motzkin) instead of enumerating vertices."""
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(300):
+        r = int(rng.integers(1, 6))
+        a, b = rng.normal(size=(2, r)), rng.normal(size=(2, r))
+        half = rng.uniform(0.5, 3.0, (2, r))
+        centre = rng.normal(scale=0.5, size=(2, r))
+        rows = timeopt.Rows(
+            a, b, centre - half, centre + half, ("acceleration",) * r, tuple(range(r)),
+            np.array([rng.uniform(1.0, 5.0), rng.uniform(1.0, 5.0)]),
+        )  # fmt: skip
+        delta = float(rng.uniform(0.01, 0.5))
+        nxt_lo = float(rng.uniform(0.0, 1.0))
+        nxt_hi = nxt_lo + float(rng.uniform(0.0, 2.0))
+        got = timeopt._Stages(rows, np.array([delta])).interval(0, nxt_lo, nxt_hi)
+        step = timeopt._step(rows, 0, delta)
+        want = vertex_lp(*step, rows.xmax[0], delta, nxt_lo, nxt_hi)
+        if want is None:
+            assert got is None or got[1] - got[0] < 1e-9
+            continue
+        assert got is not None
+        assert got[0] == pytest.approx(max(want[0], 0.0), abs=1e-9)
+        assert got[1] == pytest.approx(want[1], abs=1e-9)
+        checked += 1
+    assert checked > 100

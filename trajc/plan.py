@@ -802,6 +802,9 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, mod
 _TORQUE_SAMPLES = 8
 #: the torque limits the solver aims at, inside the URDF's: samples between grid points move
 _TORQUE_AIM = 1 - 1e-7
+#: an overshoot between grid points this small is removed by stretching time (costing at
+#: most this fraction of the duration) rather than by another solve
+_SETTLE = 2e-4
 
 
 def _effort(path: timeopt.ChordPath, s: np.ndarray, model, limit: np.ndarray) -> timeopt.Effort:
@@ -840,9 +843,9 @@ def _torque_ratios(curve, model, limit: np.ndarray):
 def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None):
     """The optimal profile on the grid, then made to hold between grid points: the exact
     peaks of the lowered curve (velocity, acceleration) and dense torque samples shrink the
-    limits that overshoot at the grid points around them (up to four passes), and any
-    overshoot left is removed by a uniform stretch. Returns the profile and the largest
-    limit shrink applied (1 = none)."""
+    limits that overshoot at the grid points around them (up to four passes, until the
+    overshoot is below _SETTLE), and what is left is removed by a uniform stretch. Returns
+    the profile and the largest limit shrink applied (1 = none)."""
     from trajc.validate import piece_extremes
 
     points = timeopt.grid(path)
@@ -863,8 +866,8 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None
         rt = np.zeros_like(rv)
         if model is not None:
             rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
-        if max(rv.max(), ra.max(), rt.max()) <= 1 + 1e-9:
-            break
+        if max(rv.max(), ra.max(), rt.max()) <= 1 + _SETTLE:
+            break  # what is left goes by the uniform stretch below
         # tighten the limits only where a step overshoots: at the grid points bounding it
         first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
         last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)

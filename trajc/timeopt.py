@@ -197,35 +197,72 @@ def _u_bounds(
     return float(low[jl]), float(high[jh]), jl % r, jh % r
 
 
-def _stage_interval(rows: Rows, i: int, delta, nxt_lo, nxt_hi) -> tuple[float, float] | None:
-    """The x at grid point i from which some admissible u reaches [nxt_lo, nxt_hi] after a
-    step of length delta: a 2-variable LP, solved exactly by its vertices."""
-    a, b, lo, hi = _step(rows, i, delta)
-    # a·u + b·x ≤ hi and −(a·u + b·x) ≤ −lo, as [x, u] rows
-    g = np.vstack(
-        [
-            np.column_stack([b, a]),
-            np.column_stack([-b, -a]),
-            [[1.0, 0.0], [-1.0, 0.0], [1.0, 2 * delta], [-1.0, -2 * delta]],
-        ]
-    )
-    h = np.concatenate([hi, -lo, [rows.xmax[i], 0.0, nxt_hi, -nxt_lo]])
-    finite = np.isfinite(h)
-    g, h = g[finite], h[finite]
-    i, j = np.triu_indices(len(g), 1)
-    det = g[i, 0] * g[j, 1] - g[i, 1] * g[j, 0]
-    ok = np.abs(det) > 1e-14 * np.maximum(1.0, np.abs(g[i]).max(axis=1) * np.abs(g[j]).max(axis=1))
-    i, j, det = i[ok], j[ok], det[ok]
-    xs = (h[i] * g[j, 1] - g[i, 1] * h[j]) / det
-    us = (g[i, 0] * h[j] - h[i] * g[j, 0]) / det
-    slack = g @ np.vstack([xs, us]) - h[:, None]
-    tol = 1e-9 * np.maximum(1.0, np.abs(h))[:, None] + 1e-12 * np.abs(g) @ np.abs(
-        np.vstack([xs, us])
-    )
-    feasible = np.all(slack <= tol, axis=0)
-    if not np.any(feasible):
-        return None
-    return float(max(xs[feasible].min(), 0.0)), float(xs[feasible].max())
+class _Stages:
+    """The backward pass's 2-variable LPs, by eliminating u (Fourier–Motzkin): each step's
+    rows (`_step`) bound u between lines in x, lower ones α + β·x and upper ones γ + η·x;
+    some u exists at x iff every lower line is below every upper one, a half-line in x per
+    pair. The pairs among a step's own rows do not depend on the pass, so their x-interval
+    is computed for all steps at once; per step only the pairs with the two lines of the
+    reachable set at the next point, u ∈ [(lo' − x)/2δ, (hi' − x)/2δ], remain."""
+
+    def __init__(self, rows: Rows, delta: np.ndarray) -> None:
+        m = len(delta)
+        d = delta[:, None]
+        # every step's rows at once (`_step`): its own, then its arrival's in (u, x_i)
+        a = np.hstack([rows.a[:m], rows.a[1:] + 2 * d * rows.b[1:]])
+        b = np.hstack([rows.b[:m], rows.b[1:]])
+        lo = np.hstack([rows.lo[:m], rows.lo[1:]])
+        hi = np.hstack([rows.hi[:m], rows.hi[1:]])
+        free = _singular(a, b) & np.isfinite(lo)
+        live = ~_singular(a, b) & np.isfinite(lo) & np.isfinite(hi)
+        safe = np.where(live, a, 1.0)
+        pos = a > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # lines u ≥ α + β·x and u ≤ γ + η·x; absent ones at ∓∞
+            self.alpha = np.where(live, np.where(pos, lo, hi) / safe, -np.inf)
+            self.gamma = np.where(live, np.where(pos, hi, lo) / safe, np.inf)
+            self.beta = self.eta = np.where(live, -b / safe, 0.0)
+            # rows free of u bound x alone: lo ≤ b·x ≤ hi
+            up = np.where(b > 0, hi / b, np.where(b < 0, lo / b, np.inf))
+            down = np.where(b > 0, lo / b, np.where(b < 0, hi / b, -np.inf))
+        gap = free & (b == 0) & ~((lo <= 0) & (hi >= 0))
+        xhi = np.where(free, up, np.inf).min(axis=1)
+        xhi = np.where(gap.any(axis=1), -np.inf, np.minimum(xhi, rows.xmax[:m]))
+        xlo = np.maximum(np.where(free, down, -np.inf).max(axis=1), 0.0)
+        for chunk in range(0, m, 128):  # the pairs among a step's own lines, all steps
+            part = slice(chunk, chunk + 128)
+            lo_, hi_ = self._pairs(
+                self.alpha[part, :, None],
+                self.beta[part, :, None],
+                self.gamma[part, None, :],
+                self.eta[part, None, :],
+            )
+            xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2)))
+            xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2)))
+        self.xlo, self.xhi, self.delta = xlo, xhi, delta
+
+    @staticmethod
+    def _pairs(alpha, beta, gamma, eta):
+        """x-bounds of every (lower, upper) pair of lines: (β − η)·x ≤ γ − α."""
+        c, r = beta - eta, gamma - alpha
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = r / c
+        hi_ = np.where(c > 0, bound, np.inf)
+        lo_ = np.where(c < 0, bound, -np.inf)
+        return lo_, np.where((c == 0) & (r < 0), -np.inf, hi_)  # parallel lines apart
+
+    def interval(self, i: int, nxt_lo: float, nxt_hi: float) -> tuple[float, float] | None:
+        """The x at grid point i from which some admissible u reaches [nxt_lo, nxt_hi]."""
+        w = 1.0 / (2 * self.delta[i])
+        alpha, beta, gamma, eta = self.alpha[i], self.beta[i], self.gamma[i], self.eta[i]
+        xlo, xhi = self.xlo[i], self.xhi[i]
+        # lower lines below u ≤ (hi' − x)·w, and (lo' − x)·w below the upper lines
+        for c, r in ((beta + w, nxt_hi * w - alpha), (-w - eta, gamma - nxt_lo * w)):
+            lo_, hi_ = self._pairs(np.zeros(1), c, r, np.zeros(1))
+            xlo, xhi = max(xlo, float(lo_.max())), min(xhi, float(hi_.min()))
+        if xlo > xhi + 1e-9 * max(1.0, abs(xhi)):
+            return None
+        return xlo, max(xlo, xhi)
 
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
@@ -283,13 +320,14 @@ def solve(
     m = len(s) - 1
     delta = np.diff(s)
     lo, hi = np.zeros(m + 1), np.zeros(m + 1)
+    stages = _Stages(rows, delta)
     for i in range(m, -1, -1):  # backward: from where can the end be reached at rest
         if i == m:  # at rest at the end: the limits must admit some s̈ with ṡ = 0
             u_lo, u_hi, _, _ = _u_bounds(rows, i, 0.0)
             if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[i] < 0:
                 raise _infeasible(rows, i, float(s[i]), names)
             continue
-        interval = _stage_interval(rows, i, delta[i], lo[i + 1], hi[i + 1])
+        interval = stages.interval(i, lo[i + 1], hi[i + 1])
         if interval is None:
             raise _infeasible(rows, i, float(s[i]), names)
         lo[i], hi[i] = interval
