@@ -285,3 +285,57 @@ def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
         assert got[1] == pytest.approx(want[1], abs=1e-9)
         checked += 1
     assert checked > 100
+
+
+# --- time-optimal Cartesian segments: the Cartesian path mapped through IK ---
+
+
+def test_time_optimal_cartesian_segment_keeps_its_line_and_every_limit():
+    from trajc import rotations
+    from trajc.sampling import grid
+
+    c = compile_task(EXAMPLES / "ur5e_time_optimal_line.yaml")
+    assert c.report.ok
+    seg = c.trajectory.segments[1]
+    assert seg.time_optimal is not None and seg.cartesian is not None
+    t = grid(c.trajectory.duration, c.plan.rate)
+    t = t[(t >= seg.t0) & (t <= seg.t1)]
+    station = c.task.station.poses(t)
+    tcp = rotations.inverse(station) @ c.robot.fk(c.trajectory.sample(t)) @ c.task.tool_offset
+    a, b = (c.task.waypoints[k].pose.matrix for k in (0, 1))
+    # the path fraction each set-point was timed at: s(t) of the optimal profile
+    opt = c.plan.optimal[1]
+    prof, tau = opt.profile, t - seg.t0
+    k = np.clip(np.searchsorted(prof.t, tau, side="right") - 1, 0, len(prof.u) - 1)
+    dt = tau - prof.t[k]
+    sigma = (prof.s[k] + np.sqrt(prof.x[k]) * dt + prof.u[k] * dt**2 / 2) / opt.cartesian.measure
+    d = b[:3, 3] - a[:3, 3]
+    on_line = a[:3, 3] + sigma[:, None] * d
+    assert np.linalg.norm(tcp[:, :3, 3] - on_line, axis=1).max() <= 1e-9
+    omega = rotations.log(a[:3, :3].T @ b[:3, :3])
+    slerp = a[:3, :3] @ rotations.exp(sigma[:, None] * omega)
+    turn = np.linalg.norm(rotations.log(np.swapaxes(slerp, 1, 2) @ tcp[:, :3, :3]), axis=1)
+    assert turn.max() <= 1e-9
+    assert sigma[0] == pytest.approx(0.0, abs=1e-12) and sigma[-1] == pytest.approx(1.0, abs=1e-9)
+    dense = np.linspace(seg.t0, seg.t1, 50_001)
+    lim = c.plan.limits
+    assert np.max(np.abs(c.trajectory.sample(dense, 1)) / lim.velocity) <= 1 + 1e-6
+    ratio = np.max(np.abs(c.trajectory.sample(dense, 2)) / lim.acceleration)
+    assert 0.99 < ratio <= 1 + 1e-6  # it is time-optimal: a limit binds
+    assert dense_torque_ratio(c) <= 1 + 1e-6
+
+
+def test_time_optimal_cartesian_is_never_slower_than_a_feasible_user_timing(tmp_path):
+    text = (EXAMPLES / "ur5e_time_optimal_line.yaml").read_text().replace("../", f"{ROBOTS}/../")
+    fast = tmp_path / "fast.yaml"
+    fast.write_text(text)
+    user = tmp_path / "user.yaml"
+    user.write_text(
+        text.replace(
+            "    scheme: time-optimal", "    scheme: quintic\n    duration: 0.6\n    retime: on"
+        )
+    )
+    f, u = compile_task(fast), compile_task(user)
+    assert f.report.ok and u.report.ok and u.report.retimed
+    took = [c.trajectory.segments[1].t1 - c.trajectory.segments[1].t0 for c in (f, u)]
+    assert took[0] <= took[1]

@@ -99,7 +99,11 @@ class CartesianPath:
 
 
 def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise:
-    """The timing law s(t) over [t0, t1]: the scheme's curve from rest at 0 to rest at 1."""
+    """The timing law s(t) over [t0, t1]: the scheme's curve from rest at 0 to rest at 1.
+    A time-optimal segment's law is found later along its joint path (plan): until then
+    its path is followed geometrically, s linear in t."""
+    if scheme is Scheme.TIME_OPTIMAL:
+        return Piecewise(np.array([t0, t1]), np.array([[[0.0, 1.0 / (t1 - t0)]]]))
     zeros = np.zeros((2, 1))
     run = RunInput(
         np.array([t0, t1]),

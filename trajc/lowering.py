@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -22,12 +23,14 @@ def build(plan: Plan) -> Trajectory:
     stats: dict[int, CartesianStats] = {}
     curves = []
     for run in plan.runs:
-        if plan.segments[run.first].space == "cartesian":
+        if run.first in plan.cartesian:
             curve, run_stats = _lower_cartesian(plan, run)
             stats.update(run_stats)
             curves.append(curve)
-        else:
+        else:  # joint space, or a time-optimal Cartesian segment on its joint path
             curves.append(_lower_run(plan, run))
+            if run.first in plan.optimal and plan.optimal[run.first].cartesian is not None:
+                stats[run.first] = _time_optimal_cartesian_stats(plan, run)
     curve = split_at(concat(curves), plan.times)
     optimal = _time_optimal_info(plan)
     segments = tuple(
@@ -67,10 +70,41 @@ def _time_optimal_info(plan: Plan) -> dict[int, TimeOptimalInfo]:
                 for a, b, label in merged
                 if b > lo + 1e-12 and a < hi - 1e-12
             )
-            out[first + k] = TimeOptimalInfo(
-                float(lo), float(hi), opt.path.length, opt.bounds[k], active
-            )
+            info = TimeOptimalInfo(float(lo), float(hi), opt.path.length, opt.bounds[k], active)
+            if opt.cartesian is not None:
+                info = replace(
+                    info,
+                    parameterisation="Cartesian path: s is the path fraction times its length "
+                    "(m; rad for a pure rotation); the joints follow the C2 spline through IK "
+                    "solutions at 1001 fractions",
+                )
+            out[first + k] = info
     return out
+
+
+def _time_optimal_cartesian_stats(plan: Plan, run: Run) -> CartesianStats:
+    """What IK met along a time-optimal Cartesian segment (plan.CartesianAlong), with the
+    path fractions of σ_min and manipulability turned into times by the optimal profile."""
+    opt = plan.optimal[run.first]
+    c = opt.cartesian
+    where = np.array([c.sigma_at, c.manipulability_at]) * c.measure
+    at = float(plan.times[run.first]) + opt.profile.stretched(run.scale).time_at(where)
+    return CartesianStats(
+        c.position_error,
+        c.orientation_error,
+        c.sigma_min,
+        float(at[0]),
+        c.manipulability,
+        float(at[1]),
+        c.between_position,
+        c.between_orientation,
+        float(np.linalg.norm(c.end[:3, 3] - c.start[:3, 3])),
+        float(rotations.turn(c.start[None], c.end[None], c.constraint)[0]),
+        _pose_tuple(c.start),
+        _pose_tuple(c.end),
+        c.orientation,
+        c.constraint,
+    )
 
 
 def _lower_run(plan: Plan, run: Run) -> Piecewise:

@@ -100,6 +100,7 @@ class TimeOptimalRun:
     segment_durations: tuple[float, ...]
     bounds: tuple[float, ...]
     margin: float
+    cartesian: CartesianAlong | None = None  # a Cartesian segment's: its path through IK
 
 
 @dataclass(frozen=True, slots=True)
@@ -247,7 +248,12 @@ def resolve(
     for first, cart in configurations.cartesian.items():  # at rest relative to the station
         last = next(r.last for r in runs if r.first == first)
         velocities[first], velocities[last] = cart.boundary_rates
-    optimal = _time_optimal(task, robot, runs, positions, limits, model)
+    ik_context = (solver, configurations.length_scale, task.ik.singularity_threshold)
+    optimal = _time_optimal(
+        task, robot, runs, positions, limits, model, configurations.cartesian, ik_context
+    )
+    for first in optimal:  # its joint path is the time-optimal run's, not a Cartesian one's
+        configurations.cartesian.pop(first, None)
     if optimal:
         durations = {}
         for first, opt in optimal.items():
@@ -727,7 +733,16 @@ def _run_blend(wps) -> tuple[float, float]:
     return found[0][0], found[0][1]
 
 
-def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, model=None) -> dict:
+def _time_optimal(
+    task: Task,
+    robot: Robot,
+    runs,
+    positions,
+    limits: Limits,
+    model=None,
+    cartesian: dict | None = None,
+    ik_context=None,
+) -> dict:
     """Solve every time-optimal run (joint space, rest to rest) for its fastest timing, under
     the velocity and acceleration limits and, with a dynamic `model` and effort limits, the
     torque limits."""
@@ -739,12 +754,6 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, mod
             continue
         seg_wps = wps[run.first : run.last]
         first = seg_wps[0]
-        if first.space == "cartesian":
-            raise TaskError(
-                first.scheme_span,
-                "time-optimal Cartesian segments are not supported",
-                "use 'space: joint' for a time-optimal move",
-            )
         if not np.all(np.isfinite(limits.acceleration)):
             raise TaskError(
                 first.scheme_span,
@@ -752,13 +761,18 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, mod
                 "give 'limits: {acceleration: ...}'",
             )
         points = positions[run.first : run.last + 1]
-        try:
-            path = timeopt.chord_path(points)
-        except ValueError:
-            raise TaskError(
-                first.scheme_span,
-                "consecutive way-points of a time-optimal run coincide: there is no path to time",
-            ) from None
+        along = None
+        if first.space == "cartesian":
+            path, along = _cartesian_joint_path(cartesian[run.first], ik_context, first)
+        else:
+            try:
+                path = timeopt.chord_path(points)
+            except ValueError:
+                raise TaskError(
+                    first.scheme_span,
+                    "consecutive way-points of a time-optimal run coincide: there is no path "
+                    "to time",
+                ) from None
         torque = model if model is not None and np.any(np.isfinite(limits.effort)) else None
         try:
             profile, margin = _verified_profile(path, limits, robot.actuated, torque)
@@ -794,8 +808,110 @@ def _time_optimal(task: Task, robot: Robot, runs, positions, limits: Limits, mod
                     f"more than its bound of {b:.6g} s",
                     "raise the bound, or relax the velocity, acceleration or effort limits",
                 )
-        out[run.first] = TimeOptimalRun(path, profile, durations, bounds, margin)
+        out[run.first] = TimeOptimalRun(path, profile, durations, bounds, margin, along)
     return out
+
+
+@dataclass(frozen=True)
+class CartesianAlong:
+    """A time-optimal Cartesian segment's joint path: the IK solutions at its grid of path
+    fractions σ (s = σ·measure, measure: its length in m, or its angle in rad for a pure
+    rotation), and what IK met there and between (largest errors at the samples and at the
+    midpoints of the spline through them; σ_min and manipulability with their σ)."""
+
+    measure: float
+    position_error: float
+    orientation_error: float
+    between_position: float
+    between_orientation: float
+    sigma_min: float
+    sigma_at: float
+    manipulability: float
+    manipulability_at: float
+    start: np.ndarray  # (4, 4) TCP poses at its ends, station frame
+    end: np.ndarray
+    orientation: str
+    constraint: str
+
+
+def _cartesian_joint_path(cart: CartesianRun, context, wp: Waypoint):
+    """The joint path a time-optimal Cartesian segment fixes: IK at 1001 path fractions σ
+    (one batch, seeded by the continuation), joined by the C² spline through them in
+    s = σ·measure with the exact end slopes J⁺·dX/ds. The spline is checked against the
+    path at every midpoint, where it strays most; so the time-optimal timing of this joint
+    path keeps the tool on the Cartesian path to the IK tolerances."""
+    from trajc import ik
+    from trajc.schemes.spline import lower_run
+
+    solver, length_scale, threshold = context
+    spec = cart.spec
+    curve = spec.curve(np.array([0.0, 1.0]))  # geometric: time is the path fraction σ
+    measure = curve.path.length if curve.path.length > 1e-12 else curve.path.angle
+    if not measure > 1e-12:
+        raise TaskError(wp.scheme_span, "a time-optimal Cartesian segment needs a path to time")
+    sigma = np.linspace(0.0, 1.0, timeopt.GRID_POINTS + 1)
+    tracked = ik.track(
+        solver,
+        curve.poses(sigma),
+        curve.twist(sigma),
+        sigma,
+        np.ones_like(sigma),
+        cart.followed_u,
+        cart.followed_q,
+        spec.constraint,
+        length_scale,
+        cart.followed_slopes,
+    )
+    bad = ~solver.ok(tracked.position_error, tracked.orientation_error)
+    low = tracked.sigma_min < threshold
+    if np.any(bad) or np.any(low):
+        k = int(np.argmax(bad | low))
+        cause = (
+            f"IK fails there (error {tracked.position_error[k]:.3g} m, "
+            f"{tracked.orientation_error[k]:.3g} rad)"
+            if bad[k]
+            else f"it passes a singularity (σ_min {tracked.sigma_min[k]:.3g}, threshold "
+            f"{threshold:.3g})"
+        )
+        raise InfeasibleError(
+            wp.space_span,
+            f"time-optimal Cartesian segment to '{wp.name}' at {100 * sigma[k]:.3g}% of its "
+            f"path: {cause}",
+            "add a way-point, or use 'space: joint' for this move",
+        )
+    knots = sigma * measure
+    slopes = np.full_like(tracked.q, np.nan)
+    slopes[[0, -1]] = tracked.qd[[0, -1]] / measure
+    nan = np.full_like(tracked.q, np.nan)
+    joints = lower_run(RunInput(knots, tracked.q, slopes, nan, nan.copy()))
+    mid = (sigma[:-1] + sigma[1:]) / 2
+    dev_p, dev_r = solver.errors(joints.sample(mid * measure), curve.poses(mid), spec.constraint)
+    if not np.all(solver.ok(dev_p, dev_r)):
+        k = int(np.argmax(dev_p))
+        raise InfeasibleError(
+            wp.space_span,
+            f"time-optimal Cartesian segment to '{wp.name}': the joint path through its IK "
+            f"samples strays {dev_p[k]:.3g} m, {dev_r[k]:.3g} rad from the line at "
+            f"{100 * mid[k]:.3g}% of it",
+            "use a scheme with a duration, or 'space: joint', for this move",
+        )
+    lowest, least = int(np.argmin(tracked.sigma_min)), int(np.argmin(tracked.manipulability))
+    along = CartesianAlong(
+        float(measure),
+        float(tracked.position_error.max()),
+        float(tracked.orientation_error.max()),
+        float(dev_p.max()),
+        float(dev_r.max()),
+        float(tracked.sigma_min[lowest]),
+        float(sigma[lowest]),
+        float(tracked.manipulability[least]),
+        float(sigma[least]),
+        spec.points[0],
+        spec.points[-1],
+        spec.orientation,
+        spec.constraint,
+    )
+    return timeopt.ChordPath(np.array([0.0, measure]), joints), along
 
 
 #: torque samples per step of the lowered profile when checking it between grid points

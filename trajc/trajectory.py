@@ -49,6 +49,9 @@ class TimeOptimalInfo:
     length: float
     bound: float
     active: tuple[tuple[float, float, str], ...]
+    parameterisation: str = (
+        "chord length: s is the joint-space distance along the C2 spline through the run's points"
+    )
 
 
 @dataclass(frozen=True, slots=True)

@@ -75,7 +75,9 @@ def curves(
     curve = traj.curve
     segments = []
     for seg in traj.segments:
-        degree = 3 if seg.cartesian is not None else DEGREE[seg.scheme]
+        # Cartesian segments: cubic Hermite pieces, unless time-optimal (degree 6 in time)
+        cubic = seg.cartesian is not None and seg.time_optimal is None
+        degree = 3 if cubic else DEGREE[seg.scheme]
         pieces = []
         for i in traj.piece_range(seg):
             t0, t1 = curve.breaks[i], curve.breaks[i + 1]
@@ -108,12 +110,11 @@ def curves(
         if seg.space_auto:
             entry["space_auto"] = seg.space_auto
         if seg.cartesian is not None:
-            entry["cartesian"] = _cartesian(seg.cartesian)
+            entry["cartesian"] = _cartesian(seg.cartesian, seg.time_optimal is not None)
         if seg.time_optimal is not None:
             o = seg.time_optimal
             entry["time_optimal"] = {
-                "parameterisation": "chord length: s is the joint-space distance along the "
-                "C2 spline through the run's points",
+                "parameterisation": o.parameterisation,
                 "s0": o.s0,
                 "s1": o.s1,
                 "path_length": o.length,
@@ -135,7 +136,7 @@ def curves(
     }
 
 
-def _cartesian(c) -> dict:
+def _cartesian(c, time_optimal: bool = False) -> dict:
     """The Cartesian curve of a segment (station frame) beside the joint pieces that
     reproduce its set-points: cubic Hermite knots at the controller samples, with positions
     and the exact joint velocities of IK."""
@@ -181,7 +182,11 @@ def _cartesian(c) -> dict:
             }
     return {
         **out,
-        "joint_pieces": "cubic Hermite between IK solutions at every controller sample",
+        "joint_pieces": (
+            "degree-6 pieces: the time-optimal timing of the C2 spline through IK solutions"
+            if time_optimal
+            else "cubic Hermite between IK solutions at every controller sample"
+        ),
         "knot_deviation": {
             "position": c.knot_deviation_position,
             "orientation": c.knot_deviation_orientation,
