@@ -339,3 +339,46 @@ def test_time_optimal_cartesian_is_never_slower_than_a_feasible_user_timing(tmp_
     assert f.report.ok and u.report.ok and u.report.retimed
     took = [c.trajectory.segments[1].t1 - c.trajectory.segments[1].t0 for c in (f, u)]
     assert took[0] <= took[1]
+
+
+# --- path speeds at the ends of a time-optimal run ---
+
+MOVING_END = (
+    f"robot: {ROBOTS / 'panda.urdf'}\n"
+    "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+    "limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], velocity_scale: 0.8}\n"
+    "waypoints:\n"
+    "  - name: a\n"
+    "    joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5]\n"
+    "    scheme: time-optimal\n"
+    "    velocity: VELOCITY\n"
+    "  - name: b\n"
+    "    joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9]\n"
+    "    scheme: quintic\n"
+    "    duration: 1.5\n"
+)
+
+
+def test_a_time_optimal_run_can_end_moving_into_the_next_segment(tmp_path):
+    given = np.array([0.4, 0.2, 0.0, 0.3, 0.0, 0.2, 0.1])
+    task = tmp_path / "moving_end.yaml"
+    task.write_text(MOVING_END.replace("VELOCITY", str(given.tolist())))
+    c = compile_task(task)
+    assert c.report.ok
+    t = float(c.plan.times[1])
+    left, right = c.trajectory.sample(np.array([t - 1e-12, t]), 1)
+    assert np.abs(right - given).max() <= 1e-9 and np.abs(left - given).max() <= 1e-9
+    dense = np.linspace(0, t, 50_001)
+    assert np.max(np.abs(c.trajectory.sample(dense, 1)) / c.plan.limits.velocity) <= 1 + 1e-6
+    assert np.max(np.abs(c.trajectory.sample(dense, 2)) / c.plan.limits.acceleration) <= 1 + 1e-6
+    # faster than starting the quintic from rest: the run does not brake to a stop
+    task.write_text(MOVING_END.replace("    velocity: VELOCITY\n", ""))
+    assert c.plan.times[1] < compile_task(task).plan.times[1]
+
+
+def test_an_end_speed_beyond_the_limits_is_infeasible(tmp_path):
+    task = tmp_path / "too_fast.yaml"
+    task.write_text(MOVING_END.replace("VELOCITY", "[3, 0, 0, 0, 0, 0, 0]"))
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1, result.output
+    assert "end speed" in result.stderr and "exceeds the limits" in result.stderr

@@ -250,7 +250,15 @@ def resolve(
         velocities[first], velocities[last] = cart.boundary_rates
     ik_context = (solver, configurations.length_scale, task.ik.singularity_threshold)
     optimal = _time_optimal(
-        task, robot, runs, positions, limits, model, configurations.cartesian, ik_context
+        task,
+        robot,
+        runs,
+        positions,
+        limits,
+        model,
+        configurations.cartesian,
+        ik_context,
+        velocities,
     )
     for first in optimal:  # its joint path is the time-optimal run's, not a Cartesian one's
         configurations.cartesian.pop(first, None)
@@ -742,6 +750,7 @@ def _time_optimal(
     model=None,
     cartesian: dict | None = None,
     ik_context=None,
+    velocities: np.ndarray | None = None,
 ) -> dict:
     """Solve every time-optimal run (joint space, rest to rest) for its fastest timing, under
     the velocity and acceleration limits and, with a dynamic `model` and effort limits, the
@@ -761,12 +770,15 @@ def _time_optimal(
                 "give 'limits: {acceleration: ...}'",
             )
         points = positions[run.first : run.last + 1]
+        # the joint velocities it starts and ends with (rest unless given): along the path
+        ends = [np.nan_to_num(velocities[k], nan=0.0) for k in (run.first, run.last)]
+        speeds = tuple(float(np.linalg.norm(e)) for e in ends)
         along = None
         if first.space == "cartesian":
             path, along = _cartesian_joint_path(cartesian[run.first], ik_context, first)
         else:
             try:
-                path = timeopt.chord_path(points)
+                path = timeopt.chord_path(points, ends[0], ends[1])
             except ValueError:
                 raise TaskError(
                     first.scheme_span,
@@ -775,7 +787,7 @@ def _time_optimal(
                 ) from None
         torque = model if model is not None and np.any(np.isfinite(limits.effort)) else None
         try:
-            profile, margin = _verified_profile(path, limits, robot.actuated, torque)
+            profile, margin = _verified_profile(path, limits, robot.actuated, torque, speeds)
         except timeopt.ToppInfeasible as exc:
             k = int(
                 np.clip(np.searchsorted(path.knots, exc.s, side="right") - 1, 0, len(seg_wps) - 1)
@@ -792,9 +804,9 @@ def _time_optimal(
                 "no timing can pass this point: reduce the payload, move the way-points, or "
                 "raise 'effort_scale'",
             ) from None
-        total = profile.duration
-        rounded = n_periods(total, task.rate) / task.rate
-        profile = profile.stretched(rounded / total)
+        if not any(speeds):  # a whole number of periods; a moving end keeps its speed
+            total = profile.duration
+            profile = profile.stretched(n_periods(total, task.rate) / task.rate / total)
         at_knots = profile.time_at(path.knots)
         durations = tuple(float(d) for d in np.diff(at_knots))
         bounds = tuple(
@@ -956,12 +968,16 @@ def _torque_ratios(curve, model, limit: np.ndarray):
     return ratio.reshape(len(curve.durations), len(fractions), -1).max(axis=1), terms
 
 
-def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None):
+def _verified_profile(
+    path: timeopt.ChordPath, limits: Limits, names, model=None, speeds=(0.0, 0.0)
+):
     """The optimal profile on the grid, then made to hold between grid points: the exact
     peaks of the lowered curve (velocity, acceleration) and dense torque samples shrink the
     limits that overshoot at the grid points around them (up to four passes, until the
-    overshoot is below _SETTLE), and what is left is removed by a uniform stretch. Returns
-    the profile and the largest limit shrink applied (1 = none)."""
+    overshoot is below _SETTLE), and what is left is removed by a uniform stretch. A run
+    that starts or ends moving (path `speeds` ṡ) cannot be stretched without changing them:
+    there the limits are shrunk uniformly and solved again instead, until they hold.
+    Returns the profile and the largest limit shrink applied (1 = none)."""
     from trajc.validate import piece_extremes
 
     points = timeopt.grid(path)
@@ -970,9 +986,10 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None
     a = np.tile(limits.acceleration, (len(points), 1))
     f = np.tile(limits.effort * _TORQUE_AIM, (len(points), 1))
     base = _effort(path, points, model, f) if model is not None else None
-    for _ in range(4):
+    moving = any(x > 0 for x in speeds)
+    for attempt in range(8 if moving else 4):
         effort = None if base is None else replace(base, limit=f)
-        profile = timeopt.solve(path, v, a, names, effort=effort)
+        profile = timeopt.solve(path, v, a, names, effort=effort, speeds=speeds)
         curve = timeopt.lower(path, profile, 0.0)
         ratios = []
         for order, limit in ((1, limits.velocity), (2, limits.acceleration)):
@@ -982,8 +999,14 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None
         rt = np.zeros_like(rv)
         if model is not None:
             rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
-        if max(rv.max(), ra.max(), rt.max()) <= 1 + _SETTLE:
+        worst = max(rv.max(), ra.max(), rt.max())
+        if worst <= 1 + (1e-9 if moving else _SETTLE):
             break  # what is left goes by the uniform stretch below
+        if attempt >= 3:  # moving ends: shrink every limit by the overshoot, solve again
+            k = max(float(rv.max()), float(np.sqrt(ra.max())), float(np.sqrt(rt.max())))
+            k *= 1 + 1e-6
+            v, a, f = v / k, a / k**2, f / k**2
+            continue
         # tighten the limits only where a step overshoots: at the grid points bounding it
         first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
         last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)
@@ -994,10 +1017,15 @@ def _verified_profile(path: timeopt.ChordPath, limits: Limits, names, model=None
             for sh, r in zip(shrink, (rv, ra, rt)):
                 sh[span] = np.maximum(sh[span], r[k])
         v, a, f = v / shrink[0], a / shrink[1], f / shrink[2]
+    else:
+        if moving:
+            raise timeopt.ToppInfeasible(
+                0.0, 0, "the limits cannot be kept between grid points at the given end speeds"
+            )
     stretch = max(1.0, float(rv.max()), float(np.sqrt(ra.max())))
     if model is not None and rt.max() > 1 + 1e-9:
         stretch = max(stretch, _torque_stretch(terms, limits.effort * _TORQUE_AIM))
-    if stretch > 1.0:
+    if stretch > 1.0 and not moving:
         profile = profile.stretched(stretch * (1 + 1e-12))
     shrinks = [(limits.velocity / v).max(), (limits.acceleration / a).max()]
     if model is not None:
@@ -1246,7 +1274,8 @@ def _check_run(run: Run, wps, velocities, accels, blend) -> None:
     for point in range(max(run.first, 1), run.last + 1):
         wp = wps[point - 1]
         interior = run.first < point < run.last
-        if wp.velocity is not None and interior and run.scheme in (Scheme.SPLINE, Scheme.LSPB):
+        set_inside = (Scheme.SPLINE, Scheme.LSPB, Scheme.TIME_OPTIMAL)
+        if wp.velocity is not None and interior and run.scheme in set_inside:
             raise TaskError(
                 wp.velocity.span,
                 f"'velocity' at '{wp.name}' inside a {run.scheme.value} run is set by the scheme",

@@ -60,9 +60,12 @@ class ChordPath:
         return float(self.knots[-1])
 
 
-def chord_path(points: np.ndarray) -> ChordPath:
+def chord_path(
+    points: np.ndarray, start: np.ndarray | None = None, end: np.ndarray | None = None
+) -> ChordPath:
     """The C² spline through points (k+1, n) in chord length, end slopes along the first and
-    last chords (unit speed there), so a two-point path is the straight line."""
+    last chords (unit speed there), so a two-point path is the straight line; or, where the
+    run starts or ends moving (joint velocities `start`, `end`), along those velocities."""
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
     if np.any(chords <= 0):
         raise ValueError("consecutive points of a time-optimal run coincide")
@@ -71,6 +74,9 @@ def chord_path(points: np.ndarray) -> ChordPath:
     velocities = np.full_like(points, np.nan)
     velocities[0] = (points[1] - points[0]) / chords[0]
     velocities[-1] = (points[-1] - points[-2]) / chords[-1]
+    for k, given in ((0, start), (-1, end)):
+        if given is not None and np.linalg.norm(given) > 0:
+            velocities[k] = given / np.linalg.norm(given)
     nan = np.full_like(points, np.nan)
     curve = lower_run(RunInput(knots, points, velocities, nan, nan.copy()))
     assert curve.n_joints == n
@@ -308,10 +314,12 @@ def solve(
     names: tuple[str, ...],
     grid_points: int = GRID_POINTS,
     effort: Effort | None = None,
+    speeds: tuple[float, float] = (0.0, 0.0),
 ) -> Profile:
-    """The fastest rest-to-rest timing of the path under joint velocity limits v and
-    acceleration limits a: (n,), or (g, n) per point of `grid(path, grid_points)`; and
-    torque limits where `effort` (on that grid) is given."""
+    """The fastest timing of the path from path speed ṡ = speeds[0] to speeds[1] (rest by
+    default) under joint velocity limits v and acceleration limits a: (n,), or (g, n) per
+    point of `grid(path, grid_points)`; and torque limits where `effort` (on that grid) is
+    given."""
     s = grid(path, grid_points)
     v = np.broadcast_to(v, (len(s), len(names)))
     a = np.broadcast_to(a, (len(s), len(names)))
@@ -319,21 +327,34 @@ def solve(
     xmax = rows.xmax
     m = len(s) - 1
     delta = np.diff(s)
+    x_start, x_end = speeds[0] ** 2, speeds[1] ** 2
     lo, hi = np.zeros(m + 1), np.zeros(m + 1)
     stages = _Stages(rows, delta)
-    for i in range(m, -1, -1):  # backward: from where can the end be reached at rest
-        if i == m:  # at rest at the end: the limits must admit some s̈ with ṡ = 0
-            u_lo, u_hi, _, _ = _u_bounds(rows, i, 0.0)
-            if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[i] < 0:
+    for i in range(m, -1, -1):  # backward: from where can the end be reached
+        if i == m:  # the end speed: the limits must admit some s̈ there
+            u_lo, u_hi, _, _ = _u_bounds(rows, i, x_end)
+            if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[i] < x_end * (1 - 1e-12):
+                if x_end > 0:
+                    raise ToppInfeasible(
+                        float(s[i]), 0, f"the end speed ṡ = {speeds[1]:.6g} exceeds the limits"
+                    )
                 raise _infeasible(rows, i, float(s[i]), names)
+            lo[i] = hi[i] = x_end
             continue
         interval = stages.interval(i, lo[i + 1], hi[i + 1])
         if interval is None:
             raise _infeasible(rows, i, float(s[i]), names)
         lo[i], hi[i] = interval
+    if not lo[0] * (1 - 1e-9) <= x_start <= hi[0] * (1 + 1e-9) + 1e-15:
+        raise ToppInfeasible(
+            float(s[0]),
+            0,
+            f"starting at path speed ṡ = {speeds[0]:.6g}, the end cannot be reached within the "
+            f"limits (the start speed must lie in {math.sqrt(lo[0]):.6g}–{math.sqrt(hi[0]):.6g})",
+        )
     # forward: accelerate as hard as the limits and the reachable set allow
-    s_out, x_out, u_out, labels = [s[0]], [0.0], [], []
-    x = 0.0
+    s_out, x_out, u_out, labels = [s[0]], [x_start], [], []
+    x = x_start
     for i in range(m):
         u_lo, u_hi, _, j_hi = _u_bounds(rows, i, x, delta[i])
         pushing = rows.label(j_hi, names, True) if j_hi >= 0 else "none"
@@ -385,7 +406,7 @@ def solve(
         labels.append(label)
         x = x_next
     s_arr, x_arr = np.array(s_out), np.array(x_out)
-    x_arr[-1] = 0.0  # rest at the end: the last step lands within rounding of it
+    x_arr[-1] = x_end  # the end speed: the last step lands within rounding of it
     steps = np.diff(s_arr)
     # s̈ of each step from its end speeds, so that ṡ(t) is continuous between steps and the
     # last step really ends at rest (its u was chosen for the unrounded end)
