@@ -275,7 +275,7 @@ def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
         nxt_lo = float(rng.uniform(0.0, 1.0))
         nxt_hi = nxt_lo + float(rng.uniform(0.0, 2.0))
         got = timeopt._Stages(rows, np.array([delta])).interval(0, nxt_lo, nxt_hi)
-        step = timeopt._step(rows, 0, delta)
+        step = [m[0] for m in timeopt._steps(rows, np.array([delta]))]
         want = vertex_lp(*step, rows.xmax[0], delta, nxt_lo, nxt_hi)
         if want is None:
             assert got is None or got[1] - got[0] < 1e-9

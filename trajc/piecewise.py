@@ -67,6 +67,11 @@ class Piecewise:
         idx = self.piece_index(t)
         return horner(derivative(self.coeffs, order)[idx], t - self.breaks[idx])
 
+    def at_ends(self, order: int = 0) -> np.ndarray:
+        """Derivative `order` at the end of every piece by its own polynomial (m, n_joints):
+        the left limits at the breaks, which `sample` (right-continuous) does not give."""
+        return horner(derivative(self.coeffs, order), self.durations)
+
     def with_degree(self, degree: int) -> Piecewise:
         """The same curve with coefficients padded (never truncated) to `degree`."""
         pad = degree - self.degree

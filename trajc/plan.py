@@ -853,7 +853,6 @@ def _cartesian_joint_path(cart: CartesianRun, context, wp: Waypoint):
     path at every midpoint, where it strays most; so the time-optimal timing of this joint
     path keeps the tool on the Cartesian path to the IK tolerances."""
     from trajc import ik
-    from trajc.schemes.spline import lower_run
 
     solver, length_scale, threshold = context
     spec = cart.spec
@@ -891,11 +890,8 @@ def _cartesian_joint_path(cart: CartesianRun, context, wp: Waypoint):
             f"path: {cause}",
             "add a way-point, or use 'space: joint' for this move",
         )
-    knots = sigma * measure
-    slopes = np.full_like(tracked.q, np.nan)
-    slopes[[0, -1]] = tracked.qd[[0, -1]] / measure
-    nan = np.full_like(tracked.q, np.nan)
-    joints = lower_run(RunInput(knots, tracked.q, slopes, nan, nan.copy()))
+    ends = tracked.qd[[0, -1]] / measure  # dq/ds = J⁺·dX/dσ / measure
+    joints = timeopt.spline_through(sigma * measure, tracked.q, ends[0], ends[1])
     mid = (sigma[:-1] + sigma[1:]) / 2
     dev_p, dev_r = solver.errors(joints.sample(mid * measure), curve.poses(mid), spec.constraint)
     if not np.all(solver.ok(dev_p, dev_r)):

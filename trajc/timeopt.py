@@ -70,17 +70,21 @@ def chord_path(
     if np.any(chords <= 0):
         raise ValueError("consecutive points of a time-optimal run coincide")
     knots = np.concatenate([[0.0], np.cumsum(chords)])
-    n = points.shape[1]
-    velocities = np.full_like(points, np.nan)
-    velocities[0] = (points[1] - points[0]) / chords[0]
-    velocities[-1] = (points[-1] - points[-2]) / chords[-1]
-    for k, given in ((0, start), (-1, end)):
+    slopes = [(points[1] - points[0]) / chords[0], (points[-1] - points[-2]) / chords[-1]]
+    for k, given in ((0, start), (1, end)):
         if given is not None and np.linalg.norm(given) > 0:
-            velocities[k] = given / np.linalg.norm(given)
+            slopes[k] = given / np.linalg.norm(given)
+    return ChordPath(knots, spline_through(knots, points, *slopes))
+
+
+def spline_through(
+    s: np.ndarray, points: np.ndarray, start: np.ndarray, end: np.ndarray
+) -> Piecewise:
+    """The C² cubic spline q(s) through points (k+1, n) at s (k+1,) with end slopes dq/ds."""
+    slopes = np.full_like(points, np.nan)
+    slopes[0], slopes[-1] = start, end
     nan = np.full_like(points, np.nan)
-    curve = lower_run(RunInput(knots, points, velocities, nan, nan.copy()))
-    assert curve.n_joints == n
-    return ChordPath(knots, curve)
+    return lower_run(RunInput(s, points, slopes, nan, nan.copy()))
 
 
 @dataclass(frozen=True)
@@ -172,25 +176,25 @@ def constraints(
     return Rows(a, b, lo, hi, tuple(kinds), tuple(joints), np.minimum(xv, cap.min(axis=1)))
 
 
-def _step(rows: Rows, i: int, delta: float | None):
-    """The rows a step from grid point i (length delta) must keep with its one s̈ = u, as
-    (a, b, lo, hi) in (u, x_i): those at i, and those at i + 1 with x_{i+1} = x_i + 2·delta·u
-    (so the arrival is admissible too: the "interpolation" discretisation of TOPP-RA, which
-    keeps what a step does between grid points within O(delta²) of the limits). Without
-    delta (the last point): those at i alone. Row r of the result is row r mod R of `rows`."""
-    own = (rows.a[i], rows.b[i], rows.lo[i], rows.hi[i])
-    if delta is None:
-        return own
-    nxt = (rows.a[i + 1] + 2 * delta * rows.b[i + 1], rows.b[i + 1], rows.lo[i + 1], rows.hi[i + 1])
-    return tuple(np.concatenate([p, q]) for p, q in zip(own, nxt))
+def _steps(rows: Rows, delta: np.ndarray):
+    """The rows each step from grid point i (length delta[i]) must keep with its one s̈ = u,
+    as (a, b, lo, hi) (m, 2R) in (u, x_i): those at i, then those at i + 1 with
+    x_{i+1} = x_i + 2·delta·u (so the arrival is admissible too: the "interpolation"
+    discretisation of TOPP-RA, which keeps what a step does between grid points within
+    O(delta²) of the limits). Column r is row r mod R of `rows`."""
+    m, d = len(delta), delta[:, None]
+    return (
+        np.hstack([rows.a[:m], rows.a[1 : m + 1] + 2 * d * rows.b[1 : m + 1]]),
+        np.hstack([rows.b[:m], rows.b[1 : m + 1]]),
+        np.hstack([rows.lo[:m], rows.lo[1 : m + 1]]),
+        np.hstack([rows.hi[:m], rows.hi[1 : m + 1]]),
+    )
 
 
-def _u_bounds(
-    rows: Rows, i: int, x: float, delta: float | None = None
-) -> tuple[float, float, int, int]:
-    """Interval of s̈ the rows allow at grid point i and path speed² x for a step of length
-    delta from it (`_step`), and the rows (mod R) that bind each end (−1: none)."""
-    a, b, lo, hi = _step(rows, i, delta)
+def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
+    """Interval of s̈ the rows at grid point i allow at path speed² x, and the rows that
+    bind each end (−1: none). (Within a step: `_Stages.u_bounds`.)"""
+    a, b, lo, hi = rows.a[i], rows.b[i], rows.lo[i], rows.hi[i]
     live = ~_singular(a, b) & np.isfinite(lo)
     if not np.any(live):
         return -math.inf, math.inf, -1, -1
@@ -199,13 +203,12 @@ def _u_bounds(
     low = np.where(live, np.minimum(b1, b2), -np.inf)
     high = np.where(live, np.maximum(b1, b2), np.inf)
     jl, jh = int(np.argmax(low)), int(np.argmin(high))
-    r = len(rows.kinds)
-    return float(low[jl]), float(high[jh]), jl % r, jh % r
+    return float(low[jl]), float(high[jh]), jl, jh
 
 
 class _Stages:
     """The backward pass's 2-variable LPs, by eliminating u (Fourier–Motzkin): each step's
-    rows (`_step`) bound u between lines in x, lower ones α + β·x and upper ones γ + η·x;
+    rows (`_steps`) bound u between lines in x, lower ones α + β·x and upper ones γ + η·x;
     some u exists at x iff every lower line is below every upper one, a half-line in x per
     pair. The pairs among a step's own rows do not depend on the pass, so their x-interval
     is computed for all steps at once; per step only the pairs with the two lines of the
@@ -213,12 +216,8 @@ class _Stages:
 
     def __init__(self, rows: Rows, delta: np.ndarray) -> None:
         m = len(delta)
-        d = delta[:, None]
-        # every step's rows at once (`_step`): its own, then its arrival's in (u, x_i)
-        a = np.hstack([rows.a[:m], rows.a[1:] + 2 * d * rows.b[1:]])
-        b = np.hstack([rows.b[:m], rows.b[1:]])
-        lo = np.hstack([rows.lo[:m], rows.lo[1:]])
-        hi = np.hstack([rows.hi[:m], rows.hi[1:]])
+        a, b, lo, hi = _steps(rows, delta)
+        self.rows = len(rows.kinds)
         free = _singular(a, b) & np.isfinite(lo)
         live = ~_singular(a, b) & np.isfinite(lo) & np.isfinite(hi)
         safe = np.where(live, a, 1.0)
@@ -246,6 +245,19 @@ class _Stages:
             xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2)))
             xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2)))
         self.xlo, self.xhi, self.delta = xlo, xhi, delta
+
+    def u_bounds(self, i: int, x: float) -> tuple[float, float, int, int]:
+        """Interval of s̈ a step from grid point i allows at path speed² x (at both its
+        ends), and the rows (of `Rows`) that bind each end (−1: none)."""
+        low = self.alpha[i] + self.beta[i] * x
+        high = self.gamma[i] + self.eta[i] * x
+        jl, jh = int(np.argmax(low)), int(np.argmin(high))
+        return (
+            float(low[jl]),
+            float(high[jh]),
+            jl % self.rows if np.isfinite(low[jl]) else -1,
+            jh % self.rows if np.isfinite(high[jh]) else -1,
+        )
 
     @staticmethod
     def _pairs(alpha, beta, gamma, eta):
@@ -356,7 +368,7 @@ def solve(
     s_out, x_out, u_out, labels = [s[0]], [x_start], [], []
     x = x_start
     for i in range(m):
-        u_lo, u_hi, _, j_hi = _u_bounds(rows, i, x, delta[i])
+        u_lo, u_hi, _, j_hi = stages.u_bounds(i, x)
         pushing = rows.label(j_hi, names, True) if j_hi >= 0 else "none"
         cap = (hi[i + 1] - x) / (2 * delta[i])
         if u_hi <= cap:
@@ -397,7 +409,7 @@ def solve(
                     u = (hi[i + 1] - x) / (2 * (delta[i] - sigma))
                 else:
                     u = cap
-            label = _boundary_label(rows, i, u, x, hi[i + 1], names, delta[i])
+            label = _boundary_label(rows, stages, i, u, x, hi[i + 1], names)
         u = max(u, u_lo) if math.isfinite(u_lo) else u
         x_next = max(x + 2 * u * (s[i + 1] - s_out[-1]), 0.0)
         s_out.append(s[i + 1])
@@ -416,10 +428,10 @@ def solve(
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), tuple(labels))
 
 
-def _boundary_label(rows: Rows, i: int, u, x, hi_next, names, delta) -> str:
+def _boundary_label(rows: Rows, stages: _Stages, i: int, u, x, hi_next, names) -> str:
     if hi_next >= rows.xmax[i + 1] * (1 - 1e-9):
         return "velocity (maximum-velocity curve)"
-    lo, _, j_lo, _ = _u_bounds(rows, i, x, delta)
+    lo, _, j_lo, _ = stages.u_bounds(i, x)
     if j_lo >= 0 and abs(u - lo) <= 1e-9 * max(1.0, abs(lo)):
         return rows.label(j_lo, names, False)
     return "deceleration (reachable set)"

@@ -16,7 +16,7 @@ from enum import Enum
 import numpy as np
 
 from trajc.errors import Span
-from trajc.piecewise import derivative, horner
+from trajc.piecewise import derivative
 from trajc.plan import Limits
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
@@ -228,14 +228,11 @@ def left_limits(traj: Trajectory) -> tuple[np.ndarray, tuple[np.ndarray, ...], n
         empty = np.zeros((0, curve.n_joints))
         return np.zeros(0), (empty, empty, empty), np.zeros(0, dtype=int)
     inner = curve.breaks[1:-1]
-    tau = curve.durations[:-1]
-    coeffs = curve.coeffs[:-1]
-    qdd = horner(derivative(coeffs, 2), tau)
+    ends = [curve.at_ends(order)[:-1] for order in range(3)]
     right = curve.sample(inner, 2)
-    steps = np.any(np.abs(qdd - right) > 1e-12 * (1 + np.abs(right)), axis=1)
+    steps = np.any(np.abs(ends[2] - right) > 1e-12 * (1 + np.abs(right)), axis=1)
     k = np.nonzero(steps)[0]
-    states = tuple(horner(derivative(coeffs[k], order), tau[k]) for order in range(3))
-    return inner[k], states, _owner(traj, curve.breaks[k])
+    return inner[k], tuple(e[k] for e in ends), _owner(traj, curve.breaks[k])
 
 
 def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
@@ -335,9 +332,7 @@ def _steps(
     inner = curve.breaks[1:-1]
     if not len(inner) or not np.any(checked):
         return []
-    tau = np.diff(curve.breaks)[:-1]
-    d = derivative(curve.coeffs[:-1], order)
-    left = np.einsum("mjk,mk->mj", d, tau[:, None] ** np.arange(d.shape[2]))
+    left = curve.at_ends(order)[:-1]
     right = curve.sample(inner, order)
     step = np.abs(right - left)
     scale = 1e-9 * (1 + np.maximum(np.abs(left), np.abs(right)))
