@@ -287,6 +287,58 @@ def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
     assert checked > 100
 
 
+def random_path(seed: int, vias: int) -> timeopt.ChordPath:
+    rng = np.random.default_rng(seed)
+    return timeopt.chord_path(rng.uniform(-2.0, 2.0, (vias + 2, 4)))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_step_peaks_in_the_path_variable_are_the_extremes_of_the_lowered_pieces(seed):
+    """`timeopt.peaks` (closed form in s) against the roots of the degree-6 pieces in t."""
+    from trajc.validate import piece_extremes
+
+    path = random_path(seed, 3)
+    v, a = np.array([1.0, 2.0, 1.5, 0.7]), np.array([3.0, 5.0, 2.0, 4.0])
+    profile = timeopt.solve(path, v, a, ("a", "b", "c", "d"), grid_points=200)
+    peak_v, peak_a = timeopt.peaks(path, profile)
+    curve = timeopt.lower(path, profile, 0.0)
+    for order, peak in ((1, peak_v), (2, peak_a)):
+        ext = piece_extremes(curve.coeffs, curve.durations, order)
+        want = np.maximum(np.abs(ext.lo), np.abs(ext.hi))
+        assert peak.shape == want.shape
+        np.testing.assert_allclose(peak, want, rtol=1e-9, atol=1e-12 * want.max())
+    # the grid profile overshoots between grid points (what `plan` then removes): found
+    assert (peak_v / v).max() > 1 + 1e-6 or (peak_a / a).max() > 1 + 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_pruned_stage_lines_give_the_exact_reachable_intervals(seed):
+    """The backward pass keeps per step only lines that can bind: every interval equals
+    the elimination over all of the step's lines (the vertex LP of the test above)."""
+    path = random_path(seed, 2)
+    s = timeopt.grid(path, 150)
+    rows = timeopt.constraints(
+        path, s, np.full((len(s), 4), 1.3), np.tile([3.0, 5.0, 2.0, 4.0], (len(s), 1))
+    )
+    delta = np.diff(s)
+    stages = timeopt._Stages(rows, delta)
+    assert sum(len(f) for f in stages._f) < 0.5 * stages.alpha.size  # most lines pruned
+    rng = np.random.default_rng(seed)
+    for i in range(0, len(delta), 3):
+        top = float(rows.xmax[i + 1])
+        nxt_lo = float(rng.uniform(0.0, 0.3)) * top
+        nxt_hi = nxt_lo + float(rng.uniform(0.0, 0.7)) * top
+        got = stages.interval(i, nxt_lo, nxt_hi)
+        step = [m[i] for m in timeopt._steps(rows, delta)]
+        want = vertex_lp(*step, rows.xmax[i], delta[i], nxt_lo, nxt_hi)
+        if want is None:
+            assert got is None or got[1] - got[0] < 1e-9
+            continue
+        assert got is not None
+        assert got[0] == pytest.approx(max(want[0], 0.0), abs=1e-9 * top)
+        assert got[1] == pytest.approx(want[1], abs=1e-9 * top)
+
+
 # --- time-optimal Cartesian segments: the Cartesian path mapped through IK ---
 
 

@@ -974,8 +974,6 @@ def _verified_profile(
     that starts or ends moving (path `speeds` ṡ) cannot be stretched without changing them:
     there the limits are shrunk uniformly and solved again instead, until they hold.
     Returns the profile and the largest limit shrink applied (1 = none)."""
-    from trajc.validate import piece_extremes
-
     points = timeopt.grid(path)
     n = len(limits.velocity)
     v = np.tile(limits.velocity, (len(points), 1))
@@ -986,14 +984,11 @@ def _verified_profile(
     for attempt in range(8 if moving else 4):
         effort = None if base is None else replace(base, limit=f)
         profile = timeopt.solve(path, v, a, names, effort=effort, speeds=speeds)
-        curve = timeopt.lower(path, profile, 0.0)
-        ratios = []
-        for order, limit in ((1, limits.velocity), (2, limits.acceleration)):
-            ext = piece_extremes(curve.coeffs, curve.durations, order)
-            ratios.append(np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / limit)  # (pieces, n)
-        rv, ra = ratios
+        peak_v, peak_a = timeopt.peaks(path, profile)  # (steps, n)
+        rv, ra = peak_v / limits.velocity, peak_a / limits.acceleration
         rt = np.zeros_like(rv)
         if model is not None:
+            curve = timeopt.lower(path, profile, 0.0)
             rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
         worst = max(rv.max(), ra.max(), rt.max())
         if worst <= 1 + (1e-9 if moving else _SETTLE):
@@ -1007,11 +1002,11 @@ def _verified_profile(
         first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
         last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)
         shrink = [np.ones((len(points), n)) for _ in range(3)]
-        over = (rv > 1).any(axis=1) | (ra > 1).any(axis=1) | (rt > 1).any(axis=1)
-        for k in np.nonzero(over)[0]:
-            span = slice(first[k], last[k] + 1)
+        over = np.nonzero((rv > 1).any(axis=1) | (ra > 1).any(axis=1) | (rt > 1).any(axis=1))[0]
+        # a step spans grid points first..last (one or two: splits lie inside grid steps)
+        for end in (first[over], last[over]):
             for sh, r in zip(shrink, (rv, ra, rt)):
-                sh[span] = np.maximum(sh[span], r[k])
+                np.maximum.at(sh, end, r[over])
         v, a, f = v / shrink[0], a / shrink[1], f / shrink[2]
     else:
         if moving:

@@ -212,7 +212,11 @@ class _Stages:
     some u exists at x iff every lower line is below every upper one, a half-line in x per
     pair. The pairs among a step's own rows do not depend on the pass, so their x-interval
     is computed for all steps at once; per step only the pairs with the two lines of the
-    reachable set at the next point, u ∈ [(lo' − x)/2δ, (hi' − x)/2δ], remain."""
+    reachable set at the next point, u ∈ [(lo' − x)/2δ, (hi' − x)/2δ], remain.
+
+    The passes are sequential (each step needs the next or previous one's answer), so they
+    run over plain Python floats: a step's handful of lines costs less so than as numpy
+    calls, whose fixed cost per call dominates arrays of this size."""
 
     def __init__(self, rows: Rows, delta: np.ndarray) -> None:
         m = len(delta)
@@ -245,19 +249,68 @@ class _Stages:
             xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2)))
             xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2)))
         self.xlo, self.xhi, self.delta = xlo, xhi, delta
+        self.rows_, self._w = rows, (1.0 / (2 * delta)).tolist()
+        self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
+        # Per step, the lines that can bind in the backward pass, with c = β + w (w = 1/2δ):
+        # where c > 0, x ≤ (hi'·w − α)/c from each lower line and x ≥ (lo'·w − γ)/c from
+        # each upper one, both increasing in the next point's bounds, which lie in
+        # [0, xmax'] — lines that cannot reach the envelope there are dropped.
+        w = 1.0 / (2 * delta[:, None])
+        c = self.beta + w
+        top = np.maximum(rows.xmax[1:], 0.0)[:, None] * (1 + 1e-9)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            pos = c > 0
+            f0 = np.where(pos, -self.alpha / c, np.inf)
+            f1 = np.where(pos, (top * w - self.alpha) / c, np.inf)
+            g0 = np.where(pos, -self.gamma / c, -np.inf)
+            g1 = np.where(pos, (top * w - self.gamma) / c, -np.inf)
+            f_in = _may_bind(f0, f1, True, xhi)
+            g_in = _may_bind(g0, g1, False, xlo)
+        # the rest (c ≤ 0: q'' large against q' over a step) need both bounds, rarely
+        other = (c <= 0) & (np.isfinite(self.alpha) | np.isfinite(self.gamma))
+        self._f = _per_step(f_in, self.alpha, c)
+        self._g = _per_step(g_in, self.gamma, c)
+        self._other = _per_step(other, self.alpha, self.gamma, c)
+        self._upper = self._lower = None
+
+    def forward_lines(self, hi: np.ndarray) -> None:
+        """Keep per step only the lines that can bound u for x in [0, the reachable set's
+        upper bound at the step's ends] (what the forward pass visits)."""
+        m = len(self.delta)
+        top = np.maximum(hi[:-1], hi[1:]) * (1 + 1e-9) + 1e-300
+        x1 = top[:, None]
+        with np.errstate(invalid="ignore"):
+            up = _may_bind(self.gamma, self.gamma + self.eta * x1, True)
+            down = _may_bind(self.alpha, self.alpha + self.beta * x1, False)
+        cols = np.broadcast_to(np.arange(self.alpha.shape[1]) % self.rows, self.alpha.shape)
+        self._upper = _per_step(up, self.gamma, self.eta, cols)
+        self._lower = _per_step(down, self.alpha, self.beta, cols)
+        self._top = top.tolist()
+        assert len(self._top) == m
 
     def u_bounds(self, i: int, x: float) -> tuple[float, float, int, int]:
         """Interval of s̈ a step from grid point i allows at path speed² x (at both its
         ends), and the rows (of `Rows`) that bind each end (−1: none)."""
-        low = self.alpha[i] + self.beta[i] * x
-        high = self.gamma[i] + self.eta[i] * x
-        jl, jh = int(np.argmax(low)), int(np.argmin(high))
-        return (
-            float(low[jl]),
-            float(high[jh]),
-            jl % self.rows if np.isfinite(low[jl]) else -1,
-            jh % self.rows if np.isfinite(high[jh]) else -1,
-        )
+        if self._upper is None or x > self._top[i]:
+            low = self.alpha[i] + self.beta[i] * x
+            high = self.gamma[i] + self.eta[i] * x
+            jl, jh = int(np.argmax(low)), int(np.argmin(high))
+            return (
+                float(low[jl]),
+                float(high[jh]),
+                jl % self.rows if np.isfinite(low[jl]) else -1,
+                jh % self.rows if np.isfinite(high[jh]) else -1,
+            )
+        low, high, jl, jh = -math.inf, math.inf, -1, -1
+        for al, be, j in self._lower[i]:
+            v = al + be * x
+            if v > low:
+                low, jl = v, j
+        for ga, et, j in self._upper[i]:
+            v = ga + et * x
+            if v < high:
+                high, jh = v, j
+        return low, high, jl, jh
 
     @staticmethod
     def _pairs(alpha, beta, gamma, eta):
@@ -271,16 +324,70 @@ class _Stages:
 
     def interval(self, i: int, nxt_lo: float, nxt_hi: float) -> tuple[float, float] | None:
         """The x at grid point i from which some admissible u reaches [nxt_lo, nxt_hi]."""
-        w = 1.0 / (2 * self.delta[i])
-        alpha, beta, gamma, eta = self.alpha[i], self.beta[i], self.gamma[i], self.eta[i]
-        xlo, xhi = self.xlo[i], self.xhi[i]
-        # lower lines below u ≤ (hi' − x)·w, and (lo' − x)·w below the upper lines
-        for c, r in ((beta + w, nxt_hi * w - alpha), (-w - eta, gamma - nxt_lo * w)):
-            lo_, hi_ = self._pairs(np.zeros(1), c, r, np.zeros(1))
-            xlo, xhi = max(xlo, float(lo_.max())), min(xhi, float(hi_.min()))
+        w = self._w[i]
+        xlo, xhi = self._xlo[i], self._xhi[i]
+        top, bottom = nxt_hi * w, nxt_lo * w
+        # lower lines below u ≤ (hi' − x)·w: (β + w)·x ≤ hi'·w − α; and (lo' − x)·w below
+        # the upper lines: −(β + w)·x ≤ γ − lo'·w (a row's two lines are parallel, β = η)
+        for al, c in self._f[i]:
+            bound = (top - al) / c
+            if bound < xhi:
+                xhi = bound
+        for ga, c in self._g[i]:
+            bound = (bottom - ga) / c
+            if bound > xlo:
+                xlo = bound
+        for al, ga, c in self._other[i]:
+            if c < 0:
+                bound = (top - al) / c
+                if bound > xlo:
+                    xlo = bound
+                bound = (bottom - ga) / c
+                if bound < xhi:
+                    xhi = bound
+            elif top < al or ga < bottom:  # parallel lines apart
+                xhi = -math.inf
         if xlo > xhi + 1e-9 * max(1.0, abs(xhi)):
             return None
         return xlo, max(xlo, xhi)
+
+
+def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | None = None):
+    """Which of each step's lines (values v0, v1 (m, C) at the two ends of an interval, ±∞
+    where absent) can be part of their lower (`lowest`) or upper envelope there, and below
+    (above) `cap` (m,) somewhere: the envelope lies below the lower envelope of the two lines
+    lowest at either end (one line where the same is lowest at both); a line above that at
+    both ends and at the pair's crossing, or beyond the cap at both ends, never binds."""
+    if not lowest:
+        v0, v1 = -v0, -v1
+        cap = None if cap is None else -cap
+    idx = np.arange(len(v0))
+    a, b = np.argmin(v0, axis=1), np.argmin(v1, axis=1)
+    a0, a1, b0, b1 = v0[idx, a], v1[idx, a], v0[idx, b], v1[idx, b]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cross = (b0 - a0) + (a1 - b1)  # ≥ 0: a is lowest at the start, b at the end
+        t = np.where((cross > 0) & np.isfinite(cross), (b0 - a0) / cross, 0.0)[:, None]
+        at_cross = v0 + t * (v1 - v0)  # every line where a and b cross
+        pair = np.minimum(at_cross[idx, a], at_cross[idx, b])[:, None]
+        slack = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
+        below = (v0 <= v0.min(axis=1, keepdims=True) + slack) | (
+            v1 <= v1.min(axis=1, keepdims=True) + slack
+        )
+        below |= at_cross <= pair + slack
+        if cap is not None:
+            below &= np.minimum(v0, v1) <= cap[:, None] + slack
+    present = np.isfinite(v0)
+    # a line that leaves every bound within the interval (no finite end there) is not pruned
+    unbounded = (present & ~np.isfinite(v1)).any(axis=1, keepdims=True)
+    return present & (below | unbounded)
+
+
+def _per_step(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
+    """For each step (row of mask), the tuples of `values` at its masked columns."""
+    step, col = np.nonzero(mask)
+    flat = list(zip(*(np.broadcast_to(v, mask.shape)[step, col].tolist() for v in values)))
+    ends = np.searchsorted(step, np.arange(len(mask) + 1)).tolist()
+    return [flat[ends[i] : ends[i + 1]] for i in range(len(mask))]
 
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
@@ -340,23 +447,23 @@ def solve(
     m = len(s) - 1
     delta = np.diff(s)
     x_start, x_end = speeds[0] ** 2, speeds[1] ** 2
-    lo, hi = np.zeros(m + 1), np.zeros(m + 1)
     stages = _Stages(rows, delta)
-    for i in range(m, -1, -1):  # backward: from where can the end be reached
-        if i == m:  # the end speed: the limits must admit some s̈ there
-            u_lo, u_hi, _, _ = _u_bounds(rows, i, x_end)
-            if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[i] < x_end * (1 - 1e-12):
-                if x_end > 0:
-                    raise ToppInfeasible(
-                        float(s[i]), 0, f"the end speed ṡ = {speeds[1]:.6g} exceeds the limits"
-                    )
-                raise _infeasible(rows, i, float(s[i]), names)
-            lo[i] = hi[i] = x_end
-            continue
-        interval = stages.interval(i, lo[i + 1], hi[i + 1])
-        if interval is None:
+    # the sequential passes run over Python floats (see _Stages)
+    lo, hi = [0.0] * (m + 1), [0.0] * (m + 1)
+    u_lo, u_hi, _, _ = _u_bounds(rows, m, x_end)  # the end speed: some s̈ must be admissible
+    if u_lo > u_hi + 1e-9 * max(1.0, abs(u_hi)) or xmax[m] < x_end * (1 - 1e-12):
+        if x_end > 0:
+            raise ToppInfeasible(
+                float(s[m]), 0, f"the end speed ṡ = {speeds[1]:.6g} exceeds the limits"
+            )
+        raise _infeasible(rows, m, float(s[m]), names)
+    lo[m] = hi[m] = x_end
+    interval = stages.interval
+    for i in range(m - 1, -1, -1):  # backward: from where can the end be reached
+        found = interval(i, lo[i + 1], hi[i + 1])
+        if found is None:
             raise _infeasible(rows, i, float(s[i]), names)
-        lo[i], hi[i] = interval
+        lo[i], hi[i] = found
     if not lo[0] * (1 - 1e-9) <= x_start <= hi[0] * (1 + 1e-9) + 1e-15:
         raise ToppInfeasible(
             float(s[0]),
@@ -365,54 +472,60 @@ def solve(
             f"limits (the start speed must lie in {math.sqrt(lo[0]):.6g}–{math.sqrt(hi[0]):.6g})",
         )
     # forward: accelerate as hard as the limits and the reachable set allow
-    s_out, x_out, u_out, labels = [s[0]], [x_start], [], []
+    stages.forward_lines(np.array(hi))
+    pushes = [rows.label(j, names, True) for j in range(len(rows.kinds))]
+    on_mvc = "velocity (maximum-velocity curve)"
+    grid_s, steps, top = s.tolist(), delta.tolist(), xmax.tolist()
+    s_out, x_out, u_out, labels = [grid_s[0]], [x_start], [], []
     x = x_start
+    u_bounds = stages.u_bounds
     for i in range(m):
-        u_lo, u_hi, _, j_hi = stages.u_bounds(i, x)
-        pushing = rows.label(j_hi, names, True) if j_hi >= 0 else "none"
-        cap = (hi[i + 1] - x) / (2 * delta[i])
+        u_lo, u_hi, _, j_hi = u_bounds(i, x)
+        pushing = pushes[j_hi] if j_hi >= 0 else "none"
+        step, nxt = steps[i], hi[i + 1]
+        cap = (nxt - x) / (2 * step)
         if u_hi <= cap:
             u, label = u_hi, pushing
         else:
             # the forward line meets the boundary inside the step: split there, exactly
-            slope = (hi[i + 1] - hi[i]) / delta[i]
+            slope = (nxt - hi[i]) / step
             denom = 2 * u_hi - slope
             sigma = (hi[i] - x) / denom if denom > 0 else -1.0
-            inside = 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6) and math.isfinite(u_hi)
+            inside = 1e-6 * step < sigma < step * (1 - 1e-6) and math.isfinite(u_hi)
             if inside:  # the boundary is not linear between grid points: the braking onto
                 # it after the split must itself be admissible, or the step is not split
-                after = (hi[i + 1] - x - 2 * u_hi * sigma) / (2 * (delta[i] - sigma))
+                after = (nxt - x - 2 * u_hi * sigma) / (2 * (step - sigma))
                 inside = not math.isfinite(u_lo) or after >= u_lo
             if inside:
                 x_mid = x + 2 * u_hi * sigma
-                s_out.append(s[i] + sigma)
+                s_out.append(grid_s[i] + sigma)
                 x_out.append(x_mid)
                 u_out.append(u_hi)
                 labels.append(pushing)
-                x, rest = x_mid, delta[i] - sigma
-                u = (hi[i + 1] - x) / (2 * rest)
+                x, rest = x_mid, step - sigma
+                u = (nxt - x) / (2 * rest)
             else:
                 # or it runs on (at most along the maximum-velocity curve) and brakes as hard
                 # as the limits allow onto the boundary: split where the braking starts
-                u1 = min(u_hi, max(0.0, (xmax[i + 1] - x) / (2 * delta[i])))
+                u1 = min(u_hi, max(0.0, (top[i + 1] - x) / (2 * step)))
                 u2 = u_lo
                 sigma = -1.0
                 if math.isfinite(u2) and u1 > u2:
-                    sigma = (hi[i + 1] - x - 2 * u2 * delta[i]) / (2 * (u1 - u2))
-                if 1e-6 * delta[i] < sigma < delta[i] * (1 - 1e-6):
+                    sigma = (nxt - x - 2 * u2 * step) / (2 * (u1 - u2))
+                if 1e-6 * step < sigma < step * (1 - 1e-6):
                     x_mid = x + 2 * u1 * sigma
-                    s_out.append(s[i] + sigma)
+                    s_out.append(grid_s[i] + sigma)
                     x_out.append(x_mid)
                     u_out.append(u1)
-                    labels.append("velocity (maximum-velocity curve)" if u1 < u_hi else pushing)
+                    labels.append(on_mvc if u1 < u_hi else pushing)
                     x = x_mid
-                    u = (hi[i + 1] - x) / (2 * (delta[i] - sigma))
+                    u = (nxt - x) / (2 * (step - sigma))
                 else:
                     u = cap
-            label = _boundary_label(rows, stages, i, u, x, hi[i + 1], names)
+            label = _boundary_label(rows, stages, i, u, x, nxt, names)
         u = max(u, u_lo) if math.isfinite(u_lo) else u
-        x_next = max(x + 2 * u * (s[i + 1] - s_out[-1]), 0.0)
-        s_out.append(s[i + 1])
+        x_next = max(x + 2 * u * (grid_s[i + 1] - s_out[-1]), 0.0)
+        s_out.append(grid_s[i + 1])
         x_out.append(x_next)
         u_out.append(u)
         labels.append(label)
@@ -437,14 +550,63 @@ def _boundary_label(rows: Rows, stages: _Stages, i: int, u, x, hi_next, names) -
     return "deceleration (reachable set)"
 
 
-def lower(path: ChordPath, profile: Profile, t0: float) -> Piecewise:
-    """q(s(t)) as degree-6 pieces per step, absolute time from t0."""
-    s0, speeds, u = profile.s[:-1], np.sqrt(profile.x[:-1]), profile.u
-    piece = np.clip(
+def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
+    """The exact largest |q̇| and |q̈| of every joint on every step of the profile, (steps, n),
+    in closed form in the path variable: on a step, x = ṡ² is linear in s and the spline
+    q(s) cubic, so q̈ = q'·s̈ + q''·x is a quadratic in s (its extremes: the ends and the
+    vertex), and |q̇| = |q'|·√x peaks where q̈ = 0 (the roots of that quadratic). The same
+    numbers as the extremes of the lowered degree-6 pieces in time, without their roots."""
+    s0, x0, u = profile.s[:-1], profile.x[:-1], profile.u
+    curve = path.curve
+    piece = _pieces(path, s0)
+    sg = (s0 - curve.breaks[piece])[:, None]
+    h = np.diff(profile.s)[:, None, None]
+    c = curve.coeffs[piece]  # (k, n, 4) ascending in the piece's variable
+    c1, c2, c3 = c[:, :, 1], c[:, :, 2], c[:, :, 3]
+    uu, xx = u[:, None], x0[:, None]
+    d1 = c1 + 2 * c2 * sg + 3 * c3 * sg**2  # q' at the step's start
+    e = c2 + 3 * c3 * sg  # q''/2 there
+    # q̈(τ) = a0 + a1·τ + a2·τ², τ ∈ [0, h] from the step's start
+    a0, a1, a2 = uu * d1 + 2 * e * xx, 6 * (e * uu + c3 * xx), 15 * c3 * uu
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # its roots (cancellation-free), or the one root where it is linear, and its vertex
+        root = -0.5 * (a1 + np.copysign(np.sqrt(a1 * a1 - 4 * a2 * a0), a1))
+        square = a2 != 0
+        tau = np.stack(
+            [
+                np.zeros_like(a0),
+                np.broadcast_to(h[..., 0], a0.shape),
+                np.where(square, root / a2, -a0 / a1),
+                np.where(square, a0 / root, np.nan),
+                np.where(square, -a1 / (2 * a2), np.nan),
+            ],
+            axis=-1,
+        )
+    inside = np.isfinite(tau) & (tau >= 0) & (tau <= h)
+    tau = np.where(inside, tau, 0.0)
+    q2 = a0[..., None] + tau * (a1[..., None] + tau * a2[..., None])
+    q1 = (d1[..., None] + tau * (2 * e[..., None] + 3 * c3[..., None] * tau)) * np.sqrt(
+        np.maximum(xx[..., None] + 2 * uu[..., None] * tau, 0.0)
+    )
+    return (
+        np.where(inside[..., :4], np.abs(q1[..., :4]), 0.0).max(axis=-1),
+        np.where(inside[..., [0, 1, 4]], np.abs(q2[..., [0, 1, 4]]), 0.0).max(axis=-1),
+    )
+
+
+def _pieces(path: ChordPath, s0: np.ndarray) -> np.ndarray:
+    """The spline piece each step starting at s0 lies in (steps never straddle a knot)."""
+    return np.clip(
         np.searchsorted(path.curve.breaks, s0 + 1e-12 * path.length, side="right") - 1,
         0,
         len(path.curve.breaks) - 2,
     )
+
+
+def lower(path: ChordPath, profile: Profile, t0: float) -> Piecewise:
+    """q(s(t)) as degree-6 pieces per step, absolute time from t0."""
+    s0, speeds, u = profile.s[:-1], np.sqrt(profile.x[:-1]), profile.u
+    piece = _pieces(path, s0)
     alpha = s0 - path.curve.breaks[piece]
     p1 = np.stack([alpha, speeds, u / 2], axis=1)  # w(τ) = α + ṡτ + s̈τ²/2 (spline variable)
     powers = [np.zeros((len(u), 7)), np.zeros((len(u), 7))]
