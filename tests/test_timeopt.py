@@ -322,7 +322,8 @@ def test_pruned_stage_lines_give_the_exact_reachable_intervals(seed):
     )
     delta = np.diff(s)
     stages = timeopt._Stages(rows, delta)
-    assert sum(len(f) for f in stages._f) < 0.5 * stages.alpha.size  # most lines pruned
+    kept = sum(len(f) + len(g) for f, g in zip(stages._lower, stages._upper))
+    assert kept < 0.5 * stages.alpha.size  # most lines pruned
     rng = np.random.default_rng(seed)
     for i in range(0, len(delta), 3):
         top = float(rows.xmax[i + 1])

@@ -929,6 +929,7 @@ _TORQUE_AIM = 1 - 1e-7
 #: an overshoot between grid points this small is removed by stretching time (costing at
 #: most this fraction of the duration) rather than by another solve
 _SETTLE = 2e-4
+_PASSES = 4
 
 
 def _effort(path: timeopt.ChordPath, s: np.ndarray, model, limit: np.ndarray) -> timeopt.Effort:
@@ -981,7 +982,7 @@ def _verified_profile(
     f = np.tile(limits.effort * _TORQUE_AIM, (len(points), 1))
     base = _effort(path, points, model, f) if model is not None else None
     moving = any(x > 0 for x in speeds)
-    for attempt in range(8 if moving else 4):
+    for attempt in range(8 if moving else _PASSES):
         effort = None if base is None else replace(base, limit=f)
         profile = timeopt.solve(path, v, a, names, effort=effort, speeds=speeds)
         peak_v, peak_a = timeopt.peaks(path, profile)  # (steps, n)

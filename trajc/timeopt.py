@@ -207,23 +207,26 @@ def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
 
 
 class _Stages:
-    """The backward pass's 2-variable LPs, by eliminating u (Fourier–Motzkin): each step's
-    rows (`_steps`) bound u between lines in x, lower ones α + β·x and upper ones γ + η·x;
-    some u exists at x iff every lower line is below every upper one, a half-line in x per
-    pair. The pairs among a step's own rows do not depend on the pass, so their x-interval
-    is computed for all steps at once; per step only the pairs with the two lines of the
-    reachable set at the next point, u ∈ [(lo' − x)/2δ, (hi' − x)/2δ], remain.
+    """The passes' 2-variable LPs, by eliminating u (Fourier–Motzkin): each step's rows
+    (`_steps`) bound u between lines in x, lower ones α + β·x and upper ones γ + η·x (a
+    row's two lines are parallel: β = η); some u exists at x iff every lower line is below
+    every upper one. The pairs among a step's own lines do not depend on the pass, so their
+    x-interval is computed for all steps at once; per step only the pairs with the two
+    lines of the reachable set at the next point, u ∈ [(lo' − x)/2δ, (hi' − x)/2δ], remain.
 
-    The passes are sequential (each step needs the next or previous one's answer), so they
-    run over plain Python floats: a step's handful of lines costs less so than as numpy
-    calls, whose fixed cost per call dominates arrays of this size."""
+    Every use looks at x in [0, X] with X the step's bound before the passes (the
+    maximum-velocity curve and the rows free of u), so each step keeps only the lines that
+    can reach their envelope there (`_may_bind`): one or two of the 2R lines, typically.
+    The passes are sequential (each step needs its neighbour's answer) and run over plain
+    Python floats: for a step's few lines that costs a fraction of numpy's per-call time."""
 
     def __init__(self, rows: Rows, delta: np.ndarray) -> None:
         m = len(delta)
         a, b, lo, hi = _steps(rows, delta)
-        self.rows = len(rows.kinds)
-        free = _singular(a, b) & np.isfinite(lo)
-        live = ~_singular(a, b) & np.isfinite(lo) & np.isfinite(hi)
+        self.rows, self.delta = len(rows.kinds), delta
+        singular = _singular(a, b)
+        free = singular & np.isfinite(lo)
+        live = ~singular & np.isfinite(lo) & np.isfinite(hi)
         safe = np.where(live, a, 1.0)
         pos = a > 0
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -238,60 +241,33 @@ class _Stages:
         xhi = np.where(free, up, np.inf).min(axis=1)
         xhi = np.where(gap.any(axis=1), -np.inf, np.minimum(xhi, rows.xmax[:m]))
         xlo = np.maximum(np.where(free, down, -np.inf).max(axis=1), 0.0)
-        for chunk in range(0, m, 128):  # the pairs among a step's own lines, all steps
-            part = slice(chunk, chunk + 128)
-            lo_, hi_ = self._pairs(
-                self.alpha[part, :, None],
-                self.beta[part, :, None],
-                self.gamma[part, None, :],
-                self.eta[part, None, :],
-            )
-            xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2)))
-            xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2)))
-        self.xlo, self.xhi, self.delta = xlo, xhi, delta
-        self.rows_, self._w = rows, (1.0 / (2 * delta)).tolist()
-        self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
-        # Per step, the lines that can bind in the backward pass, with c = β + w (w = 1/2δ):
-        # where c > 0, x ≤ (hi'·w − α)/c from each lower line and x ≥ (lo'·w − γ)/c from
-        # each upper one, both increasing in the next point's bounds, which lie in
-        # [0, xmax'] — lines that cannot reach the envelope there are dropped.
-        w = 1.0 / (2 * delta[:, None])
-        c = self.beta + w
-        top = np.maximum(rows.xmax[1:], 0.0)[:, None] * (1 + 1e-9)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            pos = c > 0
-            f0 = np.where(pos, -self.alpha / c, np.inf)
-            f1 = np.where(pos, (top * w - self.alpha) / c, np.inf)
-            g0 = np.where(pos, -self.gamma / c, -np.inf)
-            g1 = np.where(pos, (top * w - self.gamma) / c, -np.inf)
-            f_in = _may_bind(f0, f1, True, xhi)
-            g_in = _may_bind(g0, g1, False, xlo)
-        # the rest (c ≤ 0: q'' large against q' over a step) need both bounds, rarely
-        other = (c <= 0) & (np.isfinite(self.alpha) | np.isfinite(self.gamma))
-        self._f = _per_step(f_in, self.alpha, c)
-        self._g = _per_step(g_in, self.gamma, c)
-        self._other = _per_step(other, self.alpha, self.gamma, c)
-        self._upper = self._lower = None
-
-    def forward_lines(self, hi: np.ndarray) -> None:
-        """Keep per step only the lines that can bound u for x in [0, the reachable set's
-        upper bound at the step's ends] (what the forward pass visits)."""
-        m = len(self.delta)
-        top = np.maximum(hi[:-1], hi[1:]) * (1 + 1e-9) + 1e-300
-        x1 = top[:, None]
+        span = np.maximum(xhi, 0.0)[:, None] * (1 + 1e-9)
         with np.errstate(invalid="ignore"):
-            up = _may_bind(self.gamma, self.gamma + self.eta * x1, True)
-            down = _may_bind(self.alpha, self.alpha + self.beta * x1, False)
+            lower = _may_bind(self.alpha, self.alpha + self.beta * span, False)
+            upper = _may_bind(self.gamma, self.gamma + self.eta * span, True)
+        # the pairs among a step's own (kept) lines, all steps at once
+        pl, pu = _gather(lower, self.alpha, self.beta), _gather(upper, self.gamma, self.eta)
+        for chunk in range(0, m, 256):
+            part = slice(chunk, chunk + 256)
+            lo_, hi_ = self._pairs(
+                pl[0][part, :, None],
+                pl[1][part, :, None],
+                pu[0][part, None, :],
+                pu[1][part, None, :],
+            )
+            xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2), initial=-np.inf))
+            xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2), initial=np.inf))
+        self.xlo, self.xhi, self._span = xlo, xhi, span[:, 0].tolist()
+        self._w = (1.0 / (2 * delta)).tolist()
+        self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
         cols = np.broadcast_to(np.arange(self.alpha.shape[1]) % self.rows, self.alpha.shape)
-        self._upper = _per_step(up, self.gamma, self.eta, cols)
-        self._lower = _per_step(down, self.alpha, self.beta, cols)
-        self._top = top.tolist()
-        assert len(self._top) == m
+        self._lower = _per_step(lower, self.alpha, self.beta, cols)
+        self._upper = _per_step(upper, self.gamma, self.eta, cols)
 
     def u_bounds(self, i: int, x: float) -> tuple[float, float, int, int]:
         """Interval of s̈ a step from grid point i allows at path speed² x (at both its
         ends), and the rows (of `Rows`) that bind each end (−1: none)."""
-        if self._upper is None or x > self._top[i]:
+        if not 0.0 <= x <= self._span[i]:  # outside the kept lines' range: all of them
             low = self.alpha[i] + self.beta[i] * x
             high = self.gamma[i] + self.eta[i] * x
             jl, jh = int(np.argmax(low)), int(np.argmin(high))
@@ -327,25 +303,31 @@ class _Stages:
         w = self._w[i]
         xlo, xhi = self._xlo[i], self._xhi[i]
         top, bottom = nxt_hi * w, nxt_lo * w
-        # lower lines below u ≤ (hi' − x)·w: (β + w)·x ≤ hi'·w − α; and (lo' − x)·w below
-        # the upper lines: −(β + w)·x ≤ γ − lo'·w (a row's two lines are parallel, β = η)
-        for al, c in self._f[i]:
-            bound = (top - al) / c
-            if bound < xhi:
-                xhi = bound
-        for ga, c in self._g[i]:
-            bound = (bottom - ga) / c
-            if bound > xlo:
-                xlo = bound
-        for al, ga, c in self._other[i]:
-            if c < 0:
+        # lower lines below u ≤ (hi' − x)·w: (β + w)·x ≤ hi'·w − α
+        for al, be, _ in self._lower[i]:
+            c = be + w
+            if c > 0:
+                bound = (top - al) / c
+                if bound < xhi:
+                    xhi = bound
+            elif c < 0:
                 bound = (top - al) / c
                 if bound > xlo:
                     xlo = bound
+            elif top < al:  # parallel lines apart
+                xhi = -math.inf
+        # and (lo' − x)·w below the upper lines: −(η + w)·x ≤ γ − lo'·w
+        for ga, et, _ in self._upper[i]:
+            c = et + w
+            if c > 0:
+                bound = (bottom - ga) / c
+                if bound > xlo:
+                    xlo = bound
+            elif c < 0:
                 bound = (bottom - ga) / c
                 if bound < xhi:
                     xhi = bound
-            elif top < al or ga < bottom:  # parallel lines apart
+            elif ga < bottom:
                 xhi = -math.inf
         if xlo > xhi + 1e-9 * max(1.0, abs(xhi)):
             return None
@@ -388,6 +370,15 @@ def _per_step(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
     flat = list(zip(*(np.broadcast_to(v, mask.shape)[step, col].tolist() for v in values)))
     ends = np.searchsorted(step, np.arange(len(mask) + 1)).tolist()
     return [flat[ends[i] : ends[i + 1]] for i in range(len(mask))]
+
+
+def _gather(mask: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
+    """Each step's masked columns of `values` moved to the front, (m, K) for the largest
+    count K, the rest absent (NaN, which no comparison selects)."""
+    k = max(int(mask.sum(axis=1).max(initial=0)), 1)
+    order = np.argsort(~mask, axis=1, kind="stable")[:, :k]
+    kept = np.take_along_axis(mask, order, axis=1)
+    return [np.where(kept, np.take_along_axis(v, order, axis=1), np.nan) for v in values]
 
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
@@ -472,15 +463,25 @@ def solve(
             f"limits (the start speed must lie in {math.sqrt(lo[0]):.6g}–{math.sqrt(hi[0]):.6g})",
         )
     # forward: accelerate as hard as the limits and the reachable set allow
-    stages.forward_lines(np.array(hi))
     pushes = [rows.label(j, names, True) for j in range(len(rows.kinds))]
     on_mvc = "velocity (maximum-velocity curve)"
     grid_s, steps, top = s.tolist(), delta.tolist(), xmax.tolist()
     s_out, x_out, u_out, labels = [grid_s[0]], [x_start], [], []
     x = x_start
-    u_bounds = stages.u_bounds
+    u_bounds, lower, upper, span = stages.u_bounds, stages._lower, stages._upper, stages._span
     for i in range(m):
-        u_lo, u_hi, _, j_hi = u_bounds(i, x)
+        if 0.0 <= x <= span[i]:  # stages.u_bounds, inline: this loop is the hot path
+            u_lo, u_hi, j_hi = -math.inf, math.inf, -1
+            for al, be, _ in lower[i]:
+                bound = al + be * x
+                if bound > u_lo:
+                    u_lo = bound
+            for ga, et, j in upper[i]:
+                bound = ga + et * x
+                if bound < u_hi:
+                    u_hi, j_hi = bound, j
+        else:
+            u_lo, u_hi, _, j_hi = u_bounds(i, x)
         pushing = pushes[j_hi] if j_hi >= 0 else "none"
         step, nxt = steps[i], hi[i + 1]
         cap = (nxt - x) / (2 * step)
