@@ -926,10 +926,14 @@ def _cartesian_joint_path(cart: CartesianRun, context, wp: Waypoint):
 _TORQUE_SAMPLES = 8
 #: the torque limits the solver aims at, inside the URDF's: samples between grid points move
 _TORQUE_AIM = 1 - 1e-7
-#: an overshoot between grid points this small is removed by stretching time (costing at
-#: most this fraction of the duration) rather than by another solve
-_SETTLE = 2e-4
-_PASSES = 4
+#: an overshoot between grid points that a uniform stretch of time by at most 1 + _SETTLE
+#: removes is removed so (costing at most that fraction of the duration) rather than by
+#: another solve (costing as much time again as the first: the first solve's limits
+#: overshoot between grid points nearly everywhere, the second's by a fraction of that)
+_SETTLE = 2.5e-3
+#: with torque limits, the overshoot itself: a stretch by k divides only the inertial part
+#: of the torque by k² (gravity stays), so it removes less than it does of accelerations
+_SETTLE_TORQUE = 2e-4
 
 
 def _effort(path: timeopt.ChordPath, s: np.ndarray, model, limit: np.ndarray) -> timeopt.Effort:
@@ -970,8 +974,8 @@ def _verified_profile(
 ):
     """The optimal profile on the grid, then made to hold between grid points: the exact
     peaks of the lowered curve (velocity, acceleration) and dense torque samples shrink the
-    limits that overshoot at the grid points around them (up to four passes, until the
-    overshoot is below _SETTLE), and what is left is removed by a uniform stretch. A run
+    limits that overshoot at the grid points around them (up to four passes, until a
+    stretch of 1 + _SETTLE at most removes the overshoot), and that stretch follows. A run
     that starts or ends moving (path `speeds` ṡ) cannot be stretched without changing them:
     there the limits are shrunk uniformly and solved again instead, until they hold.
     Returns the profile and the largest limit shrink applied (1 = none)."""
@@ -982,7 +986,7 @@ def _verified_profile(
     f = np.tile(limits.effort * _TORQUE_AIM, (len(points), 1))
     base = _effort(path, points, model, f) if model is not None else None
     moving = any(x > 0 for x in speeds)
-    for attempt in range(8 if moving else _PASSES):
+    for attempt in range(8 if moving else 4):
         effort = None if base is None else replace(base, limit=f)
         profile = timeopt.solve(path, v, a, names, effort=effort, speeds=speeds)
         peak_v, peak_a = timeopt.peaks(path, profile)  # (steps, n)
@@ -992,11 +996,12 @@ def _verified_profile(
             curve = timeopt.lower(path, profile, 0.0)
             rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
         worst = max(rv.max(), ra.max(), rt.max())
-        if worst <= 1 + (1e-9 if moving else _SETTLE):
+        stretch = max(float(rv.max()), float(np.sqrt(ra.max())), float(np.sqrt(rt.max())))
+        settled = worst <= 1 + _SETTLE_TORQUE if model is not None else stretch <= 1 + _SETTLE
+        if worst <= 1 + 1e-9 or (not moving and settled):
             break  # what is left goes by the uniform stretch below
         if attempt >= 3:  # moving ends: shrink every limit by the overshoot, solve again
-            k = max(float(rv.max()), float(np.sqrt(ra.max())), float(np.sqrt(rt.max())))
-            k *= 1 + 1e-6
+            k = stretch * (1 + 1e-6)
             v, a, f = v / k, a / k**2, f / k**2
             continue
         # tighten the limits only where a step overshoots: at the grid points bounding it

@@ -28,6 +28,7 @@ degree 6 per step: the trajectory stays piecewise polynomial and is validated ex
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -245,24 +246,26 @@ class _Stages:
         with np.errstate(invalid="ignore"):
             lower = _may_bind(self.alpha, self.alpha + self.beta * span, False)
             upper = _may_bind(self.gamma, self.gamma + self.eta * span, True)
-        # the pairs among a step's own (kept) lines, all steps at once
-        pl, pu = _gather(lower, self.alpha, self.beta), _gather(upper, self.gamma, self.eta)
-        for chunk in range(0, m, 256):
-            part = slice(chunk, chunk + 256)
+        # the pairs among a step's own (kept) lines, all steps at once, in groups of
+        # steps by how many lines they kept (most keep one or two)
+        al, be = _packed(lower, self.alpha, self.beta)
+        ga, et = _packed(upper, self.gamma, self.eta)
+        kept = np.maximum(lower.sum(axis=1), upper.sum(axis=1))
+        for least, most in ((1, 1), (2, 2), (3, 4), (5, 2 * self.rows)):
+            group = np.nonzero((kept >= least) & (kept <= most))[0]
+            if len(group) == 0:
+                continue
+            lines = [x[group, :most] for x in (al, be, ga, et)]
             lo_, hi_ = self._pairs(
-                pl[0][part, :, None],
-                pl[1][part, :, None],
-                pu[0][part, None, :],
-                pu[1][part, None, :],
+                lines[0][:, :, None], lines[1][:, :, None], lines[2][:, None], lines[3][:, None]
             )
-            xlo[part] = np.maximum(xlo[part], lo_.max(axis=(1, 2), initial=-np.inf))
-            xhi[part] = np.minimum(xhi[part], hi_.min(axis=(1, 2), initial=np.inf))
+            xlo[group] = np.maximum(xlo[group], lo_.max(axis=(1, 2)))
+            xhi[group] = np.minimum(xhi[group], hi_.min(axis=(1, 2)))
         self.xlo, self.xhi, self._span = xlo, xhi, span[:, 0].tolist()
         self._w = (1.0 / (2 * delta)).tolist()
         self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
-        cols = np.broadcast_to(np.arange(self.alpha.shape[1]) % self.rows, self.alpha.shape)
-        self._lower = _per_step(lower, self.alpha, self.beta, cols)
-        self._upper = _per_step(upper, self.gamma, self.eta, cols)
+        self._lower = _per_step(lower, self.rows, self.alpha, self.beta)
+        self._upper = _per_step(upper, self.rows, self.gamma, self.eta)
 
     def u_bounds(self, i: int, x: float) -> tuple[float, float, int, int]:
         """Interval of s̈ a step from grid point i allows at path speed² x (at both its
@@ -329,9 +332,10 @@ class _Stages:
                     xhi = bound
             elif ga < bottom:
                 xhi = -math.inf
-        if xlo > xhi + 1e-9 * max(1.0, abs(xhi)):
+        scale = xhi if xhi > 1.0 else -xhi if xhi < -1.0 else 1.0
+        if xlo > xhi + 1e-9 * scale:
             return None
-        return xlo, max(xlo, xhi)
+        return xlo, (xhi if xhi > xlo else xlo)
 
 
 def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | None = None):
@@ -364,21 +368,28 @@ def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | No
     return present & (below | unbounded)
 
 
-def _per_step(mask: np.ndarray, *values: np.ndarray) -> list[list[tuple]]:
-    """For each step (row of mask), the tuples of `values` at its masked columns."""
+def _per_step(mask: np.ndarray, rows: int, *values: np.ndarray) -> list[list[tuple]]:
+    """For each step (row of mask), the tuples of `values` at its masked columns, each
+    followed by the row of `Rows` the column is (column mod `rows`)."""
     step, col = np.nonzero(mask)
-    flat = list(zip(*(np.broadcast_to(v, mask.shape)[step, col].tolist() for v in values)))
-    ends = np.searchsorted(step, np.arange(len(mask) + 1)).tolist()
-    return [flat[ends[i] : ends[i + 1]] for i in range(len(mask))]
+    flat = list(zip(*(v[step, col].tolist() for v in values), (col % rows).tolist()))
+    ends = np.concatenate([[0], np.cumsum(mask.sum(axis=1))]).tolist()
+    return [flat[a:b] for a, b in itertools.pairwise(ends)]
 
 
-def _gather(mask: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
-    """Each step's masked columns of `values` moved to the front, (m, K) for the largest
-    count K, the rest absent (NaN, which no comparison selects)."""
-    k = max(int(mask.sum(axis=1).max(initial=0)), 1)
-    order = np.argsort(~mask, axis=1, kind="stable")[:, :k]
-    kept = np.take_along_axis(mask, order, axis=1)
-    return [np.where(kept, np.take_along_axis(v, order, axis=1), np.nan) for v in values]
+def _packed(mask: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
+    """Each step's masked columns of `values` moved to the front, in order, (m, K) for the
+    largest count K; the rest absent (NaN, which no comparison selects)."""
+    m, width = mask.shape
+    step, col = np.nonzero(mask)
+    place = (np.cumsum(mask, axis=1) - 1)[step, col]
+    k = max(int(place.max(initial=0)) + 1, width)
+    out = []
+    for v in values:
+        packed = np.full((m, k), np.nan)
+        packed[step, place] = v[step, col]
+        out.append(packed)
+    return out
 
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
@@ -463,10 +474,11 @@ def solve(
             f"limits (the start speed must lie in {math.sqrt(lo[0]):.6g}–{math.sqrt(hi[0]):.6g})",
         )
     # forward: accelerate as hard as the limits and the reachable set allow
-    pushes = [rows.label(j, names, True) for j in range(len(rows.kinds))]
-    on_mvc = "velocity (maximum-velocity curve)"
+    # labels as codes, named after the loop: a row r ≥ 0 pushing, _NONE, _ON_MVC, or
+    # _BOUNDARY for a step onto the reachable set's boundary (named from `boundary`)
+    boundary: list[tuple[int, float, float]] = []
     grid_s, steps, top = s.tolist(), delta.tolist(), xmax.tolist()
-    s_out, x_out, u_out, labels = [grid_s[0]], [x_start], [], []
+    s_out, x_out, labels = [grid_s[0]], [x_start], []
     x = x_start
     u_bounds, lower, upper, span = stages.u_bounds, stages._lower, stages._upper, stages._span
     for i in range(m):
@@ -482,7 +494,7 @@ def solve(
                     u_hi, j_hi = bound, j
         else:
             u_lo, u_hi, _, j_hi = u_bounds(i, x)
-        pushing = pushes[j_hi] if j_hi >= 0 else "none"
+        pushing = j_hi if j_hi >= 0 else _NONE
         step, nxt = steps[i], hi[i + 1]
         cap = (nxt - x) / (2 * step)
         if u_hi <= cap:
@@ -501,7 +513,6 @@ def solve(
                 x_mid = x + 2 * u_hi * sigma
                 s_out.append(grid_s[i] + sigma)
                 x_out.append(x_mid)
-                u_out.append(u_hi)
                 labels.append(pushing)
                 x, rest = x_mid, step - sigma
                 u = (nxt - x) / (2 * rest)
@@ -517,20 +528,21 @@ def solve(
                     x_mid = x + 2 * u1 * sigma
                     s_out.append(grid_s[i] + sigma)
                     x_out.append(x_mid)
-                    u_out.append(u1)
-                    labels.append(on_mvc if u1 < u_hi else pushing)
+                    labels.append(_ON_MVC if u1 < u_hi else pushing)
                     x = x_mid
                     u = (nxt - x) / (2 * (step - sigma))
                 else:
                     u = cap
-            label = _boundary_label(rows, stages, i, u, x, nxt, names)
-        u = max(u, u_lo) if math.isfinite(u_lo) else u
-        x_next = max(x + 2 * u * (grid_s[i + 1] - s_out[-1]), 0.0)
+            boundary.append((i, u, x))
+            label = _BOUNDARY
+        if u < u_lo:
+            u = u_lo
+        x = x + 2 * u * (grid_s[i + 1] - s_out[-1])
+        if x < 0.0:
+            x = 0.0
         s_out.append(grid_s[i + 1])
-        x_out.append(x_next)
-        u_out.append(u)
+        x_out.append(x)
         labels.append(label)
-        x = x_next
     s_arr, x_arr = np.array(s_out), np.array(x_out)
     x_arr[-1] = x_end  # the end speed: the last step lands within rounding of it
     steps = np.diff(s_arr)
@@ -539,16 +551,42 @@ def solve(
     u_arr = np.diff(x_arr) / (2 * steps)
     speeds = np.sqrt(x_arr)
     dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
-    return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), tuple(labels))
+    named = _labels(labels, boundary, rows, stages, np.array(hi), names)
+    return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), named)
 
 
-def _boundary_label(rows: Rows, stages: _Stages, i: int, u, x, hi_next, names) -> str:
-    if hi_next >= rows.xmax[i + 1] * (1 - 1e-9):
-        return "velocity (maximum-velocity curve)"
-    lo, _, j_lo, _ = stages.u_bounds(i, x)
-    if j_lo >= 0 and abs(u - lo) <= 1e-9 * max(1.0, abs(lo)):
-        return rows.label(j_lo, names, False)
-    return "deceleration (reachable set)"
+_NONE, _ON_MVC, _BOUNDARY = -1, -2, -3
+
+
+def _labels(codes, boundary, rows: Rows, stages: _Stages, hi: np.ndarray, names):
+    """The forward pass's label codes as names. A step onto the boundary rides the
+    maximum-velocity curve where the boundary is that curve, else brakes on the row that
+    bounds its s̈ from below (or on the reachable set alone)."""
+    pushes = [rows.label(j, names, True) for j in range(len(rows.kinds))]
+    brakes = [rows.label(j, names, False) for j in range(len(rows.kinds))]
+    fixed = {_NONE: "none", _ON_MVC: "velocity (maximum-velocity curve)"}
+    onto = []
+    if boundary:
+        i, u, x = (np.array(c) for c in zip(*boundary))
+        i = i.astype(int)
+        low = stages.alpha[i] + stages.beta[i] * x[:, None]
+        j = np.argmax(low, axis=1)
+        lo = low[np.arange(len(i)), j]
+        braking = np.isfinite(lo) & (np.abs(u - lo) <= 1e-9 * np.maximum(1.0, np.abs(lo)))
+        mvc = hi[i + 1] >= rows.xmax[i + 1] * (1 - 1e-9)
+        onto = [
+            fixed[_ON_MVC]
+            if m
+            else brakes[r % stages.rows]
+            if b
+            else "deceleration (reachable set)"
+            for m, b, r in zip(mvc.tolist(), braking.tolist(), j.tolist())
+        ]
+    table = pushes + [fixed[_ON_MVC], fixed[_NONE]]  # index −2, −1
+    named = [table[c] for c in codes]  # _BOUNDARY (−3) is overwritten below
+    for k, name in zip(np.nonzero(np.array(codes) == _BOUNDARY)[0].tolist(), onto):
+        named[k] = name
+    return tuple(named)
 
 
 def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
@@ -561,7 +599,7 @@ def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
     curve = path.curve
     piece = _pieces(path, s0)
     sg = (s0 - curve.breaks[piece])[:, None]
-    h = np.diff(profile.s)[:, None, None]
+    h = np.diff(profile.s)[:, None]
     c = curve.coeffs[piece]  # (k, n, 4) ascending in the piece's variable
     c1, c2, c3 = c[:, :, 1], c[:, :, 2], c[:, :, 3]
     uu, xx = u[:, None], x0[:, None]
@@ -569,30 +607,27 @@ def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
     e = c2 + 3 * c3 * sg  # q''/2 there
     # q̈(τ) = a0 + a1·τ + a2·τ², τ ∈ [0, h] from the step's start
     a0, a1, a2 = uu * d1 + 2 * e * xx, 6 * (e * uu + c3 * xx), 15 * c3 * uu
+    e2, c33 = 2 * e, 3 * c3
+
+    def speed(tau):  # |q̇| at τ (where τ is inside the step)
+        return np.abs(d1 + tau * (e2 + c33 * tau)) * np.sqrt(np.maximum(xx + 2 * uu * tau, 0.0))
+
+    def inside(tau):
+        return np.where((tau >= 0) & (tau <= h), tau, 0.0)  # NaN compares false: 0
+
+    end = a0 + h * (a1 + h * a2)
+    peak_v = np.maximum(speed(0.0), speed(np.broadcast_to(h, a0.shape)))
     with np.errstate(divide="ignore", invalid="ignore"):
-        # its roots (cancellation-free), or the one root where it is linear, and its vertex
+        vertex = inside(-a1 / (2 * a2))
+        peak_a = np.maximum(
+            np.maximum(np.abs(a0), np.abs(end)), np.abs(a0 + vertex * (a1 + vertex * a2))
+        )
+        # |q̇| peaks where q̈ = 0: the roots (cancellation-free), one where q̈ is linear in τ
         root = -0.5 * (a1 + np.copysign(np.sqrt(a1 * a1 - 4 * a2 * a0), a1))
         square = a2 != 0
-        tau = np.stack(
-            [
-                np.zeros_like(a0),
-                np.broadcast_to(h[..., 0], a0.shape),
-                np.where(square, root / a2, -a0 / a1),
-                np.where(square, a0 / root, np.nan),
-                np.where(square, -a1 / (2 * a2), np.nan),
-            ],
-            axis=-1,
-        )
-    inside = np.isfinite(tau) & (tau >= 0) & (tau <= h)
-    tau = np.where(inside, tau, 0.0)
-    q2 = a0[..., None] + tau * (a1[..., None] + tau * a2[..., None])
-    q1 = (d1[..., None] + tau * (2 * e[..., None] + 3 * c3[..., None] * tau)) * np.sqrt(
-        np.maximum(xx[..., None] + 2 * uu[..., None] * tau, 0.0)
-    )
-    return (
-        np.where(inside[..., :4], np.abs(q1[..., :4]), 0.0).max(axis=-1),
-        np.where(inside[..., [0, 1, 4]], np.abs(q2[..., [0, 1, 4]]), 0.0).max(axis=-1),
-    )
+        for tau in (np.where(square, root / a2, -a0 / a1), np.where(square, a0 / root, np.nan)):
+            peak_v = np.maximum(peak_v, speed(inside(tau)))
+    return peak_v, peak_a
 
 
 def _pieces(path: ChordPath, s0: np.ndarray) -> np.ndarray:
