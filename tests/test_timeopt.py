@@ -275,7 +275,7 @@ def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
         nxt_lo = float(rng.uniform(0.0, 1.0))
         nxt_hi = nxt_lo + float(rng.uniform(0.0, 2.0))
         got = timeopt._Stages(rows, np.array([delta])).interval(0, nxt_lo, nxt_hi)
-        step = [m[0] for m in timeopt._steps(rows, np.array([delta]))]
+        step = [m[0] for m in timeopt._steps(rows, np.array([delta]))[:4]]
         want = vertex_lp(*step, rows.xmax[0], delta, nxt_lo, nxt_hi)
         if want is None:
             assert got is None or got[1] - got[0] < 1e-9
@@ -307,8 +307,9 @@ def test_step_peaks_in_the_path_variable_are_the_extremes_of_the_lowered_pieces(
         want = np.maximum(np.abs(ext.lo), np.abs(ext.hi))
         assert peak.shape == want.shape
         np.testing.assert_allclose(peak, want, rtol=1e-9, atol=1e-12 * want.max())
-    # the grid profile overshoots between grid points (what `plan` then removes): found
-    assert (peak_v / v).max() > 1 + 1e-6 or (peak_a / a).max() > 1 + 1e-6
+    # the solver's own profile keeps both limits between grid points too, and rides them
+    assert (peak_v / v).max() <= 1 + 1e-9 and (peak_a / a).max() <= 1 + 1e-9
+    assert max((peak_v / v).max(), (peak_a / a).max()) >= 1 - 1e-6
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
@@ -330,7 +331,7 @@ def test_pruned_stage_lines_give_the_exact_reachable_intervals(seed):
         nxt_lo = float(rng.uniform(0.0, 0.3)) * top
         nxt_hi = nxt_lo + float(rng.uniform(0.0, 0.7)) * top
         got = stages.interval(i, nxt_lo, nxt_hi)
-        step = [m[i] for m in timeopt._steps(rows, delta)]
+        step = [m[i] for m in timeopt._steps(rows, delta)[:4]]
         want = vertex_lp(*step, rows.xmax[i], delta[i], nxt_lo, nxt_hi)
         if want is None:
             assert got is None or got[1] - got[0] < 1e-9

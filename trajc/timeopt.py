@@ -131,7 +131,8 @@ class Rows:
     """The linear constraints lo ≤ a·u + b·x ≤ hi at every grid point (g,) and row (r,):
     the joints' accelerations (a = q', b = q'', ± the limit) and, with `Effort`, their
     torques; `kinds` and `joints` name each row. xmax (g,): the bound on x of the velocity
-    limits and of rows whose u-coefficient vanishes there (singular arcs)."""
+    limits and of rows whose u-coefficient vanishes there (singular arcs). bend (g − 1, n):
+    per step, how its joint accelerations bow between its ends (see `_steps`), or None."""
 
     a: np.ndarray
     b: np.ndarray
@@ -140,6 +141,7 @@ class Rows:
     kinds: tuple[str, ...]
     joints: tuple[int, ...]
     xmax: np.ndarray
+    bend: np.ndarray | None = None
 
     def label(self, row: int, names: tuple[str, ...], accelerating: bool) -> str:
         joint = names[self.joints[row]]
@@ -156,8 +158,10 @@ def _singular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def constraints(
     path: ChordPath, s: np.ndarray, v: np.ndarray, acc: np.ndarray, effort: Effort | None = None
 ) -> Rows:
-    """The rows of the velocity, acceleration and (optionally) torque limits on grid s."""
+    """The rows of the velocity, acceleration and (optionally) torque limits on grid s (the
+    grid of `grid`: no step straddles a knot)."""
     d1, d2 = path.curve.sample(s, 1), path.curve.sample(s, 2)
+    jerk = 6 * path.curve.coeffs[_pieces(path, s[:-1]), :, 3]  # d³q/ds³ on each step
     n = d1.shape[1]
     a, b, lo, hi = [d1], [d2], [-acc], [acc]
     kinds, joints = ["acceleration"] * n, list(range(n))
@@ -169,27 +173,68 @@ def constraints(
         kinds += ["torque"] * n
         joints += list(range(n))
     a, b, lo, hi = (np.hstack(m) for m in (a, b, lo, hi))
+    xv = _velocity_bound(d1, d2, jerk, v, np.diff(s))
     with np.errstate(divide="ignore", invalid="ignore"):
-        xv = np.where(np.abs(d1) > 1e-12, v**2 / d1**2, np.inf).min(axis=1)
         # a singular row bounds b·x within [lo, hi]: x ≤ hi/b (b > 0) or lo/b (b < 0)
         cap = np.where(b > 0, hi / b, np.where(b < 0, lo / b, np.inf))
         cap = np.where(_singular(a, b) & np.isfinite(lo), np.maximum(cap, 0.0), np.inf)
-    return Rows(a, b, lo, hi, tuple(kinds), tuple(joints), np.minimum(xv, cap.min(axis=1)))
+    xmax = np.minimum(xv, cap.min(axis=1))
+    return Rows(a, b, lo, hi, tuple(kinds), tuple(joints), xmax, 2.5 * jerk)
+
+
+def _velocity_bound(d1, d2, jerk, v, delta) -> np.ndarray:
+    """The bound on x = ṡ² at each grid point from the velocity limits, x·q'² ≤ v², such
+    that a step's x (linear in s) keeps it between grid points too: the limit's curve
+    f = v²/q'² bows below its chord by at most max f''·δ²/8 on a step, which comes off f at
+    both its ends. Where that is large against f, q' nearly vanishes on the step and both
+    ends take the least f on it instead, v²/max q'² (with the largest |q'| at an end: that
+    joint's bound is then far above x anyway)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        reach = np.minimum(v[:-1], v[1:]) ** 2  # (m, n): the step's own least limit
+        inv = 1.0 / d1  # (no integer powers: numpy's pow is far slower than products)
+        f, bow = [], []
+        for k in (slice(None, -1), slice(1, None)):
+            inv2 = inv[k] * inv[k]
+            f.append(reach * inv2)
+            # f'' = v²·(6·q''²/q'⁴ − 2·q‴/q'³)
+            bow.append(f[-1] * (6 * d2[k] * d2[k] * inv2 - 2 * jerk * inv[k]))
+        gap = np.maximum(np.maximum(bow[0], bow[1]), 0.0) * (delta * delta / 8)[:, None]
+        steep = np.maximum(np.abs(d1[:-1]), np.abs(d1[1:]))
+        flat = reach / (steep * steep)
+        steep = ~(gap <= 0.25 * np.minimum(f[0], f[1]))  # NaN (q' = 0 at an end): steep
+        ends = [np.where(steep, flat, fk - gap) for fk in f]
+        ends = [np.where(np.isnan(e), np.inf, e) for e in ends]
+    xv = np.full(d1.shape, np.inf)
+    xv[:-1] = ends[0]
+    xv[1:] = np.minimum(xv[1:], ends[1])
+    return np.maximum(xv.min(axis=1), 0.0)
 
 
 def _steps(rows: Rows, delta: np.ndarray):
     """The rows each step from grid point i (length delta[i]) must keep with its one s̈ = u,
-    as (a, b, lo, hi) (m, 2R) in (u, x_i): those at i, then those at i + 1 with
-    x_{i+1} = x_i + 2·delta·u (so the arrival is admissible too: the "interpolation"
-    discretisation of TOPP-RA, which keeps what a step does between grid points within
-    O(delta²) of the limits). Column r is row r mod R of `rows`."""
+    as (a, b, lo, hi, row) (m, C) in (u, x_i), `row` (C,) the row of `rows` of each column:
+    those at i, then those at i + 1 with x_{i+1} = x_i + 2·delta·u (so the arrival is
+    admissible too: the "interpolation" discretisation of TOPP-RA).
+
+    Between its ends a step's joint acceleration q̈ = q'·u + q''·x is a quadratic in s with
+    τ² coefficient bend·u (bend = 15·c3 of the joint's cubic piece, x being linear in s),
+    so it bows beyond its chord by up to |bend·u|·δ²/4, towards the sign of −bend·u. With
+    `rows.bend`, each end's acceleration rows come once more with their u-coefficient less
+    bend·δ²/4: with the plain rows that keeps q̈ within its limits over the whole step (the
+    shifted row binds on the side the quadratic bows to, the plain one on the other)."""
     m, d = len(delta), delta[:, None]
-    return (
-        np.hstack([rows.a[:m], rows.a[1 : m + 1] + 2 * d * rows.b[1 : m + 1]]),
-        np.hstack([rows.b[:m], rows.b[1 : m + 1]]),
-        np.hstack([rows.lo[:m], rows.lo[1 : m + 1]]),
-        np.hstack([rows.hi[:m], rows.hi[1 : m + 1]]),
-    )
+    r = len(rows.kinds)
+    a = [rows.a[:m], rows.a[1 : m + 1] + 2 * d * rows.b[1 : m + 1]]
+    b, lo, hi = [rows.b[:m], rows.b[1:]], [rows.lo[:m], rows.lo[1:]], [rows.hi[:m], rows.hi[1:]]
+    row = [np.arange(r), np.arange(r)]
+    if rows.bend is not None:
+        n = rows.bend.shape[1]  # the acceleration rows come first
+        a += [x[:, :n] - rows.bend * d**2 / 4 for x in a]
+        b += [x[:, :n] for x in b]
+        lo += [x[:, :n] for x in lo]
+        hi += [x[:, :n] for x in hi]
+        row += [np.arange(n), np.arange(n)]
+    return (*(np.hstack(x) for x in (a, b, lo, hi)), np.concatenate(row))
 
 
 def _u_bounds(rows: Rows, i: int, x: float) -> tuple[float, float, int, int]:
@@ -223,8 +268,8 @@ class _Stages:
 
     def __init__(self, rows: Rows, delta: np.ndarray) -> None:
         m = len(delta)
-        a, b, lo, hi = _steps(rows, delta)
-        self.rows, self.delta = len(rows.kinds), delta
+        a, b, lo, hi, row = _steps(rows, delta)
+        self.rows, self.delta, self.row = len(rows.kinds), delta, row
         singular = _singular(a, b)
         free = singular & np.isfinite(lo)
         live = ~singular & np.isfinite(lo) & np.isfinite(hi)
@@ -235,13 +280,15 @@ class _Stages:
             self.alpha = np.where(live, np.where(pos, lo, hi) / safe, -np.inf)
             self.gamma = np.where(live, np.where(pos, hi, lo) / safe, np.inf)
             self.beta = self.eta = np.where(live, -b / safe, 0.0)
-            # rows free of u bound x alone: lo ≤ b·x ≤ hi
-            up = np.where(b > 0, hi / b, np.where(b < 0, lo / b, np.inf))
-            down = np.where(b > 0, lo / b, np.where(b < 0, hi / b, -np.inf))
-        gap = free & (b == 0) & ~((lo <= 0) & (hi >= 0))
-        xhi = np.where(free, up, np.inf).min(axis=1)
-        xhi = np.where(gap.any(axis=1), -np.inf, np.minimum(xhi, rows.xmax[:m]))
-        xlo = np.maximum(np.where(free, down, -np.inf).max(axis=1), 0.0)
+        xhi, xlo = rows.xmax[:m].copy(), np.zeros(m)
+        if free.any():  # rows free of u bound x alone: lo ≤ b·x ≤ hi
+            with np.errstate(divide="ignore", invalid="ignore"):
+                up = np.where(b > 0, hi / b, np.where(b < 0, lo / b, np.inf))
+                down = np.where(b > 0, lo / b, np.where(b < 0, hi / b, -np.inf))
+            gap = free & (b == 0) & ~((lo <= 0) & (hi >= 0))
+            xhi = np.minimum(xhi, np.where(free, up, np.inf).min(axis=1))
+            xhi = np.where(gap.any(axis=1), -np.inf, xhi)
+            xlo = np.maximum(np.where(free, down, -np.inf).max(axis=1), 0.0)
         span = np.maximum(xhi, 0.0)[:, None] * (1 + 1e-9)
         with np.errstate(invalid="ignore"):
             lower = _may_bind(self.alpha, self.alpha + self.beta * span, False)
@@ -251,7 +298,7 @@ class _Stages:
         al, be = _packed(lower, self.alpha, self.beta)
         ga, et = _packed(upper, self.gamma, self.eta)
         kept = np.maximum(lower.sum(axis=1), upper.sum(axis=1))
-        for least, most in ((1, 1), (2, 2), (3, 4), (5, 2 * self.rows)):
+        for least, most in ((1, 1), (2, 2), (3, 4), (5, 8), (9, 16), (17, len(row))):
             group = np.nonzero((kept >= least) & (kept <= most))[0]
             if len(group) == 0:
                 continue
@@ -264,32 +311,31 @@ class _Stages:
         self.xlo, self.xhi, self._span = xlo, xhi, span[:, 0].tolist()
         self._w = (1.0 / (2 * delta)).tolist()
         self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
-        self._lower = _per_step(lower, self.rows, self.alpha, self.beta)
-        self._upper = _per_step(upper, self.rows, self.gamma, self.eta)
+        self._lower = _per_step(lower, None, self.alpha, self.beta)
+        self._upper = _per_step(upper, row, self.gamma, self.eta)
 
-    def u_bounds(self, i: int, x: float) -> tuple[float, float, int, int]:
+    def u_bounds(self, i: int, x: float) -> tuple[float, float, int]:
         """Interval of s̈ a step from grid point i allows at path speed² x (at both its
-        ends), and the rows (of `Rows`) that bind each end (−1: none)."""
+        ends), and the row (of `Rows`) that bounds it from above (−1: none)."""
         if not 0.0 <= x <= self._span[i]:  # outside the kept lines' range: all of them
             low = self.alpha[i] + self.beta[i] * x
             high = self.gamma[i] + self.eta[i] * x
-            jl, jh = int(np.argmax(low)), int(np.argmin(high))
+            jh = int(np.argmin(high))
             return (
-                float(low[jl]),
+                float(low.max()),
                 float(high[jh]),
-                jl % self.rows if np.isfinite(low[jl]) else -1,
-                jh % self.rows if np.isfinite(high[jh]) else -1,
+                int(self.row[jh]) if np.isfinite(high[jh]) else -1,
             )
-        low, high, jl, jh = -math.inf, math.inf, -1, -1
-        for al, be, j in self._lower[i]:
+        low, high, jh = -math.inf, math.inf, -1
+        for al, be in self._lower[i]:
             v = al + be * x
             if v > low:
-                low, jl = v, j
+                low = v
         for ga, et, j in self._upper[i]:
             v = ga + et * x
             if v < high:
                 high, jh = v, j
-        return low, high, jl, jh
+        return low, high, jh
 
     @staticmethod
     def _pairs(alpha, beta, gamma, eta):
@@ -307,7 +353,7 @@ class _Stages:
         xlo, xhi = self._xlo[i], self._xhi[i]
         top, bottom = nxt_hi * w, nxt_lo * w
         # lower lines below u ≤ (hi' − x)·w: (β + w)·x ≤ hi'·w − α
-        for al, be, _ in self._lower[i]:
+        for al, be in self._lower[i]:
             c = be + w
             if c > 0:
                 bound = (top - al) / c
@@ -368,11 +414,12 @@ def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | No
     return present & (below | unbounded)
 
 
-def _per_step(mask: np.ndarray, rows: int, *values: np.ndarray) -> list[list[tuple]]:
+def _per_step(mask: np.ndarray, rows: np.ndarray | None, *values: np.ndarray) -> list[list]:
     """For each step (row of mask), the tuples of `values` at its masked columns, each
-    followed by the row of `Rows` the column is (column mod `rows`)."""
+    followed by the row of `Rows` the column is (`rows[column]`) unless that is None."""
     step, col = np.nonzero(mask)
-    flat = list(zip(*(v[step, col].tolist() for v in values), (col % rows).tolist()))
+    named = [] if rows is None else [rows[col].tolist()]
+    flat = list(zip(*(v[step, col].tolist() for v in values), *named))
     ends = np.concatenate([[0], np.cumsum(mask.sum(axis=1))]).tolist()
     return [flat[a:b] for a, b in itertools.pairwise(ends)]
 
@@ -476,7 +523,8 @@ def solve(
     # forward: accelerate as hard as the limits and the reachable set allow
     # labels as codes, named after the loop: a row r ≥ 0 pushing, _NONE, _ON_MVC, or
     # _BOUNDARY for a step onto the reachable set's boundary (named from `boundary`)
-    boundary: list[tuple[int, float, float]] = []
+    boundary: tuple[list, list, list] = ([], [], [])  # grid step, s̈, x there
+    onto_step, onto_u, onto_x = (c.append for c in boundary)
     grid_s, steps, top = s.tolist(), delta.tolist(), xmax.tolist()
     s_out, x_out, labels = [grid_s[0]], [x_start], []
     x = x_start
@@ -484,7 +532,7 @@ def solve(
     for i in range(m):
         if 0.0 <= x <= span[i]:  # stages.u_bounds, inline: this loop is the hot path
             u_lo, u_hi, j_hi = -math.inf, math.inf, -1
-            for al, be, _ in lower[i]:
+            for al, be in lower[i]:
                 bound = al + be * x
                 if bound > u_lo:
                     u_lo = bound
@@ -493,7 +541,7 @@ def solve(
                 if bound < u_hi:
                     u_hi, j_hi = bound, j
         else:
-            u_lo, u_hi, _, j_hi = u_bounds(i, x)
+            u_lo, u_hi, j_hi = u_bounds(i, x)
         pushing = j_hi if j_hi >= 0 else _NONE
         step, nxt = steps[i], hi[i + 1]
         cap = (nxt - x) / (2 * step)
@@ -533,7 +581,9 @@ def solve(
                     u = (nxt - x) / (2 * (step - sigma))
                 else:
                     u = cap
-            boundary.append((i, u, x))
+            onto_step(i)
+            onto_u(u)
+            onto_x(x)
             label = _BOUNDARY
         if u < u_lo:
             u = u_lo
@@ -552,7 +602,42 @@ def solve(
     speeds = np.sqrt(x_arr)
     dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
     named = _labels(labels, boundary, rows, stages, np.array(hi), names)
+    keep, label_of = _kept_splits(path, s, s_arr, x_arr, u_arr, v, a)
+    if keep is not None:
+        s_arr, x_arr = s_arr[keep], x_arr[keep]
+        named = tuple(named[k] for k in label_of)
+        steps = np.diff(s_arr)
+        u_arr = np.diff(x_arr) / (2 * steps)
+        speeds = np.sqrt(x_arr)
+        dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), named)
+
+
+def _kept_splits(path, grid_s, s, x, u, v, a):
+    """The forward pass splits a grid step where it meets the boundary inside it, for exact
+    switching points; but only the whole step's rows are constraints, and a split's two
+    parts can leave the limits between them. Such splits are undone: that grid step then
+    runs at the one s̈ that lands on the boundary, which the rows admit (the backward
+    pass's construction). Returns the mask of the points kept (None: all) and, per step
+    then, the step whose label it takes (a merged step: its braking part's)."""
+    split = ~np.isin(s[1:-1], grid_s)
+    if not split.any():
+        return None, None
+    point = np.nonzero(split)[0] + 1
+    part = np.concatenate([point - 1, point])  # the steps either side of each split point
+    peak_v, peak_a = _peaks(path, s[part], x[part], u[part], s[part + 1] - s[part])
+    cell = np.clip(np.searchsorted(grid_s, s[point], side="right") - 1, 0, len(grid_s) - 2)
+    cell = np.concatenate([cell, cell])
+    over = (peak_v > np.minimum(v[cell], v[cell + 1]) * (1 + 1e-9)).any(axis=1)
+    over |= (peak_a > np.minimum(a[cell], a[cell + 1]) * (1 + 1e-9)).any(axis=1)
+    undone = np.zeros(len(s) - 2, dtype=bool)
+    undone[point - 1] = over[: len(point)] | over[len(point) :]
+    if not undone.any():
+        return None, None
+    keep = np.concatenate([[True], ~undone, [True]])
+    starts = np.nonzero(keep[:-1])[0]
+    gone = np.concatenate([undone, [False]])  # is the point after step k's start undone
+    return keep, np.where(gone[starts], starts + 1, starts).tolist()
 
 
 _NONE, _ON_MVC, _BOUNDARY = -1, -2, -3
@@ -562,31 +647,26 @@ def _labels(codes, boundary, rows: Rows, stages: _Stages, hi: np.ndarray, names)
     """The forward pass's label codes as names. A step onto the boundary rides the
     maximum-velocity curve where the boundary is that curve, else brakes on the row that
     bounds its s̈ from below (or on the reachable set alone)."""
-    pushes = [rows.label(j, names, True) for j in range(len(rows.kinds))]
-    brakes = [rows.label(j, names, False) for j in range(len(rows.kinds))]
-    fixed = {_NONE: "none", _ON_MVC: "velocity (maximum-velocity curve)"}
-    onto = []
-    if boundary:
-        i, u, x = (np.array(c) for c in zip(*boundary))
-        i = i.astype(int)
+    r = len(rows.kinds)
+    mvc = "velocity (maximum-velocity curve)"
+    # codes −2 (on the curve) and −1 (none) index the table's end; −3 is overwritten below
+    table = np.array([rows.label(j, names, True) for j in range(r)] + [mvc, "none"], object)
+    codes = np.array(codes)
+    named = table[codes]
+    i = np.array(boundary[0], dtype=int)
+    if len(i):
+        u, x = np.array(boundary[1]), np.array(boundary[2])
         low = stages.alpha[i] + stages.beta[i] * x[:, None]
         j = np.argmax(low, axis=1)
         lo = low[np.arange(len(i)), j]
         braking = np.isfinite(lo) & (np.abs(u - lo) <= 1e-9 * np.maximum(1.0, np.abs(lo)))
-        mvc = hi[i + 1] >= rows.xmax[i + 1] * (1 - 1e-9)
-        onto = [
-            fixed[_ON_MVC]
-            if m
-            else brakes[r % stages.rows]
-            if b
-            else "deceleration (reachable set)"
-            for m, b, r in zip(mvc.tolist(), braking.tolist(), j.tolist())
+        on_curve = hi[i + 1] >= rows.xmax[i + 1] * (1 - 1e-9)
+        brakes = [rows.label(k, names, False) for k in range(r)]
+        onto = np.array(brakes + [mvc, "deceleration (reachable set)"], object)
+        named[codes == _BOUNDARY] = onto[
+            np.where(on_curve, r, np.where(braking, stages.row[j], r + 1))
         ]
-    table = pushes + [fixed[_ON_MVC], fixed[_NONE]]  # index −2, −1
-    named = [table[c] for c in codes]  # _BOUNDARY (−3) is overwritten below
-    for k, name in zip(np.nonzero(np.array(codes) == _BOUNDARY)[0].tolist(), onto):
-        named[k] = name
-    return tuple(named)
+    return tuple(named.tolist())
 
 
 def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
@@ -595,11 +675,15 @@ def peaks(path: ChordPath, profile: Profile) -> tuple[np.ndarray, np.ndarray]:
     q(s) cubic, so q̈ = q'·s̈ + q''·x is a quadratic in s (its extremes: the ends and the
     vertex), and |q̇| = |q'|·√x peaks where q̈ = 0 (the roots of that quadratic). The same
     numbers as the extremes of the lowered degree-6 pieces in time, without their roots."""
-    s0, x0, u = profile.s[:-1], profile.x[:-1], profile.u
+    return _peaks(path, profile.s[:-1], profile.x[:-1], profile.u, np.diff(profile.s))
+
+
+def _peaks(path: ChordPath, s0: np.ndarray, x0: np.ndarray, u: np.ndarray, h: np.ndarray):
+    """`peaks` of the steps (k,) from path positions s0 with x0 there, s̈ u, lengths h."""
     curve = path.curve
     piece = _pieces(path, s0)
     sg = (s0 - curve.breaks[piece])[:, None]
-    h = np.diff(profile.s)[:, None]
+    h = h[:, None]
     c = curve.coeffs[piece]  # (k, n, 4) ascending in the piece's variable
     c1, c2, c3 = c[:, :, 1], c[:, :, 2], c[:, :, 3]
     uu, xx = u[:, None], x0[:, None]
