@@ -10,8 +10,9 @@ handed to toppra as its geometric path) with the same inverse dynamics (trajc's 
 tests check against pinocchio, given to toppra's JointTorqueConstraint). Prints per case: the
 durations and their ratio, the largest ratio of |velocity|, |acceleration| and |torque| to
 the limit along each trajectory (densely sampled, 200,001 points), and the median solve times
-and their ratio. trajc's time includes its between-grid-points verification (exact peaks,
-dense torque samples, re-solve, stretch).
+and the median of their ratio in each repeat (the two run back to back, so that the ratio
+stays meaningful on a noisy machine). trajc's time includes its between-grid-points
+verification (exact peaks, dense torque samples, any re-solve and stretch).
 """
 
 from __future__ import annotations
@@ -136,12 +137,13 @@ def main() -> None:
             mine = peaks(curve.sample, profile.duration, v, a, torque, e)
             other = peaks(lambda t, k, traj=traj: traj(t, k), traj.duration, v, a, torque, e)
             mo, mt = statistics.median(t_ours) * 1e3, statistics.median(t_theirs) * 1e3
+            paired = statistics.median(a / b for a, b in zip(t_ours, t_theirs, strict=True))
             print(
                 f" {vias:4d} | {name:10s} | {profile.duration:11.6f} | {traj.duration:12.6f} | "
                 f"{profile.duration / traj.duration:6.4f} | "
                 f"{mine[0]:.6f} {mine[1]:.6f} {mine[2]:.6f} | "
                 f"{other[0]:.5f} {other[1]:.5f} {other[2]:.5f} | {mo:12.1f} | {mt:13.1f} | "
-                f"{mo / mt:.2f}"
+                f"{paired:.2f}"
             )
             if torque is None:
                 raw = timeopt.solve(path, v, a, robot.actuated)  # grid constraints only
