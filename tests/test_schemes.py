@@ -148,3 +148,17 @@ def test_spline_clamped_end_velocities():
     q = np.array([[0.0], [1.0], [-1.0], [2.0]])
     v = spline.knot_velocities(times, q, np.array([0.3]), np.array([-0.2]))
     assert v[[0, -1], 0] == pytest.approx([0.3, -0.2])
+
+
+@pytest.mark.parametrize("order", range(8))
+def test_derivative_coefficients_match_numpy_polynomial(order):
+    from trajc.piecewise import derivative
+
+    coeffs = np.random.default_rng(order).normal(size=(5, 3, 7))
+    got = derivative(coeffs, order)
+    assert got.shape == coeffs.shape
+    for i in range(5):
+        for j in range(3):
+            want = np.polynomial.polynomial.polyder(coeffs[i, j], order)
+            np.testing.assert_allclose(got[i, j, : len(want)], want, rtol=1e-14)
+            assert not np.any(got[i, j, max(len(want), 7 - order) :])

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import pairwise
-from math import comb
+from math import comb, perm
 
 import numpy as np
 
@@ -91,12 +91,13 @@ def horner(coeffs: np.ndarray, tau: np.ndarray) -> np.ndarray:
 
 def derivative(coeffs: np.ndarray, order: int) -> np.ndarray:
     """Coefficients of the order-th derivative, same trailing length (padded with zeros)."""
-    out = np.array(coeffs, dtype=np.float64)
-    n = out.shape[-1]
-    for _ in range(order):
-        out = np.concatenate(
-            [out[..., 1:] * np.arange(1, n), np.zeros(out.shape[:-1] + (1,))], axis=-1
-        )
+    coeffs = np.asarray(coeffs, dtype=np.float64)
+    n = coeffs.shape[-1]
+    out = np.zeros_like(coeffs)
+    if order < n:  # d^order/dτ^order of τ^k is k!/(k − order)!·τ^(k − order)
+        k = np.arange(order, n)
+        factor = np.array([perm(int(i), order) for i in k], dtype=np.float64)
+        out[..., : n - order] = coeffs[..., order:] * factor
     return out
 
 

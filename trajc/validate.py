@@ -135,8 +135,11 @@ class Extremes:
 def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
     """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1).
     Times are local (τ); owner is left empty (see `kinematic_extremes`)."""
+    # the pieces' common degree (a trajectory of cubics is stored in degree-6 slots)
+    used = np.nonzero(np.any(coeffs != 0, axis=(0, 1)))[0]
+    coeffs = coeffs[:, :, : max(int(used[-1]) + 1 if len(used) else 1, order + 2)]
     f = derivative(coeffs, order)
-    df = derivative(coeffs, order + 1)
+    df = derivative(f, 1)
     m, nj, width = coeffs.shape
     taus = [np.zeros((m, nj)), np.broadcast_to(durations[:, None], (m, nj))]
     roots = _real_roots(df.reshape(m * nj, width)).reshape(m, nj, -1)
@@ -209,11 +212,14 @@ def kinematic_extremes(traj: Trajectory, order: int) -> Extremes:
     )
 
 
-def effort_times(traj: Trajectory, rate: float) -> np.ndarray:
-    """Set-points, breaks, and the times of every piece's velocity and acceleration extremes."""
+def effort_times(
+    traj: Trajectory, rate: float, known: dict[int, Extremes] | None = None
+) -> np.ndarray:
+    """Set-points, breaks, and the times of every piece's velocity and acceleration extremes
+    (`known`: those extremes by order, where already found)."""
     extra = [traj.curve.breaks]
     for order in (1, 2):
-        ext = kinematic_extremes(traj, order)
+        ext = (known or {}).get(order) or kinematic_extremes(traj, order)
         extra += [ext.lo_t.ravel(), ext.hi_t.ravel()]
     t = np.concatenate([grid(traj.duration, rate)] + extra)
     return np.unique(np.clip(t, 0.0, traj.duration))
@@ -271,7 +277,8 @@ def check(
     extremes = {kind: kinematic_extremes(traj, order) for kind, order in ORDER.items()}
     segment_effort: tuple[tuple[float, ...], ...] = ()
     if inverse_dynamics is not None:
-        t = effort_times(traj, rate)
+        known = {order: extremes[kind] for kind, order in ORDER.items()}
+        t = effort_times(traj, rate, known)
         tau = torques(traj, t, inverse_dynamics)
         owner = _owner(traj, t)
         t_left, state, owner_left = left_limits(traj)
