@@ -384,15 +384,14 @@ class _Stages:
         return xlo, (xhi if xhi > xlo else xlo)
 
 
-def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | None = None):
+def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool) -> np.ndarray:
     """Which of each step's lines (values v0, v1 (m, C) at the two ends of an interval, ±∞
-    where absent) can be part of their lower (`lowest`) or upper envelope there, and below
-    (above) `cap` (m,) somewhere: the envelope lies below the lower envelope of the two lines
-    lowest at either end (one line where the same is lowest at both); a line above that at
-    both ends and at the pair's crossing, or beyond the cap at both ends, never binds."""
+    where absent) can be part of their lower (`lowest`) or upper envelope there: the
+    envelope lies below the lower envelope of the two lines lowest at either end (one line
+    where the same is lowest at both), and a line above that at both ends and at the pair's
+    crossing (the kink of the pair's envelope; a line minus it is convex) never binds."""
     if not lowest:
         v0, v1 = -v0, -v1
-        cap = None if cap is None else -cap
     idx = np.arange(len(v0))
     a, b = np.argmin(v0, axis=1), np.argmin(v1, axis=1)
     a0, a1, b0, b1 = v0[idx, a], v1[idx, a], v0[idx, b], v1[idx, b]
@@ -406,8 +405,6 @@ def _may_bind(v0: np.ndarray, v1: np.ndarray, lowest: bool, cap: np.ndarray | No
             v1 <= v1.min(axis=1, keepdims=True) + slack
         )
         below |= at_cross <= pair + slack
-        if cap is not None:
-            below &= np.minimum(v0, v1) <= cap[:, None] + slack
     present = np.isfinite(v0)
     # a line that leaves every bound within the interval (no finite end there) is not pruned
     unbounded = (present & ~np.isfinite(v1)).any(axis=1, keepdims=True)
