@@ -141,3 +141,32 @@ def test_exact_extremes_bound_dense_samples(data, scheme):
         tol = 1e-9 * (1 + np.abs(dense).max())
         assert np.all(dense.max(axis=0) <= ext.hi.max(axis=0) + tol)
         assert np.all(dense.min(axis=0) >= ext.lo.min(axis=0) - tol)
+
+
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    vias=st.integers(0, 4),
+    joints=st.integers(1, 4),
+)
+def test_time_optimal_steps_keep_velocity_and_acceleration_between_grid_points(
+    seed, vias, joints
+):
+    """The solver's own profile (before any check or stretch) keeps |q̇| ≤ v and |q̈| ≤ a on
+    every step, not only at grid points, and its velocity stays continuous: the bow of q̈
+    and of v²/q'² between a step's ends is in its rows, and splits are made only where both
+    parts keep the limits."""
+    from trajc import timeopt
+
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.uniform(-1.5, 1.5, (vias + 2, joints)), axis=0)
+    assume(np.all(np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-3))
+    path = timeopt.chord_path(points)
+    v, a = rng.uniform(0.3, 3.0, joints), rng.uniform(0.5, 8.0, joints)
+    names = tuple(f"j{k}" for k in range(joints))
+    profile = timeopt.solve(path, v, a, names, grid_points=120)
+    peak_v, peak_a = timeopt.peaks(path, profile)
+    # (the stage LPs accept intervals empty by up to 1e-9 relative, as rounding)
+    assert (peak_v / v).max() <= 1 + 1e-8
+    assert (peak_a / a).max() <= 1 + 1e-8
+    assert profile.x[0] == 0.0 and profile.x[-1] == 0.0
+    assert np.all(profile.x >= 0) and np.all(np.diff(profile.t) > 0)

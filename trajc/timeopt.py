@@ -185,23 +185,30 @@ def constraints(
 def _velocity_bound(d1, d2, jerk, v, delta) -> np.ndarray:
     """The bound on x = ṡ² at each grid point from the velocity limits, x·q'² ≤ v², such
     that a step's x (linear in s) keeps it between grid points too: the limit's curve
-    f = v²/q'² bows below its chord by at most max f''·δ²/8 on a step, which comes off f at
-    both its ends. Where that is large against f, q' nearly vanishes on the step and both
-    ends take the least f on it instead, v²/max q'² (with the largest |q'| at an end: that
-    joint's bound is then far above x anyway)."""
+    f = v²/q'² lies above its chord less sup f''·δ²/8 on a step, which comes off f at both
+    its ends. On a step q'' is linear and q‴ constant, so |q''| ≤ its larger end and |q'| ≥
+    its least (at an end, or where q'' changes sign: q' + q''·τ/2 there), which bound
+    f'' = v²·(6·q''²/q'⁴ − 2·q‴/q'³) from above. Where that margin is large against f (q'
+    nearly vanishes on the step, or changes sign), both ends take the least f on the step
+    instead, v²/max q'² (the largest |q'| lies at an end or at that vertex)."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         reach = np.minimum(v[:-1], v[1:]) ** 2  # (m, n): the step's own least limit
-        inv = 1.0 / d1  # (no integer powers: numpy's pow is far slower than products)
-        f, bow = [], []
-        for k in (slice(None, -1), slice(1, None)):
-            inv2 = inv[k] * inv[k]
-            f.append(reach * inv2)
-            # f'' = v²·(6·q''²/q'⁴ − 2·q‴/q'³)
-            bow.append(f[-1] * (6 * d2[k] * d2[k] * inv2 - 2 * jerk * inv[k]))
-        gap = np.maximum(np.maximum(bow[0], bow[1]), 0.0) * (delta * delta / 8)[:, None]
-        steep = np.maximum(np.abs(d1[:-1]), np.abs(d1[1:]))
-        flat = reach / (steep * steep)
-        steep = ~(gap <= 0.25 * np.minimum(f[0], f[1]))  # NaN (q' = 0 at an end): steep
+        q1a, q1b, q2a, q2b = d1[:-1], d1[1:], d2[:-1], d2[1:]
+        # q' at the vertex of the quadratic q' (where the linear q'' crosses zero)
+        turn = q2a * q2b < 0
+        tau = np.where(turn, q2a / (q2a - q2b), 0.0) * delta[:, None]
+        q1v = np.where(turn, q1a + q2a * tau / 2, q1a)
+        same = (q1a * q1b > 0) & (q1a * q1v > 0)  # q' keeps its sign on the step
+        least = np.where(same, np.minimum(np.minimum(np.abs(q1a), np.abs(q1b)), np.abs(q1v)), 0.0)
+        most = np.maximum(np.maximum(np.abs(q1a), np.abs(q1b)), np.abs(q1v))
+        bend = np.maximum(np.abs(q2a), np.abs(q2b))
+        inv = 1.0 / least  # (no integer powers: numpy's pow is far slower than products)
+        inv2 = inv * inv
+        bow = reach * inv2 * (6 * bend * bend * inv2 + 2 * np.abs(jerk) * inv)
+        gap = bow * (delta * delta / 8)[:, None]
+        f = [reach / (q1a * q1a), reach / (q1b * q1b)]
+        flat = reach / (most * most)
+        steep = ~(gap <= 0.25 * flat) | (least == 0)  # NaN, or q' reaches 0: steep
         ends = [np.where(steep, flat, fk - gap) for fk in f]
         ends = [np.where(np.isnan(e), np.inf, e) for e in ends]
     xv = np.full(d1.shape, np.inf)
