@@ -148,9 +148,7 @@ def test_exact_extremes_bound_dense_samples(data, scheme):
     vias=st.integers(0, 4),
     joints=st.integers(1, 4),
 )
-def test_time_optimal_steps_keep_velocity_and_acceleration_between_grid_points(
-    seed, vias, joints
-):
+def test_time_optimal_steps_keep_velocity_and_acceleration_between_grid_points(seed, vias, joints):
     """The solver's own profile (before any check or stretch) keeps |q̇| ≤ v and |q̈| ≤ a on
     every step, not only at grid points, and its velocity stays continuous: the bow of q̈
     and of v²/q'² between a step's ends is in its rows, and splits are made only where both
