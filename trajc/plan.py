@@ -928,8 +928,8 @@ _TORQUE_SAMPLES = 8
 _TORQUE_AIM = 1 - 1e-7
 #: an overshoot between grid points that a uniform stretch of time by at most 1 + _SETTLE
 #: removes is removed so (costing at most that fraction of the duration) rather than by
-#: another solve (costing as much time again as the first: the first solve's limits
-#: overshoot between grid points nearly everywhere, the second's by a fraction of that)
+#: another solve, which costs as much time again (the solver's steps keep velocity and
+#: acceleration between grid points themselves; what is left is rounding, or torque)
 _SETTLE = 2.5e-3
 #: with torque limits, the overshoot itself: a stretch by k divides only the inertial part
 #: of the torque by k² (gravity stays), so it removes less than it does of accelerations
@@ -972,10 +972,11 @@ def _torque_ratios(curve, model, limit: np.ndarray):
 def _verified_profile(
     path: timeopt.ChordPath, limits: Limits, names, model=None, speeds=(0.0, 0.0)
 ):
-    """The optimal profile on the grid, then made to hold between grid points: the exact
-    peaks of the lowered curve (velocity, acceleration) and dense torque samples shrink the
-    limits that overshoot at the grid points around them (up to four passes, until a
-    stretch of 1 + _SETTLE at most removes the overshoot), and that stretch follows. A run
+    """The optimal profile on the grid, then checked between grid points: the exact peaks of
+    every step (velocity, acceleration; `timeopt.peaks`) and dense torque samples of the
+    lowered curve shrink the limits that overshoot at the grid points around them (up to four
+    passes, until a stretch of 1 + _SETTLE at most removes the overshoot, or with torque
+    until it is below _SETTLE_TORQUE), and that stretch follows. A run
     that starts or ends moving (path `speeds` ṡ) cannot be stretched without changing them:
     there the limits are shrunk uniformly and solved again instead, until they hold.
     Returns the profile and the largest limit shrink applied (1 = none)."""

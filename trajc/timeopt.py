@@ -599,22 +599,21 @@ def solve(
         labels.append(label)
     s_arr, x_arr = np.array(s_out), np.array(x_out)
     x_arr[-1] = x_end  # the end speed: the last step lands within rounding of it
-    steps = np.diff(s_arr)
-    # s̈ of each step from its end speeds, so that ṡ(t) is continuous between steps and the
-    # last step really ends at rest (its u was chosen for the unrounded end)
-    u_arr = np.diff(x_arr) / (2 * steps)
-    speeds = np.sqrt(x_arr)
-    dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
     named = _labels(labels, boundary, rows, stages, np.array(hi), names)
-    keep, label_of = _kept_splits(path, s, s_arr, x_arr, u_arr, v, a)
+    keep, label_of = _kept_splits(path, s, s_arr, x_arr, _step_accelerations(s_arr, x_arr), v, a)
     if keep is not None:
         s_arr, x_arr = s_arr[keep], x_arr[keep]
         named = tuple(named[k] for k in label_of)
-        steps = np.diff(s_arr)
-        u_arr = np.diff(x_arr) / (2 * steps)
-        speeds = np.sqrt(x_arr)
-        dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
+    steps, u_arr = np.diff(s_arr), _step_accelerations(s_arr, x_arr)
+    speeds = np.sqrt(x_arr)
+    dt = 2 * steps / np.maximum(speeds[:-1] + speeds[1:], 1e-300)
     return Profile(s_arr, x_arr, u_arr, np.concatenate([[0.0], np.cumsum(dt)]), named)
+
+
+def _step_accelerations(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """s̈ of each step from its end speeds, so that ṡ(t) is continuous between steps and the
+    last step really ends at rest (its u was chosen for the unrounded end)."""
+    return np.diff(x) / (2 * np.diff(s))
 
 
 def _kept_splits(path, grid_s, s, x, u, v, a):
