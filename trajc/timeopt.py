@@ -19,8 +19,12 @@ bang-bang profiles are exact and a single joint gets the analytic trapezoid. Cho
 numerical integration with explicit switching-point search because it needs no special case
 for singular arcs (where a constraint's u-coefficient q_j' vanishes, the constraint bounds x
 alone and enters the maximum-velocity curve) and cannot miss a switching point between grid
-points; its answers are grid-exact, and `solve` checks the result between grid points through
-the exact validator of the trajectory (see plan.time_optimal).
+points. Its steps keep the limits between grid points too, not only at them: on a step, x is
+linear in s, so q̈ is a quadratic in s and each end's acceleration rows also hold with that
+quadratic's bow taken off (`_steps`), the velocity bound holds with the bow of v²/q'² below
+its chord (`_velocity_bound`), and a switching-point split whose two parts would leave a
+limit is undone (`_kept_splits`). `plan` still checks the result between grid points
+(`peaks`, and torque samples) and tightens or stretches what rounding or torque leaves.
 
 With u constant on each step, s(t) is quadratic in t there, so q(s(t)) is a polynomial of
 degree 6 per step: the trajectory stays piecewise polynomial and is validated exactly.
@@ -269,7 +273,7 @@ class _Stages:
 
     Every use looks at x in [0, X] with X the step's bound before the passes (the
     maximum-velocity curve and the rows free of u), so each step keeps only the lines that
-    can reach their envelope there (`_may_bind`): one or two of the 2R lines, typically.
+    can reach their envelope there (`_may_bind`): a few of its 2R + 2n lines, typically.
     The passes are sequential (each step needs its neighbour's answer) and run over plain
     Python floats: for a step's few lines that costs a fraction of numpy's per-call time."""
 
