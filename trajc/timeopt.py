@@ -280,7 +280,7 @@ class _Stages:
     def __init__(self, rows: Rows, delta: np.ndarray) -> None:
         m = len(delta)
         a, b, lo, hi, row = _steps(rows, delta)
-        self.rows, self.delta, self.row = len(rows.kinds), delta, row
+        self.row = row
         singular = _singular(a, b)
         free = singular & np.isfinite(lo)
         live = ~singular & np.isfinite(lo) & np.isfinite(hi)
@@ -319,7 +319,7 @@ class _Stages:
             )
             xlo[group] = np.maximum(xlo[group], lo_.max(axis=(1, 2)))
             xhi[group] = np.minimum(xhi[group], hi_.min(axis=(1, 2)))
-        self.xlo, self.xhi, self._span = xlo, xhi, span[:, 0].tolist()
+        self._span = span[:, 0].tolist()
         self._w = (1.0 / (2 * delta)).tolist()
         self._xlo, self._xhi = xlo.tolist(), xhi.tolist()
         self._lower = _per_step(lower, None, self.alpha, self.beta)
@@ -433,15 +433,13 @@ def _per_step(mask: np.ndarray, rows: np.ndarray | None, *values: np.ndarray) ->
 
 
 def _packed(mask: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
-    """Each step's masked columns of `values` moved to the front, in order, (m, K) for the
-    largest count K; the rest absent (NaN, which no comparison selects)."""
-    m, width = mask.shape
+    """Each step's masked columns of `values` moved to the front, in order, the rest absent
+    (NaN, which no comparison selects): a step's first K columns then hold its K lines."""
     step, col = np.nonzero(mask)
     place = (np.cumsum(mask, axis=1) - 1)[step, col]
-    k = max(int(place.max(initial=0)) + 1, width)
     out = []
     for v in values:
-        packed = np.full((m, k), np.nan)
+        packed = np.full(mask.shape, np.nan)
         packed[step, place] = v[step, col]
         out.append(packed)
     return out
