@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import subprocess
@@ -67,12 +68,18 @@ def test_craig_lspb_golden_value_through_the_cli(tmp_path):
     assert row[1] == pytest.approx(math.radians(21.602540378443864), abs=1e-12)
 
 
+GOLDEN = json.loads((ROOT / "tests" / "golden" / "outputs.json").read_text())
+
+
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
-def test_examples_compile_to_identical_bytes_twice(tmp_path, task):
-    for fmt, extra in (("csv", ("--fields", ALL_FIELDS)), ("json", ("--format", "json"))):
-        a = compile_to(tmp_path, task, f"a.{fmt}", *extra).read_bytes()
-        b = compile_to(tmp_path, task, f"b.{fmt}", *extra).read_bytes()
-        assert a == b and len(a) > 100
+def test_examples_compile_to_the_recorded_bytes(tmp_path, task):
+    """Every example's CSV (all fields) and JSON are byte-identical to the recorded ones
+    (tests/golden/outputs.json): a refactoring keeps outputs, and a run repeats the last. A
+    change that alters outputs on purpose regenerates the record and says why."""
+    fields = "position,velocity,acceleration,effort"
+    for fmt, extra in (("csv", ("--fields", fields)), ("json", ("--format", "json"))):
+        data = compile_to(tmp_path, task, f"a.{fmt}", *extra).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == GOLDEN[task.name][fmt], fmt
 
 
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
