@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import orjson
 
+from trajc.piecewise import derivative, horner
 from trajc.sampling import grid, n_periods
 from trajc.schemes import DEGREE
 from trajc.trajectory import Trajectory
@@ -23,6 +24,7 @@ FIELDS = ("position", "velocity", "acceleration", "effort")
 Torques = Callable[[np.ndarray], np.ndarray]
 CURVES_FORMAT, CURVES_VERSION = "trajc-curves", 1
 CHUNK_ROWS = 20_000
+_ZERO = np.zeros(1)
 
 
 def csv_header(joints: Sequence[str], fields: Sequence[str]) -> str:
@@ -73,6 +75,8 @@ def curves(
     |torque| of each joint when computed; the station frame's motion (`station`) that the
     Cartesian curves, written in the station frame, are composed with."""
     curve = traj.curve
+    # each piece's start by its own polynomial (τ = 0), derivatives taken once for all pieces
+    starts = [derivative(curve.coeffs, k) for k in (0, 1)]
     segments = []
     for seg in traj.segments:
         # Cartesian segments: cubic Hermite pieces, unless time-optimal (degree 6 in time)
@@ -81,18 +85,17 @@ def curves(
         pieces = []
         for i in traj.piece_range(seg):
             t0, t1 = curve.breaks[i], curve.breaks[i + 1]
-            ends = np.array([t0, t1])
-            q, v = curve.sample(ends, 0), curve.sample(ends, 1)
+            q0, v0 = (horner(c[i : i + 1], _ZERO)[0] for c in starts)
             # the end of a piece is the left limit: evaluate its own polynomial there
-            q[1], v[1] = _own_end(curve.coeffs[i], t1 - t0)
+            q1, v1 = _own_end(curve.coeffs[i], t1 - t0)
             pieces.append(
                 {
                     "t0": float(t0),
                     "dt": float(t1 - t0),
-                    "q0": q[0].tolist(),
-                    "q1": q[1].tolist(),
-                    "v0": v[0].tolist(),
-                    "v1": v[1].tolist(),
+                    "q0": q0.tolist(),
+                    "q1": q1.tolist(),
+                    "v0": v0.tolist(),
+                    "v1": v1.tolist(),
                     "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
                 }
             )
