@@ -19,6 +19,7 @@ demo: $(BIN)/.installed
 
 test: $(BIN)/.installed
 	$(BIN)/ruff check trajc tests benchmarks robots
+	$(BIN)/mypy
 	$(BIN)/python -m pytest
 
 examples: $(BIN)/.installed

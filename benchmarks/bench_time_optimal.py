@@ -29,7 +29,8 @@ import toppra.constraint
 from toppra.interpolator import AbstractGeometricPath
 
 from trajc import dynamics, timeopt
-from trajc.plan import Limits, _verified_profile
+from trajc.limits import Limits
+from trajc.optimal import verified_profile
 from trajc.robot import load_robot
 
 URDF = Path(__file__).resolve().parent.parent / "robots" / "panda.urdf"
@@ -104,7 +105,7 @@ def main() -> None:
             a = limits.acceleration
 
             def ours(path=path, limits=limits, torque=torque):
-                return _verified_profile(path, limits, robot.actuated, torque)[0]
+                return verified_profile(path, limits, robot.actuated, torque)[0]
 
             def theirs(path=path, grid=grid, a=a, torque=torque):
                 constraints = [

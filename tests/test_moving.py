@@ -18,8 +18,8 @@ from trajc import rotations, station, writers
 from trajc.cli import app
 from trajc.compiler import compile_task
 from trajc.errors import Span
+from trajc.limits import Limits
 from trajc.piecewise import Piecewise
-from trajc.plan import Limits
 from trajc.sampling import grid
 from trajc.schemes import Scheme
 from trajc.trajectory import SegmentInfo, Trajectory
@@ -157,7 +157,7 @@ def test_velocity_steps_are_violations():
     coeffs[0, 0, 1] = 1.0  # q = t on [0, 1]
     coeffs[1, 0, :2] = [1.0, 0.5]  # then q = 1 + 0.5 (t − 1): the velocity steps 1 → 0.5
     seg = SegmentInfo(0, "a", "b", 0.0, 2.0, "joint", Scheme.CUBIC)
-    traj = Trajectory("r", ("j",), Piecewise(np.array([0.0, 1.0, 2.0]), coeffs), (seg,))
+    traj = Trajectory("r", ("j",), Piecewise(np.array([0.0, 1.0, 2.0]), coeffs), (seg,), 1000.0)
     inf = np.array([np.inf])
     limits = Limits(-inf, inf, inf, inf, inf, inf)
     report = check(traj, limits)
@@ -177,7 +177,7 @@ def with_station(tmp_path: Path, example: str, station_line: str) -> Path:
 def csv_bytes(path: Path) -> bytes:
     c = compile_task(path)
     fields = ("position", "velocity", "acceleration")
-    return b"".join(writers.csv_chunks(c.trajectory, c.plan.rate, fields, c.torques))
+    return b"".join(writers.csv_chunks(c.trajectory, fields, c.torques))
 
 
 def test_a_station_that_does_not_move_compiles_to_the_bytes_of_a_fixed_one(tmp_path):

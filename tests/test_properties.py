@@ -8,7 +8,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from trajc.piecewise import Piecewise
-from trajc.schemes import SCHEMES, RunInput, Scheme, lower, lspb
+from trajc.schemes import LOWERED, RunInput, Scheme, lower, lspb
 from trajc.validate import piece_extremes
 
 
@@ -110,7 +110,7 @@ def test_lspb_multi_via_feasible_above_reported_acceleration(data):
     lower(Scheme.LSPB, make(times, q, need * 1.001))  # must not raise
 
 
-@given(runs(), st.sampled_from(list(SCHEMES)), st.floats(0, 1))
+@given(runs(), st.sampled_from(LOWERED), st.floats(0, 1))
 def test_derivatives_agree_with_finite_differences(data, scheme, frac):
     times, q = data
     try:
@@ -127,7 +127,7 @@ def test_derivatives_agree_with_finite_differences(data, scheme, frac):
         assert np.allclose(fd, exact, rtol=1e-4, atol=1e-4 * scale(q) / (t1 - t0) ** (order + 1))
 
 
-@given(runs(), st.sampled_from(list(SCHEMES)))
+@given(runs(), st.sampled_from(LOWERED))
 def test_exact_extremes_bound_dense_samples(data, scheme):
     times, q = data
     try:

@@ -30,3 +30,19 @@ def test_limit_kinds_and_curves_format():
         "effort",
     ]
     assert (CURVES_FORMAT, CURVES_VERSION) == ("trajc-curves", 1)
+
+
+def test_every_format_has_a_writer_and_every_writer_a_format():
+    from trajc.cli import Format
+    from trajc.writers import WRITERS
+
+    assert [f.value for f in Format] == list(WRITERS)
+
+
+def test_every_scheme_is_declared_once_with_its_rules():
+    from trajc.schemes import LOWERED, SCHEMES, Scheme
+
+    assert set(SCHEMES) == set(Scheme)
+    # the planner-timed scheme (time-optimal) is the one the grammar lets go without duration
+    assert [s for s in Scheme if not SCHEMES[s].timed] == [Scheme.TIME_OPTIMAL]
+    assert set(LOWERED) == {s for s in Scheme if SCHEMES[s].lower is not None}

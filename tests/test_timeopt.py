@@ -10,7 +10,7 @@ import pytest
 from conftest import EXAMPLES
 from typer.testing import CliRunner
 
-from trajc import timeopt
+from trajc import reachability, timeopt
 from trajc.cli import app
 from trajc.compiler import compile_task
 
@@ -131,7 +131,7 @@ def planar_path_and_effort(scale: float):
     """The planar arm (no gravity in its plane) on a path with a sharp bend, its torque
     limits derated by `scale`, velocity and acceleration limits out of the way."""
     from trajc import dynamics, robot
-    from trajc.plan import _effort
+    from trajc.optimal import effort_along as _effort
 
     arm = robot.select_chain(robot.load(ROBOTS / "planar2r.urdf"), None, None)
     model = dynamics.model(arm)
@@ -267,15 +267,15 @@ def test_the_backward_pass_lp_by_elimination_matches_the_vertex_lp():
         a, b = rng.normal(size=(2, r)), rng.normal(size=(2, r))
         half = rng.uniform(0.5, 3.0, (2, r))
         centre = rng.normal(scale=0.5, size=(2, r))
-        rows = timeopt.Rows(
+        rows = reachability.Rows(
             a, b, centre - half, centre + half, ("acceleration",) * r, tuple(range(r)),
             np.array([rng.uniform(1.0, 5.0), rng.uniform(1.0, 5.0)]),
         )  # fmt: skip
         delta = float(rng.uniform(0.01, 0.5))
         nxt_lo = float(rng.uniform(0.0, 1.0))
         nxt_hi = nxt_lo + float(rng.uniform(0.0, 2.0))
-        got = timeopt._Stages(rows, np.array([delta])).interval(0, nxt_lo, nxt_hi)
-        step = [m[0] for m in timeopt._steps(rows, np.array([delta]))[:4]]
+        got = reachability._Stages(rows, np.array([delta])).interval(0, nxt_lo, nxt_hi)
+        step = [m[0] for m in reachability._steps(rows, np.array([delta]))[:4]]
         want = vertex_lp(*step, rows.xmax[0], delta, nxt_lo, nxt_hi)
         if want is None:
             assert got is None or got[1] - got[0] < 1e-9
@@ -318,11 +318,11 @@ def test_pruned_stage_lines_give_the_exact_reachable_intervals(seed):
     the elimination over all of the step's lines (the vertex LP of the test above)."""
     path = random_path(seed, 2)
     s = timeopt.grid(path, 150)
-    rows = timeopt.constraints(
+    rows = reachability.constraints(
         path, s, np.full((len(s), 4), 1.3), np.tile([3.0, 5.0, 2.0, 4.0], (len(s), 1))
     )
     delta = np.diff(s)
-    stages = timeopt._Stages(rows, delta)
+    stages = reachability._Stages(rows, delta)
     kept = sum(len(f) + len(g) for f, g in zip(stages._lower, stages._upper))
     assert kept < 0.5 * stages.alpha.size  # most lines pruned
     rng = np.random.default_rng(seed)
@@ -331,7 +331,7 @@ def test_pruned_stage_lines_give_the_exact_reachable_intervals(seed):
         nxt_lo = float(rng.uniform(0.0, 0.3)) * top
         nxt_hi = nxt_lo + float(rng.uniform(0.0, 0.7)) * top
         got = stages.interval(i, nxt_lo, nxt_hi)
-        step = [m[i] for m in timeopt._steps(rows, delta)[:4]]
+        step = [m[i] for m in reachability._steps(rows, delta)[:4]]
         want = vertex_lp(*step, rows.xmax[i], delta[i], nxt_lo, nxt_hi)
         if want is None:
             assert got is None or got[1] - got[0] < 1e-9
@@ -362,7 +362,7 @@ def test_time_optimal_cartesian_segment_keeps_its_line_and_every_limit():
     prof, tau = opt.profile, t - seg.t0
     k = np.clip(np.searchsorted(prof.t, tau, side="right") - 1, 0, len(prof.u) - 1)
     dt = tau - prof.t[k]
-    sigma = (prof.s[k] + np.sqrt(prof.x[k]) * dt + prof.u[k] * dt**2 / 2) / opt.cartesian.measure
+    sigma = (prof.s[k] + np.sqrt(prof.x[k]) * dt + prof.u[k] * dt**2 / 2) / opt.path.length
     d = b[:3, 3] - a[:3, 3]
     on_line = a[:3, 3] + sigma[:, None] * d
     assert np.linalg.norm(tcp[:, :3, 3] - on_line, axis=1).max() <= 1e-9

@@ -27,6 +27,9 @@ _EXPORTS = {
     "check": "trajc.validate",
     "Report": "trajc.validate",
     "Violation": "trajc.validate",
+    "Infeasibility": "trajc.errors",
+    "Limits": "trajc.limits",
+    "WRITERS": "trajc.writers",
     "Scheme": "trajc.schemes",
     "TrajcError": "trajc.errors",
     "TaskError": "trajc.errors",
@@ -34,7 +37,10 @@ _EXPORTS = {
 }
 
 __all__ = [
+    "WRITERS",
     "Compiled",
+    "Infeasibility",
+    "Limits",
     "Piecewise",
     "Plan",
     "Report",

@@ -18,9 +18,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trajc import station as stations
+from trajc.modes import Constraint, Orientation
 from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
-from trajc.schemes import RunInput, Scheme, lower
+from trajc.schemes import RunInput, Scheme, lower, rules
 from trajc.schemes.cubic import coefficients as cubic_coefficients
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
@@ -36,7 +37,7 @@ class CartesianPath:
     start: np.ndarray
     end: np.ndarray
     free_orientation: bool = False
-    orientation: str = "slerp"  # or "euler"
+    orientation: Orientation = Orientation.SLERP
 
     @property
     def euler_angles(self) -> np.ndarray:
@@ -68,7 +69,7 @@ class CartesianPath:
         out = np.zeros((len(s), 4, 4))
         out[:, 3, 3] = 1.0
         out[:, :3, 3] = self.start[:3, 3] + s[:, None] * self.displacement
-        if self.orientation == "euler" and not self.free_orientation:
+        if self.orientation is Orientation.EULER and not self.free_orientation:
             out[:, :3, :3] = rpy_matrices(s[:, None] * self.euler_angles) @ self.start[:3, :3]
         else:
             out[:, :3, :3] = self.start[:3, :3] @ exp(s[:, None] * self.rotation)
@@ -78,7 +79,7 @@ class CartesianPath:
         """TCP twists (N, 6) [v; ω], base frame, at fractions s and path rates ṡ (N,) 1/s.
         slerp: the axis is fixed, ω = ṡ·R0·ω; euler: ω = E(s·η1)·η1·ṡ."""
         s_dot = np.asarray(s_dot, dtype=np.float64)[:, None]
-        if self.orientation == "euler" and not self.free_orientation:
+        if self.orientation is Orientation.EULER and not self.free_orientation:
             eta = self.euler_angles
             rates = rpy_rate_matrix(np.asarray(s, dtype=np.float64)[:, None] * eta) @ eta
             return np.hstack([s_dot * self.displacement, s_dot * rates])
@@ -102,7 +103,7 @@ def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise
     """The timing law s(t) over [t0, t1]: the scheme's curve from rest at 0 to rest at 1.
     A time-optimal segment's law is found later along its joint path (plan): until then
     its path is followed geometrically, s linear in t."""
-    if scheme is Scheme.TIME_OPTIMAL:
+    if rules(scheme).lower is None:
         return Piecewise(np.array([t0, t1]), np.array([[[0.0, 1.0 / (t1 - t0)]]]))
     zeros = np.zeros((2, 1))
     run = RunInput(
@@ -208,6 +209,12 @@ class BlendedLines(_OverTimes):
     acceleration: float  # m/s², the tool's blend acceleration
     angular_acceleration: float = math.inf  # rad/s² (inf: the linear one sets τ alone)
     free_orientation: bool = False
+    # derived in __post_init__: via times with the end windows, blend half-widths τ (s),
+    # line velocities (m+2, 3) with rest at both ends, m/s and rad/s
+    _via_t: np.ndarray = field(init=False, repr=False, compare=False)
+    _taus: np.ndarray = field(init=False, repr=False, compare=False)
+    _v: np.ndarray = field(init=False, repr=False, compare=False)
+    _w: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         p, r, t = self.points, self.rotations, np.asarray(self.times, dtype=np.float64)
@@ -240,7 +247,7 @@ class BlendedLines(_OverTimes):
         via_t[0], via_t[-1] = t[0] + tau_s, t[-1] - tau_e
         line_t = np.diff(via_t)
         v, w = dp / line_t[:, None], dr / line_t[:, None]
-        taus = [tau_s]
+        taus: list[float] = [tau_s]
         for k in range(1, m):
             tau = np.linalg.norm(v[k] - v[k - 1]) / (2 * a)
             if not math.isinf(alpha):
@@ -251,17 +258,17 @@ class BlendedLines(_OverTimes):
                 )
             taus.append(float(tau))
         taus.append(tau_e)
-        taus = np.array(taus)
+        half = np.array(taus)
         # windows: [t0, t0 + 2τs], [t_k − τ_k, t_k + τ_k], [t_m − 2τe, t_m]
-        lo = via_t - taus
-        hi = via_t + taus
+        lo = via_t - half
+        hi = via_t + half
         for k in range(m):
             if hi[k] > lo[k + 1] + 1e-12:
                 raise BlendInfeasible(
                     k, "its blend windows overlap; raise the blend acceleration or lengthen it"
                 )
         object.__setattr__(self, "_via_t", via_t)
-        object.__setattr__(self, "_taus", taus)
+        object.__setattr__(self, "_taus", half)
         object.__setattr__(self, "_v", np.vstack([np.zeros(3), v, np.zeros(3)]))
         object.__setattr__(self, "_w", np.vstack([np.zeros(3), w, np.zeros(3)]))
 
@@ -355,6 +362,10 @@ class ViaCurve(_OverTimes):
     times: np.ndarray  # (m+1,)
     scheme: Scheme
     free_orientation: bool = False
+    # derived in __post_init__: the scheme's position curve, and the Euler angles η(t)
+    # about each segment's start orientation (None: orientation free)
+    _position: Piecewise = field(init=False, repr=False, compare=False)
+    _eta: Piecewise | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         t = np.asarray(self.times, dtype=np.float64)
@@ -462,15 +473,15 @@ class CartesianRunSpec:
 
     points: np.ndarray
     scheme: Scheme
-    orientation: str = "slerp"
-    constraint: str = "full"  # what IK holds: "full", "axis" (tool z axis), "position"
+    orientation: Orientation = Orientation.SLERP
+    constraint: Constraint = Constraint.FULL  # what IK holds
     blend: float = math.nan
     angular_blend: float = math.inf
     station: stations.Station = field(default_factory=lambda: stations.Fixed(np.eye(4)))
 
     @property
     def free_orientation(self) -> bool:
-        return self.constraint == "position"
+        return self.constraint is Constraint.POSITION
 
     def curve(self, times: np.ndarray, scale: float = 1.0) -> OnStation:
         """The run as a function of time over `times` (m+1,) s, in the base frame; `scale`:
@@ -486,10 +497,10 @@ class CartesianRunSpec:
                 self.points[0], self.points[1], self.free_orientation, self.orientation
             )
             blend = math.nan
-            if self.scheme is Scheme.LSPB:
+            if rules(self.scheme).blends:
                 blend = path.path_acceleration(self.blend, self.angular_blend) / scale**2
             return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
-        if self.scheme is not Scheme.LSPB:
+        if not rules(self.scheme).blends:
             return ViaCurve(
                 self.points[:, :3, 3],
                 self.points[:, :3, :3],

@@ -40,6 +40,9 @@ EXIT_CODE_HELP = "; ".join(
 
 
 class Format(str, Enum):
+    """`--format`: the names of `trajc.writers.WRITERS` (kept here so that --help needs no
+    numpy; a test keeps the two lists equal)."""
+
     csv = "csv"
     json = "json"
 
@@ -67,13 +70,10 @@ def _error(message: str) -> None:
 @contextmanager
 def _guard(debug: bool) -> Iterator[None]:
     """Turn errors into one line on stderr and an exit code; never a traceback."""
-    from trajc.errors import InfeasibleError, TrajcError
+    from trajc.errors import TrajcError
 
     try:
         yield
-    except InfeasibleError as exc:
-        _error(str(exc))
-        raise typer.Exit(ExitCode.INVALID) from None
     except TrajcError as exc:
         _error(str(exc))
         raise typer.Exit(ExitCode.BAD_INPUT) from None
@@ -90,7 +90,10 @@ def _guard(debug: bool) -> Iterator[None]:
 
 
 def _report(compiled, allow: bool) -> bool:
-    """Print violations (errors, or warnings with --allow-violations) and notes; True if ok."""
+    """Print what cannot be carried out (always errors), violations (errors, or warnings
+    with --allow-violations) and notes; True if ok."""
+    for infeasible in compiled.report.infeasible:
+        _error(str(infeasible))
     level = "warning" if allow else "error"
     for v in compiled.report.violations:
         angular = compiled.robot.joint(v.joint).is_angular
@@ -142,22 +145,13 @@ def compile_(
         chosen = _fields(fields)
         compiled = compile_task(task, robot, rate, retime)
         ok = _report(compiled, allow_violations)
+        if not compiled.feasible:
+            raise typer.Exit(ExitCode.INVALID)  # no motion to write, whatever is allowed
         if not ok and not allow_violations:
             _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
             raise typer.Exit(ExitCode.INVALID)
         target = output or str(task.with_suffix("." + fmt.value))
-        traj, plan_rate = compiled.trajectory, compiled.plan.rate
-        if fmt is Format.csv:
-            chunks = writers.csv_chunks(traj, plan_rate, chosen, compiled.torques)
-        else:
-            document = writers.curves(
-                traj,
-                plan_rate,
-                compiled.units(),
-                compiled.report.segment_effort,
-                compiled.plan.station.describe(),
-            )
-            chunks = iter([writers.json_bytes(document)])
+        chunks = writers.WRITERS[fmt.value](compiled, chosen)
         try:
             writers.write(target, chunks)
         except OSError as exc:
@@ -197,7 +191,8 @@ def check(
         from trajc.report import table
 
         compiled = compile_task(task, robot, rate, retime)
-        print(table(compiled))
+        if compiled.feasible:
+            print(table(compiled))
         if not _report(compiled, allow=False):
             raise typer.Exit(ExitCode.INVALID)
 
@@ -254,6 +249,8 @@ def plot(
 
         compiled = compile_task(task, robot, rate, retime)
         _report(compiled, allow=True)
+        if not compiled.feasible:
+            raise typer.Exit(ExitCode.INVALID)
         plot_trajectory(compiled, output, effort)
 
 

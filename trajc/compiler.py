@@ -14,12 +14,20 @@ from trajc.sampling import TIME_TOLERANCE_S, hold_time
 
 @dataclass(frozen=True, slots=True)
 class Compiled:
+    """Every stage's result. trajectory: None where the plan is infeasible (the report says
+    why: `report.infeasible`); a trajectory whose set-points are infeasible is kept for
+    inspection, but its limits are not checked and it is never written."""
+
     task: task.Task
     robot: robot.Robot
     plan: plan.Plan
-    trajectory: lowering.Trajectory
+    trajectory: lowering.Trajectory | None
     report: validate.Report
     model: dynamics.Model
+
+    @property
+    def feasible(self) -> bool:
+        return not self.report.infeasible
 
     def units(self) -> dict[str, str]:
         """Position unit per joint (rad or m)."""
@@ -27,6 +35,8 @@ class Compiled:
 
     def torques(self, t: np.ndarray) -> np.ndarray:
         """Joint torques (len(t), n_joints) N·m or N at times t."""
+        if self.trajectory is None:
+            raise ValueError("an infeasible plan has no trajectory")
         return validate.torques(self.trajectory, t, self.inverse_dynamics)
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
@@ -83,16 +93,23 @@ def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
 def compile_task(
     path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
 ) -> Compiled:
-    """Run every stage; raises TrajcError for bad input, returns a Report for limit checks."""
+    """Run every stage; raises TrajcError for bad input, returns a Report for what cannot be
+    carried out (infeasibilities) and for limit checks."""
     t = read_task(path, robot_path, rate, retime)
     r = load_robot(t)
     model = dynamic_model(t, r)
     p = plan.resolve(t, r, lambda: ik_solver(t, r), model)
-    traj = lowering.build(p)
+    if p.infeasible:
+        return Compiled(t, r, p, None, validate.Report((), (), infeasible=p.infeasible), model)
+    lowered = lowering.build(p)
+    if lowered.infeasible:
+        report = validate.Report((), (), infeasible=lowered.infeasible)
+        return Compiled(t, r, p, lowered.trajectory, report, model)
+    traj = lowered.trajectory
     retimed: tuple[validate.Retiming, ...] = ()
     if any(run.retime for run in p.runs):
         p, retimed = retime_plan(p, traj, model)
-        traj = lowering.build(p) if retimed else traj
+        traj = lowering.build(p).trajectory if retimed else traj
     report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
     report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
     held = hold_time(traj.duration, p.rate)

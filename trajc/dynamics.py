@@ -59,7 +59,7 @@ def combined(bodies: list[Body]) -> Body:
     mass = sum(b.mass for b in bodies)
     if mass == 0:
         return NO_BODY
-    com = sum(b.mass * b.com for b in bodies) / mass
+    com = sum((b.mass * b.com for b in bodies), np.zeros(3)) / mass
     inertia = np.zeros((3, 3))
     for b in bodies:
         d = b.com - com
@@ -238,6 +238,26 @@ class TorqueTerms:
 
     def at_scale(self, k: float) -> np.ndarray:
         return self.static + self.viscous / k + self.inertial / k**2
+
+    def least_stretch(self, cap: np.ndarray) -> float:
+        """The least uniform stretch k ≥ 1 of time at which |τ(k)| ≤ cap (n_joints,) at every
+        sample: doubling, then 60 bisection steps (the answer is the upper end, which fits).
+        Where the static part alone exceeds the cap no k fits; the doubling stops past 1e9."""
+
+        def fits(k: float) -> bool:
+            return bool(np.all(np.abs(self.at_scale(k)) <= cap))
+
+        if fits(1.0):
+            return 1.0
+        lo, hi = 1.0, 2.0
+        while not fits(hi):
+            lo, hi = hi, hi * 2
+            if hi > 1e9:
+                break
+        for _ in range(60):
+            mid = (lo + hi) / 2
+            lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+        return hi
 
 
 def torque_terms(m: Model, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> TorqueTerms:

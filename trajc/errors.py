@@ -56,6 +56,17 @@ class RobotError(TrajcError):
         return self.path
 
 
-class InfeasibleError(TaskError):
-    """The task is well formed but cannot be carried out: a pose out of reach, a Cartesian
-    segment through a singularity. Exit code 1 (invalid), not 2 (bad input)."""
+@dataclass(frozen=True, slots=True)
+class Infeasibility:
+    """The task is well formed but cannot be carried out here: a pose out of reach, a
+    Cartesian segment through a singularity, a time-optimal path point no timing passes.
+    Not raised: each stage collects these into the Report (STYLE §6), so that `check` lists
+    every one it finds, and only the CLI turns them into an exit code (1, not 2)."""
+
+    span: Span
+    message: str
+    hint: str = ""
+
+    def __str__(self) -> str:
+        text = f"{self.span}: error: {self.message}"
+        return f"{text}; {self.hint}" if self.hint else text

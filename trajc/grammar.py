@@ -211,7 +211,7 @@ class Record(Decl):
         for key_node, value_node in node.value:
             key_span = span_of(key_node, file)
             key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-            if key not in self.fields:
+            if not isinstance(key, str) or key not in self.fields:
                 near = _nearest(str(key), tuple(self.fields))
                 raise TaskError(key_span, f"unknown key {key!r}", near or self._valid())
             if key in out:

@@ -239,6 +239,16 @@ class FollowFailure:
 
 
 @dataclass(frozen=True, slots=True)
+class FollowResult:
+    """A continuation: the fractions s (k,) reached and the joint values there (k, n), and
+    `failure` where it stopped short of the path's end (None: it followed all of it)."""
+
+    s: np.ndarray
+    q: np.ndarray
+    failure: FollowFailure | None = None
+
+
+@dataclass(frozen=True, slots=True)
 class Tracked:
     """IK along a timed path, per sample (N,): joint values and velocities (N, n), pose errors
     by numpy FK, smallest singular value of the reach-scaled Jacobian and manipulability."""
@@ -258,10 +268,11 @@ def follow(
     fractions: np.ndarray,
     constraint: str,
     length_scale: float,
-) -> tuple[np.ndarray, np.ndarray] | FollowFailure:
+) -> FollowResult:
     """Continuation along a path: each geometric sample's IK starts from its neighbour's
     solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
-    that fails or jumps more than FOLLOW_JUMP is halved. Returns (fractions, q) or a failure."""
+    that fails or jumps more than FOLLOW_JUMP is halved; where a step that small still fails,
+    the result says why."""
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
     while pending:
@@ -279,9 +290,10 @@ def follow(
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
             jac, pose = solver.jacobian(out_q[-1][None])
             sigma = sigma_min(constrained_rows(jac, pose, constraint), length_scale)[0]
-            return FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
+            failure = FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
+            return FollowResult(np.array(out_s), np.array(out_q), failure)
         pending.append((s + out_s[-1]) / 2)
-    return np.array(out_s), np.array(out_q)
+    return FollowResult(np.array(out_s), np.array(out_q))
 
 
 def track(

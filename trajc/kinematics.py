@@ -16,6 +16,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -39,6 +40,8 @@ def _import_pk_core():
 
         return chain, frame, transforms
     spec = importlib.util.find_spec("pytorch_kinematics")
+    if spec is None:
+        raise ImportError("pytorch_kinematics is not installed (pip install pytorch-kinematics)")
     sys.modules["pytorch_kinematics"] = importlib.util.module_from_spec(spec)
     try:
         import pytorch_kinematics.chain as chain
@@ -55,11 +58,11 @@ DTYPE = torch.float64
 _PK_TYPE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 
 
-def _transform(matrix: np.ndarray) -> _pk_transforms.Transform3d:
+def _transform(matrix: np.ndarray) -> Any:  # pytorch_kinematics Transform3d
     return _pk_transforms.Transform3d(matrix=torch.tensor(matrix[None], dtype=DTYPE), dtype=DTYPE)
 
 
-def build_chain(robot: Robot) -> _pk_chain.SerialChain:
+def build_chain(robot: Robot) -> Any:  # pytorch_kinematics SerialChain
     """A pk serial chain base → tool with exact float64 origins and axes from our parse."""
     root = pk_frame.Frame(robot.base)
     root.joint = pk_frame.Joint(dtype=DTYPE)
@@ -87,7 +90,7 @@ class Kinematics:
     """FK and Jacobian of a robot's chain in its actuated coordinates (mimic joints folded)."""
 
     robot: Robot
-    chain: _pk_chain.SerialChain
+    chain: Any  # pytorch_kinematics SerialChain (float64)
 
     @classmethod
     def of(cls, robot: Robot) -> Kinematics:

@@ -3,28 +3,43 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import rotations, timeopt
+from trajc import rotations, station_rules, timeopt
 from trajc.cartesian import hermite
-from trajc.errors import InfeasibleError, TaskError
+from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
-from trajc.plan import Plan, Run, moving_hint
+from trajc.plan import Plan
+from trajc.runs import Run
 from trajc.sampling import TIME_TOLERANCE_S
-from trajc.schemes import Scheme, lower
+from trajc.schemes import lower, rules
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
 from trajc.trajectory import CartesianStats, SegmentInfo, TimeOptimalInfo, Trajectory
 
+if TYPE_CHECKING:  # torch: imported only where IK runs
+    from trajc.ik import Solver
 
-def build(plan: Plan) -> Trajectory:
+
+@dataclass(frozen=True)
+class Lowered:
+    """The trajectory of a plan, and where its Cartesian set-points cannot be driven (then
+    the trajectory holds IK's best answers there and must not be written)."""
+
+    trajectory: Trajectory
+    infeasible: tuple[Infeasibility, ...] = ()
+
+
+def build(plan: Plan) -> Lowered:
     """The trajectory of a plan; breaks at every way-point time."""
     stats: dict[int, CartesianStats] = {}
     curves = []
+    infeasible: list[Infeasibility] = []
     for run in plan.runs:
         if run.first in plan.cartesian:
-            curve, run_stats = _lower_cartesian(plan, run)
+            curve, run_stats = _lower_cartesian(plan, run, infeasible)
             stats.update(run_stats)
             curves.append(curve)
         else:  # joint space, or a time-optimal Cartesian segment on its joint path
@@ -35,21 +50,22 @@ def build(plan: Plan) -> Trajectory:
     optimal = _time_optimal_info(plan)
     segments = tuple(
         SegmentInfo(
-            s.index,
-            s.start,
-            s.end,
-            float(plan.times[s.index]),
-            float(plan.times[s.index + 1]),
-            s.space,
-            s.scheme,
-            s.span,
-            stats.get(s.index),
-            s.space_auto,
-            optimal.get(s.index),
+            index=s.index,
+            start=s.start,
+            end=s.end,
+            t0=float(plan.times[s.index]),
+            t1=float(plan.times[s.index + 1]),
+            space=s.space,
+            scheme=s.scheme,
+            span=s.span,
+            cartesian=stats.get(s.index),
+            space_auto=s.space_auto,
+            time_optimal=optimal.get(s.index),
         )
         for s in plan.segments
     )
-    return Trajectory(plan.robot.name, plan.robot.actuated, curve, segments)
+    trajectory = Trajectory(plan.robot.name, plan.robot.actuated, curve, segments, plan.rate)
+    return Lowered(trajectory, tuple(infeasible))
 
 
 def _time_optimal_info(plan: Plan) -> dict[int, TimeOptimalInfo]:
@@ -83,32 +99,17 @@ def _time_optimal_info(plan: Plan) -> dict[int, TimeOptimalInfo]:
 
 
 def _time_optimal_cartesian_stats(plan: Plan, run: Run) -> CartesianStats:
-    """What IK met along a time-optimal Cartesian segment (plan.CartesianAlong), with the
-    path fractions of σ_min and manipulability turned into times by the optimal profile."""
+    """What IK met along a time-optimal Cartesian segment, with the path positions of σ_min
+    and manipulability turned into times by the optimal profile."""
     opt = plan.optimal[run.first]
-    c = opt.cartesian
-    where = np.array([c.sigma_at, c.manipulability_at]) * c.measure
+    assert opt.cartesian is not None  # build() asks only for Cartesian segments
+    where = np.array(opt.cartesian_at)
     at = float(plan.times[run.first]) + opt.profile.stretched(run.scale).time_at(where)
-    return CartesianStats(
-        c.position_error,
-        c.orientation_error,
-        c.sigma_min,
-        float(at[0]),
-        c.manipulability,
-        float(at[1]),
-        c.between_position,
-        c.between_orientation,
-        float(np.linalg.norm(c.end[:3, 3] - c.start[:3, 3])),
-        float(rotations.turn(c.start[None], c.end[None], c.constraint)[0]),
-        _pose_tuple(c.start),
-        _pose_tuple(c.end),
-        c.orientation,
-        c.constraint,
-    )
+    return replace(opt.cartesian, sigma_time=float(at[0]), manipulability_time=float(at[1]))
 
 
 def _lower_run(plan: Plan, run: Run) -> Piecewise:
-    if run.scheme is Scheme.TIME_OPTIMAL:
+    if rules(run.scheme).lower is None:  # timed by its planner (trajc.optimal)
         opt = plan.optimal[run.first]
         return timeopt.lower(
             opt.path, opt.profile.stretched(run.scale), float(plan.times[run.first])
@@ -154,42 +155,67 @@ def knot_times(t0: float, t1: float, rate: float) -> np.ndarray:
     return np.concatenate([[t0], inner, [t1]])
 
 
-def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, CartesianStats]]:
+def _lower_cartesian(
+    plan: Plan, run: Run, infeasible: list[Infeasibility]
+) -> tuple[Piecewise, dict[int, CartesianStats]]:
     """IK at every controller sample of a Cartesian run, joined by cubic Hermite pieces with
-    the exact joint velocities; refused where IK fails, jumps or nears a singularity."""
-    from trajc import ik  # torch: only Cartesian tasks get here
-
-    cart = plan.cartesian[run.first]
-    spec, solver = cart.spec, plan.solver
+    the exact joint velocities; infeasible where IK fails, jumps or nears a singularity."""
+    cart, solver = plan.cartesian[run.first], plan.solver
+    assert solver is not None  # a plan with Cartesian runs has one
     times_run = plan.times[run.first : run.last + 1]
-    t0, t1 = float(times_run[0]), float(times_run[-1])
-    curve = spec.curve(times_run, run.scale)
-    # knots at every sample and at the curve's own breaks (blend ends), so that no Hermite
-    # piece straddles a jump of the path acceleration
-    times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
-    times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
-    times[-1] = t1
-    constraint = spec.constraint
-    poses = curve.poses(times)
-    u = (times - t0) / (t1 - t0)
-    tracked = ik.track(
-        solver,
-        poses,
-        curve.twist(times),
-        u,
-        np.full(len(u), 1.0 / (t1 - t0)),
-        cart.followed_u,
-        cart.followed_q,
-        constraint,
-        plan.length_scale,
-        cart.followed_slopes,
-    )
+    curve = cart.spec.curve(times_run, run.scale)
+    times, tracked = _track(plan, run, curve, solver)
     q, qd = tracked.q.copy(), tracked.qd.copy()
     q[0], q[-1] = plan.positions[run.first], plan.positions[run.last]
     # the run starts and ends at rest relative to the station: the joint rates there are the
     # plan's (zero, or those carrying the tool with a moving station), shared with the
     # neighbouring joint-space runs, so the velocity is continuous across the junction
     qd[0], qd[-1] = plan.velocities[run.first], plan.velocities[run.last]
+    refused = _refusal(plan, run, times, tracked, q, solver)
+    if refused is not None:
+        infeasible.append(refused)
+    joint_curve = hermite(times, q, qd)
+    mid = (times[:-1] + times[1:]) / 2
+    deviation = solver.errors(joint_curve.sample(mid), curve.poses(mid), cart.spec.constraint)
+    stats = {
+        run.first + k: _segment_stats(plan, run, k, curve, times, tracked, mid, deviation)
+        for k in range(run.last - run.first)
+    }
+    return joint_curve, stats
+
+
+def _track(plan: Plan, run: Run, curve, solver: Solver):
+    """IK along the run's curve at its knots: every controller sample and the curve's own
+    breaks (blend ends), so that no Hermite piece straddles a jump of the path acceleration."""
+    from trajc import ik  # torch: only Cartesian tasks get here
+
+    cart = plan.cartesian[run.first]
+    t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
+    times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
+    times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
+    times[-1] = t1
+    u = (times - t0) / (t1 - t0)
+    tracked = ik.track(
+        solver,
+        curve.poses(times),
+        curve.twist(times),
+        u,
+        np.full(len(u), 1.0 / (t1 - t0)),
+        cart.followed_u,
+        cart.followed_q,
+        cart.spec.constraint,
+        plan.length_scale,
+        cart.followed_slopes,
+    )
+    return times, tracked
+
+
+def _refusal(
+    plan: Plan, run: Run, times, tracked, q: np.ndarray, solver: Solver
+) -> Infeasibility | None:
+    """Why the run's set-points cannot be driven: IK fails at one, it nears a singularity,
+    or a joint would jump between neighbours (None: they can)."""
+    times_run = plan.times[run.first : run.last + 1]
 
     def segment_at(t: float):
         k = int(np.clip(np.searchsorted(times_run, t, side="right") - 1, 0, len(times_run) - 2))
@@ -200,17 +226,17 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
     if np.any(bad):
         k = int(np.argmax(bad))
         seg, label = segment_at(times[k])
-        raise InfeasibleError(
+        return Infeasibility(
             seg.span,
             f"{label}: IK fails at t={times[k]:.6g} s (error {tracked.position_error[k]:.3g} m, "
             f"{tracked.orientation_error[k]:.3g} rad)",
-            moving_hint(plan.station, seg.end, float(times[k]))
+            station_rules.hint(plan.station, seg.end, float(times[k]))
             or "add a way-point, or use 'space: joint' for this move",
         )
     k = int(np.argmin(tracked.sigma_min))
     if tracked.sigma_min[k] < plan.singularity_threshold:
         seg, label = segment_at(times[k])
-        raise InfeasibleError(
+        return Infeasibility(
             seg.span,
             f"{label} passes a singularity: the smallest singular value of the reach-scaled "
             f"Jacobian falls to {tracked.sigma_min[k]:.3g} (threshold "
@@ -221,53 +247,53 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
     step = np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None]
     allowed = JUMP_FACTOR * plan.limits.velocity
     jumps = step > np.where(np.isfinite(allowed), allowed, np.inf)
-    if np.any(jumps):
-        i, j = np.argwhere(jumps)[0]
-        seg, label = segment_at(times[i])
-        raise InfeasibleError(
-            seg.span,
-            f"{label}: {plan.robot.actuated[j]} would move {step[i, j]:.3g}/s between "
-            f"set-points at t={times[i]:.6g} s, over {JUMP_FACTOR:g}× its velocity limit "
-            "(an IK branch change or a singularity)",
-            "slow the segment, add a way-point, or use 'space: joint' for this move",
-        )
-    joint_curve = hermite(times, q, qd)
-    mid = (times[:-1] + times[1:]) / 2
-    dev_p, dev_r = solver.errors(joint_curve.sample(mid), curve.poses(mid), constraint)
+    if not np.any(jumps):
+        return None
+    i, j = np.argwhere(jumps)[0]
+    seg, label = segment_at(times[i])
+    return Infeasibility(
+        seg.span,
+        f"{label}: {plan.robot.actuated[j]} would move {step[i, j]:.3g}/s between "
+        f"set-points at t={times[i]:.6g} s, over {JUMP_FACTOR:g}× its velocity limit "
+        "(an IK branch change or a singularity)",
+        "slow the segment, add a way-point, or use 'space: joint' for this move",
+    )
+
+
+def _segment_stats(
+    plan: Plan, run: Run, k: int, curve, times, tracked, mid, deviation
+) -> CartesianStats:
+    """What IK met on segment k of the run: at its knots, and between them (`deviation`
+    of the Hermite pieces at the midpoints `mid`)."""
+    spec = plan.cartesian[run.first].spec
+    a, b = float(plan.times[run.first + k]), float(plan.times[run.first + k + 1])
+    here = (times >= a) & (times <= b)
+    between = (mid >= a) & (mid <= b)
+    lowest = np.nonzero(here)[0][np.argmin(tracked.sigma_min[here])]
+    least = np.nonzero(here)[0][np.argmin(tracked.manipulability[here])]
+    start, end = spec.points[k], spec.points[k + 1]
     passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
-    stats = {}
-    for k in range(run.last - run.first):
-        a, b = float(times_run[k]), float(times_run[k + 1])
-        here = (times >= a) & (times <= b)
-        between = (mid >= a) & (mid <= b)
-        lowest = np.nonzero(here)[0][np.argmin(tracked.sigma_min[here])]
-        least = np.nonzero(here)[0][np.argmin(tracked.manipulability[here])]
-        start, end = spec.points[k], spec.points[k + 1]
-        stats[run.first + k] = CartesianStats(
-            float(np.max(tracked.position_error[here])),
-            float(np.max(tracked.orientation_error[here])),
-            float(tracked.sigma_min[lowest]),
-            float(times[lowest]),
-            float(tracked.manipulability[least]),
-            float(times[least]),
-            float(np.max(dev_p[between])) if np.any(between) else 0.0,
-            float(np.max(dev_r[between])) if np.any(between) else 0.0,
-            float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
-            float(rotations.turn(start[None], end[None], constraint)[0]),
-            _pose_tuple(start),
-            _pose_tuple(end),
-            spec.orientation,
-            constraint,
-            getattr(curve, "law", None),
-            None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1])),
-            passing[k] if k < len(passing) else None,
-            "hold" if plan.segments[run.first + k].hold else "line",
-        )
-    return joint_curve, stats
-
-
-def _pose_tuple(t: np.ndarray) -> tuple[float, ...]:
-    return tuple(
-        float(x) for x in np.concatenate([t[:3, 3], rotations.matrix_quaternion(t[:3, :3])])
+    dev_p, dev_r = deviation
+    return CartesianStats(
+        position_error=float(np.max(tracked.position_error[here])),
+        orientation_error=float(np.max(tracked.orientation_error[here])),
+        sigma_min=float(tracked.sigma_min[lowest]),
+        sigma_time=float(times[lowest]),
+        manipulability=float(tracked.manipulability[least]),
+        manipulability_time=float(times[least]),
+        knot_deviation_position=float(np.max(dev_p[between])) if np.any(between) else 0.0,
+        knot_deviation_orientation=float(np.max(dev_r[between])) if np.any(between) else 0.0,
+        length=float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
+        angle=float(rotations.turn(start[None], end[None], spec.constraint)[0]),
+        start_pose=rotations.pose_tuple(start),
+        end_pose=rotations.pose_tuple(end),
+        orientation=spec.orientation,
+        constraint=spec.constraint,
+        timing=getattr(curve, "law", None),
+        blend_half_widths=(
+            None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1]))
+        ),
+        via_passing=passing[k] if k < len(passing) else None,
+        path="hold" if plan.segments[run.first + k].hold else "line",
     )

@@ -147,13 +147,3 @@ def split_at(curve: Piecewise, times: np.ndarray) -> Piecewise:
     idx = curve.piece_index(starts)
     coeffs = np.stack([shift(curve.coeffs[i], s - curve.breaks[i]) for i, s in zip(idx, starts)])
     return Piecewise(breaks, coeffs)
-
-
-def real_roots_in(poly: np.ndarray, upper: float) -> np.ndarray:
-    """Real roots in the open interval (0, upper) of Σ poly[k] τ^k (ascending)."""
-    nz = np.nonzero(np.abs(poly) > 0)[0]
-    if len(nz) == 0 or nz[-1] == 0:
-        return np.empty(0)
-    roots = np.roots(poly[: nz[-1] + 1][::-1])
-    real = roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))].real
-    return real[(real > 0) & (real < upper)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from trajc.modes import Constraint
 from trajc.robot import Robot
 from trajc.validate import unit
 
@@ -46,10 +47,10 @@ def table(compiled) -> str:
     return f"{head}\n{_grid(rows)}\n{extra}result: {status}"
 
 
-def _orientation(constraint: str, error: float) -> str:
-    if constraint == "position":
+def _orientation(constraint: Constraint, error: float) -> str:
+    if constraint is Constraint.POSITION:
         return ", orientation free"
-    if constraint == "axis":
+    if constraint is Constraint.AXIS:
         return f", tool axis {error:.3g} rad (rotation about it free)"
     return f", {error:.3g} rad"
 
@@ -87,9 +88,9 @@ def ik_lines(compiled) -> list[str]:
             continue
         turn = (
             "orientation free"
-            if c.constraint == "position"
+            if c.constraint is Constraint.POSITION
             else f"{math.degrees(c.angle):.4g}° {c.orientation}"
-            + (", rotation about the tool axis free" if c.constraint == "axis" else "")
+            + (", rotation about the tool axis free" if c.constraint is Constraint.AXIS else "")
         )
         path = (
             f"hold {seg.t1 - seg.t0:.6g} s, still relative to the station"

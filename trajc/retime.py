@@ -15,7 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc import dynamics
-from trajc.plan import Limits, Plan, Run, stretched
+from trajc.limits import Limits
+from trajc.plan import Plan, stretched
+from trajc.runs import Run
 from trajc.sampling import n_periods
 from trajc.trajectory import Trajectory
 from trajc.validate import LimitKind, Retiming, effort_times, kinematic_extremes, left_limits
@@ -75,28 +77,16 @@ def _torque_stretch(
     t = np.concatenate([t, t_left[mine]])
     states = [np.vstack([a, b[mine]]) for a, b in zip(states, left)]
     terms = dynamics.torque_terms(model, *states)
-    cap = limits.effort * (1 - _TORQUE_MARGIN)
     static = np.abs(terms.static) / limits.effort
     if np.any(static > 1):
         i, j = np.unravel_index(int(np.argmax(static)), static.shape)
         return Stretch(np.inf, LimitKind.EFFORT, traj.joints[j], (traj.joints[j], float(t[i])))
-
-    def fits(k: float) -> bool:
-        return bool(np.all(np.abs(terms.at_scale(k)) <= cap))
-
-    if fits(1.0):
+    hi = terms.least_stretch(limits.effort * (1 - _TORQUE_MARGIN))
+    if hi == 1.0:
         return Stretch(1.0, LimitKind.EFFORT, traj.joints[0])
-    lo, hi = 1.0, 2.0
-    while not fits(hi):
-        lo, hi = hi, hi * 2
-        if hi > 1e9:
-            break
-    for _ in range(60):
-        mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
     ratio = np.abs(terms.at_scale(hi)) / limits.effort
-    j = int(np.argmax(ratio.max(axis=0)))
-    return Stretch(hi, LimitKind.EFFORT, traj.joints[j])
+    binding = int(np.argmax(ratio.max(axis=0)))
+    return Stretch(hi, LimitKind.EFFORT, traj.joints[binding])
 
 
 def apply(
@@ -144,13 +134,3 @@ def _require_rest_at_ends(plan: Plan, run: Run) -> None:
                 "shared with the neighbouring run, and stretching would break its continuity",
                 "set that way-point's velocity to 0, or 'retime: off' for this run",
             )
-
-
-def least_durations(plan: Plan, traj: Trajectory, model) -> dict[int, tuple[float, Stretch]]:
-    """For every run: the least total duration that satisfies its limits (for messages)."""
-    out = {}
-    for i, run in enumerate(plan.runs):
-        s = run_stretch(traj, plan, run, model)
-        before = float(plan.times[run.last] - plan.times[run.first])
-        out[i] = (before * s.factor, s)
-    return out

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from trajc._frozen import readonly
 from trajc.errors import RobotError
@@ -162,7 +163,7 @@ class Robot:
         return pose
 
 
-def joint_motion(joint: Joint, value: np.ndarray) -> np.ndarray:
+def joint_motion(joint: Joint, value: ArrayLike) -> np.ndarray:
     """Transform (..., 4, 4) of a joint's motion by `value` (rad or m) about/along its axis."""
     value = np.asarray(value, dtype=np.float64)
     out = np.broadcast_to(np.eye(4), value.shape + (4, 4)).copy()

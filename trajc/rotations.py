@@ -9,9 +9,10 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+def axis_angle_matrix(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
     """Rodrigues' formula: rotation matrices (..., 3, 3) about one axis (need not be unit) by
     angles (...) rad."""
     axis = np.asarray(axis, dtype=np.float64)
@@ -214,3 +215,8 @@ def turn(current: np.ndarray, target: np.ndarray, constraint: str = "full") -> n
         return np.arctan2(np.linalg.norm(np.cross(z, zt), axis=1), np.einsum("ni,ni->n", z, zt))
     relative = target[:, :3, :3] @ np.swapaxes(current[:, :3, :3], 1, 2)
     return np.linalg.norm(log(relative), axis=1)
+
+
+def pose_tuple(t: np.ndarray) -> tuple[float, ...]:
+    """A pose (4, 4) as xyz (m) followed by the quaternion w, x, y, z."""
+    return tuple(float(x) for x in np.concatenate([t[:3, 3], matrix_quaternion(t[:3, :3])]))

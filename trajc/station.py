@@ -147,7 +147,7 @@ class Profile:
     time t reads the profile at t − `time`. Position: not-a-knot cubic spline (C²);
     orientation: scipy's RotationSpline (C², angular rate continuous)."""
 
-    source: str
+    source: str  # the file as the task names it (relative to the task file)
     span: Span
     time: float
     times: np.ndarray
@@ -233,7 +233,7 @@ def compose(
     return frame @ poses, out_twist
 
 
-def read_profile(path: Path, span: Span, time: float) -> Profile:
+def read_profile(path: Path, span: Span, time: float, written: str = "") -> Profile:
     """A station profile CSV: a header `t,x,y,z,qw,qx,qy,qz` (quaternion) or
     `t,x,y,z,roll,pitch,yaw` (URDF rpy), then one row per sample; s, m, rad; times
     increasing. Errors name the file, line and column."""
@@ -259,7 +259,7 @@ def read_profile(path: Path, span: Span, time: float) -> Profile:
             f"unknown header {','.join(header)!r}",
             "the first line must be 't,x,y,z,qw,qx,qy,qz' or 't,x,y,z,roll,pitch,yaw' (s, m, rad)",
         )
-    values = []
+    values: list[list[float]] = []
     for line, row in enumerate(rows[1:], start=2):
         if not row or all(not c.strip() for c in row):
             continue
@@ -293,7 +293,7 @@ def read_profile(path: Path, span: Span, time: float) -> Profile:
         rotations = np.array([quaternion_matrix(q) for q in data[:, 4:8]])
     else:
         rotations = rpy_matrices(data[:, 4:7])
-    return Profile(file, span, time, data[:, 0], data[:, 1:4], rotations)
+    return Profile(written or file, span, time, data[:, 0], data[:, 1:4], rotations)
 
 
 def _pose_dict(t: np.ndarray) -> dict:

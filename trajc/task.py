@@ -16,13 +16,12 @@ import numpy as np
 from trajc import rotations
 from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
-from trajc.schemes import Scheme
+from trajc.modes import Constraint, Orientation, Space
+from trajc.schemes import Scheme, rules
 from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
 
-SPACES = ("joint", "cartesian", "auto")
 AUTO_DISTANCE_M = 0.2  # `space: auto`: Cartesian up to this TCP travel ...
 AUTO_ANGLE_RAD = 0.7853981633974483  # ... and this rotation (45°), joint space beyond
-ORIENTATIONS = ("slerp", "euler")  # orientation interpolation of Cartesian segments
 DEFAULT_RATE_HZ = 1000.0
 
 JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
@@ -48,8 +47,10 @@ BLEND = Record(
     doc="parabolic blends of an lspb segment",
 )
 SEGMENT_OPTIONS: dict[str, Any] = {
-    "space": Text(SPACES, doc="interpolation space of the segment"),
-    "orientation": Text(ORIENTATIONS, doc="orientation interpolation of a Cartesian segment"),
+    "space": Text(tuple(s.value for s in Space), doc="interpolation space of the segment"),
+    "orientation": Text(
+        tuple(o.value for o in Orientation), doc="orientation interpolation of a Cartesian segment"
+    ),
     "scheme": Text(tuple(s.value for s in Scheme), doc="interpolation scheme of the segment"),
     "blend": BLEND,
     "retime": Switch(doc="stretch this segment's run in time until every limit holds"),
@@ -270,11 +271,7 @@ class Pose:
 
     matrix: np.ndarray
     span: Span
-    constraint: str = "full"
-
-    @property
-    def orientation_free(self) -> bool:
-        return self.constraint == "position"
+    constraint: Constraint = Constraint.FULL
 
 
 @dataclass(frozen=True, slots=True)
@@ -306,9 +303,9 @@ class Waypoint:
     branch: Node | None
     duration: Node | None
     at: Node | None
-    space: str
+    space: Space
     space_span: Span
-    orientation: str
+    orientation: Orientation
     scheme: Scheme
     scheme_span: Span
     velocity: Node | None
@@ -325,8 +322,8 @@ class Payload:
     """kg; com (3,) m and inertia (ixx, iyy, izz, ixy, ixz, iyz) kg·m², tool link frame."""
 
     mass: float
-    com: tuple[float, float, float]
-    inertia: tuple[float, float, float, float, float, float]
+    com: tuple[float, ...]  # (3,)
+    inertia: tuple[float, ...]  # (6,)
 
 
 @dataclass(frozen=True, slots=True)
@@ -381,6 +378,7 @@ def parse(text: str, path: Path) -> Task:
     limits = doc["limits"].value if "limits" in doc else {}
     rate = doc["controller"].value.get("rate") if "controller" in doc else None
     scale = limits.get("velocity_scale")
+    _seed_needs_pose(doc["start"].value)
     return Task(
         path=path,
         robot=(path.parent / robot.value) if robot else None,
@@ -400,7 +398,7 @@ def parse(text: str, path: Path) -> Task:
         ik=_ik(doc["ik"].value) if "ik" in doc else IkSettings(),
         auto_distance=_get(doc, "auto", "distance", AUTO_DISTANCE_M),
         auto_angle=_get(doc, "auto", "angle", AUTO_ANGLE_RAD),
-        start=_seed_needs_pose(doc["start"].value) or doc["start"].value.get("joints"),
+        start=doc["start"].value.get("joints"),
         start_pose=_pose(doc["start"].value["pose"]) if "pose" in doc["start"].value else None,
         start_seed=doc["start"].value.get("seed"),
         start_branch=doc["start"].value.get("branch"),
@@ -442,7 +440,7 @@ def _tool_offset(doc: dict[str, Node]) -> np.ndarray:
     if "offset" not in tool:
         return np.eye(4)
     offset = _pose(tool["offset"])
-    if offset.constraint != "full":
+    if offset.constraint is not Constraint.FULL:
         raise TaskError(offset.span, "a tool offset needs an orientation", "give 'rpy: [0, 0, 0]'")
     return offset.matrix
 
@@ -483,9 +481,9 @@ def _pose(node: Node) -> Pose:
         if not np.linalg.norm(axis) > 1e-9:
             raise TaskError(f["tool_axis"].span, "the tool axis has zero length")
         rotation = rotations.rotation_between(np.array([0.0, 0.0, 1.0]), axis)
-        return Pose(rotations.pose(rotation, xyz), node.span, constraint="axis")
+        return Pose(rotations.pose(rotation, xyz), node.span, constraint=Constraint.AXIS)
     else:
-        return Pose(rotations.pose(np.eye(3), xyz), node.span, constraint="position")
+        return Pose(rotations.pose(np.eye(3), xyz), node.span, constraint=Constraint.POSITION)
     return Pose(rotations.pose(rotation, xyz), node.span)
 
 
@@ -495,9 +493,11 @@ def _station(node: Node, path: Path) -> Station:
     f = node.value
     time = f["time"].value.value if "time" in f else 0.0
     if "profile" in f:
-        return read_profile(path.parent / f["profile"].value, f["profile"].span, time)
+        return read_profile(
+            path.parent / f["profile"].value, f["profile"].span, time, f["profile"].value
+        )
     pose = _pose(f["pose"])
-    if pose.constraint != "full":
+    if pose.constraint is not Constraint.FULL:
         raise TaskError(pose.span, "the station pose needs an orientation", "give 'rpy: [0, 0, 0]'")
 
     def direction(key: str, record: Node) -> np.ndarray:
@@ -538,10 +538,26 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
     if "hold" in fields:  # a Cartesian segment that stays at the previous pose
         hold = fields["hold"]
         return Waypoint(
-            name, node.span, None, None, None, None, hold, None, "cartesian", hold.span,
-            "slerp", Scheme.CUBIC, hold.span, None, None, None, None,
-            retime.value if retime else task_retime, hold=True,
-        )  # fmt: skip
+            name=name,
+            span=node.span,
+            joints=None,
+            pose=None,
+            seed=None,
+            branch=None,
+            duration=hold,
+            at=None,
+            space=Space.CARTESIAN,
+            space_span=hold.span,
+            orientation=Orientation.SLERP,
+            scheme=Scheme.CUBIC,
+            scheme_span=hold.span,
+            velocity=None,
+            acceleration=None,
+            blend_acceleration=None,
+            blend_angular=None,
+            retime=retime.value if retime else task_retime,
+            hold=True,
+        )
 
     def option(key: str) -> Node | None:
         return fields.get(key) or defaults.get(key)
@@ -551,13 +567,13 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
     orientation = option("orientation")
     blend = option("blend")
     chosen = Scheme(scheme.value) if scheme else Scheme.SPLINE
-    if chosen is Scheme.TIME_OPTIMAL and "at" in fields:
+    if not rules(chosen).timed and "at" in fields:
         raise TaskError(
             fields["at"].span,
-            "a time-optimal segment's time is computed; 'at' cannot be met",
+            f"a {chosen.value} segment's time is computed; 'at' cannot be met",
             "give a 'duration' as the bound it must not exceed, or none",
         )
-    if chosen is not Scheme.TIME_OPTIMAL and "duration" not in fields and "at" not in fields:
+    if rules(chosen).timed and "duration" not in fields and "at" not in fields:
         raise TaskError(node.span, "missing 'duration' or 'at'")
     return Waypoint(
         name=name,
@@ -568,16 +584,16 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         branch=fields.get("branch"),
         duration=fields.get("duration"),
         at=fields.get("at"),
-        space=space.value if space else "joint",
+        space=Space(space.value) if space else Space.JOINT,
         space_span=space.span if space else node.span,
-        orientation=orientation.value if orientation else "slerp",
-        scheme=Scheme(scheme.value) if scheme else Scheme.SPLINE,
+        orientation=Orientation(orientation.value) if orientation else Orientation.SLERP,
+        scheme=chosen,
         scheme_span=scheme.span if scheme else node.span,
         velocity=fields.get("velocity"),
         acceleration=fields.get("acceleration"),
         blend_acceleration=blend.value["acceleration"] if blend else None,
         blend_angular=blend.value.get("angular_acceleration") if blend else None,
-        retime=option("retime").value if option("retime") else task_retime,
+        retime=retime.value if retime else task_retime,
     )
 
 

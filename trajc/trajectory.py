@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.errors import Span
+from trajc.modes import Constraint, Orientation, Space
 from trajc.piecewise import Piecewise
 from trajc.schemes import Scheme
 
@@ -30,8 +31,8 @@ class CartesianStats:
     angle: float
     start_pose: tuple[float, ...]  # TCP xyz + quaternion wxyz, station frame
     end_pose: tuple[float, ...]
-    orientation: str = "slerp"
-    constraint: str = "full"  # what IK held: "full", "axis" (the tool z axis), "position"
+    orientation: Orientation = Orientation.SLERP
+    constraint: Constraint = Constraint.FULL  # what IK held
     timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
     blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
     via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad
@@ -65,7 +66,7 @@ class SegmentInfo:
     end: str
     t0: float
     t1: float
-    space: str
+    space: Space
     scheme: Scheme
     span: Span | None = None
     cartesian: CartesianStats | None = None
@@ -80,12 +81,14 @@ class SegmentInfo:
 @dataclass(frozen=True, slots=True)
 class Trajectory:
     """joints: actuated joint names, chain order; curve: all joints, breaks at every way-point
-    time (no piece straddles a way-point); segments: in time order, covering the curve."""
+    time (no piece straddles a way-point); segments: in time order, covering the curve;
+    rate: the controller rate its set-points are written at."""
 
     robot: str
     joints: tuple[str, ...]
     curve: Piecewise
     segments: tuple[SegmentInfo, ...]
+    rate: float  # the controller's set-points per second, Hz
 
     @property
     def duration(self) -> float:

@@ -15,9 +15,9 @@ from enum import Enum
 
 import numpy as np
 
-from trajc.errors import Span
+from trajc.errors import Infeasibility, Span
+from trajc.limits import Limits
 from trajc.piecewise import derivative
-from trajc.plan import Limits
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
@@ -107,17 +107,19 @@ class Retiming:
 @dataclass(frozen=True, slots=True)
 class Report:
     """peaks: per limit and joint; violations: time order; segment_effort: per segment the
-    peak |torque| of each joint (empty when torques were not computed)."""
+    peak |torque| of each joint (empty when torques were not computed); infeasible: what no
+    timing of the task can carry out (then the limits are not checked: there is no motion)."""
 
     peaks: tuple[Peak, ...]
     violations: tuple[Violation, ...]
     notes: tuple[str, ...] = ()
     segment_effort: tuple[tuple[float, ...], ...] = ()
     retimed: tuple[Retiming, ...] = field(default=())
+    infeasible: tuple[Infeasibility, ...] = ()
 
     @property
     def ok(self) -> bool:
-        return not self.violations
+        return not self.violations and not self.infeasible
 
 
 @dataclass(frozen=True, slots=True)

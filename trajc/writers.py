@@ -8,16 +8,20 @@ import math
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import orjson
 
 from trajc.piecewise import derivative, horner
 from trajc.sampling import grid, n_periods
-from trajc.schemes import DEGREE
+from trajc.schemes import SCHEMES
 from trajc.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from trajc.compiler import Compiled
 
 FIELDS = ("position", "velocity", "acceleration", "effort")
 #: joint torques (len(t), n_joints) at times t, N·m or N
@@ -35,19 +39,27 @@ def csv_header(joints: Sequence[str], fields: Sequence[str]) -> str:
 
 
 def csv_chunks(
-    traj: Trajectory, rate: float, fields: Sequence[str], torques: Torques | None = None
+    traj: Trajectory, fields: Sequence[str], torques: Torques | None = None
 ) -> Iterator[bytes]:
-    """Set-point CSV at `rate` Hz, streamed in chunks of rows, so memory stays flat however
-    long the program. Numbers are shortest round-trip decimals (lossless); −0.0 is written as
-    0.0 so that output does not depend on the sign of a zero. "effort" needs `torques`."""
+    """Set-point CSV at the trajectory's rate, streamed in chunks of rows, so memory stays
+    flat however long the program. Numbers are shortest round-trip decimals (lossless);
+    −0.0 is written as 0.0 so that output does not depend on the sign of a zero. "effort"
+    needs `torques`."""
     yield (csv_header(traj.joints, fields) + "\n").encode()
-    total = n_periods(traj.duration, rate) + 1
+    total = n_periods(traj.duration, traj.rate) + 1
     for first in range(0, total, CHUNK_ROWS):
-        t = grid(traj.duration, rate, first, min(first + CHUNK_ROWS, total))
-        columns = [t[:, None]] + [
-            torques(t) if f == "effort" else traj.sample(t, FIELDS.index(f)) for f in fields
-        ]
+        t = grid(traj.duration, traj.rate, first, min(first + CHUNK_ROWS, total))
+        columns = [t[:, None]] + [_column(traj, t, f, torques) for f in fields]
         yield format_rows(np.hstack(columns) + 0.0)
+
+
+def _column(traj: Trajectory, t: np.ndarray, field: str, torques: Torques | None) -> np.ndarray:
+    """One field of every joint at times t: a derivative of the curve, or the torques."""
+    if field != "effort":
+        return traj.sample(t, FIELDS.index(field))
+    if torques is None:
+        raise ValueError("the effort column needs the joint torques")
+    return torques(t)
 
 
 def format_rows(block: np.ndarray) -> bytes:
@@ -65,7 +77,6 @@ def format_rows(block: np.ndarray) -> bytes:
 
 def curves(
     traj: Trajectory,
-    rate: float,
     units: dict[str, str],
     segment_effort: Sequence[Sequence[float]] = (),
     station: dict | None = None,
@@ -81,7 +92,7 @@ def curves(
     for seg in traj.segments:
         # Cartesian segments: cubic Hermite pieces, unless time-optimal (degree 6 in time)
         cubic = seg.cartesian is not None and seg.time_optimal is None
-        degree = 3 if cubic else DEGREE[seg.scheme]
+        degree = 3 if cubic else SCHEMES[seg.scheme].degree
         pieces = []
         for i in traj.piece_range(seg):
             t0, t1 = curve.breaks[i], curve.breaks[i + 1]
@@ -131,7 +142,7 @@ def curves(
         "robot": traj.robot,
         "joints": list(traj.joints),
         "units": {"time": "s", "joints": units},
-        "rate": rate,
+        "rate": traj.rate,
         "duration": traj.duration,
         "polynomial": "q(t) = sum_k coefficients[joint][k] * (t - t0)^k",
         **({"station": station} if station is not None else {}),
@@ -212,6 +223,39 @@ def _own_end(coeffs: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
 
 def json_bytes(document: dict) -> bytes:
     return (json.dumps(document, indent=1, allow_nan=False) + "\n").encode()
+
+
+#: A writer: the compiled program (its trajectory, which carries the controller rate, its
+#: plan and its report) and the CSV columns asked for in; the file's bytes out, in chunks.
+#: A new output format is one such function and its entry in WRITERS (the CLI's `--format`
+#: names are these keys).
+Writer = Callable[["Compiled", Sequence[str]], Iterator[bytes]]
+
+
+def setpoints_csv(compiled: Compiled, fields: Sequence[str]) -> Iterator[bytes]:
+    """Set-points at the controller rate, one row per period (`csv_chunks`)."""
+    return csv_chunks(_feasible(compiled), fields, compiled.torques)
+
+
+def curves_json(compiled: Compiled, fields: Sequence[str]) -> Iterator[bytes]:
+    """The curves document (`curves`); it holds every joint's polynomials, so `fields`
+    (the CSV's columns) does not apply."""
+    document = curves(
+        _feasible(compiled),
+        compiled.units(),
+        compiled.report.segment_effort,
+        compiled.plan.station.describe(),
+    )
+    yield json_bytes(document)
+
+
+WRITERS: Mapping[str, Writer] = {"csv": setpoints_csv, "json": curves_json}
+
+
+def _feasible(compiled: Compiled) -> Trajectory:
+    if compiled.trajectory is None or not compiled.feasible:
+        raise ValueError("an infeasible program has no trajectory to write")
+    return compiled.trajectory
 
 
 def write(target: str | Path, chunks: Iterable[bytes]) -> None:

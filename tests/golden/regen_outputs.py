@@ -28,19 +28,8 @@ def outputs(task: Path) -> dict[str, str]:
 
     compiled = compile_task(task)
     assert compiled.report.ok, f"{task.name}: {compiled.report.violations[:1]}"
-    csv = b"".join(
-        writers.csv_chunks(
-            compiled.trajectory, compiled.plan.rate, FIELDS.split(","), compiled.torques
-        )
-    )
-    document = writers.curves(
-        compiled.trajectory,
-        compiled.plan.rate,
-        compiled.units(),
-        compiled.report.segment_effort,
-        compiled.plan.station.describe(),
-    )
-    js = writers.json_bytes(document)
+    csv = b"".join(writers.WRITERS["csv"](compiled, FIELDS.split(",")))
+    js = b"".join(writers.WRITERS["json"](compiled, FIELDS.split(",")))
     return {"csv": hashlib.sha256(csv).hexdigest(), "json": hashlib.sha256(js).hexdigest()}
 
 

@@ -110,7 +110,8 @@ def joint_curve(times: np.ndarray, q: np.ndarray, b: JointBlends) -> Piecewise:
         anchor[0] = 1
     else:
         anchor[0] = -1  # single segment: the line passes through the midpoint
-    starts, coeffs = [], []
+    starts: list[tuple[float, float]] = []  # each phase's (t0, t1), s
+    coeffs: list[tuple[float, float, float]] = []
 
     def line(k: int, t: float) -> float:
         if anchor[k] < 0:

@@ -24,7 +24,3 @@ class RunInput:
     def __post_init__(self) -> None:
         for name in ("times", "positions", "velocities", "accelerations", "blend_acceleration"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
-
-    @property
-    def n_points(self) -> int:
-        return len(self.times)

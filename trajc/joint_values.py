@@ -1,0 +1,118 @@
+"""Per-joint values and way-point times in SI: the first step of `plan.resolve`.
+
+A task keeps its per-joint values as written (`PerJoint` nodes: one number, a list in chain
+order, or a map by joint name) until the robot's joints are known; these functions turn them
+into (n_joints,) float64 arrays, check each value's unit family against its joint (revolute:
+angles, prismatic: lengths), and turn durations and `at:` times into way-point times.
+
+Continuous joints are unwrapped: a way-point value is moved by whole turns to the equivalent
+nearest the previous way-point, so the joint takes the short way round and the output never
+jumps by 2π.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+import numpy as np
+
+from trajc.errors import TaskError
+from trajc.grammar import Node, Quantity
+from trajc.robot import Robot
+from trajc.task import Waypoint
+
+
+class Order(IntEnum):
+    """Which derivative a per-joint value is: its unit family follows from it."""
+
+    POSITION = 0
+    VELOCITY = 1
+    ACCELERATION = 2
+    JERK = 3
+
+
+_FAMILY = {  # unit family of a joint value by (angular?, derivative order)
+    True: ("angle", "angular_velocity", "angular_acceleration", "angular_jerk"),
+    False: ("length", "linear_velocity", "linear_acceleration", "linear_jerk"),
+}
+
+
+def per_joint(node: Node, robot: Robot, order: Order) -> np.ndarray:
+    """A PerJoint node → (n_joints,) SI array of derivative `order`, chain order."""
+    names, value = robot.actuated, node.value
+    if isinstance(value, Node):
+        items = [value] * len(names)
+    elif isinstance(value, list):
+        if len(value) != len(names):
+            raise TaskError(
+                node.span,
+                f"expected {len(names)} values (one per joint: {', '.join(names)}), "
+                f"got {len(value)}",
+            )
+        items = value
+    else:
+        unknown = [k for k in value if k not in names]
+        if unknown:
+            raise TaskError(
+                value[unknown[0]].span,
+                f"unknown joint {unknown[0]!r}",
+                "joints: " + ", ".join(names),
+            )
+        missing = [n for n in names if n not in value]
+        if missing:
+            raise TaskError(node.span, f"no value for joint(s) {', '.join(missing)}")
+        items = [value[n] for n in names]
+    return np.array([_si(item, robot, names[i], order) for i, item in enumerate(items)])
+
+
+def or_fill(node: Node | None, robot: Robot, order: Order, fill: float) -> np.ndarray:
+    """`per_joint` of a node that may be absent: `fill` for every joint then."""
+    if node is None:
+        return np.full(robot.n_joints, fill)
+    return per_joint(node, robot, order)
+
+
+def _si(item: Node, robot: Robot, joint: str, order: Order) -> float:
+    q: Quantity = item.value
+    angular = robot.joint(joint).is_angular
+    if q.family is not None and q.family != _FAMILY[angular][order]:
+        what = "revolute" if angular else "prismatic"
+        raise TaskError(item.span, f"joint '{joint}' is {what}; a {q.family} does not fit it")
+    return q.value
+
+
+def unwrapped(q: np.ndarray, previous: np.ndarray, robot: Robot) -> np.ndarray:
+    """q with each continuous joint moved by whole turns to the value nearest `previous`."""
+    q = np.array(q, dtype=np.float64)
+    for j, name in enumerate(robot.actuated):
+        if robot.joint(name).kind == "continuous":
+            q[j] -= np.round((q[j] - previous[j]) / (2 * math.pi)) * 2 * math.pi
+    return q
+
+
+def waypoint_times(
+    wps: tuple[Waypoint, ...], computed: dict[int, float] | None = None
+) -> np.ndarray:
+    """Way-point times (n+1,) s, the start at 0: `computed` durations by segment
+    (time-optimal), else as written; a time-optimal segment not computed yet counts 1 s (only
+    Cartesian runs, whose own durations are written, use the times before then)."""
+    computed = computed or {}
+    times = [0.0]
+    for i, wp in enumerate(wps):
+        if i in computed:
+            t = times[-1] + computed[i]
+        elif wp.at is not None:
+            t = wp.at.value.value
+            if t <= times[-1]:
+                raise TaskError(
+                    wp.at.span,
+                    f"way-point '{wp.name}' at {t} s is not after the previous one ({times[-1]} s)",
+                    "times must increase",
+                )
+        elif wp.duration is not None:
+            t = times[-1] + wp.duration.value.value
+        else:
+            t = times[-1] + 1.0
+        times.append(t)
+    return np.array(times)
