@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -270,3 +271,45 @@ def test_examples_makefile_builds_every_example(tmp_path):
         text=True,
     )
     assert "Nothing to be done" in again.stdout  # up to date: make trusts the outputs
+
+
+def _trajc(*args: str) -> list[str]:
+    return [sys.executable, "-m", "trajc", *map(str, args)]
+
+
+def test_a_reader_that_stops_early_is_not_an_error():
+    """`trajc compile ... -o - | head`: the pipe closes under trajc; it ends quietly, exit 0."""
+    long = ("compile", EXAMPLES / "craig_7_1.yaml", "--rate", "100000")  # ~10 MB of CSV
+    for target in ("-", "/dev/stdout"):
+        proc = subprocess.Popen(
+            _trajc(*long, "-o", target), stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        )
+        assert proc.stdout.read(100).startswith(b"time,joint1,joint2\n")
+        proc.stdout.close()
+        assert proc.wait(60) == 0
+        assert proc.stderr.read() == b""
+
+
+def test_dev_stdout_is_stdout_not_a_file_to_replace():
+    args = ("compile", EXAMPLES / "craig_7_1.yaml")
+    via_dev = subprocess.run(_trajc(*args, "-o", "/dev/stdout"), capture_output=True, check=True)
+    assert via_dev.stdout == cli(*args, "-o", "-").stdout.encode() and via_dev.stdout
+
+
+def test_compile_into_a_fifo_and_through_a_symlink(tmp_path):
+    import threading
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    assert cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", fifo).exit_code == 0
+    reader.join(30)
+    assert fifo.is_fifo()
+    (tmp_path / "real.csv").write_text("stale\n")
+    (tmp_path / "link.csv").symlink_to("real.csv")
+    assert cli("compile", EXAMPLES / "craig_7_1.yaml", "-o", tmp_path / "link.csv").exit_code == 0
+    assert (tmp_path / "link.csv").is_symlink()
+    assert (tmp_path / "real.csv").read_bytes() == got[0]
+    assert got[0].startswith(b"time,joint1,joint2\n")

@@ -3,9 +3,12 @@ atomic file writer that puts them on disk."""
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
+import re
+import stat
 import sys
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -212,22 +215,113 @@ def json_bytes(document: dict) -> bytes:
 
 
 def write(target: str | Path, chunks: Iterable[bytes]) -> None:
-    """Write to a file atomically (temp file in the same folder, then rename), or to stdout
-    for "-". A failure leaves any existing file untouched and no partial file behind."""
-    if str(target) == "-":
+    """Write `chunks` to what `target` names: "-" is stdout; a regular file (or a new one) is
+    replaced atomically (temp file in the same folder, then rename), keeping its permissions
+    (a new file gets the umask's); a symlink's target is what gets replaced, never the link;
+    special files (character devices, FIFOs, /dev/stdout and other /dev/fd/N) are written in
+    place. A failure leaves an existing regular file untouched and no partial file behind.
+
+    A reader that closes the pipe early (`-o - | head`) ends the writing quietly: that is the
+    reader's choice, not an error."""
+    try:
+        destination = _destination(str(target))
+        if isinstance(destination, int):
+            _write_fd(destination, chunks)
+        elif destination.exists() and not destination.is_file():
+            _write_in_place(destination, chunks)
+        else:
+            _replace(destination, chunks)
+    except BrokenPipeError:
+        pass
+
+
+#: paths that name an open file descriptor of this process rather than a file
+_FD_PATHS = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
+_FD_PATH = re.compile(r"^/(?:dev/fd|proc/self/fd|proc/(\d+)/fd)/(\d+)$")
+_MAX_LINKS = 40  # as Linux's own limit on symlinks followed in one lookup
+
+
+def _destination(target: str) -> Path | int:
+    """What writing to `target` writes to: a file descriptor (for "-", /dev/stdout, /dev/fd/N,
+    /proc/self/fd/N, or a link to one of them), or the path at the end of its symlinks."""
+    if target == "-":
+        return 1
+    path = Path(os.path.abspath(target))
+    for _ in range(_MAX_LINKS):
+        if path.name in ("", ".", ".."):  # a folder: nothing to write to, and no link
+            return Path(os.path.realpath(path))
+        path = Path(os.path.realpath(path.parent)) / path.name  # folders' links resolved
+        fd = _fd_named(str(path))
+        if fd is not None:
+            return fd
+        if not path.is_symlink():
+            return path
+        path = path.parent / os.readlink(path)
+    raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), target)
+
+
+def _fd_named(path: str) -> int | None:
+    if path in _FD_PATHS:
+        return _FD_PATHS[path]
+    match = _FD_PATH.match(path)
+    if match and match.group(1) in (None, str(os.getpid())):
+        return int(match.group(2))
+    return None
+
+
+def _write_fd(fd: int, chunks: Iterable[bytes]) -> None:
+    """Write to an open descriptor of this process: stdout through sys.stdout (so that its
+    buffer, and a replaced sys.stdout, stay in order), any other through a duplicate."""
+    if fd == 1:
         out = sys.stdout.buffer
-        for chunk in chunks:
-            out.write(chunk)
-        out.flush()
+        try:
+            for chunk in chunks:
+                out.write(chunk)
+            out.flush()
+        except BrokenPipeError:
+            _silence_stdout()
+            raise
         return
-    path = Path(target)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    with os.fdopen(os.dup(fd), "wb") as f:
+        for chunk in chunks:
+            f.write(chunk)
+
+
+def _silence_stdout() -> None:
+    """After the reader of stdout went away: point fd 1 at /dev/null, so that the flush at
+    interpreter exit does not fail with a second "Broken pipe" message."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no real descriptor behind sys.stdout (a test runner)
+        pass
+
+
+def _write_in_place(path: Path, chunks: Iterable[bytes]) -> None:
+    """A device or FIFO: opened for writing as it is (it cannot be renamed over, and
+    truncating means nothing to it)."""
+    with open(path, "wb") as f:
+        for chunk in chunks:
+            f.write(chunk)
+
+
+def _replace(path: Path, chunks: Iterable[bytes]) -> None:
+    """A regular file, or a new one: written to a temp file beside it, then renamed over it."""
+    mode = stat.S_IMODE(path.stat().st_mode) if path.exists() else 0o666 & ~_umask()
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             for chunk in chunks:
                 f.write(chunk)
-        os.chmod(tmp, 0o644)
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)  # the only way to read it is to set it: put it straight back
+    os.umask(mask)
+    return mask
