@@ -73,3 +73,51 @@ def test_schema_command_prints_the_same_schema():
     result = run_cli("schema")
     assert result.exit_code == 0
     assert json.loads(result.stdout) == schema()
+
+
+NUMBER_SPELLINGS = {
+    "1e-9": 1e-9,
+    "1E3": 1e3,
+    ".5": 0.5,
+    "+2": 2.0,
+    "1.5e3": 1.5e3,  # YAML 1.1 wants a sign in the exponent: a string to PyYAML
+    "2.5E+2": 250.0,
+    "+.5e+2": 50.0,
+    "5e0": 5.0,
+    "1_000.5": 1000.5,  # Python's spelling
+    "'1e-9'": 1e-9,  # quoted: the user still wrote a number
+    "0.25": 0.25,
+    "7": 7.0,
+}
+
+
+@pytest.mark.parametrize("written", NUMBER_SPELLINGS, ids=str)
+def test_every_float_spelling_is_a_number(written, tmp_path, validator):
+    from trajc.task import parse
+
+    text = f"""\
+ik: {{position_tolerance: {written}}}
+limits: {{jerk: {written}, acceleration: [{written}, 1]}}
+gravity: [0, {written}, 0]
+start: {{joints: [0, 0]}}
+waypoints:
+  - {{joints: [1, 0], duration: {written}}}
+"""
+    task = parse(text, tmp_path / "t.yaml")
+    value = NUMBER_SPELLINGS[written]
+    assert task.ik.position_tolerance == value
+    assert task.jerk_limit.value.value.value == value
+    assert task.acceleration_limit.value[0].value.value == value
+    assert task.gravity == (0.0, value, 0.0)
+    assert task.waypoints[0].duration.value.value == value
+    validator.validate(yaml.safe_load(text))  # the schema agrees
+
+
+@pytest.mark.parametrize("written", ["1e999", "-.inf", ".nan", "1" + "0" * 400, "nan"])
+def test_numbers_that_are_not_finite_are_bad_input(written, tmp_path):
+    from trajc.errors import TaskError
+    from trajc.task import parse
+
+    text = f"start: {{joints: [0, 0]}}\nwaypoints:\n  - {{joints: [1, 0], duration: {written}}}\n"
+    with pytest.raises(TaskError, match="not a finite number"):
+        parse(text, tmp_path / "t.yaml")

@@ -96,7 +96,10 @@ class Number(Decl):
         if not isinstance(node, yaml.ScalarNode):
             raise TaskError(span, f"expected a number, got {_kind(node)}")
         if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
-            return Quantity(float(yaml.safe_load(node.value)), None)
+            return Quantity(_float(yaml.safe_load(node.value)), None)
+        plain = _spelled_number(node.value) if node.tag == "tag:yaml.org,2002:str" else None
+        if plain is not None:
+            return Quantity(plain, None)
         match = _QUANTITY.match(node.value) if node.tag == "tag:yaml.org,2002:str" else None
         if match and self.families:
             for family in self.families:
@@ -119,10 +122,11 @@ class Number(Decl):
         ):
             if value is not None:
                 number[key] = value
-        if not self.families:
-            return self._describe(number)
+        # PyYAML (YAML 1.1) reads 1e-9 as a string: the parser takes it as a number, and so
+        # does the schema (a unit is optional in the string form)
         units = "|".join(re.escape(u) for f in self.families for u in UNITS[f])
-        text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*({units})\s*$"}
+        unit = rf"({units})?" if units else ""
+        text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*{unit}\s*$"}
         return self._describe({"anyOf": [number, text]})
 
 
@@ -279,6 +283,23 @@ class PerJoint(Decl):
         if self.allow_scalar:
             forms.insert(0, item)
         return self._describe({"anyOf": forms})
+
+
+def _spelled_number(text: str) -> float | None:
+    """A number YAML 1.1 leaves as a string but YAML 1.2 or Python reads as a float: `1e-9`,
+    `1E3`, `1_000.5`, `+.5e+2`; None for anything else."""
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _float(value: float) -> float:
+    """An int too large for a float is infinite (and rejected as such), not an OverflowError."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
 
 
 def compose(text: str, file: str) -> yaml.Node:
