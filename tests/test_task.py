@@ -121,3 +121,25 @@ def test_numbers_that_are_not_finite_are_bad_input(written, tmp_path):
     text = f"start: {{joints: [0, 0]}}\nwaypoints:\n  - {{joints: [1, 0], duration: {written}}}\n"
     with pytest.raises(TaskError, match="not a finite number"):
         parse(text, tmp_path / "t.yaml")
+
+
+def test_angles_with_a_unit_are_taken_as_written(tmp_path):
+    from trajc.task import parse
+
+    text = """\
+start: {joints: [0, 0]}
+waypoints:
+  - {pose: {xyz: [1, 0, 0], rpy: [180deg, 7rad, -6.28]}, duration: 1}
+  - {pose: {xyz: [1, 0, 0], axis_angle: {axis: [0, 0, 1], angle: 400deg}}, duration: 1}
+"""
+    parse(text, tmp_path / "t.yaml")  # no slip: the units say what was meant
+
+
+def test_a_joint_value_beyond_its_range_even_in_degrees_is_a_limit_violation(write_task):
+    task = write_task(
+        "robot: @ROBOTS@/planar2r.urdf\nstart: {joints: [0, 0]}\n"
+        "waypoints:\n  - {joints: [500, 0], duration: 1}\n"
+    )
+    result = run_cli("compile", str(task), "-o", os.devnull)
+    assert result.exit_code == 1, result.output  # 500° is beyond ±π too: no slip to suggest
+    assert "did you mean" not in result.stderr

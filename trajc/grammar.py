@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from trajc import slips
 from trajc.errors import Span, TaskError
 
 #: unit families → {unit: factor to SI}. A plain number is SI in every family.
@@ -59,7 +60,8 @@ class Decl:
 
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
+        """The node's value; `key`, the mapping key it was written under, names it in errors."""
         raise NotImplementedError
 
     def schema(self) -> dict[str, Any]:
@@ -79,22 +81,29 @@ class Number(Decl):
     maximum: float | None = None
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
-        q = self._quantity(node, span)
+        q = self._quantity(node, span, key)
         if not math.isfinite(q.value):
-            raise TaskError(span, f"{node.value!r} is not a finite number")
+            raise TaskError(span, _named(key, f"{node.value!r} is not a finite number"))
         if self.minimum is not None and q.value < self.minimum:
-            raise TaskError(span, f"{node.value} must be ≥ {self.minimum}")
+            raise TaskError(span, _named(key, f"{node.value} must be ≥ {self.minimum}"))
         if self.exclusive_minimum is not None and q.value <= self.exclusive_minimum:
-            raise TaskError(span, f"{node.value} must be > {self.exclusive_minimum}")
+            raise TaskError(span, _named(key, f"{node.value} must be > {self.exclusive_minimum}"))
         if self.maximum is not None and q.value > self.maximum:
-            raise TaskError(span, f"{node.value} must be ≤ {self.maximum}")
+            raise TaskError(span, _named(key, f"{node.value} must be ≤ {self.maximum}"))
+        if self.is_angle and q.family is None:
+            slips.check_turn(q.value, span, key)
         return Node(q, span)
 
-    def _quantity(self, node: yaml.Node, span: Span) -> Quantity:
+    @property
+    def is_angle(self) -> bool:
+        """An angle and nothing else (not a joint position, which may be a length)."""
+        return self.families == ("angle",)
+
+    def _quantity(self, node: yaml.Node, span: Span, key: str) -> Quantity:
         if not isinstance(node, yaml.ScalarNode):
-            raise TaskError(span, f"expected a number, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a number, got {_kind(node)}"))
         if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
             return Quantity(_float(yaml.safe_load(node.value)), None)
         plain = _spelled_number(node.value) if node.tag == "tag:yaml.org,2002:str" else None
@@ -106,7 +115,7 @@ class Number(Decl):
                 factor = UNITS[family].get(match.group(2))
                 if factor is not None:
                     return Quantity(float(match.group(1)) * factor, family)
-        raise TaskError(span, f"expected {self._expected()}, got {node.value!r}")
+        raise TaskError(span, _named(key, f"expected {self._expected()}, got {node.value!r}"))
 
     def _expected(self) -> str:
         units = [u for f in self.families for u in UNITS[f]]
@@ -115,10 +124,13 @@ class Number(Decl):
     def schema(self) -> dict[str, Any]:
         # finite bounds make the schema reject .inf, as the parser does
         number: dict[str, Any] = {"type": "number"}
+        lowest, highest = -sys.float_info.max, sys.float_info.max
+        if self.is_angle:  # a plain angle beyond a turn is a slip for degrees (trajc.slips)
+            lowest, highest = -slips.TURN_RAD, slips.TURN_RAD
         for key, value in (
-            ("minimum", self.minimum if self.minimum is not None else -sys.float_info.max),
+            ("minimum", max(self.minimum, lowest) if self.minimum is not None else lowest),
             ("exclusiveMinimum", self.exclusive_minimum),
-            ("maximum", self.maximum if self.maximum is not None else sys.float_info.max),
+            ("maximum", min(self.maximum, highest) if self.maximum is not None else highest),
         ):
             if value is not None:
                 number[key] = value
@@ -137,13 +149,14 @@ class Text(Decl):
     choices: tuple[str, ...] = ()
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
-            raise TaskError(span, f"expected a string, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a string, got {_kind(node)}"))
         if self.choices and node.value not in self.choices:
             near = _nearest(node.value, self.choices)
-            raise TaskError(span, f"{node.value!r} is not one of {', '.join(self.choices)}", near)
+            choices = ", ".join(self.choices)
+            raise TaskError(span, _named(key, f"{node.value!r} is not one of {choices}"), near)
         return Node(node.value, span)
 
     def schema(self) -> dict[str, Any]:
@@ -158,14 +171,14 @@ class Switch(Decl):
 
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if isinstance(node, yaml.ScalarNode):
             if node.tag == "tag:yaml.org,2002:bool":
                 return Node(bool(yaml.safe_load(node.value)), span)
             if node.value in ("on", "off"):
                 return Node(node.value == "on", span)
-        raise TaskError(span, f"expected on or off, got {_kind(node)}")
+        raise TaskError(span, _named(key, f"expected on or off, got {_kind(node)}"))
 
     def schema(self) -> dict[str, Any]:
         return self._describe({"anyOf": [{"type": "boolean"}, {"enum": ["on", "off"]}]})
@@ -178,15 +191,15 @@ class ListOf(Decl):
     max_items: int | None = None
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.SequenceNode):
-            raise TaskError(span, f"expected a list, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a list, got {_kind(node)}"))
         if len(node.value) < self.min_items:
-            raise TaskError(span, f"expected at least {self.min_items} entries")
+            raise TaskError(span, _named(key, f"expected at least {_entries(self.min_items)}"))
         if self.max_items is not None and len(node.value) > self.max_items:
-            raise TaskError(span, f"expected at most {self.max_items} entries")
-        return Node([self.item.load(n, file) for n in node.value], span)
+            raise TaskError(span, _named(key, f"expected at most {_entries(self.max_items)}"))
+        return Node([self.item.load(n, file, key) for n in node.value], span)
 
     def schema(self) -> dict[str, Any]:
         out: dict[str, Any] = {"type": "array", "items": self.item.schema()}
@@ -207,23 +220,23 @@ class Record(Decl):
     one_of: tuple[tuple[str, ...], ...] = ()  # from each group, at least one key is given
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.MappingNode):
-            raise TaskError(span, f"expected a mapping, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a mapping, got {_kind(node)}"))
         out: dict[str, Node] = {}
         for key_node, value_node in node.value:
             key_span = span_of(key_node, file)
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-            if key not in self.fields:
-                near = _nearest(str(key), tuple(self.fields))
-                raise TaskError(key_span, f"unknown key {key!r}", near or self._valid())
-            if key in out:
-                raise TaskError(key_span, f"duplicate key {key!r}")
-            out[key] = self.fields[key].load(value_node, file)
-        for key in self.required:
-            if key not in out:
-                raise TaskError(span, f"missing required key {key!r}")
+            name = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if name not in self.fields:
+                near = _nearest(str(name), tuple(self.fields))
+                raise TaskError(key_span, f"unknown key {name!r}", near or self._valid())
+            if name in out:
+                raise TaskError(key_span, f"duplicate key {name!r}")
+            out[name] = self.fields[name].load(value_node, file, name)
+        for name in self.required:
+            if name not in out:
+                raise TaskError(span, f"missing required key {name!r}")
         for a, b in self.exclusive:
             if a in out and b in out:
                 raise TaskError(out[b].span, f"give either {a!r} or {b!r}, not both")
@@ -261,18 +274,19 @@ class PerJoint(Decl):
     allow_scalar: bool = True
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if isinstance(node, yaml.SequenceNode):
-            return Node([self.item.load(n, file) for n in node.value], span)
+            return Node([self.item.load(n, file, key) for n in node.value], span)
         if isinstance(node, yaml.MappingNode):
             out: dict[str, Node] = {}
             for key_node, value_node in node.value:
-                out[str(key_node.value)] = self.item.load(value_node, file)
+                out[str(key_node.value)] = self.item.load(value_node, file, key)
             return Node(out, span)
         if not self.allow_scalar:
-            raise TaskError(span, "expected a list in chain order or a map by joint name")
-        return Node(self.item.load(node, file), span)
+            message = "expected a list in chain order or a map by joint name"
+            raise TaskError(span, _named(key, message))
+        return Node(self.item.load(node, file, key), span)
 
     def schema(self) -> dict[str, Any]:
         item = self.item.schema()
@@ -315,6 +329,15 @@ def compose(text: str, file: str) -> yaml.Node:
     if node is None:
         raise TaskError(Span(file, 1, 1), "the file is empty")
     return node
+
+
+def _entries(n: int) -> str:
+    return "1 entry" if n == 1 else f"{n} entries"
+
+
+def _named(key: str, message: str) -> str:
+    """`message` about the value written under `key` (none at the top of the document)."""
+    return f"{key}: {message}" if key else message
 
 
 def _kind(node: yaml.Node) -> str:

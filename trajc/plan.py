@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from trajc import rotations, timeopt
+from trajc import rotations, slips, timeopt
 from trajc import station as stations
 from trajc._frozen import readonly
 from trajc.cartesian import BlendInfeasible, CartesianRunSpec, follow_times
@@ -1153,6 +1153,7 @@ def per_joint(node: Node, robot: Robot, angular: list[bool], kind: int) -> np.nd
         if missing:
             raise TaskError(node.span, f"no value for joint(s) {', '.join(missing)}")
         items = [value[n] for n in names]
+    slips.check_positions(items, robot, kind)
     return np.array([_si(item, angular[i], kind, names[i]) for i, item in enumerate(items)])
 
 

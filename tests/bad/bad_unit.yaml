@@ -1,4 +1,4 @@
-# expect: 5:14: error: expected a number or a string with a unit (rad, deg, m, mm, cm), got '90degs'
+# expect: 5:14: error: joints: expected a number or a string with a unit (rad, deg, m, mm, cm), got '90degs'
 robot: ../../robots/planar2r.urdf
 start: {joints: [0, 0]}
 waypoints:

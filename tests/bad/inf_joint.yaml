@@ -1,4 +1,4 @@
-# expect: 5:14: error: '.inf' is not a finite number
+# expect: 5:14: error: joints: '.inf' is not a finite number
 robot: ../../robots/planar2r.urdf
 start: {joints: [0, 0]}
 waypoints:

@@ -1,5 +1,5 @@
 # schema: valid (JSON has no NaN for a schema to reject; the parser does)
-# expect: 6:32: error: '.nan' is not a finite number
+# expect: 6:32: error: duration: '.nan' is not a finite number
 robot: ../../robots/planar2r.urdf
 start: {joints: [0, 0]}
 waypoints:

@@ -1,4 +1,4 @@
-# expect: 3:26: error: 1.5 must be ≤ 1
+# expect: 3:26: error: velocity_scale: 1.5 must be ≤ 1
 robot: ../../robots/planar2r.urdf
 limits: {velocity_scale: 1.5}
 start: {joints: [0, 0]}

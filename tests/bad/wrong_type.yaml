@@ -1,4 +1,4 @@
-# expect: 6:15: error: expected a number or a string with a unit (s, ms), got 'fast'
+# expect: 6:15: error: duration: expected a number or a string with a unit (s, ms), got 'fast'
 robot: ../../robots/planar2r.urdf
 start: {joints: [0, 0]}
 waypoints:

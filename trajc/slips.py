@@ -1,0 +1,53 @@
+"""Unit slips: plain numbers that are most likely degrees written without their unit.
+
+Plain numbers are SI, so `rpy: [180, 0, 0]` reads as 180 rad and compiles to a pose no one
+meant. Two checks turn such a slip into bad input with the likely fix: an angle beyond a turn,
+and a joint value beyond its range whose value in degrees would fit. A unit written out
+(`180deg`, or `7rad` for a joint that really turns that far) is always taken as written.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from trajc.errors import Span, TaskError
+
+if TYPE_CHECKING:
+    from trajc.grammar import Node
+    from trajc.robot import Robot
+
+TURN_RAD = 2 * math.pi
+
+
+def check_turn(value: float, span: Span, key: str = "") -> None:
+    """A plain angle (rad) of more than a turn is a slip for degrees."""
+    if abs(value) > TURN_RAD:
+        named = f"{key}: " if key else ""
+        raise TaskError(
+            span, f"{named}{value:g} rad is more than a turn", f"did you mean {value:g}deg?"
+        )
+
+
+def check_positions(items: Sequence[Node], robot: Robot, kind: int) -> None:
+    """Joint positions (kind 0; other kinds have no range to compare with), one Node of a
+    `Quantity` per actuated joint in chain order: a plain value on a revolute joint beyond
+    its range whose value in degrees fits, or beyond a turn on a joint without a range, is
+    a slip for degrees. Other values beyond the range are left to the limit check."""
+    if kind != 0:
+        return
+    for item, name in zip(items, robot.actuated):
+        joint = robot.joint(name)
+        if item.value.family is not None or not joint.is_angular:
+            continue
+        value, lower, upper = item.value.value, joint.limits.lower, joint.limits.upper
+        if not math.isfinite(lower) or not math.isfinite(upper):
+            check_turn(value, item.span, f"joint '{name}'")
+        elif not lower <= value <= upper and lower <= math.radians(value) <= upper:
+            raise TaskError(
+                item.span,
+                f"joint '{name}': {value:g} rad is outside its range "
+                f"[{lower:.4g}, {upper:.4g}] rad",
+                f"did you mean {value:g}deg?",
+            )
