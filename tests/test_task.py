@@ -4,6 +4,7 @@ in tests/bad/), and the published JSON Schema agrees with the parser."""
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def test_bad_cases_fail_the_schema_unless_semantic(case: Path, validator):
     _, semantic = expectation(case)
     try:
         document = yaml.safe_load(case.read_text())
-    except yaml.YAMLError:
+    except (yaml.YAMLError, RecursionError):  # PyYAML itself fails on a thousand levels
         assert not semantic
         return
     errors = list(validator.iter_errors(document))
@@ -143,3 +144,21 @@ def test_a_joint_value_beyond_its_range_even_in_degrees_is_a_limit_violation(wri
     result = run_cli("compile", str(task), "-o", os.devnull)
     assert result.exit_code == 1, result.output  # 500° is beyond ±π too: no slip to suggest
     assert "did you mean" not in result.stderr
+
+
+def test_a_rate_override_past_the_setpoint_ceiling_names_the_way_point():
+    result = run_cli("compile", str(EXAMPLES / "craig_7_1.yaml"), "--rate", "1e7", "-o", "-")
+    assert result.exit_code == 2 and result.stdout == ""
+    assert result.stderr.startswith(f"{EXAMPLES / 'craig_7_1.yaml'}:")
+    assert "needs 3e+07 set-points at 1e+07 Hz, more than the ceiling of 10,000,000" in (
+        result.stderr
+    )
+
+
+@pytest.mark.parametrize("duration", [1e12, math.inf, math.nan])
+def test_no_time_grid_asks_for_terabytes(duration):
+    from trajc.errors import TrajcError
+    from trajc.sampling import grid
+
+    with pytest.raises(TrajcError, match="samples, more than trajc holds"):
+        grid(duration, 1000.0)

@@ -85,7 +85,7 @@ class Number(Decl):
         span = span_of(node, file)
         q = self._quantity(node, span, key)
         if not math.isfinite(q.value):
-            raise TaskError(span, _named(key, f"{node.value!r} is not a finite number"))
+            raise TaskError(span, _named(key, f"{_short(node.value)!r} is not a finite number"))
         if self.minimum is not None and q.value < self.minimum:
             raise TaskError(span, _named(key, f"{node.value} must be ≥ {self.minimum}"))
         if self.exclusive_minimum is not None and q.value <= self.exclusive_minimum:
@@ -148,11 +148,14 @@ class Text(Decl):
 
     choices: tuple[str, ...] = ()
     doc: str = ""
+    path: bool = False  # a file path: no NUL byte, which no file system allows
 
     def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
             raise TaskError(span, _named(key, f"expected a string, got {_kind(node)}"))
+        if self.path and "\0" in node.value:
+            raise TaskError(span, _named(key, "a file path cannot hold a NUL byte (\\0)"))
         if self.choices and node.value not in self.choices:
             near = _nearest(node.value, self.choices)
             choices = ", ".join(self.choices)
@@ -162,6 +165,8 @@ class Text(Decl):
     def schema(self) -> dict[str, Any]:
         if self.choices:
             return self._describe({"type": "string", "enum": list(self.choices)})
+        if self.path:
+            return self._describe({"type": "string", "pattern": "^[^\\x00]*$"})
         return self._describe({"type": "string"})
 
 
@@ -316,19 +321,66 @@ def _float(value: float) -> float:
         return math.inf
 
 
+#: deepest nesting of mappings and lists a task file may have (the grammar needs 6 levels)
+MAX_DEPTH = 64
+
+
+class _TooDeep(Exception):
+    def __init__(self, mark: yaml.Mark) -> None:
+        super().__init__(mark)
+        self.mark = mark
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing nesting deeper than MAX_DEPTH: it composes nodes
+    recursively, and a thousand levels of `[[[…]]]` would end in a RecursionError."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        if self.depth >= MAX_DEPTH:
+            raise _TooDeep(self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
 def compose(text: str, file: str) -> yaml.Node:
     """Parse YAML text to a node tree; syntax errors become TaskError with the position."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else Span(file)
         raise TaskError(span, f"invalid YAML: {exc.problem or exc.context}") from None
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, at a position
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        code = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        message = f"unacceptable character #x{code:04x}: {exc.reason}"
+        raise TaskError(Span(file, line, col), f"invalid YAML: {message}") from None
     except yaml.YAMLError as exc:
-        raise TaskError(Span(file), f"invalid YAML: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise TaskError(Span(file), f"invalid YAML: {first}") from None
+    except _TooDeep as exc:
+        span = Span(file, exc.mark.line + 1, exc.mark.column + 1)
+        raise TaskError(
+            span,
+            f"nested deeper than {MAX_DEPTH} levels",
+            "a task file needs a handful; is this file generated?",
+        ) from None
     if node is None:
         raise TaskError(Span(file, 1, 1), "the file is empty")
     return node
+
+
+def _short(text: str, most: int = 24) -> str:
+    """`text` as written, cut short (a 400-digit number need not be shown in full)."""
+    return text if len(text) <= most else f"{text[: most - 1]}…"
 
 
 def _entries(n: int) -> str:

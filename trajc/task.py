@@ -16,6 +16,7 @@ import numpy as np
 from trajc import rotations
 from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
+from trajc.sampling import MAX_SETPOINTS
 from trajc.schemes import Scheme
 from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
 
@@ -121,8 +122,9 @@ STATION = Record(
             doc="the station turns at a constant rate about an axis (a turntable)",
         ),
         "profile": Text(
+            path=True,
             doc="CSV of station poses in the base frame over time, relative to the task file: "
-            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)"
+            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)",
         ),
     },
     exclusive=(
@@ -188,7 +190,7 @@ WAYPOINT = Record(
 
 TASK = Record(
     {
-        "robot": Text(doc="URDF path, relative to the task file"),
+        "robot": Text(doc="URDF path, relative to the task file", path=True),
         "base": Text(doc="base link of the chain (default: the URDF root)"),
         "tool": Record(
             {"link": Text(doc="tool link"), "offset": POSE},
@@ -381,7 +383,7 @@ def parse(text: str, path: Path) -> Task:
     limits = doc["limits"].value if "limits" in doc else {}
     rate = doc["controller"].value.get("rate") if "controller" in doc else None
     scale = limits.get("velocity_scale")
-    return Task(
+    task = Task(
         path=path,
         robot=(path.parent / robot.value) if robot else None,
         robot_span=robot.span if robot else Span(file, 1, 1),
@@ -406,6 +408,28 @@ def parse(text: str, path: Path) -> Task:
         start_branch=doc["start"].value.get("branch"),
         waypoints=waypoints,
     )
+    check_setpoints(task)
+    return task
+
+
+def check_setpoints(task: Task) -> None:
+    """The program's set-points at the task's rate stay within MAX_SETPOINTS: the first
+    way-point whose written time crosses it is named (time-optimal segments without a
+    `duration` count 0 s here; their computed time is checked when it is known)."""
+    t = 0.0
+    for wp in task.waypoints:
+        written = wp.at or wp.duration  # a `hold` way-point keeps its time in `duration`
+        if written is None:
+            continue
+        t = written.value.value if wp.at is not None else t + written.value.value
+        count = t * task.rate
+        if not count <= MAX_SETPOINTS:
+            raise TaskError(
+                written.span,
+                f"way-point '{wp.name}' at t={t:.6g} s needs {count:.4g} set-points at "
+                f"{task.rate:g} Hz, more than the ceiling of {MAX_SETPOINTS:,}",
+                "shorten the program, lower the rate, or split the task",
+            )
 
 
 def with_overrides(
@@ -421,6 +445,7 @@ def with_overrides(
         if not rate > 0:
             raise TaskError(Span("--rate"), f"rate must be > 0 Hz, got {rate}")
         task = replace(task, rate=float(rate))
+        check_setpoints(task)
     return task
 
 
