@@ -313,3 +313,21 @@ def test_compile_into_a_fifo_and_through_a_symlink(tmp_path):
     assert (tmp_path / "link.csv").is_symlink()
     assert (tmp_path / "real.csv").read_bytes() == got[0]
     assert got[0].startswith(b"time,joint1,joint2\n")
+
+
+def test_version_and_flags_in_help():
+    import tomllib
+
+    import trajc
+
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert trajc.__version__ == version
+    result = cli("--version")
+    assert result.exit_code == 0 and result.stdout == f"trajc {version}\n"
+    text = cli("compile", "--help").stdout
+    assert "<bool>" not in text
+    assert "--allow-violations" in text and "--debug" in text
+    from trajc.cli import FIELD_NAMES
+    from trajc.writers import FIELDS
+
+    assert ",".join(FIELDS) == FIELD_NAMES and FIELD_NAMES in " ".join(text.split())

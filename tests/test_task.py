@@ -11,7 +11,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 import yaml
-from conftest import EXAMPLES
+from conftest import EXAMPLES, ROOT
 from typer.testing import CliRunner
 
 from trajc.cli import app
@@ -35,6 +35,7 @@ def run_cli(*args: str):
 def test_bad_task_snapshot(case: Path, monkeypatch):
     monkeypatch.chdir(BAD)
     expect, _ = expectation(case)
+    expect = expect.replace("@ROOT@", str(ROOT))  # where the snapshot names a resolved path
     result = run_cli("compile", case.name, "-o", os.devnull)
     assert result.exit_code == 2, result.output
     assert result.stderr.strip() == f"{case.name}:{expect}"

@@ -44,12 +44,38 @@ class Format(str, Enum):
     json = "json"
 
 
+#: the CSV columns `--fields` offers (trajc.writers.FIELDS; not imported here: numpy)
+FIELD_NAMES = "position,velocity,acceleration,effort"
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
+    # plain help: rich's panels print every flag with a type, `--debug <bool>`
+    rich_markup_mode=None,
     help="trajc: compile robot motion tasks (YAML) into controller set-points.\n\n"
     f"Exit codes: {EXIT_CODE_HELP}.",
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from trajc import __version__
+
+        print(f"trajc {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", help="print the version and exit", callback=_print_version, is_eager=True
+        ),
+    ] = False,
+) -> None:
+    pass
+
 
 TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
@@ -122,7 +148,7 @@ def compile_(
     robot: RobotOpt = None,
     rate: RateOpt = None,
     fields: Annotated[
-        str, typer.Option("--fields", help="CSV columns: position,velocity,acceleration")
+        str, typer.Option("--fields", help=f"CSV columns, any of {FIELD_NAMES}")
     ] = "position",
     allow_violations: Annotated[
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
@@ -132,6 +158,7 @@ def compile_(
 ) -> None:
     """Compile TASK to set-points (CSV) or curves (JSON).
 
+    \b
     Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
     """
     with _guard(debug):

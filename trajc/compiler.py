@@ -53,7 +53,9 @@ def load_robot(t: task.Task) -> robot.Robot:
             Span(str(t.path), 1, 1), "no robot given", "add 'robot: PATH' or pass --robot"
         )
     if not t.robot.is_file():
-        raise TaskError(t.robot_span, f"robot file {t.robot} not found")
+        raise TaskError(
+            t.robot_span, f"robot file {t.robot} not found (looked for {t.robot.resolve()})"
+        )
     urdf = robot.load(t.robot)
     base = t.base.value if t.base else None
     tool = t.tool_link.value if t.tool_link else None
