@@ -6,6 +6,7 @@ Heavy modules (numpy and the pipeline) are imported inside the commands, so that
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -90,6 +91,17 @@ def _error(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null once its reader went away, so that the flush at exit does
+    not fail with a second "Broken pipe"."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no descriptor behind sys.stdout (a test runner's)
+        pass
+
+
 @contextmanager
 def _guard(debug: bool) -> Iterator[None]:
     """Turn errors into one line on stderr and an exit code; never a traceback."""
@@ -103,6 +115,9 @@ def _guard(debug: bool) -> Iterator[None]:
     except TrajcError as exc:
         _error(str(exc))
         raise typer.Exit(ExitCode.BAD_INPUT) from None
+    except BrokenPipeError:  # the reader stopped early (`| head`): its choice, not an error
+        _quiet_stdout()
+        raise typer.Exit(ExitCode.OK) from None
     except (typer.Exit, KeyboardInterrupt):
         raise
     except Exception as exc:
@@ -187,6 +202,8 @@ def compile_(
             chunks = iter([writers.json_bytes(document)])
         try:
             writers.write(target, chunks)
+        except BrokenPipeError:
+            raise
         except OSError as exc:
             raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
 
@@ -257,7 +274,8 @@ def schema() -> None:
 
     from trajc.task import schema as task_schema
 
-    print(json.dumps(task_schema(), indent=2))
+    with _guard(debug=False):
+        print(json.dumps(task_schema(), indent=2))
 
 
 @app.command()

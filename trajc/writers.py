@@ -221,18 +221,15 @@ def write(target: str | Path, chunks: Iterable[bytes]) -> None:
     special files (character devices, FIFOs, /dev/stdout and other /dev/fd/N) are written in
     place. A failure leaves an existing regular file untouched and no partial file behind.
 
-    A reader that closes the pipe early (`-o - | head`) ends the writing quietly: that is the
-    reader's choice, not an error."""
-    try:
-        destination = _destination(str(target))
-        if isinstance(destination, int):
-            _write_fd(destination, chunks)
-        elif destination.exists() and not destination.is_file():
-            _write_in_place(destination, chunks)
-        else:
-            _replace(destination, chunks)
-    except BrokenPipeError:
-        pass
+    A reader that closes the pipe early (`-o - | head`) raises BrokenPipeError: that is the
+    reader's choice, and the CLI ends quietly on it (exit 0)."""
+    destination = _destination(str(target))
+    if isinstance(destination, int):
+        _write_fd(destination, chunks)
+    elif destination.exists() and not destination.is_file():
+        _write_in_place(destination, chunks)
+    else:
+        _replace(destination, chunks)
 
 
 #: paths that name an open file descriptor of this process rather than a file
@@ -274,28 +271,13 @@ def _write_fd(fd: int, chunks: Iterable[bytes]) -> None:
     buffer, and a replaced sys.stdout, stay in order), any other through a duplicate."""
     if fd == 1:
         out = sys.stdout.buffer
-        try:
-            for chunk in chunks:
-                out.write(chunk)
-            out.flush()
-        except BrokenPipeError:
-            _silence_stdout()
-            raise
+        for chunk in chunks:
+            out.write(chunk)
+        out.flush()
         return
     with os.fdopen(os.dup(fd), "wb") as f:
         for chunk in chunks:
             f.write(chunk)
-
-
-def _silence_stdout() -> None:
-    """After the reader of stdout went away: point fd 1 at /dev/null, so that the flush at
-    interpreter exit does not fail with a second "Broken pipe" message."""
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        os.close(devnull)
-    except (OSError, ValueError):  # no real descriptor behind sys.stdout (a test runner)
-        pass
 
 
 def _write_in_place(path: Path, chunks: Iterable[bytes]) -> None:
