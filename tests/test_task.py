@@ -4,13 +4,14 @@ in tests/bad/), and the published JSON Schema agrees with the parser."""
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
 import jsonschema
 import pytest
 import yaml
-from conftest import EXAMPLES
+from conftest import EXAMPLES, ROOT
 from typer.testing import CliRunner
 
 from trajc.cli import app
@@ -34,6 +35,7 @@ def run_cli(*args: str):
 def test_bad_task_snapshot(case: Path, monkeypatch):
     monkeypatch.chdir(BAD)
     expect, _ = expectation(case)
+    expect = expect.replace("@ROOT@", str(ROOT))  # where the snapshot names a resolved path
     result = run_cli("compile", case.name, "-o", os.devnull)
     assert result.exit_code == 2, result.output
     assert result.stderr.strip() == f"{case.name}:{expect}"
@@ -60,7 +62,7 @@ def test_bad_cases_fail_the_schema_unless_semantic(case: Path, validator):
     _, semantic = expectation(case)
     try:
         document = yaml.safe_load(case.read_text())
-    except yaml.YAMLError:
+    except (yaml.YAMLError, RecursionError):  # PyYAML itself fails on a thousand levels
         assert not semantic
         return
     errors = list(validator.iter_errors(document))
@@ -73,3 +75,91 @@ def test_schema_command_prints_the_same_schema():
     result = run_cli("schema")
     assert result.exit_code == 0
     assert json.loads(result.stdout) == schema()
+
+
+NUMBER_SPELLINGS = {
+    "1e-9": 1e-9,
+    "1E3": 1e3,
+    ".5": 0.5,
+    "+2": 2.0,
+    "1.5e3": 1.5e3,  # YAML 1.1 wants a sign in the exponent: a string to PyYAML
+    "2.5E+2": 250.0,
+    "+.5e+2": 50.0,
+    "5e0": 5.0,
+    "1_000.5": 1000.5,  # Python's spelling
+    "'1e-9'": 1e-9,  # quoted: the user still wrote a number
+    "0.25": 0.25,
+    "7": 7.0,
+}
+
+
+@pytest.mark.parametrize("written", NUMBER_SPELLINGS, ids=str)
+def test_every_float_spelling_is_a_number(written, tmp_path, validator):
+    from trajc.task import parse
+
+    text = f"""\
+ik: {{position_tolerance: {written}}}
+limits: {{jerk: {written}, acceleration: [{written}, 1]}}
+gravity: [0, {written}, 0]
+start: {{joints: [0, 0]}}
+waypoints:
+  - {{joints: [1, 0], duration: {written}}}
+"""
+    task = parse(text, tmp_path / "t.yaml")
+    value = NUMBER_SPELLINGS[written]
+    assert task.ik.position_tolerance == value
+    assert task.jerk_limit.value.value.value == value
+    assert task.acceleration_limit.value[0].value.value == value
+    assert task.gravity == (0.0, value, 0.0)
+    assert task.waypoints[0].duration.value.value == value
+    validator.validate(yaml.safe_load(text))  # the schema agrees
+
+
+@pytest.mark.parametrize("written", ["1e999", "-.inf", ".nan", "1" + "0" * 400, "nan"])
+def test_numbers_that_are_not_finite_are_bad_input(written, tmp_path):
+    from trajc.errors import TaskError
+    from trajc.task import parse
+
+    text = f"start: {{joints: [0, 0]}}\nwaypoints:\n  - {{joints: [1, 0], duration: {written}}}\n"
+    with pytest.raises(TaskError, match="not a finite number"):
+        parse(text, tmp_path / "t.yaml")
+
+
+def test_angles_with_a_unit_are_taken_as_written(tmp_path):
+    from trajc.task import parse
+
+    text = """\
+start: {joints: [0, 0]}
+waypoints:
+  - {pose: {xyz: [1, 0, 0], rpy: [180deg, 7rad, -6.28]}, duration: 1}
+  - {pose: {xyz: [1, 0, 0], axis_angle: {axis: [0, 0, 1], angle: 400deg}}, duration: 1}
+"""
+    parse(text, tmp_path / "t.yaml")  # no slip: the units say what was meant
+
+
+def test_a_joint_value_beyond_its_range_even_in_degrees_is_a_limit_violation(write_task):
+    task = write_task(
+        "robot: @ROBOTS@/planar2r.urdf\nstart: {joints: [0, 0]}\n"
+        "waypoints:\n  - {joints: [500, 0], duration: 1}\n"
+    )
+    result = run_cli("compile", str(task), "-o", os.devnull)
+    assert result.exit_code == 1, result.output  # 500° is beyond ±π too: no slip to suggest
+    assert "did you mean" not in result.stderr
+
+
+def test_a_rate_override_past_the_setpoint_ceiling_names_the_way_point():
+    result = run_cli("compile", str(EXAMPLES / "craig_7_1.yaml"), "--rate", "1e7", "-o", "-")
+    assert result.exit_code == 2 and result.stdout == ""
+    assert result.stderr.startswith(f"{EXAMPLES / 'craig_7_1.yaml'}:")
+    assert "needs 3e+07 set-points at 1e+07 Hz, more than the ceiling of 10,000,000" in (
+        result.stderr
+    )
+
+
+@pytest.mark.parametrize("duration", [1e12, math.inf, math.nan])
+def test_no_time_grid_asks_for_terabytes(duration):
+    from trajc.errors import TrajcError
+    from trajc.sampling import grid
+
+    with pytest.raises(TrajcError, match="samples, more than trajc holds"):
+        grid(duration, 1000.0)

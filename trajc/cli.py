@@ -6,6 +6,7 @@ Heavy modules (numpy and the pipeline) are imported inside the commands, so that
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -47,12 +48,38 @@ class Format(str, Enum):
     json = "json"
 
 
+#: the CSV columns `--fields` offers (trajc.writers.FIELDS; not imported here: numpy)
+FIELD_NAMES = "position,velocity,acceleration,effort"
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
+    # plain help: rich's panels print every flag with a type, `--debug <bool>`
+    rich_markup_mode=None,
     help="trajc: compile robot motion tasks (YAML) into controller set-points.\n\n"
     f"Exit codes: {EXIT_CODE_HELP}.",
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from trajc import __version__
+
+        print(f"trajc {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", help="print the version and exit", callback=_print_version, is_eager=True
+        ),
+    ] = False,
+) -> None:
+    pass
+
 
 TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
@@ -67,6 +94,17 @@ def _error(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null once its reader went away, so that the flush at exit does
+    not fail with a second "Broken pipe"."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no descriptor behind sys.stdout (a test runner's)
+        pass
+
+
 @contextmanager
 def _guard(debug: bool) -> Iterator[None]:
     """Turn errors into one line on stderr and an exit code; never a traceback."""
@@ -77,6 +115,9 @@ def _guard(debug: bool) -> Iterator[None]:
     except TrajcError as exc:
         _error(str(exc))
         raise typer.Exit(ExitCode.BAD_INPUT) from None
+    except BrokenPipeError:  # the reader stopped early (`| head`): its choice, not an error
+        _quiet_stdout()
+        raise typer.Exit(ExitCode.OK) from None
     except (typer.Exit, KeyboardInterrupt):
         raise
     except Exception as exc:
@@ -125,7 +166,7 @@ def compile_(
     robot: RobotOpt = None,
     rate: RateOpt = None,
     fields: Annotated[
-        str, typer.Option("--fields", help="CSV columns: position,velocity,acceleration")
+        str, typer.Option("--fields", help=f"CSV columns, any of {FIELD_NAMES}")
     ] = "position",
     allow_violations: Annotated[
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
@@ -135,6 +176,7 @@ def compile_(
 ) -> None:
     """Compile TASK to set-points (CSV) or curves (JSON).
 
+    \b
     Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
     """
     with _guard(debug):
@@ -154,6 +196,8 @@ def compile_(
         chunks = writers.WRITERS[fmt.value](compiled, chosen)
         try:
             writers.write(target, chunks)
+        except BrokenPipeError:
+            raise
         except OSError as exc:
             raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
 
@@ -225,7 +269,8 @@ def schema() -> None:
 
     from trajc.task import schema as task_schema
 
-    print(json.dumps(task_schema(), indent=2))
+    with _guard(debug=False):
+        print(json.dumps(task_schema(), indent=2))
 
 
 @app.command()

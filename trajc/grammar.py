@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from trajc import slips
 from trajc.errors import Span, TaskError
 
 #: unit families → {unit: factor to SI}. A plain number is SI in every family.
@@ -59,7 +60,8 @@ class Decl:
 
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
+        """The node's value; `key`, the mapping key it was written under, names it in errors."""
         raise NotImplementedError
 
     def schema(self) -> dict[str, Any]:
@@ -79,31 +81,41 @@ class Number(Decl):
     maximum: float | None = None
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
-        q = self._quantity(node, span)
+        q = self._quantity(node, span, key)
         if not math.isfinite(q.value):
-            raise TaskError(span, f"{node.value!r} is not a finite number")
+            raise TaskError(span, _named(key, f"{_short(node.value)!r} is not a finite number"))
         if self.minimum is not None and q.value < self.minimum:
-            raise TaskError(span, f"{node.value} must be ≥ {self.minimum}")
+            raise TaskError(span, _named(key, f"{node.value} must be ≥ {self.minimum}"))
         if self.exclusive_minimum is not None and q.value <= self.exclusive_minimum:
-            raise TaskError(span, f"{node.value} must be > {self.exclusive_minimum}")
+            raise TaskError(span, _named(key, f"{node.value} must be > {self.exclusive_minimum}"))
         if self.maximum is not None and q.value > self.maximum:
-            raise TaskError(span, f"{node.value} must be ≤ {self.maximum}")
+            raise TaskError(span, _named(key, f"{node.value} must be ≤ {self.maximum}"))
+        if self.is_angle and q.family is None:
+            slips.check_turn(q.value, span, key)
         return Node(q, span)
 
-    def _quantity(self, node: yaml.Node, span: Span) -> Quantity:
+    @property
+    def is_angle(self) -> bool:
+        """An angle and nothing else (not a joint position, which may be a length)."""
+        return self.families == ("angle",)
+
+    def _quantity(self, node: yaml.Node, span: Span, key: str) -> Quantity:
         if not isinstance(node, yaml.ScalarNode):
-            raise TaskError(span, f"expected a number, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a number, got {_kind(node)}"))
         if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
-            return Quantity(float(yaml.safe_load(node.value)), None)
+            return Quantity(_float(yaml.safe_load(node.value)), None)
+        plain = _spelled_number(node.value) if node.tag == "tag:yaml.org,2002:str" else None
+        if plain is not None:
+            return Quantity(plain, None)
         match = _QUANTITY.match(node.value) if node.tag == "tag:yaml.org,2002:str" else None
         if match and self.families:
             for family in self.families:
                 factor = UNITS[family].get(match.group(2))
                 if factor is not None:
                     return Quantity(float(match.group(1)) * factor, family)
-        raise TaskError(span, f"expected {self._expected()}, got {node.value!r}")
+        raise TaskError(span, _named(key, f"expected {self._expected()}, got {node.value!r}"))
 
     def _expected(self) -> str:
         units = [u for f in self.families for u in UNITS[f]]
@@ -112,17 +124,21 @@ class Number(Decl):
     def schema(self) -> dict[str, Any]:
         # finite bounds make the schema reject .inf, as the parser does
         number: dict[str, Any] = {"type": "number"}
+        lowest, highest = -sys.float_info.max, sys.float_info.max
+        if self.is_angle:  # a plain angle beyond a turn is a slip for degrees (trajc.slips)
+            lowest, highest = -slips.TURN_RAD, slips.TURN_RAD
         for key, value in (
-            ("minimum", self.minimum if self.minimum is not None else -sys.float_info.max),
+            ("minimum", max(self.minimum, lowest) if self.minimum is not None else lowest),
             ("exclusiveMinimum", self.exclusive_minimum),
-            ("maximum", self.maximum if self.maximum is not None else sys.float_info.max),
+            ("maximum", min(self.maximum, highest) if self.maximum is not None else highest),
         ):
             if value is not None:
                 number[key] = value
-        if not self.families:
-            return self._describe(number)
+        # PyYAML (YAML 1.1) reads 1e-9 as a string: the parser takes it as a number, and so
+        # does the schema (a unit is optional in the string form)
         units = "|".join(re.escape(u) for f in self.families for u in UNITS[f])
-        text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*({units})\s*$"}
+        unit = rf"({units})?" if units else ""
+        text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*{unit}\s*$"}
         return self._describe({"anyOf": [number, text]})
 
 
@@ -132,19 +148,25 @@ class Text(Decl):
 
     choices: tuple[str, ...] = ()
     doc: str = ""
+    path: bool = False  # a file path: no NUL byte, which no file system allows
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
-            raise TaskError(span, f"expected a string, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a string, got {_kind(node)}"))
+        if self.path and "\0" in node.value:
+            raise TaskError(span, _named(key, "a file path cannot hold a NUL byte (\\0)"))
         if self.choices and node.value not in self.choices:
             near = _nearest(node.value, self.choices)
-            raise TaskError(span, f"{node.value!r} is not one of {', '.join(self.choices)}", near)
+            choices = ", ".join(self.choices)
+            raise TaskError(span, _named(key, f"{node.value!r} is not one of {choices}"), near)
         return Node(node.value, span)
 
     def schema(self) -> dict[str, Any]:
         if self.choices:
             return self._describe({"type": "string", "enum": list(self.choices)})
+        if self.path:
+            return self._describe({"type": "string", "pattern": "^[^\\x00]*$"})
         return self._describe({"type": "string"})
 
 
@@ -154,14 +176,14 @@ class Switch(Decl):
 
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if isinstance(node, yaml.ScalarNode):
             if node.tag == "tag:yaml.org,2002:bool":
                 return Node(bool(yaml.safe_load(node.value)), span)
             if node.value in ("on", "off"):
                 return Node(node.value == "on", span)
-        raise TaskError(span, f"expected on or off, got {_kind(node)}")
+        raise TaskError(span, _named(key, f"expected on or off, got {_kind(node)}"))
 
     def schema(self) -> dict[str, Any]:
         return self._describe({"anyOf": [{"type": "boolean"}, {"enum": ["on", "off"]}]})
@@ -174,15 +196,15 @@ class ListOf(Decl):
     max_items: int | None = None
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.SequenceNode):
-            raise TaskError(span, f"expected a list, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a list, got {_kind(node)}"))
         if len(node.value) < self.min_items:
-            raise TaskError(span, f"expected at least {self.min_items} entries")
+            raise TaskError(span, _named(key, f"expected at least {_entries(self.min_items)}"))
         if self.max_items is not None and len(node.value) > self.max_items:
-            raise TaskError(span, f"expected at most {self.max_items} entries")
-        return Node([self.item.load(n, file) for n in node.value], span)
+            raise TaskError(span, _named(key, f"expected at most {_entries(self.max_items)}"))
+        return Node([self.item.load(n, file, key) for n in node.value], span)
 
     def schema(self) -> dict[str, Any]:
         out: dict[str, Any] = {"type": "array", "items": self.item.schema()}
@@ -203,23 +225,23 @@ class Record(Decl):
     one_of: tuple[tuple[str, ...], ...] = ()  # from each group, at least one key is given
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.MappingNode):
-            raise TaskError(span, f"expected a mapping, got {_kind(node)}")
+            raise TaskError(span, _named(key, f"expected a mapping, got {_kind(node)}"))
         out: dict[str, Node] = {}
         for key_node, value_node in node.value:
             key_span = span_of(key_node, file)
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
-            if not isinstance(key, str) or key not in self.fields:
-                near = _nearest(str(key), tuple(self.fields))
-                raise TaskError(key_span, f"unknown key {key!r}", near or self._valid())
-            if key in out:
-                raise TaskError(key_span, f"duplicate key {key!r}")
-            out[key] = self.fields[key].load(value_node, file)
-        for key in self.required:
-            if key not in out:
-                raise TaskError(span, f"missing required key {key!r}")
+            name = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if not isinstance(name, str) or name not in self.fields:
+                near = _nearest(str(name), tuple(self.fields))
+                raise TaskError(key_span, f"unknown key {name!r}", near or self._valid())
+            if name in out:
+                raise TaskError(key_span, f"duplicate key {name!r}")
+            out[name] = self.fields[name].load(value_node, file, name)
+        for name in self.required:
+            if name not in out:
+                raise TaskError(span, f"missing required key {name!r}")
         for a, b in self.exclusive:
             if a in out and b in out:
                 raise TaskError(out[b].span, f"give either {a!r} or {b!r}, not both")
@@ -257,18 +279,19 @@ class PerJoint(Decl):
     allow_scalar: bool = True
     doc: str = ""
 
-    def load(self, node: yaml.Node, file: str) -> Node:
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if isinstance(node, yaml.SequenceNode):
-            return Node([self.item.load(n, file) for n in node.value], span)
+            return Node([self.item.load(n, file, key) for n in node.value], span)
         if isinstance(node, yaml.MappingNode):
             out: dict[str, Node] = {}
             for key_node, value_node in node.value:
-                out[str(key_node.value)] = self.item.load(value_node, file)
+                out[str(key_node.value)] = self.item.load(value_node, file, key)
             return Node(out, span)
         if not self.allow_scalar:
-            raise TaskError(span, "expected a list in chain order or a map by joint name")
-        return Node(self.item.load(node, file), span)
+            message = "expected a list in chain order or a map by joint name"
+            raise TaskError(span, _named(key, message))
+        return Node(self.item.load(node, file, key), span)
 
     def schema(self) -> dict[str, Any]:
         item = self.item.schema()
@@ -281,19 +304,92 @@ class PerJoint(Decl):
         return self._describe({"anyOf": forms})
 
 
+def _spelled_number(text: str) -> float | None:
+    """A number YAML 1.1 leaves as a string but YAML 1.2 or Python reads as a float: `1e-9`,
+    `1E3`, `1_000.5`, `+.5e+2`; None for anything else."""
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _float(value: float) -> float:
+    """An int too large for a float is infinite (and rejected as such), not an OverflowError."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
+#: deepest nesting of mappings and lists a task file may have (the grammar needs 6 levels)
+MAX_DEPTH = 64
+
+
+class _TooDeep(Exception):
+    def __init__(self, mark: yaml.Mark) -> None:
+        super().__init__(mark)
+        self.mark = mark
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing nesting deeper than MAX_DEPTH: it composes nodes
+    recursively, and a thousand levels of `[[[…]]]` would end in a RecursionError."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        if self.depth >= MAX_DEPTH:
+            raise _TooDeep(self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
 def compose(text: str, file: str) -> yaml.Node:
     """Parse YAML text to a node tree; syntax errors become TaskError with the position."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else Span(file)
         raise TaskError(span, f"invalid YAML: {exc.problem or exc.context}") from None
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, at a position
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        code = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        message = f"unacceptable character #x{code:04x}: {exc.reason}"
+        raise TaskError(Span(file, line, col), f"invalid YAML: {message}") from None
     except yaml.YAMLError as exc:
-        raise TaskError(Span(file), f"invalid YAML: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise TaskError(Span(file), f"invalid YAML: {first}") from None
+    except _TooDeep as exc:
+        span = Span(file, exc.mark.line + 1, exc.mark.column + 1)
+        raise TaskError(
+            span,
+            f"nested deeper than {MAX_DEPTH} levels",
+            "a task file needs a handful; is this file generated?",
+        ) from None
     if node is None:
         raise TaskError(Span(file, 1, 1), "the file is empty")
     return node
+
+
+def _short(text: str, most: int = 24) -> str:
+    """`text` as written, cut short (a 400-digit number need not be shown in full)."""
+    return text if len(text) <= most else f"{text[: most - 1]}…"
+
+
+def _entries(n: int) -> str:
+    return "1 entry" if n == 1 else f"{n} entries"
+
+
+def _named(key: str, message: str) -> str:
+    """`message` about the value written under `key` (none at the top of the document)."""
+    return f"{key}: {message}" if key else message
 
 
 def _kind(node: yaml.Node) -> str:

@@ -17,6 +17,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from trajc import slips
 from trajc.errors import TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
@@ -63,6 +64,7 @@ def per_joint(node: Node, robot: Robot, order: Order) -> np.ndarray:
         if missing:
             raise TaskError(node.span, f"no value for joint(s) {', '.join(missing)}")
         items = [value[n] for n in names]
+    slips.check_positions(items, robot, order)
     return np.array([_si(item, robot, names[i], order) for i, item in enumerate(items)])
 
 

@@ -17,6 +17,7 @@ from trajc import rotations
 from trajc.errors import Span, TaskError
 from trajc.grammar import ListOf, Node, Number, PerJoint, Record, Switch, Text, compose
 from trajc.modes import Constraint, Orientation, Space
+from trajc.sampling import MAX_SETPOINTS
 from trajc.schemes import Scheme, rules
 from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
 
@@ -122,8 +123,9 @@ STATION = Record(
             doc="the station turns at a constant rate about an axis (a turntable)",
         ),
         "profile": Text(
+            path=True,
             doc="CSV of station poses in the base frame over time, relative to the task file: "
-            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)"
+            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)",
         ),
     },
     exclusive=(
@@ -189,7 +191,7 @@ WAYPOINT = Record(
 
 TASK = Record(
     {
-        "robot": Text(doc="URDF path, relative to the task file"),
+        "robot": Text(doc="URDF path, relative to the task file", path=True),
         "base": Text(doc="base link of the chain (default: the URDF root)"),
         "tool": Record(
             {"link": Text(doc="tool link"), "offset": POSE},
@@ -379,7 +381,7 @@ def parse(text: str, path: Path) -> Task:
     rate = doc["controller"].value.get("rate") if "controller" in doc else None
     scale = limits.get("velocity_scale")
     _seed_needs_pose(doc["start"].value)
-    return Task(
+    task = Task(
         path=path,
         robot=(path.parent / robot.value) if robot else None,
         robot_span=robot.span if robot else Span(file, 1, 1),
@@ -404,6 +406,28 @@ def parse(text: str, path: Path) -> Task:
         start_branch=doc["start"].value.get("branch"),
         waypoints=waypoints,
     )
+    check_setpoints(task)
+    return task
+
+
+def check_setpoints(task: Task) -> None:
+    """The program's set-points at the task's rate stay within MAX_SETPOINTS: the first
+    way-point whose written time crosses it is named (time-optimal segments without a
+    `duration` count 0 s here; their computed time is checked when it is known)."""
+    t = 0.0
+    for wp in task.waypoints:
+        written = wp.at or wp.duration  # a `hold` way-point keeps its time in `duration`
+        if written is None:
+            continue
+        t = written.value.value if wp.at is not None else t + written.value.value
+        count = t * task.rate
+        if not count <= MAX_SETPOINTS:
+            raise TaskError(
+                written.span,
+                f"way-point '{wp.name}' at t={t:.6g} s needs {count:.4g} set-points at "
+                f"{task.rate:g} Hz, more than the ceiling of {MAX_SETPOINTS:,}",
+                "shorten the program, lower the rate, or split the task",
+            )
 
 
 def with_overrides(
@@ -419,6 +443,7 @@ def with_overrides(
         if not rate > 0:
             raise TaskError(Span("--rate"), f"rate must be > 0 Hz, got {rate}")
         task = replace(task, rate=float(rate))
+        check_setpoints(task)
     return task
 
 
