@@ -8,6 +8,7 @@ whole joint-space compile; it serves as the independent oracle in the tests inst
 from __future__ import annotations
 
 import math
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -148,8 +149,9 @@ class Robot:
                     first = pose[:3, 3].copy()
                 continue
             total += float(np.linalg.norm(joint.origin[:3, 3]))
-            if joint.kind == "prismatic":
-                total += max(abs(joint.limits.lower), abs(joint.limits.upper))
+            travel = max(abs(joint.limits.lower), abs(joint.limits.upper))
+            if joint.kind == "prismatic" and math.isfinite(travel):  # unknown travel: none
+                total += travel
         return (pose[:3, 3] if first is None else first), total
 
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -259,7 +261,9 @@ def _joint(where: str, el: ET.Element, links: dict[str, Inertial | None]) -> Joi
     norm = np.linalg.norm(axis)
     if kind in ACTUATED and norm == 0:
         raise RobotError(where, element, "has a zero <axis>")
-    mimic = el.find("mimic")
+    # a <mimic> only means something on a moving joint: on a fixed one (Talos' fingertips)
+    # there is nothing to follow, so it is ignored rather than refused
+    mimic = el.find("mimic") if kind in ACTUATED else None
     dynamics = el.find("dynamics")
     return Joint(
         name=name,
@@ -286,9 +290,11 @@ def _get(el: ET.Element | None, key: str) -> str | None:
 
 
 def _limits(where: str, element: str, kind: str, el: ET.Element | None) -> JointLimits:
+    """A zero or missing velocity or effort is unknown (inf), never a bound of 0; so is a
+    position range of lower = upper = 0 (exporters write zeros when they have no value)."""
     inf = math.inf
-    velocity = _number(where, element, el, "velocity", inf)
-    effort = _number(where, element, el, "effort", inf)
+    velocity = _number(where, element, el, "velocity", inf) or inf
+    effort = _number(where, element, el, "effort", inf) or inf
     if kind in ("revolute", "prismatic"):
         if el is None:
             raise RobotError(where, element, f"a {kind} joint needs a <limit> element")
@@ -296,6 +302,8 @@ def _limits(where: str, element: str, kind: str, el: ET.Element | None) -> Joint
         upper = _number(where, element, el, "upper", 0.0)
         if lower > upper:
             raise RobotError(where, f"{element} <limit>", f"lower {lower} > upper {upper}")
+        if lower == upper == 0.0:
+            return JointLimits(-inf, inf, velocity, effort)
         return JointLimits(lower, upper, velocity, effort)
     # continuous joints have no position limit, whatever <limit> says
     return JointLimits(-inf, inf, velocity, effort)
@@ -321,6 +329,8 @@ def _check_tree(where: str, joints: dict[str, Joint], links: dict[str, Inertial 
                 f"follows unknown joint '{joint.mimic.leader}'",
             )
     roots = [link for link in links if link not in seen_child]
+    if not links:
+        raise RobotError(where, "", "the URDF defines no links")
     if len(roots) != 1:
         raise RobotError(where, "", f"expected one root link, found {roots or 'none (a cycle)'}")
 
@@ -362,28 +372,125 @@ def select_chain(urdf: Urdf, base: str | None = None, tool: str | None = None) -
     return Robot(urdf, base, tool, tuple(chain), actuated)
 
 
-def _deepest_leaf(urdf: Urdf, base: str) -> str:
-    children: dict[str, list[str]] = {}
+#: Words that mark an actuated joint as the end effector's own (a gripper's jaw, a hand's
+#: fingers) rather than the arm's: the default tool stops before the first of them.
+EFFECTOR_WORDS = ("gripper", "finger", "jaw", "claw", "thumb", "knuckle")
+
+
+@dataclass(frozen=True, slots=True)
+class Leaf:
+    """A link without children below the base: the joints from the base to it (`chain`),
+    how many of them are independent (`actuated`), and where the arm ends on that path
+    (`arm_end`): the parent link of its first end-effector joint (EFFECTOR_WORDS), else the
+    leaf itself."""
+
+    link: str
+    chain: tuple[str, ...]
+    actuated: int
+    arm_end: str
+
+
+@dataclass(frozen=True, slots=True)
+class Tree:
+    """Every leaf below `base` (URDF order) and the candidate tool links: the arm ends that
+    are no ancestor of another arm end, deepest first; `default` is the tool link taken when
+    none is named (the unique deepest candidate), None when that is ambiguous."""
+
+    base: str
+    leaves: tuple[Leaf, ...]
+    candidates: tuple[str, ...]
+    default: str | None
+
+
+def tree(urdf: Urdf, base: str | None = None) -> Tree:
+    """The kinematic tree below `base` (default: the URDF root)."""
+    base = base or urdf.root
+    if base not in urdf.inertials:
+        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf.inertials))
+    children: dict[str, list[Joint]] = {}
     for joint in urdf.joints.values():
-        children.setdefault(joint.parent, []).append(joint.child)
-    depth, stack, leaves = {base: 0}, [base], []
+        children.setdefault(joint.parent, []).append(joint)
+    leaves, depth, stack = [], {base: 0}, [(base, ())]
     while stack:
-        link = stack.pop()
-        for child in children.get(link, []):
-            depth[child] = depth[link] + 1
-            stack.append(child)
-        if not children.get(link):
-            leaves.append(link)
-    deepest = max(depth[leaf] for leaf in leaves)
-    candidates = sorted(leaf for leaf in leaves if depth[leaf] == deepest)
-    if len(candidates) > 1:
+        link, path = stack.pop()
+        below = children.get(link, [])
+        for joint in reversed(below):
+            depth[joint.child] = depth[link] + 1
+            stack.append((joint.child, (*path, joint.name)))
+        if not below:
+            leaves.append(_leaf(urdf, link, path))
+    ends = {leaf.arm_end for leaf in leaves}
+    ancestors = {link for end in ends for link in _ancestors(urdf, end, base)}
+    candidates = sorted(ends - ancestors, key=lambda link: (-depth[link], link))
+    return Tree(base, tuple(leaves), tuple(candidates), _default(urdf, base, candidates, depth))
+
+
+#: Names of flange-like frames, most preferred first (ROS REP-199's tool0, then common ones),
+#: matched as whole words of a link name.
+FLANGE_WORDS = ("tool0", "flange", "tcp", "end_effector", "eef", "ee_link", "ee", "tool")
+
+
+def _default(urdf: Urdf, base: str, candidates: list[str], depth: dict[str, int]) -> str | None:
+    """The unique deepest candidate; where several are deepest but all ride on the same
+    moving link (a UR's ee_link and tool0, a reduced gripper's fixed fingertips), the
+    flange-like one among the candidates on that link, else their deepest common ancestor."""
+    deepest = [c for c in candidates if depth[c] == depth[candidates[0]]]
+    if len(deepest) == 1:
+        return deepest[0]
+    body = {_moving_body(urdf, c, base) for c in deepest}
+    if len(body) != 1:
+        return None
+    group = [c for c in candidates if _moving_body(urdf, c, base) in body]
+    for word in FLANGE_WORDS:
+        named = [c for c in group if re.search(rf"(^|[^a-z0-9]){word}($|[^a-z0-9])", c.lower())]
+        if len(named) == 1:
+            return named[0]
+    shared = set.intersection(*({c, *_ancestors(urdf, c, base)} for c in group))
+    return max(shared, key=lambda link: depth[link])
+
+
+def _moving_body(urdf: Urdf, link: str, base: str) -> str:
+    """The link a link is rigidly fixed to: the child of the last moving joint above it."""
+    parent_joint = {j.child: j for j in urdf.joints.values()}
+    while link != base and parent_joint[link].kind == "fixed":
+        link = parent_joint[link].parent
+    return link
+
+
+def _leaf(urdf: Urdf, link: str, path: tuple[str, ...]) -> Leaf:
+    joints = [urdf.joints[name] for name in path]
+    actuated = sum(1 for j in joints if j.kind in ACTUATED and j.mimic is None)
+    effector = next((j for j in joints if _is_effector(j)), None)
+    return Leaf(link, path, actuated, link if effector is None else effector.parent)
+
+
+def _is_effector(joint: Joint) -> bool:
+    name = joint.name.lower()
+    return joint.kind in ACTUATED and any(word in name for word in EFFECTOR_WORDS)
+
+
+def _ancestors(urdf: Urdf, link: str, base: str) -> list[str]:
+    parent_joint = {j.child: j for j in urdf.joints.values()}
+    out = []
+    while link != base and link in parent_joint:
+        link = parent_joint[link].parent
+        out.append(link)
+    return out
+
+
+def _deepest_leaf(urdf: Urdf, base: str) -> str:
+    """The default tool link: the tree's unique deepest candidate (an arm's flange rather
+    than its gripper's jaw); RobotError listing the candidates when there is none."""
+    found = tree(urdf, base)
+    if found.default is None:
         raise RobotError(
             urdf.path,
             "",
-            f"the tool link is ambiguous: {', '.join(candidates)}",
-            "choose one with 'tool: {link: NAME}' in the task",
+            f"the tool link is ambiguous: {', '.join(found.candidates)}",
+            "choose one with 'tool: {link: NAME}' in the task (or --tool); "
+            "'trajc info' lists the tree",
         )
-    return candidates[0]
+    return found.default
 
 
 def _candidates(links: dict[str, Inertial | None]) -> str:
