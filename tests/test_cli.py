@@ -180,6 +180,7 @@ def test_continuous_joint_takes_the_short_way_and_mimic_has_no_column(tmp_path):
     task = tmp_path / "g.yaml"
     task.write_text(f"""\
 robot: {DATA}/gripper.urdf
+tool: {{link: tcp}}
 controller: {{rate: 10}}
 start: {{joints: [0.1, 350deg, 0]}}
 waypoints:
@@ -197,8 +198,42 @@ def test_info_lists_the_chain():
     assert result.exit_code == 0
     assert "chain base_link → flange, 6 actuated joints" in result.stdout
     assert "wrist_3_joint" in result.stdout and "28" in result.stdout
-    result = cli("info", DATA / "two_tips.urdf")
-    assert result.exit_code == 2 and "ambiguous: left, right" in result.stderr
+    assert "lower [rad]" in result.stdout and "velocity [rad/s]" in result.stdout
+    result = cli("info", DATA / "two_tips.urdf")  # no default tool: the tree, no error
+    assert result.exit_code == 0, result.stderr
+    assert "candidate tool links: left, right; no unique default" in result.stdout
+    result = cli("info", DATA / "two_tips.urdf", "--tool", "right")
+    assert result.exit_code == 0 and "chain base → right, 2 actuated" in result.stdout
+
+
+@pytest.mark.parametrize(
+    "urdf",
+    [
+        *sorted((ROOT / "robots").glob("*.urdf")),
+        DATA / "two_tips.urdf",
+        DATA / "gripper.urdf",
+        DATA / "tree_arm.urdf",
+    ],
+    ids=lambda p: p.name,
+)
+def test_info_on_every_robot_exits_0(urdf):
+    result = cli("info", urdf)
+    assert result.exit_code == 0, result.stderr
+    assert "candidate tool links:" in result.stdout
+
+
+def test_info_json_for_scripts():
+    result = cli("info", DATA / "tree_arm.urdf", "--format", "json")
+    assert result.exit_code == 0, result.stderr
+    doc = json.loads(result.stdout)
+    assert doc["format"] == "trajc-robot" and doc["default_tool"] == "tool0"
+    assert {leaf["link"] for leaf in doc["leaves"]} >= {"jaw", "camera"}
+    joints = {j["name"]: j for j in doc["chain"]["joints"]}
+    assert joints["j1"]["lower"] is None and joints["j1"]["velocity"] == 2  # continuous
+    assert joints["j1"]["units"] == {"position": "rad", "velocity": "rad/s", "effort": "N·m"}
+    result = cli("info", DATA / "two_tips.urdf", "--format", "json")
+    doc = json.loads(result.stdout)
+    assert doc["default_tool"] is None and "chain" not in doc
 
 
 def test_internal_error_exit_3_without_traceback(monkeypatch):

@@ -44,6 +44,11 @@ class Format(str, Enum):
     json = "json"
 
 
+class InfoFormat(str, Enum):
+    text = "text"
+    json = "json"
+
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
@@ -206,18 +211,37 @@ def check(
 def info(
     urdf: Annotated[Path, typer.Argument(help="URDF file", show_default=False)],
     base: Annotated[str | None, typer.Option(help="base link [default: the URDF root]")] = None,
-    tool: Annotated[str | None, typer.Option(help="tool link [default: deepest leaf]")] = None,
+    tool: Annotated[
+        str | None,
+        typer.Option(help="tool link: print its chain [default: the tree and its default chain]"),
+    ] = None,
+    fmt: Annotated[
+        InfoFormat, typer.Option("--format", help="text tables or json (for scripts)")
+    ] = InfoFormat.text,
     debug: DebugOpt = False,
 ) -> None:
-    """Print the chain, joints and limits of a URDF.
+    """Print the kinematic tree of a URDF (every leaf, its chain, the candidate tool links)
+    and a chain's joints and limits; with --tool, only that chain.
 
-    Example: trajc info robots/ur5e.urdf
+    Example: trajc info robots/ur5e.urdf --format json
     """
     with _guard(debug):
-        from trajc.report import robot_table
-        from trajc.robot import load_robot
+        import json
 
-        print(robot_table(load_robot(urdf, base, tool)))
+        from trajc.report import robot_document, robot_table, tree_table
+        from trajc.robot import load, select_chain, tree
+
+        model = load(urdf)
+        found = None if tool else tree(model, base)
+        chosen = tool or (found.default if found else None)
+        robot = select_chain(model, base, chosen) if chosen else None
+        if fmt is InfoFormat.json:
+            print(json.dumps(robot_document(model, found, robot), indent=2))
+            return
+        parts = [] if found is None else [tree_table(model, found)]
+        if robot is not None:
+            parts.append(robot_table(robot))
+        print("\n\n".join(parts))
 
 
 @app.command()

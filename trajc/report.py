@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from trajc.robot import Robot
+from trajc.robot import ACTUATED, Joint, Robot, Tree, Urdf
 from trajc.validate import unit
 
 
@@ -113,9 +113,38 @@ def ik_lines(compiled) -> list[str]:
     return out
 
 
+#: Units of a joint's position, velocity and effort limits, by whether it turns.
+_UNITS = {True: ("rad", "rad/s", "N·m"), False: ("m", "m/s", "N")}
+
+
+def _limit(x: float) -> str:
+    """A limit as printed: ±inf where there is none (continuous joints, unknown values)."""
+    if math.isinf(x):
+        return "+inf" if x > 0 else "-inf"
+    return f"{x:.6g}"
+
+
+def _header_units(robot: Robot) -> tuple[str, str, str]:
+    kinds = {robot.joint(n).is_angular for n in robot.chain if robot.joint(n).kind != "fixed"}
+    if len(kinds) == 1:
+        return _UNITS[kinds.pop()]
+    return tuple(f"{a} or {b}" for a, b in zip(_UNITS[True], _UNITS[False]))
+
+
 def robot_table(robot: Robot) -> str:
-    """The chain from base to tool and each actuated joint's limits."""
-    rows = [["joint", "type", "lower", "upper", "velocity", "effort", "note"]]
+    """The chain from base to tool and each actuated joint's limits, with units."""
+    pos, vel, eff = _header_units(robot)
+    rows = [
+        [
+            "joint",
+            "type",
+            f"lower [{pos}]",
+            f"upper [{pos}]",
+            f"velocity [{vel}]",
+            f"effort [{eff}]",
+            "note",
+        ]
+    ]
     for name in robot.chain:
         j = robot.joint(name)
         note = f"mimics {j.mimic.leader}" if j.mimic else ""
@@ -127,15 +156,96 @@ def robot_table(robot: Robot) -> str:
             [
                 name,
                 j.kind,
-                _fmt(lim.lower),
-                _fmt(lim.upper),
-                _fmt(lim.velocity),
-                _fmt(lim.effort),
+                _limit(lim.lower),
+                _limit(lim.upper),
+                _limit(lim.velocity),
+                _limit(lim.effort),
                 note,
             ]
         )
     head = (
         f"robot {robot.name}: chain {robot.base} → {robot.tool}, "
-        f"{robot.n_joints} actuated joints (CSV columns in this order)"
+        f"{robot.n_joints} actuated joints (CSV columns in this order; "
+        "+inf: no limit or none given)"
     )
     return f"{head}\n{_grid(rows)}"
+
+
+def tree_table(urdf: Urdf, found: Tree) -> str:
+    """Every leaf of the kinematic tree with its chain, and the candidate tool links."""
+    rows = [["leaf", "joints", "actuated", "arm ends at", "actuated joints, base → leaf"]]
+    for leaf in found.leaves:
+        names = [n for n in leaf.chain if _independent(urdf.joints[n])]
+        rows.append(
+            [
+                leaf.link,
+                str(len(leaf.chain)),
+                str(leaf.actuated),
+                "" if leaf.arm_end == leaf.link else leaf.arm_end,
+                ", ".join(names) or "-",
+            ]
+        )
+    head = (
+        f"robot {urdf.name}: {len(urdf.inertials)} links, {len(urdf.joints)} joints; "
+        f"tree below {found.base}: {len(found.leaves)} leaves"
+    )
+    if found.default is not None:
+        tail = f"candidate tool links: {', '.join(found.candidates)}; default: {found.default}"
+    else:
+        tail = (
+            f"candidate tool links: {', '.join(found.candidates)}; no unique default: "
+            "choose one with --tool NAME (in a task: 'tool: {link: NAME}')"
+        )
+    return f"{head}\n{_grid(rows)}\n{tail}"
+
+
+def _independent(joint: Joint) -> bool:
+    return joint.kind in ACTUATED and joint.mimic is None
+
+
+def _json_limit(x: float) -> float | None:
+    return None if math.isinf(x) else x
+
+
+def robot_document(urdf: Urdf, found: Tree | None, robot: Robot | None) -> dict:
+    """`trajc info --format json`: the tree (when no tool was named) and the chain (when
+    there is one). Limits in SI units (rad, m, rad/s, m/s, N·m, N); null: no limit."""
+    doc: dict = {"format": "trajc-robot", "version": 1, "robot": urdf.name, "urdf": urdf.path}
+    if found is not None:
+        doc["base"] = found.base
+        doc["leaves"] = [
+            {
+                "link": leaf.link,
+                "joints": list(leaf.chain),
+                "actuated": leaf.actuated,
+                "arm_end": leaf.arm_end,
+            }
+            for leaf in found.leaves
+        ]
+        doc["candidates"] = list(found.candidates)
+        doc["default_tool"] = found.default
+    if robot is not None:
+        doc["chain"] = {
+            "base": robot.base,
+            "tool": robot.tool,
+            "actuated": list(robot.actuated),
+            "joints": [_joint_document(robot.joint(n)) for n in robot.chain],
+        }
+    return doc
+
+
+def _joint_document(joint: Joint) -> dict:
+    lim = joint.limits
+    out: dict = {"name": joint.name, "type": joint.kind}
+    if joint.kind != "fixed":
+        pos, vel, eff = _UNITS[joint.is_angular]
+        out["units"] = {"position": pos, "velocity": vel, "effort": eff}
+        out["lower"], out["upper"] = _json_limit(lim.lower), _json_limit(lim.upper)
+        out["velocity"], out["effort"] = _json_limit(lim.velocity), _json_limit(lim.effort)
+    if joint.mimic is not None:
+        out["mimic"] = {
+            "joint": joint.mimic.leader,
+            "multiplier": joint.mimic.multiplier,
+            "offset": joint.mimic.offset,
+        }
+    return out
