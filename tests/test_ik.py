@@ -120,3 +120,108 @@ def test_pk_core_import_leaves_the_full_package_importable():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "ok", out.stderr
+
+
+# --- 5-DoF arms: the rank the arm has for the constraints, σ of that rank, the range check ---
+
+EXAMPLES = ROBOTS.parent / "examples"
+SO101_TASK = """\
+robot: {robot}
+controller: {{rate: 100}}
+{ik}start: {{joints: [0, 0, 0, 0, 0]}}
+waypoints:
+  - name: above
+    pose: {{xyz: [{a}], tool_axis: [{axis}]}}
+    duration: 2.0
+  - name: there
+    pose: {{xyz: [{b}], tool_axis: [{axis}]}}
+    duration: 1.5
+    space: cartesian
+"""
+TOLERANCES = "ik: {position_tolerance: 1e-6 m, orientation_tolerance: 1e-5 rad}\n"
+
+
+def so101_task(tmp_path, a, b, axis="0, 0, -1", ik_line=TOLERANCES):
+    path = tmp_path / "so101.yaml"
+    path.write_text(SO101_TASK.format(robot=ROBOTS / "so101.urdf", ik=ik_line, a=a, b=b, axis=axis))
+    return path
+
+
+def test_rank_is_the_arms_for_the_constraints():
+    so101 = ik.Solver.of(chain("so101"), np.eye(4), IkSettings())
+    # its wrist roll turns (nearly) about the tool axis: position + axis is rank 4 of 5
+    assert {c: so101.rank(c) for c in ("full", "axis", "position")} == {
+        "full": 5,
+        "axis": 4,
+        "position": 3,
+    }
+    ur5e = ik.Solver.of(chain("ur5e"), np.eye(4), IkSettings())
+    assert (ur5e.rank("full"), ur5e.rank("axis")) == (6, 5)
+    assert ik.Solver.of(chain("panda"), np.eye(4), IkSettings()).rank("full") == 6
+
+
+def test_sigma_of_the_rank_and_the_range_of_the_jacobian():
+    solver = ik.Solver.of(chain("so101"), np.eye(4), IkSettings())
+    q = np.array([[0.0, 0.6, 0.2, 0.6, 0.0]])
+    jac, pose = solver.jacobian(q)
+    rows = ik.constrained_rows(jac, pose, "axis")
+    scale = solver.length_scale
+    assert ik.sigma_min(rows, scale)[0] < 0.02  # the weak fifth direction
+    assert ik.sigma_min(rows, scale, 4)[0] > 0.1  # what the arm has: far from singular
+    # a twist the joints make is in the range; sideways with the tool axis held is not
+    made = ik.constrained_twist(jac @ np.array([0.1, -0.2, 0.3, 0.4, 0.0]), pose, "axis")
+    sideways = ik.constrained_twist(np.array([[0.0, 0.1, 0, 0, 0, 0]]), pose, "axis")
+    assert ik.off_range(rows, made, 4, scale)[0] < 1e-3
+    assert ik.off_range(rows, sideways, 4, scale)[0] > 0.1
+
+
+def test_so101_example_picks_with_a_tool_axis_along_a_10_cm_line():
+    from trajc.compiler import compile_task
+
+    compiled = compile_task(EXAMPLES / "so101_pick.yaml", None, None, False)
+    assert compiled.report.ok, [v.message(True) for v in compiled.report.violations]
+    lines = [s for s in compiled.trajectory.segments if s.cartesian is not None]
+    assert [round(s.cartesian.length, 12) for s in lines] == [0.1, 0.1]
+    for seg in lines:
+        assert seg.cartesian.sigma_min > 0.1  # σ of rank 4, not the absent fifth
+        assert seg.cartesian.position_error <= 1e-6
+        assert seg.cartesian.orientation_error <= 1e-5
+    # the wrist roll, free about the axis, stays put instead of wandering
+    q = compiled.trajectory.sample(np.linspace(0, compiled.trajectory.duration, 200))
+    assert np.ptp(q[:, 4]) < 0.05
+
+
+def test_a_line_the_5dof_arm_cannot_make_says_so(tmp_path):
+    from trajc.compiler import compile_task
+    from trajc.errors import InfeasibleError
+
+    # a tilted tool axis the arm has (its own FK), then sideways: its plane would have to turn
+    tcp = chain("so101").fk(np.array([0.0, 0.6, 0.2, 0.6, 0.0]))
+    p, z = tcp[:3, 3], tcp[:3, 2]
+
+    def text(v):
+        return ", ".join(repr(float(x)) for x in v)
+
+    task = so101_task(
+        tmp_path,
+        text(p),
+        text(p + [0, 0.1, 0]),
+        text(z),
+    )
+    with pytest.raises(InfeasibleError, match="cannot keep the tool axis along this line"):
+        compile_task(task, None, None, False)
+    # the same line with a vertical axis is one it can make (the pan turns the plane)
+    ok = so101_task(tmp_path, "0.2, -0.05, 0.0", "0.2, 0.05, 0.0")
+    assert compile_task(ok, None, None, False).report.ok
+
+
+def test_a_way_point_missed_by_a_hair_names_the_constraint_and_the_tolerance(tmp_path):
+    from trajc.compiler import compile_task
+    from trajc.errors import InfeasibleError
+
+    task = so101_task(tmp_path, "0.2, 0.0, 0.05", "0.2, 0.0, -0.05", ik_line="")  # a vertical axis
+    with pytest.raises(InfeasibleError) as exc:
+        compile_task(task, None, None, False)
+    text = str(exc.value)
+    assert "misses the tool axis by 3." in text and "rank 4 for these 5 constraints" in text
+    assert "orientation_tolerance: 1e-05 rad" in text

@@ -17,6 +17,7 @@ Every answer is verified independently with trajc's own numpy FK (`Robot.fk`), n
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +54,47 @@ class Solver:
     @property
     def robot(self) -> Robot:
         return self.kinematics.robot
+
+    @property
+    def length_scale(self) -> float:
+        """The reach to the TCP (m) that scales the Jacobian's linear rows (as the plan's)."""
+        return self.robot.reach()[1] + float(np.linalg.norm(self.offset[:3, 3]))
+
+    def rank(self, constraint: str) -> int:
+        """The rank the arm has for a constraint's rows: a property of the arm, computed
+        once (`generic_rank`). A 5-DoF arm whose wrist roll turns about the tool axis has
+        rank 4 for position + axis at every configuration."""
+        cache = self.__dict__.setdefault("_ranks", {})
+        if constraint not in cache:
+            cache[constraint] = generic_rank(self, constraint)
+        return cache[constraint]
+
+    def tolerance_advice(self, pos: float, rot: float, constraint: str) -> tuple[str, str]:
+        """For a way-point missed by a tiny margin (≤ ADVICE_POSITION m, ≤ ADVICE_ANGLE rad):
+        which constraint fails by how much, and the `ik:` tolerances that would pass;
+        ("", "") otherwise. A 5-DoF arm meets a tool axis only to the rounding of its URDF
+        (1.5708 for π/2), typically 1e-6 rad."""
+        o = self.options
+        if pos > ADVICE_POSITION or rot > ADVICE_ANGLE:
+            return "", ""
+        what = "the tool axis" if constraint == "axis" else "the orientation"
+        misses, keys = [], []
+        if rot > o.orientation_tolerance:
+            misses.append(f"{what} by {rot:.3g} rad (tolerance {o.orientation_tolerance:.3g})")
+            keys.append(f"orientation_tolerance: {_above(rot):.0e} rad")
+        if pos > o.position_tolerance:
+            misses.append(f"the position by {pos:.3g} m (tolerance {o.position_tolerance:.3g})")
+            keys.append(f"position_tolerance: {_above(pos):.0e} m")
+        rank = self.rank(constraint)
+        rows = {"full": 6, "axis": 5, "position": 3}[constraint]
+        why = (
+            f"; the arm has rank {rank} for these {rows} constraints, so it meets most targets "
+            "only approximately (a URDF's rounding, 1.5708 for π/2, is enough to miss)"
+            if rank < rows
+            else ""
+        )
+        where = "it misses " + " and ".join(misses) + why
+        return where, "if that is close enough, set 'ik: {" + ", ".join(sorted(keys)) + "}'"
 
     def tcp(self, q: np.ndarray) -> np.ndarray:
         """TCP poses (N, 4, 4) in the base frame by trajc's numpy FK (the verifying FK)."""
@@ -138,7 +180,16 @@ class Solver:
         # converge well inside the tolerance, which trajc's own FK then verifies; from close
         # starts (tracking) half of it is enough and saves an iteration on most rows
         goal = (tol * (0.5 if near else 0.1)) ** 2
-        eye = np.eye(err.shape[1])
+        # an arm of lower rank for these rows than they have (a 5-DoF arm keeping a tool
+        # axis): from close starts (tracking) it steps only in the directions it has, since
+        # in the weak one it would wander (the SO-101's wrist roll drifted by 1 rad along a
+        # 10 cm line) chasing an error of the URDF's rounding that no joint removes; random
+        # starts use every direction (the weak one places the roll); rows stop at their
+        # least squares
+        rank = self.rank(constraint)
+        deficient = rank < min(rows_j.shape[1:])
+        project = deficient and near
+        eye = np.eye(rank if project else err.shape[1])
         # a start that has not cut its error by 1% in STALL_ITERATIONS iterations while still far
         # from the goal sits in a local minimum or against a joint limit: let it go
         stuck = np.zeros(len(q), dtype=bool)
@@ -152,6 +203,8 @@ class Solver:
                 break
             idx = np.nonzero(active)[0]
             j, e = rows_j[idx], err[idx]
+            if project:
+                j, e = _projected(j, e, rank, self.length_scale)
             jjt = j @ np.swapaxes(j, 1, 2)
             lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
             y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
@@ -159,7 +212,8 @@ class Solver:
             tj, tpose = self.jacobian(trial)
             terr, trows = residual(tj, tpose, targets[idx], constraint)
             tcost = np.einsum("ni,ni->n", terr, terr)
-            better = tcost < cost[idx]
+            before = cost[idx]
+            better = tcost < before
             keep = idx[better]
             rows_j[keep] = trows[better]
             q[keep], jac[keep], err[keep], cost[keep] = (
@@ -168,9 +222,13 @@ class Solver:
                 terr[better],
                 tcost[better],
             )
+            if deficient:  # at its least squares: a step that no longer lowers the cost
+                stuck[keep[tcost[better] > (1 - 1e-6) * before[better]]] = True
             damping[keep] = np.maximum(damping[keep] / 10, 1e-15)
             worse = idx[~better]
             damping[worse] = np.minimum(damping[worse] * 4, 1e6)
+            if deficient:
+                stuck[worse[damping[worse] >= 1e6]] = True
         return q, jac
 
 
@@ -215,6 +273,80 @@ def constrained_rows(jac: np.ndarray, pose: np.ndarray, constraint: str) -> np.n
     return np.concatenate([jac[:, :3], basis @ jac[:, 3:]], axis=1)
 
 
+#: A way-point missed by no more than this gets the tolerances that would pass (m, rad).
+ADVICE_POSITION = 1e-4
+ADVICE_ANGLE = 1e-3
+#: Random configurations (fixed seed) over which an arm's rank for a constraint is taken.
+RANK_SAMPLES = 64
+#: A singular direction counts towards an arm's rank when its reach-scaled σ is at least this
+#: (or the singularity threshold, if lower) at the median configuration: a direction that is
+#: this weak almost everywhere is structure, not a singularity (the SO-101's wrist roll moves
+#: its TCP 7.9 mm off the roll axis: σ₅ ≈ 0.007).
+RANK_FLOOR = 1e-2
+#: Largest share of the path's twist (reach-scaled, relative) that may lie outside the range of
+#: the arm's Jacobian before the path is refused as one the arm cannot make.
+RANGE_TOLERANCE = 1e-3
+
+
+def _above(x: float) -> float:
+    """The power of ten above 2·x: a tolerance with room to spare."""
+    return 10.0 ** math.ceil(math.log10(2 * x))
+
+
+def generic_rank(solver: Solver, constraint: str) -> int:
+    """The arm's rank for a constraint's rows: the number of reach-scaled singular values
+    that reach RANK_FLOOR (or the singularity threshold, if lower) at the median of
+    RANK_SAMPLES random configurations (seed 0), at least 1."""
+    lo, hi = sample_limits(solver.robot)
+    q = np.random.default_rng(0).uniform(lo, hi, (RANK_SAMPLES, len(lo)))
+    jac, pose = solver.jacobian(q)
+    scaled = _scaled(constrained_rows(jac, pose, constraint), solver.length_scale)
+    median = np.median(np.linalg.svd(scaled, compute_uv=False), axis=0)
+    floor = min(RANK_FLOOR, solver.options.singularity_threshold)
+    return max(1, int(np.count_nonzero(median >= floor)))
+
+
+def _scaled(rows: np.ndarray, length_scale: float) -> np.ndarray:
+    return np.concatenate([rows[:, :3] / length_scale, rows[:, 3:]], axis=1)
+
+
+def _projected(j: np.ndarray, e: np.ndarray, rank: int, length_scale: float):
+    """Rows j (N, r, n) and errors e (N, r), reach-scaled, seen in the `rank` strongest
+    directions of j: (N, rank, n) and (N, rank)."""
+    scale = np.r_[np.full(3, 1 / length_scale), np.ones(j.shape[1] - 3)]
+    js = j * scale[None, :, None]
+    u = np.linalg.svd(js, full_matrices=False)[0][:, :, :rank]
+    ut = np.swapaxes(u, 1, 2)
+    return ut @ js, np.einsum("nki,ni->nk", ut, e * scale)
+
+
+def off_range(rows: np.ndarray, twist: np.ndarray, rank: int, length_scale: float) -> np.ndarray:
+    """Share (N,) of each constrained twist (N, r) outside the range of the arm's rank-`rank`
+    Jacobian rows (N, r, n), both reach-scaled: 0 where the arm can make the motion, up to 1
+    where it cannot make any of it; 0 for a twist of zero."""
+    if rank >= rows.shape[1]:
+        return np.zeros(len(rows))
+    scale = np.r_[np.full(3, 1 / length_scale), np.ones(rows.shape[1] - 3)]
+    u = np.linalg.svd(_scaled(rows, length_scale), full_matrices=False)[0][:, :, :rank]
+    v = twist * scale
+    inside = np.einsum("nik,nk->ni", u, np.einsum("nik,ni->nk", u, v))
+    norm = np.linalg.norm(v, axis=1)
+    return np.where(norm > 1e-12, np.linalg.norm(v - inside, axis=1) / np.maximum(norm, 1e-300), 0)
+
+
+def off_range_cause(constraint: str, share: float) -> str:
+    """Why a path the Jacobian's range does not hold is refused, for the user."""
+    cannot = {
+        "axis": "this arm cannot keep the tool axis along this line",
+        "full": "this arm cannot hold the tool's orientation along this line",
+        "position": "this arm cannot move the tool along this line",
+    }[constraint]
+    return (
+        f"{cannot}: {100 * share:.3g}% of the motion it demands lies outside what the "
+        "joints can produce there"
+    )
+
+
 #: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
 #: before the step is halved: larger means the solver jumped to another IK branch.
 FOLLOW_JUMP = 0.2
@@ -230,7 +362,8 @@ class FollowFailure:
     position_error: float
     orientation_error: float
     jump: float
-    sigma_min: float  # reach-scaled, at the last configuration reached
+    sigma_min: float  # reach-scaled, of the arm's rank, at the last configuration reached
+    cause: str = ""  # set where the path leaves what the arm can do (`off_range_cause`)
 
     @property
     def branch_jump(self) -> bool:
@@ -249,6 +382,7 @@ class Tracked:
     orientation_error: np.ndarray
     sigma_min: np.ndarray
     manipulability: np.ndarray
+    off_range: np.ndarray  # share of the path's twist the arm cannot make (`off_range`)
 
 
 def follow(
@@ -277,11 +411,33 @@ def follow(
             pending.pop()
             continue
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
-            jac, pose = solver.jacobian(out_q[-1][None])
-            sigma = sigma_min(constrained_rows(jac, pose, constraint), length_scale)[0]
-            return FollowFailure(s, float(pos[0]), float(rot[0]), jump, float(sigma))
+            return _follow_failure(
+                solver,
+                poses,
+                out_s[-1],
+                out_q[-1],
+                s,
+                constraint,
+                length_scale,
+                (float(pos[0]), float(rot[0]), jump),
+            )
         pending.append((s + out_s[-1]) / 2)
     return np.array(out_s), np.array(out_q)
+
+
+def _follow_failure(solver, poses, s_last, q_last, s, constraint, length_scale, found):
+    """Why following stopped at fraction s: σ of the arm's rank at the last configuration
+    reached, and whether the step it could not take leaves the range of the Jacobian."""
+    jac, pose = solver.jacobian(q_last[None])
+    rows = constrained_rows(jac, pose, constraint)
+    rank = solver.rank(constraint)
+    sigma = sigma_min(rows, length_scale, rank)[0]
+    # the step the path demands, from the path itself (the TCP is off it by the IK error)
+    here, ahead = poses(np.array([s_last])), poses(np.array([s]))
+    step = constrained_twist(pose_error(here, ahead), pose, constraint)
+    share = float(off_range(rows, step, rank, length_scale)[0])
+    cause = off_range_cause(constraint, share) if share > RANGE_TOLERANCE else ""
+    return FollowFailure(s, *found, float(sigma), cause)
 
 
 def track(
@@ -309,20 +465,24 @@ def track(
     ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
     # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
     qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
-    qd, gram = _rates(j, constrained_twist(twists, pose, constraint), qd_fd)
-    manip = np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
-    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale), manip)
+    twist = constrained_twist(twists, pose, constraint)
+    rank = solver.rank(constraint)
+    qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
+    share = off_range(j, twist, rank, length_scale)
+    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share)
 
 
-def sigma_min(rows: np.ndarray, length_scale: float) -> np.ndarray:
-    """Smallest singular value (N,) of constrained TCP Jacobian rows (N, r, n) (linear rows
-    first) with the linear rows divided by a characteristic length (the reach):
-    dimensionless, 0 at a singularity, comparable across arms and between translation and
-    rotation."""
-    scaled = np.concatenate([rows[:, :3] / length_scale, rows[:, 3:]], axis=1)
+def sigma_min(rows: np.ndarray, length_scale: float, rank: int | None = None) -> np.ndarray:
+    """The `rank`-th singular value (N,) (default: the smallest) of constrained TCP Jacobian
+    rows (N, r, n) (linear rows first) with the linear rows divided by a characteristic
+    length (the reach): dimensionless, 0 at a singularity, comparable across arms and between
+    translation and rotation. With the arm's rank for the constraint (`Solver.rank`), a
+    direction the arm never has (a 5-DoF arm's sixth) is not taken for a singularity."""
+    scaled = _scaled(rows, length_scale)
     st = np.swapaxes(scaled, 1, 2)
     gram = scaled @ st if scaled.shape[1] <= scaled.shape[2] else st @ scaled
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, 0], 0.0))
+    index = 0 if rank is None else max(0, gram.shape[1] - rank)
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, index], 0.0))
 
 
 def joint_rates(
@@ -333,13 +493,21 @@ def joint_rates(
     difference estimate q̇_fd (N, n)."""
     jac, pose = solver.jacobian(q)
     j = constrained_rows(jac, pose, constraint)
-    return _rates(j, constrained_twist(twists, pose, constraint), fd)[0]
+    twist = constrained_twist(twists, pose, constraint)
+    return _rates(j, twist, fd, solver.rank(constraint), solver.length_scale)[0]
 
 
-def _rates(j: np.ndarray, twist: np.ndarray, fd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _rates(
+    j: np.ndarray, twist: np.ndarray, fd: np.ndarray, rank: int, length_scale: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r),
-    and the Gram matrices J·Jᵀ (or JᵀJ for tall J), full rank away from singularities
-    (which are refused before this matters)."""
+    and the manipulability (N,), the product of the arm's `rank` singular values of J.
+    Full rank: J⁺ from the Gram matrix J·Jᵀ (or JᵀJ for tall J), regular away from
+    singularities (which are refused before this matters); an arm of lower rank for these
+    rows (a 5-DoF arm keeping a tool axis): the pseudo-inverse truncated to that rank, of the
+    reach-scaled rows."""
+    if rank < min(j.shape[1:]):
+        return _truncated_rates(j, twist, fd, rank, length_scale)
     jt = np.swapaxes(j, 1, 2)
     n = j.shape[2]
     wide = j.shape[1] <= n
@@ -348,7 +516,18 @@ def _rates(j: np.ndarray, twist: np.ndarray, fd: np.ndarray) -> tuple[np.ndarray
     qd = np.einsum("nij,nj->ni", pinv, twist)
     if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
         qd += fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, fd))
-    return qd, gram
+    return qd, np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
+
+
+def _truncated_rates(j, twist, fd, rank: int, length_scale: float):
+    scale = np.r_[np.full(3, 1 / length_scale), np.ones(j.shape[1] - 3)]
+    u, sv, vt = np.linalg.svd(j * scale[None, :, None], full_matrices=False)
+    u, sv, vt = u[:, :, :rank], sv[:, :rank], vt[:, :rank]
+    # J_s⁺ = V·Σ⁻¹·Uᵀ on the kept directions; J_s q̇ = S·V is what the rows ask for
+    qd = np.einsum("nki,nk->ni", vt, np.einsum("nik,ni->nk", u, twist * scale) / sv)
+    qd += fd - np.einsum("nki,nk->ni", vt, np.einsum("nki,ni->nk", vt, fd))
+    manip = np.prod(np.linalg.svd(j, compute_uv=False)[:, :rank], axis=1)
+    return qd, manip
 
 
 def constrained_twist(twists: np.ndarray, pose: np.ndarray, constraint: str) -> np.ndarray:

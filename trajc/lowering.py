@@ -207,6 +207,16 @@ def _lower_cartesian(plan: Plan, run: Run) -> tuple[Piecewise, dict[int, Cartesi
             moving_hint(plan.station, seg.end, float(times[k]))
             or "add a way-point, or use 'space: joint' for this move",
         )
+    k = int(np.argmax(tracked.off_range))
+    if tracked.off_range[k] > ik.RANGE_TOLERANCE:
+        seg, label = segment_at(times[k])
+        raise InfeasibleError(
+            seg.span,
+            f"{label} at t={times[k]:.6g} s: "
+            + ik.off_range_cause(constraint, float(tracked.off_range[k])),
+            "add way-points the arm can reach on its own (e.g. in the plane its joints move "
+            "in), or use 'space: joint' for this move",
+        )
     k = int(np.argmin(tracked.sigma_min))
     if tracked.sigma_min[k] < plan.singularity_threshold:
         seg, label = segment_at(times[k])

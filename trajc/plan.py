@@ -491,6 +491,8 @@ class _Configurations:
             f"{reach:.4g} m, so the orientation or the joint limits exclude it"
         )
         hint = "move the way-point (or the station), change its orientation, or give a 'seed'"
+        if self.solver.tolerance_advice(pos, rot, constraint)[0]:  # missed by a hair
+            where, hint = self.solver.tolerance_advice(pos, rot, constraint)
         when = ""
         if self.station.moving:
             t = float(self.times[point])
@@ -621,7 +623,9 @@ class _Configurations:
         wp = self.task.waypoints[k]
         start = "start" if k == 0 else self.task.waypoints[k - 1].name
         share = (result.s - times[k]) / (times[k + 1] - times[k])
-        if result.sigma_min < self.task.ik.singularity_threshold:
+        if result.cause:  # the path leaves what the arm can do (trajc.ik.off_range)
+            cause = result.cause
+        elif result.sigma_min < self.task.ik.singularity_threshold:
             cause = (
                 f"the smallest singular value of the reach-scaled Jacobian falls to "
                 f"{result.sigma_min:.3g} there (threshold "
