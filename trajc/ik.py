@@ -80,10 +80,10 @@ class Solver:
         what = "the tool axis" if constraint == "axis" else "the orientation"
         misses, keys = [], []
         if rot > o.orientation_tolerance:
-            misses.append(f"{what} by {rot:.3g} rad (tolerance {o.orientation_tolerance:.3g})")
+            misses.append(f"{what} by {rot:.3g} rad (tolerance {o.orientation_tolerance:.3g} rad)")
             keys.append(f"orientation_tolerance: {_above(rot):.0e} rad")
         if pos > o.position_tolerance:
-            misses.append(f"the position by {pos:.3g} m (tolerance {o.position_tolerance:.3g})")
+            misses.append(f"the position by {pos:.3g} m (tolerance {o.position_tolerance:.3g} m)")
             keys.append(f"position_tolerance: {_above(pos):.0e} m")
         rank = self.rank(constraint)
         rows = {"full": 6, "axis": 5, "position": 3}[constraint]

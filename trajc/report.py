@@ -187,10 +187,13 @@ def tree_table(urdf: Urdf, found: Tree) -> str:
         )
     head = (
         f"robot {urdf.name}: {len(urdf.inertials)} links, {len(urdf.joints)} joints; "
-        f"tree below {found.base}: {len(found.leaves)} leaves"
+        f"tree below {found.base}: {len(found.leaves)} "
+        + ("leaf" if len(found.leaves) == 1 else "leaves")
     )
     if found.default is not None:
         tail = f"candidate tool links: {', '.join(found.candidates)}; default: {found.default}"
+        if found.default not in found.candidates:
+            tail += " (the frame the deepest candidates share on the arm's last link)"
     else:
         tail = (
             f"candidate tool links: {', '.join(found.candidates)}; no unique default: "
