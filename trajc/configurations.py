@@ -259,6 +259,9 @@ class _Walk:
             f"{reach:.4g} m, so the orientation or the joint limits exclude it"
         )
         hint = "move the way-point (or the station), change its orientation, or give a 'seed'"
+        advice = self.solver.tolerance_advice(pos, rot, constraint)
+        if advice[0]:  # missed by a hair: say which constraint, and what tolerance passes
+            where, hint = advice
         when = ""
         if self.task.station.moving:
             t = float(self.times[point])

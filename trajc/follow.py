@@ -212,7 +212,9 @@ def _failure(at: Placement, run: Run, result) -> Infeasibility:
     start = "start" if k == 0 else wps[k - 1].name
     share = (result.s - times[k]) / (times[k + 1] - times[k])
     threshold = at.task.ik.singularity_threshold
-    if result.sigma_min < threshold:
+    if result.cause:  # the path leaves what the arm can do (trajc.ik.off_range)
+        cause = result.cause
+    elif result.sigma_min < threshold:
         cause = (
             f"the smallest singular value of the reach-scaled Jacobian falls to "
             f"{result.sigma_min:.3g} there (threshold {threshold:.3g}): a singularity"

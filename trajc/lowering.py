@@ -214,8 +214,12 @@ def _refusal(
     plan: Plan, run: Run, times, tracked, q: np.ndarray, solver: Solver
 ) -> Infeasibility | None:
     """Why the run's set-points cannot be driven: IK fails at one, it nears a singularity,
-    or a joint would jump between neighbours (None: they can)."""
+    or a joint would jump between neighbours, or the path leaves what the arm's joints can
+    produce (a 5-DoF arm keeping a tool axis off its plane; None: they can)."""
+    from trajc import ik
+
     times_run = plan.times[run.first : run.last + 1]
+    solver_constraint = plan.cartesian[run.first].spec.constraint
 
     def segment_at(t: float):
         k = int(np.clip(np.searchsorted(times_run, t, side="right") - 1, 0, len(times_run) - 2))
@@ -232,6 +236,16 @@ def _refusal(
             f"{tracked.orientation_error[k]:.3g} rad)",
             station_rules.hint(plan.station, seg.end, float(times[k]))
             or "add a way-point, or use 'space: joint' for this move",
+        )
+    k = int(np.argmax(tracked.off_range))
+    if tracked.off_range[k] > ik.RANGE_TOLERANCE:
+        seg, label = segment_at(times[k])
+        return Infeasibility(
+            seg.span,
+            f"{label} at t={times[k]:.6g} s: "
+            + ik.off_range_cause(solver_constraint, float(tracked.off_range[k])),
+            "add way-points the arm can reach on its own (e.g. in the plane its joints move "
+            "in), or use 'space: joint' for this move",
         )
     k = int(np.argmin(tracked.sigma_min))
     if tracked.sigma_min[k] < plan.singularity_threshold:
