@@ -96,49 +96,8 @@ def curves(
         # Cartesian segments: cubic Hermite pieces, unless time-optimal (degree 6 in time)
         cubic = seg.cartesian is not None and seg.time_optimal is None
         degree = 3 if cubic else SCHEMES[seg.scheme].degree
-        pieces = []
-        for i in traj.piece_range(seg):
-            t0, t1 = curve.breaks[i], curve.breaks[i + 1]
-            q0, v0 = (horner(c[i : i + 1], _ZERO)[0] for c in starts)
-            # the end of a piece is the left limit: evaluate its own polynomial there
-            q1, v1 = _own_end(curve.coeffs[i], t1 - t0)
-            pieces.append(
-                {
-                    "t0": float(t0),
-                    "dt": float(t1 - t0),
-                    "q0": q0.tolist(),
-                    "q1": q1.tolist(),
-                    "v0": v0.tolist(),
-                    "v1": v1.tolist(),
-                    "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
-                }
-            )
-        entry = {
-            "index": seg.index + 1,
-            "from": seg.start,
-            "to": seg.end,
-            "space": seg.space,
-            "scheme": seg.scheme.value,
-            "t0": seg.t0,
-            "duration": seg.t1 - seg.t0,
-        }
-        if segment_effort:
-            entry["peak_effort"] = list(segment_effort[seg.index])
-        if seg.space_auto:
-            entry["space_auto"] = seg.space_auto
-        if seg.cartesian is not None:
-            entry["cartesian"] = _cartesian(seg.cartesian, seg.time_optimal is not None)
-        if seg.time_optimal is not None:
-            o = seg.time_optimal
-            entry["time_optimal"] = {
-                "parameterisation": o.parameterisation,
-                "s0": o.s0,
-                "s1": o.s1,
-                "path_length": o.length,
-                "bound": None if math.isnan(o.bound) else o.bound,
-                "active": [{"s0": a, "s1": b, "constraint": c} for a, b, c in o.active],
-            }
-        segments.append({**entry, "pieces": pieces})
+        pieces = [_piece(curve, starts, i, degree) for i in traj.piece_range(seg)]
+        segments.append({**_segment(seg, segment_effort), "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
         "version": CURVES_VERSION,
@@ -151,6 +110,53 @@ def curves(
         **({"station": station} if station is not None else {}),
         "segments": segments,
     }
+
+
+def _piece(curve, starts: list[np.ndarray], i: int, degree: int) -> dict:
+    """Piece i: its start and end values and velocities, and its coefficients."""
+    t0, t1 = curve.breaks[i], curve.breaks[i + 1]
+    q0, v0 = (horner(c[i : i + 1], _ZERO)[0] for c in starts)
+    # the end of a piece is the left limit: evaluate its own polynomial there
+    q1, v1 = _own_end(curve.coeffs[i], t1 - t0)
+    return {
+        "t0": float(t0),
+        "dt": float(t1 - t0),
+        "q0": q0.tolist(),
+        "q1": q1.tolist(),
+        "v0": v0.tolist(),
+        "v1": v1.tolist(),
+        "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
+    }
+
+
+def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
+    """A segment's entry, its pieces aside."""
+    entry: dict = {
+        "index": seg.index + 1,
+        "from": seg.start,
+        "to": seg.end,
+        "space": seg.space,
+        "scheme": seg.scheme.value,
+        "t0": seg.t0,
+        "duration": seg.t1 - seg.t0,
+    }
+    if segment_effort:
+        entry["peak_effort"] = list(segment_effort[seg.index])
+    if seg.space_auto:
+        entry["space_auto"] = seg.space_auto
+    if seg.cartesian is not None:
+        entry["cartesian"] = _cartesian(seg.cartesian, seg.time_optimal is not None)
+    if seg.time_optimal is not None:
+        o = seg.time_optimal
+        entry["time_optimal"] = {
+            "parameterisation": o.parameterisation,
+            "s0": o.s0,
+            "s1": o.s1,
+            "path_length": o.length,
+            "bound": None if math.isnan(o.bound) else o.bound,
+            "active": [{"s0": a, "s1": b, "constraint": c} for a, b, c in o.active],
+        }
+    return entry
 
 
 def _cartesian(c, time_optimal: bool = False) -> dict:
