@@ -147,6 +147,26 @@ def test_unreachable_way_point_is_exit_1_naming_it(tmp_path):
     assert not (tmp_path / "out.csv").exists()
 
 
+def test_check_lists_every_unreachable_way_point_not_only_the_first(tmp_path):
+    """Infeasibility is data: the walk goes on past an unreachable pose (from IK's best
+    answer), so check reports each one, and writes no table of a motion that does not exist."""
+    task = tmp_path / "two.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - {name: far, pose: {xyz: [3.0, 0, 0.3], rpy: [180deg, 0, 0]}, duration: 2}\n"
+        "  - {name: home, joints: [0, -90deg, 90deg, -90deg, -90deg, 0], duration: 2}\n"
+        "  - {name: farther, pose: {xyz: [0, 4.0, 0.3], rpy: [180deg, 0, 0]}, duration: 2}\n"
+    )
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1, result.output
+    lines = result.stderr.strip().splitlines()
+    assert [line.split("'")[1] for line in lines] == ["far", "farther"]
+    assert all("is unreachable" in line for line in lines)
+    assert "result:" not in result.stdout
+
+
 def test_singular_cartesian_segment_is_refused_with_the_remedy(tmp_path):
     result = run_cli("check", str(EXAMPLES / "failing" / "ur5e_singular.yaml"))
     assert result.exit_code == 1, result.output
