@@ -193,7 +193,6 @@ def test_so101_example_picks_with_a_tool_axis_along_a_10_cm_line():
 
 def test_a_line_the_5dof_arm_cannot_make_says_so(tmp_path):
     from trajc.compiler import compile_task
-    from trajc.errors import InfeasibleError
 
     # a tilted tool axis the arm has (its own FK), then sideways: its plane would have to turn
     tcp = chain("so101").fk(np.array([0.0, 0.6, 0.2, 0.6, 0.0]))
@@ -208,8 +207,8 @@ def test_a_line_the_5dof_arm_cannot_make_says_so(tmp_path):
         text(p + [0, 0.1, 0]),
         text(z),
     )
-    with pytest.raises(InfeasibleError, match="cannot keep the tool axis along this line"):
-        compile_task(task, None, None, False)
+    refused = compile_task(task, None, None, False).report.infeasible
+    assert len(refused) == 1 and "cannot keep the tool axis along this line" in refused[0].message
     # the same line with a vertical axis is one it can make (the pan turns the plane)
     ok = so101_task(tmp_path, "0.2, -0.05, 0.0", "0.2, 0.05, 0.0")
     assert compile_task(ok, None, None, False).report.ok
@@ -217,11 +216,10 @@ def test_a_line_the_5dof_arm_cannot_make_says_so(tmp_path):
 
 def test_a_way_point_missed_by_a_hair_names_the_constraint_and_the_tolerance(tmp_path):
     from trajc.compiler import compile_task
-    from trajc.errors import InfeasibleError
 
     task = so101_task(tmp_path, "0.2, 0.0, 0.05", "0.2, 0.0, -0.05", ik_line="")  # a vertical axis
-    with pytest.raises(InfeasibleError) as exc:
-        compile_task(task, None, None, False)
-    text = str(exc.value)
+    refused = compile_task(task, None, None, False).report.infeasible
+    assert refused, "the way-point is missed by a hair: infeasible"
+    text = str(refused[0])
     assert "misses the tool axis by 3." in text and "rank 4 for these 5 constraints" in text
     assert "orientation_tolerance: 1e-05 rad" in text
