@@ -147,7 +147,8 @@ def test_violation_exits_1_and_writes_nothing(tmp_path):
     assert any(
         "joint1 acceleration 18 rad/s^2 at t=0 s exceeds the limit 1 rad/s^2" in x for x in lines
     )
-    assert all(x.startswith(f"{task}:6:5: error: ") for x in lines[:-1])
+    errors = [x for x in lines if ": note: " not in x]  # notes: e.g. no jerk limit
+    assert all(x.startswith(f"{task}:6:5: error: ") for x in errors[:-1])
     assert set(tmp_path.iterdir()) == {task, out}  # no temp file left behind
 
 
@@ -329,7 +330,8 @@ def test_a_reader_that_stops_early_is_not_an_error():
         assert proc.stdout.read(100).startswith(b"time,joint1,joint2\n")
         proc.stdout.close()
         assert proc.wait(60) == 0
-        assert proc.stderr.read() == b""
+        notes = proc.stderr.read().splitlines()  # craig_7_1 has no acceleration limit: a note
+        assert all(b": note: " in line for line in notes), notes
 
 
 def test_dev_stdout_is_stdout_not_a_file_to_replace():

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import dynamics, lowering, plan, retime, robot, task, validate
+from trajc import dynamics, limits, lowering, plan, retime, robot, task, validate
 from trajc.errors import Span, TaskError, TrajcError
 from trajc.sampling import TIME_TOLERANCE_S, hold_time
 
@@ -114,6 +114,7 @@ def compile_task(
         traj = lowering.build(p).trajectory if retimed else traj
     report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
     report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
+    report = replace(report, notes=(*limits.unknown_notes(p.limits, r.actuated), *report.notes))
     held = hold_time(traj.duration, p.rate)
     if held > TIME_TOLERANCE_S:
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"

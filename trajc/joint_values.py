@@ -39,8 +39,9 @@ _FAMILY = {  # unit family of a joint value by (angular?, derivative order)
 }
 
 
-def per_joint(node: Node, robot: Robot, order: Order) -> np.ndarray:
-    """A PerJoint node → (n_joints,) SI array of derivative `order`, chain order."""
+def per_joint(node: Node, robot: Robot, order: Order, partial: bool = False) -> np.ndarray:
+    """A PerJoint node → (n_joints,) SI array of derivative `order`, chain order. `partial`:
+    a map may leave joints out (overrides); they are NaN."""
     names, value = robot.actuated, node.value
     if isinstance(value, Node):
         items = [value] * len(names)
@@ -61,8 +62,13 @@ def per_joint(node: Node, robot: Robot, order: Order) -> np.ndarray:
                 "joints: " + ", ".join(names),
             )
         missing = [n for n in names if n not in value]
-        if missing:
+        if missing and not partial:
             raise TaskError(node.span, f"no value for joint(s) {', '.join(missing)}")
+        if missing:
+            out = np.full(len(names), np.nan)
+            for n in (n for n in names if n in value):
+                out[names.index(n)] = _si(value[n], robot, n, order)
+            return out
         items = [value[n] for n in names]
     slips.check_positions(items, robot, order)
     return np.array([_si(item, robot, names[i], order) for i, item in enumerate(items)])

@@ -21,11 +21,14 @@ def _grid(rows: list[list[str]]) -> str:
 
 
 def table(compiled) -> str:
-    """Peak of every limited quantity per joint: value, time, limit, ratio."""
-    rows = [["joint", "quantity", "peak", "unit", "at t [s]", "limit", "ratio"]]
+    """Peak of every quantity per joint: value, time, limit, where the limit came from, ratio
+    (`-` where the limit is unknown: the peak is shown, not checked)."""
+    rows = [["joint", "quantity", "peak", "unit", "at t [s]", "limit", "limit source", "ratio"]]
+    limits = compiled.plan.limits
     for p in compiled.report.peaks:
         angular = compiled.robot.joint(p.joint).is_angular
         flag = "  VIOLATED" if p.ratio > 1 + 1e-9 else ""
+        ratio = "-" if math.isinf(p.limit) else f"{p.ratio:.4f}{flag}"
         rows.append(
             [
                 p.joint,
@@ -34,7 +37,8 @@ def table(compiled) -> str:
                 unit(p.kind, angular),
                 _fmt(p.time),
                 _fmt(p.limit),
-                f"{p.ratio:.4f}{flag}",
+                limits.source(p.kind.value, p.joint) or "-",
+                ratio,
             ]
         )
     traj = compiled.trajectory

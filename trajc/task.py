@@ -230,18 +230,33 @@ TASK = Record(
         "retime": Switch(doc="default for every segment: stretch time until limits hold"),
         "limits": Record(
             {
+                "file": Text(
+                    doc="a ros2_control / MoveIt joint_limits.yaml, relative to the task file; "
+                    "over the URDF's and the one next to it",
+                    path=True,
+                ),
+                "lower": PerJoint(JOINT_POSITION, doc="joint lower position limit"),
+                "upper": PerJoint(JOINT_POSITION, doc="joint upper position limit"),
+                "velocity": PerJoint(
+                    Number(("angular_velocity", "linear_velocity"), exclusive_minimum=0),
+                    doc="joint velocity limit, rad/s or m/s (velocity_scale applies on top)",
+                ),
+                "effort": PerJoint(
+                    Number(exclusive_minimum=0),
+                    doc="joint effort limit, N·m or N (effort_scale applies on top)",
+                ),
                 "acceleration": PerJoint(POSITIVE_ACCELERATION, doc="joint acceleration limit"),
                 "jerk": PerJoint(
                     Number(("angular_jerk", "linear_jerk"), exclusive_minimum=0),
                     doc="joint jerk limit, rad/s³ or m/s³",
                 ),
                 "velocity_scale": Number(
-                    exclusive_minimum=0, maximum=1, doc="fraction of the URDF velocity limit"
+                    exclusive_minimum=0, maximum=1, doc="fraction of the velocity limit"
                 ),
                 "effort_scale": Number(
                     exclusive_minimum=0,
                     maximum=1,
-                    doc="fraction of the URDF effort (torque) limit: a derating",
+                    doc="fraction of the effort (torque) limit: a derating",
                 ),
             }
         ),
@@ -340,6 +355,8 @@ class Task:
     rate: float
     acceleration_limit: Node | None
     jerk_limit: Node | None
+    limit_overrides: dict[str, Node]  # limits.{lower, upper, velocity, effort}: PerJoint nodes
+    limits_file: Node | None  # limits.file: the path, resolved against the task's folder
     velocity_scale: float
     effort_scale: float
     gravity: tuple[float, float, float] | None
@@ -390,6 +407,14 @@ def parse(text: str, path: Path) -> Task:
         rate=rate.value.value if rate else DEFAULT_RATE_HZ,
         acceleration_limit=limits.get("acceleration"),
         jerk_limit=limits.get("jerk"),
+        limit_overrides={
+            k: limits[k] for k in ("lower", "upper", "velocity", "effort") if k in limits
+        },
+        limits_file=(
+            Node(path.parent / limits["file"].value, limits["file"].span)
+            if "file" in limits
+            else None
+        ),
         velocity_scale=scale.value.value if scale else 1.0,
         effort_scale=limits["effort_scale"].value.value if "effort_scale" in limits else 1.0,
         gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
