@@ -1,0 +1,270 @@
+"""The task language's declarations: every key a task file may hold, its type, unit family,
+range and documentation. The single source of the loader (`task.parse` loads a file through
+`TASK`) and of the JSON Schema (`task.schema`)."""
+
+from __future__ import annotations
+
+from itertools import combinations
+from typing import Any
+
+from trajc.grammar import ListOf, Number, PerJoint, Record, Switch, Text
+from trajc.modes import Orientation, Space
+from trajc.schemes import Scheme
+
+AUTO_DISTANCE_M = 0.2  # `space: auto`: Cartesian up to this TCP travel ...
+AUTO_ANGLE_RAD = 0.7853981633974483  # ... and this rotation (45°), joint space beyond
+DEFAULT_RATE_HZ = 1000.0
+
+JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
+JOINT_VELOCITY = Number(("angular_velocity", "linear_velocity"), doc="rad/s or m/s")
+JOINT_ACCELERATION = Number(("angular_acceleration", "linear_acceleration"), doc="rad/s² or m/s²")
+POSITIVE_ACCELERATION = Number(
+    ("angular_acceleration", "linear_acceleration"), exclusive_minimum=0, doc="rad/s² or m/s²"
+)
+
+BLEND = Record(
+    {
+        "acceleration": PerJoint(
+            POSITIVE_ACCELERATION,
+            doc="blend acceleration magnitude (Cartesian segments: of the tool, m/s²)",
+        ),
+        "angular_acceleration": Number(
+            ("angular_acceleration",),
+            exclusive_minimum=0,
+            doc="Cartesian segments: the tool's angular blend acceleration, rad/s²",
+        ),
+    },
+    required=("acceleration",),
+    doc="parabolic blends of an lspb segment",
+)
+SEGMENT_OPTIONS: dict[str, Any] = {
+    "space": Text(tuple(s.value for s in Space), doc="interpolation space of the segment"),
+    "orientation": Text(
+        tuple(o.value for o in Orientation), doc="orientation interpolation of a Cartesian segment"
+    ),
+    "scheme": Text(tuple(s.value for s in Scheme), doc="interpolation scheme of the segment"),
+    "blend": BLEND,
+    "retime": Switch(doc="stretch this segment's run in time until every limit holds"),
+}
+PAYLOAD = Record(
+    {
+        "mass": Number(minimum=0, doc="kg"),
+        "com": ListOf(Number(("length",)), 3, 3, doc="centre of mass in the tool link frame, m"),
+        "inertia": Record(
+            {
+                k: Number(doc="kg·m² about the COM")
+                for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            },
+            doc="inertia about the COM, tool link axes (default: a point mass)",
+        ),
+    },
+    required=("mass",),
+    doc="payload rigidly attached to the tool link",
+)
+JOINTS = PerJoint(JOINT_POSITION, allow_scalar=False, doc="list in chain order or map by name")
+ANGLE = Number(("angle",), doc="rad or e.g. '90deg'")
+POSE = Record(
+    {
+        "xyz": ListOf(Number(("length",)), 3, 3, doc="position, m or e.g. '100mm'"),
+        "rpy": ListOf(ANGLE, 3, 3, doc="roll, pitch, yaw about fixed x, y, z (URDF)"),
+        "orientation": Text(("free",), doc="leave the orientation to the solver"),
+        "tool_axis": ListOf(
+            Number(), 3, 3, doc="direction the TCP's z axis points (rotation about it free)"
+        ),
+        "quaternion": Record({k: Number() for k in "wxyz"}, required=tuple("wxyz")),
+        "axis_angle": Record(
+            {"axis": ListOf(Number(), 3, 3), "angle": ANGLE}, required=("axis", "angle")
+        ),
+    },
+    required=("xyz",),
+    exclusive=tuple(
+        combinations(("rpy", "quaternion", "axis_angle", "orientation", "tool_axis"), 2)
+    ),
+    one_of=(("rpy", "quaternion", "axis_angle", "orientation", "tool_axis"),),
+    doc="a pose: position and one orientation form",
+)
+
+DIRECTION = ListOf(Number(), 3, 3, doc="a direction in the base frame (need not be unit)")
+STATION = Record(
+    {
+        "pose": POSE,
+        "time": Number(
+            ("time",),
+            doc="program time at which a moving station is at 'pose' (a profile: "
+            "the program time of its t = 0), s; default 0",
+        ),
+        "conveyor": Record(
+            {"direction": DIRECTION, "speed": Number(("linear_velocity",), doc="m/s")},
+            required=("direction", "speed"),
+            doc="the station moves at constant velocity (a conveyor belt)",
+        ),
+        "turntable": Record(
+            {
+                "axis": DIRECTION,
+                "centre": ListOf(
+                    Number(("length",)),
+                    3,
+                    3,
+                    doc="a point on the axis, base frame, m; default the station origin",
+                ),
+                "rate": Number(("angular_velocity",), doc="rad/s, right-handed about the axis"),
+            },
+            required=("axis", "rate"),
+            doc="the station turns at a constant rate about an axis (a turntable)",
+        ),
+        "profile": Text(
+            path=True,
+            doc="CSV of station poses in the base frame over time, relative to the task file: "
+            "header t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw (s, m, rad)",
+        ),
+    },
+    exclusive=(
+        ("conveyor", "turntable"),
+        ("conveyor", "profile"),
+        ("turntable", "profile"),
+        ("pose", "profile"),
+    ),
+    one_of=(("pose", "profile"),),
+    doc="station frame in the base frame: fixed, or moving as a conveyor, a turntable or a "
+    "sampled profile",
+)
+
+BRANCH = PerJoint(
+    Text(("positive", "negative", "any")),
+    allow_scalar=False,
+    doc="IK branch: the sign each joint's value must have, e.g. {elbow_joint: positive}",
+)
+
+#: what a `hold` way-point decides itself: it stays at the previous pose for its duration
+HOLD_EXCLUDES = (
+    "joints",
+    "pose",
+    "seed",
+    "branch",
+    "duration",
+    "at",
+    "velocity",
+    "acceleration",
+    "space",
+    "orientation",
+    "scheme",
+    "blend",
+)
+
+WAYPOINT = Record(
+    {
+        "name": Text(doc="way-point name used in reports"),
+        "joints": JOINTS,
+        "pose": POSE,
+        "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for this pose"),
+        "branch": BRANCH,
+        "duration": Number(("time",), exclusive_minimum=0, doc="segment duration, s"),
+        "at": Number(("time",), minimum=0, doc="absolute arrival time, s from the start"),
+        "hold": Number(
+            ("time",),
+            exclusive_minimum=0,
+            doc="keep the tool still relative to the station for this long, s (on a moving "
+            "station it tracks the part)",
+        ),
+        "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
+        "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
+        **SEGMENT_OPTIONS,
+    },
+    exclusive=(
+        ("duration", "at"),
+        ("joints", "pose"),
+        *(("hold", k) for k in HOLD_EXCLUDES),
+    ),
+    one_of=(("joints", "pose", "hold"),),  # and 'duration' or 'at' unless time-optimal (parse)
+    doc="a way-point; the segment options apply to the segment that ends here",
+)
+
+TASK = Record(
+    {
+        "robot": Text(doc="URDF path, relative to the task file", path=True),
+        "base": Text(doc="base link of the chain (default: the URDF root)"),
+        "tool": Record(
+            {"link": Text(doc="tool link"), "offset": POSE},
+            doc="tool link (default: the deepest leaf) and the TCP as an offset from it",
+        ),
+        "station": STATION,
+        "ik": Record(
+            {
+                "position_tolerance": Number(("length",), exclusive_minimum=0, doc="m"),
+                "orientation_tolerance": Number(("angle",), exclusive_minimum=0, doc="rad"),
+                "restarts": Number(minimum=0, doc="random starts per way-point"),
+                "seed": Number(minimum=0, doc="seed of the random starts"),
+                "singularity_threshold": Number(
+                    exclusive_minimum=0,
+                    doc="least smallest singular value of the reach-scaled Jacobian along "
+                    "Cartesian segments (dimensionless)",
+                ),
+            },
+            doc="inverse kinematics of pose way-points and Cartesian segments",
+        ),
+        "auto": Record(
+            {
+                "distance": Number(("length",), minimum=0, doc="m; default 0.2"),
+                "angle": Number(("angle",), minimum=0, doc="rad; default 45deg"),
+            },
+            doc="space: auto moves in Cartesian space when the TCP travels at most this far "
+            "and turns at most this much, in joint space otherwise",
+        ),
+        "controller": Record(
+            {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
+        ),
+        "gravity": ListOf(
+            Number(("linear_acceleration",)), 3, 3, doc="gravity in the base frame, m/s²"
+        ),
+        "payload": PAYLOAD,
+        "retime": Switch(doc="default for every segment: stretch time until limits hold"),
+        "limits": Record(
+            {
+                "file": Text(
+                    doc="a ros2_control / MoveIt joint_limits.yaml, relative to the task file; "
+                    "over the URDF's and the one next to it",
+                    path=True,
+                ),
+                "lower": PerJoint(JOINT_POSITION, doc="joint lower position limit"),
+                "upper": PerJoint(JOINT_POSITION, doc="joint upper position limit"),
+                "velocity": PerJoint(
+                    Number(("angular_velocity", "linear_velocity"), exclusive_minimum=0),
+                    doc="joint velocity limit, rad/s or m/s (velocity_scale applies on top)",
+                ),
+                "effort": PerJoint(
+                    Number(exclusive_minimum=0),
+                    doc="joint effort limit, N·m or N (effort_scale applies on top)",
+                ),
+                "acceleration": PerJoint(POSITIVE_ACCELERATION, doc="joint acceleration limit"),
+                "jerk": PerJoint(
+                    Number(("angular_jerk", "linear_jerk"), exclusive_minimum=0),
+                    doc="joint jerk limit, rad/s³ or m/s³",
+                ),
+                "velocity_scale": Number(
+                    exclusive_minimum=0, maximum=1, doc="fraction of the velocity limit"
+                ),
+                "effort_scale": Number(
+                    exclusive_minimum=0,
+                    maximum=1,
+                    doc="fraction of the effort (torque) limit: a derating",
+                ),
+            }
+        ),
+        "defaults": Record(SEGMENT_OPTIONS, doc="segment options for every way-point"),
+        "start": Record(
+            {
+                "joints": JOINTS,
+                "pose": POSE,
+                "seed": PerJoint(JOINT_POSITION, allow_scalar=False, doc="IK start for the pose"),
+                "branch": BRANCH,
+            },
+            exclusive=(("joints", "pose"),),
+            one_of=(("joints", "pose"),),
+            doc="start configuration: joints, or a TCP pose in the station frame (the IK "
+            "solution closest to 'seed', default all zeros)",
+        ),
+        "waypoints": ListOf(WAYPOINT, min_items=1),
+    },
+    required=("start", "waypoints"),
+    doc="trajc task file",
+)
