@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import rotations, timeopt
+from trajc import timeopt
 from trajc.errors import Infeasibility, TaskError
 from trajc.follow import CartesianRun
 from trajc.task import Waypoint
-from trajc.trajectory import CartesianStats
+from trajc.trajectory import CartesianStats, path_ends
 
 if TYPE_CHECKING:  # torch: imported only where IK runs
     from trajc.ik import Solver
@@ -101,12 +101,7 @@ def of_cartesian(cart: CartesianRun, context: IkContext, wp: Waypoint) -> JointP
         manipulability_time=math.nan,
         knot_deviation_position=float(dev_p.max()),
         knot_deviation_orientation=float(dev_r.max()),
-        length=float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
-        angle=float(rotations.turn(start[None], end[None], spec.constraint)[0]),
-        start_pose=rotations.pose_tuple(start),
-        end_pose=rotations.pose_tuple(end),
-        orientation=spec.orientation,
-        constraint=spec.constraint,
+        **path_ends(start, end, spec.orientation, spec.constraint),
     )
     at = (float(sigma[lowest] * measure), float(sigma[least] * measure))
     return JointPath(timeopt.ChordPath(np.array([0.0, measure]), joints), stats, at)

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import rotations, station_rules, timeopt
+from trajc import station_rules, timeopt
 from trajc.cartesian import hermite
 from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
@@ -17,7 +17,13 @@ from trajc.runs import Run
 from trajc.sampling import TIME_TOLERANCE_S
 from trajc.schemes import lower, rules
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
-from trajc.trajectory import CartesianStats, SegmentInfo, TimeOptimalInfo, Trajectory
+from trajc.trajectory import (
+    CartesianStats,
+    SegmentInfo,
+    TimeOptimalInfo,
+    Trajectory,
+    path_ends,
+)
 
 if TYPE_CHECKING:  # torch: imported only where IK runs
     from trajc.ik import Solver
@@ -298,12 +304,7 @@ def _segment_stats(
         manipulability_time=float(times[least]),
         knot_deviation_position=float(np.max(dev_p[between])) if np.any(between) else 0.0,
         knot_deviation_orientation=float(np.max(dev_r[between])) if np.any(between) else 0.0,
-        length=float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
-        angle=float(rotations.turn(start[None], end[None], spec.constraint)[0]),
-        start_pose=rotations.pose_tuple(start),
-        end_pose=rotations.pose_tuple(end),
-        orientation=spec.orientation,
-        constraint=spec.constraint,
+        **path_ends(start, end, spec.orientation, spec.constraint),
         timing=getattr(curve, "law", None),
         blend_half_widths=(
             None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1]))

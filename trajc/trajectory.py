@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajc import rotations
 from trajc.errors import Span
 from trajc.modes import Constraint, Orientation, Space
 from trajc.piecewise import Piecewise
@@ -37,6 +38,21 @@ class CartesianStats:
     blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
     via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad
     path: str = "line"  # or "hold": the tool stays still relative to the station
+
+
+def path_ends(
+    start: np.ndarray, end: np.ndarray, orientation: Orientation, constraint: Constraint
+) -> dict:
+    """The CartesianStats fields of a segment's geometry from its end poses (4, 4): length
+    (m), angle (rad, as IK sees it), the poses as tuples, orientation and constraint."""
+    return {
+        "length": float(np.linalg.norm(end[:3, 3] - start[:3, 3])),
+        "angle": float(rotations.turn(start[None], end[None], constraint)[0]),
+        "start_pose": rotations.pose_tuple(start),
+        "end_pose": rotations.pose_tuple(end),
+        "orientation": orientation,
+        "constraint": constraint,
+    }
 
 
 @dataclass(frozen=True, slots=True)
