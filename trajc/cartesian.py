@@ -23,6 +23,7 @@ from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
 from trajc.schemes import RunInput, Scheme, lower, rules
 from trajc.schemes.cubic import coefficients as cubic_coefficients
+from trajc.schemes.quintic import coefficients as quintic_coefficients
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
 FOLLOW_STEP_M = 0.02
@@ -116,13 +117,40 @@ def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise
     return lower(scheme, run)
 
 
-def hermite(times: np.ndarray, q: np.ndarray, qd: np.ndarray) -> Piecewise:
-    """Cubic Hermite pieces through knots (times (m+1,), q and qd (m+1, n)), local time."""
+def hermite(
+    times: np.ndarray, q: np.ndarray, qd: np.ndarray, before: np.ndarray, after: np.ndarray
+) -> Piecewise:
+    """Quintic Hermite pieces through knots (times (m+1,); q, qd (m+1, n)) with the
+    accelerations just before and just after each knot (m+1, n): piece k runs from
+    (q_k, q̇_k, after_k) to (q_k+1, q̇_k+1, before_k+1), so the curve is C² at every knot
+    where before = after (and C¹ where the path's own acceleration steps). Local time."""
     h = np.diff(times)[:, None]
-    q0, q1, v0, v1 = q[:-1], q[1:], qd[:-1], qd[1:]
-    a2 = (3 * (q1 - q0) / h - 2 * v0 - v1) / h
-    a3 = (2 * (q0 - q1) / h + v0 + v1) / h**2
-    return Piecewise(times, np.stack([q0, v0, a2, a3], axis=2))
+    return Piecewise(
+        times, quintic_coefficients(q[:-1], q[1:], h, qd[:-1], qd[1:], after[:-1], before[1:])
+    )
+
+
+def path_speed(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
+    """How fast (1/s) the tool moves along a Cartesian curve at times t: the norm of its
+    twist in the base frame, the linear part divided by the arm's reach. Zero where the tool
+    stands still (on a moving station it is carried: it moves), smooth wherever it moves."""
+    twist = curve.twist(np.asarray(t, dtype=np.float64))
+    return np.hypot(
+        np.linalg.norm(twist[:, :3], axis=1) / length_scale, np.linalg.norm(twist[:, 3:], axis=1)
+    )
+
+
+def path_measure(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
+    """The progress along a Cartesian curve (dimensionless, 0 at t[0]) at increasing times
+    t: ∫ path_speed dt by Simpson's rule on each interval. A path coordinate, unlike time,
+    stands still while the tool does (trajc.ik.sample_rates)."""
+    t = np.asarray(t, dtype=np.float64)
+    if len(t) < 2:
+        return np.zeros(len(t))
+    speed = path_speed(curve, t, length_scale)
+    middle = path_speed(curve, (t[:-1] + t[1:]) / 2, length_scale)
+    steps = np.diff(t) / 6 * (speed[:-1] + 4 * middle + speed[1:])
+    return np.concatenate([[0.0], np.cumsum(steps)])
 
 
 class BlendInfeasible(ValueError):

@@ -136,15 +136,28 @@ def _guard(debug: bool) -> Iterator[None]:
         raise typer.Exit(ExitCode.INTERNAL) from None
 
 
-def _report(compiled, allow: bool) -> bool:
+#: violation lines printed per task; the rest are counted in one line
+MAX_VIOLATION_LINES = 20
+
+
+def _report(compiled, allow: bool, most: int | None = MAX_VIOLATION_LINES) -> bool:
     """Print what cannot be carried out (always errors), violations (errors, or warnings
-    with --allow-violations) and notes; True if ok."""
+    with --allow-violations; the first `most`, then a count) and notes; True if ok."""
     for infeasible in compiled.report.infeasible:
         _error(str(infeasible))
     level = "warning" if allow else "error"
-    for v in compiled.report.violations:
+    violations = compiled.report.violations
+    shown = violations if most is None else violations[:most]
+    for v in shown:
         angular = compiled.robot.joint(v.joint).is_angular
         _error(f"{v.span or compiled.task.path}: {level}: {v.message(angular)}")
+    if len(shown) < len(violations):
+        rest = violations[len(shown) :]
+        joints = len({v.joint for v in rest})
+        _error(
+            f"{compiled.task.path}: {level}: … and {len(rest)} more violation(s) of "
+            f"{joints} joint(s) ('trajc check' lists every one)"
+        )
     for r in compiled.report.retimed:
         first, last = r.segments[0] + 1, r.segments[-1] + 1
         _error(
@@ -243,7 +256,7 @@ def check(
         compiled = compile_task(task, robot, rate, retime)
         if compiled.feasible:
             print(table(compiled))
-        if not _report(compiled, allow=False):
+        if not _report(compiled, allow=False, most=None):
             raise typer.Exit(ExitCode.INVALID)
 
 

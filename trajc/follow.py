@@ -17,7 +17,13 @@ import numpy as np
 from trajc import rotations, station_rules
 from trajc import station as stations
 from trajc._frozen import readonly
-from trajc.cartesian import BlendInfeasible, CartesianRunSpec, follow_times
+from trajc.cartesian import (
+    BlendInfeasible,
+    CartesianRunSpec,
+    follow_times,
+    path_measure,
+    path_speed,
+)
 from trajc.errors import Infeasibility, TaskError
 from trajc.joint_values import Order, or_fill, unwrapped
 from trajc.modes import Constraint
@@ -37,9 +43,13 @@ class CartesianRun:
     followed_q: np.ndarray
     followed_slopes: np.ndarray  # dq/du there (k, n): the exact rates the path demands
     boundary_rates: np.ndarray  # (2, n) joint rates at its ends, at rest on the station
+    # (2, n) joint accelerations at its ends: the path's own there (zero for a quintic or
+    # spline law on a fixed station, an lspb blend's, a moving station's carrying)
+    boundary_accelerations: np.ndarray
 
     def __post_init__(self) -> None:
-        for name in ("followed_u", "followed_q", "followed_slopes", "boundary_rates"):
+        names = ("followed_u", "followed_q", "followed_slopes", "boundary_rates")
+        for name in (*names, "boundary_accelerations"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
 
 
@@ -116,15 +126,30 @@ def follow(
         end_pose = points[-1] if full else at.relative(reached, run.last)
         stopped = [reached] * (run.last - run.first)
         return Followed(stopped, None, end_pose, constraint, _failure(at, run, result.failure))
-    fd = np.gradient(result.q, result.s, axis=0)
+    # null-space rates by progress along the path, not time: they stop where the tool does
+    measure = path_measure(curve, result.s, length_scale)
+    fd = ik.sample_rates(result.q, measure, path_speed(curve, result.s, length_scale))
     rates = ik.joint_rates(solver, result.q, curve.twist(result.s), fd, constraint)
     duration = times[-1] - times[0]
+    ends = result.q[[0, -1]]
+    boundary = _boundary_rates(at, solver, spec, times, ends)
+    accelerations = ik.track_accelerations(
+        solver,
+        ends,
+        boundary,
+        times[[0, -1]],
+        curve.twist,
+        constraint,
+        length_scale,
+        np.zeros(2, dtype=bool),
+    )
     record = CartesianRun(
         spec,
         (result.s - times[0]) / duration,
         result.q,
         rates * duration,
-        _boundary_rates(at, solver, spec, times, result.q[[0, -1]]),
+        boundary,
+        np.array([accelerations[1][0], accelerations[0][1]]),
     )
     at_vias = ik.interpolate(times[1:], result.s, result.q)
     at_vias[-1] = result.q[-1]

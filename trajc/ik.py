@@ -464,25 +464,122 @@ def track(
     constraint: str,
     length_scale: float,
     followed_slopes: np.ndarray | None = None,
+    progress: tuple[np.ndarray, np.ndarray] | None = None,
+    seeds: np.ndarray | None = None,
 ) -> Tracked:
     """IK at every sample of a timed path in one batch, each seeded by interpolating the
-    geometric continuation (`follow`) at its path fraction, so every sample lands on the
+    geometric continuation (`follow`) at its coordinate s, so every sample lands on the
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
-    redundant arms the null-space motion the samples themselves make."""
-    seeds = interpolate(s, followed_s, followed_q, followed_slopes)
+    redundant arms the null-space motion the samples themselves make, differenced in
+    `progress` (the path measure at the samples and its rate, `sample_rates`; default s
+    and ṡ). `seeds` (N, n), where given, replace the interpolated ones."""
+    if seeds is None:
+        seeds = interpolate(s, followed_s, followed_q, followed_slopes)
     q, jac = solver.newton(poses, seeds, constraint, near=True)
     pose = solver.tcp(q)
     pos, rot = solver.errors(q, poses, constraint, pose)
     j = constrained_rows(jac, pose, constraint)
-    fd = np.gradient(q, axis=0) if len(q) > 2 else np.zeros_like(q)
-    ds = np.gradient(s) if len(s) > 2 else np.ones_like(s)
-    # finite differences in s, scaled by ṡ, so uneven sample spacing near the end is harmless
-    qd_fd = fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
+    qd_fd = sample_rates(q, *(progress or (s, s_dot)))
     twist = constrained_twist(twists, pose, constraint)
     rank = solver.rank(constraint)
     qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
     share = off_range(j, twist, rank, length_scale)
     return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share)
+
+
+def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
+    """Finite-difference joint rates dq/ds·ṡ (N, n) of samples q (N, n) at path coordinates
+    s (N,) advancing at ṡ (N,). With a coordinate that measures progress along the path
+    (`cartesian.path_measure`), not time, the estimate vanishes where the tool stops, so
+    the null-space motion a redundant arm's samples make stops with it (a time coordinate
+    left the Panda's joint 1 turning at 0.0225 rad/s as its TCP came to rest, then forced
+    to 0 in one period: −92 rad/s²). A hold (ds = 0) has no rate."""
+    if len(q) <= 2:
+        return np.zeros_like(q)
+    fd = np.gradient(q, axis=0)
+    ds = np.gradient(s)
+    return fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
+
+
+#: Time step (s) of the differences along the motion that give second-order IK its
+#: J̇·q̇ and d/dt V terms (at most a quarter of the knot spacing): truncation O(h²) and
+#: rounding ~1e-16/h, both far below what the quintic pieces resolve.
+ACCELERATION_STEP_S = 1e-6
+
+
+def track_accelerations(
+    solver: Solver,
+    q: np.ndarray,
+    qd: np.ndarray,
+    times: np.ndarray,
+    twists_at,
+    constraint: str,
+    length_scale: float,
+    steps: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint accelerations at the knots of a tracked path, just before and just after each
+    ((N, n) twice), by second-order IK: differentiating J·q̇ = V along the motion gives
+    J·q̈ = b with b = d/dt V − J̇·q̇, so
+
+        q̈ = J⁺·b + (I − J⁺J)·q̈_fd
+
+    the least-norm acceleration that keeps the TCP on its path, plus for redundant arms the
+    null-space part of the finite-difference estimate q̈_fd of the rates' own change (as the
+    rates take the samples' null-space motion). b is d/dt of (V_c(t) − J_c(q)·q̇) with q̇
+    held, the constrained rows (trajc.ik.constrained_rows) included, by central differences
+    along (q ± h·q̇, t ± h) — one formula for every constraint. `twists_at(t)` gives the
+    path's TCP twists (N, 6); `steps` (N,) marks the knots where the path's own acceleration
+    steps (an lspb blend edge, a cubic via): there, and at the ends, one-sided differences
+    give the value on each side, and before ≠ after. q̈_fd is zero at the ends."""
+    n = len(times)
+    h = np.full(n, ACCELERATION_STEP_S)
+    if n > 1:
+        quarter = 0.25 * np.diff(times)
+        h[:-1] = np.minimum(h[:-1], quarter)
+        h[1:] = np.minimum(h[1:], quarter)
+    h = (times + h) - times  # the step the times can represent
+
+    def held(offsets: np.ndarray, index: np.ndarray, qdd: np.ndarray | None = None):
+        """V_c − J_c·q̇ at t + offset on the motion, to second order where q̈ is known."""
+        qq = q[index] + offsets[:, None] * qd[index]
+        if qdd is not None:
+            qq = qq + 0.5 * offsets[:, None] ** 2 * qdd
+        jac, pose = solver.jacobian(qq)
+        r = constrained_rows(jac, pose, constraint)
+        c = constrained_twist(twists_at(times[index] + offsets), pose, constraint)
+        return c - np.einsum("nij,nj->ni", r, qd[index])
+
+    everywhere = np.arange(n)
+    ahead, behind = held(h, everywhere), held(-h, everywhere)
+    central = (ahead - behind) / (2 * h[:, None])
+    after, before = central.copy(), central.copy()
+    one_sided = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
+    jac, pose = solver.jacobian(q)
+    rows = constrained_rows(jac, pose, constraint)
+    rank = solver.rank(constraint)
+    if len(one_sided):
+        # one-sided differences along q ± h·q̇ err by O(h) (the path bends by h²·q̈/2, which
+        # central ones cancel): a second pass on the first pass's q̈ makes them O(h²)
+        k, hk = one_sided, h[one_sided]
+        at = held(np.zeros_like(hk), k)
+        qdd_after = qdd_before = None
+        for _ in range(2):
+            ahead1, behind1 = held(hk, k, qdd_after), held(-hk, k, qdd_before)
+            ahead2, behind2 = held(2 * hk, k, qdd_after), held(-2 * hk, k, qdd_before)
+            after[k] = (-3 * at + 4 * ahead1 - ahead2) / (2 * hk[:, None])
+            before[k] = (3 * at - 4 * behind1 + behind2) / (2 * hk[:, None])
+            zero = np.zeros((len(k), q.shape[1]))
+            qdd_after = _rates(rows[k], after[k], zero, rank, length_scale)[0]
+            qdd_before = _rates(rows[k], before[k], zero, rank, length_scale)[0]
+    before[0], after[-1] = after[0], before[-1]
+    null_fd = np.gradient(qd, times, axis=0) if n > 2 else np.zeros_like(qd)
+    # none at the ends, as the rates there have none (a run meets its neighbours at rest on
+    # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
+    null_fd[[0, -1]] = 0.0
+    return (
+        _rates(rows, before, null_fd, rank, length_scale)[0],
+        _rates(rows, after, null_fd, rank, length_scale)[0],
+    )
 
 
 def sigma_min(rows: np.ndarray, length_scale: float, rank: int | None = None) -> np.ndarray:
@@ -572,6 +669,24 @@ def interpolate(
     h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
     h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
     return h00 * ys[i] + h10 * h * slopes[i] + h01 * ys[i + 1] + h11 * h * slopes[i + 1]
+
+
+def smooth_seeds(m: np.ndarray, followed_m: np.ndarray, followed_q: np.ndarray) -> np.ndarray:
+    """Seeds (N, n) at path measures m (N,) from the continuation's configurations at its
+    measures: a C² cubic spline in the path measure (scipy's, not-a-knot). Newton from
+    these keeps their null-space part, so a redundant arm's null-space motion is C² in
+    time (a Hermite seed with estimated slopes made it C¹: 8,000 rad/s³ jerk spikes at the
+    Panda's continuation knots) and stands still where the tool does. Samples of a hold
+    (no progress) collapse to their first."""
+    from scipy.interpolate import CubicSpline
+
+    keep = np.concatenate([[True], np.diff(followed_m) > 1e-12 * max(followed_m[-1], 1.0)])
+    xs, ys = followed_m[keep], followed_q[keep]
+    if len(xs) < 2:
+        return np.repeat(ys[:1], len(m), axis=0)
+    if len(xs) < 3:
+        return interpolate(m, xs, ys)
+    return CubicSpline(xs, ys, axis=0)(np.clip(m, xs[0], xs[-1]))
 
 
 def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:

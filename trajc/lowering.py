@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from trajc import station_rules, timeopt
-from trajc.cartesian import hermite
+from trajc.cartesian import hermite, path_measure, path_speed
 from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
 from trajc.plan import Plan
@@ -180,7 +180,23 @@ def _lower_cartesian(
     refused = _refusal(plan, run, times, tracked, q, solver)
     if refused is not None:
         infeasible.append(refused)
-    joint_curve = hermite(times, q, qd)
+    before, after = _accelerations(plan, run, curve, times, q, qd, solver)
+    # where it meets a run lowered from the plan (joint space, time-optimal), the plan's
+    # acceleration as that run starts or ends with it (stretched by its own scale); two
+    # Cartesian runs meet with their own paths' (which step where their laws do), the
+    # plan's where both agree with it to the differences' accuracy
+    accuracy = 1e-6 * (1 + np.max(np.abs(after), axis=0))  # of the differences, per joint
+    previous = next((r for r in plan.runs if r.last == run.first), None)
+    following = next((r for r in plan.runs if r.first == run.last), None)
+    for side, end, point, other in (
+        (after, 0, run.first, previous),
+        (before, -1, run.last, following),
+    ):
+        meets = other is not None and other.first in plan.cartesian
+        shared = plan.accelerations[point] / (run if other is None else other).scale ** 2
+        if not meets or np.all(np.abs(side[end] - shared) <= accuracy):
+            side[end] = shared
+    joint_curve = hermite(times, q, qd, before, after)
     mid = (times[:-1] + times[1:]) / 2
     deviation = solver.errors(joint_curve.sample(mid), curve.poses(mid), cart.spec.constraint)
     stats = {
@@ -188,6 +204,21 @@ def _lower_cartesian(
         for k in range(run.last - run.first)
     }
     return joint_curve, stats
+
+
+def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver):
+    """Second-order IK at the knots (trajc.ik.track_accelerations), one-sided where the
+    run's scheme steps the path's acceleration (an lspb blend edge, a cubic via)."""
+    from trajc import ik
+
+    cart = plan.cartesian[run.first]
+    steps = np.zeros(len(times), dtype=bool)
+    if rules(cart.spec.scheme).continuity < 2:
+        inner = curve.breaks[(curve.breaks > times[0]) & (curve.breaks < times[-1])]
+        steps[np.searchsorted(times, inner)] = True
+    return ik.track_accelerations(
+        solver, q, qd, times, curve.twist, cart.spec.constraint, plan.length_scale, steps
+    )
 
 
 def _track(plan: Plan, run: Run, curve, solver: Solver):
@@ -200,18 +231,24 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
     times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
     times[-1] = t1
-    u = (times - t0) / (t1 - t0)
+    # the path measure at the set-points and at the continuation's samples, from one
+    # integration, so the seeds at the run's ends are the continuation's own configurations
+    followed_t = t0 + cart.followed_u * (t1 - t0)
+    grid = np.unique(np.concatenate([times, followed_t]))
+    on_grid = path_measure(curve, grid, plan.length_scale)
+    measure = on_grid[np.searchsorted(grid, times)]
+    followed_m = on_grid[np.searchsorted(grid, followed_t)]
     tracked = ik.track(
         solver,
         curve.poses(times),
         curve.twist(times),
-        u,
-        np.full(len(u), 1.0 / (t1 - t0)),
-        cart.followed_u,
+        measure,
+        path_speed(curve, times, plan.length_scale),
+        followed_m,
         cart.followed_q,
         cart.spec.constraint,
         plan.length_scale,
-        cart.followed_slopes,
+        seeds=ik.smooth_seeds(measure, followed_m, cart.followed_q),
     )
     return times, tracked
 

@@ -147,6 +147,9 @@ def resolve(
     timed = optimal.plan_runs(context, runs)
     for first in timed.runs:  # its joint path is the time-optimal run's, not a Cartesian one's
         cartesian.pop(first, None)
+    for first, cart in cartesian.items():  # the path's accelerations, met by its neighbours
+        last = next(r.last for r in runs if r.first == first)
+        accels[first], accels[last] = cart.boundary_accelerations
     if timed.runs:
         times = waypoint_times(wps, _computed_durations(timed.runs))
     return Plan(

@@ -344,26 +344,47 @@ def _steps(
     left = curve.at_ends(order)[:-1]
     right = curve.sample(inner, order)
     step = np.abs(right - left)
-    scale = 1e-9 * (1 + np.maximum(np.abs(left), np.abs(right)))
+    # within 1e-9 of the larger side, or of the terms that evaluating the ending piece at its
+    # end adds up (a quintic's are far larger than its end value: rounding, not a step)
+    terms = _term_sizes(curve.coeffs[:-1], curve.durations[:-1], order)
+    scale = 1e-9 * (1 + np.maximum(np.maximum(np.abs(left), np.abs(right)), terms))
     owner = _owner(traj, inner)
+    stepping = (step > scale) & checked
     out = []
-    for m, j in zip(*np.nonzero((step > scale) & checked)):
-        seg = traj.segments[owner[m]]
-        out.append(
-            Violation(
-                kind,
-                seg.index,
-                seg.start,
-                seg.end,
-                float(inner[m]),
-                traj.joints[j],
-                np.inf,
-                float(limit[j]),
-                seg.span,
-                hint.format(step=step[m, j]),
+    # one Violation per segment and joint, at its largest step, however many points step
+    for seg in traj.segments:
+        rows = np.nonzero(owner == seg.index)[0]
+        for j in np.nonzero(np.any(stepping[rows], axis=0))[0]:
+            where = rows[stepping[rows, j]]
+            m = where[int(np.argmax(step[where, j]))]
+            text = hint.format(step=step[m, j])
+            if len(where) > 1:
+                text = (
+                    f"{text} (the largest of {len(where)} such steps in this segment, the "
+                    f"first at t={inner[where[0]]:.6g} s)"
+                )
+            out.append(
+                Violation(
+                    kind,
+                    seg.index,
+                    seg.start,
+                    seg.end,
+                    float(inner[m]),
+                    traj.joints[j],
+                    np.inf,
+                    float(limit[j]),
+                    seg.span,
+                    text,
+                )
             )
-        )
     return out
+
+
+def _term_sizes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> np.ndarray:
+    """Σ |terms| of derivative `order` of each piece (m, n_joints, d+1) at its end."""
+    f = np.abs(derivative(coeffs, order))
+    powers = durations[:, None] ** np.arange(f.shape[2])[None, :]
+    return np.einsum("mjk,mk->mj", f, powers)
 
 
 def _segment_peaks(

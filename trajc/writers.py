@@ -93,9 +93,9 @@ def curves(
     starts = [derivative(curve.coeffs, k) for k in (0, 1)]
     segments = []
     for seg in traj.segments:
-        # Cartesian segments: cubic Hermite pieces, unless time-optimal (degree 6 in time)
-        cubic = seg.cartesian is not None and seg.time_optimal is None
-        degree = 3 if cubic else SCHEMES[seg.scheme].degree
+        # Cartesian segments: quintic Hermite pieces, unless time-optimal (degree 6 in time)
+        hermite = seg.cartesian is not None and seg.time_optimal is None
+        degree = 5 if hermite else SCHEMES[seg.scheme].degree
         pieces = [_piece(curve, starts, i, degree) for i in traj.piece_range(seg)]
         segments.append({**_segment(seg, segment_effort), "pieces": pieces})
     return {

@@ -13,13 +13,14 @@ from trajc.schemes.run import RunInput
 def coefficients(
     q0: np.ndarray,
     qf: np.ndarray,
-    duration: float,
+    duration: float | np.ndarray,
     v0: np.ndarray,
     vf: np.ndarray,
     a0: np.ndarray,
     af: np.ndarray,
 ) -> np.ndarray:
-    """Quintic through (0, q0, v0, a0) and (T, qf, vf, af) → (n_joints, 6), local time."""
+    """Quintic through (0, q0, v0, a0) and (T, qf, vf, af) → (n_joints, 6), local time;
+    with arrays of shape (m, n_joints) and durations (m, 1), m quintics at once."""
     t = duration
     delta = qf - q0
     c3 = (20 * delta - (8 * vf + 12 * v0) * t - (3 * a0 - af) * t**2) / (2 * t**3)

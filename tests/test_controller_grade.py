@@ -1,0 +1,179 @@
+"""Motion a controller accepts (issue 13): the examples within their robots' published
+acceleration and jerk limits, velocity continuous everywhere, Cartesian joint paths C² and on
+the path, retiming that converges, violations summarised."""
+
+from __future__ import annotations
+
+import shutil
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES, ROOT
+from typer.testing import CliRunner
+
+from trajc.cli import ExitCode, app
+from trajc.compiler import compile_task
+from trajc.validate import LimitKind
+
+pytest.importorskip("trajc.ik")
+
+FIGURES = ROOT / "robots" / "limits"
+
+#: Examples whose schemes keep acceleration continuous (or whose steps the figures allow):
+#: with the published figures they must pass. The others step their acceleration by design
+#: (lspb blends, cubic vias, bang-bang time-optimal runs), an unbounded jerk.
+WITHIN_FIGURES = [
+    "pick_place_panda.yaml",
+    "pick_place_ur5e.yaml",
+    "belt_profile_ur5e.yaml",
+    "conveyor_pick_ur5e.yaml",
+    "craig_7_1.yaml",
+    "via_spline.yaml",
+]
+
+
+@cache
+def _robots_with_figures(root: Path) -> Path:
+    """The bundled URDFs with their published figures next to them (the default-location
+    convention: <stem>.joint_limits.yaml)."""
+    robots = root / "robots"
+    robots.mkdir()
+    for urdf in (ROOT / "robots").glob("*.urdf"):
+        shutil.copy(urdf, robots / urdf.name)
+    for figures in FIGURES.glob("*.joint_limits.yaml"):
+        shutil.copy(figures, robots / figures.name)
+    return robots
+
+
+@cache
+def with_figures(name: str, root: Path):
+    task = EXAMPLES / name
+    urdf = next(
+        line.split(":", 1)[1].strip()
+        for line in task.read_text().splitlines()
+        if line.startswith("robot:")
+    )
+    return compile_task(task, _robots_with_figures(root) / Path(urdf).name)
+
+
+@pytest.fixture(scope="module")
+def figures_root(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("figures")
+
+
+def dense(c, per_period: int = 10) -> np.ndarray:
+    traj = c.trajectory
+    n = int(np.ceil(traj.duration * c.plan.rate * per_period))
+    return np.linspace(0.0, traj.duration, n + 1)
+
+
+@pytest.mark.parametrize("name", WITHIN_FIGURES)
+def test_examples_stay_within_their_robots_published_figures(name, figures_root):
+    c = with_figures(name, figures_root)
+    assert c.report.ok, [v.message(True) for v in c.report.violations]
+    limits, traj = c.plan.limits, c.trajectory
+    assert np.all(np.isfinite(limits.acceleration)) and np.all(np.isfinite(limits.jerk))
+    t = dense(c)
+    acc = np.abs(traj.sample(t, 2))
+    assert np.all(acc <= limits.acceleration * (1 + 1e-9))
+    jerk = np.abs(traj.sample(t, 3))
+    assert np.all(jerk <= limits.jerk * (1 + 1e-9))
+    # velocity and acceleration continuous at every break (a jerk limit is known)
+    curve = traj.curve
+    inner = curve.breaks[1:-1]
+    for order, tol in ((1, 1e-9), (2, 1e-9)):
+        left, right = curve.at_ends(order)[:-1], curve.sample(inner, order)
+        assert np.max(np.abs(left - right) / (1 + np.abs(right)), initial=0.0) <= tol * 10
+
+
+def test_pick_place_panda_peaks_are_far_below_frankas_limits(figures_root):
+    """It used to reach −92 rad/s² (joint 1 still turning at 0.0225 rad/s when the TCP had
+    stopped, forced to 0 in one period) and −138,925 rad/s³."""
+    c = with_figures("pick_place_panda.yaml", figures_root)
+    peaks = {(p.kind, p.joint): p for p in c.report.peaks}
+    for j, joint in enumerate(c.trajectory.joints):
+        assert (
+            abs(peaks[LimitKind.ACCELERATION, joint].value) <= 0.5 * c.plan.limits.acceleration[j]
+        )
+        assert abs(peaks[LimitKind.JERK, joint].value) <= 0.1 * c.plan.limits.jerk[j]
+
+
+@cache
+def plain(name: str):
+    return compile_task(EXAMPLES / name)
+
+
+@pytest.mark.parametrize("name", ["pick_place_panda.yaml", "turntable_inspect_panda.yaml"])
+def test_cartesian_joint_paths_are_c2_and_on_the_path(name):
+    """Quintic Hermite pieces with second-order IK accelerations: acceleration continuous at
+    every set-point of a Cartesian segment with a C² law, set-points on the path."""
+    c = plain(name)
+    traj, curve = c.trajectory, c.trajectory.curve
+    for seg in traj.segments:
+        if seg.cartesian is None or seg.time_optimal is not None:
+            continue
+        assert seg.cartesian.position_error <= 1e-9
+        assert seg.cartesian.orientation_error <= 1e-9
+        assert seg.cartesian.knot_deviation_position <= 1e-9
+        inner = curve.breaks[(curve.breaks > seg.t0 + 1e-9) & (curve.breaks < seg.t1 - 1e-9)]
+        assert len(inner) > 100
+        k = np.searchsorted(curve.breaks, inner)
+        left, right = curve.at_ends(2)[k - 1], curve.sample(inner, 2)
+        assert np.max(np.abs(left - right)) <= 1e-9 * (1 + np.max(np.abs(right)))
+        # the joint velocity there is the one the set-points make: no step at the run's ends
+        v_left, v_right = curve.at_ends(1)[k - 1], curve.sample(inner, 1)
+        assert np.max(np.abs(v_left - v_right)) <= 1e-9
+
+
+def test_a_redundant_arm_stops_with_its_tool():
+    """The null-space motion follows the path's progress, not time: where the TCP comes to
+    rest the joints do too, without a step (the cause of the −92 rad/s² spike)."""
+    c = plain("pick_place_panda.yaml")
+    traj = c.trajectory
+    seg = next(s for s in traj.segments if s.cartesian is not None)
+    t = np.linspace(seg.t1 - 0.01, seg.t1, 11)
+    speed = np.abs(traj.sample(t, 1))
+    assert np.all(np.diff(np.max(speed, axis=1))[-5:] <= 1e-12)  # slowing down to the end
+    assert np.max(speed[-2]) < 1e-4
+
+
+def test_retiming_a_too_fast_cartesian_program_converges(write_task):
+    """Durations cut to a quarter: --retime ends in a program within Franka's figures."""
+    text = (EXAMPLES / "pick_place_panda.yaml").read_text()
+    text = text.replace("../robots/panda.urdf", str(ROOT / "robots" / "panda.urdf"))
+    text = text.replace(
+        "limits: {velocity_scale: 0.5}",
+        f"limits: {{velocity_scale: 0.5, file: {FIGURES / 'panda.joint_limits.yaml'}}}",
+    )
+    for long, short in (("1.0", "0.25"), ("1.5", "0.4"), ("2.0", "0.5")):
+        text = text.replace(f"duration: {long}", f"duration: {short}")
+    task = write_task(text)
+    assert not compile_task(task).report.ok
+    retimed = compile_task(task, retime=True)
+    assert retimed.report.ok, [v.message(True) for v in retimed.report.violations]
+    assert retimed.report.retimed
+
+
+def test_steps_are_one_violation_per_segment_and_joint_and_compile_prints_at_most_20(
+    write_task,
+):
+    """A bang-bang time-optimal run steps its acceleration thousands of times: with a jerk
+    limit that is one violation per segment and joint, and `compile` prints 20 lines and a
+    count."""
+    text = (EXAMPLES / "panda_time_optimal.yaml").read_text()
+    text = text.replace("../robots/", str(ROOT / "robots") + "/")
+    assert "limits: {" in text
+    jerk = write_task(text.replace("limits: {", "limits: {jerk: 5000, "), "jerk.yaml")
+    c = compile_task(jerk)
+    steps = [v for v in c.report.violations if v.kind is LimitKind.JERK and v.value == np.inf]
+    keys = {(v.segment, v.joint) for v in steps}
+    assert len(steps) == len(keys) <= len(c.trajectory.segments) * len(c.trajectory.joints)
+    assert any("such steps in this segment" in v.hint for v in steps)
+    result = CliRunner().invoke(app, ["compile", str(jerk), "-o", str(jerk.with_suffix(".csv"))])
+    assert result.exit_code == ExitCode.INVALID
+    lines = [line for line in result.output.splitlines() if ": error: " in line]
+    if len(c.report.violations) > 20:
+        assert len(lines) == 22  # 20 violations, the count, "nothing written"
+        assert "more violation(s)" in lines[20]
