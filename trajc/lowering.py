@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import station_rules, timeopt
+from trajc import double_s, station_rules, timeopt
 from trajc.cartesian import hermite
 from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
@@ -19,6 +19,8 @@ from trajc.schemes import lower, rules
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
 from trajc.trajectory import (
     CartesianStats,
+    PhaseRow,
+    ScurveInfo,
     SegmentInfo,
     TimeOptimalInfo,
     Trajectory,
@@ -41,6 +43,7 @@ class Lowered:
 def build(plan: Plan) -> Lowered:
     """The trajectory of a plan; breaks at every way-point time."""
     stats: dict[int, CartesianStats] = {}
+    phases: dict[int, ScurveInfo] = {}
     curves = []
     infeasible: list[Infeasibility] = []
     for run in plan.runs:
@@ -50,6 +53,7 @@ def build(plan: Plan) -> Lowered:
             curves.append(curve)
         else:  # joint space, or a time-optimal Cartesian segment on its joint path
             curves.append(_lower_run(plan, run))
+            phases.update(_phases(plan, run))
             if run.first in plan.optimal and plan.optimal[run.first].cartesian is not None:
                 stats[run.first] = _time_optimal_cartesian_stats(plan, run)
     curve = split_at(concat(curves), plan.times)
@@ -67,6 +71,7 @@ def build(plan: Plan) -> Lowered:
             cartesian=stats.get(s.index),
             space_auto=s.space_auto,
             time_optimal=optimal.get(s.index),
+            scurve=phases.get(s.index),
         )
         for s in plan.segments
     )
@@ -124,6 +129,34 @@ def _lower_run(plan: Plan, run: Run) -> Piecewise:
         return lower(run.scheme, plan.run_input(run))
     except LspbInfeasible as exc:
         raise _lspb_error(plan, run, exc) from None
+    except double_s.Infeasible as exc:  # scurve_runs checked the plan's times: a retiming
+        seg = plan.segments[run.first]
+        raise TaskError(seg.span, f"{seg.scheme.value} run from '{seg.start}': {exc}") from None
+
+
+def _phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
+    """The profiles of a run's segments by segment, for a scheme that reports them."""
+    solve = rules(run.scheme).phases
+    if solve is None:
+        return {}
+    names = plan.robot.actuated
+    out = {}
+    for k, sync in enumerate(solve(plan.run_input(run))):
+        if sync.line is not None:
+            kinds = ("velocity", "acceleration", "jerk")
+            by_kind = dict(zip(kinds, sync.binding_axis))
+            binding = tuple(
+                f"{b} {names[by_kind[b]]}" if b in by_kind else b for b in sync.line.binding()
+            )
+            rows = (PhaseRow("line", tuple(map(float, sync.line.durations)), binding),)
+        else:
+            rows = tuple(
+                PhaseRow(n, tuple(map(float, p.durations)), p.binding())
+                for n, p, d in zip(names, sync.axes, sync.delta)
+                if d != 0.0 or p.v0 != 0.0 or p.cruise != 0.0
+            )
+        out[run.first + k] = ScurveInfo(sync.sync, rows)
+    return out
 
 
 def _lspb_error(plan: Plan, run: Run, exc: LspbInfeasible) -> TaskError:

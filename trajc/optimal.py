@@ -91,7 +91,7 @@ def plan_runs(context: RunContext, runs: tuple[Run, ...]) -> TimedRuns:
     solved: dict[int, TimeOptimalRun] = {}
     infeasible: list[Infeasibility] = []
     for run in runs:
-        if not rules(run.scheme).timed:
+        if rules(run.scheme).lower is None:
             found = _plan_run(context, run, infeasible)
             if found is not None:
                 solved[run.first] = found

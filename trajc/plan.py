@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import configurations, limits, optimal, rotations, station_rules
+from trajc import configurations, limits, optimal, rotations, scurve_runs, station_rules
 from trajc import runs as run_rules
 from trajc import station as stations
 from trajc._frozen import readonly
@@ -79,6 +79,7 @@ class Plan:
             self.velocities[s] / k,
             self.accelerations[s] / k**2,
             self.blend[s] / k**2,
+            (self.limits.velocity, self.limits.acceleration, self.limits.jerk),
         )
 
     def run_of(self, segment: int) -> Run:
@@ -147,8 +148,12 @@ def resolve(
     timed = optimal.plan_runs(context, runs)
     for first in timed.runs:  # its joint path is the time-optimal run's, not a Cartesian one's
         cartesian.pop(first, None)
-    if timed.runs:
-        times = waypoint_times(wps, _computed_durations(timed.runs))
+    jerk_limited = scurve_runs.plan_runs(
+        task, robot, task_limits, runs, found.positions, velocities
+    )
+    velocities = jerk_limited.velocities
+    if timed.runs or jerk_limited.durations:
+        times = waypoint_times(wps, {**_computed_durations(timed.runs), **jerk_limited.durations})
     return Plan(
         robot=robot,
         rate=task.rate,
@@ -168,7 +173,7 @@ def resolve(
         singularity_threshold=task.ik.singularity_threshold,
         station=task.station,
         optimal=timed.runs,
-        infeasible=found.infeasible + timed.infeasible,
+        infeasible=found.infeasible + timed.infeasible + jerk_limited.infeasible,
     )
 
 

@@ -85,6 +85,8 @@ def ik_lines(compiled) -> list[str]:
             )
             where = "; ".join(f"s {a:.4g}–{b:.4g}: {c}" for a, b, c in o.active)
             out.append(f"time-optimal: {seg.label}: {took:.6g} s ({speed}); {where}")
+        if seg.scurve is not None:
+            out.extend(scurve_lines(seg))
         if seg.space_auto:
             out.append(f"auto: {seg.label}: {seg.space} space ({seg.space_auto})")
         c = seg.cartesian
@@ -115,6 +117,24 @@ def ik_lines(compiled) -> list[str]:
                 else ""
             )
         )
+    return out
+
+
+def scurve_lines(seg) -> list[str]:
+    """A double-S segment: how its joints are synchronised, and per profile the seven phase
+    durations with the limit each runs at."""
+    c = seg.scurve
+    how = (
+        "phase-synchronised on the straight joint-space line"
+        if c.sync == "phase"
+        else "time-synchronised (the boundary velocities leave the line)"
+    )
+    out = [f"scurve: {seg.label}: {seg.t1 - seg.t0:.6g} s, {how}"]
+    for row in c.rows:
+        phases = ", ".join(
+            f"{d:.4g}" + (f" {b}" if b else "") for d, b in zip(row.durations, row.binding)
+        )
+        out.append(f"scurve:   {row.axis} phases [s]: {phases}")
     return out
 
 

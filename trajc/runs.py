@@ -102,7 +102,7 @@ def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
     kinds = [w.pose.constraint if w.pose is not None else Constraint.FULL for w in (a, b)]
     if not (a.space == b.space == Space.CARTESIAN and a.scheme is b.scheme):
         return False
-    if kinds[0] != kinds[1]:
+    if kinds[0] != kinds[1] or not rules(a.scheme).cartesian_vias:
         return False
     if rules(a.scheme).blends:  # lines and blends: slerp on every line
         return a.orientation == b.orientation == Orientation.SLERP
@@ -153,6 +153,15 @@ def check(run: Run, wps, velocities: np.ndarray, blend: np.ndarray) -> None:
 
 
 def _check_cartesian(run: Run, wps, velocities: np.ndarray) -> None:
+    scheme = rules(run.scheme)
+    for w in wps[run.first : run.last]:
+        if not scheme.timed and scheme.lower is not None and w.duration is None:
+            raise TaskError(
+                w.scheme_span,
+                f"a Cartesian {run.scheme.value} segment needs a 'duration': its timing law "
+                "s(t) is not found from the joint limits",
+                "give 'duration', or use 'space: joint' for the least duration",
+            )
     for point in range(run.first, run.last + 1):
         given = wps[point - 1].velocity if point > 0 else None
         interior = run.first < point < run.last

@@ -363,7 +363,9 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         raise TaskError(
             fields["at"].span,
             f"a {chosen.value} segment's time is computed; 'at' cannot be met",
-            "give a 'duration' as the bound it must not exceed, or none",
+            "give a 'duration' as the bound it must not exceed, or none"
+            if rules(chosen).lower is None
+            else "give a 'duration' instead, or none",
         )
     if rules(chosen).timed and "duration" not in fields and "at" not in fields:
         raise TaskError(node.span, "missing 'duration' or 'at'")

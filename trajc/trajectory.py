@@ -72,6 +72,26 @@ class TimeOptimalInfo:
 
 
 @dataclass(frozen=True, slots=True)
+class PhaseRow:
+    """One double-S profile of a segment: `axis` ("line": the normalised profile s: 0 → 1
+    every joint follows along the straight line; else a joint's name), its seven phase
+    durations (s) and what limit each phase runs at ("" for a phase of zero length)."""
+
+    axis: str
+    durations: tuple[float, ...]
+    binding: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ScurveInfo:
+    """A jerk-limited (double-S) segment: `sync` "phase" (one row, the line's profile) or
+    "time" (one row per joint, leaving the line between the ends)."""
+
+    sync: str
+    rows: tuple[PhaseRow, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class SegmentInfo:
     """Segment `index` runs from way-point `start` to way-point `end` over [t0, t1] s.
 
@@ -88,6 +108,7 @@ class SegmentInfo:
     cartesian: CartesianStats | None = None
     space_auto: str = ""  # with `space: auto`: why `space` was chosen
     time_optimal: TimeOptimalInfo | None = None
+    scurve: ScurveInfo | None = None
 
     @property
     def label(self) -> str:

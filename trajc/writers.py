@@ -156,6 +156,14 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
             "bound": None if math.isnan(o.bound) else o.bound,
             "active": [{"s0": a, "s1": b, "constraint": c} for a, b, c in o.active],
         }
+    if seg.scurve is not None:
+        entry["scurve"] = {
+            "synchronisation": seg.scurve.sync,
+            "profiles": [
+                {"axis": r.axis, "phase_durations": list(r.durations), "binding": list(r.binding)}
+                for r in seg.scurve.rows
+            ],
+        }
     return entry
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from trajc.piecewise import Piecewise
-from trajc.schemes import cubic, lspb, quintic, spline
+from trajc.schemes import cubic, lspb, quintic, scurve, spline
 from trajc.schemes.run import RunInput
 
 
@@ -25,6 +25,7 @@ class Scheme(str, Enum):
     LSPB = "lspb"
     QUINTIC = "quintic"
     TIME_OPTIMAL = "time-optimal"  # trajc.optimal: the fastest timing along the run's path
+    SCURVE = "scurve"  # double-S, jerk-limited; least durations by trajc.scurve_runs
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,8 +42,13 @@ class SchemeRules:
       starts and ends at rest.
     accelerations: a way-point `acceleration:` is taken.
     timed: every segment needs `duration` or `at`; else its planner computes the duration
-      and a `duration` given is a bound (and `at` cannot be met).
+      (and `at` cannot be met); a `duration` given is a bound (time-optimal) or, with
+      `lower`, the segment's duration (scurve: `trajc.scurve_runs` computes the others).
     needs_acceleration_limit: needs `limits.acceleration` for every joint.
+    needs_jerk_limit: needs velocity, acceleration and jerk limits of every joint it moves.
+    phases: the profiles of a run's segments, for the report (scurve: its seven phases).
+    cartesian_vias: consecutive Cartesian segments of it form one run through their vias;
+      else each is a run of its own, from rest to rest (its timing law needs no limits).
     blends: approaches its vias by parabolic blends (needs a blend acceleration); a
       Cartesian run of it is lines joined by blends, slerp on every line (else a Cartesian
       run passes through its vias with Euler-angle orientation).
@@ -57,6 +63,9 @@ class SchemeRules:
     timed: bool = True
     needs_acceleration_limit: bool = False
     blends: bool = False
+    needs_jerk_limit: bool = False
+    cartesian_vias: bool = True
+    phases: Callable[[RunInput], tuple] | None = None
 
 
 SCHEMES: Mapping[Scheme, SchemeRules] = {
@@ -76,6 +85,17 @@ SCHEMES: Mapping[Scheme, SchemeRules] = {
         moving_ends=True,
         timed=False,
         needs_acceleration_limit=True,
+    ),
+    Scheme.SCURVE: SchemeRules(
+        scurve.lower_run,
+        3,
+        2,  # zero acceleration at every via
+        via_velocity=True,
+        moving_ends=True,
+        timed=False,
+        needs_jerk_limit=True,
+        cartesian_vias=False,
+        phases=scurve.solve_run,
     ),
 }
 

@@ -13,13 +13,17 @@ from trajc._frozen import readonly
 class RunInput:
     """times (n,) s; positions (n, n_joints) rad or m; velocities and accelerations (n, n_joints)
     with NaN where the way-point leaves them to the scheme; blend_acceleration (n, n_joints),
-    the magnitude of the parabolic-blend acceleration at each point (LSPB only, else NaN)."""
+    the magnitude of the parabolic-blend acceleration at each point (LSPB only, else NaN);
+    limits: the joints' velocity, acceleration and jerk limits (n_joints,) each, inf where
+    unknown (the schemes that need them: scurve; None where there are none, e.g. the timing
+    law of a Cartesian segment)."""
 
     times: np.ndarray
     positions: np.ndarray
     velocities: np.ndarray
     accelerations: np.ndarray
     blend_acceleration: np.ndarray
+    limits: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def __post_init__(self) -> None:
         for name in ("times", "positions", "velocities", "accelerations", "blend_acceleration"):
