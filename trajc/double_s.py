@@ -174,44 +174,54 @@ def _grid(v0: float, v1: float, lim: AxisLimits) -> np.ndarray:
 
 
 def _refine_extrema(f, grid: np.ndarray) -> np.ndarray:
-    """The grid with the interior local extrema of f refined (golden section), so that two
-    roots close to an extremum are bracketed apart."""
+    """The grid with the interior local extrema of f refined (golden section, all at once),
+    so that two roots close to an extremum are bracketed apart."""
     y = f(grid)
-    extra = []
-    for k in range(1, len(grid) - 1):
-        up = y[k] >= y[k - 1] and y[k] >= y[k + 1]
-        down = y[k] <= y[k - 1] and y[k] <= y[k + 1]
-        if not (up or down):
-            continue
-        lo, hi = grid[k - 1], grid[k + 1]
-        sign = -1.0 if up else 1.0
-        g = 0.5 * (math.sqrt(5) - 1)
-        for _ in range(60):
-            m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
-            if sign * f(np.array([m1]))[0] < sign * f(np.array([m2]))[0]:
-                hi = m2
-            else:
-                lo = m1
-        extra.append(0.5 * (lo + hi))
-    return np.unique(np.concatenate([grid, extra])) if extra else grid
+    mid = y[1:-1]
+    up = (mid > y[:-2]) & (mid >= y[2:])
+    down = (mid < y[:-2]) & (mid <= y[2:])
+    k = np.nonzero(up | down)[0] + 1
+    if len(k) == 0:
+        return grid
+    lo, hi = grid[k - 1].copy(), grid[k + 1].copy()
+    sign = np.where(up[k - 1], -1.0, 1.0)  # minimise sign·f
+    g = 0.5 * (math.sqrt(5) - 1)
+    for _ in range(40):
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        y12 = sign * f(np.concatenate([m1, m2])).reshape(2, -1)
+        left = y12[0] < y12[1]
+        hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
+    return np.unique(np.concatenate([grid, 0.5 * (lo + hi)]))
 
 
 def _roots(f, grid: np.ndarray) -> np.ndarray:
-    """Every root of f bracketed by the grid (sign changes and exact zeros), by bisection to
-    the last bit."""
+    """Every root of f bracketed by the grid (sign changes and exact zeros), to the last
+    bits: regula falsi with the Illinois modification (the bracket is kept throughout)."""
     y = f(grid)
     found = list(grid[y == 0.0])
     k = np.nonzero(np.sign(y[:-1]) * np.sign(y[1:]) < 0)[0]
-    lo, hi, ylo = grid[k].copy(), grid[k + 1].copy(), y[k].copy()
+    lo, hi, flo, fhi = grid[k].copy(), grid[k + 1].copy(), y[k].copy(), y[k + 1].copy()
+    floor = 1e-9 * float(np.max(np.abs(grid)))  # near vc = 0: relative to the grid's scale
+    side = np.zeros(len(k))  # which end moved last: −1 lo, +1 hi
+    done = np.zeros(len(k), dtype=bool)
     for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        ym = f(mid)
-        same = np.sign(ym) == np.sign(ylo)
-        lo, ylo = np.where(same, mid, lo), np.where(same, ym, ylo)
-        hi = np.where(same, hi, mid)
-        if np.all((hi - lo) <= 4 * np.finfo(float).eps * np.maximum(np.abs(lo), 1e-300)):
+        if len(k) == 0 or np.all(done):
             break
-    found.extend(0.5 * (lo + hi))
+        x = (lo * fhi - hi * flo) / (fhi - flo)
+        x = np.where((x <= lo) | (x >= hi) | ~np.isfinite(x), 0.5 * (lo + hi), x)
+        fx = f(x)
+        to_lo = np.sign(fx) == np.sign(flo)
+        hit = fx == 0.0
+        # Illinois: the end that stays twice running has its value halved
+        fhi = np.where(to_lo & (side == -1), fhi / 2, fhi)
+        flo = np.where(~to_lo & (side == 1), flo / 2, flo)
+        lo, flo = np.where(to_lo & ~done, x, lo), np.where(to_lo & ~done, fx, flo)
+        hi, fhi = np.where(~to_lo & ~done, x, hi), np.where(~to_lo & ~done, fx, fhi)
+        lo, hi = np.where(hit & ~done, x, lo), np.where(hit & ~done, x, hi)
+        side = np.where(to_lo, -1, 1)
+        scale = np.maximum(np.maximum(np.abs(lo), np.abs(hi)), floor)
+        done |= hit | ((hi - lo) <= 4 * np.finfo(float).eps * scale)
+    found.extend(np.where(np.abs(flo) < np.abs(fhi), lo, hi))
     return np.array(found)
 
 

@@ -81,6 +81,13 @@ def plan_runs(
             except double_s.Infeasible as exc:
                 infeasible.append(_infeasible(task, robot, index, w, exc))
                 continue
+            if w.duration is None and sync.duration == 0.0:
+                raise TaskError(
+                    w.span,
+                    f"{run.scheme.value} segment to '{w.name}' does not move: its least "
+                    "duration is 0 s",
+                    "give it a 'duration' to hold the position that long",
+                )
             if w.duration is None:
                 durations[index] = _whole_periods(
                     q[k], q[k + 1], v[k], v[k + 1], axes, sync, task.rate
