@@ -137,7 +137,7 @@ class Profile:
         return tuple(out)
 
 
-def change_time(dv: np.ndarray, a: float, j: float) -> tuple[np.ndarray, np.ndarray]:
+def change_time(dv: np.ndarray | float, a: float, j: float) -> tuple[np.ndarray, np.ndarray]:
     """The fastest change of velocity by |dv| from and to zero acceleration: the durations
     of its jerk phases (each) and of its constant-acceleration phase. Arrays."""
     x = np.abs(np.asarray(dv, dtype=np.float64))
@@ -147,7 +147,7 @@ def change_time(dv: np.ndarray, a: float, j: float) -> tuple[np.ndarray, np.ndar
     return tj, np.maximum(ta, 0.0)
 
 
-def _tau(dv: np.ndarray, a: float, j: float) -> np.ndarray:
+def _tau(dv: np.ndarray | float, a: float, j: float) -> np.ndarray:
     tj, ta = change_time(dv, a, j)
     return 2 * tj + ta
 
@@ -300,7 +300,7 @@ def fitted(
 
     grid = _refine_extrema(slack, _grid(v0, v1, lim))
     ends = np.unique(np.concatenate([grid[[0, -1]], _roots(slack, grid)]))
-    candidates = []
+    candidates: list[float] = []
     for lo, hi in pairwise(ends):
         if slack(np.array([0.5 * (lo + hi)]))[0] < 0.0:
             continue  # Tc < 0 inside: not a feasible interval

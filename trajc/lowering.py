@@ -148,7 +148,9 @@ def _phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
             binding = tuple(
                 f"{b} {names[by_kind[b]]}" if b in by_kind else b for b in sync.line.binding()
             )
-            rows = (PhaseRow("line", tuple(map(float, sync.line.durations)), binding),)
+            rows: tuple[PhaseRow, ...] = (
+                PhaseRow("line", tuple(map(float, sync.line.durations)), binding),
+            )
         else:
             rows = tuple(
                 PhaseRow(n, tuple(map(float, p.durations)), p.binding())
