@@ -43,6 +43,7 @@ def test_every_scheme_is_declared_once_with_its_rules():
     from trajc.schemes import LOWERED, SCHEMES, Scheme
 
     assert set(SCHEMES) == set(Scheme)
-    # the planner-timed scheme (time-optimal) is the one the grammar lets go without duration
-    assert [s for s in Scheme if not SCHEMES[s].timed] == [Scheme.TIME_OPTIMAL]
+    # the schemes the grammar lets go without duration: time-optimal (timed by its planner)
+    # and scurve (least durations by trajc.scurve_runs, lowered with them)
+    assert [s for s in Scheme if not SCHEMES[s].timed] == [Scheme.TIME_OPTIMAL, Scheme.SCURVE]
     assert set(LOWERED) == {s for s in Scheme if SCHEMES[s].lower is not None}

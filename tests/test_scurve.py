@@ -345,3 +345,43 @@ def test_cli_a_missing_jerk_limit_is_a_task_error(write_task):
     assert result.exit_code == 2
     assert "needs velocity, acceleration and jerk limits" in result.output
     assert "jerk of panda_joint1" in result.output
+
+
+def test_cli_a_cartesian_scurve_segment_needs_a_duration(write_task):
+    task = write_task(
+        """
+robot: @ROBOTS@/panda.urdf
+start: {pose: {xyz: [0.40, 0.0, 0.35], rpy: [180deg, 0, 0]}}
+limits: {acceleration: 10, jerk: 5000}
+waypoints:
+  - name: down
+    pose: {xyz: [0.40, 0.0, 0.20], rpy: [180deg, 0, 0]}
+    space: cartesian
+    scheme: scurve
+"""
+    )
+    result = _cli("check", task)
+    assert result.exit_code == 2
+    assert "task.yaml:6:5: error: a Cartesian scurve segment needs a 'duration'" in result.output
+
+
+def test_the_panda_scurve_example_is_jerk_limited_throughout(tmp_path):
+    """The example compiles end to end and every segment is a double-S within Franka's
+    velocity, acceleration and jerk limits (`check` passes against them)."""
+    from conftest import EXAMPLES
+
+    example = EXAMPLES / "pick_place_panda_scurve.yaml"
+    out = tmp_path / "p.json"
+    result = _cli("compile", example, "--format", "json", "-o", out)
+    assert result.exit_code == 0, result.output
+    doc = json.loads(out.read_text())
+    assert {s["scheme"] for s in doc["segments"]} == {"scurve"}
+    assert all(
+        len(p["phase_durations"]) == 7 for s in doc["segments"] for p in s["scurve"]["profiles"]
+    )
+    checked = _cli("check", example)
+    assert checked.exit_code == 0 and "result: ok" in checked.output
+    jerk_rows = [
+        line for line in checked.output.splitlines() if " jerk " in line and "rad/s^3" in line
+    ]
+    assert len(jerk_rows) == 7 and all("VIOLATED" not in line for line in jerk_rows)

@@ -157,7 +157,7 @@ def _check_cartesian(run: Run, wps, velocities: np.ndarray) -> None:
     for w in wps[run.first : run.last]:
         if not scheme.timed and scheme.lower is not None and w.duration is None:
             raise TaskError(
-                w.scheme_span,
+                w.span,
                 f"a Cartesian {run.scheme.value} segment needs a 'duration': its timing law "
                 "s(t) is not found from the joint limits",
                 "give 'duration', or use 'space: joint' for the least duration",
