@@ -106,19 +106,24 @@ limits_st = st.tuples(st.floats(0.1, 5.0), st.floats(0.1, 50.0), st.floats(1.0, 
 )
 
 
+def _magnitude(lo: float, hi: float):
+    """Floats in [lo, hi], zero included, none of magnitude below 1e-9 (rounding, not motion)."""
+    return st.floats(lo, hi).filter(lambda x: x == 0.0 or abs(x) > 1e-9)
+
+
 @given(
     lim=limits_st,
-    h=st.floats(-5.0, 5.0),
-    f0=st.floats(-1.0, 1.0),
-    f1=st.floats(-1.0, 1.0),
+    h=_magnitude(-5.0, 5.0),
+    f0=_magnitude(-1.0, 1.0),
+    f1=_magnitude(-1.0, 1.0),
     stretch=st.floats(1.0, 3.0),
 )
 def test_profiles_keep_the_limits_and_reach_the_target(lim, h, f0, f1, stretch):
     v0, v1 = f0 * lim.velocity, f1 * lim.velocity
     p = ds.least(h, v0, v1, lim)
     assert p.end_state() == pytest.approx((h, v1, 0.0), abs=1e-9 * (1 + abs(h)))
-    if p.duration == 0.0:  # nothing to do: h = v0 = v1 = 0
-        assert h == v0 == v1 == 0.0
+    if p.duration == 0.0:  # nothing to do: no displacement, no change of velocity
+        assert h == 0.0 and v0 == v1
         return
     _assert_within(_curve(p), lim.velocity, lim.acceleration, lim.jerk)
     try:
@@ -129,6 +134,21 @@ def test_profiles_keep_the_limits_and_reach_the_target(lim, h, f0, f1, stretch):
     assert q.duration == pytest.approx(p.duration * stretch, rel=1e-12)
     assert q.end_state() == pytest.approx((h, v1, 0.0), abs=1e-9 * (1 + abs(h)))
     _assert_within(_curve(q), lim.velocity, lim.acceleration, lim.jerk)
+
+
+def test_a_longer_duration_is_the_least_profile_under_uniformly_scaled_limits():
+    lim = ds.AxisLimits(2.0, 5.0, 50.0)
+    rest = ds.least(1.0, 0.0, 0.0, lim)
+    stretched = ds.fitted(1.0, 0.0, 0.0, lim, rest.duration * 1.5)  # rest to rest: exactly
+    assert stretched.scale == 1.5
+    assert np.array_equal(stretched.durations, rest.durations * 1.5)
+    assert np.array_equal(stretched.jerks, rest.jerks / 1.5**3)
+    # a retimed segment (boundary velocities / k, duration × k) is the stretch of the one before
+    moving = ds.least(1.0, 0.5, -0.3, lim)
+    k = 1.7
+    retimed = ds.fitted(1.0, 0.5 / k, -0.3 / k, lim, moving.duration * k)
+    assert retimed.scale == pytest.approx(k, rel=1e-9)
+    assert retimed.durations == pytest.approx(moving.durations * k, rel=1e-9, abs=1e-12)
 
 
 def test_a_duration_shorter_than_the_least_is_infeasible_with_the_least():
@@ -208,9 +228,9 @@ def _on_line(traj, q0, q1) -> bool:
 
 @given(
     lim=limits_st,
-    h=st.floats(-5.0, 5.0).filter(lambda x: abs(x) > 1e-9),
-    f0=st.floats(-1.0, 1.0),
-    f1=st.floats(-1.0, 1.0),
+    h=_magnitude(-5.0, 5.0).filter(lambda x: x != 0.0),
+    f0=_magnitude(-1.0, 1.0),
+    f1=_magnitude(-1.0, 1.0),
 )
 def test_single_joint_with_boundary_velocities_equals_ruckig(lim, h, f0, f1):
     v0, v1 = f0 * lim.velocity, f1 * lim.velocity
@@ -322,7 +342,7 @@ def test_cli_compiles_a_jerk_limited_run_and_reports_its_phases(write_task, tmp_
     assert last["scurve"]["synchronisation"] == "phase"
     (line,) = last["scurve"]["profiles"]
     assert line["axis"] == "line" and sum(line["phase_durations"]) == pytest.approx(1.5)
-    assert len(line["binding"]) == 7 and line["binding"][3] == "duration"
+    assert len(line["binding"]) == 7 and line["limit_scale"] > 1  # the least one, stretched
     assert first["scurve"]["synchronisation"] == "time"
     assert all(len(p["coefficients"][0]) == 4 for p in first["pieces"])
 
@@ -365,23 +385,21 @@ waypoints:
     assert "task.yaml:6:5: error: a Cartesian scurve segment needs a 'duration'" in result.output
 
 
-def test_the_panda_scurve_example_is_jerk_limited_throughout(tmp_path):
-    """The example compiles end to end and every segment is a double-S within Franka's
-    velocity, acceleration and jerk limits (`check` passes against them)."""
+def test_the_panda_scurve_example_is_jerk_limited_throughout():
+    """The example compiles end to end (one compile: IK dominates) and every segment is a
+    double-S within Franka's velocity, acceleration and jerk limits (`check` passes)."""
     from conftest import EXAMPLES
 
-    example = EXAMPLES / "pick_place_panda_scurve.yaml"
-    out = tmp_path / "p.json"
-    result = _cli("compile", example, "--format", "json", "-o", out)
-    assert result.exit_code == 0, result.output
-    doc = json.loads(out.read_text())
+    from trajc import writers
+    from trajc.compiler import compile_task
+    from trajc.validate import LimitKind
+
+    compiled = compile_task(EXAMPLES / "pick_place_panda_scurve.yaml")
+    assert compiled.report.ok and compiled.feasible
+    assert np.all(np.isfinite(compiled.plan.limits.jerk))  # Franka's, from the limits file
+    peaks = [p for p in compiled.report.peaks if p.kind is LimitKind.JERK]
+    assert len(peaks) == 7 and all(abs(p.value) <= p.limit * (1 + 1e-9) for p in peaks)
+    doc = json.loads(b"".join(writers.WRITERS["json"](compiled, ["position"])))
     assert {s["scheme"] for s in doc["segments"]} == {"scurve"}
-    assert all(
-        len(p["phase_durations"]) == 7 for s in doc["segments"] for p in s["scurve"]["profiles"]
-    )
-    checked = _cli("check", example)
-    assert checked.exit_code == 0 and "result: ok" in checked.output
-    jerk_rows = [
-        line for line in checked.output.splitlines() if " jerk " in line and "rad/s^3" in line
-    ]
-    assert len(jerk_rows) == 7 and all("VIOLATED" not in line for line in jerk_rows)
+    profiles = [p for s in doc["segments"] for p in s["scurve"]["profiles"]]
+    assert profiles and all(len(p["phase_durations"]) == 7 for p in profiles)

@@ -79,7 +79,8 @@ class AxisLimits:
 class Profile:
     """One axis's double-S from position p0 and velocity v0 (acceleration 0): the seven
     phase durations (7,) s, their constant jerks (7,), the cruise velocity and the limits
-    it was made under."""
+    it was made under: the axis's own divided by scale, scale², scale³ (scale ≥ 1; > 1 for
+    a given duration longer than the least one, see `fitted`)."""
 
     p0: float
     v0: float
@@ -87,6 +88,7 @@ class Profile:
     jerks: np.ndarray
     cruise: float
     limits: AxisLimits
+    scale: float = 1.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "durations", readonly(np.asarray(self.durations, float)))
@@ -120,9 +122,9 @@ class Profile:
         )
 
     def binding(self) -> tuple[str, ...]:
-        """Which limit each phase runs at: "jerk" (1, 3, 5, 7), "acceleration" (2, 6),
-        "velocity" (4, cruising at V) or "duration" (4, a slower cruise a given duration
-        sets); "" for a phase of zero length."""
+        """Which limit each phase runs at (the limits scaled down by `scale`): "jerk" (1, 3,
+        5, 7), "acceleration" (2, 6), "velocity" (4, cruising at V) or "duration" (4, a
+        slower cruise a given duration sets); "" for a phase of zero length."""
         out = []
         for k, t in enumerate(self.durations):
             if t <= 0.0:
@@ -275,8 +277,14 @@ def fitted(
     delta: float, v0: float, v1: float, lim: AxisLimits, duration: float, p0: float = 0.0
 ) -> Profile:
     """The double-S of exactly `duration` (s) within the limits (the least one if `duration`
-    is within rounding of the least duration); among several, the one of least |vc|.
-    Raises Infeasible with the least duration where none fits."""
+    is within rounding of the least duration): the least one under the limits scaled down
+    uniformly in time, V/λ, A/λ², J/λ³, for the λ ≥ 1 at which it takes `duration` (rest to
+    rest: the least profile stretched in time by λ = duration / least; a retimed run, its
+    boundary velocities divided by λ too, is the stretch of the one before); where no λ does
+    (λ is bounded by the boundary velocities, |v| ≤ V/λ), the profile at the full jerk and
+    acceleration limits with the slower cruise velocity that makes it last `duration` (of
+    several, the one of least |vc|). Raises Infeasible with the least duration where none
+    fits."""
     fastest = least(delta, v0, v1, lim, p0)
     if duration < fastest.duration * (1 - _TIME_SLACK):
         raise Infeasible(
@@ -286,9 +294,80 @@ def fitted(
     if duration <= fastest.duration * (1 + _TIME_SLACK):
         return _stretched(fastest, duration)
     v0, v1 = (float(np.clip(v, -lim.velocity, lim.velocity)) for v in (v0, v1))
-    a, j = lim.acceleration, lim.jerk
     if delta == 0.0 and v0 == 0.0 and v1 == 0.0:
         return _profile(p0, 0.0, 0.0, 0.0, duration, lim)
+    if v0 == 0.0 and v1 == 0.0:
+        return _time_scaled(fastest, duration / fastest.duration)
+    scaled = _scaled_limits(delta, v0, v1, lim, duration, fastest, p0)
+    if scaled is not None:
+        return scaled
+    return _slower_cruise(delta, v0, v1, lim, duration, fastest, p0)
+
+
+def _time_scaled(profile: Profile, k: float) -> Profile:
+    """The profile stretched in time by k ≥ 1: every phase k times longer, jerks / k³."""
+    lim = profile.limits
+    return Profile(
+        profile.p0,
+        profile.v0,
+        profile.durations * k,
+        profile.jerks / k**3,
+        profile.cruise / k,
+        AxisLimits(lim.velocity / k, lim.acceleration / k**2, lim.jerk / k**3),
+        profile.scale * k,
+    )
+
+
+def _scale_limits(lim: AxisLimits, k: float) -> AxisLimits:
+    return AxisLimits(lim.velocity / k, lim.acceleration / k**2, lim.jerk / k**3)
+
+
+def _scaled_limits(delta, v0, v1, lim: AxisLimits, duration, fastest, p0) -> Profile | None:
+    """The least profile under the limits scaled by the λ at which it lasts `duration`
+    (regula falsi on λ; the least duration grows with λ); None where no λ reaches it."""
+    top = min(lim.velocity / max(abs(v0), abs(v1)) * (1 - 1e-12), 1e6)
+
+    def gap(k: float) -> float:
+        try:
+            return least(delta, v0, v1, _scale_limits(lim, k), p0).duration - duration
+        except Infeasible:
+            return math.inf
+
+    lo, hi, glo, ghi = 1.0, top, fastest.duration - duration, gap(top)
+    if not (ghi >= 0.0 and math.isfinite(ghi)):
+        return None
+    side = 0
+    for _ in range(100):
+        k = (lo * ghi - hi * glo) / (ghi - glo)
+        if not lo < k < hi:
+            k = 0.5 * (lo + hi)
+        g = gap(k)
+        if not math.isfinite(g):
+            return None
+        if abs(g) <= 1e-13 * duration:
+            lo = hi = k
+            break
+        if g < 0.0:
+            lo, glo = k, g
+            ghi = ghi / 2 if side == -1 else ghi
+            side = -1
+        else:
+            hi, ghi = k, g
+            glo = glo / 2 if side == 1 else glo
+            side = 1
+        if hi - lo <= 4e-16 * hi:
+            break
+    k = 0.5 * (lo + hi)
+    found = least(delta, v0, v1, _scale_limits(lim, k), p0)
+    if abs(found.duration - duration) > 1e-9 * duration:
+        return None  # the least duration jumps over `duration` here
+    out = _stretched(found, duration)
+    return Profile(out.p0, out.v0, out.durations, out.jerks, out.cruise, out.limits, k)
+
+
+def _slower_cruise(delta, v0, v1, lim: AxisLimits, duration, fastest, p0) -> Profile:
+    """Full jerk and acceleration phases, the cruise velocity that makes it last `duration`."""
+    a, j = lim.acceleration, lim.jerk
 
     def slack(vc):  # the cruise time left, Tc
         return duration - _tau(vc - v0, a, j) - _tau(vc - v1, a, j)
@@ -322,7 +401,15 @@ def _stretched(profile: Profile, duration: float) -> Profile:
     """The profile with its phases scaled to sum to `duration` (a rounding's difference)."""
     k = duration / profile.duration if profile.duration > 0 else 0.0
     durations = profile.durations * k if k else np.array([0, 0, 0, duration, 0, 0, 0.0])
-    return Profile(profile.p0, profile.v0, durations, profile.jerks, profile.cruise, profile.limits)
+    return Profile(
+        profile.p0,
+        profile.v0,
+        durations,
+        profile.jerks,
+        profile.cruise,
+        profile.limits,
+        profile.scale,
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -366,7 +453,35 @@ def line_limits(delta: np.ndarray, limits: list[AxisLimits]) -> tuple[AxisLimits
     return AxisLimits(*out), tuple(which)
 
 
+#: recent `synchronised` results by their inputs: planning, lowering and the report solve
+#: the same segments (a pure function of its inputs, so a result is reused unchanged)
+_SOLVED: dict[tuple, Synchronised] = {}
+_SOLVED_MAX = 512
+
+
 def synchronised(
+    q0: np.ndarray,
+    q1: np.ndarray,
+    v0: np.ndarray,
+    v1: np.ndarray,
+    limits: list[AxisLimits],
+    duration: float | None = None,
+) -> Synchronised:
+    """All axes of one segment from q0 to q1 (n,), velocities v0 → v1 (n,), accelerations
+    zero at both ends: the least duration (`duration` None) or the given one. Raises
+    Infeasible (with the least duration) where the given duration is too short."""
+    arrays = [np.asarray(x, dtype=np.float64) for x in (q0, q1, v0, v1)]
+    key = (*(a.tobytes() for a in arrays), tuple(limits), duration)
+    found = _SOLVED.get(key)
+    if found is None:
+        found = _synchronised(*arrays, limits, duration)
+        if len(_SOLVED) >= _SOLVED_MAX:
+            _SOLVED.pop(next(iter(_SOLVED)))
+        _SOLVED[key] = found
+    return found
+
+
+def _synchronised(
     q0: np.ndarray,
     q1: np.ndarray,
     v0: np.ndarray,

@@ -149,11 +149,11 @@ def _phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
                 f"{b} {names[by_kind[b]]}" if b in by_kind else b for b in sync.line.binding()
             )
             rows: tuple[PhaseRow, ...] = (
-                PhaseRow("line", tuple(map(float, sync.line.durations)), binding),
+                PhaseRow("line", tuple(map(float, sync.line.durations)), binding, sync.line.scale),
             )
         else:
             rows = tuple(
-                PhaseRow(n, tuple(map(float, p.durations)), p.binding())
+                PhaseRow(n, tuple(map(float, p.durations)), p.binding(), p.scale)
                 for n, p, d in zip(names, sync.axes, sync.delta)
                 if d != 0.0 or p.v0 != 0.0 or p.cruise != 0.0
             )

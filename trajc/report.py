@@ -134,7 +134,10 @@ def scurve_lines(seg) -> list[str]:
         phases = ", ".join(
             f"{d:.4g}" + (f" {b}" if b else "") for d, b in zip(row.durations, row.binding)
         )
-        out.append(f"scurve:   {row.axis} phases [s]: {phases}")
+        scaled = (
+            f" (limits ÷ λ, λ², λ³, λ = {row.limit_scale:.6g})" if row.limit_scale != 1.0 else ""
+        )
+        out.append(f"scurve:   {row.axis} phases [s]: {phases}{scaled}")
     return out
 
 

@@ -75,11 +75,14 @@ class TimeOptimalInfo:
 class PhaseRow:
     """One double-S profile of a segment: `axis` ("line": the normalised profile s: 0 → 1
     every joint follows along the straight line; else a joint's name), its seven phase
-    durations (s) and what limit each phase runs at ("" for a phase of zero length)."""
+    durations (s) and what limit each phase runs at ("" for a phase of zero length): the
+    limits divided by limit_scale, its square and cube (λ > 1: a given duration longer than
+    the least, the least profile under limits scaled down uniformly in time)."""
 
     axis: str
     durations: tuple[float, ...]
     binding: tuple[str, ...]
+    limit_scale: float = 1.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -160,7 +160,12 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
         entry["scurve"] = {
             "synchronisation": seg.scurve.sync,
             "profiles": [
-                {"axis": r.axis, "phase_durations": list(r.durations), "binding": list(r.binding)}
+                {
+                    "axis": r.axis,
+                    "phase_durations": list(r.durations),
+                    "binding": list(r.binding),
+                    "limit_scale": r.limit_scale,
+                }
                 for r in seg.scurve.rows
             ],
         }
