@@ -470,11 +470,11 @@ def synchronised(
     """All axes of one segment from q0 to q1 (n,), velocities v0 → v1 (n,), accelerations
     zero at both ends: the least duration (`duration` None) or the given one. Raises
     Infeasible (with the least duration) where the given duration is too short."""
-    arrays = [np.asarray(x, dtype=np.float64) for x in (q0, q1, v0, v1)]
-    key = (*(a.tobytes() for a in arrays), tuple(limits), duration)
+    a0, a1, b0, b1 = (np.asarray(x, dtype=np.float64) for x in (q0, q1, v0, v1))
+    key = (a0.tobytes(), a1.tobytes(), b0.tobytes(), b1.tobytes(), tuple(limits), duration)
     found = _SOLVED.get(key)
     if found is None:
-        found = _synchronised(*arrays, limits, duration)
+        found = _synchronised(a0, a1, b0, b1, limits, duration)
         if len(_SOLVED) >= _SOLVED_MAX:
             _SOLVED.pop(next(iter(_SOLVED)))
         _SOLVED[key] = found
