@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import configurations, limits, optimal, rotations, station_rules
+from trajc import configurations, limits, optimal, rotations, scurve_runs, station_rules
 from trajc import runs as run_rules
 from trajc import station as stations
 from trajc._frozen import readonly
@@ -79,6 +79,7 @@ class Plan:
             self.velocities[s] / k,
             self.accelerations[s] / k**2,
             self.blend[s] / k**2,
+            (self.limits.velocity, self.limits.acceleration, self.limits.jerk),
         )
 
     def run_of(self, segment: int) -> Run:
@@ -150,8 +151,12 @@ def resolve(
     for first, cart in cartesian.items():  # the path's accelerations, met by its neighbours
         last = next(r.last for r in runs if r.first == first)
         accels[first], accels[last] = cart.boundary_accelerations
-    if timed.runs:
-        times = waypoint_times(wps, _computed_durations(timed.runs))
+    jerk_limited = scurve_runs.plan_runs(
+        task, robot, task_limits, runs, found.positions, velocities
+    )
+    velocities = jerk_limited.velocities
+    if timed.runs or jerk_limited.durations:
+        times = waypoint_times(wps, {**_computed_durations(timed.runs), **jerk_limited.durations})
     return Plan(
         robot=robot,
         rate=task.rate,
@@ -171,7 +176,7 @@ def resolve(
         singularity_threshold=task.ik.singularity_threshold,
         station=task.station,
         optimal=timed.runs,
-        infeasible=found.infeasible + timed.infeasible,
+        infeasible=found.infeasible + timed.infeasible + jerk_limited.infeasible,
     )
 
 
