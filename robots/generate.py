@@ -61,6 +61,72 @@ def inertial_xml(link: Link, xyz, rpy) -> str:
     )
 
 
+#: rpy that turns a URDF cylinder (axis z) onto a link axis
+AXIS_RPY = {"x": (0.0, PI / 2, 0.0), "y": (PI / 2, 0.0, 0.0), "z": (0.0, 0.0, 0.0)}
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A collision primitive: kind "cylinder" (dims radius, length; along `axis`) or "sphere"
+    (dims radius), centred at xyz [m] in the frame its table uses."""
+
+    kind: str
+    dims: tuple[float, ...]
+    xyz: tuple[float, float, float]
+    axis: str = "z"
+
+
+def capsule(radius: float, length: float, xyz, axis: str = "z") -> tuple[Shape, ...]:
+    """franka_description's `collision_capsule`: a cylinder of `length` between the centres of
+    two spheres of the same radius, along `axis`."""
+    k = "xyz".index(axis)
+    ends = [list(xyz), list(xyz)]
+    ends[0][k] += length / 2
+    ends[1][k] -= length / 2
+    return (
+        Shape("cylinder", (radius, length), tuple(xyz), axis),
+        Shape("sphere", (radius,), tuple(ends[0])),
+        Shape("sphere", (radius,), tuple(ends[1])),
+    )
+
+
+def matrix_rpy(r: np.ndarray) -> tuple[float, float, float]:
+    """URDF rpy (R = Rz(y)·Ry(p)·Rx(r)) of a rotation matrix (away from pitch ±π/2)."""
+    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
+    if abs(abs(pitch) - PI / 2) < 1e-12:  # gimbal lock: all of the turn in roll
+        return (math.atan2(-r[1, 2], r[1, 1]), pitch, 0.0)
+    return (math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0]))
+
+
+def rpy_rotation(rpy) -> np.ndarray:
+    r, p, y = rpy
+    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
+    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
+    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def collision_xml(shapes, frame: np.ndarray | None = None) -> str:
+    """<collision> elements of shapes given in `frame` (4, 4; default the link frame)."""
+    frame = np.eye(4) if frame is None else frame
+    out = ""
+    for s in shapes:
+        xyz = frame[:3, :3] @ np.array(s.xyz, dtype=float) + frame[:3, 3]
+        rpy = (0.0, 0.0, 0.0)
+        if s.kind == "cylinder":
+            rpy = matrix_rpy(frame[:3, :3] @ rpy_rotation(AXIS_RPY[s.axis]))
+        geometry = (
+            f'<cylinder radius="{fmt(s.dims[0])}" length="{fmt(s.dims[1])}"/>'
+            if s.kind == "cylinder"
+            else f'<sphere radius="{fmt(s.dims[0])}"/>'
+        )
+        out += (
+            f'    <collision>\n      <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>\n'
+            f"      <geometry>{geometry}</geometry>\n    </collision>\n"
+        )
+    return out
+
+
 def joint_xml(name, parent, child, xyz, rpy, kind="revolute", act: Actuator | None = None) -> str:
     out = (
         f'  <joint name="{name}" type="{kind}">\n    <parent link="{parent}"/>\n'
@@ -131,6 +197,38 @@ UR5E_CYLINDER = (
     (0.06, 0.12, 1),
     (0.0375, 0.0345, 2),
 )
+# Collision primitives fitted to the UR5e's outline (ur_description's collision meshes and
+# UR's published dimension drawing: base Ø 149 mm, size-3 joints Ø ~128 mm, size-1 wrist
+# joints Ø ~90 mm, tubes Ø ~100 / 76 mm, flange Ø 75 mm), each in DH frame i (index 0: the
+# base frame), enlarged to enclose the housings. z_i is joint i+1's axis; the upper arm lies
+# at z ≈ +0.14 m of the shoulder axis and the forearm at z ≈ +0.02 m (the shoulder and elbow
+# offsets that the DH table folds into d4).
+UR5E_SHAPES: tuple[tuple[Shape, ...], ...] = (
+    (Shape("cylinder", (0.076, 0.09), (0.0, 0.0, 0.045)),),
+    (
+        Shape("cylinder", (0.066, 0.13), (0.0, -0.03, 0.0), "y"),  # joint-1 housing
+        Shape("cylinder", (0.066, 0.15), (0.0, 0.0, 0.03)),  # joint-2 housing
+    ),
+    (
+        Shape("cylinder", (0.063, 0.07), (0.425, 0.0, 0.14)),  # shoulder end
+        Shape("cylinder", (0.051, 0.36), (0.2125, 0.0, 0.14), "x"),  # upper arm tube
+        Shape("cylinder", (0.059, 0.12), (0.0, 0.0, 0.10)),  # elbow housing
+    ),
+    (
+        Shape("cylinder", (0.051, 0.07), (0.3922, 0.0, 0.02)),  # elbow end
+        Shape("cylinder", (0.039, 0.33), (0.196, 0.0, 0.02), "x"),  # forearm tube
+        Shape("cylinder", (0.046, 0.13), (0.0, 0.0, 0.05)),  # wrist-1 housing
+    ),
+    (
+        Shape("cylinder", (0.046, 0.09), (0.0, 0.0, 0.0)),  # wrist-2 housing
+        Shape("cylinder", (0.046, 0.05), (0.0, -0.04, 0.0), "y"),
+    ),
+    (
+        Shape("cylinder", (0.046, 0.06), (0.0, 0.05, 0.0), "y"),
+        Shape("cylinder", (0.046, 0.10), (0.0, 0.0, 0.005)),  # wrist-3 housing
+    ),
+    (Shape("cylinder", (0.038, 0.04), (0.0, 0.0, -0.02)),),  # tool flange
+)
 UR5E_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 # UR5e technical specification: ±360° on every joint, 180°/s; torques from the UR5e user
 # manual's joint sizes (size 3: 150 N·m, size 1: 28 N·m).
@@ -148,7 +246,7 @@ def dh_offset(a: float, d: float, alpha: float) -> np.ndarray:
 
 def ur5e() -> str:
     links = ["base_link"] + [f"{n}_link" for n in UR5E_NAMES] + ["flange"]
-    body = '  <link name="base_link"/>\n'
+    body = f'  <link name="base_link">\n{collision_xml(UR5E_SHAPES[0])}  </link>\n'
     for i in range(6):
         a, d, alpha = (UR5E_DH[k][i] for k in ("a", "d", "alpha"))
         offset = dh_offset(a, d, alpha)
@@ -156,7 +254,8 @@ def ur5e() -> str:
         r, length, axis = UR5E_CYLINDER[i]
         link = Link(UR5E_MASS[i], UR5E_COM[i], cylinder(UR5E_MASS[i], r, length, axis))
         inertial = inertial_xml(link, com[:3], (alpha, 0, 0))
-        body += f'  <link name="{links[i + 1]}">\n{inertial}  </link>\n'
+        collision = collision_xml(UR5E_SHAPES[i + 1], offset)
+        body += f'  <link name="{links[i + 1]}">\n{inertial}{collision}  </link>\n'
     body += '  <link name="flange"/>\n'
     for i in range(6):
         if i == 0:
@@ -227,6 +326,31 @@ PANDA_LINKS = (
 )
 
 
+# franka_description's coarse collision capsules (robots/common/franka_arm.xacro,
+# `self_collision_geometries`, safety_distance 0), in the link frames: radius, length between
+# the sphere centres, centre, axis. Link 7's are given in a frame turned π/4 about its z axis
+# (`rpy="0 0 ${pi/4}"`); their second capsule lies along that frame's x.
+PANDA_CAPSULES: tuple[tuple[tuple[float, float, tuple[float, float, float], str], ...], ...] = (
+    ((0.06, 0.03, (-0.075, 0.0, 0.06), "x"),),
+    ((0.06, 0.283, (0.0, 0.0, -0.1915), "z"),),
+    ((0.06, 0.12, (0.0, 0.0, 0.0), "z"),),
+    ((0.06, 0.15, (0.0, 0.0, -0.145), "z"),),
+    ((0.06, 0.12, (0.0, 0.0, 0.0), "z"),),
+    ((0.06, 0.10, (0.0, 0.0, -0.26), "z"), (0.025, 0.14, (0.0, 0.08, -0.13), "z")),
+    ((0.05, 0.08, (0.0, 0.0, -0.03), "z"),),
+    ((0.04, 0.14, (0.0, 0.0, 0.01), "z"), (0.03, 0.01, (0.06, 0.0, 0.082), "x")),
+)
+PANDA_LINK7_SC_YAW = PI / 4
+
+
+def panda_collision(i: int) -> str:
+    frame = np.eye(4)
+    if i == 7:
+        frame[:3, :3] = rpy_rotation((0.0, 0.0, PANDA_LINK7_SC_YAW))
+    shapes = [s for r, n, xyz, axis in PANDA_CAPSULES[i] for s in capsule(r, n, xyz, axis)]
+    return collision_xml(shapes, frame)
+
+
 def mdh_origin(a: float, d: float, alpha: float) -> tuple[tuple, tuple]:
     """Rx(α)·Tx(a)·Tz(d) as a URDF origin: xyz = (a, −sin α·d, cos α·d), rpy = (α, 0, 0)."""
     return (a, -math.sin(alpha) * d, math.cos(alpha) * d), (alpha, 0.0, 0.0)
@@ -234,9 +358,10 @@ def mdh_origin(a: float, d: float, alpha: float) -> tuple[tuple, tuple]:
 
 def panda() -> str:
     links = [f"panda_link{i}" for i in range(9)]
-    body = '  <link name="panda_link0"/>\n'
+    body = f'  <link name="panda_link0">\n{panda_collision(0)}  </link>\n'
     for i, link in enumerate(PANDA_LINKS, start=1):
-        body += f'  <link name="{links[i]}">\n{inertial_xml(link, link.com, (0, 0, 0))}  </link>\n'
+        inertial = inertial_xml(link, link.com, (0, 0, 0))
+        body += f'  <link name="{links[i]}">\n{inertial}{panda_collision(i)}  </link>\n'
     body += '  <link name="panda_link8"/>\n'
     for i in range(8):
         xyz, rpy = mdh_origin(*(PANDA_MDH[k][i] for k in ("a", "d", "alpha")))

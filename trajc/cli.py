@@ -91,6 +91,14 @@ TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=F
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
+PackagePathOpt = Annotated[
+    list[Path] | None,
+    typer.Option(
+        "--package-path",
+        help="folder holding ROS packages, for package:// meshes (repeatable; then "
+        "ROS_PACKAGE_PATH)",
+    ),
+]
 RetimeOpt = Annotated[
     bool, typer.Option("--retime", help="stretch time wherever limits are exceeded (all runs)")
 ]
@@ -145,6 +153,11 @@ def _report(compiled, allow: bool) -> bool:
     for v in compiled.report.violations:
         angular = compiled.robot.joint(v.joint).is_angular
         _error(f"{v.span or compiled.task.path}: {level}: {v.message(angular)}")
+    collision = compiled.report.collision
+    for c in collision.contacts if collision is not None else ():
+        _error(f"{c.span or compiled.task.path}: {level}: {c.message()}")
+    for note in collision.notes if collision is not None else ():
+        _error(f"{compiled.task.path}: note: {note}")
     for r in compiled.report.retimed:
         first, last = r.segments[0] + 1, r.segments[-1] + 1
         _error(
@@ -178,6 +191,7 @@ def compile_(
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
     ] = False,
     retime: RetimeOpt = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Compile TASK to set-points (CSV) or curves (JSON).
@@ -191,7 +205,7 @@ def compile_(
         from trajc.errors import TrajcError
 
         chosen = _fields(fields)
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
         ok = _report(compiled, allow_violations)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)  # no motion to write, whatever is allowed
@@ -230,6 +244,7 @@ def check(
     robot: RobotOpt = None,
     rate: RateOpt = None,
     retime: RetimeOpt = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Validate TASK and print the limit report; writes nothing.
@@ -240,7 +255,7 @@ def check(
         from trajc.compiler import compile_task
         from trajc.report import table
 
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
         if compiled.feasible:
             print(table(compiled))
         if not _report(compiled, allow=False):
@@ -258,6 +273,13 @@ def info(
     fmt: Annotated[
         InfoFormat, typer.Option("--format", help="text tables or json (for scripts)")
     ] = InfoFormat.text,
+    collision: Annotated[
+        bool,
+        typer.Option(
+            "--collision", help="print the collision model: spheres per link, covering error"
+        ),
+    ] = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Print the kinematic tree of a URDF (every leaf, its chain, the candidate tool links)
@@ -281,6 +303,12 @@ def info(
         parts = [] if found is None else [tree_table(model, found)]
         if robot is not None:
             parts.append(robot_table(robot))
+        if collision and robot is not None:
+            from trajc.collision import Settings, load_body, self_pairs
+            from trajc.report import collision_table
+
+            body = load_body(robot, tuple(package_path or ()))
+            parts.append(collision_table(body, self_pairs(robot, body, Settings())))
         print("\n\n".join(parts))
 
 

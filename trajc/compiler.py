@@ -93,7 +93,11 @@ def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
 
 
 def compile_task(
-    path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
+    path: Path,
+    robot_path: Path | None = None,
+    rate: float | None = None,
+    retime: bool = False,
+    package_paths: tuple[Path, ...] = (),
 ) -> Compiled:
     """Run every stage; raises TrajcError for bad input, returns a Report for what cannot be
     carried out (infeasibilities) and for limit checks."""
@@ -115,6 +119,10 @@ def compile_task(
     report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
     report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
     report = replace(report, notes=(*limits.unknown_notes(p.limits, r.actuated), *report.notes))
+    if t.collision is not None:  # obstacles or `collision:`: check the geometry too
+        from trajc.collision import check_task
+
+        report = replace(report, collision=check_task(t, r, traj, p.station, package_paths))
     held = hold_time(traj.duration, p.rate)
     if held > TIME_TOLERANCE_S:
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"

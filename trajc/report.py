@@ -46,9 +46,65 @@ def table(compiled) -> str:
         f"{compiled.task.path}: {len(traj.segments)} segments, {traj.duration:.6g} s, "
         f"{compiled.plan.rate:g} Hz, robot {traj.robot}"
     )
-    status = "ok" if compiled.report.ok else f"{len(compiled.report.violations)} violation(s)"
-    extra = "".join(line + "\n" for line in ik_lines(compiled))
+    found = compiled.report.violations
+    collided = compiled.report.collision.contacts if compiled.report.collision else ()
+    status = "ok" if compiled.report.ok else f"{len(found) + len(collided)} violation(s)"
+    extra = "".join(line + "\n" for line in [*ik_lines(compiled), *collision_lines(compiled)])
     return f"{head}\n{_grid(rows)}\n{extra}result: {status}"
+
+
+def collision_lines(compiled) -> list[str]:
+    """The least clearance per segment and obstacle (and between links) by the sphere model
+    (a lower bound: swept motion included), when collisions were checked."""
+    c = compiled.report.collision
+    if c is None:
+        return []
+    traj = compiled.trajectory
+    out = [
+        f"collision: {c.spheres} spheres, margin {c.margin * 1e3:.4g} mm, "
+        f"{len(c.pairs)} self-collision link pairs checked; {c.dismissed} set-point(s) the "
+        "spheres flagged were cleared on the exact geometry"
+    ]
+    for k in c.clearances:
+        seg = traj.segments[k.segment]
+        where = f"{k.link}–{k.link_b}" if k.other == "self" else k.link
+        against = "itself" if k.other == "self" else f"'{k.other}'"
+        out.append(
+            f"clearance: {seg.label} from {against}: ≥ {k.value * 1e3:.4g} mm at "
+            f"t={k.time:.6g} s ({where})"
+        )
+    return out
+
+
+def collision_table(body, pairs) -> str:
+    """`trajc info --collision`: every link's collision shapes, its sphere model (count,
+    covering error: how far outside the geometry the spheres reach) and the self-collision
+    pairs the sampling rule keeps."""
+    from trajc.geometry import describe
+
+    s = body.spheres
+    rows = [["link", "shapes", "spheres", "covering error [mm]"]]
+    for k, link in enumerate(body.links):
+        kinds: dict[str, int] = {}
+        for placed in body.geometry[link]:
+            kind = describe(placed.shape).split(" ")[0]
+            kinds[kind] = kinds.get(kind, 0) + 1
+        shapes = ", ".join(f"{n} {k}{'s' if n > 1 else ''}" for k, n in kinds.items())
+        rows.append([link, shapes, str(s.counts[k]), f"{s.error[k] * 1e3:.3g}"])
+    checked = ", ".join(f"{body.links[a]}–{body.links[c]}" for a, c in pairs.checked)
+    reasons: dict[str, int] = {}
+    for why in pairs.excluded.values():
+        reasons[why] = reasons.get(why, 0) + 1
+    left = ", ".join(f"{n} {why}" for why, n in sorted(reasons.items()))
+    lines = [
+        f"collision model: {len(s.radii)} spheres containing the <collision> geometry",
+        _grid(rows),
+        f"self-collision pairs checked ({len(pairs.checked)}): {checked or 'none'}",
+        f"pairs left out: {left or 'none'} (sampling rule: random configurations, seed 0)",
+    ]
+    if body.left_out:
+        lines.append("not on the chain (not checked): " + ", ".join(body.left_out))
+    return "\n".join(lines)
 
 
 def _orientation(constraint: Constraint, error: float) -> str:

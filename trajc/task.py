@@ -13,7 +13,10 @@ from typing import Any
 import numpy as np
 
 from trajc import rotations
+from trajc.collision import Obstacle
+from trajc.collision import Settings as CollisionSettings
 from trajc.errors import Span, TaskError
+from trajc.geometry import Box, Cylinder, MeshFile, Placed, Sphere
 from trajc.grammar import Node, compose
 from trajc.modes import Constraint, Orientation, Space
 from trajc.sampling import MAX_SETPOINTS
@@ -83,6 +86,7 @@ class Payload:
     mass: float
     com: tuple[float, ...]  # (3,)
     inertia: tuple[float, ...]  # (6,)
+    shape: Placed | None = None  # its solid, in the tool link frame (collision checking)
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,6 +118,8 @@ class Task:
     start_seed: Node | None
     start_branch: Node | None
     waypoints: tuple[Waypoint, ...]
+    obstacles: tuple[Obstacle, ...] = ()
+    collision: CollisionSettings | None = None  # None: no collision check (no obstacles either)
 
 
 def schema() -> dict[str, Any]:
@@ -172,9 +178,66 @@ def parse(text: str, path: Path) -> Task:
         start_seed=doc["start"].value.get("seed"),
         start_branch=doc["start"].value.get("branch"),
         waypoints=waypoints,
+        obstacles=_obstacles(doc["obstacles"].value, path) if "obstacles" in doc else (),
+        collision=_collision(doc),
     )
     check_setpoints(task)
     return task
+
+
+def _obstacles(nodes: list[Node], path: Path) -> tuple[Obstacle, ...]:
+    out: list[Obstacle] = []
+    for node in nodes:
+        f = node.value
+        name = f["name"].value
+        if any(o.name == name for o in out):
+            raise TaskError(f["name"].span, f"obstacle name {name!r} is used twice")
+        pose = _pose(f["pose"])
+        if pose.constraint is not Constraint.FULL:
+            raise TaskError(
+                pose.span, "an obstacle pose needs an orientation", "give 'rpy: [0, 0, 0]'"
+            )
+        frame = f["frame"].value if "frame" in f else "station"
+        attached = "attached" in f and f["attached"].value == "station"
+        if attached and frame == "base":
+            raise TaskError(
+                f["attached"].span, "an obstacle attached to the station is placed in its frame"
+            )
+        out.append(Obstacle(name, _shape(f, path), pose.matrix, frame, attached, node.span))
+    return tuple(out)
+
+
+def _shape(f: dict[str, Node], path: Path):
+    if "box" in f:
+        x, y, z = (n.value.value for n in f["box"].value["size"].value)
+        return Box((x, y, z))
+    if "cylinder" in f:
+        c = f["cylinder"].value
+        return Cylinder(c["radius"].value.value, c["length"].value.value)
+    if "sphere" in f:
+        return Sphere(f["sphere"].value["radius"].value.value)
+    return MeshFile(path.parent / f["mesh"].value)
+
+
+def _collision(doc: dict[str, Node]) -> CollisionSettings | None:
+    if "collision" not in doc and "obstacles" not in doc:
+        return None
+    f = doc["collision"].value if "collision" in doc else {}
+    seed = f["seed"].value.value if "seed" in f else 0
+    if seed != int(seed):
+        raise TaskError(f["seed"].span, "'seed' must be a whole number")
+
+    def pairs(key: str) -> tuple[tuple[str, str], ...]:
+        return tuple((p.value[0].value, p.value[1].value) for p in f[key].value) if key in f else ()
+
+    return CollisionSettings(
+        margin=f["margin"].value.value if "margin" in f else 0.0,
+        self_check=f["self"].value if "self" in f else True,
+        ignore=pairs("ignore"),
+        check=pairs("check"),
+        seed=int(seed),
+        span=doc["collision"].span if "collision" in doc else doc["obstacles"].span,
+    )
 
 
 def check_setpoints(task: Task) -> None:
@@ -319,7 +382,16 @@ def _payload(fields: dict[str, Node]) -> Payload:
     written = fields["inertia"].value if "inertia" in fields else {}
     keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
     inertia = tuple(written[k].value.value if k in written else 0.0 for k in keys)
-    return Payload(fields["mass"].value.value, com, inertia)
+    shape = None
+    if "shape" in fields:
+        f = fields["shape"].value
+        pose = np.eye(4)
+        pose[:3, 3] = [n.value.value for n in f["pose"].value["xyz"].value]
+        if "rpy" in f["pose"].value:
+            rpy = np.array([n.value.value for n in f["pose"].value["rpy"].value])
+            pose[:3, :3] = rotations.rpy_matrix(rpy)
+        shape = Placed(_shape(f, Path(".")), pose)
+    return Payload(fields["mass"].value.value, com, inertia, shape)
 
 
 def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bool) -> Waypoint:

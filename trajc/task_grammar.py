@@ -61,6 +61,7 @@ PAYLOAD = Record(
     required=("mass",),
     doc="payload rigidly attached to the tool link",
 )
+PAYLOAD_SHAPE_KEYS = ("box", "cylinder", "sphere")
 JOINTS = PerJoint(JOINT_POSITION, allow_scalar=False, doc="list in chain order or map by name")
 ANGLE = Number(("angle",), doc="rad or e.g. '90deg'")
 POSE = Record(
@@ -85,6 +86,73 @@ POSE = Record(
 )
 
 DIRECTION = ListOf(Number(), 3, 3, doc="a direction in the base frame (need not be unit)")
+
+POSITIVE_LENGTH = Number(("length",), exclusive_minimum=0, doc="m or e.g. '40mm'")
+SHAPES = ("box", "cylinder", "sphere", "mesh")
+SHAPE_FIELDS: dict[str, Any] = {
+    "box": Record(
+        {"size": ListOf(POSITIVE_LENGTH, 3, 3, doc="edge lengths along x, y, z, m")},
+        required=("size",),
+        doc="a box centred at its pose",
+    ),
+    "cylinder": Record(
+        {"radius": POSITIVE_LENGTH, "length": POSITIVE_LENGTH},
+        required=("radius", "length"),
+        doc="a cylinder along its pose's z axis, centred at its pose",
+    ),
+    "sphere": Record({"radius": POSITIVE_LENGTH}, required=("radius",), doc="a ball"),
+    "mesh": Text(
+        path=True, doc="a mesh file (STL, OBJ, DAE, ...; metres), relative to the task file"
+    ),
+}
+OBSTACLE = Record(
+    {
+        "name": Text(doc="obstacle name used in reports"),
+        **SHAPE_FIELDS,
+        "pose": POSE,
+        "frame": Text(
+            ("station", "base"),
+            doc="the pose is in the station frame (default; a moving station's at its "
+            "'time') or the base frame",
+        ),
+        "attached": Text(
+            ("station", "base"),
+            doc="what the obstacle is fixed to: the cell (base, default) or the moving station",
+        ),
+    },
+    required=("name", "pose"),
+    exclusive=tuple(combinations(SHAPES, 2)),
+    one_of=(SHAPES,),
+    doc="a solid obstacle the robot must clear",
+)
+PAYLOAD_SHAPE = Record(
+    {
+        **{k: SHAPE_FIELDS[k] for k in PAYLOAD_SHAPE_KEYS},
+        "pose": Record(
+            {"xyz": POSE.fields["xyz"], "rpy": POSE.fields["rpy"]},
+            required=("xyz",),
+            doc="the shape's frame in the tool link frame",
+        ),
+    },
+    required=("pose",),
+    exclusive=tuple(combinations(PAYLOAD_SHAPE_KEYS, 2)),
+    one_of=(PAYLOAD_SHAPE_KEYS,),
+    doc="the solid the tool carries (gripper and part), checked for collisions as a link "
+    "named 'payload' on the tool link",
+)
+LINK_PAIR = ListOf(Text(doc="link name"), 2, 2, doc="two links")
+COLLISION = Record(
+    {
+        "margin": Number(
+            ("length",), minimum=0, doc="least clearance from obstacles, m; default 0"
+        ),
+        "self": Switch(doc="check self-collision between the robot's links (default on)"),
+        "ignore": ListOf(LINK_PAIR, doc="link pairs not checked against each other"),
+        "check": ListOf(LINK_PAIR, doc="link pairs checked whatever the sampling rule says"),
+        "seed": Number(minimum=0, doc="seed of the random configurations of the sampling rule"),
+    },
+    doc="collision checking (on when the task has obstacles or this record)",
+)
 STATION = Record(
     {
         "pose": POSE,
@@ -216,7 +284,11 @@ TASK = Record(
         "gravity": ListOf(
             Number(("linear_acceleration",)), 3, 3, doc="gravity in the base frame, m/s²"
         ),
-        "payload": PAYLOAD,
+        "payload": Record(
+            {**PAYLOAD.fields, "shape": PAYLOAD_SHAPE}, required=PAYLOAD.required, doc=PAYLOAD.doc
+        ),
+        "obstacles": ListOf(OBSTACLE, doc="solids in the cell, checked against the robot"),
+        "collision": COLLISION,
         "retime": Switch(doc="default for every segment: stretch time until limits hold"),
         "limits": Record(
             {

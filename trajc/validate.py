@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 import numpy as np
 
@@ -116,10 +117,12 @@ class Report:
     segment_effort: tuple[tuple[float, ...], ...] = ()
     retimed: tuple[Retiming, ...] = field(default=())
     infeasible: tuple[Infeasibility, ...] = ()
+    collision: Any = None  # trajc.collision.Report where the task checks collisions
 
     @property
     def ok(self) -> bool:
-        return not self.violations and not self.infeasible
+        clear = self.collision is None or self.collision.ok
+        return not self.violations and not self.infeasible and clear
 
 
 @dataclass(frozen=True, slots=True)

@@ -255,6 +255,8 @@ def curves_json(compiled: Compiled, fields: Sequence[str]) -> Iterator[bytes]:
         compiled.report.segment_effort,
         compiled.plan.station.describe(),
     )
+    if compiled.report.collision is not None:  # only where the task checks collisions
+        document["collision"] = compiled.report.collision.document()
     yield json_bytes(document)
 
 

@@ -1,0 +1,322 @@
+"""Collision checking: sphere covers contain the geometry, signed distances match closed forms
+and coal, the examples clear (coal at every set-point) or collide where trajc says, the swept
+check sees what lies between set-points, and the self-collision pairs are deterministic."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import coal
+import numpy as np
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+from trajc import collision, compiler, geometry, spheres
+from trajc.cli import app
+from trajc.errors import RobotError, Span, TrajcError
+from trajc.geometry import Box, Cylinder, Mesh, Sphere, signed_distance
+from trajc.robot import load_robot
+from trajc.rotations import rpy_matrix
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+ROBOTS = ROOT / "robots"
+
+
+def _inside(points: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """How far each point lies outside the union of spheres (≤ 0: inside)."""
+    d = np.linalg.norm(points[:, None] - centres[None], axis=-1) - radii[None]
+    return d.min(axis=1)
+
+
+SHAPES = [
+    Sphere(0.05),
+    Box((0.3, 0.1, 0.02)),
+    Box((0.05, 0.05, 0.05)),
+    Cylinder(0.06, 0.283),
+    Cylinder(0.076, 0.09),
+    Cylinder(0.01, 0.5),
+]
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: geometry.describe(s))
+def test_every_cover_contains_its_primitive(shape):
+    samples = geometry.surface_samples(shape, 4000, seed=1)
+    for centres, radii in spheres.covers(shape):
+        assert _inside(samples, centres, radii).max() <= 1e-12
+
+
+def test_mesh_cover_contains_every_vertex_and_surface_sample():
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.07)
+    mesh.apply_scale((1.0, 0.6, 1.8))  # an ellipsoid: no primitive fits it
+    shape = Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), "ellipsoid")
+    centres, radii = spheres.cover(shape)
+    samples = geometry.surface_samples(shape, 3000, seed=2)
+    assert _inside(shape.vertices, centres, radii).max() <= 1e-12
+    assert _inside(samples, centres, radii).max() <= 1e-12
+    # and the solid inside, not only the surface
+    inner = samples * np.random.default_rng(3).uniform(0, 1, (len(samples), 1))
+    assert _inside(inner, centres, radii).max() <= 1e-12
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5e"])
+def test_bundled_link_models_contain_their_geometry(name):
+    robot = load_robot(ROBOTS / f"{name}.urdf")
+    body = collision.load_body(robot)
+    assert set(body.links) == set(geometry.link_geometry(ROBOTS / f"{name}.urdf"))
+    s = body.spheres
+    for k, link in enumerate(body.links):
+        mine = s.link == k
+        for placed in body.geometry[link]:
+            local = geometry.surface_samples(placed.shape, 1500, seed=k)
+            points = local @ placed.pose[:3, :3].T + placed.pose[:3, 3]
+            assert _inside(points, s.centres[mine], s.radii[mine]).max() <= 1e-12, link
+        assert 0 <= s.error[k] < 0.06, link
+
+
+def test_signed_distance_closed_forms():
+    box = Box((2.0, 4.0, 6.0))
+    p = np.array([[3.0, 0, 0], [0, 0, 0], [0.5, 1.5, 2.0], [2.0, 3.0, 3.0]])
+    assert signed_distance(box, p) == pytest.approx([2.0, -1.0, -0.5, math.sqrt(1 + 1)])
+    cyl = Cylinder(1.0, 2.0)
+    p = np.array([[2.0, 0, 0], [0, 0, 3.0], [0, 0, 0], [0.0, 0.9, 0.0], [2.0, 0, 2.0]])
+    assert signed_distance(cyl, p) == pytest.approx([1.0, 2.0, -1.0, -0.1, math.sqrt(2)])
+    assert signed_distance(Sphere(0.5), np.array([[0, 3.0, 4.0]])) == pytest.approx([4.5])
+
+
+def _coal(shape):
+    return collision._coal_shape(shape)
+
+
+def _tf(t: np.ndarray):
+    return coal.Transform3s(t[:3, :3].copy(), t[:3, 3].copy())
+
+
+@pytest.mark.parametrize("shape", SHAPES[:5], ids=lambda s: geometry.describe(s))
+def test_sphere_gaps_match_coal_on_random_poses(shape):
+    rng = np.random.default_rng(7)
+    n = 200
+    frames = np.tile(np.eye(4), (n, 1, 1))
+    frames[:, :3, :3] = [rpy_matrix(a) for a in rng.uniform(-math.pi, math.pi, (n, 3))]
+    frames[:, :3, 3] = rng.uniform(-0.1, 0.1, (n, 3))
+    centres = rng.uniform(-0.25, 0.25, (n, 1, 3))
+    radii = np.array([0.03])
+    gaps = collision.sphere_obstacle_gaps(shape, frames, centres, radii)[:, 0]
+    request, ball, geom = coal.DistanceRequest(), coal.Sphere(0.03), _coal(shape)
+    exact = []
+    for k in range(n):
+        at = np.eye(4)
+        at[:3, 3] = centres[k, 0]
+        exact.append(
+            coal.distance(ball, _tf(at), geom, _tf(frames[k]), request, coal.DistanceResult())
+        )
+    exact = np.array(exact)
+    assert np.any(exact < 0) and np.any(exact > 0)  # both sides tried
+    assert np.abs(gaps - exact).max() < 1e-6
+
+
+@pytest.fixture(scope="module")
+def panda_pick():
+    return compiler.compile_task(EXAMPLES / "table_pick_panda.yaml")
+
+
+@pytest.fixture(scope="module")
+def ur5e_pick():
+    return compiler.compile_task(EXAMPLES / "table_pick_ur5e.yaml")
+
+
+def _exact_clearance(compiled, times: np.ndarray, only: str = "") -> np.ndarray:
+    """coal's least distance (m) from every collision link and the payload to every
+    obstacle at each time: the independent oracle (URDF geometry, yourdfpy-free FK of
+    trajc.robot composed per link)."""
+    robot, task = compiled.robot, compiled.task
+    body = collision.load_body(robot, payload=task.payload.shape if task.payload else None)
+    poses = collision.link_poses(robot, body, compiled.trajectory.sample(times))
+    request = coal.DistanceRequest()
+    out = np.full(len(times), np.inf)
+    for o in task.obstacles:
+        if only and o.name != only:
+            continue
+        frame = collision.obstacle_poses(o, compiled.plan.station, times[:1])[0]
+        geom = _coal(o.shape)
+        for link_index, link in enumerate(body.links):
+            for placed in body.geometry[link]:
+                shape = _coal(placed.shape)
+                for k in range(len(times)):
+                    t = poses[k, link_index] @ placed.pose
+                    d = coal.distance(
+                        shape, _tf(t), geom, _tf(frame), request, coal.DistanceResult()
+                    )
+                    out[k] = min(out[k], d)
+    return out
+
+
+@pytest.mark.parametrize("example", ["panda_pick", "ur5e_pick"])
+def test_passing_examples_clear_by_coal_at_every_set_point(example, request):
+    compiled = request.getfixturevalue(example)
+    assert compiled.report.ok and compiled.report.collision.ok
+    traj = compiled.trajectory
+    times = np.arange(round(traj.duration * traj.rate) + 1) / traj.rate
+    exact = _exact_clearance(compiled, times[::8])  # every 8th set-point: 8 ms apart
+    margin = compiled.task.collision.margin
+    assert exact.min() >= margin
+    # the reported clearances are lower bounds of the exact ones
+    for c in compiled.report.collision.clearances:
+        if c.other != "self":
+            assert c.value <= _exact_clearance(compiled, np.array([c.time]), c.other)[0] + 1e-9
+
+
+def test_failing_example_collides_where_trajc_says(tmp_path):
+    task = EXAMPLES / "failing" / "table_pick_panda_fixture.yaml"
+    compiled = compiler.compile_task(task)
+    contacts = compiled.report.collision.contacts
+    assert not compiled.report.ok and contacts
+    worst = min(contacts, key=lambda c: c.clearance)
+    assert (worst.link, worst.other, worst.start, worst.end) == (
+        "payload",
+        "fixture",
+        "pick",
+        "lift",
+    )
+    exact = _exact_clearance(compiled, np.array([worst.time]))[0]
+    assert exact < 0  # coal sees the penetration too
+    assert worst.clearance <= exact  # the reported depth includes the swept motion
+    result = CliRunner().invoke(app, ["check", str(task)])
+    assert result.exit_code == 1
+    assert "payload penetrates obstacle 'fixture' by" in result.output
+    assert "segment 3 'pick'→'lift'" in result.output
+
+
+THIN_TASK = """
+robot: {robot}
+controller: {{rate: 1}}
+start: {{joints: [0, 0, 0, -90deg, 0, 90deg, 0]}}
+obstacles:
+  - name: sheet
+    box: {{size: [0.3, 0.002, 0.5]}}
+    pose: {{xyz: [0.51665, -0.18859, 0.7], rpy: [0, 0, -0.35]}}
+    frame: base
+collision: {{margin: 0, self: off}}
+waypoints:
+  - {{name: swing, joints: [{swing}, 0, 0, -90deg, 0, 90deg, 0], duration: 2.0, scheme: cubic}}
+"""
+
+
+def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
+    """At 1 Hz joint 1 swings the arm from 0 to −1.6 rad (set-points at 0, −0.8, −1.6) through
+    a 2 mm vertical sheet at −0.35 rad, 0.4–0.7 m from the axis: no set-point's spheres touch
+    it, the motion between them goes through it."""
+    path = tmp_path / "thin.yaml"
+    path.write_text(THIN_TASK.format(robot=ROBOTS / "panda.urdf", swing="-1.6"))
+    compiled = compiler.compile_task(path)
+    traj = compiled.trajectory
+    times = np.arange(3.0)
+    body = collision.load_body(compiled.robot)
+    poses = collision.link_poses(compiled.robot, body, traj.sample(times))
+    centres = collision.sphere_centres(body, poses)
+    sheet = compiled.task.obstacles[0]
+    frames = collision.obstacle_poses(sheet, compiled.plan.station, times)
+    static = collision.sphere_obstacle_gaps(sheet.shape, frames, centres, body.spheres.radii)
+    assert static.min() > 0  # at the set-points alone: clear
+    contacts = compiled.report.collision.contacts
+    assert contacts and contacts[0].other == "sheet"
+    # the arm does cross it: densely sampled, the exact geometry meets the sheet
+    dense = np.linspace(0.0, 2.0, 201)
+    moved = collision.link_poses(compiled.robot, body, traj.sample(dense))
+    exact = collision.ExactDistance(body)
+    wrist = body.links.index("panda_link6")
+    d = [exact.to_obstacle(wrist, moved[k, wrist], sheet, frames[0]) for k in range(len(dense))]
+    assert min(d) < 0
+
+
+def test_self_collision_pairs_are_deterministic_and_skip_adjacent_links():
+    robot = load_robot(ROBOTS / "panda.urdf")
+    body = collision.load_body(robot)
+    first = collision.self_pairs(robot, body, collision.Settings(seed=3))
+    again = collision.self_pairs(robot, body, collision.Settings(seed=3))
+    assert first == again and first.checked
+    index = {link: k for k, link in enumerate(body.links)}
+    for k in range(1, 8):
+        pair = (index[f"panda_link{k - 1}"], index[f"panda_link{k}"])
+        assert pair not in first.checked and first.excluded[pair] == "adjacent"
+    forced = collision.self_pairs(
+        robot,
+        body,
+        collision.Settings(
+            ignore=(("panda_link1", "panda_link3"),), check=(("panda_link2", "panda_link4"),)
+        ),
+    )
+    assert (index["panda_link1"], index["panda_link3"]) not in forced.checked
+    assert (index["panda_link2"], index["panda_link4"]) in forced.checked
+
+
+def test_missing_mesh_names_the_link_and_file(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="arm"><link name="base"/><link name="forearm"><collision><geometry>'
+        '<mesh filename="package://arm_description/meshes/forearm.stl"/></geometry>'
+        '</collision></link><joint name="j" type="revolute"><parent link="base"/>'
+        '<child link="forearm"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    with pytest.raises(RobotError, match=r"link 'forearm'.*forearm\.stl"):
+        geometry.link_geometry(urdf)
+    # found through --package-path
+    meshes = tmp_path / "ws" / "arm_description" / "meshes"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box((0.1, 0.1, 0.3)).export(meshes / "forearm.stl")
+    shapes = geometry.link_geometry(urdf, (tmp_path / "ws",))
+    assert isinstance(shapes["forearm"][0].shape, Mesh)
+    assert len(shapes["forearm"][0].shape.faces) == 12
+
+
+def test_obstacle_grammar_errors_point_at_the_task(tmp_path):
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        f"robot: {ROBOTS / 'panda.urdf'}\nstart: {{joints: [0, 0, 0, -1, 0, 1, 0]}}\n"
+        "obstacles:\n  - {name: a, box: {size: [1, 1, 1]}, sphere: {radius: 1},\n"
+        "     pose: {xyz: [0, 0, 0], rpy: [0, 0, 0]}}\n"
+        "waypoints:\n  - {joints: [0, 0, 0, -1, 0, 1, 0], duration: 1}\n"
+    )
+    with pytest.raises(TrajcError, match="give either"):
+        compiler.read_task(path)
+
+
+def test_info_collision_prints_the_model():
+    result = subprocess.run(
+        [sys.executable, "-m", "trajc", "info", str(ROBOTS / "panda.urdf"), "--collision"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "60 spheres" in result.stdout and "covering error [mm]" in result.stdout
+    assert "self-collision pairs checked (10)" in result.stdout
+
+
+def test_no_collision_check_without_obstacles():
+    t = compiler.read_task(EXAMPLES / "pick_place_panda.yaml")
+    assert t.collision is None and t.obstacles == ()
+
+
+def test_exact_confirmation_dismisses_what_only_spheres_see():
+    """A sphere cover bulges past a cylinder's flat end: an obstacle in that bulge is a
+    sphere-model candidate that coal clears."""
+    robot = load_robot(ROBOTS / "ur5e.urdf")
+    body = collision.load_body(robot)
+    q = np.zeros((1, robot.n_joints))
+    poses = collision.link_poses(robot, body, q)
+    base = body.links.index("base_link")
+    centres = collision.sphere_centres(body, poses)[0][body.spheres.link == base]
+    top = float((centres[:, 2] + body.spheres.radii[body.spheres.link == base]).max())
+    # a thin plate just above the base's cylinder top (z 0.09), below its cover's top
+    pose = np.eye(4)
+    pose[:3, 3] = [0.0, 0.0, (0.09 + top) / 2]
+    plate = collision.Obstacle("plate", Box((0.05, 0.05, 0.002)), pose, "base", False, Span("t"))
+    exact = collision.ExactDistance(body).to_obstacle(base, poses[0, base], plate, pose)
+    assert exact > 0.01
+    radii = body.spheres.radii[body.spheres.link == base]
+    gaps = collision.sphere_obstacle_gaps(plate.shape, pose[None], centres[None], radii)
+    assert gaps.min() < 0  # the spheres alone would call it a contact

@@ -1,0 +1,785 @@
+"""Collision checking of a compiled trajectory: the robot's sphere model (trajc.spheres)
+against the task's obstacles and against itself, at every set-point and between them, with
+each contact the spheres find confirmed or dismissed on the exact geometry.
+
+Frames: link poses come from the numpy FK of trajc.robot (base frame); an obstacle is
+placed in the base frame from its pose in the station frame (at the station's reference
+time), or moves with the station (`attached`): W(t) = S(t)·P.
+
+Between set-points (conservatively): within half a period τ ≤ dt/2 of set-point k, joint j
+moves at most δ_jk = |q̇_j(t_k)|·dt/2 + A_j·dt²/8 (A_j: its largest |q̈| over the whole
+trajectory), and a point of a sphere at most Σ_j δ_jk·ρ_j (ρ_j: a bound on the point's
+distance from joint j's axis, from the chain's link offsets; 1 for a prismatic joint). Each
+sphere is inflated by that, so the set-points' inflated spheres contain every sphere's path
+over the whole trajectory. A station-attached obstacle is inflated by (|v| + |ω|·ρ)·dt/2
+from the station twist (first order: a conveyor or turntable moves at constant twist; a
+sampled profile's acceleration over half a period is neglected).
+
+Self-collision checks the link pairs that MoveIt's Setup Assistant would: adjacent links
+(sharing a joint) and links of one rigid body are never checked, and of the others, those in
+contact in none of `samples` random configurations (uniform within the joint limits, a fixed
+seed) or in at least 95 % of them (by the sphere model, contact meaning spheres overlap) are
+left out; `ignore` and `check` override. Self-collision uses no margin (the links' geometry is
+their own safety volume); obstacles use `margin`.
+
+Exact confirmation uses coal (hpp-fcl's successor, with pinocchio the reference of the
+robotics stack; GJK/EPA on the primitives give signed distances, penetration depth
+included; a mesh is a BVH of its triangles) at every set-point where the sphere clearance is
+below the margin: the exact distance minus the same swept inflation decides. coal is imported
+only on that path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from trajc._frozen import readonly
+from trajc.errors import Span
+from trajc.geometry import Mesh, Placed, Shape, bounding_radius, signed_distance
+from trajc.robot import Robot, joint_motion
+from trajc.spheres import SphereModel, cover, model
+from trajc.station import Station
+from trajc.trajectory import Trajectory
+
+ALWAYS = 0.95  # fraction of random configurations in contact: "always in contact"
+SELF_SAMPLES = 2000
+CHUNK = 20_000  # set-points per batch
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    """A solid in the cell: `shape` at `pose` (4, 4) in the station frame (frame "station",
+    at the station's reference time) or the base frame ("base"); `attached`: it moves with
+    the station."""
+
+    name: str
+    shape: Shape
+    pose: np.ndarray
+    frame: str
+    attached: bool
+    span: Span
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "pose", readonly(self.pose))
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    """`collision:` — margin m (obstacles); self: check self-collision; ignore / check: link
+    pairs to leave out / to check whatever the sampling says; seed and samples of the
+    sampling rule."""
+
+    margin: float = 0.0
+    self_check: bool = True
+    ignore: tuple[tuple[str, str], ...] = ()
+    check: tuple[tuple[str, str], ...] = ()
+    seed: int = 0
+    samples: int = SELF_SAMPLES
+    span: Span | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Body:
+    """The links that carry geometry, how to place them: `frame` index into the chain's
+    frames (0: the base link, i + 1: the child of chain joint i) and `offset` (L, 4, 4), the
+    link in that frame; `geometry` per link; `spheres` their sphere model (same link order);
+    `reach` (n_chain, n_spheres): ρ, m (0 where the joint does not move the sphere)."""
+
+    links: tuple[str, ...]
+    frame: np.ndarray
+    offset: np.ndarray
+    geometry: dict[str, tuple[Placed, ...]]
+    spheres: SphereModel
+    reach: np.ndarray
+    left_out: tuple[str, ...]  # links with geometry that the chain does not place
+    bound_centres: np.ndarray  # (L, 3) per link, a ball containing its spheres: centre, link frame
+    bound_radii: np.ndarray  # (L,) its radius, m
+
+
+PAYLOAD = "payload"  # the name of the tool's carried solid in reports
+
+
+def body(
+    robot: Robot, geometry: dict[str, tuple[Placed, ...]], payload: Placed | None = None
+) -> Body:
+    """Place every link rigidly attached to the base or to a chain link (through fixed
+    joints); links on other moving branches (a gripper's fingers) are left out. `payload`:
+    a solid in the tool link's frame, checked as one more link named 'payload'."""
+    urdf = robot.urdf
+    owner: dict[str, tuple[int, np.ndarray]] = {robot.base: (0, np.eye(4))}
+    for i, name in enumerate(robot.chain):
+        owner[robot.joint(name).child] = (i + 1, np.eye(4))
+    children: dict[str, list] = {}
+    for joint in urdf.joints.values():
+        children.setdefault(joint.parent, []).append(joint)
+    stack = list(owner)
+    while stack:
+        link = stack.pop()
+        for joint in children.get(link, []):
+            if joint.kind == "fixed" and joint.child not in owner:
+                index, fixed = owner[link]
+                owner[joint.child] = (index, fixed @ joint.origin)
+                stack.append(joint.child)
+    links = tuple(link for link in urdf.inertials if link in geometry and link in owner)
+    if payload is not None:
+        geometry = {**geometry, PAYLOAD: (payload,)}
+        owner[PAYLOAD] = owner[robot.tool]
+        links = (*links, PAYLOAD)
+    spheres = model(geometry, links)
+    frames = np.array([owner[link][0] for link in spheres.links], dtype=np.int64)
+    offset = np.array([owner[link][1] for link in spheres.links]).reshape(-1, 4, 4)
+    reach = _reach(robot, frames, offset, spheres)
+    left_out = tuple(link for link in geometry if link not in owner)
+    centres = np.zeros((len(spheres.links), 3))
+    radii = np.zeros(len(spheres.links))
+    for k in range(len(spheres.links)):
+        c, r = spheres.centres[spheres.link == k], spheres.radii[spheres.link == k]
+        centres[k] = (c.min(axis=0) + c.max(axis=0)) / 2
+        radii[k] = (np.linalg.norm(c - centres[k], axis=1) + r).max()
+    return Body(spheres.links, frames, offset, geometry, spheres, reach, left_out, centres, radii)
+
+
+def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) -> np.ndarray:
+    """ρ (n_chain, n_spheres): for a revolute chain joint j before a sphere's frame f, the
+    sum of the joint offsets from j + 1 to f − 1 (plus prismatic travel) and the sphere's
+    distance from its frame's origin plus its radius; 1 for a prismatic joint."""
+    chain = [robot.joint(n) for n in robot.chain]
+    local = np.einsum("nij,nj->ni", offset[s.link, :3, :3], s.centres) + offset[s.link, :3, 3]
+    own = np.linalg.norm(local, axis=1) + s.radii
+    out = np.zeros((len(chain), len(s.radii)))
+    for j, joint in enumerate(chain):
+        if joint.kind == "fixed":
+            continue
+        for i in range(len(s.radii)):
+            f = int(frame[s.link[i]])
+            if f <= j:
+                continue
+            if joint.kind == "prismatic":
+                out[j, i] = 1.0
+                continue
+            between = 0.0
+            for m in range(j + 1, f):
+                between += float(np.linalg.norm(chain[m].origin[:3, 3]))
+                if chain[m].kind == "prismatic":
+                    travel = max(abs(chain[m].limits.lower), abs(chain[m].limits.upper))
+                    between += travel if math.isfinite(travel) else math.inf
+            out[j, i] = between + own[i]
+    return out
+
+
+def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Poses (N, n_chain + 1, 4, 4) in the base frame of the base link and of every chain
+    joint's child link, for joint values q (N, n_joints)."""
+    values = robot.chain_values(q)
+    n = len(q)
+    out = np.empty((n, len(robot.chain) + 1, 4, 4))
+    pose = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
+    out[:, 0] = pose
+    for i, name in enumerate(robot.chain):
+        joint = robot.joint(name)
+        pose = pose @ joint.origin
+        if joint.kind != "fixed":
+            pose = pose @ joint_motion(joint, values[:, i])
+        out[:, i + 1] = pose
+    return out
+
+
+def link_poses(robot: Robot, b: Body, q: np.ndarray) -> np.ndarray:
+    """Poses (N, L, 4, 4) in the base frame of the body's links."""
+    return chain_frames(robot, q)[:, b.frame] @ b.offset
+
+
+def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
+    """Sphere centres (N, n, 3) in the base frame from link poses (N, L, 4, 4) (the model's
+    spheres come grouped by link, in link order)."""
+    s = b.spheres
+    parts = []
+    for link in range(len(b.links)):
+        local = s.centres[s.link == link]  # (m, 3)
+        parts.append(
+            local @ poses[:, link, :3, :3].transpose(0, 2, 1) + poses[:, None, link, :3, 3]
+        )
+    return np.concatenate(parts, axis=1)
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a − b| over the last axis, with broadcasting."""
+    d = a - b
+    return np.sqrt((d * d).sum(axis=-1))
+
+
+# --- self-collision pairs ----------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Pairs:
+    """Link pairs checked for self-collision (indices into Body.links, a < b) and why each
+    other pair is not: {(a, b): "adjacent" | "same body" | "never" | "always" | "ignored"}."""
+
+    checked: tuple[tuple[int, int], ...]
+    excluded: dict[tuple[int, int], str]
+
+
+def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
+    """The sampling rule (see the module docstring): deterministic for a seed."""
+    links = b.links
+    n = len(links)
+    index = {link: k for k, link in enumerate(links)}
+    excluded: dict[tuple[int, int], str] = {}
+    for joint in robot.urdf.joints.values():
+        if joint.parent in index and joint.child in index:
+            a, c = sorted((index[joint.parent], index[joint.child]))
+            excluded[(a, c)] = "adjacent"
+    # links of one rigid body (same chain frame) never move relative to each other; links
+    # whose frames are joined by fixed joints only are adjacent through them
+    for a in range(n):
+        for c in range(a + 1, n):
+            if b.frame[a] == b.frame[c] and (a, c) not in excluded:
+                excluded[(a, c)] = "same body"
+            elif abs(int(b.frame[a]) - int(b.frame[c])) == 1 and _joined(robot, b, a, c):
+                excluded.setdefault((a, c), "adjacent")
+    candidates = [(a, c) for a in range(n) for c in range(a + 1, n) if (a, c) not in excluded]
+    rng = np.random.default_rng(settings.seed)
+    lower = np.array([robot.joint(j).limits.lower for j in robot.actuated])
+    upper = np.array([robot.joint(j).limits.upper for j in robot.actuated])
+    lower = np.where(np.isfinite(lower), lower, -math.pi)
+    upper = np.where(np.isfinite(upper), upper, math.pi)
+    q = rng.uniform(lower, upper, size=(settings.samples, robot.n_joints))
+    centres = sphere_centres(b, link_poses(robot, b, q))
+    s = b.spheres
+    for a, c in candidates:
+        ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
+        gap = _distance(centres[:, ia, None], centres[:, None, ic])
+        gap -= s.radii[ia, None] + s.radii[None, ic]
+        hits = float(np.mean(gap.min(axis=(1, 2)) < 0))
+        if hits == 0.0:
+            excluded[(a, c)] = "never"
+        elif hits >= ALWAYS:
+            excluded[(a, c)] = "always"
+    for names, reason in ((settings.ignore, "ignored"), (settings.check, "")):
+        for x, y in names:
+            key = tuple(sorted((index[x], index[y])))
+            if reason:
+                excluded[key] = reason  # type: ignore[index]
+            else:
+                excluded.pop(key, None)  # type: ignore[arg-type]
+    checked = tuple((a, c) for a in range(n) for c in range(a + 1, n) if (a, c) not in excluded)
+    return Pairs(checked, excluded)
+
+
+def _joined(robot: Robot, b: Body, a: int, c: int) -> bool:
+    """Whether the chain joint between the two links' frames connects them directly."""
+    f = max(int(b.frame[a]), int(b.frame[c]))
+    joint = robot.joint(robot.chain[f - 1])
+    return {b.links[a], b.links[c]} >= {joint.child} and joint.parent in (b.links[a], b.links[c])
+
+
+# --- the check ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Clearance:
+    """The least clearance (m; negative: penetration) of the sphere model within one segment
+    from one obstacle (or, `other` = "self", between the checked link pairs), at `time` s,
+    of `link` (and `link_b` for a pair), swept inflation included: a lower bound of the true
+    clearance."""
+
+    segment: int
+    other: str
+    value: float
+    time: float
+    link: str
+    link_b: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """A confirmed violation: in `segment`, at `time` s, `link` comes within `clearance` m
+    (exact geometry, swept inflation subtracted; negative: penetration depth) of obstacle
+    `other` (or of link `other` for self-collision), below `margin` m."""
+
+    segment: int
+    start: str
+    end: str
+    time: float
+    link: str
+    other: str
+    self_collision: bool
+    clearance: float
+    margin: float
+    span: Span | None
+
+    def message(self) -> str:
+        what = f"link {self.other}" if self.self_collision else f"obstacle '{self.other}'"
+        if self.clearance < 0:
+            amount = f"penetrates {what} by {-self.clearance * 1e3:.4g} mm"
+        else:
+            amount = f"comes within {self.clearance * 1e3:.4g} mm of {what}"
+        margin = f" (margin {self.margin * 1e3:.4g} mm)" if self.margin > 0 else ""
+        return (
+            f"segment {self.segment + 1} '{self.start}'→'{self.end}': {self.link} {amount} "
+            f"at t={self.time:.6g} s{margin}, exact geometry"
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """Collision results: `contacts` (time order), the least `clearances` per segment and
+    obstacle (and self), the self-collision pairs checked, and how many set-points the
+    spheres flagged that the exact geometry cleared (`dismissed`)."""
+
+    contacts: tuple[Contact, ...]
+    clearances: tuple[Clearance, ...]
+    pairs: tuple[tuple[str, str], ...]
+    margin: float
+    spheres: int
+    dismissed: int
+    notes: tuple[str, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return not self.contacts
+
+    def document(self) -> dict:
+        """The JSON form (the curves document's "collision"): m and s."""
+        return {
+            "model": "spheres containing the URDF collision geometry, swept over each period",
+            "margin": self.margin,
+            "spheres": self.spheres,
+            "self_pairs": [list(p) for p in self.pairs],
+            "clearances": [
+                {
+                    "segment": c.segment,
+                    "other": c.other,
+                    "clearance": c.value,
+                    "time": c.time,
+                    "link": c.link,
+                    **({"link_b": c.link_b} if c.link_b else {}),
+                }
+                for c in self.clearances
+            ],
+        }
+
+
+def swept_steps(traj: Trajectory, robot: Robot, t: np.ndarray) -> np.ndarray:
+    """δ (N, n_chain): how far each chain joint can move within half a period of each time
+    (rad or m): |q̇|·dt/2 + A·dt²/8, A the joint's largest |q̈| over the trajectory."""
+    from trajc.validate import kinematic_extremes
+
+    dt = 1.0 / traj.rate
+    qd = traj.sample(t, 1)
+    ext = kinematic_extremes(traj, 2)
+    peak = np.maximum(np.abs(ext.lo).max(axis=0), np.abs(ext.hi).max(axis=0))
+    per_joint = np.abs(qd) * dt / 2 + peak * dt * dt / 8  # (N, n_joints)
+    index = {name: k for k, name in enumerate(robot.actuated)}
+    out = np.zeros((len(t), len(robot.chain)))
+    for c, name in enumerate(robot.chain):
+        joint = robot.joint(name)
+        if joint.mimic is not None:
+            out[:, c] = abs(joint.mimic.multiplier) * per_joint[:, index[joint.mimic.leader]]
+        elif name in index:
+            out[:, c] = per_joint[:, index[name]]
+    return out
+
+
+def obstacle_poses(obstacle: Obstacle, station: Station, t: np.ndarray) -> np.ndarray:
+    """The obstacle's frame (N, 4, 4) in the base frame at times t."""
+    if obstacle.frame == "base":
+        return np.broadcast_to(obstacle.pose, (len(t), 4, 4))
+    if obstacle.attached:
+        return station.poses(t) @ obstacle.pose
+    ref = np.array([float(getattr(station, "time", 0.0))])
+    return np.broadcast_to(station.poses(ref)[0] @ obstacle.pose, (len(t), 4, 4))
+
+
+def _obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: float):
+    if obstacle.frame == "base" or not obstacle.attached or not station.moving:
+        return np.zeros(len(t))
+    twist = station.twists(t)
+    rho = float(np.linalg.norm(obstacle.pose[:3, 3])) + bounding_radius(
+        Placed(obstacle.shape, np.eye(4))
+    )
+    speed = np.linalg.norm(twist[:, :3], axis=1) + np.linalg.norm(twist[:, 3:], axis=1) * rho
+    return speed * dt / 2
+
+
+def sphere_obstacle_gaps(
+    shape: Shape, frames: np.ndarray, centres: np.ndarray, radii: np.ndarray
+) -> np.ndarray:
+    """Signed gaps (N, n) m between spheres (centres (N, n, 3), radii (n,) or (N, n), base
+    frame) and an obstacle shape at frames (N, 4, 4): closed forms for the primitives; a
+    mesh through its own sphere cover (so a gap ≤ the true one)."""
+    if frames.strides[0] == 0 or np.all(frames == frames[0]):  # one pose for all set-points
+        local = (centres - frames[0, :3, 3]) @ frames[0, :3, :3]
+    else:
+        local = (centres - frames[:, None, :3, 3]) @ frames[:, :3, :3]
+    if not isinstance(shape, Mesh):
+        return signed_distance(shape, local) - radii
+    c, r = cover(shape)
+    out = np.full(local.shape[:2], np.inf)
+    for k in range(0, len(c), 16):
+        d = _distance(local[:, :, None, :], c[None, None, k : k + 16])
+        out = np.minimum(out, (d - r[k : k + 16]).min(axis=-1))
+    return out - radii
+
+
+def check(
+    traj: Trajectory,
+    robot: Robot,
+    b: Body,
+    obstacles: tuple[Obstacle, ...],
+    settings: Settings,
+    station: Station,
+    pairs: Pairs | None = None,
+    exact: bool = True,
+) -> Report:
+    """Check every set-point of `traj` (and the motion between them, see the module
+    docstring); contacts the spheres find below the margin are confirmed on the exact
+    geometry (`exact`), others are dismissed."""
+    from trajc.sampling import grid
+
+    t = grid(traj.duration, traj.rate)
+    dt = 1.0 / traj.rate
+    if pairs is None:
+        pairs = self_pairs(robot, b, settings) if settings.self_check else Pairs((), {})
+    owner = _owner(traj, t)
+    s = b.spheres
+    per_obstacle = {o.name: np.full(len(t), np.inf) for o in obstacles}
+    per_obstacle_link = {o.name: np.zeros(len(t), dtype=np.int64) for o in obstacles}
+    self_gap = np.full(len(t), np.inf)
+    self_pair = np.zeros(len(t), dtype=np.int64)
+    candidates: list[tuple[int, int, int, str]] = []  # (set-point, link, link b or -1, name)
+    for start in range(0, len(t), CHUNK):
+        part = slice(start, start + CHUNK)
+        tk = t[part]
+        poses = link_poses(robot, b, traj.sample(tk))
+        frames = [obstacle_poses(o, station, tk) for o in obstacles]
+        moving = [_obstacle_inflation(o, station, tk, dt) for o in obstacles]
+        link_gaps, pair_gaps = sphere_gaps(
+            b,
+            poses,
+            swept_steps(traj, robot, tk),
+            obstacles,
+            frames,
+            moving,
+            pairs,
+            settings.margin,
+        )
+        for o, g in zip(obstacles, link_gaps):
+            worst = g.argmin(axis=1)
+            per_obstacle[o.name][part] = g[np.arange(len(tk)), worst]
+            per_obstacle_link[o.name][part] = worst
+            for kk, link in zip(*np.nonzero(g < settings.margin)):
+                candidates.append((int(kk) + start, int(link), -1, o.name))
+        if pairs.checked:
+            worst = pair_gaps.argmin(axis=1)
+            self_gap[part] = pair_gaps[np.arange(len(tk)), worst]
+            self_pair[part] = worst
+            for kk, p in zip(*np.nonzero(pair_gaps < 0)):
+                a, c = pairs.checked[p]
+                candidates.append((int(kk) + start, a, c, ""))
+    clearances = _clearances(traj, t, owner, b, per_obstacle, per_obstacle_link, obstacles)
+    if pairs.checked:
+        for seg in traj.segments:
+            mask = np.nonzero(owner == seg.index)[0]
+            if not len(mask):
+                continue
+            k = mask[int(np.argmin(self_gap[mask]))]
+            a, c = pairs.checked[int(self_pair[k])]
+            clearances.append(
+                Clearance(
+                    seg.index, "self", float(self_gap[k]), float(t[k]), b.links[a], b.links[c]
+                )
+            )
+    contacts, dismissed = _confirm(
+        traj, robot, b, obstacles, settings, station, t, owner, candidates, exact
+    )
+    notes: tuple[str, ...] = ()
+    if b.left_out:
+        notes = (
+            "collision geometry of links not rigidly on the chain is not checked: "
+            + ", ".join(b.left_out),
+        )
+    return Report(
+        contacts,
+        tuple(clearances),
+        tuple((b.links[a], b.links[c]) for a, c in pairs.checked),
+        settings.margin,
+        len(s.radii),
+        dismissed,
+        notes,
+    )
+
+
+#: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
+#: spheres' gap is reported: a lower bound), m
+DETAIL_BAND = 0.05
+
+
+def sphere_gaps(
+    b: Body,
+    poses: np.ndarray,
+    steps: np.ndarray,
+    obstacles: tuple[Obstacle, ...],
+    frames: list[np.ndarray],
+    moving: list[np.ndarray],
+    pairs: Pairs,
+    margin: float,
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The sphere model's gaps at N configurations: per obstacle (N, L) per link, and (N, P)
+    per checked link pair, m, the swept inflation (`steps` δ (N, n_chain), `moving` (N,) per
+    obstacle) subtracted. Broad phase: each link's bounding sphere; its spheres are examined
+    only where that comes within margin + DETAIL_BAND (else the bound's gap stands, lower)."""
+    s = b.spheres
+    n, n_links = len(poses), len(b.links)
+    infl = steps @ b.reach  # (N, n)
+    mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
+    bound_infl = np.stack([infl[:, m].max(axis=1) for m in mine], axis=1)  # (N, L)
+    centre = np.stack(
+        [
+            poses[:, link, :3, :3] @ b.bound_centres[link] + poses[:, link, :3, 3]
+            for link in range(n_links)
+        ],
+        axis=1,
+    )  # (N, L, 3)
+    radius = b.bound_radii + bound_infl
+    cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def spheres_of(link: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows`."""
+        if link not in cache:
+            cache[link] = (
+                np.zeros(0, dtype=np.int64),
+                np.zeros((0, len(mine[link]), 3)),
+                np.zeros((0, len(mine[link]))),
+            )
+        known, _, _ = cache[link]
+        missing = np.setdiff1d(rows, known)
+        if len(missing):
+            local = s.centres[mine[link]]
+            c = local @ poses[missing, link, :3, :3].transpose(0, 2, 1)
+            c += poses[missing, None, link, :3, 3]
+            r = s.radii[mine[link]] + infl[np.ix_(missing, mine[link])]
+            rows_all = np.concatenate([known, missing])
+            order = np.argsort(rows_all)
+            cache[link] = (
+                rows_all[order],
+                np.concatenate([cache[link][1], c])[order],
+                np.concatenate([cache[link][2], r])[order],
+            )
+        known, c_all, r_all = cache[link]
+        at = np.searchsorted(known, rows)
+        return c_all[at], r_all[at]
+
+    link_gaps = []
+    for o, frame, extra in zip(obstacles, frames, moving):
+        g = sphere_obstacle_gaps(o.shape, frame, centre, radius) - extra[:, None]
+        for link in range(n_links):
+            rows = np.nonzero(g[:, link] < margin + DETAIL_BAND)[0]
+            if len(rows):
+                c, r = spheres_of(link, rows)
+                detail = sphere_obstacle_gaps(o.shape, frame[rows], c, r) - extra[rows, None]
+                g[rows, link] = detail.min(axis=1)
+        link_gaps.append(g)
+    pair_gaps = np.empty((n, len(pairs.checked)))
+    for p, (la, lc) in enumerate(pairs.checked):
+        least = _distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
+        rows = np.nonzero(least < DETAIL_BAND)[0]
+        if len(rows):
+            ca, ra = spheres_of(la, rows)
+            cc, rc = spheres_of(lc, rows)
+            gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
+            least[rows] = gap.min(axis=(1, 2))
+        pair_gaps[:, p] = least
+    return link_gaps, pair_gaps
+
+
+def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
+    starts = np.array([seg.t0 for seg in traj.segments])
+    return np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+
+
+def _clearances(traj, t, owner, b, per_obstacle, per_link, obstacles) -> list[Clearance]:
+    out = []
+    for seg in traj.segments:
+        mask = np.nonzero(owner == seg.index)[0]
+        if not len(mask):
+            continue
+        for o in obstacles:
+            k = mask[int(np.argmin(per_obstacle[o.name][mask]))]
+            out.append(
+                Clearance(
+                    seg.index,
+                    o.name,
+                    float(per_obstacle[o.name][k]),
+                    float(t[k]),
+                    b.links[int(per_link[o.name][k])],
+                )
+            )
+    return out
+
+
+def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, exact):
+    """Exact clearance of every candidate (set-point, link, obstacle or link); the worst
+    confirmed one per segment, link and other body becomes a Contact."""
+    if not candidates:
+        return (), 0
+    candidates = sorted(set(candidates))
+    ks = np.array(sorted({c[0] for c in candidates}))
+    q = traj.sample(t[ks])
+    poses = link_poses(robot, b, q)
+    inflation = swept_steps(traj, robot, t[ks]) @ b.reach
+    row = {int(k): r for r, k in enumerate(ks)}
+    s = b.spheres
+    link_inflation = np.zeros((len(ks), len(b.links)))
+    for link in range(len(b.links)):
+        link_inflation[:, link] = inflation[:, s.link == link].max(axis=1)
+    by_name = {o.name: o for o in obstacles}
+    exact_distance = ExactDistance(b) if exact else None
+    worst: dict[tuple[int, str, str], Contact] = {}
+    confirmed: set[int] = set()
+    for k, link, link_b, name in candidates:
+        r = row[k]
+        if link_b < 0:
+            o = by_name[name]
+            frame = obstacle_poses(o, station, t[k : k + 1])[0]
+            swept = (
+                link_inflation[r, link]
+                + _obstacle_inflation(o, station, t[k : k + 1], 1.0 / traj.rate)[0]
+            )
+            d = (
+                exact_distance.to_obstacle(link, poses[r, link], o, frame)
+                if exact_distance is not None
+                else -math.inf
+            )
+            margin, other, is_self = settings.margin, name, False
+        else:
+            swept = link_inflation[r, link] + link_inflation[r, link_b]
+            d = (
+                exact_distance.between(link, poses[r, link], link_b, poses[r, link_b])
+                if exact_distance is not None
+                else -math.inf
+            )
+            margin, other, is_self = 0.0, b.links[link_b], True
+        clearance = d - swept
+        if clearance >= margin:
+            continue
+        confirmed.add(k)
+        seg = traj.segments[int(owner[k])]
+        key = (seg.index, b.links[link], other)
+        if key not in worst or clearance < worst[key].clearance:
+            worst[key] = Contact(
+                seg.index,
+                seg.start,
+                seg.end,
+                float(t[k]),
+                b.links[link],
+                other,
+                is_self,
+                float(clearance),
+                margin,
+                seg.span,
+            )
+    contacts = tuple(sorted(worst.values(), key=lambda c: (c.time, c.link, c.other)))
+    return contacts, len(set(ks.tolist()) - confirmed)
+
+
+class ExactDistance:
+    """Exact signed distances with coal between a link's collision shapes and an obstacle
+    or another link (m; negative: penetration depth)."""
+
+    def __init__(self, b: Body) -> None:
+        import coal
+
+        self._coal = coal
+        self._links = [
+            [(_coal_shape(p.shape), p.pose) for p in b.geometry[link]] for link in b.links
+        ]
+        self._obstacles: dict[int, object] = {}
+        self._request = coal.DistanceRequest()
+
+    def _distance(self, g1, t1: np.ndarray, g2, t2: np.ndarray) -> float:
+        coal = self._coal
+        result = coal.DistanceResult()
+        a = coal.Transform3s(np.ascontiguousarray(t1[:3, :3]), np.ascontiguousarray(t1[:3, 3]))
+        c = coal.Transform3s(np.ascontiguousarray(t2[:3, :3]), np.ascontiguousarray(t2[:3, 3]))
+        return float(coal.distance(g1, a, g2, c, self._request, result))
+
+    def to_obstacle(self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray) -> float:
+        key = id(o)
+        if key not in self._obstacles:
+            self._obstacles[key] = _coal_shape(o.shape)
+        geom = self._obstacles[key]
+        return min(self._distance(g, pose @ local, geom, frame) for g, local in self._links[link])
+
+    def between(self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray) -> float:
+        return min(
+            self._distance(g, pose_a @ la, h, pose_c @ lc)
+            for g, la in self._links[a]
+            for h, lc in self._links[c]
+        )
+
+
+def _coal_shape(shape: Shape):
+    import coal
+
+    from trajc.geometry import Box, Cylinder, Sphere
+
+    if isinstance(shape, Box):
+        return coal.Box(*shape.size)
+    if isinstance(shape, Cylinder):
+        return coal.Cylinder(shape.radius, shape.length)
+    if isinstance(shape, Sphere):
+        return coal.Sphere(shape.radius)
+    model_ = coal.BVHModelOBBRSS()
+    model_.beginModel(len(shape.faces), len(shape.vertices))
+    model_.addSubModel(np.ascontiguousarray(shape.vertices), np.ascontiguousarray(shape.faces))
+    model_.endModel()
+    return model_
+
+
+def load_body(
+    robot: Robot, package_paths: tuple[Path, ...] = (), payload: Placed | None = None
+) -> Body:
+    """The robot's collision body from its URDF's `<collision>` elements (and a payload)."""
+    from trajc.geometry import link_geometry
+
+    return body(robot, link_geometry(Path(robot.urdf.path), package_paths), payload)
+
+
+def check_task(task, robot: Robot, traj: Trajectory, station: Station, package_paths=()) -> Report:
+    """The collision stage of a compile: the robot's body, the task's obstacles (meshes
+    loaded), the settings' link names checked against the body."""
+    from trajc.errors import TaskError
+    from trajc.geometry import MeshFile, load_mesh
+
+    settings = task.collision
+    payload = task.payload.shape if task.payload is not None else None
+    b = load_body(robot, tuple(package_paths), payload)
+    obstacles = []
+    for o in task.obstacles:
+        if isinstance(o.shape, MeshFile):
+            if not o.shape.path.is_file():
+                raise TaskError(o.span, f"obstacle '{o.name}': mesh {o.shape.path} not found")
+            mesh = load_mesh(o.shape.path, np.ones(3), str(o.span), o.name)
+            o = Obstacle(o.name, mesh, o.pose, o.frame, o.attached, o.span)
+        obstacles.append(o)
+    for x, y in (*settings.ignore, *settings.check):
+        for name in (x, y):
+            if name not in b.links:
+                raise TaskError(
+                    settings.span,
+                    f"collision: no link {name!r} with collision geometry",
+                    "links: " + ", ".join(b.links),
+                )
+    if not b.links:
+        raise TaskError(
+            settings.span,
+            f"the robot {robot.name} has no <collision> geometry to check",
+            "add <collision> elements to the URDF, or remove 'obstacles' and 'collision'",
+        )
+    return check(traj, robot, b, tuple(obstacles), settings, station)

@@ -1,0 +1,189 @@
+"""Conservative sphere covers: every link's collision geometry replaced by spheres whose union
+provably contains it (the fast model of `trajc.collision`).
+
+- A sphere is its own cover.
+- A cylinder (radius r, length L) is cut into k slabs of half-height h = L/(2k) ≤ 0.35·r; the
+  sphere about each slab's centre with radius √(r² + h²) contains the slab (its farthest
+  points are the slab's rim corners).
+- A box is cut into cells along each edge (no cell edge longer than twice the shortest edge
+  of the box, at most 6 per edge); each cell's circumscribed sphere contains it.
+- A mesh: its bounding box is cut into cubic cells (edge: the longest extent / 8); a cell is
+  kept when its centre lies inside the (closed) mesh or within the cell's half-diagonal of
+  its surface, and replaced by its circumscribed sphere. Every point x of the solid lies in
+  some cell; either that cell's centre is inside, or the segment from the centre to x crosses
+  the surface, so the surface is no farther than |x − centre| ≤ the half-diagonal: the cell
+  is kept and x covered. Covers of meshes are cached in memory by the mesh's bytes.
+
+The covering error of a link is the one-sided Hausdorff distance from the cover to the
+geometry: how far outside the geometry a point of the spheres can lie (measured on samples
+of the sphere surfaces, where the farthest points are), so a clearance the sphere model
+reports is at most this much smaller than the true one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc._frozen import readonly
+from trajc.geometry import Box, Cylinder, Mesh, Placed, Shape, Sphere, signed_distance
+
+SLAB_RATIO = 0.35  # a cylinder slab's half-height, relative to its radius
+BOX_CELLS_MAX = 6
+MESH_CELLS = 8  # cells along a mesh's longest extent
+ERROR_SAMPLES = 64  # points per sphere surface when measuring the covering error
+
+_MESH_CACHE: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+
+@dataclass(frozen=True, slots=True)
+class SphereModel:
+    """links: the links that have geometry; per sphere: `link` (index into links), `centres`
+    (n, 3) m in that link's frame, `radii` (n,) m. Per link: `error` the covering error (m)
+    and `counts` its number of spheres."""
+
+    links: tuple[str, ...]
+    link: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+    error: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        index = np.array(self.link, dtype=np.int64, copy=True)
+        index.setflags(write=False)
+        object.__setattr__(self, "link", index)
+        object.__setattr__(self, "centres", readonly(self.centres))
+        object.__setattr__(self, "radii", readonly(self.radii))
+
+    @property
+    def counts(self) -> tuple[int, ...]:
+        return tuple(int(c) for c in np.bincount(self.link, minlength=len(self.links)))
+
+
+def covers(shape: Shape) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The candidate covers of a shape (each: centres (k, 3) m in the shape's frame, radii
+    (k,) m, containing it). A cylinder has two: thin slabs throughout (tight radially, but
+    bulging past the flat ends by up to ~0.7·r: right where caps cover the ends, as on a
+    capsule), and the same with end slabs of half-height r (0.41·r everywhere)."""
+    if not isinstance(shape, Cylinder):
+        return [cover(shape)]
+    r, length = shape.radius, shape.length
+    out = [_slabs(r, length, 0.0)]
+    if length > 2 * r:
+        out.append(_slabs(r, length, r))
+    return out
+
+
+def _slabs(r: float, length: float, end: float) -> tuple[np.ndarray, np.ndarray]:
+    """Slabs of a cylinder: two end slabs of half-height `end` (none if 0), the rest thin."""
+    inner = length - 4 * end
+    k = max(1, math.ceil(inner / (2 * SLAB_RATIO * r)))
+    h = inner / (2 * k)
+    z = list(-inner / 2 + (2 * np.arange(k) + 1) * h)
+    radii = [math.hypot(r, h)] * k
+    if end > 0:
+        z += [-length / 2 + end, length / 2 - end]
+        radii += [math.hypot(r, end)] * 2
+    centres = np.column_stack([np.zeros(len(z)), np.zeros(len(z)), z])
+    return centres, np.array(radii)
+
+
+def cover(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (k, 3) m in the shape's frame and radii (k,) m of spheres containing it."""
+    if isinstance(shape, Sphere):
+        return np.zeros((1, 3)), np.array([shape.radius])
+    if isinstance(shape, Cylinder):
+        return _slabs(shape.radius, shape.length, 0.0)
+    if isinstance(shape, Box):
+        size = np.asarray(shape.size, dtype=np.float64)
+        counts = np.clip(np.ceil(size / (2 * size.min())), 1, BOX_CELLS_MAX).astype(int)
+        return _cells(-size / 2, size / counts, counts, np.ones(tuple(counts), dtype=bool))
+    return _mesh_cover(shape)
+
+
+def _cells(
+    low: np.ndarray, cell: np.ndarray, counts: np.ndarray, keep: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    axes = [low[i] + (np.arange(counts[i]) + 0.5) * cell[i] for i in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    centres = grid[keep]
+    return centres, np.full(len(centres), float(np.linalg.norm(cell)) / 2)
+
+
+def _mesh_cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    key = hashlib.sha256(
+        mesh.vertices.tobytes() + mesh.faces.tobytes() + str(MESH_CELLS).encode()
+    ).hexdigest()
+    if key not in _MESH_CACHE:
+        low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        edge = max(float((high - low).max()) / MESH_CELLS, 1e-9)
+        counts = np.maximum(np.ceil((high - low) / edge).astype(int), 1)
+        centre = (low + high) / 2
+        start = centre - counts * edge / 2
+        cell = np.full(3, edge)
+        centres, radii = _cells(start, cell, counts, np.ones(tuple(counts), dtype=bool))
+        distance = signed_distance(mesh, centres)
+        keep = distance <= radii * (1 + 1e-9)
+        _MESH_CACHE[key] = (centres[keep], radii[keep])
+    centres, radii = _MESH_CACHE[key]
+    return centres.copy(), radii.copy()
+
+
+def placed_cover(placed: Placed, link: tuple[Placed, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """The cover of a placed shape, centres in the owner's frame: of its candidates, the one
+    that lies least outside the union of `link` (the owner's shapes; default: this one)."""
+    best: tuple[float, np.ndarray, np.ndarray] | None = None
+    for centres, radii in covers(placed.shape):
+        c = centres @ placed.pose[:3, :3].T + placed.pose[:3, 3]
+        error = covering_error(link or (placed,), c, radii)
+        if best is None or error < best[0]:
+            best = (error, c, radii)
+    assert best is not None
+    return best[1], best[2]
+
+
+def union_distance(shapes: tuple[Placed, ...], points: np.ndarray) -> np.ndarray:
+    """Signed distance (n,) from points (n, 3) in the owner's frame to the union of shapes."""
+    out = np.full(len(points), np.inf)
+    for placed in shapes:
+        local = (points - placed.pose[:3, 3]) @ placed.pose[:3, :3]
+        out = np.minimum(out, signed_distance(placed.shape, local))
+    return out
+
+
+def covering_error(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.ndarray) -> float:
+    """How far outside the shapes a point of the spheres lies, at most (sampled on the sphere
+    surfaces, Fibonacci points), m; 0 when the spheres hug the geometry exactly."""
+    n = ERROR_SAMPLES
+    i = np.arange(n) + 0.5
+    polar = np.arccos(1 - 2 * i / n)
+    azimuth = math.pi * (1 + 5**0.5) * i
+    unit = np.column_stack(
+        [np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)]
+    )
+    points = (centres[:, None, :] + radii[:, None, None] * unit[None]).reshape(-1, 3)
+    if not len(points):
+        return 0.0
+    return max(0.0, float(union_distance(shapes, points).max()))
+
+
+def model(geometry: dict[str, tuple[Placed, ...]], links: tuple[str, ...]) -> SphereModel:
+    """The sphere model of `links` (in that order; those without geometry are left out)."""
+    kept = tuple(link for link in links if link in geometry)
+    index, centres, radii, error = [], [], [], []
+    for k, link in enumerate(kept):
+        parts = [placed_cover(p, geometry[link]) for p in geometry[link]]
+        c = np.vstack([p[0] for p in parts])
+        r = np.concatenate([p[1] for p in parts])
+        index.append(np.full(len(r), k))
+        centres.append(c)
+        radii.append(r)
+        error.append(covering_error(geometry[link], c, r))
+    if not kept:
+        return SphereModel((), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), ())
+    return SphereModel(
+        kept, np.concatenate(index), np.vstack(centres), np.concatenate(radii), tuple(error)
+    )
