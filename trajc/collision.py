@@ -40,7 +40,7 @@ import numpy as np
 from trajc._frozen import readonly
 from trajc.errors import Span
 from trajc.geometry import Mesh, Placed, Shape, bounding_radius, signed_distance
-from trajc.robot import Robot, joint_motion
+from trajc.robot import Robot
 from trajc.spheres import SphereModel, cover, model
 from trajc.station import Station
 from trajc.trajectory import Trajectory
@@ -173,18 +173,32 @@ def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) 
 
 def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
     """Poses (N, n_chain + 1, 4, 4) in the base frame of the base link and of every chain
-    joint's child link, for joint values q (N, n_joints)."""
+    joint's child link, for joint values q (N, n_joints). A revolute joint's origin rotation
+    times its motion is A + sin θ·B + (1 − cos θ)·C with A = R₀, B = R₀·K, C = R₀·K² (K the
+    axis' cross-product matrix: Rodrigues), composed as 3 × 3 rotations and translations."""
     values = robot.chain_values(q)
     n = len(q)
-    out = np.empty((n, len(robot.chain) + 1, 4, 4))
-    pose = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()
-    out[:, 0] = pose
+    out = np.zeros((n, len(robot.chain) + 1, 4, 4))
+    out[:, :, 3, 3] = 1.0
+    rot = np.broadcast_to(np.eye(3), (n, 3, 3))
+    pos = np.zeros((n, 3))
+    out[:, 0, :3, :3] = rot
     for i, name in enumerate(robot.chain):
         joint = robot.joint(name)
-        pose = pose @ joint.origin
-        if joint.kind != "fixed":
-            pose = pose @ joint_motion(joint, values[:, i])
-        out[:, i + 1] = pose
+        r0, t0 = joint.origin[:3, :3], joint.origin[:3, 3]
+        pos = pos + rot @ t0
+        if joint.kind in ("revolute", "continuous"):
+            a = joint.axis
+            k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+            theta = values[:, i, None, None]
+            local = r0 + np.sin(theta) * (r0 @ k) + (1.0 - np.cos(theta)) * (r0 @ k @ k)
+            rot = rot @ local
+        else:
+            rot = rot @ r0
+            if joint.kind == "prismatic":
+                pos = pos + values[:, i, None] * (rot @ joint.axis)
+        out[:, i + 1, :3, :3] = rot
+        out[:, i + 1, :3, 3] = pos
     return out
 
 
@@ -452,7 +466,8 @@ def check(
     per_obstacle_link = {o.name: np.zeros(len(t), dtype=np.int64) for o in obstacles}
     self_gap = np.full(len(t), np.inf)
     self_pair = np.zeros(len(t), dtype=np.int64)
-    candidates: list[tuple[int, int, int, str]] = []  # (set-point, link, link b or -1, name)
+    # (set-point, link, link b or -1, obstacle name, sphere gap)
+    candidates: list[tuple[int, int, int, str, float]] = []
     for start in range(0, len(t), CHUNK):
         part = slice(start, start + CHUNK)
         tk = t[part]
@@ -474,14 +489,14 @@ def check(
             per_obstacle[o.name][part] = g[np.arange(len(tk)), worst]
             per_obstacle_link[o.name][part] = worst
             for kk, link in zip(*np.nonzero(g < settings.margin)):
-                candidates.append((int(kk) + start, int(link), -1, o.name))
+                candidates.append((int(kk) + start, int(link), -1, o.name, float(g[kk, link])))
         if pairs.checked:
             worst = pair_gaps.argmin(axis=1)
             self_gap[part] = pair_gaps[np.arange(len(tk)), worst]
             self_pair[part] = worst
             for kk, p in zip(*np.nonzero(pair_gaps < 0)):
                 a, c = pairs.checked[p]
-                candidates.append((int(kk) + start, a, c, ""))
+                candidates.append((int(kk) + start, a, c, "", float(pair_gaps[kk, p])))
     clearances = _clearances(traj, t, owner, b, per_obstacle, per_obstacle_link, obstacles)
     if pairs.checked:
         for seg in traj.segments:
@@ -517,7 +532,7 @@ def check(
 
 #: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
 #: spheres' gap is reported: a lower bound), m
-DETAIL_BAND = 0.05
+DETAIL_BAND = 0.02
 
 
 def sphere_gaps(
@@ -624,68 +639,67 @@ def _clearances(traj, t, owner, b, per_obstacle, per_link, obstacles) -> list[Cl
 
 
 def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, exact):
-    """Exact clearance of every candidate (set-point, link, obstacle or link); the worst
-    confirmed one per segment, link and other body becomes a Contact."""
+    """Confirm the candidates (set-point, link, obstacle or link, sphere gap) on the exact
+    geometry, per segment, link and other body: in order of the sphere gap, until one is
+    confirmed (it becomes the Contact: the deepest set-point by the spheres) or all are
+    dismissed. Returns the contacts and how many set-points the exact geometry cleared."""
     if not candidates:
         return (), 0
-    candidates = sorted(set(candidates))
-    ks = np.array(sorted({c[0] for c in candidates}))
-    q = traj.sample(t[ks])
-    poses = link_poses(robot, b, q)
-    inflation = swept_steps(traj, robot, t[ks]) @ b.reach
-    row = {int(k): r for r, k in enumerate(ks)}
-    s = b.spheres
-    link_inflation = np.zeros((len(ks), len(b.links)))
-    for link in range(len(b.links)):
-        link_inflation[:, link] = inflation[:, s.link == link].max(axis=1)
+    groups: dict[tuple[int, int, int, str], list[tuple[float, int]]] = {}
+    for k, link, link_b, name, gap in candidates:
+        key = (int(owner[k]), link, link_b, name)
+        groups.setdefault(key, []).append((gap, k))
     by_name = {o.name: o for o in obstacles}
     exact_distance = ExactDistance(b) if exact else None
-    worst: dict[tuple[int, str, str], Contact] = {}
-    confirmed: set[int] = set()
-    for k, link, link_b, name in candidates:
-        r = row[k]
-        if link_b < 0:
-            o = by_name[name]
-            frame = obstacle_poses(o, station, t[k : k + 1])[0]
-            swept = (
-                link_inflation[r, link]
-                + _obstacle_inflation(o, station, t[k : k + 1], 1.0 / traj.rate)[0]
+    s = b.spheres
+    contacts: list[Contact] = []
+    dismissed: set[int] = set()
+    for (segment, link, link_b, name), found in sorted(groups.items()):
+        for _, k in sorted(found):
+            tk = t[k : k + 1]
+            poses = link_poses(robot, b, traj.sample(tk))[0]
+            inflation = (swept_steps(traj, robot, tk) @ b.reach)[0]
+            swept = float(inflation[s.link == link].max())
+            if link_b < 0:
+                o = by_name[name]
+                frame = obstacle_poses(o, station, tk)[0]
+                swept += float(_obstacle_inflation(o, station, tk, 1.0 / traj.rate)[0])
+                d = (
+                    exact_distance.to_obstacle(link, poses[link], o, frame)
+                    if exact_distance is not None
+                    else -math.inf
+                )
+                margin, other, is_self = settings.margin, name, False
+            else:
+                swept += float(inflation[s.link == link_b].max())
+                d = (
+                    exact_distance.between(link, poses[link], link_b, poses[link_b])
+                    if exact_distance is not None
+                    else -math.inf
+                )
+                margin, other, is_self = 0.0, b.links[link_b], True
+            clearance = d - swept
+            if clearance >= margin:
+                dismissed.add(k)
+                continue
+            seg = traj.segments[segment]
+            contacts.append(
+                Contact(
+                    seg.index,
+                    seg.start,
+                    seg.end,
+                    float(t[k]),
+                    b.links[link],
+                    other,
+                    is_self,
+                    float(clearance),
+                    margin,
+                    seg.span,
+                )
             )
-            d = (
-                exact_distance.to_obstacle(link, poses[r, link], o, frame)
-                if exact_distance is not None
-                else -math.inf
-            )
-            margin, other, is_self = settings.margin, name, False
-        else:
-            swept = link_inflation[r, link] + link_inflation[r, link_b]
-            d = (
-                exact_distance.between(link, poses[r, link], link_b, poses[r, link_b])
-                if exact_distance is not None
-                else -math.inf
-            )
-            margin, other, is_self = 0.0, b.links[link_b], True
-        clearance = d - swept
-        if clearance >= margin:
-            continue
-        confirmed.add(k)
-        seg = traj.segments[int(owner[k])]
-        key = (seg.index, b.links[link], other)
-        if key not in worst or clearance < worst[key].clearance:
-            worst[key] = Contact(
-                seg.index,
-                seg.start,
-                seg.end,
-                float(t[k]),
-                b.links[link],
-                other,
-                is_self,
-                float(clearance),
-                margin,
-                seg.span,
-            )
-    contacts = tuple(sorted(worst.values(), key=lambda c: (c.time, c.link, c.other)))
-    return contacts, len(set(ks.tolist()) - confirmed)
+            break
+    contacts.sort(key=lambda c: (c.time, c.link, c.other))
+    return tuple(contacts), len(dismissed)
 
 
 class ExactDistance:

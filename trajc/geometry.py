@@ -114,7 +114,8 @@ def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
         return np.linalg.norm(p, axis=-1) - shape.radius
     if isinstance(shape, Box):
         q = np.abs(p) - np.asarray(shape.size) / 2
-        outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
+        out = np.maximum(q, 0.0)
+        outside = np.sqrt(np.einsum("...i,...i->...", out, out))
         return outside + np.minimum(q.max(axis=-1), 0.0)
     if isinstance(shape, Cylinder):
         radial = np.hypot(p[..., 0], p[..., 1]) - shape.radius
