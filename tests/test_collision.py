@@ -320,3 +320,25 @@ def test_exact_confirmation_dismisses_what_only_spheres_see():
     radii = body.spheres.radii[body.spheres.link == base]
     gaps = collision.sphere_obstacle_gaps(plate.shape, pose[None], centres[None], radii)
     assert gaps.min() < 0  # the spheres alone would call it a contact
+
+
+def test_scene_draws_the_closest_approach(tmp_path):
+    path = tmp_path / "thin.yaml"
+    path.write_text(THIN_TASK.format(robot=ROBOTS / "panda.urdf", swing="-1.6"))
+    out = tmp_path / "scene.png"
+    result = CliRunner().invoke(app, ["scene", str(path), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "wrote" in result.output
+
+
+def test_no_collision_libraries_without_meshes_or_contacts():
+    """A task without obstacles imports neither trimesh nor coal; primitive obstacles that
+    stay clear need neither either."""
+    code = (
+        "import sys\nfrom pathlib import Path\nfrom trajc.compiler import compile_task\n"
+        f"compile_task(Path({str(EXAMPLES / 'craig_7_1.yaml')!r}))\n"
+        "print(sorted(m for m in ('trimesh', 'coal') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -352,5 +352,40 @@ def plot(
         plot_trajectory(compiled, output, effort)
 
 
+@app.command()
+def scene(
+    task: TaskArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
+    time: Annotated[
+        float | None, typer.Option("--time", help="program time, s [default: closest approach]")
+    ] = None,
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
+    package_path: PackagePathOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Draw the collision scene in 3D: the robot's spheres at one time, the obstacles, the
+    TCP path, and the closest approach marked (a task with obstacles or `collision:`).
+
+    Example: trajc scene examples/table_pick_panda.yaml -o scene.png
+    """
+    with _guard(debug):
+        from trajc.compiler import compile_task
+        from trajc.errors import TrajcError
+        from trajc.scene import plot_scene
+
+        paths = tuple(package_path or ())
+        compiled = compile_task(task, robot, rate, False, paths)
+        _report(compiled, allow=True)
+        if not compiled.feasible:
+            raise typer.Exit(ExitCode.INVALID)
+        if compiled.report.collision is None:
+            raise TrajcError(
+                f"{task}: the task checks no collisions", "add 'obstacles:' or 'collision:'"
+            )
+        shown = plot_scene(compiled, output, time, paths)
+        print(f"wrote {output} (t = {shown:.6g} s)")
+
+
 def main() -> None:
     app()

@@ -1,0 +1,99 @@
+"""`trajc scene`: a 3D picture of the collision check at one time: the robot's spheres, the
+obstacles, the TCP path over the whole program, and the closest approach marked."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from trajc import collision
+from trajc.geometry import Box, Cylinder, Mesh, Sphere
+from trajc.sampling import grid
+
+
+def closest(report: collision.Report) -> collision.Clearance | None:
+    """The least clearance of the whole program (obstacles and self)."""
+    return min(report.clearances, key=lambda c: c.value, default=None)
+
+
+def plot_scene(compiled, output: Path, time: float | None = None, package_paths=()) -> float:
+    """Draw the scene at `time` s (default: the closest approach) into `output`; returns
+    the time drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    task, robot, traj = compiled.task, compiled.robot, compiled.trajectory
+    report = compiled.report.collision
+    worst = closest(report) if report is not None else None
+    at = float(time if time is not None else (worst.time if worst is not None else 0.0))
+    payload = task.payload.shape if task.payload is not None else None
+    body = collision.load_body(robot, tuple(package_paths), payload)
+    poses = collision.link_poses(robot, body, traj.sample(np.array([at])))
+    centres = collision.sphere_centres(body, poses)[0]
+    fig = plt.figure(figsize=(8, 7))
+    ax = fig.add_subplot(projection="3d")
+    u, v = np.mgrid[0 : 2 * np.pi : 12j, 0 : np.pi : 7j]
+    unit = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
+    colours = plt.get_cmap("tab10")
+    for i, (c, r) in enumerate(zip(centres, body.spheres.radii)):
+        p = c + r * unit
+        link = int(body.spheres.link[i])
+        ax.plot_wireframe(p[..., 0], p[..., 1], p[..., 2], color=colours(link % 10), lw=0.3)
+    for o in task.obstacles:
+        frame = collision.obstacle_poses(o, compiled.plan.station, np.array([at]))[0]
+        _draw_obstacle(ax, o.shape, frame, o.name)
+    t = grid(traj.duration, min(traj.rate, 200.0))
+    tcp = robot.fk(traj.sample(t)) @ task.tool_offset
+    ax.plot(tcp[:, 0, 3], tcp[:, 1, 3], tcp[:, 2, 3], "k-", lw=1.0, label="TCP path")
+    if worst is not None and abs(worst.time - at) < 0.5 / traj.rate:
+        k = body.links.index(worst.link)
+        mine = body.spheres.link == k
+        point = centres[mine].mean(axis=0)
+        ax.scatter(*point, color="red", s=60, label=f"closest: {worst.value * 1e3:.3g} mm")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(f"{task.path.name}: t = {at:.6g} s (base frame)")
+    everything = np.vstack([centres, tcp[:, :3, 3]])
+    mid, half = everything.mean(axis=0), np.ptp(everything, axis=0).max() / 2 + 0.1
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(max(mid[2] - half, -0.2), mid[2] + half)
+    ax.legend(loc="upper left")
+    fig.savefig(output, dpi=120)
+    plt.close(fig)
+    return at
+
+
+def _draw_obstacle(ax, shape, frame: np.ndarray, name: str) -> None:
+    if isinstance(shape, Box):
+        h = np.asarray(shape.size) / 2
+        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+        world = corners @ frame[:3, :3].T + frame[:3, 3]
+        for a in range(8):
+            for b in range(a + 1, 8):
+                if np.sum(corners[a] != corners[b]) == 1:  # an edge
+                    ax.plot(*world[[a, b]].T, color="grey", lw=1.0)
+        ax.text(*world.mean(axis=0), name, fontsize=8)
+        return
+    if isinstance(shape, Cylinder):
+        angle = np.linspace(0, 2 * np.pi, 25)
+        for z in (-shape.length / 2, shape.length / 2):
+            ring = np.column_stack(
+                [shape.radius * np.cos(angle), shape.radius * np.sin(angle), np.full(25, z)]
+            )
+            ax.plot(*(ring @ frame[:3, :3].T + frame[:3, 3]).T, color="grey", lw=1.0)
+    elif isinstance(shape, Sphere):
+        u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 9j]
+        p = shape.radius * np.stack(
+            [np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1
+        )
+        p = p @ frame[:3, :3].T + frame[:3, 3]
+        ax.plot_wireframe(p[..., 0], p[..., 1], p[..., 2], color="grey", lw=0.5)
+    elif isinstance(shape, Mesh):
+        world = shape.vertices @ frame[:3, :3].T + frame[:3, 3]
+        ax.plot_trisurf(*world.T, triangles=shape.faces, color="grey", alpha=0.3)
+    ax.text(*frame[:3, 3], name, fontsize=8)
