@@ -175,28 +175,29 @@ def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
     """Poses (N, n_chain + 1, 4, 4) in the base frame of the base link and of every chain
     joint's child link, for joint values q (N, n_joints). A revolute joint's origin rotation
     times its motion is A + sin θ·B + (1 − cos θ)·C with A = R₀, B = R₀·K, C = R₀·K² (K the
-    axis' cross-product matrix: Rodrigues), composed as 3 × 3 rotations and translations."""
+    axis' cross-product matrix: Rodrigues); R·A, R·B, R·C are (3N, 3) @ (3, 3) products."""
     values = robot.chain_values(q)
     n = len(q)
     out = np.zeros((n, len(robot.chain) + 1, 4, 4))
     out[:, :, 3, 3] = 1.0
-    rot = np.broadcast_to(np.eye(3), (n, 3, 3))
+    rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     pos = np.zeros((n, 3))
     out[:, 0, :3, :3] = rot
     for i, name in enumerate(robot.chain):
         joint = robot.joint(name)
         r0, t0 = joint.origin[:3, :3], joint.origin[:3, 3]
-        pos = pos + rot @ t0
+        flat = rot.reshape(-1, 3)
+        pos = pos + (flat @ t0).reshape(n, 3)
         if joint.kind in ("revolute", "continuous"):
             a = joint.axis
             k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
             theta = values[:, i, None, None]
-            local = r0 + np.sin(theta) * (r0 @ k) + (1.0 - np.cos(theta)) * (r0 @ k @ k)
-            rot = rot @ local
+            rb, rc = (flat @ (r0 @ k)).reshape(n, 3, 3), (flat @ (r0 @ k @ k)).reshape(n, 3, 3)
+            rot = (flat @ r0).reshape(n, 3, 3) + np.sin(theta) * rb + (1.0 - np.cos(theta)) * rc
         else:
-            rot = rot @ r0
+            rot = (flat @ r0).reshape(n, 3, 3)
             if joint.kind == "prismatic":
-                pos = pos + values[:, i, None] * (rot @ joint.axis)
+                pos = pos + values[:, i, None] * (rot.reshape(-1, 3) @ joint.axis).reshape(n, 3)
         out[:, i + 1, :3, :3] = rot
         out[:, i + 1, :3, 3] = pos
     return out
@@ -204,7 +205,27 @@ def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 def link_poses(robot: Robot, b: Body, q: np.ndarray) -> np.ndarray:
     """Poses (N, L, 4, 4) in the base frame of the body's links."""
-    return chain_frames(robot, q)[:, b.frame] @ b.offset
+    frames = chain_frames(robot, q)
+    n = len(q)
+    out = np.empty((n, len(b.links), 4, 4))
+    for link in range(len(b.links)):
+        f, off = frames[:, b.frame[link]], b.offset[link]
+        if np.array_equal(off, np.eye(4)):
+            out[:, link] = f
+            continue
+        rot = np.ascontiguousarray(f[:, :3, :3]).reshape(-1, 3)
+        out[:, link, :3, :3] = (rot @ off[:3, :3]).reshape(n, 3, 3)
+        out[:, link, :3, 3] = f[:, :3, 3] + (rot @ off[:3, 3]).reshape(n, 3)
+        out[:, link, 3] = (0.0, 0.0, 0.0, 1.0)
+    return out
+
+
+def _apply(rot: np.ndarray, trans: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """Points local (m, 3) placed by rotations (K, 3, 3) and translations (K, 3) → (K, m, 3)."""
+    out = trans[:, None, :] + rot[:, None, :, 0] * local[None, :, 0, None]
+    out += rot[:, None, :, 1] * local[None, :, 1, None]
+    out += rot[:, None, :, 2] * local[None, :, 2, None]
+    return out
 
 
 def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
@@ -214,9 +235,7 @@ def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
     parts = []
     for link in range(len(b.links)):
         local = s.centres[s.link == link]  # (m, 3)
-        parts.append(
-            local @ poses[:, link, :3, :3].transpose(0, 2, 1) + poses[:, None, link, :3, 3]
-        )
+        parts.append(_apply(poses[:, link, :3, :3], poses[:, link, :3, 3], local))
     return np.concatenate(parts, axis=1)
 
 
@@ -428,7 +447,8 @@ def sphere_obstacle_gaps(
     frame) and an obstacle shape at frames (N, 4, 4): closed forms for the primitives; a
     mesh through its own sphere cover (so a gap ≤ the true one)."""
     if frames.strides[0] == 0 or np.all(frames == frames[0]):  # one pose for all set-points
-        local = (centres - frames[0, :3, 3]) @ frames[0, :3, :3]
+        shifted = (centres - frames[0, :3, 3]).reshape(-1, 3)
+        local = (shifted @ frames[0, :3, :3]).reshape(centres.shape)
     else:
         local = (centres - frames[:, None, :3, 3]) @ frames[:, :3, :3]
     if not isinstance(shape, Mesh):
@@ -554,13 +574,10 @@ def sphere_gaps(
     infl = steps @ b.reach  # (N, n)
     mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
     bound_infl = np.stack([infl[:, m].max(axis=1) for m in mine], axis=1)  # (N, L)
-    centre = np.stack(
-        [
-            poses[:, link, :3, :3] @ b.bound_centres[link] + poses[:, link, :3, 3]
-            for link in range(n_links)
-        ],
-        axis=1,
-    )  # (N, L, 3)
+    bc = b.bound_centres  # (L, 3), link frames
+    rot = poses[..., :3, :3]
+    centre = poses[..., :3, 3] + rot[..., 0] * bc[:, 0, None] + rot[..., 1] * bc[:, 1, None]
+    centre += rot[..., 2] * bc[:, 2, None]  # (N, L, 3)
     radius = b.bound_radii + bound_infl
     cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
@@ -576,8 +593,7 @@ def sphere_gaps(
         missing = np.setdiff1d(rows, known)
         if len(missing):
             local = s.centres[mine[link]]
-            c = local @ poses[missing, link, :3, :3].transpose(0, 2, 1)
-            c += poses[missing, None, link, :3, 3]
+            c = _apply(poses[missing, link, :3, :3], poses[missing, link, :3, 3], local)
             r = s.radii[mine[link]] + infl[np.ix_(missing, mine[link])]
             rows_all = np.concatenate([known, missing])
             order = np.argsort(rows_all)
