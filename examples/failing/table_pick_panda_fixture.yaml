@@ -1,7 +1,8 @@
 # Fails on purpose (exit 1): table_pick_panda.yaml with the way-point `lift` moved over the
-# fixture and too low (z 0.16 m instead of 0.20 m, y 0.29 m): the hand (the payload box)
-# ploughs through the fixture on the straight lift. `trajc check` names the segment, the
-# time, the link and the obstacle and the penetration depth; make does not build this folder.
+# fixture and too low (z 0.16 m instead of 0.20 m, y 0.29 m; 1.5 s instead of 1 s, so that
+# only the geometry fails): the hand (the payload box) ploughs through the fixture on the
+# straight lift. `trajc check` names the segment, the time, the link, the obstacle and the
+# penetration depth; make does not build this folder.
 robot: ../../robots/panda.urdf
 tool: {link: panda_link8, offset: {xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}
 station: {pose: {xyz: [0.30, -0.25, 0.0], rpy: [0, 0, 0]}}
@@ -26,7 +27,7 @@ waypoints:
     space: cartesian
   - name: lift
     pose: {xyz: [0.10, 0.29, 0.16], rpy: [180deg, 0, 0]}
-    duration: 1.0
+    duration: 1.5
     space: cartesian
   - name: above_place
     pose: {xyz: [0.10, 0.45, 0.20], rpy: [180deg, 0, 90deg]}
