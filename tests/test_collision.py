@@ -342,3 +342,19 @@ def test_no_collision_libraries_without_meshes_or_contacts():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_sidecar_spheres_are_used_only_if_they_contain_the_geometry(tmp_path):
+    import shutil
+
+    urdf = tmp_path / "panda.urdf"
+    shutil.copy(ROBOTS / "panda.urdf", urdf)
+    sidecar = tmp_path / "panda.spheres.yaml"
+    sidecar.write_text("panda_link2: [[0, 0, 0, 0.2]]\n")
+    body = collision.load_body(load_robot(urdf))
+    k = body.links.index("panda_link2")
+    assert body.spheres.counts[k] == 1 and body.spheres.radii[body.spheres.link == k][0] == 0.2
+    assert body.spheres.error[k] > 0.05  # a loose cover, reported as such
+    sidecar.write_text("panda_link2: [[0, 0, 0, 0.1]]\n")  # misses the capsule's ends
+    with pytest.raises(RobotError, match=r"panda_link2.*uncovered by"):
+        collision.load_body(load_robot(urdf))

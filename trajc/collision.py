@@ -104,7 +104,11 @@ PAYLOAD = "payload"  # the name of the tool's carried solid in reports
 
 
 def body(
-    robot: Robot, geometry: dict[str, tuple[Placed, ...]], payload: Placed | None = None
+    robot: Robot,
+    geometry: dict[str, tuple[Placed, ...]],
+    payload: Placed | None = None,
+    given: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    given_path: str = "",
 ) -> Body:
     """Place every link rigidly attached to the base or to a chain link (through fixed
     joints); links on other moving branches (a gripper's fingers) are left out. `payload`:
@@ -129,7 +133,7 @@ def body(
         geometry = {**geometry, PAYLOAD: (payload,)}
         owner[PAYLOAD] = owner[robot.tool]
         links = (*links, PAYLOAD)
-    spheres = model(geometry, links)
+    spheres = model(geometry, links, given, given_path)
     frames = np.array([owner[link][0] for link in spheres.links], dtype=np.int64)
     offset = np.array([owner[link][1] for link in spheres.links]).reshape(-1, 4, 4)
     reach = _reach(robot, frames, offset, spheres)
@@ -775,10 +779,15 @@ def _coal_shape(shape: Shape):
 def load_body(
     robot: Robot, package_paths: tuple[Path, ...] = (), payload: Placed | None = None
 ) -> Body:
-    """The robot's collision body from its URDF's `<collision>` elements (and a payload)."""
+    """The robot's collision body from its URDF's `<collision>` elements (and a payload),
+    with the spheres of a `<stem>.spheres.yaml` beside the URDF where there is one."""
     from trajc.geometry import link_geometry
+    from trajc.spheres import read_sidecar, sidecar_path
 
-    return body(robot, link_geometry(Path(robot.urdf.path), package_paths), payload)
+    urdf = Path(robot.urdf.path)
+    sidecar = sidecar_path(urdf)
+    given = read_sidecar(sidecar) if sidecar.is_file() else None
+    return body(robot, link_geometry(urdf, package_paths), payload, given, str(sidecar))
 
 
 def check_task(task, robot: Robot, traj: Trajectory, station: Station, package_paths=()) -> Report:

@@ -18,6 +18,10 @@ The covering error of a link is the one-sided Hausdorff distance from the cover 
 geometry: how far outside the geometry a point of the spheres can lie (measured on samples
 of the sphere surfaces, where the farthest points are), so a clearance the sphere model
 reports is at most this much smaller than the true one.
+
+A sidecar `<urdf stem>.spheres.yaml` beside the URDF ({link: [[x, y, z, r], ...]}, m, link
+frame) gives a link's spheres by hand (as cuRobo's and VAMP's configurations do); they are
+used only if they contain the link's geometry (its surface samples and vertices).
 """
 
 from __future__ import annotations
@@ -25,11 +29,21 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.geometry import Box, Cylinder, Mesh, Placed, Shape, Sphere, signed_distance
+from trajc.geometry import (
+    Box,
+    Cylinder,
+    Mesh,
+    Placed,
+    Shape,
+    Sphere,
+    signed_distance,
+    surface_samples,
+)
 
 SLAB_RATIO = 0.35  # a cylinder slab's half-height, relative to its radius
 BOX_CELLS_MAX = 6
@@ -170,14 +184,81 @@ def covering_error(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.nd
     return max(0.0, float(union_distance(shapes, points).max()))
 
 
-def model(geometry: dict[str, tuple[Placed, ...]], links: tuple[str, ...]) -> SphereModel:
-    """The sphere model of `links` (in that order; those without geometry are left out)."""
+#: surface samples per shape when a sidecar's spheres are checked to contain the geometry
+SIDECAR_SAMPLES = 2000
+
+
+def sidecar_path(urdf_path: Path) -> Path:
+    """`<urdf stem>.spheres.yaml` beside the URDF: spheres a user tuned, per link."""
+    return urdf_path.with_name(urdf_path.stem + ".spheres.yaml")
+
+
+def read_sidecar(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{link: [[x, y, z, r], ...]} (m, link frame) → centres (k, 3) and radii (k,) per link;
+    RobotError naming the file and link on bad content."""
+    import yaml
+
+    from trajc.errors import RobotError
+
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise RobotError(str(path), "", f"cannot read the sphere file ({exc})") from None
+    if not isinstance(doc, dict):
+        raise RobotError(str(path), "", "expected a mapping {link: [[x, y, z, r], ...]}")
+    out = {}
+    for link, rows in doc.items():
+        try:
+            values = np.array(rows, dtype=np.float64).reshape(-1, 4)
+        except (TypeError, ValueError):
+            values = np.zeros((0, 4))
+        if not len(values) or not np.all(np.isfinite(values)) or np.any(values[:, 3] <= 0):
+            raise RobotError(
+                str(path), f"link '{link}'", "expected a list of [x, y, z, radius > 0] in m"
+            )
+        out[str(link)] = (values[:, :3], values[:, 3])
+    return out
+
+
+def uncovered(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.ndarray) -> float:
+    """How far the geometry (surface samples, vertices) reaches outside the spheres, m."""
+    worst = 0.0
+    for placed in shapes:
+        local = surface_samples(placed.shape, SIDECAR_SAMPLES, seed=0)
+        points = local @ placed.pose[:3, :3].T + placed.pose[:3, 3]
+        gap = np.linalg.norm(points[:, None] - centres[None], axis=-1) - radii[None]
+        worst = max(worst, float(gap.min(axis=1).max()))
+    return worst
+
+
+def model(
+    geometry: dict[str, tuple[Placed, ...]],
+    links: tuple[str, ...],
+    given: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    given_path: str = "",
+) -> SphereModel:
+    """The sphere model of `links` (in that order; those without geometry are left out);
+    `given`: a sidecar's spheres for some links, used if they contain the geometry (else
+    RobotError naming the link and by how much)."""
+    from trajc.errors import RobotError
+
     kept = tuple(link for link in links if link in geometry)
     index, centres, radii, error = [], [], [], []
     for k, link in enumerate(kept):
-        parts = [placed_cover(p, geometry[link]) for p in geometry[link]]
-        c = np.vstack([p[0] for p in parts])
-        r = np.concatenate([p[1] for p in parts])
+        if given and link in given:
+            c, r = given[link]
+            gap = uncovered(geometry[link], c, r)
+            if gap > 1e-9:
+                raise RobotError(
+                    given_path,
+                    f"link '{link}'",
+                    f"the spheres leave its collision geometry uncovered by {gap * 1e3:.3g} mm",
+                    "enlarge or add spheres, or remove the link to use the automatic cover",
+                )
+        else:
+            parts = [placed_cover(p, geometry[link]) for p in geometry[link]]
+            c = np.vstack([p[0] for p in parts])
+            r = np.concatenate([p[1] for p in parts])
         index.append(np.full(len(r), k))
         centres.append(c)
         radii.append(r)
