@@ -583,32 +583,17 @@ def sphere_gaps(
     centre = poses[..., :3, 3] + rot[..., 0] * bc[:, 0, None] + rot[..., 1] * bc[:, 1, None]
     centre += rot[..., 2] * bc[:, 2, None]  # (N, L, 3)
     radius = b.bound_radii + bound_infl
-    cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def spheres_of(link: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows`."""
+        """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows` (placed
+        at every configuration the first time the link is needed)."""
         if link not in cache:
-            cache[link] = (
-                np.zeros(0, dtype=np.int64),
-                np.zeros((0, len(mine[link]), 3)),
-                np.zeros((0, len(mine[link]))),
-            )
-        known, _, _ = cache[link]
-        missing = np.setdiff1d(rows, known)
-        if len(missing):
             local = s.centres[mine[link]]
-            c = _apply(poses[missing, link, :3, :3], poses[missing, link, :3, 3], local)
-            r = s.radii[mine[link]] + infl[np.ix_(missing, mine[link])]
-            rows_all = np.concatenate([known, missing])
-            order = np.argsort(rows_all)
-            cache[link] = (
-                rows_all[order],
-                np.concatenate([cache[link][1], c])[order],
-                np.concatenate([cache[link][2], r])[order],
-            )
-        known, c_all, r_all = cache[link]
-        at = np.searchsorted(known, rows)
-        return c_all[at], r_all[at]
+            c = _apply(poses[:, link, :3, :3], poses[:, link, :3, 3], local)
+            cache[link] = (c, s.radii[mine[link]] + infl[:, mine[link]])
+        c_all, r_all = cache[link]
+        return c_all[rows], r_all[rows]
 
     link_gaps = []
     for o, frame, extra in zip(obstacles, frames, moving):
