@@ -244,9 +244,9 @@ def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
 
 
 def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a − b| over the last axis, with broadcasting."""
-    d = a - b
-    return np.sqrt((d * d).sum(axis=-1))
+    """|a − b| over the last axis (of length 3), with broadcasting."""
+    x, y, z = (a[..., i] - b[..., i] for i in range(3))
+    return np.sqrt(x * x + y * y + z * z)
 
 
 # --- self-collision pairs ----------------------------------------------------------------

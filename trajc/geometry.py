@@ -111,12 +111,13 @@ def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
     distance to its triangles, negative inside a closed mesh, by trimesh)."""
     p = np.asarray(points, dtype=np.float64)
     if isinstance(shape, Sphere):
-        return np.linalg.norm(p, axis=-1) - shape.radius
-    if isinstance(shape, Box):
-        q = np.abs(p) - np.asarray(shape.size) / 2
-        out = np.maximum(q, 0.0)
-        outside = np.sqrt(np.einsum("...i,...i->...", out, out))
-        return outside + np.minimum(q.max(axis=-1), 0.0)
+        x, y, z = p[..., 0], p[..., 1], p[..., 2]
+        return np.sqrt(x * x + y * y + z * z) - shape.radius
+    if isinstance(shape, Box):  # per coordinate: numpy reduces a length-3 axis slowly
+        q = [np.abs(p[..., i]) - shape.size[i] / 2 for i in range(3)]
+        o = [np.maximum(x, 0.0) for x in q]
+        outside = np.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2])
+        return outside + np.minimum(np.maximum(np.maximum(q[0], q[1]), q[2]), 0.0)
     if isinstance(shape, Cylinder):
         radial = np.hypot(p[..., 0], p[..., 1]) - shape.radius
         axial = np.abs(p[..., 2]) - shape.length / 2
