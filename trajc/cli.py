@@ -91,6 +91,14 @@ TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=F
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
+PackagePathOpt = Annotated[
+    list[Path] | None,
+    typer.Option(
+        "--package-path",
+        help="folder holding ROS packages, for package:// meshes (repeatable; then "
+        "ROS_PACKAGE_PATH)",
+    ),
+]
 RetimeOpt = Annotated[
     bool, typer.Option("--retime", help="stretch time wherever limits are exceeded (all runs)")
 ]
@@ -158,6 +166,11 @@ def _report(compiled, allow: bool, most: int | None = MAX_VIOLATION_LINES) -> bo
             f"{compiled.task.path}: {level}: … and {len(rest)} more violation(s) of "
             f"{joints} joint(s) ('trajc check' lists every one)"
         )
+    collision = compiled.report.collision
+    for c in collision.contacts if collision is not None else ():
+        _error(f"{c.span or compiled.task.path}: {level}: {c.message()}")
+    for note in collision.notes if collision is not None else ():
+        _error(f"{compiled.task.path}: note: {note}")
     for r in compiled.report.retimed:
         first, last = r.segments[0] + 1, r.segments[-1] + 1
         _error(
@@ -191,6 +204,7 @@ def compile_(
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
     ] = False,
     retime: RetimeOpt = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Compile TASK to set-points (CSV) or curves (JSON).
@@ -204,7 +218,7 @@ def compile_(
         from trajc.errors import TrajcError
 
         chosen = _fields(fields)
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
         ok = _report(compiled, allow_violations)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)  # no motion to write, whatever is allowed
@@ -243,6 +257,7 @@ def check(
     robot: RobotOpt = None,
     rate: RateOpt = None,
     retime: RetimeOpt = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Validate TASK and print the limit report; writes nothing.
@@ -253,7 +268,7 @@ def check(
         from trajc.compiler import compile_task
         from trajc.report import table
 
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
         if compiled.feasible:
             print(table(compiled))
         if not _report(compiled, allow=False, most=None):
@@ -271,6 +286,13 @@ def info(
     fmt: Annotated[
         InfoFormat, typer.Option("--format", help="text tables or json (for scripts)")
     ] = InfoFormat.text,
+    collision: Annotated[
+        bool,
+        typer.Option(
+            "--collision", help="print the collision model: spheres per link, covering error"
+        ),
+    ] = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Print the kinematic tree of a URDF (every leaf, its chain, the candidate tool links)
@@ -294,6 +316,12 @@ def info(
         parts = [] if found is None else [tree_table(model, found)]
         if robot is not None:
             parts.append(robot_table(robot))
+        if collision and robot is not None:
+            from trajc.collision import Settings, load_body, self_pairs
+            from trajc.report import collision_table
+
+            body = load_body(robot, tuple(package_path or ()))
+            parts.append(collision_table(body, self_pairs(robot, body, Settings())))
         print("\n\n".join(parts))
 
 
@@ -335,6 +363,41 @@ def plot(
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
         plot_trajectory(compiled, output, effort)
+
+
+@app.command()
+def scene(
+    task: TaskArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
+    time: Annotated[
+        float | None, typer.Option("--time", help="program time, s [default: closest approach]")
+    ] = None,
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
+    package_path: PackagePathOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Draw the collision scene in 3D: the robot's spheres at one time, the obstacles, the
+    TCP path, and the closest approach marked (a task with obstacles or `collision:`).
+
+    Example: trajc scene examples/table_pick_panda.yaml -o scene.png
+    """
+    with _guard(debug):
+        from trajc.compiler import compile_task
+        from trajc.errors import TrajcError
+        from trajc.scene import plot_scene
+
+        paths = tuple(package_path or ())
+        compiled = compile_task(task, robot, rate, False, paths)
+        _report(compiled, allow=True)
+        if not compiled.feasible:
+            raise typer.Exit(ExitCode.INVALID)
+        if compiled.report.collision is None:
+            raise TrajcError(
+                f"{task}: the task checks no collisions", "add 'obstacles:' or 'collision:'"
+            )
+        shown = plot_scene(compiled, output, time, paths)
+        print(f"wrote {output} (t = {shown:.6g} s)")
 
 
 def main() -> None:
