@@ -1,8 +1,9 @@
 """trajc: a trajectory compiler for robot manipulators.
 
-The library API mirrors the pipeline: `compile_task` runs every stage; `parse`, `resolve`,
-`build`, `check` and the writers run one each. Names are imported on first use so that
-`import trajc` (and `trajc --help`) stays fast.
+The library API mirrors the pipeline: `compile_task` (a file), `compile_text` (YAML) and
+`compile_document` (a dict) run every stage and return a `Compiled` (set-points, curves,
+report, writers); `parse`, `resolve`, `build`, `check` and the writers run one each. Names
+are imported on first use so that `import trajc` (and `trajc --help`) stays fast.
 """
 
 from __future__ import annotations
@@ -14,7 +15,12 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "compile_task": "trajc.compiler",
+    "compile_text": "trajc.compiler",
+    "compile_document": "trajc.compiler",
     "Compiled": "trajc.compiler",
+    "SetPoints": "trajc.compiler",
+    "Session": "trajc.compiler",
+    "OutputOptions": "trajc.writers",
     "parse": "trajc.task",
     "Task": "trajc.task",
     "load_robot": "trajc.robot",
@@ -41,12 +47,15 @@ __all__ = [
     "Compiled",
     "Infeasibility",
     "Limits",
+    "OutputOptions",
     "Piecewise",
     "Plan",
     "Report",
     "Robot",
     "RobotError",
     "Scheme",
+    "Session",
+    "SetPoints",
     "Task",
     "TaskError",
     "TrajcError",
@@ -54,7 +63,9 @@ __all__ = [
     "Violation",
     "build",
     "check",
+    "compile_document",
     "compile_task",
+    "compile_text",
     "load_robot",
     "parse",
     "resolve",

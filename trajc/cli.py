@@ -199,9 +199,8 @@ def compile_(
             _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
             raise typer.Exit(ExitCode.INVALID)
         target = output or str(task.with_suffix("." + fmt.value))
-        chunks = writers.WRITERS[fmt.value](compiled, chosen)
         try:
-            writers.write(target, chunks)
+            compiled.write(target, fmt.value, writers.OutputOptions(chosen))
         except BrokenPipeError:
             raise
         except OSError as exc:

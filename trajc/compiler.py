@@ -1,22 +1,58 @@
-"""The library API: task file → Task → Plan → Trajectory + Report, each stage inspectable."""
+"""The library API: a task (a file, a YAML string or a dict) → Task → Plan → Trajectory +
+Report, each stage inspectable; the result samples its set-points, gives its curves and runs
+the writers. Nothing here prints or exits: that is the CLI's part.
+
+    import trajc
+    result = trajc.compile_task("examples/craig_7_1.yaml")
+    result.report.ok, result.setpoints().position, result.to_bytes("json")
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from trajc import dynamics, limits, lowering, plan, retime, robot, task, validate
+from trajc import dynamics, inputs, limits, lowering, plan, retime, robot, task, validate
+from trajc._frozen import readonly
 from trajc.errors import Span, TaskError, TrajcError
-from trajc.sampling import TIME_TOLERANCE_S, hold_time
+from trajc.sampling import TIME_TOLERANCE_S, grid, hold_time
+
+if TYPE_CHECKING:
+    from trajc.writers import OutputOptions
+
+
+@dataclass(frozen=True, slots=True)
+class SetPoints:
+    """The controller's set-points, as the CSV holds them: time (n,) s at exactly k / rate
+    (k = 0 … the first whole period at or past the end, where the final state is held);
+    position, velocity, acceleration (n, n_joints) rad or m per joint and its derivatives
+    per s, s²; effort (n, n_joints) N·m or N, None unless asked for. Read-only arrays."""
+
+    joints: tuple[str, ...]
+    rate: float  # Hz
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    effort: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("time", "position", "velocity", "acceleration", "effort"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, readonly(value))
 
 
 @dataclass(frozen=True, slots=True)
 class Compiled:
     """Every stage's result. trajectory: None where the plan is infeasible (the report says
     why: `report.infeasible`); a trajectory whose set-points are infeasible is kept for
-    inspection, but its limits are not checked and it is never written."""
+    inspection, but its limits are not checked and it is never written. inputs: the files
+    the compile read (task, URDF, joint_limits.yaml, profiles), in the order first read."""
 
     task: task.Task
     robot: robot.Robot
@@ -24,6 +60,7 @@ class Compiled:
     trajectory: lowering.Trajectory | None
     report: validate.Report
     model: dynamics.Model
+    inputs: tuple[Path, ...] = ()
 
     @property
     def feasible(self) -> bool:
@@ -42,11 +79,154 @@ class Compiled:
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         return dynamics.rnea(self.model, q, qd, qdd)
 
+    def setpoints(self, effort: bool = False) -> SetPoints:
+        """Every set-point at the controller rate (the CSV's rows, the same float64 values);
+        effort: also the joint torques (inverse dynamics at each set-point)."""
+        traj = self._trajectory()
+        t = grid(traj.duration, traj.rate)
+        q, qd, qdd = (traj.sample(t, order) + 0.0 for order in (0, 1, 2))
+        tau = self.torques(t) + 0.0 if effort else None
+        return SetPoints(traj.joints, traj.rate, t, q, qd, qdd, tau)
+
+    def curves(self) -> dict:
+        """The curves document (what `--format json` writes): per segment its pieces'
+        polynomial coefficients, and the Cartesian and time-optimal details."""
+        from trajc import writers
+
+        return writers.curves_document(self)
+
+    def to_bytes(self, fmt: str = "csv", options: OutputOptions | None = None) -> bytes:
+        """The bytes the writer `fmt` (a key of `trajc.WRITERS`) writes."""
+        return b"".join(self._chunks(fmt, options))
+
+    def write(
+        self, target: str | Path, fmt: str = "csv", options: OutputOptions | None = None
+    ) -> None:
+        """Write format `fmt` to `target` ("-": stdout) atomically (`trajc.writers.write`)."""
+        from trajc import writers
+
+        writers.write(target, self._chunks(fmt, options))
+
+    def _chunks(self, fmt: str, options: OutputOptions | None):
+        from trajc import writers
+
+        if fmt not in writers.WRITERS:
+            raise ValueError(f"unknown format {fmt!r}; choose from {', '.join(writers.WRITERS)}")
+        self._trajectory()
+        return writers.WRITERS[fmt](self, options or writers.OutputOptions())
+
+    def _trajectory(self) -> lowering.Trajectory:
+        if self.trajectory is None or not self.feasible:
+            raise ValueError("an infeasible program has no trajectory: see report.infeasible")
+        return self.trajectory
+
+
+class Session:
+    """Compiles in one process share what does not depend on the task: each URDF's chain and
+    each robot's IK kinematics (torch, pytorch-kinematics) are built once. Outputs are the
+    same bytes as with a fresh session; a URDF changed on disk (size or mtime) is re-read."""
+
+    def __init__(self) -> None:
+        self._robots: dict[tuple, robot.Robot] = {}
+        self._kinematics: dict[tuple, Any] = {}
+
+    def robot_of(self, t: task.Task) -> robot.Robot:
+        key = self._key(t)
+        if key not in self._robots:
+            self._robots[key] = load_robot(t)
+        else:
+            inputs.record(t.robot)  # type: ignore[arg-type]  # read earlier, a dependency all the same
+        return self._robots[key]
+
+    def solver_of(self, t: task.Task, r: robot.Robot):
+        """The IK solver of a task that needs one (imports torch and pytorch-kinematics)."""
+        from trajc import ik
+
+        key = self._key(t)
+        if key not in self._kinematics:
+            self._kinematics[key] = ik.Kinematics.of(r)
+        return ik.Solver(self._kinematics[key], np.asarray(t.tool_offset, np.float64), t.ik)
+
+    @staticmethod
+    def _key(t: task.Task) -> tuple:
+        if t.robot is None or not t.robot.is_file():
+            return (None, id(t))  # load_robot says what is wrong
+        st = t.robot.stat()
+        base = t.base.value if t.base else None
+        tool = t.tool_link.value if t.tool_link else None
+        return (str(t.robot.resolve()), st.st_mtime_ns, st.st_size, base, tool)
+
+
+def compile_task(
+    path: Path | str,
+    robot_path: Path | None = None,
+    rate: float | None = None,
+    retime: bool = False,
+    *,
+    session: Session | None = None,
+) -> Compiled:
+    """Compile the task file at `path` (relative paths in it resolve from its folder).
+    robot_path, rate, retime: the `--robot`, `--rate`, `--retime` overrides. Raises
+    TrajcError (TaskError, RobotError) for bad input; returns a Compiled whose report holds
+    what cannot be carried out (infeasibilities) and the limit checks."""
+    path = Path(path)
+    return _compile(lambda: read_task(path, robot_path, rate, retime), session)
+
+
+def compile_text(
+    text: str,
+    base: Path | str = ".",
+    name: str = "<string>",
+    robot_path: Path | None = None,
+    rate: float | None = None,
+    retime: bool = False,
+    *,
+    session: Session | None = None,
+) -> Compiled:
+    """Compile a task given as YAML text; its relative paths resolve from `base`, and its
+    messages call it `name` (`<string>:3:5: error: …`)."""
+
+    def read() -> task.Task:
+        parsed = task.parse(text, Path(name), Path(base))
+        return task.with_overrides(parsed, robot_path, rate, retime)
+
+    return _compile(read, session)
+
+
+def compile_document(
+    document: Mapping[str, Any],
+    base: Path | str = ".",
+    name: str = "<document>",
+    robot_path: Path | None = None,
+    rate: float | None = None,
+    retime: bool = False,
+    *,
+    session: Session | None = None,
+) -> Compiled:
+    """Compile a task given as a dict of plain Python values (what `yaml.safe_load` of a
+    task file gives). It is checked as the YAML `yaml.safe_dump(document, sort_keys=False)`,
+    and a message's line:col points into that text."""
+    import yaml
+
+    try:
+        text = yaml.safe_dump(dict(document), sort_keys=False, allow_unicode=True)
+    except yaml.YAMLError as exc:
+        raise TrajcError(f"{name}: not plain YAML values: {exc}") from None
+    return compile_text(text, base, name, robot_path, rate, retime, session=session)
+
+
+def _compile(read: Callable[[], task.Task], session: Session | None) -> Compiled:
+    session = session or Session()
+    with inputs.recording() as read_files:
+        compiled = _stages(read(), session)
+    return replace(compiled, inputs=tuple(read_files))
+
 
 def read_task(
     path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
 ) -> task.Task:
     """Parse a task file and apply the command-line overrides."""
+    inputs.record(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -66,6 +246,7 @@ def load_robot(t: task.Task) -> robot.Robot:
         raise TaskError(
             t.robot_span, f"robot file {t.robot} not found (looked for {t.robot.resolve()})"
         )
+    inputs.record(t.robot)
     urdf = robot.load(t.robot)
     base = t.base.value if t.base else None
     tool = t.tool_link.value if t.tool_link else None
@@ -92,15 +273,11 @@ def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
     return dynamics.model(r, payload, gravity)
 
 
-def compile_task(
-    path: Path, robot_path: Path | None = None, rate: float | None = None, retime: bool = False
-) -> Compiled:
-    """Run every stage; raises TrajcError for bad input, returns a Report for what cannot be
-    carried out (infeasibilities) and for limit checks."""
-    t = read_task(path, robot_path, rate, retime)
-    r = load_robot(t)
+def _stages(t: task.Task, session: Session) -> Compiled:
+    """Run every stage after parsing: chain, dynamics, plan, lowering, retiming, checks."""
+    r = session.robot_of(t)
     model = dynamic_model(t, r)
-    p = plan.resolve(t, r, lambda: ik_solver(t, r), model)
+    p = plan.resolve(t, r, lambda: session.solver_of(t, r), model)
     if p.infeasible:
         return Compiled(t, r, p, None, validate.Report((), (), infeasible=p.infeasible), model)
     lowered = lowering.build(p)
@@ -120,13 +297,6 @@ def compile_task(
         note = f"the final state is held {held:.6g} s to the next whole period at {p.rate:g} Hz"
         report = replace(report, notes=(*report.notes, note))
     return Compiled(t, r, p, traj, report, model)
-
-
-def ik_solver(t: task.Task, r: robot.Robot):
-    """The IK solver of a task that needs one (imports torch and pytorch-kinematics)."""
-    from trajc import ik
-
-    return ik.Solver.of(r, t.tool_offset, t.ik)
 
 
 def retime_plan(p: plan.Plan, traj, model) -> tuple[plan.Plan, tuple[validate.Retiming, ...]]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from trajc import inputs
 from trajc.errors import Span, TaskError
 from trajc.grammar import Node, Number, PerJoint, Record, Switch, compose
 
@@ -85,6 +86,7 @@ def read(
     missing file is a TaskError (exit 2) at the file's line, or at `span` (the task's
     `file:` key) when the file cannot be read."""
     file = str(path)
+    inputs.record(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trajc import inputs
 from trajc.errors import Span, TaskError
 from trajc.rotations import matrix_quaternion, quaternion_matrix, rpy_matrices, skew
 
@@ -238,6 +239,7 @@ def read_profile(path: Path, span: Span, time: float, written: str = "") -> Prof
     `t,x,y,z,roll,pitch,yaw` (URDF rpy), then one row per sample; s, m, rad; times
     increasing. Errors name the file, line and column."""
     file = str(path)
+    inputs.record(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:

@@ -125,9 +125,11 @@ def schema() -> dict[str, Any]:
     }
 
 
-def parse(text: str, path: Path) -> Task:
-    """Parse and validate a task file's text."""
+def parse(text: str, path: Path, base: Path | None = None) -> Task:
+    """Parse and validate a task's text. path: what messages call it (a file, "<stdin>");
+    base: the folder its relative paths resolve against [default: path's folder]."""
     file = str(path)
+    folder = path.parent if base is None else base
     doc = TASK.load(compose(text, file), file).value
     defaults = doc["defaults"].value if "defaults" in doc else {}
     task_retime = doc["retime"].value if "retime" in doc else False
@@ -142,7 +144,7 @@ def parse(text: str, path: Path) -> Task:
     _seed_needs_pose(doc["start"].value)
     task = Task(
         path=path,
-        robot=(path.parent / robot.value) if robot else None,
+        robot=(folder / robot.value) if robot else None,
         robot_span=robot.span if robot else Span(file, 1, 1),
         base=doc.get("base"),
         tool_link=doc["tool"].value["link"] if "tool" in doc else None,
@@ -153,15 +155,13 @@ def parse(text: str, path: Path) -> Task:
             k: limits[k] for k in ("lower", "upper", "velocity", "effort") if k in limits
         },
         limits_file=(
-            Node(path.parent / limits["file"].value, limits["file"].span)
-            if "file" in limits
-            else None
+            Node(folder / limits["file"].value, limits["file"].span) if "file" in limits else None
         ),
         velocity_scale=scale.value.value if scale else 1.0,
         effort_scale=limits["effort_scale"].value.value if "effort_scale" in limits else 1.0,
         gravity=tuple(n.value.value for n in doc["gravity"].value) if "gravity" in doc else None,
         payload=_payload(doc["payload"].value) if "payload" in doc else None,
-        station=_station(doc["station"], path) if "station" in doc else Fixed(np.eye(4)),
+        station=_station(doc["station"], folder) if "station" in doc else Fixed(np.eye(4)),
         station_span=doc["station"].span if "station" in doc else Span(file, 1, 1),
         tool_offset=_tool_offset(doc),
         ik=_ik(doc["ik"].value) if "ik" in doc else IkSettings(),
@@ -279,14 +279,14 @@ def _pose(node: Node) -> Pose:
     return Pose(rotations.pose(rotation, xyz), node.span)
 
 
-def _station(node: Node, path: Path) -> Station:
+def _station(node: Node, folder: Path) -> Station:
     """The `station:` record → its motion. Directions are normalised; a zero direction is an
     error (a zero speed is not: it is the fixed station)."""
     f = node.value
     time = f["time"].value.value if "time" in f else 0.0
     if "profile" in f:
         return read_profile(
-            path.parent / f["profile"].value, f["profile"].span, time, f["profile"].value
+            folder / f["profile"].value, f["profile"].span, time, f["profile"].value
         )
     pose = _pose(f["pose"])
     if pose.constraint is not Constraint.FULL:

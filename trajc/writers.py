@@ -12,6 +12,7 @@ import stat
 import sys
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -234,28 +235,40 @@ def json_bytes(document: dict) -> bytes:
     return (json.dumps(document, indent=1, allow_nan=False) + "\n").encode()
 
 
+@dataclass(frozen=True, slots=True)
+class OutputOptions:
+    """What a writer is asked for beyond the program: fields, the CSV's columns (`FIELDS`,
+    position first)."""
+
+    fields: tuple[str, ...] = ("position",)
+
+
 #: A writer: the compiled program (its trajectory, which carries the controller rate, its
-#: plan and its report) and the CSV columns asked for in; the file's bytes out, in chunks.
+#: plan and its report) and the options asked for in; the file's bytes out, in chunks.
 #: A new output format is one such function and its entry in WRITERS (the CLI's `--format`
 #: names are these keys).
-Writer = Callable[["Compiled", Sequence[str]], Iterator[bytes]]
+Writer = Callable[["Compiled", OutputOptions], Iterator[bytes]]
 
 
-def setpoints_csv(compiled: Compiled, fields: Sequence[str]) -> Iterator[bytes]:
+def setpoints_csv(compiled: Compiled, options: OutputOptions) -> Iterator[bytes]:
     """Set-points at the controller rate, one row per period (`csv_chunks`)."""
-    return csv_chunks(_feasible(compiled), fields, compiled.torques)
+    return csv_chunks(_feasible(compiled), options.fields, compiled.torques)
 
 
-def curves_json(compiled: Compiled, fields: Sequence[str]) -> Iterator[bytes]:
-    """The curves document (`curves`); it holds every joint's polynomials, so `fields`
-    (the CSV's columns) does not apply."""
-    document = curves(
+def curves_document(compiled: Compiled) -> dict:
+    """The curves document of a compiled program (`curves`)."""
+    return curves(
         _feasible(compiled),
         compiled.units(),
         compiled.report.segment_effort,
         compiled.plan.station.describe(),
     )
-    yield json_bytes(document)
+
+
+def curves_json(compiled: Compiled, options: OutputOptions) -> Iterator[bytes]:
+    """The curves document (`curves`); it holds every joint's polynomials, so the CSV's
+    `fields` do not apply."""
+    yield json_bytes(curves_document(compiled))
 
 
 WRITERS: Mapping[str, Writer] = {"csv": setpoints_csv, "json": curves_json}

@@ -28,8 +28,8 @@ def outputs(task: Path) -> dict[str, str]:
 
     compiled = compile_task(task)
     assert compiled.report.ok, f"{task.name}: {compiled.report.violations[:1]}"
-    csv = b"".join(writers.WRITERS["csv"](compiled, FIELDS.split(",")))
-    js = b"".join(writers.WRITERS["json"](compiled, FIELDS.split(",")))
+    options = writers.OutputOptions(fields=tuple(FIELDS.split(",")))
+    csv, js = compiled.to_bytes("csv", options), compiled.to_bytes("json", options)
     return {"csv": hashlib.sha256(csv).hexdigest(), "json": hashlib.sha256(js).hexdigest()}
 
 
