@@ -275,8 +275,8 @@ def test_help_starts_without_heavy_imports():
         "sys.argv = ['trajc', '--help']\n"
         "try:\n    runpy.run_module('trajc', run_name='__main__')\n"
         "except SystemExit as e:\n    assert e.code in (0, None)\n"
-        "print(sorted(m for m in ('torch', 'pytorch_kinematics', 'matplotlib', 'numpy', 'yourdfpy')"
-        " if m in sys.modules))\n"
+        "heavy = ('torch', 'pytorch_kinematics', 'matplotlib', 'numpy', 'yourdfpy', 'rosbags')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -46,6 +46,14 @@ class Format(str, Enum):
 
     csv = "csv"
     json = "json"
+    ros2 = "ros2"
+
+
+class Ros2Points(str, Enum):
+    """`--ros2-points` (trajc.writers.ROS2_POINTS)."""
+
+    rate = "rate"
+    knots = "knots"
 
 
 #: the CSV columns `--fields` offers (trajc.writers.FIELDS; not imported here: numpy)
@@ -167,7 +175,10 @@ def compile_(
         ),
     ] = None,
     fmt: Annotated[
-        Format, typer.Option("--format", help="csv set-points or json curves")
+        Format,
+        typer.Option(
+            "--format", help="csv set-points, json curves, or ros2 (a JointTrajectory as YAML)"
+        ),
     ] = Format.csv,
     robot: RobotOpt = None,
     rate: RateOpt = None,
@@ -178,19 +189,48 @@ def compile_(
         bool, typer.Option("--allow-violations", help="write even if limits are violated (exit 0)")
     ] = False,
     retime: RetimeOpt = False,
+    ros2_points: Annotated[
+        Ros2Points,
+        typer.Option(
+            "--ros2-points",
+            help="ros2: a point per set-point (rate) or at the curve's knots (way-points and "
+            "piece breaks, for the controller's spline)",
+        ),
+    ] = Ros2Points.rate,
+    ros2_goal: Annotated[
+        bool,
+        typer.Option("--ros2-goal", help="ros2: a control_msgs/action/FollowJointTrajectory goal"),
+    ] = False,
+    goal_tolerance: Annotated[
+        str | None,
+        typer.Option(
+            "--ros2-goal-tolerance",
+            metavar="POS[,VEL[,ACC]]",
+            help="with --ros2-goal: every joint's goal tolerance, rad or m (and per s, s²)",
+        ),
+    ] = None,
+    goal_time_tolerance: Annotated[
+        float | None,
+        typer.Option(
+            "--ros2-goal-time-tolerance",
+            metavar="SECONDS",
+            help="with --ros2-goal: how late the goal may be reached, s",
+        ),
+    ] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Compile TASK to set-points (CSV) or curves (JSON).
+    """Compile TASK to set-points (CSV), curves (JSON) or a ROS 2 trajectory (YAML).
 
     \b
     Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
     """
     with _guard(debug):
-        from trajc import writers
         from trajc.compiler import compile_task
         from trajc.errors import TrajcError
 
-        chosen = _fields(fields)
+        options = _output_options(
+            _fields(fields), ros2_points, ros2_goal, goal_tolerance, goal_time_tolerance
+        )
         compiled = compile_task(task, robot, rate, retime)
         ok = _report(compiled, allow_violations)
         if not compiled.feasible:
@@ -200,11 +240,41 @@ def compile_(
             raise typer.Exit(ExitCode.INVALID)
         target = output or str(task.with_suffix("." + fmt.value))
         try:
-            compiled.write(target, fmt.value, writers.OutputOptions(chosen))
+            compiled.write(target, fmt.value, options)
         except BrokenPipeError:
             raise
         except OSError as exc:
             raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+
+
+def _output_options(
+    fields: tuple[str, ...],
+    points: Ros2Points,
+    goal: bool,
+    tolerance: str | None,
+    time_tolerance: float | None,
+):
+    """The writers' options from the command line; ROS 2 goal options need --ros2-goal."""
+    from trajc.errors import TrajcError
+    from trajc.writers import OutputOptions
+
+    if not goal and (tolerance is not None or time_tolerance is not None):
+        raise TrajcError("--ros2-goal-tolerance and --ros2-goal-time-tolerance need --ros2-goal")
+    values: tuple[float, float, float] | None = None
+    if tolerance is not None:
+        try:
+            parts = [float(x) for x in tolerance.split(",")]
+        except ValueError:
+            parts = []
+        if not 1 <= len(parts) <= 3 or not all(x >= 0 and x < float("inf") for x in parts):
+            raise TrajcError(
+                f"--ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0, got {tolerance!r}"
+            )
+        padded = parts + [0.0] * (3 - len(parts))
+        values = (padded[0], padded[1], padded[2])
+    if time_tolerance is not None and not 0 <= time_tolerance < float("inf"):
+        raise TrajcError(f"--ros2-goal-time-tolerance: expected seconds ≥ 0, got {time_tolerance}")
+    return OutputOptions(fields, points.value, goal, values, time_tolerance)
 
 
 def _fields(text: str) -> tuple[str, ...]:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import orjson
 
+from trajc import ros2
 from trajc.piecewise import derivative, horner
 from trajc.sampling import grid, n_periods
 from trajc.schemes import SCHEMES
@@ -235,12 +236,26 @@ def json_bytes(document: dict) -> bytes:
     return (json.dumps(document, indent=1, allow_nan=False) + "\n").encode()
 
 
+ROS2_POINTS = ("rate", "knots")
+
+
 @dataclass(frozen=True, slots=True)
 class OutputOptions:
-    """What a writer is asked for beyond the program: fields, the CSV's columns (`FIELDS`,
-    position first)."""
+    """What a writer is asked for beyond the program. fields: the CSV's columns (`FIELDS`,
+    position first; for ros2, "effort" adds the points' effort). ros2_points: "rate" (every
+    set-point) or "knots" (the curve's breaks); ros2_goal: write a FollowJointTrajectory goal;
+    goal_tolerance: per joint (position, velocity, acceleration) rad or m and per s, s²;
+    goal_time_tolerance: s. The goal's tolerances are written only when given."""
 
     fields: tuple[str, ...] = ("position",)
+    ros2_points: str = "rate"
+    ros2_goal: bool = False
+    goal_tolerance: tuple[float, float, float] | None = None
+    goal_time_tolerance: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.ros2_points not in ROS2_POINTS:
+            raise ValueError(f"ros2_points must be one of {ROS2_POINTS}, got {self.ros2_points!r}")
 
 
 #: A writer: the compiled program (its trajectory, which carries the controller rate, its
@@ -271,7 +286,33 @@ def curves_json(compiled: Compiled, options: OutputOptions) -> Iterator[bytes]:
     yield json_bytes(curves_document(compiled))
 
 
-WRITERS: Mapping[str, Writer] = {"csv": setpoints_csv, "json": curves_json}
+def ros2_yaml(compiled: Compiled, options: OutputOptions) -> Iterator[bytes]:
+    """A ROS 2 JointTrajectory (or, with `ros2_goal`, a FollowJointTrajectory goal) as the
+    YAML `ros2 topic pub` / `ros2 action send_goal` read (`trajc.ros2`): positions,
+    velocities and accelerations at every set-point or at the knots, effort when asked."""
+    traj = _feasible(compiled)
+    effort = "effort" in options.fields
+    indent = "  " if options.ros2_goal else ""
+    if options.ros2_goal:
+        yield b"trajectory:\n"
+    yield ros2.trajectory_head(traj.joints, indent)
+    if options.ros2_points == "knots":
+        t, ns = ros2.knots(traj.curve)
+        q, qd, qdd = (traj.sample(t, order) for order in (0, 1, 2))
+        yield ros2.points(ns, q, qd, qdd, compiled.torques(t) if effort else None, indent)
+    else:
+        total = n_periods(traj.duration, traj.rate) + 1
+        for first in range(0, total, CHUNK_ROWS):
+            last = min(first + CHUNK_ROWS, total)
+            t = grid(traj.duration, traj.rate, first, last)
+            ns = list(ros2.setpoint_nanoseconds(range(first, last), traj.rate))
+            q, qd, qdd = (traj.sample(t, order) for order in (0, 1, 2))
+            yield ros2.points(ns, q, qd, qdd, compiled.torques(t) if effort else None, indent)
+    if options.ros2_goal:
+        yield ros2.goal_tail(traj.joints, options.goal_tolerance, options.goal_time_tolerance)
+
+
+WRITERS: Mapping[str, Writer] = {"csv": setpoints_csv, "json": curves_json, "ros2": ros2_yaml}
 
 
 def _feasible(compiled: Compiled) -> Trajectory:
