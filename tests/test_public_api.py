@@ -34,9 +34,9 @@ def test_limit_kinds_and_curves_format():
 
 def test_every_format_has_a_writer_and_every_writer_a_format():
     from trajc.cli import Format
-    from trajc.writers import WRITERS
+    from trajc.writers import SUFFIXES, WRITERS
 
-    assert [f.value for f in Format] == list(WRITERS)
+    assert [f.value for f in Format] == list(WRITERS) == list(SUFFIXES)
 
 
 def test_every_scheme_is_declared_once_with_its_rules():

@@ -10,9 +10,10 @@ import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from enum import Enum, IntEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -56,6 +57,8 @@ class Ros2Points(str, Enum):
     knots = "knots"
 
 
+FORMAT_NAMES = ",".join(f.value for f in Format)
+
 #: the CSV columns `--fields` offers (trajc.writers.FIELDS; not imported here: numpy)
 FIELD_NAMES = "position,velocity,acceleration,effort"
 
@@ -95,7 +98,14 @@ def _options(
     pass
 
 
-TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
+TaskArg = Annotated[
+    Path,
+    typer.Argument(
+        help="task file (YAML); '-' reads it from stdin (relative paths from the current "
+        "directory)",
+        show_default=False,
+    ),
+]
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
@@ -165,21 +175,39 @@ def _report(compiled, allow: bool) -> bool:
     return compiled.report.ok
 
 
+TasksArg = Annotated[
+    list[Path],
+    typer.Argument(
+        help="task files (YAML); '-' reads one from stdin, its relative paths then resolve "
+        "from the current directory",
+        show_default=False,
+        metavar="TASK...",
+    ),
+]
+
+
 @app.command("compile")
 def compile_(
-    task: TaskArg,
+    tasks: TasksArg,
     output: Annotated[
-        str | None,
+        list[str] | None,
         typer.Option(
-            "-o", "--output", help="output file; '-' for stdout [default: beside the task]"
+            "-o",
+            "--output",
+            metavar="FILE",
+            help="output file, one per --format in order; '-' for stdout [default: beside "
+            "the task, TASK.csv, TASK.json, TASK.ros2.yaml; stdout for a task from stdin]",
         ),
     ] = None,
     fmt: Annotated[
-        Format,
+        str,
         typer.Option(
-            "--format", help="csv set-points, json curves, or ros2 (a JointTrajectory as YAML)"
+            "--format",
+            metavar="FORMAT[,FORMAT...]",
+            help=f"any of {FORMAT_NAMES}: csv set-points, json curves, ros2 a JointTrajectory "
+            "as YAML; several from one compile",
         ),
-    ] = Format.csv,
+    ] = "csv",
     robot: RobotOpt = None,
     rate: RateOpt = None,
     fields: Annotated[
@@ -219,32 +247,144 @@ def compile_(
     ] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Compile TASK to set-points (CSV), curves (JSON) or a ROS 2 trajectory (YAML).
+    """Compile each TASK to set-points (CSV), curves (JSON) or a ROS 2 trajectory (YAML).
+
+    Several tasks compile in one process (robot models and IK loaded once), each with its
+    outputs and messages as if alone; the exit code is the worst of theirs.
 
     \b
     Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
+    Example: trajc compile examples/*.yaml --format csv,json
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
-        from trajc.errors import TrajcError
+        from trajc.compiler import Session
 
         options = _output_options(
             _fields(fields), ros2_points, ros2_goal, goal_tolerance, goal_time_tolerance
         )
-        compiled = compile_task(task, robot, rate, retime)
-        ok = _report(compiled, allow_violations)
+        request = _Request(
+            _formats(fmt), tuple(output or ()), options, robot, rate, retime, allow_violations
+        )
+        _check_request(tasks, request)
+        session = Session()
+        worst = ExitCode.OK
+        for task in tasks:
+            worst = max(worst, _compile_one(task, request, session, debug))
+        if worst is not ExitCode.OK:
+            raise typer.Exit(worst)
+
+
+@dataclass(frozen=True)
+class _Request:
+    """What `trajc compile` was asked for, the same for every task."""
+
+    formats: tuple[str, ...]
+    outputs: tuple[str, ...]
+    options: Any
+    robot: Path | None
+    rate: float | None
+    retime: bool
+    allow_violations: bool
+
+
+STDIN = Path("-")
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    from trajc.errors import TrajcError
+
+    chosen = tuple(f.strip() for f in text.split(",") if f.strip())
+    known = [f.value for f in Format]
+    bad = [f for f in chosen if f not in known]
+    if bad or not chosen or len(set(chosen)) != len(chosen):
+        what = f"unknown format {bad[0]!r}" if bad else f"expected distinct formats, got {text!r}"
+        raise TrajcError(f"--format: {what}", "choose from " + ",".join(known))
+    return chosen
+
+
+def _check_request(tasks: list[Path], request: _Request) -> None:
+    from trajc.errors import TrajcError
+
+    if request.outputs and len(tasks) > 1:
+        raise TrajcError(
+            "-o names one task's outputs; with several tasks each is written beside its task"
+        )
+    if request.outputs and len(request.outputs) != len(request.formats):
+        raise TrajcError(
+            f"{len(request.outputs)} -o for {len(request.formats)} formats "
+            f"({','.join(request.formats)}): give one -o per format, in order"
+        )
+    if tasks.count(STDIN) > 1:
+        raise TrajcError("stdin ('-') can be read once")
+    if STDIN in tasks and not request.outputs and len(request.formats) > 1:
+        raise TrajcError("a task from stdin writes to stdout: give one -o per format")
+
+
+def _targets(task: Path, request: _Request) -> list[str]:
+    """Where each format goes: -o in order, stdout for stdin, else beside the task."""
+    from trajc.writers import SUFFIXES
+
+    if request.outputs:
+        return list(request.outputs)
+    if task == STDIN:
+        return ["-"]
+    return [str(task.with_name(task.stem + SUFFIXES[f])) for f in request.formats]
+
+
+def _compile_one(task: Path, request: _Request, session, debug: bool) -> ExitCode:
+    """One task: compile, report, write; its exit code. Bad input and internal errors end
+    this task only (a broken stdout ends the run, as for one task)."""
+    from trajc.errors import TrajcError
+
+    try:
+        compiled = _compile_source(task, request.robot, request.rate, request.retime, session)
+        ok = _report(compiled, request.allow_violations)
         if not compiled.feasible:
-            raise typer.Exit(ExitCode.INVALID)  # no motion to write, whatever is allowed
-        if not ok and not allow_violations:
-            _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
-            raise typer.Exit(ExitCode.INVALID)
-        target = output or str(task.with_suffix("." + fmt.value))
-        try:
-            compiled.write(target, fmt.value, options)
-        except BrokenPipeError:
+            return ExitCode.INVALID  # no motion to write, whatever is allowed
+        if not ok and not request.allow_violations:
+            _error(
+                f"{_name(task)}: error: nothing written; fix the task or pass --allow-violations"
+            )
+            return ExitCode.INVALID
+        for target, fmt in zip(_targets(task, request), request.formats):
+            try:
+                compiled.write(target, fmt, request.options)
+            except BrokenPipeError:
+                raise
+            except OSError as exc:
+                raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+        return ExitCode.OK
+    except TrajcError as exc:
+        _error(str(exc))
+        return ExitCode.BAD_INPUT
+    except (BrokenPipeError, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        if debug:
             raise
-        except OSError as exc:
-            raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+        _error(
+            f"trajc: internal error: {type(exc).__name__}: {exc}; "
+            "rerun with --debug for the traceback"
+        )
+        return ExitCode.INTERNAL
+
+
+def _name(task: Path) -> str:
+    return "<stdin>" if task == STDIN else str(task)
+
+
+def _compile_source(task: Path, robot, rate, retime, session=None):
+    """Compile a task file, or with '-' the task on stdin (relative paths from the cwd)."""
+    from trajc.compiler import compile_task, compile_text
+    from trajc.errors import Span, TaskError
+
+    if task != STDIN:
+        return compile_task(task, robot, rate, retime, session=session)
+    try:
+        text = sys.stdin.buffer.read().decode("utf-8")
+    except UnicodeDecodeError:
+        raise TaskError(Span("<stdin>"), "the task is not UTF-8 text") from None
+    return compile_text(text, ".", "<stdin>", robot, rate, retime, session=session)
 
 
 def _output_options(
@@ -306,10 +446,9 @@ def check(
     Example: trajc check examples/panda_inspect.yaml
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
         from trajc.report import table
 
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = _compile_source(task, robot, rate, retime)
         if compiled.feasible:
             print(table(compiled))
         if not _report(compiled, allow=False):
@@ -383,10 +522,9 @@ def plot(
     Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png --effort
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
         from trajc.plot import plot_trajectory
 
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = _compile_source(task, robot, rate, retime)
         _report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)

@@ -313,6 +313,9 @@ def ros2_yaml(compiled: Compiled, options: OutputOptions) -> Iterator[bytes]:
 
 
 WRITERS: Mapping[str, Writer] = {"csv": setpoints_csv, "json": curves_json, "ros2": ros2_yaml}
+#: each format's file name ending, for outputs written beside the task (never `.yaml`: that
+#: would be the task)
+SUFFIXES: Mapping[str, str] = {"csv": ".csv", "json": ".json", "ros2": ".ros2.yaml"}
 
 
 def _feasible(compiled: Compiled) -> Trajectory:
