@@ -96,3 +96,29 @@ def test_usage_errors_exit_2(tree, args, message):
 def test_o_with_several_tasks_is_a_usage_error(tree):
     result = cli("compile", tree / TASKS[0], tree / TASKS[2], "-o", "x.csv")
     assert result.exit_code == ExitCode.BAD_INPUT and "beside its task" in result.stderr
+
+
+def test_a_task_from_stdin_resolves_paths_from_the_cwd_and_writes_to_stdout(
+    tree, monkeypatch, tmp_path
+):
+    task = tree / TASKS[0]
+    expected = cli("compile", task, "-o", "-").stdout_bytes
+    monkeypatch.chdir(tree)  # the task's `../robots/...` now resolves from here
+    result = CliRunner().invoke(app, ["compile", "-"], input=task.read_bytes())
+    assert result.exit_code == 0, result.output
+    assert result.stdout_bytes == expected
+    both = CliRunner().invoke(
+        app, ["compile", "-", "--format", "csv,json", "-o", "a.csv", "-o", "a.json"],
+        input=task.read_bytes(),
+    )  # fmt: skip
+    assert both.exit_code == 0 and (tree / "a.csv").read_bytes() == expected
+    monkeypatch.chdir(tmp_path)  # elsewhere the robot is not found, and the error says <stdin>
+    result = CliRunner().invoke(app, ["compile", "-"], input=task.read_bytes())
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert result.stderr.startswith("<stdin>:") and "not found" in result.stderr
+    bad = CliRunner().invoke(app, ["compile", "-"], input=b"waypoint: []\n")
+    assert bad.exit_code == ExitCode.BAD_INPUT and bad.stderr.startswith("<stdin>:1:1: error:")
+    check = CliRunner().invoke(
+        app, ["check", "-"], input=task.read_bytes().replace(b"../", b"ex/../")
+    )
+    assert check.exit_code == 0 and "velocity" in check.stdout

@@ -181,7 +181,7 @@ TasksArg = Annotated[
         help="task files (YAML); '-' reads one from stdin, its relative paths then resolve "
         "from the current directory",
         show_default=False,
-        metavar="TASK...",
+        metavar="TASK",
     ),
 ]
 
