@@ -1,21 +1,24 @@
 # Build every example's set-point CSV and curves JSON: `make -C examples`.
 # A motion program is a source file; its CSV is the object file trajc compiles from it.
 TRAJC ?= trajc
-TASKS := $(wildcard *.yaml)
+TASKS := $(filter-out %.ros2.yaml,$(wildcard *.yaml))
+FIELDS := position,velocity,acceleration
 
 all: $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json)
 
-%.csv: %.yaml
-	$(TRAJC) compile $< --fields position,velocity,acceleration
+# One compile writes both (a pattern rule's targets are made together by one recipe) and a
+# depfile naming every file it read: the task, its URDF, joint_limits.yaml files, station
+# profiles, meshes. So a task rebuilds exactly when one of its own inputs changes.
+%.csv %.json: %.yaml
+	$(TRAJC) compile $< --format csv,json --fields $(FIELDS) --depfile $*.d
 
-%.json: %.yaml
-	$(TRAJC) compile $< --format json
+-include $(TASKS:.yaml=.d) batch.d
 
-# Every task depends on its robot; rebuild when a URDF changes (or a station profile).
-$(TASKS:.yaml=.csv) $(TASKS:.yaml=.json): $(wildcard ../robots/*.urdf)
-belt_profile_ur5e.csv belt_profile_ur5e.json: profiles/belt_speedup.csv
+# Every task in one process: numpy, torch and each robot load once (rebuilds them all).
+batch:
+	$(TRAJC) compile $(TASKS) --format csv,json --fields $(FIELDS) --depfile batch.d
 
 clean:
-	rm -f $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json) $(TASKS:.yaml=.png)
+	rm -f $(TASKS:.yaml=.csv) $(TASKS:.yaml=.json) $(TASKS:.yaml=.png) $(TASKS:.yaml=.d) batch.d
 
-.PHONY: all clean
+.PHONY: all batch clean

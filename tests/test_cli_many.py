@@ -40,31 +40,30 @@ def tree(tmp_path):
     return tmp_path / "ex"
 
 
-def test_many_tasks_give_the_bytes_and_messages_of_one_by_one_runs(tree, tmp_path):
+def test_many_tasks_give_the_bytes_and_messages_of_one_by_one_runs(tree):
     fmt = ("--format", "csv,json,ros2", "--fields", "position,velocity,effort")
-    alone = {}
-    for name in (*TASKS, "violating.yaml"):
-        outs = [tmp_path / f"alone.{name}.{ext}" for ext in ("csv", "json", "ros2")]
-        result = cli("compile", tree / name, *fmt, *(a for o in outs for a in ("-o", o)))
-        alone[name] = (
-            result.exit_code,
-            result.stderr,
-            [o.read_bytes() if o.exists() else None for o in outs],
-        )
+    suffixes = (".csv", ".json", ".ros2.yaml")
+
+    def outputs(name: str) -> list[bytes | None]:
+        paths = [tree / (name.removesuffix(".yaml") + s) for s in suffixes]
+        found = [p.read_bytes() if p.exists() else None for p in paths]
+        for path in paths:
+            path.unlink(missing_ok=True)
+        return found
+
     names = [TASKS[0], "violating.yaml", TASKS[1], "bad.yaml", TASKS[2]]
+    alone = {}
+    for name in names:
+        result = cli("compile", tree / name, *fmt)
+        alone[name] = (result.exit_code, result.stderr, outputs(name))
     together = cli("compile", *(tree / n for n in names), *fmt)
     assert together.exit_code == ExitCode.BAD_INPUT  # the worst: bad.yaml's 2 beats 1
-    for name in TASKS:
-        stem = name.removesuffix(".yaml")
-        written = [(tree / f"{stem}{ext}").read_bytes() for ext in (".csv", ".json", ".ros2.yaml")]
-        assert alone[name][0] == 0 and written == alone[name][2], name
-    assert alone["violating.yaml"][0] == ExitCode.INVALID
-    assert not (tree / "violating.csv").exists()  # nothing written for it, as alone
+    for name in names:
+        assert outputs(name) == alone[name][2], name
+    assert [alone[n][0] for n in names] == [0, ExitCode.INVALID, 0, ExitCode.BAD_INPUT, 0]
+    assert alone["violating.yaml"][2] == [None] * 3 and all(alone[TASKS[0]][2])
     # every message of every task, in task order, as each one-by-one run printed it
-    bad = cli("compile", tree / "bad.yaml")
-    assert bad.exit_code == ExitCode.BAD_INPUT
-    expected = "".join(alone[n][1] if n in alone else bad.stderr for n in names)
-    assert together.stderr == expected
+    assert together.stderr == "".join(alone[n][1] for n in names)
     ok_and_violating = cli("compile", tree / TASKS[0], tree / "violating.yaml")
     assert ok_and_violating.exit_code == ExitCode.INVALID
 
@@ -122,3 +121,50 @@ def test_a_task_from_stdin_resolves_paths_from_the_cwd_and_writes_to_stdout(
         app, ["check", "-"], input=task.read_bytes().replace(b"../", b"ex/../")
     )
     assert check.exit_code == 0 and "velocity" in check.stdout
+
+
+def test_a_summary_line_ends_each_compile_and_q_silences_it(tree, tmp_path):
+    import trajc
+
+    out = tmp_path / "a.csv"
+    result = cli("compile", tree / TASKS[0], "-o", out, "--format", "csv")
+    report = trajc.compile_task(tree / TASKS[0]).report
+    v = max(p.ratio for p in report.peaks if p.kind.value == "velocity")
+    tau = max(p.ratio for p in report.peaks if p.kind.value == "effort")
+    line = result.stderr.splitlines()[-1]
+    assert (
+        line
+        == f"wrote {out}: 301 set-points, 3.000 s, 2 joints, peaks v {v:.2f} τ {tau:.2f} of limits"
+    )
+    assert "\x1b" not in result.stderr  # no progress bar off a terminal
+    quiet = cli("compile", tree / TASKS[0], "-o", out, "-q")
+    assert quiet.exit_code == 0 and "wrote" not in quiet.stderr
+    assert quiet.stderr.splitlines() == result.stderr.splitlines()[:-1]  # notes stay
+
+
+def test_a_progress_bar_only_on_a_terminal(tree):
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    master, slave = pty.openpty()
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "trajc", "compile", tree / TASKS[0], tree / TASKS[2]],
+        stdout=subprocess.DEVNULL, stderr=slave, env=env,
+    )  # fmt: skip
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        seen += chunk
+    assert proc.wait(60) == 0
+    os.close(master)
+    assert b"compiling craig_7_1.yaml" in seen and b"\x1b[" in seen  # the bar, drawn
+    assert b"wrote " in seen  # messages print above it, unwrapped

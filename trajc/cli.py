@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum, IntEnum
@@ -114,8 +114,15 @@ RetimeOpt = Annotated[
 ]
 
 
+#: the progress bar's console while one is shown: messages print above the bar through it
+_LIVE: list[Any] = []
+
+
 def _error(message: str) -> None:
-    print(message, file=sys.stderr)
+    if _LIVE:
+        _LIVE[-1].print(message, markup=False, highlight=False, soft_wrap=True)
+    else:
+        print(message, file=sys.stderr)
 
 
 def _quiet_stdout() -> None:
@@ -245,6 +252,18 @@ def compile_(
             help="with --ros2-goal: how late the goal may be reached, s",
         ),
     ] = None,
+    quiet: Annotated[
+        bool, typer.Option("-q", "--quiet", help="no summary line (errors and notes stay)")
+    ] = False,
+    depfile: Annotated[
+        Path | None,
+        typer.Option(
+            "--depfile",
+            metavar="FILE",
+            help="also write a make rule: each task's outputs depend on every file its compile "
+            "read (task, URDF, joint_limits.yaml, profiles, meshes), for make's include",
+        ),
+    ] = None,
     debug: DebugOpt = False,
 ) -> None:
     """Compile each TASK to set-points (CSV), curves (JSON) or a ROS 2 trajectory (YAML).
@@ -263,13 +282,25 @@ def compile_(
             _fields(fields), ros2_points, ros2_goal, goal_tolerance, goal_time_tolerance
         )
         request = _Request(
-            _formats(fmt), tuple(output or ()), options, robot, rate, retime, allow_violations
+            _formats(fmt),
+            tuple(output or ()),
+            options,
+            robot,
+            rate,
+            retime,
+            allow_violations,
+            quiet,
         )
         _check_request(tasks, request)
         session = Session()
         worst = ExitCode.OK
-        for task in tasks:
-            worst = max(worst, _compile_one(task, request, session, debug))
+        rules: list[str] = []
+        with _progress(tasks, request) as step:
+            for task in tasks:
+                with step(task):
+                    worst = max(worst, _compile_one(task, request, session, debug, rules))
+        if depfile is not None and rules:
+            _write_depfile(depfile, rules)
         if worst is not ExitCode.OK:
             raise typer.Exit(worst)
 
@@ -285,6 +316,7 @@ class _Request:
     rate: float | None
     retime: bool
     allow_violations: bool
+    quiet: bool
 
 
 STDIN = Path("-")
@@ -331,9 +363,10 @@ def _targets(task: Path, request: _Request) -> list[str]:
     return [str(task.with_name(task.stem + SUFFIXES[f])) for f in request.formats]
 
 
-def _compile_one(task: Path, request: _Request, session, debug: bool) -> ExitCode:
-    """One task: compile, report, write; its exit code. Bad input and internal errors end
-    this task only (a broken stdout ends the run, as for one task)."""
+def _compile_one(task: Path, request: _Request, session, debug: bool, rules: list[str]) -> ExitCode:
+    """One task: compile, report, write, and add its make rule to `rules`; its exit code.
+    Bad input and internal errors end this task only (a broken stdout ends the run, as for
+    one task)."""
     from trajc.errors import TrajcError
 
     try:
@@ -346,13 +379,23 @@ def _compile_one(task: Path, request: _Request, session, debug: bool) -> ExitCod
                 f"{_name(task)}: error: nothing written; fix the task or pass --allow-violations"
             )
             return ExitCode.INVALID
-        for target, fmt in zip(_targets(task, request), request.formats):
+        targets = _targets(task, request)
+        for target, fmt in zip(targets, request.formats):
             try:
                 compiled.write(target, fmt, request.options)
             except BrokenPipeError:
                 raise
             except OSError as exc:
                 raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+        if not request.quiet:
+            from trajc.report import summary
+
+            _error(summary(compiled, targets))
+        files = [t for t in targets if t != "-" and not _is_stream(t)]
+        if files:
+            from trajc.inputs import make_rule
+
+            rules.append(make_rule(files, list(compiled.inputs), compiled.task.path))
         return ExitCode.OK
     except TrajcError as exc:
         _error(str(exc))
@@ -367,6 +410,75 @@ def _compile_one(task: Path, request: _Request, session, debug: bool) -> ExitCod
             "rerun with --debug for the traceback"
         )
         return ExitCode.INTERNAL
+
+
+@contextmanager
+def _progress(tasks: list[Path], request: _Request) -> Iterator[Callable]:
+    """On a terminal, a progress bar over the tasks (the current one named, with a spinner
+    and the time elapsed, so a long IK or time-optimal compile shows it is working); erased
+    when done. Nothing unless stderr is a terminal, and never in CI, with -q, or while stdout
+    carries an output."""
+    to_stdout = "-" in request.outputs or (STDIN in tasks and not request.outputs)
+    show = sys.stderr.isatty() and not (request.quiet or to_stdout or os.environ.get("CI"))
+    if not show:
+
+        @contextmanager
+        def silent(task: Path) -> Iterator[None]:
+            yield
+
+        yield silent
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        SpinnerColumn,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn())
+    with Progress(
+        *columns,
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+        redirect_stdout=False,
+        redirect_stderr=False,
+    ) as bar:
+        job = bar.add_task("compiling", total=len(tasks))
+        _LIVE.append(bar.console)
+
+        @contextmanager
+        def step(task: Path) -> Iterator[None]:
+            bar.update(job, description=f"compiling {Path(_name(task)).name}")
+            try:
+                yield
+            finally:
+                bar.advance(job)
+
+        try:
+            yield step
+        finally:
+            _LIVE.pop()
+
+
+def _is_stream(target: str) -> bool:
+    """A target that is not a file make could check (stdout, a descriptor, a device)."""
+    path = Path(target)
+    return target.startswith(("/dev/", "/proc/")) or (path.exists() and not path.is_file())
+
+
+def _write_depfile(depfile: Path, rules: list[str]) -> None:
+    from trajc.errors import TrajcError
+    from trajc.writers import write
+
+    try:
+        write(depfile, ["".join(rules).encode()])
+    except OSError as exc:
+        raise TrajcError(f"cannot write {depfile}: {exc.strerror}") from None
 
 
 def _name(task: Path) -> str:

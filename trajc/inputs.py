@@ -34,11 +34,14 @@ def recording() -> Iterator[list[Path]]:
         _READ.reset(token)
 
 
-def make_rule(targets: list[str], prerequisites: list[Path]) -> str:
-    """One make rule `targets: prerequisites` (GCC's -M format): spaces, `#` and `$` in names
-    escaped, long lines continued with a backslash."""
+def make_rule(targets: list[str], prerequisites: list[Path], source: Path | None = None) -> str:
+    """A make rule `targets: prerequisites` in GCC's `-MD -MP` form: one prerequisite per
+    continued line, then an empty rule for each but `source` (the task file), so that a file
+    that is deleted or renamed makes the targets rebuild rather than stop make with "No rule
+    to make target". Spaces, `#` and `$` in names are escaped."""
     head = " ".join(_escape(t) for t in targets) + ":"
-    return " \\\n ".join([head, *(_escape(str(p)) for p in prerequisites)]) + "\n"
+    rule = " \\\n ".join([head, *(_escape(str(p)) for p in prerequisites)]) + "\n"
+    return rule + "".join(f"\n{_escape(str(p))}:\n" for p in prerequisites if p != source)
 
 
 def _escape(name: str) -> str:

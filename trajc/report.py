@@ -257,3 +257,30 @@ def _joint_document(joint: Joint) -> dict:
             "offset": joint.mimic.offset,
         }
     return out
+
+
+#: the summary line's name for each limit kind whose peak it gives
+_SUMMARY_KINDS = {"velocity": "v", "acceleration": "a", "jerk": "j", "effort": "τ"}
+
+
+def summary(compiled, targets: list[str]) -> str:
+    """The one line a compile ends with: what was written, how many set-points over how
+    long, and per limit kind the largest peak/limit ratio of any joint (kinds without a
+    known limit left out): `wrote t.csv: 10,001 set-points, 10.000 s, 7 joints, peaks v 0.81
+    a 0.64 τ 0.47 of limits`."""
+    from trajc.sampling import n_periods
+
+    traj = compiled.trajectory
+    names = ", ".join("<stdout>" if t == "-" else t for t in targets)
+    worst: dict[str, float] = {}
+    for p in compiled.report.peaks:
+        kind = p.kind.value
+        if kind in _SUMMARY_KINDS and math.isfinite(p.limit) and math.isfinite(p.ratio):
+            worst[kind] = max(worst.get(kind, 0.0), p.ratio)
+    peaks = " ".join(f"{_SUMMARY_KINDS[k]} {worst[k]:.2f}" for k in _SUMMARY_KINDS if k in worst)
+    setpoints = n_periods(traj.duration, traj.rate) + 1
+    return (
+        f"wrote {names}: {setpoints:,} set-points, {traj.duration:.3f} s, "
+        f"{len(traj.joints)} joints, "
+        + (f"peaks {peaks} of limits" if peaks else "no velocity, acceleration or torque limit")
+    )
