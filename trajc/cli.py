@@ -618,20 +618,35 @@ def schema() -> None:
         print(json.dumps(task_schema(), indent=2))
 
 
+class PlotFormat(str, Enum):
+    """`trajc plot --format` (trajc.plot.FORMATS)."""
+
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
+
 @app.command()
 def plot(
     task: TaskArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
+    fmt: Annotated[
+        PlotFormat | None,
+        typer.Option("--format", help="image format [default: from the file name, else png]"),
+    ] = None,
     robot: RobotOpt = None,
     rate: RateOpt = None,
     effort: Annotated[bool, typer.Option("--effort", help="add the joint torque panel")] = False,
+    jerk: Annotated[bool, typer.Option("--jerk", help="add the jerk panel")] = False,
     retime: RetimeOpt = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Plot position, velocity and acceleration (and torque) per joint against time, with
-    way-points marked and limits shaded.
+    """Plot position, velocity and acceleration (and jerk, torque) of every joint against
+    time: way-point names on the time axis, segments shaded by scheme (hatched where
+    Cartesian), limits as dashed lines with the peak/limit ratio in each panel, and for
+    Cartesian tasks the TCP's speed.
 
-    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png --effort
+    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.svg --effort
     """
     with _guard(debug):
         from trajc.plot import plot_trajectory
@@ -640,7 +655,7 @@ def plot(
         _report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
-        plot_trajectory(compiled, output, effort)
+        plot_trajectory(compiled, output, effort, jerk, fmt.value if fmt else None)
 
 
 def main() -> None:
