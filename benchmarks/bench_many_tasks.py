@@ -54,14 +54,15 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    fmt = ["--format", "csv,json"]
+    fmt = ["--format", "csv,json", "-q"]
     one, ten = [], []
-    for _ in range(args.repeat):
+    for k in range(args.repeat):
         with tempfile.TemporaryDirectory() as a, tempfile.TemporaryDirectory() as b:
             tasks = tree(Path(a))
             one.append(timed([[*TRAJC, "compile", *map(str, tasks), *fmt]]))
             tasks = tree(Path(b))
             ten.append(timed([[*TRAJC, "compile", str(t), *fmt] for t in tasks]))
+        print(f"  repeat {k + 1}: one {one[-1]:.2f} s, ten {ten[-1]:.2f} s", flush=True)
     m1, m10 = statistics.median(one), statistics.median(ten)
     print(f"{len(CARTESIAN)} Cartesian tasks, --format csv,json, {args.repeat} repeats")
     print(f"  one invocation : median {m1:7.2f} s  {[round(x, 2) for x in one]}")
