@@ -166,5 +166,6 @@ def test_a_progress_bar_only_on_a_terminal(tree):
         seen += chunk
     assert proc.wait(60) == 0
     os.close(master)
-    assert b"compiling craig_7_1.yaml" in seen and b"\x1b[" in seen  # the bar, drawn
+    assert b"compiling craig_7_1.yaml" in seen and b"compiling via_spline.yaml" in seen
+    assert b"2/2" in seen and b"\x1b[" in seen  # the bar, drawn, counting the tasks
     assert b"wrote " in seen  # messages print above it, unwrapped

@@ -454,6 +454,7 @@ def _progress(tasks: list[Path], request: _Request) -> Iterator[Callable]:
         @contextmanager
         def step(task: Path) -> Iterator[None]:
             bar.update(job, description=f"compiling {Path(_name(task)).name}")
+            bar.refresh()  # named now, not at the next tick: a short task is named too
             try:
                 yield
             finally:
