@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from enum import Enum, IntEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -46,7 +47,17 @@ class Format(str, Enum):
 
     csv = "csv"
     json = "json"
+    ros2 = "ros2"
 
+
+class Ros2Points(str, Enum):
+    """`--ros2-points` (trajc.writers.ROS2_POINTS)."""
+
+    rate = "rate"
+    knots = "knots"
+
+
+FORMAT_NAMES = ",".join(f.value for f in Format)
 
 #: the CSV columns `--fields` offers (trajc.writers.FIELDS; not imported here: numpy)
 FIELD_NAMES = "position,velocity,acceleration,effort"
@@ -87,7 +98,14 @@ def _options(
     pass
 
 
-TaskArg = Annotated[Path, typer.Argument(help="task file (YAML)", show_default=False)]
+TaskArg = Annotated[
+    Path,
+    typer.Argument(
+        help="task file (YAML); '-' reads it from stdin (relative paths from the current "
+        "directory)",
+        show_default=False,
+    ),
+]
 RobotOpt = Annotated[Path | None, typer.Option("--robot", help="URDF, overrides the task's robot")]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="controller rate, Hz")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks of internal errors")]
@@ -104,8 +122,15 @@ RetimeOpt = Annotated[
 ]
 
 
+#: the progress bar's console while one is shown: messages print above the bar through it
+_LIVE: list[Any] = []
+
+
 def _error(message: str) -> None:
-    print(message, file=sys.stderr)
+    if _LIVE:
+        _LIVE[-1].print(message, markup=False, highlight=False, soft_wrap=True)
+    else:
+        print(message, file=sys.stderr)
 
 
 def _quiet_stdout() -> None:
@@ -183,18 +208,39 @@ def _report(compiled, allow: bool, most: int | None = MAX_VIOLATION_LINES) -> bo
     return compiled.report.ok
 
 
+TasksArg = Annotated[
+    list[Path],
+    typer.Argument(
+        help="task files (YAML); '-' reads one from stdin, its relative paths then resolve "
+        "from the current directory",
+        show_default=False,
+        metavar="TASK",
+    ),
+]
+
+
 @app.command("compile")
 def compile_(
-    task: TaskArg,
+    tasks: TasksArg,
     output: Annotated[
-        str | None,
+        list[str] | None,
         typer.Option(
-            "-o", "--output", help="output file; '-' for stdout [default: beside the task]"
+            "-o",
+            "--output",
+            metavar="FILE",
+            help="output file, one per --format in order; '-' for stdout [default: beside "
+            "the task, TASK.csv, TASK.json, TASK.ros2.yaml; stdout for a task from stdin]",
         ),
     ] = None,
     fmt: Annotated[
-        Format, typer.Option("--format", help="csv set-points or json curves")
-    ] = Format.csv,
+        str,
+        typer.Option(
+            "--format",
+            metavar="FORMAT[,FORMAT...]",
+            help=f"any of {FORMAT_NAMES}: csv set-points, json curves, ros2 a JointTrajectory "
+            "as YAML; several from one compile",
+        ),
+    ] = "csv",
     robot: RobotOpt = None,
     rate: RateOpt = None,
     fields: Annotated[
@@ -205,34 +251,311 @@ def compile_(
     ] = False,
     retime: RetimeOpt = False,
     package_path: PackagePathOpt = None,
+    ros2_points: Annotated[
+        Ros2Points,
+        typer.Option(
+            "--ros2-points",
+            help="ros2: a point per set-point (rate) or at the curve's knots (way-points and "
+            "piece breaks, for the controller's spline)",
+        ),
+    ] = Ros2Points.rate,
+    ros2_goal: Annotated[
+        bool,
+        typer.Option("--ros2-goal", help="ros2: a control_msgs/action/FollowJointTrajectory goal"),
+    ] = False,
+    goal_tolerance: Annotated[
+        str | None,
+        typer.Option(
+            "--ros2-goal-tolerance",
+            metavar="POS[,VEL[,ACC]]",
+            help="with --ros2-goal: every joint's goal tolerance, rad or m (and per s, s²)",
+        ),
+    ] = None,
+    goal_time_tolerance: Annotated[
+        float | None,
+        typer.Option(
+            "--ros2-goal-time-tolerance",
+            metavar="SECONDS",
+            help="with --ros2-goal: how late the goal may be reached, s",
+        ),
+    ] = None,
+    quiet: Annotated[
+        bool, typer.Option("-q", "--quiet", help="no summary line (errors and notes stay)")
+    ] = False,
+    depfile: Annotated[
+        Path | None,
+        typer.Option(
+            "--depfile",
+            metavar="FILE",
+            help="also write a make rule: each task's outputs depend on every file its compile "
+            "read (task, URDF, joint_limits.yaml, profiles, meshes), for make's include",
+        ),
+    ] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Compile TASK to set-points (CSV) or curves (JSON).
+    """Compile each TASK to set-points (CSV), curves (JSON) or a ROS 2 trajectory (YAML).
+
+    Several tasks compile in one process (robot models and IK loaded once), each with its
+    outputs and messages as if alone; the exit code is the worst of theirs.
 
     \b
     Example: trajc compile examples/ur5e_palletize.yaml --fields position,velocity
+    Example: trajc compile examples/*.yaml --format csv,json
     """
     with _guard(debug):
-        from trajc import writers
-        from trajc.compiler import compile_task
-        from trajc.errors import TrajcError
+        from trajc.compiler import Session
 
-        chosen = _fields(fields)
-        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
-        ok = _report(compiled, allow_violations)
+        options = _output_options(
+            _fields(fields), ros2_points, ros2_goal, goal_tolerance, goal_time_tolerance
+        )
+        request = _Request(
+            _formats(fmt),
+            tuple(output or ()),
+            options,
+            robot,
+            rate,
+            retime,
+            allow_violations,
+            quiet,
+        )
+        _check_request(tasks, request)
+        session = Session(tuple(package_path or ()))
+        worst = ExitCode.OK
+        rules: list[str] = []
+        with _progress(tasks, request) as step:
+            for task in tasks:
+                with step(task):
+                    worst = max(worst, _compile_one(task, request, session, debug, rules))
+        if depfile is not None and rules:
+            _write_depfile(depfile, rules)
+        if worst is not ExitCode.OK:
+            raise typer.Exit(worst)
+
+
+@dataclass(frozen=True)
+class _Request:
+    """What `trajc compile` was asked for, the same for every task."""
+
+    formats: tuple[str, ...]
+    outputs: tuple[str, ...]
+    options: Any
+    robot: Path | None
+    rate: float | None
+    retime: bool
+    allow_violations: bool
+    quiet: bool
+
+
+STDIN = Path("-")
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    from trajc.errors import TrajcError
+
+    chosen = tuple(f.strip() for f in text.split(",") if f.strip())
+    known = [f.value for f in Format]
+    bad = [f for f in chosen if f not in known]
+    if bad or not chosen or len(set(chosen)) != len(chosen):
+        what = f"unknown format {bad[0]!r}" if bad else f"expected distinct formats, got {text!r}"
+        raise TrajcError(f"--format: {what}", "choose from " + ",".join(known))
+    return chosen
+
+
+def _check_request(tasks: list[Path], request: _Request) -> None:
+    from trajc.errors import TrajcError
+
+    if request.outputs and len(tasks) > 1:
+        raise TrajcError(
+            "-o names one task's outputs; with several tasks each is written beside its task"
+        )
+    if request.outputs and len(request.outputs) != len(request.formats):
+        raise TrajcError(
+            f"{len(request.outputs)} -o for {len(request.formats)} formats "
+            f"({','.join(request.formats)}): give one -o per format, in order"
+        )
+    if tasks.count(STDIN) > 1:
+        raise TrajcError("stdin ('-') can be read once")
+    if STDIN in tasks and not request.outputs and len(request.formats) > 1:
+        raise TrajcError("a task from stdin writes to stdout: give one -o per format")
+
+
+def _targets(task: Path, request: _Request) -> list[str]:
+    """Where each format goes: -o in order, stdout for stdin, else beside the task."""
+    from trajc.writers import SUFFIXES
+
+    if request.outputs:
+        return list(request.outputs)
+    if task == STDIN:
+        return ["-"]
+    return [str(task.with_name(task.stem + SUFFIXES[f])) for f in request.formats]
+
+
+def _compile_one(task: Path, request: _Request, session, debug: bool, rules: list[str]) -> ExitCode:
+    """One task: compile, report, write, and add its make rule to `rules`; its exit code.
+    Bad input and internal errors end this task only (a broken stdout ends the run, as for
+    one task)."""
+    from trajc.errors import TrajcError
+
+    try:
+        compiled = _compile_source(task, request.robot, request.rate, request.retime, session)
+        ok = _report(compiled, request.allow_violations)
         if not compiled.feasible:
-            raise typer.Exit(ExitCode.INVALID)  # no motion to write, whatever is allowed
-        if not ok and not allow_violations:
-            _error(f"{task}: error: nothing written; fix the task or pass --allow-violations")
-            raise typer.Exit(ExitCode.INVALID)
-        target = output or str(task.with_suffix("." + fmt.value))
-        chunks = writers.WRITERS[fmt.value](compiled, chosen)
-        try:
-            writers.write(target, chunks)
-        except BrokenPipeError:
+            return ExitCode.INVALID  # no motion to write, whatever is allowed
+        if not ok and not request.allow_violations:
+            _error(
+                f"{_name(task)}: error: nothing written; fix the task or pass --allow-violations"
+            )
+            return ExitCode.INVALID
+        targets = _targets(task, request)
+        for target, fmt in zip(targets, request.formats):
+            try:
+                compiled.write(target, fmt, request.options)
+            except BrokenPipeError:
+                raise
+            except OSError as exc:
+                raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+        if not request.quiet:
+            from trajc.report import summary
+
+            _error(summary(compiled, targets))
+        files = [t for t in targets if t != "-" and not _is_stream(t)]
+        if files:
+            from trajc.inputs import make_rule
+
+            rules.append(make_rule(files, list(compiled.inputs), compiled.task.path))
+        return ExitCode.OK
+    except TrajcError as exc:
+        _error(str(exc))
+        return ExitCode.BAD_INPUT
+    except (BrokenPipeError, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        if debug:
             raise
-        except OSError as exc:
-            raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
+        _error(
+            f"trajc: internal error: {type(exc).__name__}: {exc}; "
+            "rerun with --debug for the traceback"
+        )
+        return ExitCode.INTERNAL
+
+
+@contextmanager
+def _progress(tasks: list[Path], request: _Request) -> Iterator[Callable]:
+    """On a terminal, a progress bar over the tasks (the current one named, with a spinner
+    and the time elapsed, so a long IK or time-optimal compile shows it is working); erased
+    when done. Nothing unless stderr is a terminal, and never in CI, with -q, or while stdout
+    carries an output."""
+    to_stdout = "-" in request.outputs or (STDIN in tasks and not request.outputs)
+    show = sys.stderr.isatty() and not (request.quiet or to_stdout or os.environ.get("CI"))
+    if not show:
+
+        @contextmanager
+        def silent(task: Path) -> Iterator[None]:
+            yield
+
+        yield silent
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        SpinnerColumn,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn())
+    with Progress(
+        *columns,
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+        redirect_stdout=False,
+        redirect_stderr=False,
+    ) as bar:
+        job = bar.add_task("compiling", total=len(tasks))
+        _LIVE.append(bar.console)
+
+        @contextmanager
+        def step(task: Path) -> Iterator[None]:
+            bar.update(job, description=f"compiling {Path(_name(task)).name}")
+            bar.refresh()  # named now, not at the next tick: a short task is named too
+            try:
+                yield
+            finally:
+                bar.advance(job)
+
+        try:
+            yield step
+        finally:
+            _LIVE.pop()
+
+
+def _is_stream(target: str) -> bool:
+    """A target that is not a file make could check (stdout, a descriptor, a device)."""
+    path = Path(target)
+    return target.startswith(("/dev/", "/proc/")) or (path.exists() and not path.is_file())
+
+
+def _write_depfile(depfile: Path, rules: list[str]) -> None:
+    from trajc.errors import TrajcError
+    from trajc.writers import write
+
+    try:
+        write(depfile, ["".join(rules).encode()])
+    except OSError as exc:
+        raise TrajcError(f"cannot write {depfile}: {exc.strerror}") from None
+
+
+def _name(task: Path) -> str:
+    return "<stdin>" if task == STDIN else str(task)
+
+
+def _compile_source(task: Path, robot, rate, retime, session=None, package_paths=None):
+    """Compile a task file, or with '-' the task on stdin (relative paths from the cwd)."""
+    from trajc.compiler import Session, compile_task, compile_text
+    from trajc.errors import Span, TaskError
+
+    session = session or Session(tuple(package_paths or ()))
+    if task != STDIN:
+        return compile_task(task, robot, rate, retime, session=session)
+    try:
+        text = sys.stdin.buffer.read().decode("utf-8")
+    except UnicodeDecodeError:
+        raise TaskError(Span("<stdin>"), "the task is not UTF-8 text") from None
+    return compile_text(text, ".", "<stdin>", robot, rate, retime, session=session)
+
+
+def _output_options(
+    fields: tuple[str, ...],
+    points: Ros2Points,
+    goal: bool,
+    tolerance: str | None,
+    time_tolerance: float | None,
+):
+    """The writers' options from the command line; ROS 2 goal options need --ros2-goal."""
+    from trajc.errors import TrajcError
+    from trajc.writers import OutputOptions
+
+    if not goal and (tolerance is not None or time_tolerance is not None):
+        raise TrajcError("--ros2-goal-tolerance and --ros2-goal-time-tolerance need --ros2-goal")
+    values: tuple[float, float, float] | None = None
+    if tolerance is not None:
+        try:
+            parts = [float(x) for x in tolerance.split(",")]
+        except ValueError:
+            parts = []
+        if not 1 <= len(parts) <= 3 or not all(x >= 0 and x < float("inf") for x in parts):
+            raise TrajcError(
+                f"--ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0, got {tolerance!r}"
+            )
+        padded = parts + [0.0] * (3 - len(parts))
+        values = (padded[0], padded[1], padded[2])
+    if time_tolerance is not None and not 0 <= time_tolerance < float("inf"):
+        raise TrajcError(f"--ros2-goal-time-tolerance: expected seconds ≥ 0, got {time_tolerance}")
+    return OutputOptions(fields, points.value, goal, values, time_tolerance)
 
 
 def _fields(text: str) -> tuple[str, ...]:
@@ -265,10 +588,9 @@ def check(
     Example: trajc check examples/panda_inspect.yaml
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
         from trajc.report import table
 
-        compiled = compile_task(task, robot, rate, retime, tuple(package_path or ()))
+        compiled = _compile_source(task, robot, rate, retime, package_paths=package_path)
         if compiled.feasible:
             print(table(compiled))
         if not _report(compiled, allow=False, most=None):
@@ -339,30 +661,44 @@ def schema() -> None:
         print(json.dumps(task_schema(), indent=2))
 
 
+class PlotFormat(str, Enum):
+    """`trajc plot --format` (trajc.plot.FORMATS)."""
+
+    png = "png"
+    svg = "svg"
+    pdf = "pdf"
+
+
 @app.command()
 def plot(
     task: TaskArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="image file (png, svg, pdf)")],
+    fmt: Annotated[
+        PlotFormat | None,
+        typer.Option("--format", help="image format [default: from the file name, else png]"),
+    ] = None,
     robot: RobotOpt = None,
     rate: RateOpt = None,
     effort: Annotated[bool, typer.Option("--effort", help="add the joint torque panel")] = False,
+    jerk: Annotated[bool, typer.Option("--jerk", help="add the jerk panel")] = False,
     retime: RetimeOpt = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Plot position, velocity and acceleration (and torque) per joint against time, with
-    way-points marked and limits shaded.
+    """Plot position, velocity and acceleration (and jerk, torque) of every joint against
+    time: way-point names on the time axis, segments shaded by scheme (hatched where
+    Cartesian), limits as dashed lines with the peak/limit ratio in each panel, and for
+    Cartesian tasks the TCP's speed.
 
-    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.png --effort
+    Example: trajc plot examples/craig_7_1.yaml -o craig_7_1.svg --effort
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
         from trajc.plot import plot_trajectory
 
-        compiled = compile_task(task, robot, rate, retime)
+        compiled = _compile_source(task, robot, rate, retime)
         _report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
-        plot_trajectory(compiled, output, effort)
+        plot_trajectory(compiled, output, effort, jerk, fmt.value if fmt else None)
 
 
 @app.command()

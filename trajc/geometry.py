@@ -272,9 +272,13 @@ def resolve_mesh(filename: str, urdf_path: Path, package_paths: tuple[Path, ...]
 
 
 def load_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
-    """A mesh file (STL, DAE, OBJ, ... as trimesh reads them) as one triangle mesh."""
+    """A mesh file (STL, DAE, OBJ, ... as trimesh reads them) as one triangle mesh; a file
+    the compile reads (`trajc.inputs`: the depfile names it)."""
     import trimesh
 
+    from trajc import inputs
+
+    inputs.record(path)
     try:
         loaded = trimesh.load(str(path), force="mesh")
     except Exception as exc:  # trimesh raises many kinds for unreadable files
