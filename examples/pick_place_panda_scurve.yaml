@@ -3,9 +3,9 @@
 # limits (half the velocity limit), starting and ending every segment at rest with zero
 # acceleration. The transfers give no duration: each takes the least one the limits allow
 # (rounded up to whole periods), all joints on the straight joint-space line; the approach
-# and retreat moves keep their durations. They run in joint space: a Cartesian segment's
-# joint curve is cubic Hermite pieces between controller samples, whose acceleration steps
-# a jerk limit refuses. `trajc check` reports every segment's seven phases and the limit
+# and retreat moves keep their durations and are straight Cartesian lines, the TCP timed by a
+# double-S law; their joint paths are C² (quintic pieces from second-order IK), so the joints'
+# jerk stays bounded too. `trajc check` reports every segment's seven phases and the limit
 # each runs at.
 robot: ../robots/panda.urdf
 tool: {link: panda_link8, offset: {xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}
@@ -20,14 +20,18 @@ waypoints:
   - name: pick
     pose: {xyz: [0.10, 0.10, 0.05], rpy: [180deg, 0, 0]}
     duration: 1.0
+    space: cartesian
   - name: lift
     pose: {xyz: [0.10, 0.10, 0.20], rpy: [180deg, 0, 0]}
     duration: 1.0
+    space: cartesian
   - name: above_place
     pose: {xyz: [0.10, 0.45, 0.20], rpy: [180deg, 0, 90deg]}
   - name: place
     pose: {xyz: [0.10, 0.45, 0.05], rpy: [180deg, 0, 90deg]}
     duration: 1.0
+    space: cartesian
   - name: retreat
     pose: {xyz: [0.10, 0.45, 0.20], rpy: [180deg, 0, 90deg]}
     duration: 1.0
+    space: cartesian

@@ -399,7 +399,9 @@ def test_the_panda_scurve_example_is_jerk_limited_throughout():
     assert np.all(np.isfinite(compiled.plan.limits.jerk))  # Franka's, from the limits file
     peaks = [p for p in compiled.report.peaks if p.kind is LimitKind.JERK]
     assert len(peaks) == 7 and all(abs(p.value) <= p.limit * (1 + 1e-9) for p in peaks)
-    doc = json.loads(b"".join(writers.WRITERS["json"](compiled, ["position"])))
+    doc = json.loads(b"".join(writers.WRITERS["json"](compiled, writers.OutputOptions())))
     assert {s["scheme"] for s in doc["segments"]} == {"scurve"}
-    profiles = [p for s in doc["segments"] for p in s["scurve"]["profiles"]]
+    # the approach and retreat lines are Cartesian (a double-S timing law on C² joint paths)
+    assert sum(s["space"] == "cartesian" for s in doc["segments"]) == 4
+    profiles = [p for s in doc["segments"] if "scurve" in s for p in s["scurve"]["profiles"]]
     assert profiles and all(len(p["phase_durations"]) == 7 for p in profiles)

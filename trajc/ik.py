@@ -496,6 +496,8 @@ def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
     to 0 in one period: −92 rad/s²). A hold (ds = 0) has no rate."""
     if len(q) <= 2:
         return np.zeros_like(q)
+    if np.all(np.diff(s) > 0):  # second order on uneven spacing (a break between samples)
+        return np.gradient(q, s, axis=0) * s_dot[:, None]
     fd = np.gradient(q, axis=0)
     ds = np.gradient(s)
     return fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
