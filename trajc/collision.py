@@ -778,6 +778,13 @@ def load_body(
 def check_task(task, robot: Robot, traj: Trajectory, station: Station, package_paths=()) -> Report:
     """The collision stage of a compile: the robot's body, the task's obstacles (meshes
     loaded), the settings' link names checked against the body."""
+    b, obstacles = task_scene(task, robot, package_paths)
+    return check(traj, robot, b, obstacles, task.collision, station)
+
+
+def task_scene(task, robot: Robot, package_paths=()) -> tuple[Body, tuple[Obstacle, ...]]:
+    """The robot's body and the task's obstacles (meshes loaded), the settings' link names
+    checked against the body: what the collision stage and way-point generation check."""
     from trajc.errors import TaskError
     from trajc.geometry import MeshFile, load_mesh
 
@@ -806,4 +813,4 @@ def check_task(task, robot: Robot, traj: Trajectory, station: Station, package_p
             f"the robot {robot.name} has no <collision> geometry to check",
             "add <collision> elements to the URDF, or remove 'obstacles' and 'collision'",
         )
-    return check(traj, robot, b, tuple(obstacles), settings, station)
+    return b, tuple(obstacles)

@@ -61,6 +61,7 @@ class Compiled:
     report: validate.Report
     model: dynamics.Model
     inputs: tuple[Path, ...] = ()
+    avoided: tuple = ()  # trajc.avoidance.Avoided per `avoid:` segment: the vias generated
 
     @property
     def feasible(self) -> bool:
@@ -282,6 +283,10 @@ def _stages(t: task.Task, session: Session) -> Compiled:
     """Run every stage after parsing: chain, dynamics, plan, lowering, retiming, checks."""
     r = session.robot_of(t)
     model = dynamic_model(t, r)
+    if any(w.avoid for w in t.waypoints):  # way-points around obstacles first
+        from trajc.avoidance import compile_avoiding
+
+        return compile_avoiding(t, r, model, session, _stages)
     p = plan.resolve(t, r, lambda: session.solver_of(t, r), model)
     if p.infeasible:
         return Compiled(t, r, p, None, validate.Report((), (), infeasible=p.infeasible), model)

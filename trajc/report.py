@@ -49,7 +49,10 @@ def table(compiled) -> str:
     found = compiled.report.violations
     collided = compiled.report.collision.contacts if compiled.report.collision else ()
     status = "ok" if compiled.report.ok else f"{len(found) + len(collided)} violation(s)"
-    extra = "".join(line + "\n" for line in [*ik_lines(compiled), *collision_lines(compiled)])
+    avoided = [line for a in compiled.avoided for line in a.lines()]
+    extra = "".join(
+        line + "\n" for line in [*ik_lines(compiled), *avoided, *collision_lines(compiled)]
+    )
     return f"{head}\n{_grid(rows)}\n{extra}result: {status}"
 
 

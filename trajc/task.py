@@ -6,7 +6,7 @@ per-joint values stay as written (`Node`s with spans) until `plan.resolve` knows
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,7 @@ from trajc.errors import Span, TaskError
 from trajc.geometry import Box, Cylinder, MeshFile, Placed, Sphere
 from trajc.grammar import Node, compose
 from trajc.modes import Constraint, Orientation, Space
+from trajc.roadmap import Settings as RoadmapSettings
 from trajc.sampling import MAX_SETPOINTS
 from trajc.schemes import Scheme, rules
 from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
@@ -77,6 +78,8 @@ class Waypoint:
     retime: bool
     space_auto: str = ""  # with `space: auto`, why `space` was chosen
     hold: bool = False  # the tool stays at the previous pose (station frame); space cartesian
+    avoid: str = ""  # "graph": generate vias from the previous way-point (trajc.avoidance)
+    avoid_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,6 +123,7 @@ class Task:
     waypoints: tuple[Waypoint, ...]
     obstacles: tuple[Obstacle, ...] = ()
     collision: CollisionSettings | None = None  # None: no collision check (no obstacles either)
+    roadmap: RoadmapSettings = field(default_factory=RoadmapSettings)  # `avoid: graph`
 
 
 def schema() -> dict[str, Any]:
@@ -180,6 +184,7 @@ def parse(text: str, path: Path, base: Path | None = None) -> Task:
         waypoints=waypoints,
         obstacles=_obstacles(doc["obstacles"].value, path) if "obstacles" in doc else (),
         collision=_collision(doc),
+        roadmap=_roadmap(doc["roadmap"].value) if "roadmap" in doc else RoadmapSettings(),
     )
     check_setpoints(task)
     return task
@@ -217,6 +222,19 @@ def _shape(f: dict[str, Node], path: Path):
     if "sphere" in f:
         return Sphere(f["sphere"].value["radius"].value.value)
     return MeshFile(path.parent / f["mesh"].value)
+
+
+def _roadmap(f: dict[str, Node]) -> RoadmapSettings:
+    for key in ("nodes", "neighbours", "seed"):
+        if key in f and f[key].value.value != int(f[key].value.value):
+            raise TaskError(f[key].span, f"'{key}' must be a whole number")
+    d = RoadmapSettings()
+    return RoadmapSettings(
+        nodes=int(f["nodes"].value.value) if "nodes" in f else d.nodes,
+        neighbours=int(f["neighbours"].value.value) if "neighbours" in f else d.neighbours,
+        seed=int(f["seed"].value.value) if "seed" in f else d.seed,
+        resolution=f["resolution"].value.value if "resolution" in f else d.resolution,
+    )
 
 
 def _collision(doc: dict[str, Node]) -> CollisionSettings | None:
@@ -460,6 +478,8 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         blend_acceleration=blend.value["acceleration"] if blend else None,
         blend_angular=blend.value.get("angular_acceleration") if blend else None,
         retime=retime.value if retime else task_retime,
+        avoid=fields["avoid"].value if "avoid" in fields else "",
+        avoid_span=fields["avoid"].span if "avoid" in fields else None,
     )
 
 

@@ -217,6 +217,7 @@ HOLD_EXCLUDES = (
     "orientation",
     "scheme",
     "blend",
+    "avoid",
 )
 
 WAYPOINT = Record(
@@ -236,6 +237,11 @@ WAYPOINT = Record(
         ),
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
+        "avoid": Text(
+            ("graph",),
+            doc="generate via points from the previous way-point around the obstacles: "
+            "graph (a roadmap of the free joint space, trajc.roadmap)",
+        ),
         **SEGMENT_OPTIONS,
     },
     exclusive=(
@@ -289,6 +295,20 @@ TASK = Record(
         ),
         "obstacles": ListOf(OBSTACLE, doc="solids in the cell, checked against the robot"),
         "collision": COLLISION,
+        "roadmap": Record(
+            {
+                "nodes": Number(minimum=1, doc="configurations sampled (default 600)"),
+                "neighbours": Number(minimum=1, doc="edges per node to its nearest (default 12)"),
+                "seed": Number(minimum=0, doc="seed of the samples (default 0)"),
+                "resolution": Number(
+                    ("length",),
+                    exclusive_minimum=0,
+                    doc="largest motion of any point between checked configurations of an "
+                    "edge, m (default: the margin, at most 5 mm)",
+                ),
+            },
+            doc="way-points with 'avoid: graph': the roadmap of the free joint space",
+        ),
         "retime": Switch(doc="default for every segment: stretch time until limits hold"),
         "limits": Record(
             {

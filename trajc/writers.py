@@ -294,6 +294,8 @@ def curves_document(compiled: Compiled) -> dict:
     )
     if compiled.report.collision is not None:  # only where the task checks collisions
         document["collision"] = compiled.report.collision.document()
+    if compiled.avoided:  # the vias generated around obstacles (trajc.avoidance)
+        document["vias"] = [a.document() for a in compiled.avoided]
     return document
 
 

@@ -1,0 +1,255 @@
+"""Way-points around obstacles: the step that turns `avoid: graph` on a way-point into
+joint-space via points of its segment, before the task is planned like one written by hand.
+
+Its place in a compile (`compiler._stages` hands a task with `avoid:` to `compile_avoiding`):
+
+    task ─ plan.resolve without `avoid` (the segment ends' configurations, IK included)
+         ─ per `avoid` segment: trajc.roadmap.plan from its start to its end configuration
+         ─ `with_vias`: the path's inner configurations inserted as joint way-points of the
+           segment (its scheme, durations shared out by path length; a pose end keeps its
+           configuration as its IK seed) ─ the whole compile of that task
+         ─ the collision stage: where a generated segment collides (the smoothed curve cut a
+           corner), the path is subdivided (every edge in 2, 4, … straight pieces, all on
+           checked free edges) and the task compiled again, up to REFINEMENTS times.
+
+The vias found are reported (`Avoided`: joint values and TCP poses) so that a user can
+freeze them into the task as written way-points.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from trajc.errors import Infeasibility, TaskError
+from trajc.grammar import Node, Quantity
+from trajc.robot import Robot
+from trajc.task import Task, Waypoint
+
+REFINEMENTS = 4  # subdivisions of the path tried when the smoothed motion collides: 2, 4, 8, 16
+
+
+@dataclass(frozen=True, slots=True)
+class Avoided:
+    """One `avoid` segment: its end way-point, the method, the vias inserted (names, joint
+    values (k, n_joints) rad or m, TCP poses (k, 4, 4) in the base frame), the planner's
+    path before subdivision (shortened) and roadmap size, the subdivision used."""
+
+    goal: str
+    method: str
+    names: tuple[str, ...]
+    joints: np.ndarray
+    tcp: np.ndarray
+    path: np.ndarray
+    nodes: int
+    edges: int
+    checked: int
+    subdivision: int
+
+    def document(self) -> dict:
+        """The JSON form (the curves document's "vias")."""
+        return {
+            "goal": self.goal,
+            "method": self.method,
+            "roadmap": {"nodes": self.nodes, "edges": self.edges, "checked": self.checked},
+            "subdivision": self.subdivision,
+            "vias": [
+                {
+                    "name": name,
+                    "joints": [float(v) for v in q],
+                    "tcp": {
+                        "xyz": [float(v) for v in pose[:3, 3]],
+                        "matrix": [[float(v) for v in row] for row in pose],
+                    },
+                }
+                for name, q, pose in zip(self.names, self.joints, self.tcp)
+            ],
+        }
+
+    def lines(self) -> list[str]:
+        """The report's lines: one per via, joint values and TCP position."""
+        head = (
+            f"avoid '{self.goal}' ({self.method}): {len(self.names)} via(s) from a path of "
+            f"{len(self.path)} configurations; roadmap {self.nodes} nodes, {self.edges} edges, "
+            f"{self.checked} configurations checked"
+            + (f"; path subdivided ×{self.subdivision}" if self.subdivision > 1 else "")
+        )
+        out = [head]
+        for name, q, pose in zip(self.names, self.joints, self.tcp):
+            joints = ", ".join(f"{v:.6g}" for v in q)
+            xyz = ", ".join(f"{v:.4f}" for v in pose[:3, 3])
+            out.append(f"  {name}: joints [{joints}]  TCP [{xyz}] m")
+        return out
+
+
+def strip(task: Task) -> Task:
+    """The task with its `avoid:` requests dropped."""
+    return replace(task, waypoints=tuple(replace(w, avoid="") for w in task.waypoints))
+
+
+def _joints_node(q: np.ndarray, robot: Robot, span) -> Node:
+    items = [
+        Node(Quantity(float(v), "angle" if robot.joint(n).is_angular else "length"), span)
+        for v, n in zip(q, robot.actuated)
+    ]
+    return Node(items, span)
+
+
+def with_vias(
+    task: Task, robot: Robot, times: np.ndarray, paths: dict[int, np.ndarray], lever: np.ndarray
+) -> tuple[Task, dict[int, tuple[str, ...]]]:
+    """The task with each path's inner configurations inserted before way-point i (0-based,
+    by `paths[i]`: (k, n_joints) from its start to its end) as joint way-points of that
+    segment: same scheme and options, the segment's time (times[i + 1] − times[i], the
+    plan's) shared by each piece's length in the metric (lever-weighted |Δq|); the end keeps
+    its `at` or gets its share as `duration`; a pose end gets its configuration as its IK
+    seed. Returns the task and the inserted names per way-point."""
+    out: list[Waypoint] = []
+    names: dict[int, tuple[str, ...]] = {}
+    for i, w in enumerate(task.waypoints):
+        path = paths.get(i)
+        if path is None or len(path) <= 2:
+            out.append(w)
+            continue
+        pieces = np.abs(np.diff(path, axis=0)) @ lever
+        share = pieces / pieces.sum() if pieces.sum() > 0 else np.full(len(pieces), 1 / len(pieces))
+        total = float(times[i + 1] - times[i])
+        span = w.avoid_span or w.span
+        timed = w.duration is not None or w.at is not None
+        inserted = []
+        for k, q in enumerate(path[1:-1]):
+            name = f"{w.name}.via{k + 1}"
+            duration = Node(Quantity(total * float(share[k]), "time"), span) if timed else None
+            out.append(
+                replace(
+                    w,
+                    name=name,
+                    joints=_joints_node(q, robot, span),
+                    pose=None,
+                    seed=None,
+                    branch=None,
+                    duration=duration,
+                    at=None,
+                    velocity=None,
+                    acceleration=None,
+                    avoid="",
+                )
+            )
+            inserted.append(name)
+        end = replace(w, avoid="")
+        if w.at is None and w.duration is not None:
+            end = replace(end, duration=Node(Quantity(total * float(share[-1]), "time"), span))
+        if w.pose is not None:
+            end = replace(end, seed=_joints_node(path[-1], robot, span))
+        out.append(end)
+        names[i] = tuple(inserted)
+    return replace(task, waypoints=tuple(out)), names
+
+
+def subdivided(path: np.ndarray, parts: int) -> np.ndarray:
+    """Every edge of the path cut into `parts` equal straight pieces (ends kept)."""
+    if parts <= 1:
+        return path
+    s = np.arange(parts)[:, None] / parts
+    inner = [a + s * (b - a) for a, b in itertools.pairwise(path)]
+    return np.concatenate([*inner, path[-1:]])
+
+
+def compile_avoiding(t: Task, r: Robot, model, session, stages):
+    """Compile a task with `avoid:` way-points (see the module docstring); `stages` is the
+    compile of a task without them (compiler._stages)."""
+    from trajc import plan, roadmap, validate
+    from trajc.collision import Pairs, self_pairs, task_scene
+    from trajc.compiler import Compiled
+
+    for w in t.waypoints:
+        if w.avoid and w.space.value == "cartesian":
+            raise TaskError(
+                w.avoid_span or w.span,
+                f"way-point '{w.name}': 'avoid' generates joint-space vias; its segment is "
+                "Cartesian",
+                "use 'space: joint' for this segment",
+            )
+    if t.collision is None:
+        w = next(w for w in t.waypoints if w.avoid)
+        raise TaskError(w.avoid_span or w.span, "'avoid' needs the obstacles", "add 'obstacles:'")
+    bare = strip(t)
+    p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r), model)
+    if p0.infeasible:
+        return stages(bare, session)
+    settings = t.collision
+    b, obstacles = task_scene(t, r, session.package_paths)
+    pairs = self_pairs(r, b, settings) if settings.self_check else Pairs((), {})
+    lower = np.where(np.isfinite(p0.limits.lower), p0.limits.lower, -np.pi)
+    upper = np.where(np.isfinite(p0.limits.upper), p0.limits.upper, np.pi)
+    fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
+    found: dict[int, roadmap.Found] = {}
+    infeasible = []
+    for i, w in enumerate(t.waypoints):
+        if not w.avoid:
+            continue
+        f = roadmap.plan(fs, p0.positions[i], p0.positions[i + 1], t.roadmap)
+        found[i] = f
+        if f.failure:
+            start = "start" if i == 0 else t.waypoints[i - 1].name
+            infeasible.append(
+                Infeasibility(
+                    w.avoid_span or w.span,
+                    f"avoid '{start}'→'{w.name}': {_failure(f)}",
+                    "move the way-point, add one by hand, or raise 'roadmap: {nodes: …}'",
+                )
+            )
+    if infeasible:
+        report = validate.Report((), (), infeasible=tuple(infeasible))
+        return Compiled(bare, r, p0, None, report, model)
+    compiled = None
+    for level in range(REFINEMENTS + 1):
+        parts = 2**level
+        paths = {i: subdivided(f.path, parts) for i, f in found.items()}
+        planned, names = with_vias(bare, r, p0.times, paths, fs.lever)
+        compiled = stages(planned, session)
+        avoided = tuple(
+            _avoided(t, r, i, names.get(i, ()), paths[i], found[i], parts) for i in sorted(found)
+        )
+        compiled = replace(compiled, avoided=avoided)
+        generated = _generated_segments(planned, names)
+        collision = compiled.report.collision
+        if collision is None or not any(c.segment in generated for c in collision.contacts):
+            break
+    return compiled
+
+
+def _failure(f) -> str:
+    if f.nodes == 0:
+        return f"the {f.failure} configuration is in collision (or within the margin)"
+    return f"{f.failure} in a roadmap of {f.nodes} free configurations and {f.edges} edges"
+
+
+def _generated_segments(planned: Task, names: dict[int, tuple[str, ...]]) -> set[int]:
+    """Indices of the segments that end at a via or at an avoid way-point with vias."""
+    inserted = {n for group in names.values() for n in group}
+    out = set()
+    for k, w in enumerate(planned.waypoints):
+        previous = planned.waypoints[k - 1].name if k else ""
+        if w.name in inserted or previous in inserted:
+            out.add(k)
+    return out
+
+
+def _avoided(t: Task, r: Robot, i: int, names, path: np.ndarray, f, parts: int) -> Avoided:
+    inner = path[1:-1] if len(names) else np.empty((0, r.n_joints))
+    tcp = r.fk(inner) @ t.tool_offset if len(inner) else np.empty((0, 4, 4))
+    return Avoided(
+        t.waypoints[i].name,
+        t.waypoints[i].avoid,
+        tuple(names),
+        inner,
+        tcp,
+        f.path,
+        f.nodes,
+        f.edges,
+        f.checked,
+        parts,
+    )

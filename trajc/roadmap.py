@@ -1,0 +1,262 @@
+"""Method I of way-point generation: a probabilistic roadmap (PRM) of the collision-free joint
+space, searched by Dijkstra (`scipy.sparse.csgraph`), its path shortened by shortcutting.
+
+Free space is the collision stage's own model (trajc.collision): a configuration is free when
+every joint is within its limits, the sphere model keeps the task's margin from every
+obstacle and no checked self-collision pair's spheres overlap (`FreeSpace.free`, batched).
+
+Metric and resolution: d(q, q') = Σ_j ρ_j·|q_j − q'_j|, ρ_j the largest lever arm of any
+sphere about joint j (trajc.collision's `reach`; 1 for a prismatic joint), bounds how far any
+point of any sphere moves on the straight joint-space segment between q and q'. An edge is
+checked at ⌈d / Δ⌉ + 1 evenly spaced configurations, its ends included, so consecutive
+checked configurations are at most Δ apart in that metric: every point of the motion is
+within Δ/2 of a checked configuration, and the sphere model's clearance from the obstacles
+along the edge is at least margin − Δ/2 (Δ = `resolution`, default the margin itself capped
+at RESOLUTION_M, or RESOLUTION_M with no margin: a margin > 0 then guarantees no contact
+anywhere on an edge), and its self-collision gap at least −Δ. The compiled trajectory is then
+checked by the collision stage itself at the full margin on the exact geometry.
+
+Search (lazy PRM): `nodes` configurations drawn uniformly within the joint limits (a
+`numpy.random.default_rng(seed)` stream: the same task gives the same roadmap), the free ones
+kept with start and goal, each joined to its `neighbours` nearest in the metric (a k-d tree
+under the weighted L1 norm); Dijkstra finds the shortest path over the edges not yet known
+to collide, only that path's edges are checked, colliding ones are removed and the search
+repeats. The path found is shortened greedily: from each kept configuration, the farthest
+later one reachable by a checked free edge.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc.collision import Body, Obstacle, Pairs, link_poses, obstacle_poses, sphere_gaps
+from trajc.robot import Robot
+from trajc.station import Station
+
+RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
+NODES = 600  # roadmap samples (before the collision check)
+NEIGHBOURS = 12
+SEED = 0
+BATCH = 4096  # configurations per collision batch
+SEARCHES = 200  # lazy re-searches before giving up
+
+
+@dataclass(frozen=True, slots=True)
+class FreeSpace:
+    """The collision model of one task, for configurations: robot, body, obstacles placed in
+    the base frame (a moving station's at its reference time), the self-collision pairs, the
+    obstacle margin (m), joint limits (n_joints,), lever arms ρ (n_joints,) m/rad."""
+
+    robot: Robot
+    body: Body
+    obstacles: tuple[Obstacle, ...]
+    frames: tuple[np.ndarray, ...]  # (4, 4) per obstacle
+    pairs: Pairs
+    margin: float
+    lower: np.ndarray
+    upper: np.ndarray
+    lever: np.ndarray
+
+    def gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per configuration (N,): least obstacle gap (m), index of that obstacle, least
+        self-collision gap (m) of the sphere model; inf where there is none."""
+        n = len(q)
+        obstacle = np.full(n, np.inf)
+        which = np.zeros(n, dtype=np.int64)
+        own = np.full(n, np.inf)
+        for start in range(0, n, BATCH):
+            part = q[start : start + BATCH]
+            m = len(part)
+            poses = link_poses(self.robot, self.body, part)
+            steps = np.zeros((m, len(self.robot.chain)))
+            frames = [np.broadcast_to(f, (m, 4, 4)) for f in self.frames]
+            moving = [np.zeros(m) for _ in self.obstacles]
+            per, pair = sphere_gaps(
+                self.body, poses, steps, self.obstacles, frames, moving, self.pairs, self.margin
+            )
+            if per:
+                least = np.stack([g.min(axis=1) for g in per], axis=1)  # (m, n_obstacles)
+                which[start : start + m] = least.argmin(axis=1)
+                obstacle[start : start + m] = least.min(axis=1)
+            if pair.shape[1]:
+                own[start : start + m] = pair.min(axis=1)
+        return obstacle, which, own
+
+    def within_limits(self, q: np.ndarray) -> np.ndarray:
+        return np.all((q >= self.lower) & (q <= self.upper), axis=1)
+
+    def free(self, q: np.ndarray) -> np.ndarray:
+        """(N,) bool: within the joint limits, margin kept from every obstacle, no self
+        contact (sphere model)."""
+        obstacle, _, own = self.gaps(q)
+        return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The metric d (bound on any sphere point's motion, m) between rows of a and b."""
+        return np.abs(a - b) @ self.lever
+
+
+def free_space(
+    robot: Robot,
+    body: Body,
+    obstacles: tuple[Obstacle, ...],
+    station: Station,
+    pairs: Pairs,
+    margin: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> FreeSpace:
+    """The free space of a task; ρ_j per actuated joint from the body's reach (a mimic
+    joint's lever counts on its leader, times its multiplier)."""
+    index = {name: k for k, name in enumerate(robot.actuated)}
+    lever = np.zeros(robot.n_joints)
+    for c, name in enumerate(robot.chain):
+        joint = robot.joint(name)
+        rho = float(body.reach[c].max()) if body.reach.shape[1] else 0.0
+        if joint.mimic is not None:
+            lever[index[joint.mimic.leader]] += abs(joint.mimic.multiplier) * rho
+        elif name in index:
+            lever[index[name]] += rho
+    lever = np.where(lever > 0, lever, 1e-3)  # a joint moving no sphere still moves
+    frames = tuple(obstacle_poses(o, station, np.zeros(1))[0] for o in obstacles)
+    return FreeSpace(robot, body, obstacles, frames, pairs, margin, lower, upper, lever)
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    """`roadmap:` — samples, neighbours per node, the seed of the samples, Δ (m; 0: from the
+    margin, see the module docstring)."""
+
+    nodes: int = NODES
+    neighbours: int = NEIGHBOURS
+    seed: int = SEED
+    resolution: float = 0.0
+
+
+def resolution(settings: Settings, margin: float) -> float:
+    if settings.resolution > 0:
+        return settings.resolution
+    return min(margin, RESOLUTION_M) if margin > 0 else RESOLUTION_M
+
+
+@dataclass(frozen=True, slots=True)
+class Found:
+    """A path from start to goal: `path` (k, n_joints) with both ends, shortened; `raw` the
+    roadmap's path before shortcutting; the roadmap's size; `failure`: why there is none
+    (then path is empty)."""
+
+    path: np.ndarray
+    raw: np.ndarray
+    nodes: int
+    edges: int
+    checked: int  # configurations collision-checked
+    failure: str = ""
+
+
+def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
+    """The configurations (m, n_joints) an edge is checked at, both ends included."""
+    steps = max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta))
+    s = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    return a + s * (b - a)
+
+
+def edges_free(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float):
+    """Which edges are free (list of bool), checked in one batch; and how many
+    configurations that took."""
+    if not edges:
+        return [], 0
+    points = [edge_points(fs, a, b, delta) for a, b in edges]
+    ok = fs.free(np.concatenate(points))
+    out, k = [], 0
+    for p in points:
+        out.append(bool(ok[k : k + len(p)].all()))
+        k += len(p)
+    return out, k
+
+
+def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings) -> Found:
+    """The shortest roadmap path from start to goal, shortened (see the module docstring);
+    the straight segment when it is free (no vias)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+    from scipy.spatial import cKDTree
+
+    delta = resolution(settings, fs.margin)
+    ends = np.stack([start, goal])
+    ends_free = fs.free(ends)
+    if not ends_free.all():
+        which = " and ".join(n for n, ok in zip(("start", "goal"), ends_free) if not ok)
+        return Found(np.empty((0, len(start))), np.empty((0, len(start))), 0, 0, 2, which)
+    direct, checked = edges_free(fs, [(start, goal)], delta)
+    if direct[0]:
+        return Found(ends, ends, 2, 1, checked)
+    rng = np.random.default_rng(settings.seed)
+    samples = rng.uniform(fs.lower, fs.upper, size=(settings.nodes, len(start)))
+    samples = samples[fs.free(samples)]
+    checked += settings.nodes
+    q = np.concatenate([ends, samples])  # 0: start, 1: goal
+    n = len(q)
+    k = min(settings.neighbours + 1, n)
+    tree = cKDTree(q * fs.lever)
+    dist, nearest = tree.query(q * fs.lever, k=k, p=1)
+    pairs: dict[tuple[int, int], float] = {}
+    for i in range(n):
+        for d, j in zip(np.atleast_1d(dist[i]), np.atleast_1d(nearest[i])):
+            if j != i:
+                pairs[(min(i, int(j)), max(i, int(j)))] = float(d)
+    known: dict[tuple[int, int], bool] = {}
+    raw_index: list[int] | None = None
+    for _ in range(SEARCHES):
+        keys = [e for e in pairs if known.get(e, True)]
+        if not keys:
+            break
+        rows = np.array([e[0] for e in keys] + [e[1] for e in keys])
+        cols = np.array([e[1] for e in keys] + [e[0] for e in keys])
+        weights = np.array([pairs[e] for e in keys] * 2)
+        graph = csr_matrix((weights, (rows, cols)), shape=(n, n))
+        _, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+        if pred[1] < 0:
+            break
+        path = [1]
+        while path[-1] != 0:
+            path.append(int(pred[path[-1]]))
+        path.reverse()
+        todo = [(a, b) for a, b in itertools.pairwise(path) if (min(a, b), max(a, b)) not in known]
+        ok, count = edges_free(fs, [(q[a], q[b]) for a, b in todo], delta)
+        checked += count
+        for (a, b), good in zip(todo, ok):
+            known[(min(a, b), max(a, b))] = good
+        if all(ok):
+            raw_index = path
+            break
+    if raw_index is None:
+        enclosed = [
+            name
+            for name, node in (("start", 0), ("goal", 1))
+            if not any(known.get(e, True) for e in pairs if node in e)
+        ]
+        why = "no path" + (f"; {' and '.join(enclosed)} enclosed" if enclosed else "")
+        return Found(
+            np.empty((0, len(start))), np.empty((0, len(start))), n, len(pairs), checked, why
+        )
+    raw = q[raw_index]
+    short, count = shortcut(fs, raw, delta)
+    return Found(short, raw, n, len(pairs), checked + count)
+
+
+def shortcut(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
+    """Greedy shortcutting: from each kept configuration the farthest later one joined to
+    it by a free (checked) edge; every edge of the result is checked."""
+    kept = [0]
+    checked = 0
+    while kept[-1] < len(path) - 1:
+        i = kept[-1]
+        later = list(range(len(path) - 1, i + 1, -1))
+        ok, count = edges_free(fs, [(path[i], path[j]) for j in later], delta)
+        checked += count
+        kept.append(next((j for j, good in zip(later, ok) if good), i + 1))
+    return path[kept], checked
