@@ -43,9 +43,7 @@ class Avoided:
     joints: np.ndarray
     tcp: np.ndarray
     path: np.ndarray
-    nodes: int
-    edges: int
-    checked: int
+    search: tuple[tuple[str, int], ...]  # (what, how many): roadmap nodes, edges, … checked
     subdivision: int
 
     def document(self) -> dict:
@@ -53,7 +51,7 @@ class Avoided:
         return {
             "goal": self.goal,
             "method": self.method,
-            "roadmap": {"nodes": self.nodes, "edges": self.edges, "checked": self.checked},
+            "search": dict(self.search),
             "subdivision": self.subdivision,
             "vias": [
                 {
@@ -72,8 +70,8 @@ class Avoided:
         """The report's lines: one per via, joint values and TCP position."""
         head = (
             f"avoid '{self.goal}' ({self.method}): {len(self.names)} via(s) from a path of "
-            f"{len(self.path)} configurations; roadmap {self.nodes} nodes, {self.edges} edges, "
-            f"{self.checked} configurations checked"
+            f"{len(self.path)} configurations; "
+            + ", ".join(f"{v} {k}" for k, v in self.search)
             + (f"; path subdivided ×{self.subdivision}" if self.subdivision > 1 else "")
         )
         out = [head]
@@ -160,7 +158,7 @@ def subdivided(path: np.ndarray, parts: int) -> np.ndarray:
 def compile_avoiding(t: Task, r: Robot, model, session, stages):
     """Compile a task with `avoid:` way-points (see the module docstring); `stages` is the
     compile of a task without them (compiler._stages)."""
-    from trajc import plan, roadmap, validate
+    from trajc import plan, potential, roadmap, validate
     from trajc.collision import Pairs, self_pairs, task_scene
     from trajc.compiler import Compiled
 
@@ -185,20 +183,24 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     lower = np.where(np.isfinite(p0.limits.lower), p0.limits.lower, -np.pi)
     upper = np.where(np.isfinite(p0.limits.upper), p0.limits.upper, np.pi)
     fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
-    found: dict[int, roadmap.Found] = {}
+    found: dict[int, roadmap.Found | potential.Descent] = {}
     infeasible = []
     for i, w in enumerate(t.waypoints):
         if not w.avoid:
             continue
-        f = roadmap.plan(fs, p0.positions[i], p0.positions[i + 1], t.roadmap)
+        q0, q1 = p0.positions[i], p0.positions[i + 1]
+        f: roadmap.Found | potential.Descent
+        if w.avoid == "potential":
+            f = potential.descend(fs, q0, q1, t.roadmap)
+        else:
+            f = roadmap.plan(fs, q0, q1, t.roadmap)
         found[i] = f
         if f.failure:
             start = "start" if i == 0 else t.waypoints[i - 1].name
+            message, hint = _failure(f, r, t)
             infeasible.append(
                 Infeasibility(
-                    w.avoid_span or w.span,
-                    f"avoid '{start}'→'{w.name}': {_failure(f)}",
-                    "move the way-point, add one by hand, or raise 'roadmap: {nodes: …}'",
+                    w.avoid_span or w.span, f"avoid '{start}'→'{w.name}': {message}", hint
                 )
             )
     if infeasible:
@@ -221,10 +223,40 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     return compiled
 
 
-def _failure(f) -> str:
-    if f.nodes == 0:
-        return f"the {f.failure} configuration is in collision (or within the margin)"
-    return f"{f.failure} in a roadmap of {f.nodes} free configurations and {f.edges} edges"
+def _failure(f, r: Robot, t: Task) -> tuple[str, str]:
+    """The message and hint of a search that found no path."""
+    from trajc.potential import Descent
+
+    if f.failure in ("start", "goal", "start and goal"):
+        return (
+            f"the {f.failure} configuration is in collision (or within the margin)",
+            "move the way-point",
+        )
+    if isinstance(f, Descent) and f.stuck is not None:
+        xyz = (r.fk(f.stuck[None]) @ t.tool_offset)[0, :3, 3]
+        near = ", ".join(f"'{name}' {gap * 1e3:.4g} mm" for name, gap in f.nearest)
+        return (
+            f"the potential field's descent stopped in a local minimum after {f.steps} steps, "
+            f"{f.remaining:.4g} m (joint metric) from the goal, TCP at "
+            f"[{', '.join(f'{v:.4f}' for v in xyz)}] m, nearest obstacles {near}",
+            "add a way-point that leads around them, or use 'avoid: graph'",
+        )
+    return (
+        f"{f.failure} in a roadmap of {f.nodes} free configurations and {f.edges} edges",
+        "move the way-point, add one by hand, or raise 'roadmap: {nodes: …}'",
+    )
+
+
+def _search(f) -> tuple[tuple[str, int], ...]:
+    from trajc.potential import Descent
+
+    if isinstance(f, Descent):
+        return (("descent steps", f.steps), ("configurations checked", f.checked))
+    return (
+        ("roadmap nodes", f.nodes),
+        ("edges", f.edges),
+        ("configurations checked", f.checked),
+    )
 
 
 def _generated_segments(planned: Task, names: dict[int, tuple[str, ...]]) -> set[int]:
@@ -248,8 +280,6 @@ def _avoided(t: Task, r: Robot, i: int, names, path: np.ndarray, f, parts: int) 
         inner,
         tcp,
         f.path,
-        f.nodes,
-        f.edges,
-        f.checked,
+        _search(f),
         parts,
     )

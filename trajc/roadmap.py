@@ -61,13 +61,14 @@ class FreeSpace:
     upper: np.ndarray
     lever: np.ndarray
 
-    def gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per configuration (N,): least obstacle gap (m), index of that obstacle, least
-        self-collision gap (m) of the sphere model; inf where there is none."""
+    def link_gaps(self, q: np.ndarray, reach: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The sphere model's gaps at configurations q (N, n_joints): (N, n_obstacles, L)
+        per obstacle and link, (N, P) per checked self-collision pair, m (a link farther
+        than margin + reach + collision.DETAIL_BAND from an obstacle, a pair farther than
+        DETAIL_BAND apart: its bounding spheres' gap, a lower bound)."""
         n = len(q)
-        obstacle = np.full(n, np.inf)
-        which = np.zeros(n, dtype=np.int64)
-        own = np.full(n, np.inf)
+        per_link = np.full((n, len(self.obstacles), len(self.body.links)), np.inf)
+        pair_gaps = np.full((n, len(self.pairs.checked)), np.inf)
         for start in range(0, n, BATCH):
             part = q[start : start + BATCH]
             m = len(part)
@@ -76,14 +77,31 @@ class FreeSpace:
             frames = [np.broadcast_to(f, (m, 4, 4)) for f in self.frames]
             moving = [np.zeros(m) for _ in self.obstacles]
             per, pair = sphere_gaps(
-                self.body, poses, steps, self.obstacles, frames, moving, self.pairs, self.margin
+                self.body,
+                poses,
+                steps,
+                self.obstacles,
+                frames,
+                moving,
+                self.pairs,
+                self.margin + reach,
             )
-            if per:
-                least = np.stack([g.min(axis=1) for g in per], axis=1)  # (m, n_obstacles)
-                which[start : start + m] = least.argmin(axis=1)
-                obstacle[start : start + m] = least.min(axis=1)
-            if pair.shape[1]:
-                own[start : start + m] = pair.min(axis=1)
+            for o, g in enumerate(per):
+                per_link[start : start + m, o] = g
+            pair_gaps[start : start + m] = pair
+        return per_link, pair_gaps
+
+    def gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per configuration (N,): least obstacle gap (m), index of that obstacle, least
+        self-collision gap (m) of the sphere model; inf where there is none."""
+        per_link, pair_gaps = self.link_gaps(q)
+        n = len(q)
+        if per_link.shape[1] and per_link.shape[2]:
+            least = per_link.min(axis=2)
+            obstacle, which = least.min(axis=1), least.argmin(axis=1)
+        else:
+            obstacle, which = np.full(n, np.inf), np.zeros(n, dtype=np.int64)
+        own = pair_gaps.min(axis=1) if pair_gaps.shape[1] else np.full(n, np.inf)
         return obstacle, which, own
 
     def within_limits(self, q: np.ndarray) -> np.ndarray:
@@ -161,7 +179,9 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
     """The configurations (m, n_joints) an edge is checked at, both ends included."""
     steps = max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta))
     s = np.linspace(0.0, 1.0, steps + 1)[:, None]
-    return a + s * (b - a)
+    out = a + s * (b - a)
+    out[-1] = b  # the end exactly
+    return out
 
 
 def edges_free(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float):

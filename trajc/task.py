@@ -78,7 +78,7 @@ class Waypoint:
     retime: bool
     space_auto: str = ""  # with `space: auto`, why `space` was chosen
     hold: bool = False  # the tool stays at the previous pose (station frame); space cartesian
-    avoid: str = ""  # "graph": generate vias from the previous way-point (trajc.avoidance)
+    avoid: str = ""  # "graph" | "potential": generate vias (trajc.avoidance)
     avoid_span: Span | None = None
 
 

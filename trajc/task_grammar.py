@@ -238,9 +238,10 @@ WAYPOINT = Record(
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
         "avoid": Text(
-            ("graph",),
+            ("graph", "potential"),
             doc="generate via points from the previous way-point around the obstacles: "
-            "graph (a roadmap of the free joint space, trajc.roadmap)",
+            "graph (a roadmap of the free joint space, trajc.roadmap) or potential (gradient "
+            "descent on attractive and repulsive potentials, trajc.potential)",
         ),
         **SEGMENT_OPTIONS,
     },

@@ -1,0 +1,141 @@
+"""Way-points around obstacles (`avoid: graph` / `avoid: potential`): the generated motion is
+clear (the collision stage, and coal on a subsample of set-points), the same task gives the
+same bytes, a free segment gets no vias, a local minimum and a start in collision are
+reported, and roadmap edges are checked at the resolution they promise."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from trajc import collision, compiler, roadmap
+from trajc.sampling import grid
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+WALL = EXAMPLES / "panda_around_wall.yaml"
+POST = EXAMPLES / "ur5e_around_post.yaml"
+STUCK = EXAMPLES / "failing" / "ur5e_post_local_minimum.yaml"
+
+
+@pytest.fixture(scope="module")
+def session():
+    return compiler.Session()
+
+
+@pytest.fixture(scope="module")
+def wall(session):
+    return compiler.compile_task(WALL, session=session)
+
+
+@pytest.fixture(scope="module")
+def post(session):
+    return compiler.compile_task(POST, session=session)
+
+
+def _coal_clear(compiled, every: int) -> float:
+    """The least exact (coal) distance of any link to any obstacle at every `every`-th
+    set-point, m."""
+    traj, r, t = compiled.trajectory, compiled.robot, compiled.task
+    b, obstacles = collision.task_scene(t, r)
+    exact = collision.ExactDistance(b)
+    times = grid(traj.duration, traj.rate)[::every]
+    poses = collision.link_poses(r, b, traj.sample(times))
+    least = np.inf
+    for o in obstacles:
+        frame = collision.obstacle_poses(o, compiled.plan.station, times[:1])[0]
+        for k in range(len(times)):
+            for link in range(len(b.links)):
+                least = min(least, exact.to_obstacle(link, poses[k, link], o, frame))
+    return least
+
+
+@pytest.mark.parametrize("which", ["wall", "post"])
+def test_generated_trajectories_are_clear(which, request):
+    compiled = request.getfixturevalue(which)
+    assert compiled.report.ok, compiled.report
+    (avoided,) = compiled.avoided
+    assert avoided.names, "the straight move collides: vias were needed"
+    assert compiled.report.collision is not None and not compiled.report.collision.contacts
+    margin = compiled.task.collision.margin
+    assert _coal_clear(compiled, 25) >= margin
+    # the vias are way-points of the trajectory, listed with their joint values and TCP
+    labels = [s.end for s in compiled.trajectory.segments]
+    assert list(avoided.names) == labels[: len(avoided.names)]
+    tcp = compiled.robot.fk(avoided.joints) @ compiled.task.tool_offset
+    np.testing.assert_allclose(tcp, avoided.tcp)
+
+
+def test_the_straight_move_would_collide(session, wall):
+    """Without `avoid` the same segment collides: the vias are what clears it."""
+    text = WALL.read_text().replace("    avoid: graph\n", "")
+    plain = compiler.compile_text(text, WALL.parent, session=session)
+    assert plain.report.collision.contacts
+
+
+def test_same_task_same_bytes(session, post):
+    again = compiler.compile_task(POST, session=session)
+    assert again.to_bytes("json") == post.to_bytes("json")
+    assert again.to_bytes("csv") == post.to_bytes("csv")
+    doc = __import__("json").loads(post.to_bytes("json"))
+    (vias,) = doc["vias"]
+    assert vias["method"] == "potential" and len(vias["vias"]) == len(post.avoided[0].names)
+
+
+@pytest.mark.parametrize("method", ["graph", "potential"])
+def test_a_free_segment_gets_no_vias(session, method):
+    text = POST.read_text().replace("[-0.234, -0.088, 0.25]", "[-0.80, 0.60, 0.25]")
+    text = text.replace("avoid: potential", f"avoid: {method}")
+    compiled = compiler.compile_text(text, POST.parent, session=session)
+    assert compiled.report.ok
+    assert compiled.avoided[0].names == ()
+    assert len(compiled.trajectory.segments) == 1
+
+
+def test_local_minimum_is_reported_and_the_graph_solves_it(session):
+    compiled = compiler.compile_task(STUCK, session=session)
+    (problem,) = compiled.report.infeasible
+    assert "local minimum" in problem.message and "TCP at [" in problem.message
+    assert "'post'" in problem.message and "avoid: graph" in problem.hint
+    text = STUCK.read_text().replace("avoid: potential", "avoid: graph")
+    solved = compiler.compile_text(text, STUCK.parent, session=session)
+    assert solved.report.ok and solved.avoided[0].names
+
+
+def test_start_in_collision_is_reported(session):
+    text = POST.read_text().replace("[-0.234, -0.088, 0.25]", "[-0.368, 0.09, 0.25]")
+    text = text.replace("avoid: potential", "avoid: graph")
+    compiled = compiler.compile_text(text, POST.parent, session=session)
+    (problem,) = compiled.report.infeasible
+    assert "start configuration is in collision" in problem.message
+
+
+def test_avoid_on_a_cartesian_segment_is_bad_input(session):
+    from trajc.errors import TaskError
+
+    text = POST.read_text().replace(
+        "    avoid: potential\n", "    avoid: graph\n    space: cartesian\n"
+    )
+    with pytest.raises(TaskError, match="Cartesian"):
+        compiler.compile_text(text, POST.parent, session=session)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(-3, 3), min_size=3, max_size=3),
+    st.lists(st.floats(-3, 3), min_size=3, max_size=3),
+    st.floats(1e-3, 0.05),
+)
+def test_edges_are_checked_within_the_resolution(a, b, delta):
+    """Consecutive checked configurations of an edge are at most Δ apart in the metric (the
+    bound on any sphere point's motion), and the ends are checked."""
+    lever = np.array([0.9, 0.6, 0.2])
+    fs = roadmap.FreeSpace(None, None, (), (), None, 0.0, -np.ones(3), np.ones(3), lever)  # type: ignore[arg-type]
+    points = roadmap.edge_points(fs, np.array(a), np.array(b), delta)
+    np.testing.assert_allclose(points[0], a)
+    np.testing.assert_allclose(points[-1], b)
+    assert np.all(fs.distance(points[1:], points[:-1]) <= delta * (1 + 1e-12))
