@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trajc import collision, compiler, roadmap
+from trajc import avoidance, collision, compiler, roadmap
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -139,3 +139,17 @@ def test_edges_are_checked_within_the_resolution(a, b, delta):
     np.testing.assert_allclose(points[0], a)
     np.testing.assert_allclose(points[-1], b)
     assert np.all(fs.distance(points[1:], points[:-1]) <= delta * (1 + 1e-12))
+
+
+def test_vias_share_the_segment_time_and_subdivision_stays_on_the_path(post):
+    """The generated way-points of the segment keep its written 5 s in all; a subdivided
+    path (the refinement where the smoothed curve collides) lies on the path's edges."""
+    written = [w.duration.value.value for w in post.task.waypoints]
+    assert len(written) == len(post.avoided[0].names) + 1
+    assert sum(written) == pytest.approx(5.0, abs=1e-12)
+    path = post.avoided[0].path
+    fine = avoidance.subdivided(path, 4)
+    assert len(fine) == 4 * (len(path) - 1) + 1
+    np.testing.assert_array_equal(fine[::4], path)
+    middle = (path[0] + path[1]) / 2
+    np.testing.assert_allclose(fine[2], middle)

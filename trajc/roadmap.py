@@ -21,8 +21,9 @@ Search (lazy PRM): `nodes` configurations drawn uniformly within the joint limit
 kept with start and goal, each joined to its `neighbours` nearest in the metric (a k-d tree
 under the weighted L1 norm); Dijkstra finds the shortest path over the edges not yet known
 to collide, only that path's edges are checked, colliding ones are removed and the search
-repeats. The path found is shortened greedily: from each kept configuration, the farthest
-later one reachable by a checked free edge.
+repeats. The path found is shortened greedily (`shortcut`): from each kept configuration,
+the farthest later one reachable by a checked free edge; then once more with every edge cut
+in pieces, so that a corner can be cut inside an edge.
 """
 
 from __future__ import annotations
@@ -43,6 +44,8 @@ NEIGHBOURS = 12
 SEED = 0
 BATCH = 4096  # configurations per collision batch
 SEARCHES = 200  # lazy re-searches before giving up
+SHORTCUT_BATCH = 4  # shortcut candidates checked per batch
+SHORTCUT_SPLIT = 4  # pieces per edge in the second shortcutting pass
 
 
 @dataclass(frozen=True, slots=True)
@@ -269,14 +272,37 @@ def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings)
 
 
 def shortcut(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
-    """Greedy shortcutting: from each kept configuration the farthest later one joined to
-    it by a free (checked) edge; every edge of the result is checked."""
+    """Greedy shortcutting, twice: from each kept configuration the farthest later one joined
+    to it by a free (checked) edge (tried SHORTCUT_BATCH at a time, farthest first); then the
+    same over the result with every edge cut in SHORTCUT_SPLIT, so corners can be cut inside
+    an edge; the shorter in the metric is kept. Every edge of the result is checked."""
+    first, checked = _greedy(fs, path, delta)
+    if len(first) <= 2:
+        return first, checked
+    s = np.arange(SHORTCUT_SPLIT)[:, None] / SHORTCUT_SPLIT
+    dense = np.concatenate([*(a + s * (b - a) for a, b in itertools.pairwise(first)), first[-1:]])
+    second, count = _greedy(fs, dense, delta)
+    return (second if _length(fs, second) < _length(fs, first) else first), checked + count
+
+
+def _length(fs: FreeSpace, path: np.ndarray) -> float:
+    return float(fs.distance(path[1:], path[:-1]).sum())
+
+
+def _greedy(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
     kept = [0]
     checked = 0
     while kept[-1] < len(path) - 1:
         i = kept[-1]
         later = list(range(len(path) - 1, i + 1, -1))
-        ok, count = edges_free(fs, [(path[i], path[j]) for j in later], delta)
-        checked += count
-        kept.append(next((j for j, good in zip(later, ok) if good), i + 1))
+        chosen = i + 1  # the path's own edge: free
+        for k in range(0, len(later), SHORTCUT_BATCH):
+            tried = later[k : k + SHORTCUT_BATCH]
+            ok, count = edges_free(fs, [(path[i], path[j]) for j in tried], delta)
+            checked += count
+            good = next((j for j, free in zip(tried, ok) if free), None)
+            if good is not None:
+                chosen = good
+                break
+        kept.append(chosen)
     return path[kept], checked
