@@ -173,6 +173,14 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     if t.collision is None:
         w = next(w for w in t.waypoints if w.avoid)
         raise TaskError(w.avoid_span or w.span, "'avoid' needs the obstacles", "add 'obstacles:'")
+    moving = [o for o in t.obstacles if o.attached and t.station.moving]
+    if moving:
+        raise TaskError(
+            moving[0].span,
+            f"obstacle '{moving[0].name}' moves with the station: 'avoid' plans among fixed "
+            "obstacles only",
+            "write the way-points by hand, or fix the obstacle in the base frame",
+        )
     bare = strip(t)
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r), model)
     if p0.infeasible:
