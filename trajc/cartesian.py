@@ -23,6 +23,7 @@ from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
 from trajc.schemes import RunInput, Scheme, lower, rules
 from trajc.schemes.cubic import coefficients as cubic_coefficients
+from trajc.schemes.lspb import LspbInfeasible
 from trajc.schemes.quintic import coefficients as quintic_coefficients
 
 #: Spacing of the geometric samples IK follows along a path (resolve time).
@@ -157,9 +158,10 @@ class BlendInfeasible(ValueError):
     """Blend windows of an lspb run do not fit: `segment` (0-based in the run) is too short
     for the blend acceleration."""
 
-    def __init__(self, segment: int, message: str) -> None:
+    def __init__(self, segment: int, message: str, hint: str = "") -> None:
         super().__init__(message)
         self.segment = segment
+        self.hint = hint or "raise 'blend: {acceleration: ...}' or lengthen the segment"
 
 
 @dataclass(frozen=True)
@@ -229,7 +231,13 @@ class BlendedLines(_OverTimes):
     (v_out − v_in)/2τ and bounded angular acceleration; the via itself is approached, not
     passed (`via_passing`). The run starts and ends at rest with windows of the same form
     (v_in = 0, v_out = 0) centred τ after the start and before the end, as in single-segment
-    LSPB. τ at each via is the larger of |Δv|/(2·a) and |Δω|/(2·α)."""
+    LSPB. τ at each via is the larger of |Δv|/(2·a) and |Δω|/(2·α).
+
+    The window passes the via at u = 0, |Δv|·τ/4 from it (f = τ/4, g = −τ/4), the nearest
+    it comes on a symmetric blend and never nearer than the true closest approach on any.
+    A blend radius R at a via (`radii`, inf: none) bounds that distance: τ is then at most
+    4R/|Δv|, and the blend's linear acceleration |Δv|/(2τ) rises above `acceleration` (its
+    angular one with it), up to `acceleration_limit` (m/s², inf: unbounded)."""
 
     points: np.ndarray  # (m+1, 3) m
     rotations: np.ndarray  # (m+1, 3, 3)
@@ -237,10 +245,14 @@ class BlendedLines(_OverTimes):
     acceleration: float  # m/s², the tool's blend acceleration
     angular_acceleration: float = math.inf  # rad/s² (inf: the linear one sets τ alone)
     free_orientation: bool = False
+    radii: np.ndarray | None = None  # (m+1,) m, the blend radius at each via, inf: none
+    acceleration_limit: float = math.inf  # m/s², the most a radius may raise a blend to
     # derived in __post_init__: via times with the end windows, blend half-widths τ (s),
-    # line velocities (m+2, 3) with rest at both ends, m/s and rad/s
+    # linear blend accelerations (m/s²), line velocities (m+2, 3) with rest at both ends,
+    # m/s and rad/s
     _via_t: np.ndarray = field(init=False, repr=False, compare=False)
     _taus: np.ndarray = field(init=False, repr=False, compare=False)
+    _accelerations: np.ndarray = field(init=False, repr=False, compare=False)
     _v: np.ndarray = field(init=False, repr=False, compare=False)
     _w: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -275,17 +287,33 @@ class BlendedLines(_OverTimes):
         via_t[0], via_t[-1] = t[0] + tau_s, t[-1] - tau_e
         line_t = np.diff(via_t)
         v, w = dp / line_t[:, None], dr / line_t[:, None]
+        radii = np.full(m + 1, math.inf) if self.radii is None else np.asarray(self.radii)
         taus: list[float] = [tau_s]
+        accelerations = [a]
         for k in range(1, m):
-            tau = np.linalg.norm(v[k] - v[k - 1]) / (2 * a)
+            dv = float(np.linalg.norm(v[k] - v[k - 1]))
+            tau = dv / (2 * a)
             if not math.isinf(alpha):
                 tau = max(tau, np.linalg.norm(w[k] - w[k - 1]) / (2 * alpha))
             elif np.linalg.norm(w[k] - w[k - 1]) > 1e-12 and tau == 0:
                 raise BlendInfeasible(
                     k, "the angular velocity changes at a via the line does not turn at"
                 )
+            if dv > 0 and dv * tau / 4 > radii[k]:  # passing |Δv|·τ/4 within the radius
+                tau = 4 * radii[k] / dv
+                if dv / (2 * tau) > self.acceleration_limit:
+                    raise BlendInfeasible(
+                        k - 1,
+                        f"blends within {radii[k]:.6g} m only at a tool acceleration of "
+                        f"{dv / (2 * tau):.6g} m/s² > max_acceleration "
+                        f"{self.acceleration_limit:.6g} m/s²",
+                        "raise 'blend: {radius: ...}' or 'max_acceleration', slow the "
+                        "segments about this via, or stop here ('stop: on')",
+                    )
             taus.append(float(tau))
+            accelerations.append(dv / (2 * tau) if tau > 0 else 0.0)
         taus.append(tau_e)
+        accelerations.append(a)
         half = np.array(taus)
         # windows: [t0, t0 + 2τs], [t_k − τ_k, t_k + τ_k], [t_m − 2τe, t_m]
         lo = via_t - half
@@ -297,12 +325,20 @@ class BlendedLines(_OverTimes):
                 )
         object.__setattr__(self, "_via_t", via_t)
         object.__setattr__(self, "_taus", half)
+        object.__setattr__(self, "_accelerations", np.array(accelerations))
         object.__setattr__(self, "_v", np.vstack([np.zeros(3), v, np.zeros(3)]))
         object.__setattr__(self, "_w", np.vstack([np.zeros(3), w, np.zeros(3)]))
 
     @property
     def blend_half_widths(self) -> np.ndarray:
         return self._taus
+
+    @property
+    def blend_accelerations(self) -> np.ndarray:
+        """(m+1,) the tool's linear acceleration in each blend, m/s²: |Δv|/(2τ) at the vias
+        (above the run's blend acceleration where a radius shortens the blend), the run's
+        blend acceleration at its ends."""
+        return self._accelerations
 
     @property
     def breaks(self) -> np.ndarray:
@@ -316,15 +352,19 @@ class BlendedLines(_OverTimes):
         out = np.zeros((len(t), 6)) if velocity else np.zeros((len(t), 4, 4))
         if not velocity:
             out[:, 3, 3] = 1.0
-        # which via window or line each time falls in
-        k = np.clip(np.searchsorted(via_t, t, side="right") - 1, 0, len(via_t) - 1)
-        near = np.where(
-            (k + 1 < len(via_t)) & (via_t[np.minimum(k + 1, len(via_t) - 1)] - t < t - via_t[k]),
-            k + 1,
-            k,
-        )
+        # which via window each time falls in (windows do not overlap, but one may reach
+        # past the midpoint between its via and the next: the run's end windows are 2τ
+        # wide), else which line. Times beyond the first or last via lie in the run's end
+        # windows whatever the rounding of t − t_via says (at t = t1, t1 − (t1 − τ) may
+        # exceed τ by an ulp, and the line there would overshoot the run's end by τ·|v|)
+        last = len(via_t) - 1
+        k = np.clip(np.searchsorted(via_t, t, side="right") - 1, 0, last)
+        after = np.minimum(k + 1, last)
+        in_before = (np.abs(t - via_t[k]) <= taus[k]) | (t <= via_t[0]) | (t >= via_t[-1])
+        in_after = np.abs(t - via_t[after]) <= taus[after]
+        near = np.where(in_before, k, after)
+        in_window = in_before | in_after
         u = t - via_t[near]
-        in_window = np.abs(u) <= taus[near]
         # lines: segment i (1-based in v) from via i−1
         seg = np.clip(np.searchsorted(via_t, t, side="right"), 1, len(via_t) - 1)
         line = ~in_window
@@ -506,6 +546,8 @@ class CartesianRunSpec:
     blend: float = math.nan
     angular_blend: float = math.inf
     station: stations.Station = field(default_factory=lambda: stations.Fixed(np.eye(4)))
+    radii: np.ndarray | None = None  # lspb: (m+1,) blend radius at each point, m; inf: none
+    acceleration_limit: float = math.inf  # lspb: the most a radius may raise a blend to
 
     @property
     def free_orientation(self) -> bool:
@@ -527,7 +569,14 @@ class CartesianRunSpec:
             blend = math.nan
             if rules(self.scheme).blends:
                 blend = path.path_acceleration(self.blend, self.angular_blend) / scale**2
-            return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
+            try:
+                return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
+            except LspbInfeasible as exc:  # s̈ too low for the duration, in the tool's units
+                unit = (path.length, "m/s²") if path.length > 1e-12 else (path.angle, "rad/s²")
+                least = exc.acceleration * unit[0] * scale**2
+                raise BlendInfeasible(
+                    0, f"needs a blend acceleration ≥ {least:.6g} {unit[1]} for this duration"
+                ) from None
         if not rules(self.scheme).blends:
             return ViaCurve(
                 self.points[:, :3, 3],
@@ -543,4 +592,6 @@ class CartesianRunSpec:
             self.blend / scale**2,
             self.angular_blend / scale**2,
             self.free_orientation,
+            self.radii,
+            self.acceleration_limit,  # a physical bound: retiming only lowers the blends
         )

@@ -28,7 +28,7 @@ from trajc.errors import Infeasibility, TaskError
 from trajc.joint_values import Order, or_fill, unwrapped
 from trajc.modes import Constraint
 from trajc.robot import Robot
-from trajc.runs import Run, tool_blend
+from trajc.runs import Run, blend_ceiling, blend_radii, tool_blend
 from trajc.task import Task, Waypoint
 
 
@@ -115,7 +115,14 @@ def follow(
         constraint = first.pose.constraint if first.pose is not None else Constraint.FULL
     points = _points(at, wps, run, previous, start_pose, constraint)
     spec = CartesianRunSpec(
-        points, first.scheme, first.orientation, constraint, *tool_blend(wps), at.task.station
+        points,
+        first.scheme,
+        first.orientation,
+        constraint,
+        *tool_blend(wps),
+        at.task.station,
+        blend_radii(wps),
+        blend_ceiling(wps),
     )
     times = at.times[run.first : run.last + 1]
     curve = _curve(spec, times, wps)
@@ -125,7 +132,8 @@ def follow(
         full = constraint is Constraint.FULL
         end_pose = points[-1] if full else at.relative(reached, run.last)
         stopped = [reached] * (run.last - run.first)
-        return Followed(stopped, None, end_pose, constraint, _failure(at, run, result.failure))
+        failure = _failure(at, run, result.failure, points, curve)
+        return Followed(stopped, None, end_pose, constraint, failure)
     # null-space rates by progress along the path, not time: they stop where the tool does
     measure = path_measure(curve, result.s, length_scale)
     fd = ik.sample_rates(result.q, measure, path_speed(curve, result.s, length_scale))
@@ -191,7 +199,7 @@ def _curve(spec: CartesianRunSpec, times: np.ndarray, wps):
         raise TaskError(
             wp.scheme_span,
             f"Cartesian {wp.scheme.value} segment to '{wp.name}' {exc}",
-            "raise 'blend: {acceleration: ...}' or lengthen the segment",
+            exc.hint,
         ) from None
     except ValueError:  # Euler angles singular for this rotation
         raise TaskError(
@@ -229,14 +237,16 @@ def _check_arrival(at: Placement, last: Waypoint, arrived: np.ndarray) -> None:
         )
 
 
-def _failure(at: Placement, run: Run, result) -> Infeasibility:
-    """Where and why the continuation stopped (an `ik.FollowFailure`)."""
+def _failure(at: Placement, run: Run, result, points, curve) -> Infeasibility:
+    """Where and why the continuation stopped (an `ik.FollowFailure`) on `curve` through the
+    poses `points`."""
     times, wps = at.times, at.task.waypoints
     k = int(np.clip(np.searchsorted(times, result.s, side="right") - 1, run.first, run.last - 1))
     wp = wps[k]
     start = "start" if k == 0 else wps[k - 1].name
     share = (result.s - times[k]) / (times[k + 1] - times[k])
     threshold = at.task.ik.singularity_threshold
+    hint = ""
     if result.cause:  # the path leaves what the arm can do (trajc.ik.off_range)
         cause = result.cause
     elif result.sigma_min < threshold:
@@ -244,6 +254,12 @@ def _failure(at: Placement, run: Run, result) -> Infeasibility:
             f"the smallest singular value of the reach-scaled Jacobian falls to "
             f"{result.sigma_min:.3g} there (threshold {threshold:.3g}): a singularity"
         )
+    elif result.branch_jump and (turn := _turn_near(at, run, result.s, points, curve)):
+        cause = (
+            f"the path turns back by {turn[1]:.4g}° at '{turn[0]}' without stopping, and "
+            f"the joints would jump by {result.jump:.3g} to follow its blend"
+        )
+        hint = f"give '{turn[0]}' 'stop: on': the tool stops there and turns back at rest"
     elif result.branch_jump:
         cause = f"the joints would jump by {result.jump:.3g} (an IK branch change)"
     else:
@@ -256,6 +272,32 @@ def _failure(at: Placement, run: Run, result) -> Infeasibility:
         wp.space_span,
         f"Cartesian segment '{start}'→'{wp.name}' cannot be followed at t={result.s:.6g} s "
         f"({100 * share:.3g}% of the segment): {cause}",
-        station_rules.hint(at.task.station, wp.name, result.s)
+        hint
+        or station_rules.hint(at.task.station, wp.name, result.s)
         or "add a way-point to go around, or use 'space: joint' for this move",
     )
+
+
+#: A blend whose lines meet at more than this (degrees) turns the tool back: its path speed
+#: falls through zero and its direction flips inside the blend (trajc.stops stops such vias
+#: by default; `stop: off` keeps them)
+TURN_BACK_DEG = 90.0
+
+
+def _turn_near(at: Placement, run: Run, s: float, points, curve) -> tuple[str, float] | None:
+    """The via (name, angle between its lines in degrees) whose blend window on `curve` holds
+    time s, where the path (poses `points` (m+1, 4, 4)) turns back there; None where s is on
+    a line, or the blend there is gentle."""
+    from trajc.stops import turn_between
+
+    widths = getattr(curve, "blend_half_widths", None)
+    if widths is None:
+        return None
+    times = at.times[run.first : run.last + 1]
+    for k in range(1, len(times) - 1):
+        if abs(s - times[k]) > widths[k] + 1e-9:
+            continue
+        angle = turn_between(points[k - 1], points[k], points[k + 1])
+        if angle > TURN_BACK_DEG:
+            return at.task.waypoints[run.first + k - 1].name, angle
+    return None

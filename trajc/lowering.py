@@ -70,6 +70,7 @@ def build(plan: Plan) -> Lowered:
             span=s.span,
             cartesian=stats.get(s.index),
             space_auto=s.space_auto,
+            stop=s.stop,
             time_optimal=optimal.get(s.index),
             scurve=phases.get(s.index),
         )
@@ -366,6 +367,9 @@ def _segment_stats(
     start, end = spec.points[k], spec.points[k + 1]
     passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
+    radius = math.inf if spec.radii is None else float(spec.radii[k + 1])
+    blend_accelerations = getattr(curve, "blend_accelerations", None)
+    bounded = blend_accelerations is not None and k < len(passing) and math.isfinite(radius)
     dev_p, dev_r = deviation
     return CartesianStats(
         position_error=float(np.max(tracked.position_error[here])),
@@ -382,5 +386,7 @@ def _segment_stats(
             None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1]))
         ),
         via_passing=passing[k] if k < len(passing) else None,
+        blend_radius=radius if bounded else None,
+        blend_acceleration=float(blend_accelerations[k + 1]) if bounded else None,
         path="hold" if plan.segments[run.first + k].hold else "line",
     )

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import configurations, limits, optimal, rotations, scurve_runs, station_rules
+from trajc import configurations, limits, optimal, rotations, scurve_runs, station_rules, stops
 from trajc import runs as run_rules
 from trajc import station as stations
 from trajc._frozen import readonly
@@ -116,7 +116,7 @@ def resolve(
     Cartesian segments need IK: `solver_factory()` builds the solver (trajc.ik.Solver) then,
     so that tasks in joint space never import torch. `model` (trajc.dynamics.Model): the
     torque limits of time-optimal runs need it."""
-    task = choose_spaces(task, robot)
+    task = stops.mark_reversals(choose_spaces(task, robot), robot)
     wps = task.waypoints
     solver = _solver(task, solver_factory)
     task_limits = limits.of_task(task, robot)

@@ -166,12 +166,21 @@ def ik_lines(compiled) -> list[str]:
             + "; Hermite deviation ≤ "
             f"{c.knot_deviation_position:.3g} m, {c.knot_deviation_orientation:.3g} rad; "
             f"σ_min {c.sigma_min:.4g} at t={c.sigma_time:.6g} s; manipulability ≥ "
-            f"{c.manipulability:.4g} at t={c.manipulability_time:.6g} s"
-            + (
-                f"; blends past '{seg.end}' at {c.via_passing[0]:.3g} m, {c.via_passing[1]:.3g} rad"
-                if c.via_passing is not None
-                else ""
-            )
+            f"{c.manipulability:.4g} at t={c.manipulability_time:.6g} s" + _passing(seg)
+        )
+    return out
+
+
+def _passing(seg) -> str:
+    """How a Cartesian segment meets its end via: the blend's passing distance (and the
+    radius it keeps, the acceleration that costs), or why it stops there."""
+    c = seg.cartesian
+    if c.via_passing is None:
+        return f"; stops at '{seg.end}' ({seg.stop})" if seg.stop else ""
+    out = f"; blends past '{seg.end}' at {c.via_passing[0]:.3g} m, {c.via_passing[1]:.3g} rad"
+    if c.blend_radius is not None:
+        out += (
+            f" (radius {c.blend_radius:.3g} m; blend acceleration {c.blend_acceleration:.4g} m/s²)"
         )
     return out
 

@@ -3,7 +3,7 @@
 A segment is the motion from one way-point to the next, with the options of its target
 way-point. Consecutive segments with the same space and scheme form a *run*, fitted as one
 curve (a Cartesian run further needs the same orientation interpolation and constraint, see
-`_joins_cartesian_run`). Each run's options are checked against its scheme's declared rules
+`joins_cartesian_run`). Each run's options are checked against its scheme's declared rules
 (`trajc.schemes.SCHEMES`), so that no option a scheme would ignore is accepted.
 """
 
@@ -34,6 +34,7 @@ class PlannedSegment:
     retime: bool = False
     space_auto: str = ""  # with `space: auto`: why `space` was chosen
     hold: bool = False  # the tool stays at the previous pose relative to the station
+    stop: str = ""  # why the motion stops at the target way-point, ending its run ("": none)
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,9 +66,37 @@ def segments_of(wps: tuple[Waypoint, ...]) -> tuple[PlannedSegment, ...]:
             retime=w.retime,
             space_auto=w.space_auto,
             hold=w.hold,
+            stop=stop_reason(w),
         )
         for i, w in enumerate(wps)
     )
+
+
+def stop_reason(wp: Waypoint) -> str:
+    """Why the motion stops exactly at way-point `wp` (its run ends there), "" where it need
+    not: `stop: on`; in a Cartesian segment `velocity: 0` or `blend: {radius: 0}`; or a stop
+    trajc chose (`wp.stop_why`, a reversal: trajc.stops). `stop: off` keeps a blend."""
+    if wp.stop is not None:
+        return "stop: on" if wp.stop.value else ""
+    if wp.stop_why:
+        return wp.stop_why
+    if wp.space is not Space.CARTESIAN:
+        return ""
+    if wp.blend_radius is not None and wp.blend_radius.value.value == 0:
+        return "blend radius 0"
+    if wp.velocity is not None and _all_zero(wp.velocity):
+        return "velocity: 0"
+    return ""
+
+
+def _all_zero(node: Node) -> bool:
+    """Every value a PerJoint node writes is 0."""
+    value = node.value
+    if isinstance(value, dict):
+        items = list(value.values())
+    else:
+        items = value if isinstance(value, list) else [value]
+    return all(item.value.value == 0 for item in items)
 
 
 def group(segments: tuple[PlannedSegment, ...], wps: tuple[Waypoint, ...]) -> tuple[Run, ...]:
@@ -75,9 +104,12 @@ def group(segments: tuple[PlannedSegment, ...], wps: tuple[Waypoint, ...]) -> tu
     runs: list[Run] = []
     for seg in segments:
         same = (
-            runs and runs[-1].scheme == seg.scheme and segments[runs[-1].first].space == seg.space
+            runs
+            and runs[-1].scheme == seg.scheme
+            and segments[runs[-1].first].space == seg.space
+            and not segments[seg.index - 1].stop
         )
-        cartesian = seg.index > 0 and _joins_cartesian_run(wps[seg.index - 1], wps[seg.index])
+        cartesian = seg.index > 0 and joins_cartesian_run(wps[seg.index - 1], wps[seg.index])
         if same and (seg.space is Space.JOINT or cartesian):
             first = segments[runs[-1].first]
             if seg.retime != first.retime:
@@ -93,7 +125,7 @@ def group(segments: tuple[PlannedSegment, ...], wps: tuple[Waypoint, ...]) -> tu
     return tuple(runs)
 
 
-def _joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
+def joins_cartesian_run(a: Waypoint, b: Waypoint) -> bool:
     """Consecutive Cartesian segments of a blending scheme (lspb) with slerp form one run of
     lines and blends; of a scheme through its vias with euler orientation, one run through
     their vias. A hold is a run of its own."""
@@ -117,10 +149,9 @@ def check(run: Run, wps, velocities: np.ndarray, blend: np.ndarray) -> None:
         return
     scheme = rules(run.scheme)
     for w in wps[run.first : run.last]:
-        if w.blend_angular is not None:
-            raise TaskError(
-                w.blend_angular.span, "'angular_acceleration' blends Cartesian segments only"
-            )
+        for node, key in ((w.blend_angular, "angular_acceleration"), (w.blend_radius, "radius")):
+            if node is not None:
+                raise TaskError(node.span, f"'{key}' blends Cartesian segments only")
     for point in range(max(run.first, 1), run.last + 1):
         wp = wps[point - 1]
         interior = run.first < point < run.last
@@ -174,6 +205,21 @@ def _check_cartesian(run: Run, wps, velocities: np.ndarray) -> None:
     for w in wps[run.first : run.last]:
         if w.acceleration is not None:
             raise TaskError(w.acceleration.span, "'acceleration' needs a joint-space quintic")
+
+
+def blend_radii(wps) -> np.ndarray:
+    """(m+1,) the blend radius at each point of a Cartesian run of way-points `wps` (m,), m:
+    the start's first; inf where none is given (the blend acceleration alone sets the
+    blend)."""
+    radii = [w.blend_radius.value.value if w.blend_radius is not None else math.inf for w in wps]
+    return np.array([math.inf, *radii])
+
+
+def blend_ceiling(wps) -> float:
+    """The most a blend radius may raise a Cartesian run's tool blend acceleration to, m/s²:
+    the least `blend: {max_acceleration}` of its segments, inf where none is given."""
+    given = [w.blend_max.value.value for w in wps if w.blend_max is not None]
+    return min(given, default=math.inf)
 
 
 def tool_blend(wps) -> tuple[float, float]:

@@ -77,6 +77,11 @@ class Waypoint:
     retime: bool
     space_auto: str = ""  # with `space: auto`, why `space` was chosen
     hold: bool = False  # the tool stays at the previous pose (station frame); space cartesian
+    # `stop:` as written (None: not given); the run ends here when on (trajc.runs.stops_at)
+    stop: Node | None = None
+    stop_why: str = ""  # set where trajc decides to stop here (a reversal, trajc.stops)
+    blend_radius: Node | None = None  # `blend: {radius}`: m, at this way-point's blend
+    blend_max: Node | None = None  # `blend: {max_acceleration}`: m/s²
 
 
 @dataclass(frozen=True, slots=True)
@@ -429,7 +434,7 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
     scheme = option("scheme")
     space = option("space")
     orientation = option("orientation")
-    blend = option("blend")
+    blend = _blend(fields.get("blend"), defaults.get("blend"))
     chosen = Scheme(scheme.value) if scheme else Scheme.SPLINE
     if not rules(chosen).timed and "at" in fields:
         raise TaskError(
@@ -457,10 +462,19 @@ def _waypoint(index: int, node: Node, defaults: dict[str, Node], task_retime: bo
         scheme_span=scheme.span if scheme else node.span,
         velocity=fields.get("velocity"),
         acceleration=fields.get("acceleration"),
-        blend_acceleration=blend.value["acceleration"] if blend else None,
-        blend_angular=blend.value.get("angular_acceleration") if blend else None,
+        blend_acceleration=blend.get("acceleration"),
+        blend_angular=blend.get("angular_acceleration"),
         retime=retime.value if retime else task_retime,
+        stop=fields.get("stop"),
+        blend_radius=blend.get("radius"),
+        blend_max=blend.get("max_acceleration"),
     )
+
+
+def _blend(own: Node | None, default: Node | None) -> dict[str, Node]:
+    """A way-point's blend keys over those of `defaults` (a way-point that only sets a
+    `radius` keeps the run's blend acceleration)."""
+    return {**(default.value if default else {}), **(own.value if own else {})}
 
 
 def _check_names(waypoints: tuple[Waypoint, ...]) -> None:

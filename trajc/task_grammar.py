@@ -33,9 +33,21 @@ BLEND = Record(
             exclusive_minimum=0,
             doc="Cartesian segments: the tool's angular blend acceleration, rad/s²",
         ),
+        "radius": Number(
+            ("length",),
+            minimum=0,
+            doc="Cartesian lspb: the farthest the blend at this way-point may pass from it, m "
+            "or e.g. '20mm' (Pilz blend_radius, RAPID z20); the blend is shortened, its "
+            "acceleration raised, to keep it; 0 stops here",
+        ),
+        "max_acceleration": Number(
+            ("linear_acceleration",),
+            exclusive_minimum=0,
+            doc="Cartesian lspb: the most a 'radius' may raise the tool's blend acceleration "
+            "to, m/s² (default: no bound)",
+        ),
     },
-    required=("acceleration",),
-    doc="parabolic blends of an lspb segment",
+    doc="parabolic blends of an lspb segment; keys not given here come from 'defaults'",
 )
 SEGMENT_OPTIONS: dict[str, Any] = {
     "space": Text(tuple(s.value for s in Space), doc="interpolation space of the segment"),
@@ -217,6 +229,7 @@ HOLD_EXCLUDES = (
     "orientation",
     "scheme",
     "blend",
+    "stop",
 )
 
 WAYPOINT = Record(
@@ -236,6 +249,11 @@ WAYPOINT = Record(
         ),
         "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
+        "stop": Switch(
+            doc="on: the motion stops exactly here, ending its run (RAPID fine, a Pilz blend "
+            "radius of 0; 'velocity: 0' in a Cartesian run says the same); off: a Cartesian "
+            "lspb reversal blends here instead of stopping"
+        ),
         **SEGMENT_OPTIONS,
     },
     exclusive=(

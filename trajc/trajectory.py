@@ -37,6 +37,10 @@ class CartesianStats:
     timing: Piecewise | None = None  # s(t), 0 → 1 over the segment, absolute time
     blend_half_widths: tuple[float, float] | None = None  # lspb runs: at its start and end, s
     via_passing: tuple[float, float] | None = None  # closest approach to its end via: m, rad
+    # where a `blend: {radius}` bounds the blend at its end via: the radius (m), and the
+    # tool's linear acceleration in that blend (m/s², above the run's where the radius binds)
+    blend_radius: float | None = None
+    blend_acceleration: float | None = None
     path: str = "line"  # or "hold": the tool stays still relative to the station
 
 
@@ -110,6 +114,7 @@ class SegmentInfo:
     span: Span | None = None
     cartesian: CartesianStats | None = None
     space_auto: str = ""  # with `space: auto`: why `space` was chosen
+    stop: str = ""  # why the motion stops at its end way-point inside Cartesian motion
     time_optimal: TimeOptimalInfo | None = None
     scurve: ScurveInfo | None = None
 

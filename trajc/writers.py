@@ -146,6 +146,8 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
         entry["peak_effort"] = list(segment_effort[seg.index])
     if seg.space_auto:
         entry["space_auto"] = seg.space_auto
+    if seg.stop:
+        entry["stop"] = seg.stop
     if seg.cartesian is not None:
         entry["cartesian"] = _cartesian(seg.cartesian, seg.time_optimal is not None)
     if seg.time_optimal is not None:
@@ -218,6 +220,9 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
                 "position": c.via_passing[0],
                 "orientation": c.via_passing[1],
             }
+        if c.blend_radius is not None:
+            out["blends"]["end_via_radius"] = c.blend_radius
+            out["blends"]["end_via_acceleration"] = c.blend_acceleration
     return {
         **out,
         "joint_pieces": (
