@@ -272,3 +272,11 @@ def test_a_joint_jump_inside_a_turning_blend_names_the_turn_not_an_ik_branch():
         s=0.1, position_error=0.0, orientation_error=0.0, jump=0.238, sigma_min=1.0
     )
     assert "(an IK branch change)" in follow._failure(at, run, on_line, points, curve).message
+
+
+def test_stop_on_ends_a_joint_space_run_and_velocity_zero_keeps_its_joint_meaning():
+    joint = APPROACH_RETREAT.replace("space: cartesian", "space: joint")
+    assert len(_runs(joint.replace("STOP", ""))[1]) == 1
+    segments, runs = _runs(joint.replace("STOP", "stop: on"))
+    assert len(runs) == 2 and segments[0].stop == "stop: on"
+    assert len(_runs(joint.replace("STOP", "velocity: 0"))[1]) == 1  # a via velocity there

@@ -294,7 +294,7 @@ class BlendedLines(_OverTimes):
             dv = float(np.linalg.norm(v[k] - v[k - 1]))
             tau = dv / (2 * a)
             if not math.isinf(alpha):
-                tau = max(tau, np.linalg.norm(w[k] - w[k - 1]) / (2 * alpha))
+                tau = max(tau, float(np.linalg.norm(w[k] - w[k - 1])) / (2 * alpha))
             elif np.linalg.norm(w[k] - w[k - 1]) > 1e-12 and tau == 0:
                 raise BlendInfeasible(
                     k, "the angular velocity changes at a via the line does not turn at"

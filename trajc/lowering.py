@@ -369,7 +369,9 @@ def _segment_stats(
     half_widths = getattr(curve, "blend_half_widths", None)
     radius = math.inf if spec.radii is None else float(spec.radii[k + 1])
     blend_accelerations = getattr(curve, "blend_accelerations", None)
-    bounded = blend_accelerations is not None and k < len(passing) and math.isfinite(radius)
+    bounded = None  # (radius m, blend acceleration m/s²) where a radius bounds the end blend
+    if blend_accelerations is not None and k < len(passing) and math.isfinite(radius):
+        bounded = (radius, float(blend_accelerations[k + 1]))
     dev_p, dev_r = deviation
     return CartesianStats(
         position_error=float(np.max(tracked.position_error[here])),
@@ -386,7 +388,7 @@ def _segment_stats(
             None if half_widths is None else (float(half_widths[k]), float(half_widths[k + 1]))
         ),
         via_passing=passing[k] if k < len(passing) else None,
-        blend_radius=radius if bounded else None,
-        blend_acceleration=float(blend_accelerations[k + 1]) if bounded else None,
+        blend_radius=bounded[0] if bounded else None,
+        blend_acceleration=bounded[1] if bounded else None,
         path="hold" if plan.segments[run.first + k].hold else "line",
     )

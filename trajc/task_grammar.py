@@ -247,7 +247,10 @@ WAYPOINT = Record(
             doc="keep the tool still relative to the station for this long, s (on a moving "
             "station it tracks the part)",
         ),
-        "velocity": PerJoint(JOINT_VELOCITY, doc="velocity when passing this way-point"),
+        "velocity": PerJoint(
+            JOINT_VELOCITY,
+            doc="velocity when passing this way-point (in a Cartesian run only 0: a stop point)",
+        ),
         "acceleration": PerJoint(JOINT_ACCELERATION, doc="acceleration here (quintic)"),
         "stop": Switch(
             doc="on: the motion stops exactly here, ending its run (RAPID fine, a Pilz blend "

@@ -7,7 +7,7 @@ waypoints:
   - name: a
     pose: {xyz: [-0.49, -0.2, 0.49], rpy: [180deg, 0, 90deg]}
     duration: 1
-    velocity: 0
+    velocity: 0.1
   - name: b
     pose: {xyz: [-0.49, -0.3, 0.49], rpy: [180deg, 0, 90deg]}
     duration: 1
