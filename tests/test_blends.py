@@ -233,8 +233,9 @@ def test_report_and_json_carry_passing_distances_radius_and_stops():
 
 def test_approach_and_retreat_stop_at_the_pick_and_never_misreport_a_branch_change():
     # a stop from 0.15 m in 1 s needs 0.6 m/s² at least (the blend alone needed 0.3)
-    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.6 m/s²"):
+    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.6 m/s²") as err:
         approach_retreat("", 0.4)
+    assert "give 'pick' 'stop: off' to blend past it (a reversal: 180°" in str(err.value)
     stopped = approach_retreat("", 0.8)
     assert stopped.report.ok and not stopped.report.infeasible
     t_pick = time_of(stopped, "pick")

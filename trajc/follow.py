@@ -196,10 +196,11 @@ def _curve(spec: CartesianRunSpec, times: np.ndarray, wps):
         return spec.curve(times)
     except BlendInfeasible as exc:
         wp = wps[exc.segment]
+        hint = exc.hint
+        if wps[-1].stop_why:  # the run ends at a stop trajc chose (a reversal, trajc.stops)
+            hint += f"; or give '{wps[-1].name}' 'stop: off' to blend past it ({wps[-1].stop_why})"
         raise TaskError(
-            wp.scheme_span,
-            f"Cartesian {wp.scheme.value} segment to '{wp.name}' {exc}",
-            exc.hint,
+            wp.scheme_span, f"Cartesian {wp.scheme.value} segment to '{wp.name}' {exc}", hint
         ) from None
     except ValueError:  # Euler angles singular for this rotation
         raise TaskError(
