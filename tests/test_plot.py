@@ -29,3 +29,10 @@ def test_svg_by_format_and_by_suffix(tmp_path):
         text = (tmp_path / name).read_text()
         assert text.startswith("<?xml") and "<svg" in text and len(text) > 40_000
         assert "peak/limit" in text or "range used" in text  # the ratio is written, as text
+
+
+def test_every_scheme_has_a_shade():
+    from trajc.plot import SCHEME_COLOURS
+    from trajc.schemes import Scheme
+
+    assert {s.value for s in Scheme} <= set(SCHEME_COLOURS)

@@ -24,6 +24,7 @@ SCHEME_COLOURS = {
     "lspb": "#E69F00",
     "quintic": "#CC79A7",
     "time-optimal": "#D55E00",
+    "scurve": "#0072B2",
 }
 _PANEL_ORDER = {LimitKind.POSITION: 0, LimitKind.VELOCITY: 1, LimitKind.ACCELERATION: 2}
 
@@ -85,7 +86,7 @@ def plot_trajectory(
     axes[-1].set_xlim(0.0, traj.duration)
     schemes = sorted({s.scheme.value for s in traj.segments})
     handles, _ = axes[0].get_legend_handles_labels()
-    handles += [Patch(color=SCHEME_COLOURS[s], alpha=0.35, label=s) for s in schemes]
+    handles += [Patch(color=SCHEME_COLOURS.get(s, "0.8"), alpha=0.35, label=s) for s in schemes]
     if cartesian:
         handles.append(Patch(facecolor="white", edgecolor="0.4", hatch="///", label="Cartesian"))
     axes[0].legend(

@@ -91,6 +91,11 @@ def _preassigned(run: RunInput) -> Piecewise:
     parts = []
     for k, duration in enumerate(np.diff(run.times)):
         t = float(duration)
+        if np.all(run.positions[k + 1] == run.positions[k]):  # no motion: hold the point
+            still = np.zeros((1, run.positions.shape[1], 4))
+            still[0, :, 0] = run.positions[k]
+            parts.append(Piecewise(run.times[k : k + 2].copy(), still))
+            continue
         syncs = []
         for j in range(run.positions.shape[1]):
             h = abs(float(run.positions[k + 1, j] - run.positions[k, j]))
