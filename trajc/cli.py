@@ -162,11 +162,15 @@ def _guard(debug: bool) -> Iterator[None]:
     except Exception as exc:
         if debug:
             raise
-        _error(
-            f"trajc: internal error: {type(exc).__name__}: {exc}; "
-            "rerun with --debug for the traceback"
-        )
+        _error(_internal_error(exc))
         raise typer.Exit(ExitCode.INTERNAL) from None
+
+
+def _internal_error(exc: Exception) -> str:
+    """The one line an unexpected exception becomes (the traceback only with --debug)."""
+    return (
+        f"trajc: internal error: {type(exc).__name__}: {exc}; rerun with --debug for the traceback"
+    )
 
 
 #: violation lines printed per task; the rest are counted in one line
@@ -432,10 +436,7 @@ def _compile_one(task: Path, request: _Request, session, debug: bool, rules: lis
     except Exception as exc:
         if debug:
             raise
-        _error(
-            f"trajc: internal error: {type(exc).__name__}: {exc}; "
-            "rerun with --debug for the traceback"
-        )
+        _error(_internal_error(exc))
         return ExitCode.INTERNAL
 
 
