@@ -2,7 +2,7 @@
 # but not orient it (`orientation: free`). The middle move is a straight line of the tip.
 robot: ../robots/planar2r.urdf
 start: {joints: [30deg, 60deg]}
-defaults: {scheme: cubic}
+defaults: {scheme: quintic}  # C² at every junction: the robot has a jerk limit
 waypoints:
   - name: left
     pose: {xyz: [0.2, 0.6, 0], orientation: free}

@@ -31,6 +31,10 @@ WITHIN_FIGURES = [
     "conveyor_pick_ur5e.yaml",
     "craig_7_1.yaml",
     "via_spline.yaml",
+    "planar2r_position.yaml",
+    "so101_pick.yaml",
+    "turntable_inspect_panda.yaml",
+    "ur5e_palletize.yaml",
 ]
 
 

@@ -198,7 +198,11 @@ class Solver:
             if k and k % STALL_ITERATIONS == 0:
                 stuck |= (cost > 0.99 * checkpoint) & (cost > goal * 1e6)
                 checkpoint = cost.copy()
-            active = (cost > goal) & ~stuck
+            # from close starts every row takes one step, however close its start: a seed that
+            # happened to fall inside the goal would otherwise keep its seed's error (up to half
+            # the tolerance) beside neighbours converged far below it, a kink that the C² joint
+            # path turns into a jerk spike (3e-6 rad at one SO-101 sample: 2,167 rad/s³)
+            active = ((cost > goal) | (near and k == 0)) & ~stuck
             if not np.any(active):
                 break
             idx = np.nonzero(active)[0]
@@ -673,13 +677,24 @@ def interpolate(
     return h00 * ys[i] + h10 * h * slopes[i] + h01 * ys[i + 1] + h11 * h * slopes[i + 1]
 
 
-def smooth_seeds(m: np.ndarray, followed_m: np.ndarray, followed_q: np.ndarray) -> np.ndarray:
+def smooth_seeds(
+    m: np.ndarray,
+    followed_m: np.ndarray,
+    followed_q: np.ndarray,
+    end_slopes: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
+) -> np.ndarray:
     """Seeds (N, n) at path measures m (N,) from the continuation's configurations at its
     measures: a C² cubic spline in the path measure (scipy's, not-a-knot). Newton from
     these keeps their null-space part, so a redundant arm's null-space motion is C² in
     time (a Hermite seed with estimated slopes made it C¹: 8,000 rad/s³ jerk spikes at the
     Panda's continuation knots) and stands still where the tool does. Samples of a hold
-    (no progress) collapse to their first."""
+    (no progress) collapse to their first.
+
+    end_slopes: dq/dm (n,) the spline must have at its first and last measure (None: free,
+    not-a-knot). Where a run ends moving (a moving station), the joint rates there are the
+    run's boundary rates and its neighbour's too; seeds with a free end slope put a
+    null-space velocity there of their own (8 % of panda_joint1's rate at the turntable's
+    hold → line junction), which the first Hermite piece then undid in 1 ms (34,000 rad/s³)."""
     from scipy.interpolate import CubicSpline
 
     keep = np.concatenate([[True], np.diff(followed_m) > 1e-12 * max(followed_m[-1], 1.0)])
@@ -688,7 +703,8 @@ def smooth_seeds(m: np.ndarray, followed_m: np.ndarray, followed_q: np.ndarray) 
         return np.repeat(ys[:1], len(m), axis=0)
     if len(xs) < 3:
         return interpolate(m, xs, ys)
-    return CubicSpline(xs, ys, axis=0)(np.clip(m, xs[0], xs[-1]))
+    bc = tuple("not-a-knot" if d is None else (1, d) for d in end_slopes)
+    return CubicSpline(xs, ys, axis=0, bc_type=bc)(np.clip(m, xs[0], xs[-1]))
 
 
 def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:

@@ -274,19 +274,29 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     on_grid = path_measure(curve, grid, plan.length_scale)
     measure = on_grid[np.searchsorted(grid, times)]
     followed_m = on_grid[np.searchsorted(grid, followed_t)]
+    speed = path_speed(curve, times, plan.length_scale)
     tracked = ik.track(
         solver,
         curve.poses(times),
         curve.twist(times),
         measure,
-        path_speed(curve, times, plan.length_scale),
+        speed,
         followed_m,
         cart.followed_q,
         cart.spec.constraint,
         plan.length_scale,
-        seeds=ik.smooth_seeds(measure, followed_m, cart.followed_q),
+        seeds=ik.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
     )
     return times, tracked
+
+
+def _end_slopes(cart, speed: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """dq/dm the seeds take at the run's ends: its boundary rates over the path speed where
+    the tool is moving there (a moving station), free where it starts or stops at rest."""
+    return tuple(  # type: ignore[return-value]
+        rates / v if v > 0 else None
+        for rates, v in zip(cart.boundary_rates, speed[[0, -1]], strict=True)
+    )
 
 
 def _refusal(

@@ -55,12 +55,93 @@ def _thomas(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, rhs: np.ndar
 
 
 def lower_run(run: RunInput) -> Piecewise:
-    """The spline through every point of the run; end velocities from the run's boundary."""
+    """The spline through every point of the run; end velocities from the run's boundary,
+    end accelerations too where they are imposed (`end_accelerations`)."""
     v_start = np.nan_to_num(run.velocities[0], nan=0.0)
     v_end = np.nan_to_num(run.velocities[-1], nan=0.0)
-    v = knot_velocities(run.times, run.positions, v_start, v_end)
+    imposed = end_accelerations(run)
+    times, positions = run.times, run.positions
+    if np.any(np.isfinite(imposed)):
+        times, positions = with_end_accelerations(times, positions, v_start, v_end, imposed)
+    return clamped(times, positions, v_start, v_end)
+
+
+def clamped(
+    times: np.ndarray, positions: np.ndarray, v_start: np.ndarray, v_end: np.ndarray
+) -> Piecewise:
+    """The C² cubic spline through the knots with the given end velocities."""
+    v = knot_velocities(times, positions, v_start, v_end)
     coeffs = [
-        coefficients(run.positions[i], run.positions[i + 1], d, v[i], v[i + 1])
-        for i, d in enumerate(np.diff(run.times))
+        coefficients(positions[i], positions[i + 1], d, v[i], v[i + 1])
+        for i, d in enumerate(np.diff(times))
     ]
-    return Piecewise(run.times, np.stack(coeffs))
+    return Piecewise(times, np.stack(coeffs))
+
+
+def end_accelerations(run: RunInput) -> np.ndarray:
+    """(2, n_joints) the accelerations the run must start and end with, NaN where free: as
+    the plan gives them (a neighbour's, a way-point's `acceleration:`), else zero for a joint
+    with a known jerk limit — a clamped spline starts from rest with an acceleration of its
+    own, a step from the hold (or a C² neighbour) that no jerk limit allows."""
+    given = run.accelerations[[0, -1]]
+    if run.limits is None:
+        return given
+    jerk_known = np.isfinite(run.limits[2])
+    return np.where(np.isnan(given) & jerk_known, 0.0, given)
+
+
+def with_end_accelerations(
+    times: np.ndarray,
+    positions: np.ndarray,
+    v_start: np.ndarray,
+    v_end: np.ndarray,
+    accelerations: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Knots and positions of the clamped spline that also starts and ends with
+    `accelerations` (2, n_joints; NaN: free) — Biagiotti & Melchiorri §4.4.4: a free knot is
+    added inside the first (last) segment, at its middle, and its position chosen so that
+    the end acceleration is the one given. The spline is linear in its knot positions, so
+    those positions solve a 2×2 (1×1) system, the same for every joint. A joint whose end
+    acceleration is free gets the clamped spline's own value at the added knot: the clamped
+    spline is then unchanged (it is the unique one through the refined knots)."""
+    n = len(times)
+    ends = [e for e in (0, 1) if np.any(np.isfinite(accelerations[e]))]
+    h = np.diff(times)
+    added: list[float] = []
+    for e in ends:
+        if n == 2 and len(ends) == 2:  # one segment, two added knots: at its thirds
+            added.append(times[0] + h[0] * (1 + e) / 3)
+        elif e == 0:
+            added.append(times[0] + h[0] / 2)
+        else:
+            added.append(times[-2] + h[-1] / 2)
+    new_times = np.sort(np.concatenate([times, added]))
+    slots = np.searchsorted(new_times, added)
+    given = np.isin(np.arange(len(new_times)), slots, invert=True)
+
+    def spline_with(free: np.ndarray, v0: np.ndarray, v1: np.ndarray, q: np.ndarray):
+        full = np.empty((len(new_times), q.shape[1]))
+        full[given], full[slots] = q, free
+        vel = knot_velocities(new_times, full, v0, v1)
+        return full, vel
+
+    def end_acc(full: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        h0, h1 = new_times[1] - new_times[0], new_times[-1] - new_times[-2]
+        a0 = 6 * (full[1] - full[0]) / h0**2 - (4 * vel[0] + 2 * vel[1]) / h0
+        a1 = -6 * (full[-1] - full[-2]) / h1**2 + (2 * vel[-2] + 4 * vel[-1]) / h1
+        return np.stack([a0, a1])[ends]
+
+    k = len(ends)
+    base = end_acc(*spline_with(np.zeros((k, positions.shape[1])), v_start, v_end, positions))
+    # the response of the end accelerations to each added position, all else zero
+    still, rest = np.zeros(1), np.zeros((len(times), 1))
+    matrix = np.column_stack(
+        [end_acc(*spline_with(unit[:, None], still, still, rest))[:, 0] for unit in np.eye(k)]
+    )
+    want = np.where(np.isfinite(accelerations[ends]), accelerations[ends], base)
+    free = np.linalg.solve(matrix, want - base)
+    # joints left free: the clamped spline's own positions at the added knots
+    own = clamped(times, positions, v_start, v_end).sample(np.array(added))
+    free = np.where(np.isfinite(accelerations[ends]), free, own)
+    full, _ = spline_with(free, v_start, v_end, positions)
+    return new_times, full
