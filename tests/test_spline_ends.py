@@ -48,11 +48,19 @@ def test_a_known_jerk_limit_starts_and_ends_the_spline_without_acceleration():
     assert len(held.breaks) == len(times) + 2
 
 
+def test_without_a_jerk_limit_the_spline_is_the_textbook_clamped_one():
+    times, q = [0.0, 1.0, 2.5], [0.0, 1.0, -1.0]
+    got = spline.lower_run(_run(times, q, acc=[0.5, 0.5]))  # a neighbour's, not imposed
+    assert len(got.breaks) == 3
+    v = spline.knot_velocities(np.array(times), np.array(q)[:, None], np.zeros(1), np.zeros(1))
+    assert got.sample(np.array([1.0]), 1)[0, 0] == pytest.approx(v[1, 0], abs=1e-15)
+
+
 def test_given_end_accelerations_are_met_and_free_joints_keep_the_clamped_spline():
     times = [0.0, 0.8, 2.0]
     q = np.array([[0.0, 0.3], [0.5, -0.2], [0.2, 0.4]])
-    acc = np.array([[0.7, np.nan], [-1.1, np.nan]])  # joint 2: free at both ends
-    got = spline.lower_run(_run(times, q, acc=acc))
+    acc = np.array([[0.7, 0.0], [-1.1, 0.0]])
+    got = spline.lower_run(_run(times, q, acc=acc, jerk=[100.0, np.inf]))  # joint 2: free
     plain = spline.lower_run(_run(times, q))
     ends = got.sample(np.array([0.0, 2.0]), 2)
     assert ends[:, 0] == pytest.approx([0.7, -1.1], abs=1e-12)
@@ -61,9 +69,11 @@ def test_given_end_accelerations_are_met_and_free_joints_keep_the_clamped_spline
     assert max(_continuity(got)) < 1e-9
 
 
-def test_a_single_segment_gets_two_added_knots_at_its_thirds():
+def test_a_single_segment_rest_to_rest_peaks_at_the_quintics_velocity():
     got = spline.lower_run(_run([0.0, 2.0], [1.0, 3.0], jerk=[50.0]))
-    assert got.breaks == pytest.approx([0, 2 / 3, 4 / 3, 2])
+    assert got.breaks == pytest.approx([0, 0.4, 1.6, 2])
+    t = np.linspace(0, 2, 4001)
+    assert np.max(got.sample(t, 1)) == pytest.approx(1.875 * 2 / 2, rel=1e-6)
     assert got.sample(np.array([0.0, 2.0]), 2)[:, 0] == pytest.approx([0, 0], abs=1e-12)
     assert got.sample(np.array([2.0]))[0, 0] == pytest.approx(3.0, abs=1e-12)
 
@@ -77,7 +87,7 @@ def test_end_accelerations_hold_for_any_knots(durations, data):
     times = np.concatenate([[0.0], np.cumsum(durations)])
     q = np.array(data.draw(st.lists(st.floats(-3, 3), min_size=len(times), max_size=len(times))))
     a0, a1 = data.draw(st.floats(-5, 5)), data.draw(st.floats(-5, 5))
-    got = spline.lower_run(_run(times, q, acc=[a0, a1]))
+    got = spline.lower_run(_run(times, q, acc=[a0, a1], jerk=[1.0]))
     assert got.sample(times[[0, -1]], 2)[:, 0] == pytest.approx([a0, a1], abs=1e-8)
     assert got.sample(times, 0)[:, 0] == pytest.approx(q, abs=1e-9)
     assert got.sample(times[[0, -1]], 1)[:, 0] == pytest.approx([0, 0], abs=1e-9)

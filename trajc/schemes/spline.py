@@ -79,15 +79,16 @@ def clamped(
 
 
 def end_accelerations(run: RunInput) -> np.ndarray:
-    """(2, n_joints) the accelerations the run must start and end with, NaN where free: as
-    the plan gives them (a neighbour's, a way-point's `acceleration:`), else zero for a joint
-    with a known jerk limit — a clamped spline starts from rest with an acceleration of its
-    own, a step from the hold (or a C² neighbour) that no jerk limit allows."""
+    """(2, n_joints) the accelerations the run must start and end with, NaN where free.
+    Where a joint's jerk limit is known: as the plan gives them (a Cartesian neighbour's),
+    else zero — a clamped spline leaves a rest (or meets a C² neighbour) with an
+    acceleration of its own, a step no jerk limit allows. Without one, the textbook clamped
+    spline (its end accelerations free; imposing one end alone raises its peak velocity)."""
     given = run.accelerations[[0, -1]]
     if run.limits is None:
-        return given
+        return np.full_like(given, np.nan)
     jerk_known = np.isfinite(run.limits[2])
-    return np.where(np.isnan(given) & jerk_known, 0.0, given)
+    return np.where(jerk_known, np.nan_to_num(given, nan=0.0), np.nan)
 
 
 def with_end_accelerations(
@@ -99,18 +100,20 @@ def with_end_accelerations(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Knots and positions of the clamped spline that also starts and ends with
     `accelerations` (2, n_joints; NaN: free) — Biagiotti & Melchiorri §4.4.4: a free knot is
-    added inside the first (last) segment, at its middle, and its position chosen so that
-    the end acceleration is the one given. The spline is linear in its knot positions, so
-    those positions solve a 2×2 (1×1) system, the same for every joint. A joint whose end
-    acceleration is free gets the clamped spline's own value at the added knot: the clamped
-    spline is then unchanged (it is the unique one through the refined knots)."""
+    added inside the first (last) segment, at its middle (a single segment: two, at 1/5 and
+    4/5 of it), and its position chosen so that the end acceleration is the one given. The
+    spline is linear in its knot positions, so those positions solve a 2×2 (1×1) system, the
+    same for every joint. A joint whose end acceleration is free gets the clamped spline's
+    own value at the added knot: the clamped spline is then unchanged (it is the unique one
+    through the refined knots)."""
     n = len(times)
     ends = [e for e in (0, 1) if np.any(np.isfinite(accelerations[e]))]
     h = np.diff(times)
     added: list[float] = []
     for e in ends:
-        if n == 2 and len(ends) == 2:  # one segment, two added knots: at its thirds
-            added.append(times[0] + h[0] * (1 + e) / 3)
+        if n == 2 and len(ends) == 2:  # one segment, two added knots: at 1/5 and 4/5,
+            # where a rest-to-rest move peaks at the quintic's 1.875·Δ/T (at the thirds 2.25)
+            added.append(times[0] + h[0] * (0.2 if e == 0 else 0.8))
         elif e == 0:
             added.append(times[0] + h[0] / 2)
         else:
