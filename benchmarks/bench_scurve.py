@@ -1,6 +1,6 @@
 """Benchmark (run by hand): scheme scurve's double-S on random straight joint-space lines of
 the 7-DoF Panda under Franka's velocity, acceleration and jerk limits (panda.urdf and
-robots/limits/panda.joint_limits.yaml), next to ruckig's phase-synchronised profiles of the
+robots/panda.joint_limits.yaml), next to ruckig's phase-synchronised profiles of the
 same segments, in the same process.
 
     python benchmarks/bench_scurve.py [--segments 200] [--seed 0] [--moving 0.5]

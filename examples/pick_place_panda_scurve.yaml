@@ -12,7 +12,7 @@ tool: {link: panda_link8, offset: {xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}
 station: {pose: {xyz: [0.30, -0.25, 0.0], rpy: [0, 0, 0]}}
 start: {pose: {xyz: [0.10, 0.25, 0.35], rpy: [180deg, 0, 0]}, seed: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}
 controller: {rate: 1000}
-limits: {file: ../robots/limits/panda.joint_limits.yaml, velocity_scale: 0.5}
+limits: {velocity_scale: 0.5}  # a/j: Franka's, robots/panda.joint_limits.yaml beside the URDF
 defaults: {scheme: scurve}
 waypoints:
   - name: above_pick

@@ -4,9 +4,7 @@ the path, retiming that converges, violations summarised."""
 
 from __future__ import annotations
 
-import shutil
 from functools import cache
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,52 +17,29 @@ from trajc.validate import LimitKind
 
 pytest.importorskip("trajc.ik")
 
-FIGURES = ROOT / "robots" / "limits"
+#: The bundled robots' published figures, next to their URDFs (the default location).
+FIGURES = ROOT / "robots"
 
-#: Examples whose schemes keep acceleration continuous (or whose steps the figures allow):
-#: with the published figures they must pass. The others step their acceleration by design
-#: (lspb blends, cubic vias, bang-bang time-optimal runs), an unbounded jerk.
-WITHIN_FIGURES = [
-    "pick_place_panda.yaml",
-    "pick_place_ur5e.yaml",
-    "belt_profile_ur5e.yaml",
-    "conveyor_pick_ur5e.yaml",
-    "craig_7_1.yaml",
-    "via_spline.yaml",
-    "planar2r_position.yaml",
-    "so101_pick.yaml",
-    "turntable_inspect_panda.yaml",
-    "ur5e_palletize.yaml",
-]
+#: Examples that step their acceleration by design until their schemes become jerk-limited
+#: (lspb blends, bang-bang time-optimal runs): they exceed their robots' jerk figures.
+STEPPING = {
+    "craig_lspb.yaml",
+    "panda_inspect.yaml",
+    "panda_lspb_lines.yaml",
+    "panda_time_optimal.yaml",
+    "panda_time_optimal_torque.yaml",
+    "pick_lspb_stop_panda.yaml",
+    "ur5e_time_optimal_line.yaml",
+    "ur5e_weld_seam.yaml",
+}
 
 
 @cache
-def _robots_with_figures(root: Path) -> Path:
-    """The bundled URDFs with their published figures next to them (the default-location
-    convention: <stem>.joint_limits.yaml)."""
-    robots = root / "robots"
-    robots.mkdir()
-    for urdf in (ROOT / "robots").glob("*.urdf"):
-        shutil.copy(urdf, robots / urdf.name)
-    for figures in FIGURES.glob("*.joint_limits.yaml"):
-        shutil.copy(figures, robots / figures.name)
-    return robots
+def plain(name: str):
+    return compile_task(EXAMPLES / name)
 
 
-@cache
-def with_figures(name: str, root: Path):
-    task = EXAMPLES / name
-    urdf = next(
-        line.split(":", 1)[1].strip()
-        for line in task.read_text().splitlines()
-        if line.startswith("robot:")
-    )
-    return compile_task(task, _robots_with_figures(root) / Path(urdf).name)
-
-
-@pytest.fixture(scope="module")
-def figures_root(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp("figures")
+WITHIN_FIGURES = sorted(p.name for p in EXAMPLES.glob("*.yaml") if p.name not in STEPPING)
 
 
 def dense(c, per_period: int = 10) -> np.ndarray:
@@ -74,8 +49,8 @@ def dense(c, per_period: int = 10) -> np.ndarray:
 
 
 @pytest.mark.parametrize("name", WITHIN_FIGURES)
-def test_examples_stay_within_their_robots_published_figures(name, figures_root):
-    c = with_figures(name, figures_root)
+def test_examples_stay_within_their_robots_published_figures(name):
+    c = plain(name)
     assert c.report.ok, [v.message(True) for v in c.report.violations]
     limits, traj = c.plan.limits, c.trajectory
     assert np.all(np.isfinite(limits.acceleration)) and np.all(np.isfinite(limits.jerk))
@@ -92,21 +67,16 @@ def test_examples_stay_within_their_robots_published_figures(name, figures_root)
         assert np.max(np.abs(left - right) / (1 + np.abs(right)), initial=0.0) <= tol * 10
 
 
-def test_pick_place_panda_peaks_are_far_below_frankas_limits(figures_root):
+def test_pick_place_panda_peaks_are_far_below_frankas_limits():
     """It used to reach −92 rad/s² (joint 1 still turning at 0.0225 rad/s when the TCP had
     stopped, forced to 0 in one period) and −138,925 rad/s³."""
-    c = with_figures("pick_place_panda.yaml", figures_root)
+    c = plain("pick_place_panda.yaml")
     peaks = {(p.kind, p.joint): p for p in c.report.peaks}
     for j, joint in enumerate(c.trajectory.joints):
         assert (
             abs(peaks[LimitKind.ACCELERATION, joint].value) <= 0.5 * c.plan.limits.acceleration[j]
         )
         assert abs(peaks[LimitKind.JERK, joint].value) <= 0.1 * c.plan.limits.jerk[j]
-
-
-@cache
-def plain(name: str):
-    return compile_task(EXAMPLES / name)
 
 
 @pytest.mark.parametrize("name", ["pick_place_panda.yaml", "turntable_inspect_panda.yaml"])

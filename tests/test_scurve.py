@@ -306,7 +306,7 @@ def test_cartesian_timing_law_without_limits_is_a_double_s_of_the_duration():
 
 JOINT_TASK = """
 robot: @ROBOTS@/panda.urdf
-limits: {{file: @ROBOTS@/limits/panda.joint_limits.yaml}}
+limits: {{file: @ROBOTS@/panda.joint_limits.yaml}}
 controller: {{rate: 1000}}
 defaults: {{scheme: scurve}}
 start: {{joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}}
@@ -357,7 +357,7 @@ def test_cli_a_too_short_duration_is_infeasible_naming_the_least(write_task):
 def test_cli_a_missing_jerk_limit_is_a_task_error(write_task):
     task = write_task(
         JOINT_TASK.format(extra="").replace(
-            "limits: {file: @ROBOTS@/limits/panda.joint_limits.yaml}",
+            "limits: {file: @ROBOTS@/panda.joint_limits.yaml}",
             "limits: {acceleration: 5}",
         )
     )
