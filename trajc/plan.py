@@ -80,6 +80,7 @@ class Plan:
             self.accelerations[s] / k**2,
             self.blend[s] / k**2,
             (self.limits.velocity, self.limits.acceleration, self.limits.jerk),
+            self.limits.jerk / k**3,  # blends stretched with the run, like its accelerations
         )
 
     def run_of(self, segment: int) -> Run:

@@ -97,8 +97,9 @@ def curves(
     for seg in traj.segments:
         # Cartesian segments: quintic Hermite pieces, unless time-optimal (degree 6 in time)
         hermite = seg.cartesian is not None and seg.time_optimal is None
-        degree = 5 if hermite else SCHEMES[seg.scheme].degree
-        pieces = [_piece(curve, starts, i, degree) for i in traj.piece_range(seg)]
+        span = traj.piece_range(seg)
+        degree = 5 if hermite else _degree(curve.coeffs[span.start : span.stop], seg.scheme)
+        pieces = [_piece(curve, starts, i, degree) for i in span]
         segments.append({**_segment(seg, segment_effort), "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
@@ -112,6 +113,14 @@ def curves(
         **({"station": station} if station is not None else {}),
         "segments": segments,
     }
+
+
+def _degree(coeffs: np.ndarray, scheme) -> int:
+    """The degree a segment's pieces are written with: its scheme's, or the highest power
+    they hold where that is more (an lspb run's jerk-limited blends are cubic), so that no
+    written coefficient list drops a term."""
+    held = np.nonzero(np.any(coeffs != 0.0, axis=(0, 1)))[0]
+    return max(SCHEMES[scheme].degree, int(held[-1]) if len(held) else 0)
 
 
 def _piece(curve, starts: list[np.ndarray], i: int, degree: int) -> dict:

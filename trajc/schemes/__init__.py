@@ -34,7 +34,8 @@ class SchemeRules:
 
     lower: lowers a run with its times given; None for a scheme whose planner finds the
       times (time-optimal: `trajc.optimal`, which needs the limits as well).
-    degree: polynomial degree of its pieces in time (the JSON writes degree + 1 coefficients).
+    degree: polynomial degree of its pieces in time (the JSON writes degree + 1 coefficients;
+      lspb: 3 where a jerk limit makes its blends jerk-limited, trajc.schemes.jerk_blends).
     continuity: k of the C^k continuity at the vias inside a run.
     via_velocity: a way-point `velocity:` is taken at a via inside a run (else the scheme
       sets it there).

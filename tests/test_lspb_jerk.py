@@ -1,0 +1,220 @@
+"""LSPB with jerk-limited blends (trajc.schemes.jerk_blends): Craig's lines, with every blend's
+acceleration trapezoidal within the blend acceleration and the jerk limit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import brentq
+
+from trajc.schemes import RunInput, Scheme, jerk_blends, lower, lspb
+
+#: Craig's via-point example (DESIGN.md), degrees
+TIMES, Q, ACC = np.array([0, 2, 3, 6.0]), np.array([10, 35, 25, 10.0]), 50.0
+
+
+def run(times, q, acc, jerk) -> RunInput:
+    q = np.asarray(q, float).reshape(len(times), -1)
+    nan = np.full(q.shape, np.nan)
+    jerks = None if jerk is None else np.full(q.shape[1], jerk)
+    return RunInput(np.asarray(times, float), q, nan, nan, np.full(q.shape, acc), None, jerks)
+
+
+def linear_phases(times: np.ndarray, b: lspb.JointBlends) -> list[tuple[float, float]]:
+    """(start, end) of each linear phase, s."""
+    n = len(times)
+    out = []
+    for k in range(n - 1):
+        lo = times[k] + (b.blend[k] if k == 0 else b.blend[k] / 2)
+        hi = times[k + 1] - (b.blend[k + 1] if k == n - 2 else b.blend[k + 1] / 2)
+        out.append((lo, hi))
+    return out
+
+
+def check_bounds(curve, acc: float, jerk: float, times: np.ndarray, q: np.ndarray) -> None:
+    """Rest at both ends on the end points; position, velocity and acceleration continuous
+    at every break; |q̈| ≤ θ̈ and |q⃛| ≤ J on a dense sampling."""
+    size = 1 + float(np.max(np.abs(q)))
+    assert np.allclose(curve.sample(times[[0, -1]]), q[[0, -1]], atol=1e-9 * size)
+    for order in (1, 2):
+        assert np.allclose(curve.sample(times[[0, -1]], order), 0.0, atol=1e-9 * (size + acc))
+    inner = curve.breaks[1:-1]
+    for order, tol in ((0, 1e-9 * size), (1, 1e-9 * (size + acc)), (2, 1e-9 * acc)):
+        left, right = curve.at_ends(order)[:-1], curve.sample(inner, order)
+        assert np.all(np.abs(left - right) <= tol + 1e-7 * np.abs(right)), order
+    t = np.linspace(curve.start, curve.end, 20001)
+    t = np.unique(np.concatenate([t, curve.breaks]))
+    assert np.max(np.abs(curve.sample(t, 2))) <= acc * (1 + 1e-9)
+    assert np.max(np.abs(curve.sample(t, 3))) <= jerk * (1 + 1e-9)
+
+
+def test_without_a_jerk_limit_the_blends_are_craigs():
+    b = lspb.joint_blends(TIMES, Q, np.full(4, ACC))
+    assert b.blend[[0, 3]] == pytest.approx([2 - math.sqrt(3), 3 - math.sqrt(8.4)], abs=1e-9)
+    assert np.all(b.jerk_time == 0.0)
+    parabolic = lower(Scheme.LSPB, run(TIMES, Q, ACC, None))
+    unbounded = lower(Scheme.LSPB, run(TIMES, Q, ACC, math.inf))
+    assert parabolic.degree == 2
+    assert np.array_equal(parabolic.breaks, unbounded.breaks)
+    assert np.array_equal(parabolic.coeffs, unbounded.coeffs)
+
+
+@pytest.mark.parametrize("jerk", [500.0, 100.0, 60.0])
+def test_craig_vias_with_a_jerk_limit(jerk):
+    """Full ramps at 500°/s³, triangular ones among them at 100 and 60°/s³."""
+    b = lspb.joint_blends(TIMES, Q, np.full(4, ACC), jerk)
+    assert lspb.infeasible_segment(b) is None
+    curve = lower(Scheme.LSPB, run(TIMES, Q, ACC, jerk))
+    assert curve.degree == 3
+    check_bounds(curve, ACC, jerk, TIMES, Q)
+    # interior lines are Craig's, Δq/t_d through their way-points
+    assert b.velocity[1] == -10.0
+    # the first and last lines pass the vias at their times (eq. 7.27, 7.30) at the velocity
+    # that covers the distance with the longer end blends
+    assert b.velocity[0] * (2 - b.blend[0] / 2) == pytest.approx(25, abs=1e-9)
+    assert b.velocity[-1] * (3 - b.blend[-1] / 2) == pytest.approx(-15, abs=1e-9)
+    anchors = [(TIMES[1], Q[1]), (TIMES[1], Q[1]), (TIMES[2], Q[2])]
+    for k, (lo, hi) in enumerate(linear_phases(TIMES, b)):
+        assert hi > lo
+        t = np.linspace(lo, hi, 11)
+        line = anchors[k][1] + b.velocity[k] * (t - anchors[k][0])
+        assert curve.sample(t)[:, 0] == pytest.approx(line, abs=1e-9)
+    # each blend grows by θ̈/J where its ramp is full, else takes 2√(|Δv|/J)
+    dv = np.abs(np.diff(np.concatenate([[0.0], b.velocity, [0.0]])))
+    full = dv >= ACC**2 / jerk
+    expected = np.where(full, dv / ACC + ACC / jerk, 2 * np.sqrt(dv / jerk))
+    assert b.blend == pytest.approx(expected, rel=1e-12)
+    if jerk < 100.5:
+        assert not np.all(full)
+
+
+def test_a_jerk_limited_blend_ends_where_the_parabolic_one_of_its_duration_does():
+    """Point symmetry: same Δv, same duration ⇒ same end position (so the lines stay)."""
+    q0, v0, dv, tb = 0.3, -1.2, 2.5, 0.8
+    for tj in (0.0, 0.1, 0.4):
+        pieces = jerk_blends.pieces(1.0, q0, v0, dv, jerk_blends.Ramp(tb, tj))
+        ends = [t for t, _ in pieces[1:]] + [1.0 + tb]
+        start, c = pieces[-1]
+        tau = ends[-1] - start
+        end_q = sum(ck * tau**k for k, ck in enumerate(c))
+        end_v = sum(k * ck * tau ** (k - 1) for k, ck in enumerate(c) if k)
+        assert end_q == pytest.approx(q0 + (v0 + dv / 2) * tb, abs=1e-14)
+        assert end_v == pytest.approx(v0 + dv, abs=1e-14)
+
+
+def _covered(v: float, duration: float, acc: float, jerk: float, share: float) -> float:
+    return v * (duration - share * jerk_blends.ramp(v, acc, jerk).duration)
+
+
+@pytest.mark.parametrize("share", [0.5, 1.0])
+@pytest.mark.parametrize(
+    "delta, duration, acc, jerk",
+    [
+        (1.0, 2.0, 2.0, 20.0),  # full ramp
+        (0.01, 2.0, 2.0, 20.0),  # triangular (v < θ̈²/J)
+        (0.2, 1.0, 5.0, 10.0),  # triangular, jerk-bound
+        (-0.8, 1.5, 3.0, 100.0),  # downward
+    ],
+)
+def test_end_velocity_against_a_numeric_root(delta, duration, acc, jerk, share):
+    v = jerk_blends.end_velocity(delta, duration, acc, jerk, share)
+    # the bracket: from rest to the velocity whose end blend fills its room, t_b = T/(2·share)
+    top = brentq(
+        lambda x: jerk_blends.ramp(x, acc, jerk).duration - duration / (2 * share),
+        1e-15,
+        acc * duration,
+    )
+    assert _covered(top, duration, acc, jerk, share) >= abs(delta)
+    root = brentq(lambda x: _covered(x, duration, acc, jerk, share) - abs(delta), 0.0, top)
+    assert v == pytest.approx(math.copysign(root, delta), rel=1e-10)
+
+
+def test_end_velocity_is_nan_where_no_blend_fits():
+    assert math.isnan(jerk_blends.end_velocity(10.0, 1.0, 2.0, 20.0, 0.5))
+    assert math.isnan(jerk_blends.end_velocity(0.5, 1.0, 100.0, 1.0, 1.0))
+
+
+def test_single_segment_with_a_jerk_limit():
+    """15° → 75° in 3 s at 40°/s² (t_b = 0.633975 s parabolic) and 200°/s³."""
+    curve = lower(Scheme.LSPB, run([0, 3], [15, 75], 40.0, 200.0))
+    check_bounds(curve, 40.0, 200.0, np.array([0, 3.0]), np.array([[15], [75.0]]))
+    b = lspb.joint_blends(np.array([0, 3.0]), np.array([15, 75.0]), np.full(2, 40.0), 200.0)
+    assert b.blend[0] > 0.633975 + 0.2 - 1e-6  # grown by at least θ̈/J… (a higher V)
+    assert b.velocity[0] * (3 - b.blend[0]) == pytest.approx(60, abs=1e-9)
+    mid = curve.sample(np.array([1.5]))[0, 0]
+    assert mid == pytest.approx(45, abs=1e-9)  # the line passes the midpoint
+
+
+def test_infeasible_with_a_jerk_limit_names_what_fits():
+    times, q = np.array([0, 0.5, 1.0]), np.array([0, 10, 0.0])
+    with pytest.raises(lspb.LspbInfeasible) as exc:
+        lower(Scheme.LSPB, run(times, q, 120.0, 2000.0))
+    need, stretch = exc.value.acceleration, exc.value.stretch
+    assert stretch is not None and stretch > 1
+    fits = lspb.joint_blends(times * stretch * (1 + 1e-9), q, np.full(3, 120.0), 2000.0)
+    assert lspb.infeasible_segment(fits) is None
+    short = lspb.joint_blends(times * stretch * (1 - 1e-6), q, np.full(3, 120.0), 2000.0)
+    assert lspb.infeasible_segment(short) is not None
+    assert need == pytest.approx(137.548907, rel=1e-6)  # parabolic: 106.67 (test_schemes)
+    ok = lspb.joint_blends(times, q, np.full(3, need * (1 + 1e-9)), 2000.0)
+    assert lspb.infeasible_segment(ok) is None
+    low = lspb.joint_blends(times, q, np.full(3, need * (1 - 1e-6)), 2000.0)
+    assert lspb.infeasible_segment(low) is not None
+    # a jerk limit so low that no blend acceleration helps: only longer durations
+    with pytest.raises(lspb.LspbInfeasible) as exc:
+        lower(Scheme.LSPB, run(times, q, 120.0, 50.0))
+    assert exc.value.acceleration == math.inf and math.isfinite(exc.value.stretch)
+
+
+@st.composite
+def jerk_runs(draw):
+    n = draw(st.integers(2, 6))
+    durations = draw(st.lists(st.floats(0.2, 4.0), min_size=n - 1, max_size=n - 1))
+    times = np.concatenate([[0.0], np.cumsum(durations)])
+    q = np.array(draw(st.lists(st.floats(-2.0, 2.0), min_size=n, max_size=n)))
+    acc = draw(st.floats(0.5, 20.0))
+    jerk = draw(st.floats(1.0, 500.0))
+    return times, q, acc, jerk
+
+
+@settings(max_examples=60, deadline=None)
+@given(jerk_runs())
+def test_random_vias_stay_within_acceleration_and_jerk(data):
+    times, q, acc, jerk = data
+    try:
+        curve = lower(Scheme.LSPB, run(times, q, acc, jerk))
+    except lspb.LspbInfeasible as exc:
+        assert exc.stretch is not None
+        stretched = times * exc.stretch * (1 + 1e-9)
+        curve = lower(Scheme.LSPB, run(stretched, q, acc, jerk))  # the remedy fits
+        times = stretched
+    check_bounds(curve, acc, jerk, times, q[:, None])
+    b = lspb.joint_blends(times, q, np.full(len(q), acc), jerk)
+    interior = [(times[k], q[k]) for k in range(len(q) - 1)]
+    for k, (lo, hi) in enumerate(linear_phases(times, b)):
+        if hi - lo < 1e-9 or len(q) == 2 or k in (0, len(q) - 2):
+            continue
+        t = np.linspace(lo, hi, 5)  # an interior line: Craig's, through its way-point
+        line = interior[k][1] + b.velocity[k] * (t - interior[k][0])
+        assert curve.sample(t)[:, 0] == pytest.approx(line, abs=1e-9 * (1 + np.max(np.abs(q))))
+
+
+def test_unit_ramp_is_the_blend_of_a_unit_velocity_change():
+    d, tj = 0.9, 0.2
+    x = np.linspace(0, d, 2001)
+    f, fd = jerk_blends.unit_ramp(x, d, tj)
+    curve_pieces = jerk_blends.pieces(0.0, 0.0, 0.0, 1.0, jerk_blends.Ramp(d, tj))
+    starts = np.array([t for t, _ in curve_pieces])
+    i = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(starts) - 1)
+    tau = x - starts[i]
+    exact = np.array(
+        [sum(c * t**k for k, c in enumerate(curve_pieces[j][1])) for j, t in zip(i, tau)]
+    )
+    assert f == pytest.approx(exact, abs=1e-14)
+    assert f[-1] == pytest.approx(d / 2, abs=1e-15) and fd[[0, -1]] == pytest.approx([0, 1])
+    assert f[1000] <= d / 8  # passes its corner nearer than the parabolic blend (d/8)
+    assert np.all(np.diff(fd) >= 0)
