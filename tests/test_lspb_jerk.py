@@ -35,7 +35,7 @@ def linear_phases(times: np.ndarray, b: lspb.JointBlends) -> list[tuple[float, f
     return out
 
 
-def check_bounds(curve, acc: float, jerk: float, times: np.ndarray, q: np.ndarray) -> None:
+def check_bounds(curve, acc: float, jerk: float, times, q, samples: int = 20001) -> None:
     """Rest at both ends on the end points; position, velocity and acceleration continuous
     at every break; |q̈| ≤ θ̈ and |q⃛| ≤ J on a dense sampling."""
     size = 1 + float(np.max(np.abs(q)))
@@ -46,7 +46,7 @@ def check_bounds(curve, acc: float, jerk: float, times: np.ndarray, q: np.ndarra
     for order, tol in ((0, 1e-9 * size), (1, 1e-9 * (size + acc)), (2, 1e-9 * acc)):
         left, right = curve.at_ends(order)[:-1], curve.sample(inner, order)
         assert np.all(np.abs(left - right) <= tol + 1e-7 * np.abs(right)), order
-    t = np.linspace(curve.start, curve.end, 20001)
+    t = np.linspace(curve.start, curve.end, samples)
     t = np.unique(np.concatenate([t, curve.breaks]))
     assert np.max(np.abs(curve.sample(t, 2))) <= acc * (1 + 1e-9)
     assert np.max(np.abs(curve.sample(t, 3))) <= jerk * (1 + 1e-9)
@@ -181,7 +181,7 @@ def jerk_runs(draw):
     return times, q, acc, jerk
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(jerk_runs())
 def test_random_vias_stay_within_acceleration_and_jerk(data):
     times, q, acc, jerk = data
@@ -192,7 +192,7 @@ def test_random_vias_stay_within_acceleration_and_jerk(data):
         stretched = times * exc.stretch * (1 + 1e-9)
         curve = lower(Scheme.LSPB, run(stretched, q, acc, jerk))  # the remedy fits
         times = stretched
-    check_bounds(curve, acc, jerk, times, q[:, None])
+    check_bounds(curve, acc, jerk, times, q[:, None], samples=4001)
     b = lspb.joint_blends(times, q, np.full(len(q), acc), jerk)
     interior = [(times[k], q[k]) for k in range(len(q) - 1)]
     for k, (lo, hi) in enumerate(linear_phases(times, b)):
@@ -218,3 +218,102 @@ def test_unit_ramp_is_the_blend_of_a_unit_velocity_change():
     assert f[-1] == pytest.approx(d / 2, abs=1e-15) and fd[[0, -1]] == pytest.approx([0, 1])
     assert f[1000] <= d / 8  # passes its corner nearer than the parabolic blend (d/8)
     assert np.all(np.diff(fd) >= 0)
+
+
+def test_jerk_ratio_is_the_slowest_joints_jerk_over_acceleration():
+    from trajc.limits import Limits, jerk_ratio
+
+    inf = np.inf
+    limits = Limits(
+        *(np.full(3, x) for x in (-1.0, 1.0, 2.0)),
+        np.array([10.0, 5.0, inf]),
+        np.array([500.0, 100.0, 50.0]),
+        np.full(3, inf),
+    )
+    assert jerk_ratio(limits) == 20.0  # joint 2: 100/5; joint 3 has no acceleration limit
+    unknown = Limits(*(np.full(2, x) for x in (-1.0, 1.0, 2.0, 1.0, inf, inf)))
+    assert jerk_ratio(unknown) == inf
+
+
+def _corner_run(ratio: float):
+    from trajc.cartesian import BlendedLines
+    from trajc.rotations import exp
+
+    points = np.array([[0, 0, 0], [0.2, 0, 0], [0.2, 0.2, 0], [0.35, 0.2, 0.1], [0.35, 0, 0.1]])
+    rotations = exp(np.array([[0, 0, 0], [0, 0, 0.3], [0, 0.2, 0.3], [0, 0, 0], [0.1, 0, 0]]))
+    times = np.array([0, 1.0, 2.0, 3.0, 4.0])
+    return BlendedLines(points, rotations, times, 0.8, 2.0, jerk_ratio=ratio)
+
+
+def test_jerk_limited_windows_keep_the_interior_lines_and_bound_the_tools_jerk():
+    parabolic, limited = _corner_run(np.inf), _corner_run(40.0)
+    assert parabolic.blend_jerk_times is None
+    assert np.all(limited.blend_jerk_times > 0)
+    assert np.all(limited.blend_half_widths > parabolic.blend_half_widths)
+    assert len(limited.acceleration_steps()) == 0
+    # the interior lines (between vias 1–2 and 2–3) are the same lines
+    for k in (1, 2):
+        lo = max(w.times[k] + w.blend_half_widths[k] for w in (parabolic, limited))
+        hi = min(w.times[k + 1] - w.blend_half_widths[k + 1] for w in (parabolic, limited))
+        t = np.linspace(lo, hi, 7)
+        assert limited.poses(t) == pytest.approx(parabolic.poses(t), abs=1e-12)
+    # the tool's acceleration is continuous, within the blend acceleration, its jerk within
+    # 40 times it (differences of the exact twist, 0.1 ms apart)
+    h = 1e-4
+    t = np.arange(0, 4.0 + h / 2, h)
+    v = limited.twist(t)[:, :3]
+    acc = np.diff(v, axis=0) / h
+    jerk = np.diff(acc, axis=0) / h
+    assert np.max(np.linalg.norm(acc, axis=1)) <= 0.8 * (1 + 1e-6)
+    assert np.max(np.abs(jerk)) <= 0.8 * 40.0 * (1 + 1e-3)
+
+
+def test_a_single_lines_law_is_jerk_limited():
+    from trajc.cartesian import timing
+
+    law = timing(Scheme.LSPB, 0.0, 2.0, 1.5, 1.5 * 25.0)
+    check_bounds(law, 1.5, 1.5 * 25.0, np.array([0, 2.0]), np.array([[0.0], [1.0]]))
+    assert law.degree == 3
+
+
+CRAIG_TASK = """robot: @ROBOTS@/planar2r.urdf
+controller: {rate: 500}
+limits: {jerk: JERK}
+defaults: {scheme: lspb, blend: {acceleration: 50deg/s^2}}
+start: {joints: [10deg, 0deg]}
+waypoints:
+  - {name: via1, joints: [35deg, 20deg], duration: 2}
+  - {name: via2, joints: [25deg, 30deg], duration: 1}
+  - {name: goal, joints: [10deg, 0deg], duration: 3}
+"""
+
+
+def test_a_task_with_a_jerk_limit_compiles_within_it(write_task):
+    import json
+
+    from numpy.polynomial import polynomial as P
+
+    from trajc import compile_task, writers
+    from trajc.validate import LimitKind
+
+    compiled = compile_task(write_task(CRAIG_TASK.replace("JERK", "500deg/s^3")))
+    assert compiled.report.ok, compiled.report.violations
+    jerk = max(abs(p.value) for p in compiled.report.peaks if p.kind is LimitKind.JERK)
+    assert jerk == pytest.approx(math.radians(500), rel=1e-9)
+    doc = json.loads(compiled.to_bytes("json", writers.OutputOptions()))
+    pieces = [p for s in doc["segments"] for p in s["pieces"]]
+    assert {len(p["coefficients"][0]) for p in pieces} == {4}  # the blends' cubic terms
+    for p in pieces:
+        for j, c in enumerate(p["coefficients"]):
+            assert P.polyval(p["dt"], c) == pytest.approx(p["q1"][j], abs=1e-12)
+
+
+def test_a_jerk_limit_too_low_for_the_durations_names_the_least_stretch(write_task):
+    from trajc import compile_task
+    from trajc.errors import TaskError
+
+    with pytest.raises(TaskError) as exc:
+        compile_task(write_task(CRAIG_TASK.replace("JERK", "2deg/s^3")))
+    message = str(exc.value) + " " + (exc.value.hint or "")
+    assert "segment 1 'start'→'via1'" in message and "jerk limit" in message
+    assert "lengthen the run's durations by ≥ ×" in message

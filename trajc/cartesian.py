@@ -21,7 +21,7 @@ from trajc import station as stations
 from trajc.modes import Constraint, Orientation
 from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
-from trajc.schemes import RunInput, Scheme, lower, rules
+from trajc.schemes import RunInput, Scheme, jerk_blends, lower, rules
 from trajc.schemes.cubic import coefficients as cubic_coefficients
 from trajc.schemes.lspb import LspbInfeasible
 from trajc.schemes.quintic import coefficients as quintic_coefficients
@@ -101,10 +101,13 @@ class CartesianPath:
         return math.inf
 
 
-def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise:
-    """The timing law s(t) over [t0, t1]: the scheme's curve from rest at 0 to rest at 1.
-    A time-optimal segment's law is found later along its joint path (plan): until then
-    its path is followed geometrically, s linear in t."""
+def timing(
+    scheme: Scheme, t0: float, t1: float, path_blend: float, path_jerk: float = math.inf
+) -> Piecewise:
+    """The timing law s(t) over [t0, t1]: the scheme's curve from rest at 0 to rest at 1;
+    path_blend: s̈ of lspb blends (1/s²), path_jerk: the bound on their s⃛ (1/s³, inf:
+    parabolic blends). A time-optimal segment's law is found later along its joint path
+    (plan): until then its path is followed geometrically, s linear in t."""
     if rules(scheme).lower is None:
         return Piecewise(np.array([t0, t1]), np.array([[[0.0, 1.0 / (t1 - t0)]]]))
     zeros = np.zeros((2, 1))
@@ -114,6 +117,7 @@ def timing(scheme: Scheme, t0: float, t1: float, path_blend: float) -> Piecewise
         zeros,
         zeros,
         np.full((2, 1), path_blend),
+        blend_jerk=np.array([path_jerk]),
     )
     return lower(scheme, run)
 
@@ -164,6 +168,26 @@ class BlendInfeasible(ValueError):
         self.hint = hint or "raise 'blend: {acceleration: ...}' or lengthen the segment"
 
 
+def _law_infeasible(
+    path: CartesianPath, exc: LspbInfeasible, scale: float, duration: float
+) -> BlendInfeasible:
+    """An lspb law that does not fit its duration, in the tool's units: the least blend
+    acceleration, or where the law's jerk bound leaves too little time, the least duration."""
+    unit = (path.length, "m/s²") if path.length > 1e-12 else (path.angle, "rad/s²")
+    least = exc.acceleration * unit[0] * scale**2
+    if math.isfinite(least):
+        return BlendInfeasible(
+            0, f"needs a blend acceleration ≥ {least:.6g} {unit[1]} for this duration"
+        )
+    longer = duration * (exc.stretch or math.inf)
+    return BlendInfeasible(
+        0,
+        "leaves its jerk-limited blends too little time (the joints' jerk limits bound the "
+        f"blends' jerk): it needs ≥ {longer:.6g} s",
+        "lengthen the segment",
+    )
+
+
 @dataclass(frozen=True)
 class LineSegment:
     """One Cartesian segment as a function of time: a path and its timing law s(t)."""
@@ -201,6 +225,13 @@ class LineSegment:
     def via_passing(self) -> list[tuple[float, float]]:
         return []
 
+    def acceleration_steps(self) -> np.ndarray:
+        """The inner breaks where the path's acceleration steps: its law's (the edges of
+        parabolic lspb blends; none of jerk-limited ones or of a C² law)."""
+        inner = self.law.breaks[1:-1]
+        left, right = self.law.at_ends(2)[:-1, 0], self.law.sample(inner, 2)[:, 0]
+        return inner[np.abs(right - left) > 1e-9 * (1 + np.maximum(np.abs(left), np.abs(right)))]
+
 
 class _OverTimes:
     """A run over way-point times `times` (m+1,): it spans [t0, t1]."""
@@ -214,6 +245,59 @@ class _OverTimes:
     @property
     def t1(self) -> float:
         return float(self.times[-1])
+
+
+def _via_tau(dv: float, acceleration: float, ratio: float) -> float:
+    """Half-width of a via window that changes the velocity by dv (norm) at `acceleration`
+    with jerk ≤ ratio·acceleration (parabolic, dv/(2a), without a ratio)."""
+    if math.isinf(ratio):
+        return dv / (2 * acceleration)
+    return jerk_blends.ramp(dv, acceleration, acceleration * ratio).duration / 2
+
+
+def _radius_jerk_time(width: float, ratio: float) -> float:
+    """The jerk phase of a window a radius narrows to `width` s: 1/ratio, at most width/2."""
+    return 0.0 if math.isinf(ratio) else min(width / 2, 1.0 / ratio)
+
+
+def _jerk_limited_end_tau(delta: float, duration: float, acc: float, ratio: float, share: float):
+    """Half-width of a run's end window (from rest) before a line covering `delta` in the
+    segment's `duration` (share 1: a run through vias, 2: a single line with a window at
+    each end); NaN where no jerk-limited window fits."""
+    v = jerk_blends.end_velocity(delta, duration, acc, acc * ratio, share / 2)
+    return jerk_blends.ramp(v, acc, acc * ratio).duration / 2
+
+
+def _no_end_window(delta: float, duration: float, acc: float, ratio: float, share: float) -> str:
+    """Why a run's jerk-limited end window does not fit: the least blend acceleration that
+    fits (the jerk bound grows with it), else the least duration (bisections; both only
+    widen the room the window has)."""
+
+    def tau(t: float, a: float) -> float:
+        return _jerk_limited_end_tau(delta, t, a, ratio, share)
+
+    least = _least(lambda a: not math.isnan(tau(duration, a)), acc, 1e9 * acc)
+    if math.isfinite(least):
+        return f"needs a blend acceleration ≥ {least:.6g} for this duration"
+    longer = _least(lambda t: not math.isnan(tau(t, acc)), duration, 1e9 * duration)
+    return (
+        "leaves no room for its jerk-limited end blend (the joints' jerk limits bound its "
+        f"jerk): it needs a duration ≥ {longer:.6g} s"
+    )
+
+
+def _least(fits, start: float, ceiling: float) -> float:
+    """The least x ≥ start with fits(x), fits monotone (doubling, then 60 bisections); inf
+    beyond `ceiling`."""
+    lo = hi = start
+    while not fits(hi):
+        lo, hi = hi, 2 * hi
+        if hi > ceiling:
+            return math.inf
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    return hi
 
 
 @dataclass(frozen=True)
@@ -237,7 +321,14 @@ class BlendedLines(_OverTimes):
     it comes on a symmetric blend and never nearer than the true closest approach on any.
     A blend radius R at a via (`radii`, inf: none) bounds that distance: τ is then at most
     4R/|Δv|, and the blend's linear acceleration |Δv|/(2τ) rises above `acceleration` (its
-    angular one with it), up to `acceleration_limit` (m/s², inf: unbounded)."""
+    angular one with it), up to `acceleration_limit` (m/s², inf: unbounded).
+
+    With a finite `jerk_ratio` (1/s, trajc.limits.jerk_ratio) the windows are jerk-limited:
+    f is the position of a unit velocity ramp over the window whose acceleration is
+    trapezoidal (`jerk_blends.unit_ramp`, jerk phases T_j), point-symmetric, so f(τ) = τ as
+    before and every line stays where it was; the tool's jerk is at most jerk_ratio times
+    its acceleration, and each window as wide as that needs (`jerk_blends.ramp`). Such a
+    window passes nearer its via than |Δv|·τ/4 (f(0) ≤ τ/4), so a radius still bounds it."""
 
     points: np.ndarray  # (m+1, 3) m
     rotations: np.ndarray  # (m+1, 3, 3)
@@ -247,11 +338,13 @@ class BlendedLines(_OverTimes):
     free_orientation: bool = False
     radii: np.ndarray | None = None  # (m+1,) m, the blend radius at each via, inf: none
     acceleration_limit: float = math.inf  # m/s², the most a radius may raise a blend to
+    jerk_ratio: float = math.inf  # 1/s, the tool's jerk per unit of its blend acceleration
     # derived in __post_init__: via times with the end windows, blend half-widths τ (s),
     # linear blend accelerations (m/s²), line velocities (m+2, 3) with rest at both ends,
-    # m/s and rad/s
+    # m/s and rad/s, jerk phases of the windows (s, 0: parabolic)
     _via_t: np.ndarray = field(init=False, repr=False, compare=False)
     _taus: np.ndarray = field(init=False, repr=False, compare=False)
+    _jerk_times: np.ndarray = field(init=False, repr=False, compare=False)
     _accelerations: np.ndarray = field(init=False, repr=False, compare=False)
     _v: np.ndarray = field(init=False, repr=False, compare=False)
     _w: np.ndarray = field(init=False, repr=False, compare=False)
@@ -269,6 +362,17 @@ class BlendedLines(_OverTimes):
             best = 0.0
             for delta, acc in ((np.linalg.norm(dp[k]), a), (np.linalg.norm(dr[k]), alpha)):
                 if delta == 0 or math.isinf(acc):
+                    continue
+                if math.isfinite(self.jerk_ratio):
+                    tau = _jerk_limited_end_tau(
+                        float(delta), durations[k], acc, self.jerk_ratio, share
+                    )
+                    if math.isnan(tau):
+                        raise BlendInfeasible(
+                            k,
+                            _no_end_window(float(delta), durations[k], acc, self.jerk_ratio, share),
+                        )
+                    best = max(best, tau)
                     continue
                 disc = durations[k] ** 2 - 4 * share * delta / (2 * acc)
                 if disc < 0:
@@ -290,22 +394,26 @@ class BlendedLines(_OverTimes):
         radii = np.full(m + 1, math.inf) if self.radii is None else np.asarray(self.radii)
         taus: list[float] = [tau_s]
         accelerations = [a]
+        bounded = np.zeros(m + 1, dtype=bool)  # the windows a radius narrows
         for k in range(1, m):
             dv = float(np.linalg.norm(v[k] - v[k - 1]))
-            tau = dv / (2 * a)
+            tau = _via_tau(dv, a, self.jerk_ratio)
             if not math.isinf(alpha):
-                tau = max(tau, float(np.linalg.norm(w[k] - w[k - 1])) / (2 * alpha))
+                dw = float(np.linalg.norm(w[k] - w[k - 1]))
+                tau = max(tau, _via_tau(dw, alpha, self.jerk_ratio))
             elif np.linalg.norm(w[k] - w[k - 1]) > 1e-12 and tau == 0:
                 raise BlendInfeasible(
                     k, "the angular velocity changes at a via the line does not turn at"
                 )
             if dv > 0 and dv * tau / 4 > radii[k]:  # passing |Δv|·τ/4 within the radius
                 tau = 4 * radii[k] / dv
-                if dv / (2 * tau) > self.acceleration_limit:
+                bounded[k] = True
+                raised = dv / (2 * tau - _radius_jerk_time(2 * tau, self.jerk_ratio))
+                if raised > self.acceleration_limit:
                     raise BlendInfeasible(
                         k - 1,
                         f"blends within {radii[k]:.6g} m only at a tool acceleration of "
-                        f"{dv / (2 * tau):.6g} m/s² > max_acceleration "
+                        f"{raised:.6g} m/s² > max_acceleration "
                         f"{self.acceleration_limit:.6g} m/s²",
                         "raise 'blend: {radius: ...}' or 'max_acceleration', slow the "
                         "segments about this via, or stop here ('stop: on')",
@@ -315,6 +423,17 @@ class BlendedLines(_OverTimes):
         taus.append(tau_e)
         accelerations.append(a)
         half = np.array(taus)
+        v_all, w_all = (
+            np.vstack([np.zeros(3), v, np.zeros(3)]),
+            np.vstack([np.zeros(3), w, np.zeros(3)]),
+        )
+        jerk_times = self._window_jerk_times(half, v_all, w_all, bounded)
+        if math.isfinite(self.jerk_ratio):  # the held peaks, within a (or the raised one)
+            dv_all = np.linalg.norm(np.diff(v_all, axis=0), axis=1)
+            widths = 2 * half - jerk_times
+            accelerations = list(
+                np.where(widths > 0, dv_all / np.where(widths > 0, widths, 1), 0.0)
+            )
         # windows: [t0, t0 + 2τs], [t_k − τ_k, t_k + τ_k], [t_m − 2τe, t_m]
         lo = via_t - half
         hi = via_t + half
@@ -325,9 +444,37 @@ class BlendedLines(_OverTimes):
                 )
         object.__setattr__(self, "_via_t", via_t)
         object.__setattr__(self, "_taus", half)
+        object.__setattr__(self, "_jerk_times", jerk_times)
         object.__setattr__(self, "_accelerations", np.array(accelerations))
-        object.__setattr__(self, "_v", np.vstack([np.zeros(3), v, np.zeros(3)]))
-        object.__setattr__(self, "_w", np.vstack([np.zeros(3), w, np.zeros(3)]))
+        object.__setattr__(self, "_v", v_all)
+        object.__setattr__(self, "_w", w_all)
+
+    def _window_jerk_times(self, half, v_all, w_all, bounded) -> np.ndarray:
+        """T_j of every window (m+1,): as wide as its parabolic blends of the run's
+        accelerations allow (`jerk_blends.window`), or in a window a radius narrows, the
+        jerk phase 1/jerk_ratio (at most half the window)."""
+        ratio = self.jerk_ratio
+        dv = np.linalg.norm(np.diff(v_all, axis=0), axis=1)
+        dw = np.linalg.norm(np.diff(w_all, axis=0), axis=1)
+        parabolic = dv / self.acceleration
+        if math.isfinite(self.angular_acceleration):
+            parabolic = np.maximum(parabolic, dw / self.angular_acceleration)
+        out = jerk_blends.window(2 * half, parabolic, ratio)
+        for k in np.nonzero(bounded)[0]:
+            out[k] = _radius_jerk_time(2 * half[k], ratio)
+        return out
+
+    @property
+    def blend_jerk_times(self) -> np.ndarray | None:
+        """(m+1,) the jerk phase at each end of each window, s; None: parabolic windows."""
+        return None if math.isinf(self.jerk_ratio) else self._jerk_times
+
+    def acceleration_steps(self) -> np.ndarray:
+        """The inner breaks where the path's acceleration steps: every window edge of
+        parabolic windows, none of jerk-limited ones."""
+        if math.isfinite(self.jerk_ratio):
+            return np.zeros(0)
+        return self.breaks[1:-1]
 
     @property
     def blend_half_widths(self) -> np.ndarray:
@@ -378,13 +525,11 @@ class BlendedLines(_OverTimes):
                 out[line, :3, :3] = exp(dt[:, None] * w[i]) @ r[i - 1]
         if np.any(in_window):
             j, uu = near[in_window], u[in_window]
-            tau = taus[j]
-            safe = np.where(tau > 0, tau, 1.0)
-            f = np.where(tau > 0, (uu + tau) ** 2 / (4 * safe), np.maximum(uu, 0))
+            f, f_rate = self._window(uu, j)
             g = uu - f
             v_in, v_out, w_in, w_out = v[j], v[j + 1], w[j], w[j + 1]
             if velocity:
-                fd = np.where(tau > 0, (uu + tau) / (2 * safe), 1.0)[:, None]
+                fd = f_rate[:, None]
                 out[in_window, :3] = (1 - fd) * v_in + fd * v_out
                 turned = np.einsum("nij,nj->ni", exp(f[:, None] * w_out), w_in)
                 out[in_window, 3:] = fd * w_out + (1 - fd) * turned
@@ -394,6 +539,22 @@ class BlendedLines(_OverTimes):
         if self.free_orientation and velocity:
             out[:, 3:] = 0.0
         return out
+
+    def _window(self, uu: np.ndarray, j: np.ndarray):
+        """f and ḟ at times uu from the centres of windows j: the parabolic blend's, or the
+        jerk-limited unit ramp where the window has jerk phases."""
+        tau = self._taus[j]
+        safe = np.where(tau > 0, tau, 1.0)
+        f = np.where(tau > 0, (uu + tau) ** 2 / (4 * safe), np.maximum(uu, 0))
+        fd = np.where(tau > 0, (uu + tau) / (2 * safe), 1.0)
+        tj = self._jerk_times[j]
+        limited = tj > 0
+        if np.any(limited):
+            ramp_f, ramp_fd = jerk_blends.unit_ramp(
+                uu[limited] + tau[limited], 2 * tau[limited], tj[limited]
+            )
+            f[limited], fd[limited] = ramp_f, ramp_fd
+        return f, fd
 
     def poses(self, t: np.ndarray) -> np.ndarray:
         return self._evaluate(t, velocity=False)
@@ -548,6 +709,9 @@ class CartesianRunSpec:
     station: stations.Station = field(default_factory=lambda: stations.Fixed(np.eye(4)))
     radii: np.ndarray | None = None  # lspb: (m+1,) blend radius at each point, m; inf: none
     acceleration_limit: float = math.inf  # lspb: the most a radius may raise a blend to
+    # lspb: the law's s⃛ per unit of its blend s̈ (1/s, trajc.limits.jerk_ratio; inf:
+    # parabolic blends)
+    jerk_ratio: float = math.inf
 
     @property
     def free_orientation(self) -> bool:
@@ -566,17 +730,14 @@ class CartesianRunSpec:
             path = CartesianPath(
                 self.points[0], self.points[1], self.free_orientation, self.orientation
             )
-            blend = math.nan
+            blend = jerk = math.nan
             if rules(self.scheme).blends:
                 blend = path.path_acceleration(self.blend, self.angular_blend) / scale**2
+                jerk = blend * self.jerk_ratio / scale  # s⃛ ∝ s̈: stretched by 1/scale³
             try:
-                return LineSegment(path, timing(self.scheme, times[0], times[1], blend))
+                return LineSegment(path, timing(self.scheme, times[0], times[1], blend, jerk))
             except LspbInfeasible as exc:  # s̈ too low for the duration, in the tool's units
-                unit = (path.length, "m/s²") if path.length > 1e-12 else (path.angle, "rad/s²")
-                least = exc.acceleration * unit[0] * scale**2
-                raise BlendInfeasible(
-                    0, f"needs a blend acceleration ≥ {least:.6g} {unit[1]} for this duration"
-                ) from None
+                raise _law_infeasible(path, exc, scale, float(times[1] - times[0])) from None
         if not rules(self.scheme).blends:
             return ViaCurve(
                 self.points[:, :3, 3],
@@ -594,4 +755,5 @@ class CartesianRunSpec:
             self.free_orientation,
             self.radii,
             self.acceleration_limit,  # a physical bound: retiming only lowers the blends
+            self.jerk_ratio / scale,  # jerk ∝ acceleration/scale: stretched by 1/scale³
         )

@@ -71,10 +71,13 @@ class Configurations:
         object.__setattr__(self, "positions", readonly(self.positions))
 
 
-def solve(task: Task, robot: Robot, solver, runs: tuple[Run, ...], times) -> Configurations:
+def solve(
+    task: Task, robot: Robot, solver, runs: tuple[Run, ...], times, jerk_ratio: float = math.inf
+) -> Configurations:
     """The joint values of every way-point (see the module docstring). `solver`
-    (trajc.ik.Solver) is None for a task without poses or Cartesian segments."""
-    walk = _Walk(task, robot, solver, runs, times)
+    (trajc.ik.Solver) is None for a task without poses or Cartesian segments; jerk_ratio:
+    what bounds the jerk of Cartesian lspb timing laws (`trajc.limits.jerk_ratio`)."""
+    walk = _Walk(task, robot, solver, runs, times, jerk_ratio)
     positions = walk.all()
     return Configurations(
         positions=positions,
@@ -95,8 +98,9 @@ class _Walk:
     frame (`pose`: as asked for where the pose is full, else FK of its solution) and what it
     constrained, from which Cartesian runs and holds start."""
 
-    def __init__(self, task: Task, robot: Robot, solver, runs, times) -> None:
+    def __init__(self, task: Task, robot: Robot, solver, runs, times, jerk_ratio: float) -> None:
         self.task, self.robot, self.solver = task, robot, solver
+        self.jerk_ratio = jerk_ratio
         self.at = Placement(task, robot, times)
         self.runs = {run.first: run for run in runs}
         self.times = times
@@ -126,6 +130,7 @@ class _Walk:
                     out[-1],
                     self.pose,
                     self.constraint,
+                    self.jerk_ratio,
                 )
                 if followed.run is not None:
                     self.cartesian[run.first] = followed.run

@@ -10,6 +10,7 @@ of the via poses.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,10 +102,12 @@ def follow(
     previous: np.ndarray,
     start_pose: np.ndarray,
     start_constraint: Constraint,
+    jerk_ratio: float = math.inf,
 ) -> Followed:
     """IK continuation along `run` from joint values `previous` at the pose `start_pose`
     (station frame) that the previous way-point asked for (`start_constraint`: what it
-    constrained, which a hold keeps)."""
+    constrained, which a hold keeps); jerk_ratio: the lspb law's jerk bound per unit of its
+    blend acceleration (`CartesianRunSpec.jerk_ratio`)."""
     from trajc import ik  # torch: only tasks that need IK get here
 
     wps = at.task.waypoints[run.first : run.last]
@@ -123,6 +126,7 @@ def follow(
         at.task.station,
         blend_radii(wps),
         blend_ceiling(wps),
+        jerk_ratio,
     )
     times = at.times[run.first : run.last + 1]
     curve = _curve(spec, times, wps)

@@ -12,6 +12,7 @@ the time-optimal solver, validation and retiming — reads this object and nothi
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -69,6 +70,20 @@ class Limits:
             self.sources.get(("upper", joint), ""),
         )
         return lower if lower == upper else f"lower {lower or '-'}, upper {upper or '-'}"
+
+
+def jerk_ratio(limits: Limits) -> float:
+    """min_j J_j/A_j (1/s) over the joints with both limits known, inf where none: how fast a
+    timing law's jerk may grow with its acceleration. A Cartesian law s(t) moves joint j
+    with acceleration q_j'·s̈ and jerk q_j'·s⃛ (the terms its blends step; q' = dq/ds), so
+    s⃛ ≤ jerk_ratio·s̈ keeps each joint's jerk within J_j wherever its acceleration is within
+    A_j: the law ramps its acceleration over max_j A_j/J_j, as fast as the slowest joint
+    may ramp to its limit."""
+    known = np.isfinite(limits.jerk) & np.isfinite(limits.acceleration)
+    known &= limits.acceleration > 0
+    if not np.any(known):
+        return math.inf
+    return float(np.min(limits.jerk[known] / limits.acceleration[known]))
 
 
 def of_task(task: Task, robot: Robot) -> Limits:

@@ -268,7 +268,10 @@ def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver):
 
     cart = plan.cartesian[run.first]
     steps = np.zeros(len(times), dtype=bool)
-    if rules(cart.spec.scheme).continuity < 2:
+    own = getattr(curve, "acceleration_steps", None)  # a single line's law knows its own
+    if own is not None:
+        steps[np.searchsorted(times, own())] = True
+    elif rules(cart.spec.scheme).continuity < 2:
         inner = curve.breaks[(curve.breaks > times[0]) & (curve.breaks < times[-1])]
         steps[np.searchsorted(times, inner)] = True
     return ik.track_accelerations(
@@ -386,6 +389,7 @@ def _segment_stats(
     start, end = spec.points[k], spec.points[k + 1]
     passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
+    jerk_times = getattr(curve, "blend_jerk_times", None)
     radius = math.inf if spec.radii is None else float(spec.radii[k + 1])
     blend_accelerations = getattr(curve, "blend_accelerations", None)
     bounded = None  # (radius m, blend acceleration m/s²) where a radius bounds the end blend
@@ -410,4 +414,7 @@ def _segment_stats(
         blend_radius=bounded[0] if bounded else None,
         blend_acceleration=bounded[1] if bounded else None,
         path="hold" if plan.segments[run.first + k].hold else "line",
+        blend_jerk_times=(
+            None if jerk_times is None else (float(jerk_times[k]), float(jerk_times[k + 1]))
+        ),
     )

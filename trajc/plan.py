@@ -131,7 +131,7 @@ def resolve(
         run_rules.check(run, wps, velocities, blend)
     if task.station.moving:
         station_rules.check(task, runs, times)
-    found = configurations.solve(task, robot, solver, runs, times)
+    found = configurations.solve(task, robot, solver, runs, times, limits.jerk_ratio(task_limits))
     cartesian = dict(found.cartesian)
     for first, cart in cartesian.items():  # at rest relative to the station
         last = next(r.last for r in runs if r.first == first)

@@ -42,6 +42,8 @@ class CartesianStats:
     blend_radius: float | None = None
     blend_acceleration: float | None = None
     path: str = "line"  # or "hold": the tool stays still relative to the station
+    # jerk-limited lspb windows: the jerk phase of the windows at its start and end, s
+    blend_jerk_times: tuple[float, float] | None = None
 
 
 def path_ends(

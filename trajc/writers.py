@@ -232,6 +232,16 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
         if c.blend_radius is not None:
             out["blends"]["end_via_radius"] = c.blend_radius
             out["blends"]["end_via_acceleration"] = c.blend_acceleration
+        if c.blend_jerk_times is not None:
+            out["blends"]["form"] = (
+                "lines at constant velocity joined by jerk-limited blends of half-width tau "
+                "about each via: p = P + g*v_in + f*v_out, R = exp(f*w_out) exp(g*w_in) R_via, "
+                "u = t - t_via, g = u - f, f(u) the position of a velocity ramp from 0 to 1 "
+                "over [-tau, tau] whose acceleration rises linearly for jerk_time, holds "
+                "1/(2 tau - jerk_time) and falls linearly for jerk_time"
+            )
+            out["blends"]["jerk_time_start"] = c.blend_jerk_times[0]
+            out["blends"]["jerk_time_end"] = c.blend_jerk_times[1]
     return {
         **out,
         "joint_pieces": (
