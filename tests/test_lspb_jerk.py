@@ -317,3 +317,37 @@ def test_a_jerk_limit_too_low_for_the_durations_names_the_least_stretch(write_ta
     message = str(exc.value) + " " + (exc.value.hint or "")
     assert "segment 1 'start'→'via1'" in message and "jerk limit" in message
     assert "lengthen the run's durations by ≥ ×" in message
+
+
+def _line_points(length: float, n: int) -> np.ndarray:
+    """n TCP poses (4, 4) `length` m apart on the x axis, orientation fixed."""
+    points = np.tile(np.eye(4), (n, 1, 1))
+    points[:, 0, 3] = length * np.arange(n)
+    return points
+
+
+def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
+    from trajc.cartesian import BlendedLines, BlendInfeasible
+
+    points = _line_points(0.3, 3)[:, :3, 3]
+    rotations = np.tile(np.eye(3), (3, 1, 1))
+    times = np.array([0, 2.0, 4.0])
+    with pytest.raises(BlendInfeasible) as exc:
+        BlendedLines(points, rotations, times, 0.1, jerk_ratio=500.0)
+    text = str(exc.value)
+    least = float(text.split("≥ ")[1].split(" ")[0])
+    assert least > 0.15  # the parabolic least, 2·|Δ|/T², raised by the jerk phase
+    BlendedLines(points, rotations, times, least * (1 + 1e-5), jerk_ratio=500.0)
+
+
+def test_a_lines_law_too_weak_for_its_duration_names_the_least_acceleration():
+    from trajc.cartesian import BlendInfeasible, CartesianRunSpec
+
+    def spec(blend: float) -> CartesianRunSpec:
+        return CartesianRunSpec(_line_points(0.3, 2), Scheme.LSPB, blend=blend, jerk_ratio=5.0)
+
+    with pytest.raises(BlendInfeasible) as exc:
+        spec(0.25).curve(np.array([0.0, 2.0]))
+    least = float(str(exc.value).split("≥ ")[1].split(" ")[0])
+    assert least > 0.3  # parabolic: 4·|Δ|/T² = 0.3 m/s², raised by the jerk phases
+    spec(least * (1 + 1e-5)).curve(np.array([0.0, 2.0]))  # must not raise
