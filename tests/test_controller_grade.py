@@ -23,7 +23,8 @@ FIGURES = ROOT / "robots" / "limits"
 
 #: Examples whose schemes keep acceleration continuous (or whose steps the figures allow):
 #: with the published figures they must pass. The others step their acceleration by design
-#: (lspb blends, cubic vias, bang-bang time-optimal runs), an unbounded jerk.
+#: (cubic vias, bang-bang time-optimal runs), an unbounded jerk. lspb blends are
+#: jerk-limited where the jerk limits are known (trajc.schemes.jerk_blends).
 WITHIN_FIGURES = [
     "pick_place_panda.yaml",
     "pick_place_ur5e.yaml",
@@ -31,6 +32,11 @@ WITHIN_FIGURES = [
     "conveyor_pick_ur5e.yaml",
     "craig_7_1.yaml",
     "via_spline.yaml",
+    "craig_lspb.yaml",
+    "panda_inspect.yaml",
+    "panda_lspb_lines.yaml",
+    "pick_lspb_stop_panda.yaml",
+    "ur5e_weld_seam.yaml",
 ]
 
 
