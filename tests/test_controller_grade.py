@@ -21,16 +21,11 @@ pytest.importorskip("trajc.ik")
 FIGURES = ROOT / "robots"
 
 #: Examples that step their acceleration by design until their schemes become jerk-limited
-#: (lspb blends, bang-bang time-optimal runs): they exceed their robots' jerk figures.
+#: (bang-bang time-optimal runs): they exceed their robots' jerk figures.
 STEPPING = {
-    "craig_lspb.yaml",
-    "panda_inspect.yaml",
-    "panda_lspb_lines.yaml",
     "panda_time_optimal.yaml",
     "panda_time_optimal_torque.yaml",
-    "pick_lspb_stop_panda.yaml",
     "ur5e_time_optimal_line.yaml",
-    "ur5e_weld_seam.yaml",
 }
 
 

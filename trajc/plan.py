@@ -80,6 +80,7 @@ class Plan:
             self.accelerations[s] / k**2,
             self.blend[s] / k**2,
             (self.limits.velocity, self.limits.acceleration, self.limits.jerk),
+            self.limits.jerk / k**3,  # blends stretched with the run, like its accelerations
         )
 
     def run_of(self, segment: int) -> Run:
@@ -130,7 +131,7 @@ def resolve(
         run_rules.check(run, wps, velocities, blend)
     if task.station.moving:
         station_rules.check(task, runs, times)
-    found = configurations.solve(task, robot, solver, runs, times)
+    found = configurations.solve(task, robot, solver, runs, times, limits.jerk_ratio(task_limits))
     cartesian = dict(found.cartesian)
     for first, cart in cartesian.items():  # at rest relative to the station
         last = next(r.last for r in runs if r.first == first)

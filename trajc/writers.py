@@ -97,8 +97,9 @@ def curves(
     for seg in traj.segments:
         # Cartesian segments: quintic Hermite pieces, unless time-optimal (degree 6 in time)
         hermite = seg.cartesian is not None and seg.time_optimal is None
-        degree = 5 if hermite else SCHEMES[seg.scheme].degree
-        pieces = [_piece(curve, starts, i, degree) for i in traj.piece_range(seg)]
+        span = traj.piece_range(seg)
+        degree = 5 if hermite else _degree(curve.coeffs[span.start : span.stop], seg.scheme)
+        pieces = [_piece(curve, starts, i, degree) for i in span]
         segments.append({**_segment(seg, segment_effort), "pieces": pieces})
     return {
         "format": CURVES_FORMAT,
@@ -112,6 +113,14 @@ def curves(
         **({"station": station} if station is not None else {}),
         "segments": segments,
     }
+
+
+def _degree(coeffs: np.ndarray, scheme) -> int:
+    """The degree a segment's pieces are written with: its scheme's, or the highest power
+    they hold where that is more (an lspb run's jerk-limited blends are cubic), so that no
+    written coefficient list drops a term."""
+    held = np.nonzero(np.any(coeffs != 0.0, axis=(0, 1)))[0]
+    return max(SCHEMES[scheme].degree, int(held[-1]) if len(held) else 0)
 
 
 def _piece(curve, starts: list[np.ndarray], i: int, degree: int) -> dict:
@@ -223,6 +232,16 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
         if c.blend_radius is not None:
             out["blends"]["end_via_radius"] = c.blend_radius
             out["blends"]["end_via_acceleration"] = c.blend_acceleration
+        if c.blend_jerk_times is not None:
+            out["blends"]["form"] = (
+                "lines at constant velocity joined by jerk-limited blends of half-width tau "
+                "about each via: p = P + g*v_in + f*v_out, R = exp(f*w_out) exp(g*w_in) R_via, "
+                "u = t - t_via, g = u - f, f(u) the position of a velocity ramp from 0 to 1 "
+                "over [-tau, tau] whose acceleration rises linearly for jerk_time, holds "
+                "1/(2 tau - jerk_time) and falls linearly for jerk_time"
+            )
+            out["blends"]["jerk_time_start"] = c.blend_jerk_times[0]
+            out["blends"]["jerk_time_end"] = c.blend_jerk_times[1]
     return {
         **out,
         "joint_pieces": (
