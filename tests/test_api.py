@@ -37,7 +37,11 @@ def test_text_and_dict_compile_as_the_file_does():
     by_file = trajc.compile_task(path).to_bytes()
     assert trajc.compile_text(text, base=EXAMPLES).to_bytes() == by_file
     assert trajc.compile_document(yaml.safe_load(text), base=EXAMPLES).to_bytes() == by_file
-    assert [p.name for p in trajc.compile_task(path).inputs] == ["craig_7_1.yaml", "planar2r.urdf"]
+    assert [p.name for p in trajc.compile_task(path).inputs] == [
+        "craig_7_1.yaml",
+        "planar2r.urdf",
+        "planar2r.joint_limits.yaml",
+    ]
 
 
 def test_errors_name_the_source_and_infeasible_results_refuse_to_write(tmp_path):

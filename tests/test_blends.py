@@ -232,8 +232,9 @@ def test_report_and_json_carry_passing_distances_radius_and_stops():
 
 
 def test_approach_and_retreat_stop_at_the_pick_and_never_misreport_a_branch_change():
-    # a stop from 0.15 m in 1 s needs 0.6 m/s² at least (the blend alone needed 0.3)
-    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.6 m/s²") as err:
+    # a stop from 0.15 m in 1 s needs 0.6 m/s² at least (the blend alone needed 0.3), a
+    # little more with Franka's jerk figures (jerk-limited blends last θ̈/J longer)
+    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.60\d* m/s²") as err:
         approach_retreat("", 0.4)
     assert "give 'pick' 'stop: off' to blend past it (a reversal: 180°" in str(err.value)
     stopped = approach_retreat("", 0.8)

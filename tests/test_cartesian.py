@@ -190,8 +190,13 @@ def test_json_records_the_cartesian_curve(tmp_path):
     assert cart["end"]["xyz"] == pytest.approx([0.3, 0, 0.02], abs=1e-9)
     assert cart["knot_deviation"]["position"] <= 1e-9
     law = cart["timing"]["pieces"]
-    assert len(law) == 3  # lspb: blend, linear, blend
-    assert law[1]["coefficients"][1] == pytest.approx(0.02 / 0.3, rel=1e-12)  # ṡ = V / L
+    # lspb with the UR5e's jerk figure: jerk-limited blends (jerk up, constant acceleration,
+    # jerk down), the linear phase, and the same at the end
+    assert len(law) == 7
+    # ṡ = V / L with parabolic blends; the jerk phases (20 ms) at the ends lengthen the
+    # blends, so the line runs a little faster to arrive on time
+    assert law[3]["coefficients"][1] == pytest.approx(0.02 / 0.3, rel=2e-3)
+    assert not any(law[3]["coefficients"][2:])
 
 
 def test_seed_without_pose_is_bad_input(tmp_path):
@@ -373,7 +378,7 @@ def test_tool_axis_way_points_leave_the_rotation_about_the_axis_free(tmp_path):
         "waypoints:\n"
         "  - name: above\n"
         "    pose: {xyz: [0.45, 0.1, 0.3], tool_axis: [0, 0, -1]}\n"
-        "    duration: 2\n"
+        "    duration: 2.5\n"  # the shoulder turns 3.2 rad: within the UR5e's 5 rad/s²
         "  - name: tilted\n"
         "    pose: {xyz: [0.45, -0.1, 0.2], tool_axis: [0.3, 0, -1]}\n"
         "    duration: 2\n"

@@ -6,6 +6,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -64,7 +65,12 @@ def test_craig_7_1_golden_values_through_the_cli(tmp_path):
 
 
 def test_craig_lspb_golden_value_through_the_cli(tmp_path):
-    _, rows = read_csv(compile_to(tmp_path, EXAMPLES / "craig_lspb.yaml", "b.csv"))
+    """Craig's parabolic blends: on the arm without its jerk figure (a URDF alone), where
+    they are not made jerk-limited."""
+    shutil.copy(ROOT / "robots" / "planar2r.urdf", tmp_path / "planar2r.urdf")
+    text = (EXAMPLES / "craig_lspb.yaml").read_text().replace("../robots/", "")
+    (tmp_path / "craig_lspb.yaml").write_text(text)
+    _, rows = read_csv(compile_to(tmp_path, tmp_path / "craig_lspb.yaml", "b.csv"))
     row = rows[np.nonzero(rows[:, 0] == 1.0)[0][0]]
     assert row[1] == pytest.approx(math.radians(21.602540378443864), abs=1e-12)
 
