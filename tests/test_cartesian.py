@@ -426,6 +426,8 @@ def test_spline_run_with_euler_orientation_passes_its_vias_smoothly(tmp_path):
         "    duration: 2\n"
     )
     c = compile_task(task)
+    # within the UR5e's jerk figure: the orientation is C² through the vias too (a cubic in
+    # the Euler angles stepped the angular acceleration there: 2,700 rad/s³ on wrist 3)
     assert c.report.ok and len(c.plan.runs) == 1  # one curve through a and b
     reached = tcp_at(c, np.asarray(c.plan.times))
     for k, w in enumerate(c.task.waypoints, start=1):

@@ -584,7 +584,9 @@ class ViaCurve(_OverTimes):
     segment's start, R(t) = R(η(t))·R_k with η(t_k) = 0 and R(η_{k+1}) = R_{k+1}·R_kᵀ, its
     boundary rates from the angular velocities Ω_k at the vias through the Euler-rate
     Jacobian, η̇ = E(η)⁻¹·Ω; Ω_k is the mean of the adjacent segments' average angular
-    velocities (zero at the ends), so the angular velocity is continuous at every via."""
+    velocities (zero at the ends), so the angular velocity is continuous at every via; for
+    the C² schemes (spline, quintic) a quintic in η with the angular accelerations α_k
+    given too (central differences of the Ω_k, zero at the ends), so it is continuous."""
 
     points: np.ndarray  # (m+1, 3)
     rotations: np.ndarray  # (m+1, 3, 3)
@@ -610,11 +612,23 @@ class ViaCurve(_OverTimes):
         mean = log(r[1:] @ np.swapaxes(r[:-1], 1, 2)) / np.diff(t)[:, None]  # world frame
         omega = np.zeros((m + 1, 3))
         omega[1:-1] = 0.5 * (mean[:-1] + mean[1:])
+        c2 = rules(self.scheme).continuity >= 2
+        # C² schemes: the angular acceleration continuous too, α_k the central difference of
+        # the via angular velocities (zero at the ends), each segment a quintic in η (a cubic
+        # stepped the angular acceleration at every via: 2,700 rad/s³ on a UR5e wrist)
+        alpha = np.zeros((m + 1, 3))
+        alpha[1:-1] = (omega[2:] - omega[:-2]) / (t[2:] - t[:-2])[:, None]
         coeffs = []
         for k in range(m):
-            e0 = np.linalg.solve(rpy_rate_matrix(np.zeros(3)), omega[k])
+            zero, duration = np.zeros(3), t[k + 1] - t[k]
+            e0 = np.linalg.solve(rpy_rate_matrix(zero), omega[k])
             e1 = np.linalg.solve(rpy_rate_matrix(etas[k]), omega[k + 1])
-            coeffs.append(cubic_coefficients(np.zeros(3), etas[k], t[k + 1] - t[k], e0, e1))
+            if not c2:
+                coeffs.append(cubic_coefficients(zero, etas[k], duration, e0, e1))
+                continue
+            a0 = _euler_accelerations(zero, e0, alpha[k])
+            a1 = _euler_accelerations(etas[k], e1, alpha[k + 1])
+            coeffs.append(quintic_coefficients(zero, etas[k], duration, e0, e1, a0, a1))
         object.__setattr__(self, "_eta", Piecewise(t, np.array(coeffs)))
 
     @property
@@ -648,6 +662,15 @@ class ViaCurve(_OverTimes):
 
     def via_passing(self) -> list[tuple[float, float]]:
         return [(0.0, 0.0)] * (len(self.times) - 2)  # every via is passed exactly
+
+
+def _euler_accelerations(eta: np.ndarray, eta_dot: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """η̈ that gives the angular acceleration α (world frame) at angles η moving at η̇:
+    ω = E(η)·η̇, so α = E·η̈ + Ė·η̇, Ė by a central difference along η̇ (E is smooth away
+    from the roll-pitch-yaw singularity, which `matrix_rpy` refuses)."""
+    h = 1e-6
+    e_dot = (rpy_rate_matrix(eta + h * eta_dot) - rpy_rate_matrix(eta - h * eta_dot)) / (2 * h)
+    return np.linalg.solve(rpy_rate_matrix(eta), alpha - e_dot @ eta_dot)
 
 
 @dataclass(frozen=True)
