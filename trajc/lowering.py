@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc import double_s, station_rules, timeopt
+from trajc import double_s, station_rules
 from trajc.cartesian import hermite, path_measure, path_speed
 from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
@@ -123,9 +123,7 @@ def _time_optimal_cartesian_stats(plan: Plan, run: Run) -> CartesianStats:
 def _lower_run(plan: Plan, run: Run) -> Piecewise:
     if rules(run.scheme).lower is None:  # timed by its planner (trajc.optimal)
         opt = plan.optimal[run.first]
-        return timeopt.lower(
-            opt.path, opt.profile.stretched(run.scale), float(plan.times[run.first])
-        )
+        return opt.profile.stretched(run.scale).lower(opt.path, float(plan.times[run.first]))
     try:
         return lower(run.scheme, plan.run_input(run))
     except LspbInfeasible as exc:

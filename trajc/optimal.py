@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from trajc import joint_path, timeopt
+from trajc import joint_path, timeopt, timeopt_jerk
 from trajc.dynamics import TorqueTerms
 from trajc.errors import Infeasibility, TaskError
 from trajc.follow import CartesianRun
@@ -53,7 +53,7 @@ class TimeOptimalRun:
     and the limit shrink that made the result hold between grid points (≥ 1)."""
 
     path: timeopt.ChordPath
-    profile: timeopt.Profile
+    profile: timeopt.Profile | timeopt_jerk.JerkProfile
     segment_durations: tuple[float, ...]
     bounds: tuple[float, ...]
     margin: float
@@ -118,8 +118,10 @@ def _plan_run(
         return None
     with_torque = context.model is not None and np.any(np.isfinite(limits.effort))
     torque = context.model if with_torque else None
+    # with a jerk limit, the timing keeps it too (and the acceleration continuous)
+    timing = verified_jerk_profile if np.any(np.isfinite(limits.jerk)) else verified_profile
     try:
-        profile, margin = verified_profile(path, limits, context.robot.actuated, torque, speeds)
+        profile, margin = timing(path, limits, context.robot.actuated, torque, speeds)
     except timeopt.ToppInfeasible as exc:
         infeasible.append(_infeasible(context, run, path, exc))
         return None
@@ -232,18 +234,27 @@ class _Check:
     acceleration: np.ndarray
     torque: np.ndarray
     terms: TorqueTerms | None  # the torque terms at the samples, for a final stretch
+    jerk: np.ndarray | None = None  # with jerk limits (`verified_jerk_profile`)
+
+    @property
+    def ratios(self) -> tuple[np.ndarray, ...]:
+        """velocity, acceleration, torque (and jerk) ratios, (steps, n) each."""
+        kinds = (self.velocity, self.acceleration, self.torque)
+        return kinds if self.jerk is None else (*kinds, self.jerk)
 
     @property
     def worst(self) -> float:
-        return max(self.velocity.max(), self.acceleration.max(), self.torque.max())
+        return max(float(r.max()) for r in self.ratios)
 
     @property
     def stretch(self) -> float:
         """The uniform stretch that would remove the kinematic overshoot."""
+        jerk = 0.0 if self.jerk is None else float(np.cbrt(self.jerk.max()))
         return max(
             float(self.velocity.max()),
             float(np.sqrt(self.acceleration.max())),
             float(np.sqrt(self.torque.max())),
+            jerk,
         )
 
 
@@ -307,15 +318,96 @@ def verified_profile(
 
 
 def _local_shrink(points: np.ndarray, profile, found: _Check) -> list[np.ndarray]:
-    """Factors (grid points, n) for the velocity, acceleration and torque limits: a step
+    """Factors (grid points, n) for the velocity, acceleration, torque (and jerk) limits: a step
     that overshoots tightens them at the grid points bounding it (one or two: the solver's
     splits lie inside grid steps) by its overshoot."""
     first = np.clip(np.searchsorted(points, profile.s[:-1], side="right") - 1, 0, None)
     last = np.minimum(np.searchsorted(points, profile.s[1:], side="left"), len(points) - 1)
-    ratios = (found.velocity, found.acceleration, found.torque)
-    shrink = [np.ones((len(points), found.velocity.shape[1])) for _ in range(3)]
+    ratios = found.ratios
+    shrink = [np.ones((len(points), found.velocity.shape[1])) for _ in ratios]
     over = np.nonzero(np.any([(r > 1).any(axis=1) for r in ratios], axis=0))[0]
     for end in (first[over], last[over]):
         for sh, r in zip(shrink, ratios):
             np.maximum.at(sh, end, r[over])
     return shrink
+
+
+def _jerk_check(path, profile: timeopt_jerk.JerkProfile, limits: Limits, model) -> _Check:
+    """Exact peaks of the lowered quintic pieces (velocity, acceleration, jerk) and dense
+    torque samples, as ratios to the limits per step (steps, n)."""
+    from trajc.validate import piece_extremes
+
+    curve = profile.lower(path, 0.0)
+    ratio = []
+    for order, limit in ((1, limits.velocity), (2, limits.acceleration), (3, limits.jerk)):
+        ext = piece_extremes(curve.coeffs, curve.durations, order)
+        ratio.append(np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / limit)
+    if model is None:
+        return _Check(ratio[0], ratio[1], np.zeros_like(ratio[0]), None, ratio[2])
+    rt, terms = _torque_ratios(curve, model, limits.effort * _TORQUE_AIM)
+    return _Check(ratio[0], ratio[1], rt, terms, ratio[2])
+
+
+def verified_jerk_profile(
+    path: timeopt.ChordPath, limits: Limits, names, model=None, speeds=(0.0, 0.0)
+) -> tuple[timeopt_jerk.JerkProfile, float]:
+    """The jerk-limited timing (`timeopt_jerk.solve`, linearised first at the velocity/
+    acceleration optimum), checked as emitted: the exact extremes of every lowered piece's
+    velocity, acceleration and jerk and dense torque samples. Steps that exceed tighten their
+    limits by the excess at their two nodes and the programme is solved again (re-linearised
+    at the last answer), as in `verified_profile`; what is left goes by a uniform stretch
+    (velocity, acceleration, jerk scale by 1/k, 1/k², 1/k³). A run with moving ends cannot
+    be stretched: there every limit shrinks uniformly by the excess and it is solved again.
+    Returns the profile and the largest limit shrink applied (1 = none)."""
+    points = timeopt_jerk.grid(path)
+    base = timeopt.solve(path, limits.velocity, limits.acceleration, names, speeds=speeds)
+    start = np.interp(points, base.s, base.x)
+    v, a, j = (
+        np.tile(x, (len(points), 1)) for x in (limits.velocity, limits.acceleration, limits.jerk)
+    )
+    f = np.tile(limits.effort * _TORQUE_AIM, (len(points), 1))
+    torque = effort_along(path, points, model, f) if model is not None else None
+    moving = any(x > 0 for x in speeds)
+    for attempt in range(8 if moving else 4):
+        effort = None if torque is None else replace(torque, limit=f)
+        bounds = timeopt_jerk.Bounds(v, a, j, effort)
+        profile = timeopt_jerk.solve(path, bounds, names, points, start, speeds)
+        found = _jerk_check(path, profile, limits, model)
+        settled = found.worst <= 1 + (_SETTLE_TORQUE if model is not None else _SETTLE)
+        if found.worst <= 1 + 1e-9 or (not moving and settled):
+            break
+        start = profile.x
+        if attempt >= 3:  # moving ends: shrink every limit by the overshoot, solve again
+            k = found.stretch * (1 + 1e-6)
+            v, a, j, f = v / k, a / k**2, j / k**3, f / k**2
+            continue
+        shrink = [_widened(x) for x in _local_shrink(points, profile, found)]
+        v, a, f, j = v / shrink[0], a / shrink[1], f / shrink[2], j / shrink[3]
+    else:
+        if moving:
+            raise timeopt.ToppInfeasible(
+                0.0, 0, "the limits cannot be kept between grid points at the given end speeds"
+            )
+    stretch = max(1.0, found.stretch)
+    if found.terms is not None and found.torque.max() > 1 + 1e-9:
+        stretch = max(stretch, found.terms.least_stretch(limits.effort * _TORQUE_AIM))
+    if stretch > 1.0 and not moving:
+        profile = profile.stretched(stretch * (1 + 1e-12))
+    shrinks = [(limits.velocity / v).max(), (limits.acceleration / a).max()]
+    shrinks.append(np.max(np.where(np.isfinite(limits.jerk), limits.jerk / j, 1.0)))
+    if model is not None:
+        shrinks.append((limits.effort * _TORQUE_AIM / f).max())
+    return profile, float(max(shrinks))
+
+
+#: nodes either side of an overshooting step whose limits `verified_jerk_profile` tightens too:
+#: a switch of the jerk inside a step overshoots there, and the re-solve moves the switch to
+#: a neighbouring step, which would overshoot in turn
+_WIDEN = 2
+
+
+def _widened(shrink: np.ndarray) -> np.ndarray:
+    """The largest factor (grid points, n) within _WIDEN points of each point."""
+    padded = np.pad(shrink, ((_WIDEN, _WIDEN), (0, 0)), constant_values=1.0)
+    windows = [padded[k : k + len(shrink)] for k in range(2 * _WIDEN + 1)]
+    return np.max(windows, axis=0)

@@ -123,6 +123,9 @@ class Profile:
         """The same path at 1/factor of the speed: times × factor, ṡ / factor, s̈ / factor²."""
         return Profile(self.s, self.x / factor**2, self.u / factor**2, self.t * factor, self.active)
 
+    def lower(self, path: ChordPath, t0: float) -> Piecewise:
+        return lower(path, self, t0)
+
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
     """The grid a path is solved on: uniform steps and the via knots."""
