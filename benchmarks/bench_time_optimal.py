@@ -13,6 +13,13 @@ the limit along each trajectory (densely sampled, 200,001 points), and the media
 and the median of their ratio in each repeat (the two run back to back, so that the ratio
 stays meaningful on a noisy machine). trajc's time includes its between-grid-points
 verification (exact peaks, dense torque samples, any re-solve and stretch).
+
+Then, with Franka's published jerk limits as well (`--jerk-only` runs only this part), the
+jerk-limited timing (`verified_jerk_profile`) on the same kind of paths (seeded alike):
+its duration against the velocity+acceleration optimum of the same path (a lower bound; the
+ratio), its largest |jerk| (and |velocity|, |acceleration|) over the limit (dense samples of
+the emitted curve and the pieces' exact extremes, the larger), the largest step of the
+acceleration at a break, and the median compute times of both.
 """
 
 from __future__ import annotations
@@ -30,8 +37,9 @@ from toppra.interpolator import AbstractGeometricPath
 
 from trajc import dynamics, timeopt
 from trajc.limits import Limits
-from trajc.optimal import verified_profile
+from trajc.optimal import verified_jerk_profile, verified_profile
 from trajc.robot import load_robot
+from trajc.validate import piece_extremes
 
 URDF = Path(__file__).resolve().parent.parent / "robots" / "panda.urdf"
 
@@ -74,9 +82,17 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--grid", type=int, default=1000)
     parser.add_argument("--effort-scale", type=float, default=0.6)
+    parser.add_argument("--jerk-only", action="store_true")
     args = parser.parse_args()
     toppra.setup_logging("WARNING")
     robot = load_robot(URDF)
+    if not args.jerk_only:
+        against_toppra(robot, args)
+    jerk_limited(robot, args.repeat)
+
+
+def against_toppra(robot, args) -> None:
+    """The v+a and v+a+torque rows, trajc beside toppra."""
     model = dynamics.model(robot)
     n = robot.n_joints
     v = robot.limit_array("velocity")
@@ -154,6 +170,57 @@ def main() -> None:
                     f"{raw.duration / traj.duration:.4f}, peak v/a {raw_peaks[0]:.6f} "
                     f"{raw_peaks[1]:.6f}"
                 )
+
+
+#: Franka's published joint jerk limits (rad/s³), robots/limits/panda.joint_limits.yaml
+FRANKA_JERK = np.array([7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0])
+
+
+def jerk_limited(robot, repeat: int) -> None:
+    """The jerk-limited rows: duration ratio to the v+a optimum, peak ratios, compute time."""
+    n = robot.n_joints
+    v = robot.limit_array("velocity")
+    franka = np.array([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])
+    lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
+    inf = np.full(n, np.inf)
+    va = Limits(lower, upper, v, franka, inf, inf)
+    vaj = Limits(lower, upper, v, franka, FRANKA_JERK, inf)
+    print(f"\npanda, Franka's v/a/j, jerk-limited against v+a, median of {repeat}")
+    print(
+        " vias | T v+a [s]  | T jerk [s] | ratio  | peak j ratio   | peak v / a ratio    | "
+        "max acc step | t v+a [ms] | t jerk [ms]"
+    )
+    rng = np.random.default_rng(7)
+    for vias in (3, 5, 10):
+        points = rng.uniform(lower * 0.6, upper * 0.6, (vias + 2, n))
+        path = timeopt.chord_path(points)
+        t_va, t_jerk = [], []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            fast = verified_profile(path, va, robot.actuated)[0]
+            t_va.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            profile = verified_jerk_profile(path, vaj, robot.actuated)[0]
+            t_jerk.append(time.perf_counter() - start)
+        curve = profile.lower(path, 0.0)
+        ratios = [_peak_ratio(curve, k, lim) for k, lim in ((1, v), (2, franka), (3, FRANKA_JERK))]
+        step = float(np.max(np.abs(curve.at_ends(2)[:-1] - curve.sample(curve.breaks[1:-1], 2))))
+        print(
+            f" {vias:4d} | {fast.duration:10.6f} | {profile.duration:10.6f} | "
+            f"{profile.duration / fast.duration:6.4f} | {ratios[2]:.12f} | "
+            f"{ratios[0]:.6f} {ratios[1]:.6f} | {step:12.3g} | "
+            f"{statistics.median(t_va) * 1e3:10.1f} | {statistics.median(t_jerk) * 1e3:11.1f}"
+        )
+
+
+def _peak_ratio(curve, order: int, limit: np.ndarray) -> float:
+    """The larger of the dense-sample (200,001 points) and exact piece-extreme peak of
+    |derivative `order`| over the limit."""
+    t = np.linspace(curve.start, curve.end, 200_001)
+    dense = np.max(np.abs(curve.sample(t, order)) / limit)
+    ext = piece_extremes(curve.coeffs, curve.durations, order)
+    exact = np.max(np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / limit)
+    return float(max(dense, exact))
 
 
 if __name__ == "__main__":

@@ -98,7 +98,9 @@ def _time_optimal_info(plan: Plan) -> dict[int, TimeOptimalInfo]:
                 for a, b, label in merged
                 if b > lo + 1e-12 and a < hi - 1e-12
             )
-            info = TimeOptimalInfo(float(lo), float(hi), opt.path.length, opt.bounds[k], active)
+            info = TimeOptimalInfo(
+                float(lo), float(hi), opt.path.length, opt.bounds[k], active, prof.pieces
+            )
             if opt.cartesian is not None:
                 info = replace(
                     info,

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -110,6 +111,7 @@ class Profile:
     u: np.ndarray
     t: np.ndarray
     active: tuple[str, ...]
+    pieces: ClassVar[str] = "degree-6 pieces"  # what `lower` makes of it
 
     @property
     def duration(self) -> float:

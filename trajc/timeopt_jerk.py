@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -78,6 +79,7 @@ class JerkProfile:
     u: np.ndarray
     t: np.ndarray
     active: tuple[str, ...]
+    pieces: ClassVar[str] = "quintic pieces (jerk-limited)"  # what `lower` makes of it
 
     @property
     def duration(self) -> float:

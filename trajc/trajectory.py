@@ -70,6 +70,7 @@ class TimeOptimalInfo:
     length: float
     bound: float
     active: tuple[tuple[float, float, str], ...]
+    joint_pieces: str = "degree-6 pieces"  # what they are (`Profile.pieces`)
     parameterisation: str = (
         "chord length: s is the joint-space distance along the C2 spline through the run's points"
     )

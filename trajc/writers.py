@@ -149,7 +149,8 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
     if seg.stop:
         entry["stop"] = seg.stop
     if seg.cartesian is not None:
-        entry["cartesian"] = _cartesian(seg.cartesian, seg.time_optimal is not None)
+        pieces = None if seg.time_optimal is None else seg.time_optimal.joint_pieces
+        entry["cartesian"] = _cartesian(seg.cartesian, pieces)
     if seg.time_optimal is not None:
         o = seg.time_optimal
         entry["time_optimal"] = {
@@ -176,7 +177,7 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
     return entry
 
 
-def _cartesian(c, time_optimal: bool = False) -> dict:
+def _cartesian(c, time_optimal: str | None = None) -> dict:
     """The Cartesian curve of a segment (station frame) beside the joint pieces that
     reproduce its set-points: cubic Hermite knots at the controller samples, with positions
     and the exact joint velocities of IK."""
@@ -226,8 +227,8 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
     return {
         **out,
         "joint_pieces": (
-            "degree-6 pieces: the time-optimal timing of the C2 spline through IK solutions"
-            if time_optimal
+            f"{time_optimal}: the time-optimal timing of the C2 spline through IK solutions"
+            if time_optimal is not None
             else "cubic Hermite between IK solutions at every controller sample"
         ),
         "knot_deviation": {
