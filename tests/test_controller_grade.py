@@ -23,7 +23,8 @@ FIGURES = ROOT / "robots" / "limits"
 
 #: Examples whose schemes keep acceleration continuous (or whose steps the figures allow):
 #: with the published figures they must pass. The others step their acceleration by design
-#: (lspb blends, cubic vias, bang-bang time-optimal runs), an unbounded jerk.
+#: (lspb blends, cubic vias), an unbounded jerk. Time-optimal runs are jerk-limited where a
+#: jerk limit is known (`trajc.timeopt_jerk`).
 WITHIN_FIGURES = [
     "pick_place_panda.yaml",
     "pick_place_ur5e.yaml",
@@ -31,6 +32,9 @@ WITHIN_FIGURES = [
     "conveyor_pick_ur5e.yaml",
     "craig_7_1.yaml",
     "via_spline.yaml",
+    "panda_time_optimal.yaml",
+    "panda_time_optimal_torque.yaml",
+    "ur5e_time_optimal_line.yaml",
 ]
 
 
@@ -156,16 +160,26 @@ def test_retiming_a_too_fast_cartesian_program_converges(write_task):
     assert retimed.report.retimed
 
 
+LSPB_RUN = (
+    f"robot: {ROOT / 'robots' / 'panda.urdf'}\n"
+    "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+    "limits: {acceleration: 20, jerk: 5000}\n"
+    "defaults: {scheme: lspb}\n"
+    "waypoints:\n"
+    "  - {name: a, joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5], duration: 1.0}\n"
+    "  - {name: b, joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9], duration: 1.0}\n"
+    "  - {name: c, joints: [0.2, -0.3, 0.4, -1.9, 0.3, 1.4, 0.2], duration: 1.0}\n"
+    "  - {name: d, joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg], duration: 1.0}\n"
+)
+
+
 def test_steps_are_one_violation_per_segment_and_joint_and_compile_prints_at_most_20(
     write_task,
 ):
-    """A bang-bang time-optimal run steps its acceleration thousands of times: with a jerk
-    limit that is one violation per segment and joint, and `compile` prints 20 lines and a
-    count."""
-    text = (EXAMPLES / "panda_time_optimal.yaml").read_text()
-    text = text.replace("../robots/", str(ROOT / "robots") + "/")
-    assert "limits: {" in text
-    jerk = write_task(text.replace("limits: {", "limits: {jerk: 5000, "), "jerk.yaml")
+    """An lspb run steps its acceleration at both edges of every blend, several times in a
+    segment: with a jerk limit that is one violation per segment and joint, and `compile`
+    prints 20 lines and a count."""
+    jerk = write_task(LSPB_RUN, "jerk.yaml")
     c = compile_task(jerk)
     steps = [v for v in c.report.violations if v.kind is LimitKind.JERK and v.value == np.inf]
     keys = {(v.segment, v.joint) for v in steps}
