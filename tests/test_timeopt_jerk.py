@@ -135,3 +135,34 @@ def test_a_task_with_jerk_limits_compiles_within_them_torque_included(tmp_path, 
     # the run passes the via
     q = c.trajectory.sample(np.array([c.plan.times[1]]))[0]
     assert np.allclose(q, c.plan.positions[1], atol=1e-9)
+
+
+MOVING_END = (
+    f"robot: {ROBOTS / 'panda.urdf'}\n"
+    "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+    "limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], jerk: 2000, velocity_scale: 0.8}\n"
+    "waypoints:\n"
+    "  - name: a\n"
+    "    joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5]\n"
+    "    scheme: time-optimal\n"
+    "    velocity: [0.4, 0.2, 0.0, 0.3, 0.0, 0.2, 0.1]\n"
+    "  - name: b\n"
+    "    joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9]\n"
+    "    scheme: quintic\n"
+    "    duration: 1.5\n"
+)
+
+
+def test_a_jerk_limited_run_ending_moving_hands_its_acceleration_to_the_next(tmp_path):
+    """At a moving end s̈ = 0 but the curved path still accelerates the joints (q''·ṡ²): the
+    quintic after it starts with that acceleration, so nothing steps at the way-point."""
+    task = tmp_path / "moving.yaml"
+    task.write_text(MOVING_END)
+    c = compile_task(task)
+    assert c.report.ok, [v.message(True) for v in c.report.violations]
+    t = float(c.plan.times[1])
+    left, right = c.trajectory.sample(np.array([t - 1e-12, t]), 2)
+    assert np.abs(left).max() > 0.1  # the path bends there
+    assert np.abs(left - right).max() <= 1e-8  # 1e-12 s before it: the jerk (≤ 2000) moves it
+    speed = c.trajectory.sample(np.array([t]), 1)[0]
+    assert speed == pytest.approx([0.4, 0.2, 0.0, 0.3, 0.0, 0.2, 0.1], abs=1e-9)

@@ -60,6 +60,17 @@ class TimeOptimalRun:
     cartesian: CartesianStats | None = None  # a Cartesian segment's: IK along its path
     cartesian_at: tuple[float, float] = (math.nan, math.nan)  # s of its σ_min, manipulability
 
+    def moving_end_accelerations(self) -> dict[int, np.ndarray]:
+        """A jerk-limited run's joint accelerations q''·ṡ² at the ends where it moves (0:
+        start, −1: end), which its neighbours must meet for the acceleration to stay
+        continuous (s̈ = 0 there, but a curved path accelerates the joints); none for a
+        bang-bang run (its acceleration steps anyway) or at rest."""
+        if not isinstance(self.profile, timeopt_jerk.JerkProfile):
+            return {}
+        curve, ends = self.path.curve, np.array([0.0, self.path.length])
+        accelerations = curve.sample(ends, 2) * self.profile.x[[0, -1], None]
+        return {k: accelerations[k] for k in (0, -1) if self.profile.x[k] > 0}
+
 
 @dataclass(frozen=True)
 class RunContext:
@@ -359,7 +370,7 @@ def verified_jerk_profile(
     (velocity, acceleration, jerk scale by 1/k, 1/k², 1/k³). A run with moving ends cannot
     be stretched: there every limit shrinks uniformly by the excess and it is solved again.
     Returns the profile and the largest limit shrink applied (1 = none)."""
-    points = timeopt_jerk.grid(path)
+    points = timeopt_jerk.grid(path, rest=(speeds[0] == 0, speeds[1] == 0))
     base = timeopt.solve(path, limits.velocity, limits.acceleration, names, speeds=speeds)
     start = np.interp(points, base.s, base.x)
     v, a, j = (

@@ -151,6 +151,10 @@ def resolve(
     for first, cart in cartesian.items():  # the path's accelerations, met by its neighbours
         last = next(r.last for r in runs if r.first == first)
         accels[first], accels[last] = cart.boundary_accelerations
+    for first, opt in timed.runs.items():  # a jerk-limited run's moving ends, likewise
+        last = next(r.last for r in runs if r.first == first)
+        for end, acceleration in opt.moving_end_accelerations().items():
+            accels[first if end == 0 else last] = acceleration
     jerk_limited = scurve_runs.plan_runs(
         task, robot, task_limits, runs, found.positions, velocities
     )

@@ -99,15 +99,19 @@ class JerkProfile:
         return lower(path, self, t0)
 
 
-def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
-    """Uniform steps, the via knots, and END_REFINEMENT nodes towards each end at halving
-    distances from it (the jerk-limited start and stop happen within a small part of a
-    uniform step)."""
+def grid(
+    path: ChordPath, grid_points: int = GRID_POINTS, rest: tuple[bool, bool] = (True, True)
+) -> np.ndarray:
+    """Uniform steps, the via knots, and END_REFINEMENT nodes towards each end at rest
+    (`rest`: start, end) at halving distances from it (a jerk-limited start or stop happens
+    within a small part of a uniform step; a moving end needs none)."""
     step = path.length / grid_points
     uniform = np.linspace(0.0, path.length, grid_points + 1)
     near = np.min(np.abs(uniform[:, None] - path.knots[None, :]), axis=1) < 1e-3 * step
     ends = step * 0.5 ** np.arange(1, END_REFINEMENT + 1)
-    refined = np.concatenate([ends, path.length - ends])
+    refined = np.concatenate(
+        [ends[: len(ends) * rest[0]], (path.length - ends)[: len(ends) * rest[1]]]
+    )
     return np.unique(np.concatenate([uniform[~near], path.knots, refined]))
 
 
@@ -219,7 +223,12 @@ def solve(
     duration = math.inf
     for _ in range(ITERATIONS):
         trust = None if current is None else at.x * (1 + TRUST) + floor
-        current = _programme(terms, bounds, at, trust, x_ends, rest)
+        try:
+            current = _programme(terms, bounds, at, trust, x_ends, rest)
+        except ToppInfeasible:
+            if current is None:
+                raise
+            break  # a later linearisation the solver cannot meet: keep the last answer
         h = step_durations(s, *current)
         new = float(h.sum())
         # the step durations the dynamics were linearised with: settled, or go on
