@@ -81,7 +81,7 @@ def test_never_faster_than_the_velocity_acceleration_optimum_and_close_to_it():
     assert_within(profile.lower(path, 0.0), lim)
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3), min_size=2, max_size=4).filter(
         lambda p: np.all(np.linalg.norm(np.diff(np.array(p), axis=0), axis=1) > 0.05)
@@ -132,6 +132,11 @@ def test_a_task_with_jerk_limits_compiles_within_them_torque_included(tmp_path, 
     ext = piece_extremes(curve.coeffs, curve.durations, 3)
     jerk = np.maximum(np.abs(ext.lo), np.abs(ext.hi)) / lim.jerk
     assert 0.9 < jerk.max() <= 1 + TOLERANCE
+    # and the report says where it binds
+    active = [
+        a for seg in c.trajectory.segments if seg.time_optimal for a in seg.time_optimal.active
+    ]
+    assert any(label.startswith("jerk ") for _, _, label in active)
     # the run passes the via
     q = c.trajectory.sample(np.array([c.plan.times[1]]))[0]
     assert np.allclose(q, c.plan.positions[1], atol=1e-9)

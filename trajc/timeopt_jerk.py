@@ -243,7 +243,7 @@ def solve(
     if not np.all(np.isfinite(h)):
         raise ToppInfeasible(float(s[0]), 0, "no jerk-limited timing leaves the path's ends")
     t = np.concatenate([[0.0], np.cumsum(h)])
-    return JerkProfile(s, x, u, t, _labels(terms, bounds, x, u, names))
+    return JerkProfile(s, x, u, t, _labels(terms, bounds, x, u, h, names))
 
 
 @dataclass(frozen=True)
@@ -490,22 +490,22 @@ def _duration_gradient(delta: np.ndarray, x: np.ndarray) -> np.ndarray:
     return grad
 
 
-def _labels(terms: _Terms, bounds: Bounds, x, u, names) -> tuple[str, ...]:
-    """Per step, the limit nearest to binding at its start node (velocity, acceleration or
-    jerk of a joint, or torque), 'none' where none is within 1 %."""
+def _labels(terms: _Terms, bounds: Bounds, x, u, h, names) -> tuple[str, ...]:
+    """Per step, the limit nearest to binding (velocity, acceleration or torque of a joint at
+    the step's start node, or its mean jerk over the step of duration h), 'none' where none
+    is within 1 %."""
     root = np.sqrt(x)[:, None]
     velocity = np.abs(terms.d1) * root / bounds.velocity
-    acceleration = np.abs(terms.d2 * x[:, None] + terms.d1 * u[:, None]) / bounds.acceleration
-    k = np.diff(u) / terms.delta
-    jerk_l = terms.e3[0] * x[:-1, None] + 3 * terms.e2[0] * u[:-1, None] + terms.e1[0] * k[:, None]
-    jerk = np.abs(jerk_l) * root[:-1] / bounds.jerk[:-1]
+    qdd = terms.d2 * x[:, None] + terms.d1 * u[:, None]
+    acceleration = np.abs(qdd) / bounds.acceleration
+    jerk = np.abs(np.diff(qdd, axis=0)) / h[:, None] / bounds.jerk[:-1]
     kinds = [("velocity", velocity[:-1]), ("acceleration", acceleration[:-1]), ("jerk", jerk)]
     if bounds.effort is not None:
         e = bounds.effort
         tau = e.inertia * u[:, None] + e.velocity * x[:, None] + e.static
         kinds.append(("torque", (np.abs(tau) / e.limit)[:-1]))
     ratio = np.stack([r for _, r in kinds])  # (kinds, steps, n)
-    flat = ratio.transpose(1, 0, 2).reshape(len(k), -1)
+    flat = ratio.transpose(1, 0, 2).reshape(len(h), -1)
     best = np.argmax(flat, axis=1)
     n = terms.d1.shape[1]
     out = []

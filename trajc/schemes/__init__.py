@@ -79,7 +79,7 @@ SCHEMES: Mapping[Scheme, SchemeRules] = {
     ),
     Scheme.TIME_OPTIMAL: SchemeRules(
         None,
-        6,  # a cubic in s composed with s(t) quadratic per grid step
+        6,  # a cubic in s composed with s(t) quadratic per grid step (quintics: jerk-limited)
         1,
         via_velocity=False,
         moving_ends=True,
