@@ -15,7 +15,8 @@ stays meaningful on a noisy machine). trajc's time includes its between-grid-poi
 verification (exact peaks, dense torque samples, any re-solve and stretch).
 
 Then, with Franka's published jerk limits as well (`--jerk-only` runs only this part), the
-jerk-limited timing (`verified_jerk_profile`) on the same kind of paths (seeded alike):
+jerk-limited timing (`verified_jerk_profile`) on the same kind of paths (seeded alike;
+`--jerk-scale` scales the jerk limits, so that they bind more):
 its duration against the velocity+acceleration optimum of the same path (a lower bound; the
 ratio), its largest |jerk| (and |velocity|, |acceleration|) over the limit (dense samples of
 the emitted curve and the pieces' exact extremes, the larger), the largest step of the
@@ -83,12 +84,13 @@ def main() -> None:
     parser.add_argument("--grid", type=int, default=1000)
     parser.add_argument("--effort-scale", type=float, default=0.6)
     parser.add_argument("--jerk-only", action="store_true")
+    parser.add_argument("--jerk-scale", type=float, default=1.0)  # × Franka's jerk limits
     args = parser.parse_args()
     toppra.setup_logging("WARNING")
     robot = load_robot(URDF)
     if not args.jerk_only:
         against_toppra(robot, args)
-    jerk_limited(robot, args.repeat)
+    jerk_limited(robot, args.repeat, args.jerk_scale)
 
 
 def against_toppra(robot, args) -> None:
@@ -176,7 +178,7 @@ def against_toppra(robot, args) -> None:
 FRANKA_JERK = np.array([7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0])
 
 
-def jerk_limited(robot, repeat: int) -> None:
+def jerk_limited(robot, repeat: int, jerk_scale: float = 1.0) -> None:
     """The jerk-limited rows: duration ratio to the v+a optimum, peak ratios, compute time."""
     n = robot.n_joints
     v = robot.limit_array("velocity")
@@ -184,8 +186,12 @@ def jerk_limited(robot, repeat: int) -> None:
     lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
     inf = np.full(n, np.inf)
     va = Limits(lower, upper, v, franka, inf, inf)
-    vaj = Limits(lower, upper, v, franka, FRANKA_JERK, inf)
-    print(f"\npanda, Franka's v/a/j, jerk-limited against v+a, median of {repeat}")
+    jerk = FRANKA_JERK * jerk_scale
+    vaj = Limits(lower, upper, v, franka, jerk, inf)
+    print(
+        f"\npanda, Franka's v/a/j (jerk x {jerk_scale}), jerk-limited against v+a, "
+        f"median of {repeat}"
+    )
     print(
         " vias | T v+a [s]  | T jerk [s] | ratio  | peak j ratio   | peak v / a ratio    | "
         "max acc step | t v+a [ms] | t jerk [ms]"
@@ -203,7 +209,7 @@ def jerk_limited(robot, repeat: int) -> None:
             profile = verified_jerk_profile(path, vaj, robot.actuated)[0]
             t_jerk.append(time.perf_counter() - start)
         curve = profile.lower(path, 0.0)
-        ratios = [_peak_ratio(curve, k, lim) for k, lim in ((1, v), (2, franka), (3, FRANKA_JERK))]
+        ratios = [_peak_ratio(curve, k, lim) for k, lim in ((1, v), (2, franka), (3, jerk))]
         step = float(np.max(np.abs(curve.at_ends(2)[:-1] - curve.sample(curve.breaks[1:-1], 2))))
         print(
             f" {vias:4d} | {fast.duration:10.6f} | {profile.duration:10.6f} | "
