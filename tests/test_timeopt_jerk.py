@@ -171,3 +171,12 @@ def test_a_jerk_limited_run_ending_moving_hands_its_acceleration_to_the_next(tmp
     assert np.abs(left - right).max() <= 1e-8  # 1e-12 s before it: the jerk (≤ 2000) moves it
     speed = c.trajectory.sample(np.array([t]), 1)[0]
     assert speed == pytest.approx([0.4, 0.2, 0.0, 0.3, 0.0, 0.2, 0.1], abs=1e-9)
+
+
+def test_a_joint_without_a_jerk_limit_is_left_unbounded_in_jerk_only():
+    points = np.array([[0.0, 0.0, 0.0], [0.6, -0.4, 0.3], [1.1, 0.2, -0.2]])
+    path = timeopt.chord_path(points)
+    lim = limits([2.0, 2.0, 2.5], [15.0, 7.5, 10.0], [200.0, np.inf, 300.0])
+    profile, margin = optimal.verified_jerk_profile(path, lim, NAMES)
+    assert margin >= 1.0 and np.isfinite(margin)
+    assert_within(profile.lower(path, 0.0), lim)

@@ -405,7 +405,8 @@ def verified_jerk_profile(
     if stretch > 1.0 and not moving:
         profile = profile.stretched(stretch * (1 + 1e-12))
     shrinks = [(limits.velocity / v).max(), (limits.acceleration / a).max()]
-    shrinks.append(np.max(np.where(np.isfinite(limits.jerk), limits.jerk / j, 1.0)))
+    known = np.isfinite(limits.jerk)  # (an unknown jerk limit stays inf: no shrink)
+    shrinks.append(np.max(limits.jerk[known] / j[:, known], initial=1.0))
     if model is not None:
         shrinks.append((limits.effort * _TORQUE_AIM / f).max())
     return profile, float(max(shrinks))
