@@ -20,21 +20,14 @@ pytest.importorskip("trajc.ik")
 #: The bundled robots' published figures, next to their URDFs (the default location).
 FIGURES = ROOT / "robots"
 
-#: Examples that step their acceleration by design until their schemes become jerk-limited
-#: (bang-bang time-optimal runs): they exceed their robots' jerk figures.
-STEPPING = {
-    "panda_time_optimal.yaml",
-    "panda_time_optimal_torque.yaml",
-    "ur5e_time_optimal_line.yaml",
-}
-
 
 @cache
 def plain(name: str):
     return compile_task(EXAMPLES / name)
 
 
-WITHIN_FIGURES = sorted(p.name for p in EXAMPLES.glob("*.yaml") if p.name not in STEPPING)
+#: Every example, on its robot's figures (beside the URDF): within them.
+WITHIN_FIGURES = sorted(p.name for p in EXAMPLES.glob("*.yaml"))
 
 
 def dense(c, per_period: int = 10) -> np.ndarray:
@@ -125,16 +118,26 @@ def test_retiming_a_too_fast_cartesian_program_converges(write_task):
     assert retimed.report.retimed
 
 
+LSPB_RUN = (
+    f"robot: {ROOT / 'robots' / 'panda.urdf'}\n"
+    "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+    "limits: {acceleration: 20, jerk: 5000}\n"
+    "defaults: {scheme: lspb}\n"
+    "waypoints:\n"
+    "  - {name: a, joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5], duration: 1.0}\n"
+    "  - {name: b, joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9], duration: 1.0}\n"
+    "  - {name: c, joints: [0.2, -0.3, 0.4, -1.9, 0.3, 1.4, 0.2], duration: 1.0}\n"
+    "  - {name: d, joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg], duration: 1.0}\n"
+)
+
+
 def test_steps_are_one_violation_per_segment_and_joint_and_compile_prints_at_most_20(
     write_task,
 ):
-    """A bang-bang time-optimal run steps its acceleration thousands of times: with a jerk
-    limit that is one violation per segment and joint, and `compile` prints 20 lines and a
-    count."""
-    text = (EXAMPLES / "panda_time_optimal.yaml").read_text()
-    text = text.replace("../robots/", str(ROOT / "robots") + "/")
-    assert "limits: {" in text
-    jerk = write_task(text.replace("limits: {", "limits: {jerk: 5000, "), "jerk.yaml")
+    """An lspb run steps its acceleration at both edges of every blend, several times in a
+    segment: with a jerk limit that is one violation per segment and joint, and `compile`
+    prints 20 lines and a count."""
+    jerk = write_task(LSPB_RUN, "jerk.yaml")
     c = compile_task(jerk)
     steps = [v for v in c.report.violations if v.kind is LimitKind.JERK and v.value == np.inf]
     keys = {(v.segment, v.joint) for v in steps}

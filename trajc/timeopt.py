@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -110,6 +111,7 @@ class Profile:
     u: np.ndarray
     t: np.ndarray
     active: tuple[str, ...]
+    pieces: ClassVar[str] = "degree-6 pieces"  # what `lower` makes of it
 
     @property
     def duration(self) -> float:
@@ -122,6 +124,9 @@ class Profile:
     def stretched(self, factor: float) -> Profile:
         """The same path at 1/factor of the speed: times × factor, ṡ / factor, s̈ / factor²."""
         return Profile(self.s, self.x / factor**2, self.u / factor**2, self.t * factor, self.active)
+
+    def lower(self, path: ChordPath, t0: float) -> Piecewise:
+        return lower(path, self, t0)
 
 
 def grid(path: ChordPath, grid_points: int = GRID_POINTS) -> np.ndarray:
