@@ -118,11 +118,11 @@ def test_retiming_a_too_fast_cartesian_program_converges(write_task):
     assert retimed.report.retimed
 
 
-LSPB_RUN = (
+CUBIC_RUN = (
     f"robot: {ROOT / 'robots' / 'panda.urdf'}\n"
     "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
     "limits: {acceleration: 20, jerk: 5000}\n"
-    "defaults: {scheme: lspb}\n"
+    "defaults: {scheme: cubic}\n"
     "waypoints:\n"
     "  - {name: a, joints: [0.5, -0.5, 0.2, -2.0, 0.1, 1.2, 0.5], duration: 1.0}\n"
     "  - {name: b, joints: [1.0, 0.0, 0.0, -1.5, 0.0, 1.8, 0.9], duration: 1.0}\n"
@@ -134,15 +134,15 @@ LSPB_RUN = (
 def test_steps_are_one_violation_per_segment_and_joint_and_compile_prints_at_most_20(
     write_task,
 ):
-    """An lspb run steps its acceleration at both edges of every blend, several times in a
-    segment: with a jerk limit that is one violation per segment and joint, and `compile`
-    prints 20 lines and a count."""
-    jerk = write_task(LSPB_RUN, "jerk.yaml")
+    """A cubic run steps its acceleration at every via (lspb blends and time-optimal runs
+    are jerk-limited where a jerk limit is known): one violation per segment and joint, and
+    `compile` prints 20 lines and a count."""
+    jerk = write_task(CUBIC_RUN, "jerk.yaml")
     c = compile_task(jerk)
     steps = [v for v in c.report.violations if v.kind is LimitKind.JERK and v.value == np.inf]
     keys = {(v.segment, v.joint) for v in steps}
     assert len(steps) == len(keys) <= len(c.trajectory.segments) * len(c.trajectory.joints)
-    assert any("such steps in this segment" in v.hint for v in steps)
+    assert steps and all("use a C² scheme" in v.hint for v in steps)
     result = CliRunner().invoke(app, ["compile", str(jerk), "-o", str(jerk.with_suffix(".csv"))])
     assert result.exit_code == ExitCode.INVALID
     lines = [line for line in result.output.splitlines() if ": error: " in line]
