@@ -1,12 +1,16 @@
 """Benchmark (run by hand, not a test): compile throughput and start-up cost.
 
-    python benchmarks/bench_compile.py [--repeat 3]
+    python benchmarks/bench_compile.py [--repeat 3] [--only json]
 
 1. A joint-space task on the 7-DoF Panda with 1,000,000 set-points (1000 s at 1 kHz, spline
    through 200 way-points), positions + velocities + accelerations: wall time and peak RSS
    of the whole `trajc compile` process.
 2. Whole-process wall time of `trajc --help` and of a small joint-space compile, next to
    `python -c pass` and `python -c "import torch"` measured in the same run.
+3. The curves JSON against the CSV, whole `trajc compile` processes: the weld seam
+   (examples/ur5e_weld_seam.yaml, Cartesian) at 250, 500 and 1000 Hz and panda_lspb_lines;
+   the JSON's time over the CSV's (target ≤ 1.5), its time per set-point (flat if the writer is
+   linear in the program) and its size.
 
 Timings on shared machines are noisy: medians of --repeat runs, and ratios to the reference
 commands measured in the same run.
@@ -67,10 +71,49 @@ def median_wall(cmd: list[str], repeat: int) -> float:
     return statistics.median(run(cmd)[0] for _ in range(repeat))
 
 
+def weld_seam_at(folder: Path, rate: int) -> Path:
+    """examples/ur5e_weld_seam.yaml at another controller rate, beside its robot path."""
+    text = (ROOT / "examples" / "ur5e_weld_seam.yaml").read_text()
+    text = text.replace("robot: ../robots/", f"robot: {ROOT / 'robots'}/")
+    text = text.replace("controller: {rate: 500}", f"controller: {{rate: {rate}}}")
+    path = folder / f"weld_{rate}.yaml"
+    path.write_text(text)
+    return path
+
+
+def json_rows(repeat: int) -> None:
+    """Whole `trajc compile` to CSV and to JSON, medians of `repeat` runs, alternated so that
+    both meet the same load."""
+    print("curves JSON against the CSV (whole process, median wall):")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        tasks = [(f"ur5e_weld_seam at {r} Hz", weld_seam_at(folder, r)) for r in (250, 500, 1000)]
+        tasks.append(("panda_lspb_lines", ROOT / "examples" / "panda_lspb_lines.yaml"))
+        for name, task in tasks:
+            walls: dict[str, list[float]] = {"csv": [], "json": []}
+            for _ in range(repeat):
+                for fmt in walls:
+                    out = folder / f"out.{fmt}"
+                    cmd = TRAJC + ["compile", str(task), "--format", fmt, "-o", str(out)]
+                    walls[fmt].append(run(cmd)[0])
+            rows = sum(1 for _ in (folder / "out.csv").open()) - 1
+            csv_s, json_s = (statistics.median(walls[f]) for f in ("csv", "json"))
+            size = (folder / "out.json").stat().st_size / 1e6
+            print(
+                f"  {name:<26} {rows:>6} set-points  CSV {csv_s:6.2f} s  JSON {json_s:6.2f} s "
+                f"({json_s / csv_s:.2f} x CSV, {json_s / rows * 1e6:5.0f} µs/set-point, "
+                f"{size:.2f} MB)"
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--only", choices=("json",), help="run only the JSON rows")
     args = parser.parse_args()
+    if args.only == "json":
+        json_rows(args.repeat)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         task = big_task(Path(tmp))
         out = Path(tmp) / "big.csv"
@@ -112,6 +155,7 @@ def main() -> None:
     for name, t in times.items():
         rel = "" if math.isnan(torch) else f"  = {t / torch:.2f} x import torch"
         print(f"  {name:<48} {t:.3f} s  ({t / base:.1f} x python -c pass){rel}")
+    json_rows(args.repeat)
 
 
 if __name__ == "__main__":

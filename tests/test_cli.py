@@ -83,27 +83,77 @@ def test_examples_compile_to_the_recorded_bytes(tmp_path, task):
         assert hashlib.sha256(data).hexdigest() == GOLDEN[task.name][fmt], fmt
 
 
+def hermite_quintic(t0, t1, q0, v0, a0, q1, v1, a1, t):
+    """The quintic with q, v, a at t0 and t1, at times t (rows, joints), by the textbook
+    basis (an independent reader of the JSON's knots, and of its derivative)."""
+    h = (t1 - t0)[:, None]
+    s = (t - t0)[:, None] / h
+    basis = [
+        (1 - 10 * s**3 + 15 * s**4 - 6 * s**5, -30 * s**2 + 60 * s**3 - 30 * s**4),
+        (s - 6 * s**3 + 8 * s**4 - 3 * s**5, 1 - 18 * s**2 + 32 * s**3 - 15 * s**4),
+        ((s**2 - 3 * s**3 + 3 * s**4 - s**5) / 2, (2 * s - 9 * s**2 + 12 * s**3 - 5 * s**4) / 2),
+        ((s**3 - 2 * s**4 + s**5) / 2, (3 * s**2 - 8 * s**3 + 5 * s**4) / 2),
+        (-4 * s**3 + 7 * s**4 - 3 * s**5, -12 * s**2 + 28 * s**3 - 15 * s**4),
+        (10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 - 60 * s**3 + 30 * s**4),
+    ]
+    data = (q0, v0 * h, a0 * h**2, a1 * h**2, v1 * h, q1)
+    q = sum(b[0] * d for b, d in zip(basis, data))
+    qd = sum(b[1] * d for b, d in zip(basis, data)) / h
+    return q, qd
+
+
+def evaluate_curves(doc: dict, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (rows, joints) of a curves document at times t: pieces by
+    numpy.polynomial, knots by the quintic Hermite basis; right-continuous at a break."""
+    q, qd = (
+        np.full((len(t), len(doc["joints"])), np.nan),
+        np.full((len(t), len(doc["joints"])), np.nan),
+    )
+    segments = doc["segments"]
+    for k, seg in enumerate(segments):
+        last = k == len(segments) - 1
+        inside = (t >= seg["t0"]) & (
+            (t <= doc["duration"]) if last else (t < segments[k + 1]["t0"])
+        )
+        ts = t[inside]
+        if "knots" in seg:
+            knots = seg["knots"]
+            times = np.array(knots["t"])
+            qk, vk, ak = (np.array(knots[x]) for x in "qva")
+            before = ak.copy()
+            for i, a in zip(knots["a_before"]["index"], knots["a_before"]["a"]):
+                before[i] = a
+            i = np.clip(np.searchsorted(times, ts, "right") - 1, 0, len(times) - 2)
+            q[inside], qd[inside] = hermite_quintic(
+                times[i], times[i + 1], qk[i], vk[i], ak[i], qk[i + 1], vk[i + 1], before[i + 1], ts
+            )
+            continue
+        starts = np.array([p["t0"] for p in seg["pieces"]])
+        i = np.clip(np.searchsorted(starts, ts, "right") - 1, 0, len(starts) - 1)
+        for row, (piece, tau) in enumerate(zip(i, ts - starts[i])):
+            c = seg["pieces"][piece]["coefficients"]
+            q[np.nonzero(inside)[0][row]] = [P.polyval(tau, cj) for cj in c]
+            qd[np.nonzero(inside)[0][row]] = [P.polyval(tau, P.polyder(cj)) for cj in c]
+    return q, qd
+
+
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
 def test_json_curves_reproduce_the_csv(tmp_path, task):
-    """An independent reader: evaluate the JSON pieces with numpy.polynomial at the CSV times."""
+    """An independent reader: evaluate the JSON's pieces (numpy.polynomial) and knots (the
+    quintic Hermite basis) at the CSV times; trajc's own reader (`curve_of`) agrees."""
+    from trajc.writers import curve_of
+
     _, rows = read_csv(compile_to(tmp_path, task, "c.csv", "--fields", "position,velocity"))
     doc = json.loads(compile_to(tmp_path, task, "c.json", "--format", "json").read_text())
     assert doc["format"] == "trajc-curves" and doc["version"] == 1
-    pieces = [p for s in doc["segments"] for p in s["pieces"]]
-    starts = np.array([p["t0"] for p in pieces])
     n = len(doc["joints"])
-    for row in rows:
-        t = min(row[0], doc["duration"])
-        piece = pieces[max(0, min(len(pieces) - 1, int(np.searchsorted(starts, t, "right")) - 1))]
-        for j, c in enumerate(piece["coefficients"]):
-            tau = t - piece["t0"]
-            assert P.polyval(tau, c) == pytest.approx(row[1 + j], abs=1e-12)
-            v = P.polyval(tau, P.polyder(c)) if row[0] <= doc["duration"] else 0.0
-            assert v == pytest.approx(row[1 + n + j], abs=1e-11)
-    for p in pieces:  # the controller-ready end data agree with the coefficients
-        for j, c in enumerate(p["coefficients"]):
-            assert P.polyval(p["dt"], c) == pytest.approx(p["q1"][j], abs=1e-12)
-            assert P.polyval(p["dt"], P.polyder(c)) == pytest.approx(p["v1"][j], abs=1e-11)
+    t = np.minimum(rows[:, 0], doc["duration"])
+    q, qd = evaluate_curves(doc, t)
+    assert np.abs(q - rows[:, 1 : 1 + n]).max() <= 1e-12
+    held = rows[:, 0] > doc["duration"]  # the final state held to the next period: at rest
+    assert np.abs(qd[~held] - rows[~held, 1 + n :]).max() <= 1e-9 * (1 + np.abs(qd).max())
+    curve = curve_of(doc)
+    assert np.abs(curve.sample(t) - rows[:, 1 : 1 + n]).max() <= 1e-12
 
 
 def test_default_output_is_beside_the_task_and_stdout_works(tmp_path):

@@ -4,7 +4,6 @@ atomic file writer that puts them on disk."""
 from __future__ import annotations
 
 import errno
-import json
 import math
 import os
 import re
@@ -13,6 +12,7 @@ import sys
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from itertools import chain
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,9 +20,10 @@ import numpy as np
 import orjson
 
 from trajc import ros2
-from trajc.piecewise import derivative, horner
+from trajc.piecewise import Piecewise, derivative, horner
 from trajc.sampling import grid, n_periods
 from trajc.schemes import SCHEMES
+from trajc.schemes.quintic import coefficients as quintic_coefficients
 from trajc.trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -33,7 +34,6 @@ FIELDS = ("position", "velocity", "acceleration", "effort")
 Torques = Callable[[np.ndarray], np.ndarray]
 CURVES_FORMAT, CURVES_VERSION = "trajc-curves", 1
 CHUNK_ROWS = 20_000
-_ZERO = np.zeros(1)
 
 
 def csv_header(joints: Sequence[str], fields: Sequence[str]) -> str:
@@ -86,20 +86,22 @@ def curves(
     segment_effort: Sequence[Sequence[float]] = (),
     station: dict | None = None,
 ) -> dict:
-    """The curves document: per segment, per piece θ(k), θ(k+1), Δt, θ̇(k), θ̇(k+1) and the
-    polynomial coefficients per joint (ascending powers of local time); per segment the peak
+    """The curves document: per segment its pieces (θ(k), θ(k+1), Δt, θ̇(k), θ̇(k+1) and the
+    polynomial coefficients per joint, ascending powers of local time) or, for a Cartesian
+    segment's quintic Hermite pieces, its knots (`hermite_knots`); per segment the peak
     |torque| of each joint when computed; the station frame's motion (`station`) that the
-    Cartesian curves, written in the station frame, are composed with."""
+    Cartesian curves, written in the station frame, are composed with. Every array is
+    formatted once, for all pieces together, so the work is linear in the pieces."""
     curve = traj.curve
-    # each piece's start by its own polynomial (τ = 0), derivatives taken once for all pieces
-    starts = [derivative(curve.coeffs, k) for k in (0, 1)]
     segments = []
     for seg in traj.segments:
-        # Cartesian segments: quintic Hermite pieces, unless time-optimal (degree 6 in time)
-        hermite = seg.cartesian is not None and seg.time_optimal is None
-        degree = 5 if hermite else SCHEMES[seg.scheme].degree
-        pieces = [_piece(curve, starts, i, degree) for i in traj.piece_range(seg)]
-        segments.append({**_segment(seg, segment_effort), "pieces": pieces})
+        pieces = traj.piece_range(seg)
+        entry = _segment(seg, segment_effort)
+        if seg.cartesian is not None and seg.time_optimal is None:
+            entry["knots"] = hermite_knots(curve, pieces)
+        else:  # time-optimal Cartesian segments: degree-6 pieces
+            entry["pieces"] = _pieces(curve, pieces, SCHEMES[seg.scheme].degree)
+        segments.append(entry)
     return {
         "format": CURVES_FORMAT,
         "version": CURVES_VERSION,
@@ -109,26 +111,102 @@ def curves(
         "rate": traj.rate,
         "duration": traj.duration,
         "polynomial": "q(t) = sum_k coefficients[joint][k] * (t - t0)^k",
+        "hermite": HERMITE_FORM,
         **({"station": station} if station is not None else {}),
         "segments": segments,
     }
 
 
-def _piece(curve, starts: list[np.ndarray], i: int, degree: int) -> dict:
-    """Piece i: its start and end values and velocities, and its coefficients."""
-    t0, t1 = curve.breaks[i], curve.breaks[i + 1]
-    q0, v0 = (horner(c[i : i + 1], _ZERO)[0] for c in starts)
-    # the end of a piece is the left limit: evaluate its own polynomial there
-    q1, v1 = _own_end(curve.coeffs[i], t1 - t0)
+#: how a segment's `knots` give its pieces (README, "Outputs")
+HERMITE_FORM = (
+    "knots: piece i from t[i] to t[i+1] is the quintic with q, v and acceleration a[i] at t[i] "
+    "and q, v and acceleration a_before (where listed, else a[i+1]) at t[i+1]"
+)
+
+
+def _pieces(curve, pieces: range, degree: int) -> list[dict]:
+    """Pieces i in `pieces`: start and end values and velocities, and coefficients; the start
+    by the piece's own polynomial at τ = 0, the end (a left limit) by its own polynomial at
+    its duration."""
+    i = slice(pieces.start, pieces.stop)
+    coeffs, breaks = curve.coeffs[i], curve.breaks[pieces.start : pieces.stop + 1]
+    tau0 = np.zeros(len(coeffs))
+    q0, v0 = (horner(derivative(coeffs, k), tau0).tolist() for k in (0, 1))
+    q1, v1 = (x.tolist() for x in _own_ends(coeffs, np.diff(breaks)))
+    t0, dt = breaks[:-1].tolist(), np.diff(breaks).tolist()
+    c = coeffs[:, :, : degree + 1].tolist()
+    return [
+        {"t0": a, "dt": b, "q0": c0, "q1": c1, "v0": d0, "v1": d1, "coefficients": e}
+        for a, b, c0, c1, d0, d1, e in zip(t0, dt, q0, q1, v0, v1, c)
+    ]
+
+
+def hermite_knots(curve, pieces: range) -> dict:
+    """The knots of quintic pieces `pieces` (consecutive, degree ≤ 5): times `t`, and per
+    knot and joint the position `q`, velocity `v` and acceleration `a` (each piece's own
+    start; at the last knot the end of the last piece), and `a_before`: the knots where the
+    acceleration just before differs from `a` (an lspb blend edge), with that acceleration.
+    Each value is stored once; the pieces follow from their end conditions."""
+    i = slice(pieces.start, pieces.stop)
+    coeffs = curve.coeffs[i]
+    if coeffs.shape[2] < 6:
+        coeffs = np.pad(coeffs, ((0, 0), (0, 0), (0, 6 - coeffs.shape[2])))
+    if np.any(coeffs[:, :, 6:] != 0.0):
+        raise ValueError("knots describe quintic pieces only")
+    t = curve.breaks[pieces.start : pieces.stop + 1]
+    ends = np.stack(_own_ends(coeffs, np.diff(t), orders=3), axis=1)  # (m, 3, n)
+    q, v, a = (
+        np.vstack([coeffs[:, :, k] * factor, ends[-1, k]])
+        for k, factor in ((0, 1.0), (1, 1.0), (2, 2.0))
+    )
+    before = ends[:-1, 2]  # at knots 1 … m−1, by the piece that ends there
+    scale = 1.0 + np.maximum(np.abs(before), np.abs(a[1:-1]))
+    step = np.nonzero(np.any(np.abs(before - a[1:-1]) > STEP_TOLERANCE * scale, axis=1))[0]
     return {
-        "t0": float(t0),
-        "dt": float(t1 - t0),
-        "q0": q0.tolist(),
-        "q1": q1.tolist(),
-        "v0": v0.tolist(),
-        "v1": v1.tolist(),
-        "coefficients": curve.coeffs[i, :, : degree + 1].tolist(),
+        "t": t.tolist(),
+        "q": q.tolist(),
+        "v": v.tolist(),
+        "a": a.tolist(),
+        "a_before": {"index": (step + 1).tolist(), "a": before[step].tolist()},
     }
+
+
+#: a knot's acceleration from the left counts as a step (stored) beyond this relative gap;
+#: below it the two differ by the rounding of evaluating the pieces
+STEP_TOLERANCE = 1e-9
+
+
+def curve_of(document: dict) -> Piecewise:
+    """The piecewise curve of every joint that a curves document (`curves`) describes: its
+    pieces as written, and the quintic Hermite pieces of its segments' knots; the same breaks
+    as the trajectory's curve, and its values to the rounding of the quintic's coefficients."""
+    breaks: list[float] = []
+    blocks: list[np.ndarray] = []
+    for seg in document["segments"]:
+        if "knots" in seg:
+            k = seg["knots"]
+            t, q, v, a = (np.array(k[name], dtype=np.float64) for name in "tqva")
+            before = a.copy()
+            if k["a_before"]["index"]:
+                before[k["a_before"]["index"]] = k["a_before"]["a"]
+            h = np.diff(t)[:, None]
+            blocks.append(quintic_coefficients(q[:-1], q[1:], h, v[:-1], v[1:], a[:-1], before[1:]))
+            breaks += t[:-1].tolist()
+        else:
+            degree = max(len(p["coefficients"][0]) for p in seg["pieces"])
+            blocks.append(
+                np.array(
+                    [
+                        [c + [0.0] * (degree - len(c)) for c in p["coefficients"]]
+                        for p in seg["pieces"]
+                    ],
+                    dtype=np.float64,
+                )
+            )
+            breaks += [p["t0"] for p in seg["pieces"]]
+    degree = max(b.shape[2] for b in blocks)
+    coeffs = np.concatenate([np.pad(b, ((0, 0), (0, 0), (0, degree - b.shape[2]))) for b in blocks])
+    return Piecewise(np.array(breaks + [document["duration"]]), coeffs)
 
 
 def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
@@ -178,8 +256,8 @@ def _segment(seg, segment_effort: Sequence[Sequence[float]]) -> dict:
 
 def _cartesian(c, time_optimal: bool = False) -> dict:
     """The Cartesian curve of a segment (station frame) beside the joint pieces that
-    reproduce its set-points: cubic Hermite knots at the controller samples, with positions
-    and the exact joint velocities of IK."""
+    reproduce its set-points: the knots of quintic Hermite pieces at the controller samples,
+    with the positions, exact joint velocities and accelerations of IK."""
 
     def pose(p: tuple[float, ...]) -> dict:
         return {"xyz": list(p[:3]), "quaternion": dict(zip("wxyz", p[3:]))}
@@ -228,7 +306,8 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
         "joint_pieces": (
             "degree-6 pieces: the time-optimal timing of the C2 spline through IK solutions"
             if time_optimal
-            else "cubic Hermite between IK solutions at every controller sample"
+            else "quintic Hermite between IK solutions at every controller sample: the "
+            "segment's knots"
         ),
         "knot_deviation": {
             "position": c.knot_deviation_position,
@@ -244,14 +323,52 @@ def _cartesian(c, time_optimal: bool = False) -> dict:
     }
 
 
-def _own_end(coeffs: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
-    powers = tau ** np.arange(coeffs.shape[1])
-    dpowers = np.concatenate([[0.0], np.arange(1, coeffs.shape[1]) * powers[:-1]])
-    return coeffs @ powers, coeffs @ dpowers
+def _own_ends(coeffs: np.ndarray, tau: np.ndarray, orders: int = 2) -> tuple[np.ndarray, ...]:
+    """Value and derivatives up to `orders` − 1 of pieces `coeffs` (m, n, d+1) at their own
+    durations tau (m,): the left limits at their ends, (m, n) each."""
+    k = np.arange(coeffs.shape[2])
+    powers = tau[:, None] ** k  # (m, d+1)
+    out = []
+    for order in range(orders):
+        factor = np.array([math.perm(int(i), order) for i in k], dtype=np.float64)
+        shifted = np.zeros_like(powers)
+        shifted[:, order:] = powers[:, : k.size - order]
+        # batched matmul: the same sums, in the same order, as each piece's own coeffs @ powers
+        out.append(np.matmul(coeffs, (shifted * factor)[:, :, None])[:, :, 0])
+    return tuple(out)
 
 
 def json_bytes(document: dict) -> bytes:
-    return (json.dumps(document, indent=1, allow_nan=False) + "\n").encode()
+    """The document as indented JSON. orjson's compiled encoder (with the shortest
+    round-trip floats the CSV has) formats ~50× faster than the json module's indenting
+    one, which is pure Python; it would write NaN and ±inf as null, so they are refused
+    first, as JSON has no such numbers."""
+    _refuse_non_finite(document)
+    option = orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY  # numpy scalars as numbers
+    return orjson.dumps(document, option=option) + b"\n"
+
+
+def _refuse_non_finite(value) -> None:
+    """Raise ValueError on a NaN or ±inf anywhere in nested dicts and lists: a list of plain
+    numbers, or of lists of them (knots × joints), is checked in one pass, anything else
+    element by element."""
+    if isinstance(value, dict):
+        for item in value.values():
+            _refuse_non_finite(item)
+    elif isinstance(value, list):
+        try:
+            finite = all(map(math.isfinite, value))
+        except TypeError:  # not only numbers: nested lists, dicts, strings, None
+            try:
+                finite = all(map(math.isfinite, chain.from_iterable(value)))
+            except TypeError:  # deeper, or not only lists of numbers
+                for item in value:
+                    _refuse_non_finite(item)
+                return
+        if not finite:
+            raise ValueError("the curves document holds a NaN or an infinity")
+    elif isinstance(value, np.ndarray | np.floating | float) and not np.all(np.isfinite(value)):
+        raise ValueError("the curves document holds a NaN or an infinity")
 
 
 ROS2_POINTS = ("rate", "knots")
