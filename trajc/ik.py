@@ -144,14 +144,14 @@ class Solver:
         q0 = starts(self.robot, seeds, options, key)
         c = q0.shape[1]
         many = np.repeat(targets, c, axis=0)
-        q, _ = self.newton(many, q0.reshape(n * c, -1), constraint)
+        q, _, _ = self.newton(many, q0.reshape(n * c, -1), constraint)
         pos, rot = self.errors(q, many, constraint)
         pos, rot = pos.reshape(n, c), rot.reshape(n, c)
         return IkSolutions(q.reshape(n, c, -1), pos, rot, self.ok(pos, rot))
 
     def refine(self, targets: np.ndarray, q0: np.ndarray, constraint: str = "full"):
         """Newton from starts close to the answer (n, n_joints), one candidate per target."""
-        q, _ = self.newton(targets, np.array(q0, dtype=np.float64), constraint, near=True)
+        q, _, _ = self.newton(targets, np.array(q0, dtype=np.float64), constraint, near=True)
         pos, rot = self.errors(q, targets, constraint)
         return IkSolutions(q[:, None], pos[:, None], rot[:, None], self.ok(pos, rot)[:, None])
 
@@ -162,16 +162,19 @@ class Solver:
         constraint: str = "full",
         iterations: int | None = None,
         near: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray]:
+        start: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Levenberg–Marquardt on the pose error; each row independent of the others. Steps
         that do not reduce a row's error are rejected and its damping raised. Returns the joint
-        values and the TCP Jacobians there."""
+        values, and the TCP Jacobians and TCP poses (pk's) there. `start`: the Jacobians and
+        poses at q (inside the joint limits) where a previous call returned them, so they
+        are not computed again."""
         options = self.options
         robot = self.robot
         lower, upper = robot.limit_array("lower"), robot.limit_array("upper")
         q = np.clip(np.array(q, dtype=np.float64), lower, upper)
         damping = np.full(len(q), options.near_damping if near else options.damping)
-        jac, pose = self.jacobian(q)
+        jac, pose = self.jacobian(q) if start is None else (start[0].copy(), start[1].copy())
         err, rows_j = residual(jac, pose, targets, constraint)
         cost = np.einsum("ni,ni->n", err, err)
         tol = options.position_tolerance
@@ -216,9 +219,10 @@ class Solver:
             better = tcost < before
             keep = idx[better]
             rows_j[keep] = trows[better]
-            q[keep], jac[keep], err[keep], cost[keep] = (
+            q[keep], jac[keep], pose[keep], err[keep], cost[keep] = (
                 trial[better],
                 tj[better],
+                tpose[better],
                 terr[better],
                 tcost[better],
             )
@@ -229,7 +233,7 @@ class Solver:
             damping[worse] = np.minimum(damping[worse] * 4, 1e6)
             if deficient:
                 stuck[worse[damping[worse] >= 1e6]] = True
-        return q, jac
+        return q, jac, pose
 
 
 def axis_basis(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -393,6 +397,8 @@ class Tracked:
     sigma_min: np.ndarray
     manipulability: np.ndarray
     off_range: np.ndarray  # share of the path's twist the arm cannot make (`off_range`)
+    jacobian: np.ndarray | None = None  # TCP Jacobians (N, 6, n) at q, pk's
+    pk_pose: np.ndarray | None = None  # TCP poses (N, 4, 4) at q, pk's (numpy FK verifies)
 
 
 def follow(
@@ -409,16 +415,20 @@ def follow(
     the result says why."""
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
+    known = None  # pk's Jacobian and pose at out_q[-1], once a Newton call has returned them
     while pending:
         s = pending[-1]
         target = poses(np.array([s]))
-        q, _ = solver.newton(target, out_q[-1][None], constraint, iterations=60, near=True)
+        q, jac, pose = solver.newton(
+            target, out_q[-1][None], constraint, iterations=60, near=True, start=known
+        )
         pos, rot = solver.errors(q, target, constraint)
         jump = float(np.max(np.abs(q[0] - out_q[-1])))
         good = bool(solver.ok(pos, rot)[0]) and jump <= FOLLOW_JUMP
         if good:
             out_s.append(s)
             out_q.append(q[0])
+            known = (jac, pose)
             pending.pop()
             continue
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
@@ -475,7 +485,7 @@ def track(
     and ṡ). `seeds` (N, n), where given, replace the interpolated ones."""
     if seeds is None:
         seeds = interpolate(s, followed_s, followed_q, followed_slopes)
-    q, jac = solver.newton(poses, seeds, constraint, near=True)
+    q, jac, pk_pose = solver.newton(poses, seeds, constraint, near=True)
     pose = solver.tcp(q)
     pos, rot = solver.errors(q, poses, constraint, pose)
     j = constrained_rows(jac, pose, constraint)
@@ -484,7 +494,7 @@ def track(
     rank = solver.rank(constraint)
     qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
     share = off_range(j, twist, rank, length_scale)
-    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share)
+    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share, jac, pk_pose)
 
 
 def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
@@ -518,6 +528,7 @@ def track_accelerations(
     constraint: str,
     length_scale: float,
     steps: np.ndarray,
+    at_q: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Joint accelerations at the knots of a tracked path, just before and just after each
     ((N, n) twice), by second-order IK: differentiating J·q̇ = V along the motion gives
@@ -532,7 +543,8 @@ def track_accelerations(
     along (q ± h·q̇, t ± h) — one formula for every constraint. `twists_at(t)` gives the
     path's TCP twists (N, 6); `steps` (N,) marks the knots where the path's own acceleration
     steps (an lspb blend edge, a cubic via): there, and at the ends, one-sided differences
-    give the value on each side, and before ≠ after. q̈_fd is zero at the ends."""
+    give the value on each side, and before ≠ after. q̈_fd is zero at the ends. `at_q`: pk's
+    TCP Jacobians and poses at q where already known (`Tracked`), else computed here."""
     n = len(times)
     h = np.full(n, ACCELERATION_STEP_S)
     if n > 1:
@@ -556,7 +568,7 @@ def track_accelerations(
     central = (ahead - behind) / (2 * h[:, None])
     after, before = central.copy(), central.copy()
     one_sided = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
-    jac, pose = solver.jacobian(q)
+    jac, pose = solver.jacobian(q) if at_q is None else at_q
     rows = constrained_rows(jac, pose, constraint)
     rank = solver.rank(constraint)
     if len(one_sided):

@@ -216,7 +216,7 @@ def _lower_cartesian(
     refused = _refusal(plan, run, times, tracked, q, solver)
     if refused is not None:
         infeasible.append(refused)
-    before, after = _accelerations(plan, run, curve, times, q, qd, solver)
+    before, after = _accelerations(plan, run, curve, times, q, qd, solver, tracked)
     # where it meets a run lowered from the plan (joint space, time-optimal), the plan's
     # acceleration as that run starts or ends with it (stretched by its own scale); two
     # Cartesian runs meet with their own paths' (which step where their laws do), the
@@ -242,9 +242,10 @@ def _lower_cartesian(
     return joint_curve, stats
 
 
-def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver):
+def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver, tracked):
     """Second-order IK at the knots (trajc.ik.track_accelerations), one-sided where the
-    run's scheme steps the path's acceleration (an lspb blend edge, a cubic via)."""
+    run's scheme steps the path's acceleration (an lspb blend edge, a cubic via). pk's
+    Jacobians at q are IK's own (`tracked`), but at the run's ends, where q is the plan's."""
     from trajc import ik
 
     cart = plan.cartesian[run.first]
@@ -252,8 +253,13 @@ def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver):
     if rules(cart.spec.scheme).continuity < 2:
         inner = curve.breaks[(curve.breaks > times[0]) & (curve.breaks < times[-1])]
         steps[np.searchsorted(times, inner)] = True
+    at_q = None
+    if tracked.jacobian is not None and tracked.pk_pose is not None:
+        jac, pose = tracked.jacobian.copy(), tracked.pk_pose.copy()
+        jac[[0, -1]], pose[[0, -1]] = solver.jacobian(q[[0, -1]])
+        at_q = (jac, pose)
     return ik.track_accelerations(
-        solver, q, qd, times, curve.twist, cart.spec.constraint, plan.length_scale, steps
+        solver, q, qd, times, curve.twist, cart.spec.constraint, plan.length_scale, steps, at_q
     )
 
 
