@@ -223,3 +223,55 @@ def test_a_way_point_missed_by_a_hair_names_the_constraint_and_the_tolerance(tmp
     text = str(refused[0])
     assert "misses the tool axis by 3." in text and "rank 4 for these 5 constraints" in text
     assert "orientation_tolerance: 1e-05 rad" in text
+
+
+def test_newton_from_a_known_start_gives_the_same_answer_without_computing_it_again():
+    """`start` (pk's Jacobian and pose at q, as a previous call returned them) saves the
+    first pk call and changes nothing: the continuation relies on both."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
+    q0 = random_q(robot, 4, 5)
+    targets = solver.tcp(q0 + 0.01)
+    plain = solver.newton(targets, q0, near=True)
+    calls = []
+    jacobian = solver.kinematics.jacobian
+
+    def counted(q):
+        calls.append(len(q))
+        return jacobian(q)
+
+    object.__setattr__(solver.kinematics, "jacobian", counted)
+    known = solver.jacobian(q0)
+    calls.clear()
+    again = solver.newton(targets, q0, near=True, start=known)
+    assert all(np.array_equal(a, b) for a, b in zip(plain, again))
+    assert len(calls) >= 1
+    iterations = len(calls)
+    calls.clear()
+    solver.newton(targets, q0, near=True)
+    assert len(calls) == iterations + 1  # the start's own call, saved above
+    # and the pose returned is pk's at the answer
+    assert np.array_equal(again[2], solver.jacobian(again[0])[1])
+
+
+def test_pk_runs_on_one_thread_and_puts_the_callers_setting_back():
+    import torch
+
+    robot = chain("ur5e")
+    kin = kinematics.Kinematics.of(robot)
+    before = torch.get_num_threads()
+    seen = []
+    forward = kin.chain.forward_kinematics
+
+    def spy(q):
+        seen.append(torch.get_num_threads())
+        return forward(q)
+
+    kin.chain.forward_kinematics = spy
+    try:
+        torch.set_num_threads(2)
+        kin.fk(random_q(robot, 3, 0))
+        assert seen == [kinematics.PK_THREADS] and torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
+        kin.chain.forward_kinematics = forward

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -56,6 +58,26 @@ _pk_chain, pk_frame, _pk_transforms = _import_pk_core()
 
 DTYPE = torch.float64
 _PK_TYPE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+#: torch threads for pk's calls. Its FK and Jacobian are many small tensor operations (4×4
+#: products over the batch): a second thread costs more in hand-offs than it gains, and where
+#: the cores are shared (several compiles under `make -j`, other users) far more. Measured on
+#: the project's 2-core machine under load, the Panda's Jacobian: 25 rows 2.3 ms on one thread
+#: against 66 ms on two, 10,000 rows 0.86 s against 1.86 s; the answers are bitwise the same.
+PK_THREADS = 1
+
+
+@contextmanager
+def _pk_threads() -> Iterator[None]:
+    """pk's calls on PK_THREADS threads; the caller's torch setting is put back after."""
+    before = torch.get_num_threads()
+    if before == PK_THREADS:
+        yield
+        return
+    torch.set_num_threads(PK_THREADS)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def _transform(matrix: np.ndarray) -> Any:  # pytorch_kinematics Transform3d
@@ -103,13 +125,15 @@ class Kinematics:
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Tool link poses (N, 4, 4) in the base frame."""
-        t = self.chain.forward_kinematics(self._chain_q(np.atleast_2d(q)))
-        return t.get_matrix().numpy()
+        with _pk_threads():
+            t = self.chain.forward_kinematics(self._chain_q(np.atleast_2d(q)))
+            return t.get_matrix().numpy()
 
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Geometric Jacobians (N, 6, n_joints), rows [v; ω] in the base frame at the tool
         link origin, and the tool link poses (N, 4, 4)."""
-        jac, pose = self.chain.jacobian(self._chain_q(np.atleast_2d(q)), ret_eef_pose=True)
+        with _pk_threads():
+            jac, pose = self.chain.jacobian(self._chain_q(np.atleast_2d(q)), ret_eef_pose=True)
         return self._fold_mimic(jac.numpy()), pose.numpy()
 
     def _fold_mimic(self, jac: np.ndarray) -> np.ndarray:
