@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
+from math import comb
 from typing import Any
 
 import numpy as np
@@ -147,7 +148,14 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     df = derivative(f, 1)
     m, nj, width = coeffs.shape
     taus = [np.zeros((m, nj)), np.broadcast_to(durations[:, None], (m, nj))]
-    roots = _real_roots(df.reshape(m * nj, width)).reshape(m, nj, -1)
+    polys = df.reshape(m * nj, width)
+    # only a derivative that may vanish on its piece can place an extreme inside it: the
+    # others' roots (all outside, or complex) would be discarded below, so they are not
+    # computed (at 1 kHz most Hermite pieces' accelerations keep one sign)
+    may = _may_vanish(polys, np.repeat(durations, nj))
+    roots = np.full((m * nj, max(width - 1, 1)), np.nan)
+    roots[may] = _real_roots(polys[may])
+    roots = roots.reshape(m, nj, -1)
     taus += [roots[:, :, k] for k in range(roots.shape[2])]
     candidates = np.stack(taus, axis=-1)  # (m, nj, c), NaN where no root
     inside = ~np.isnan(candidates) & (candidates >= 0) & (candidates <= durations[:, None, None])
@@ -165,6 +173,29 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
 
 def _pick(values: np.ndarray, index: np.ndarray) -> np.ndarray:
     return np.take_along_axis(values, index[..., None], axis=-1)[..., 0]
+
+
+#: A polynomial is taken to keep its sign on [0, T] only where every Bernstein coefficient
+#: clears zero by this much relative to the sum of |c_k T^k|: far above the rounding of the
+#: coefficients, so the polynomial is then bounded away from zero there.
+SIGN_MARGIN = 1e-9
+
+
+def _may_vanish(polys: np.ndarray, durations: np.ndarray) -> np.ndarray:
+    """Whether each ascending polynomial (N, d+1) may have a root on [0, T] (durations (N,)):
+    False only where its Bernstein coefficients on [0, T] (whose convex hull holds the
+    polynomial) all have one sign with room to spare (SIGN_MARGIN)."""
+    width = polys.shape[1]
+    d = width - 1
+    scaled = polys * durations[:, None] ** np.arange(width)  # in u = τ / T, on [0, 1]
+    # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
+    to_bernstein = np.array(
+        [[comb(i, k) / comb(d, k) if k <= i else 0.0 for k in range(width)] for i in range(width)]
+    )
+    b = scaled @ to_bernstein.T
+    margin = SIGN_MARGIN * np.sum(np.abs(scaled), axis=1, keepdims=True)
+    one_sign = np.all(b > margin, axis=1) | np.all(b < -margin, axis=1)
+    return ~one_sign
 
 
 def _real_roots(polys: np.ndarray) -> np.ndarray:

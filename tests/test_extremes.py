@@ -1,0 +1,60 @@
+"""Exact per-piece extremes skip the roots of derivatives that keep their sign on a piece;
+the extremes (values and times) are bitwise those found with every root computed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trajc import validate
+from trajc.cartesian import hermite
+
+
+def hermite_coeffs(m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Quintic Hermite pieces at 1 kHz (as a Cartesian segment's), six joints."""
+    rng = np.random.default_rng(seed)
+    times = np.arange(m + 1) / 1000.0
+    q = np.cumsum(rng.normal(0, 1e-3, (m + 1, 6)), axis=0)
+    qd = np.cumsum(rng.normal(0, 0.05, (m + 1, 6)), axis=0)
+    a = np.cumsum(rng.normal(0, 2.0, (m + 1, 6)), axis=0)
+    curve = hermite(times, q, qd, a, a)
+    return curve.coeffs, curve.durations
+
+
+def random_coeffs(m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Random polynomials of degree 6 with magnitudes over many decades, some with a root of
+    their derivative right at a piece's end."""
+    rng = np.random.default_rng(seed)
+    coeffs = rng.normal(size=(m, 3, 7)) * 10.0 ** rng.integers(-6, 6, (m, 3, 7))
+    durations = rng.uniform(1e-4, 2.0, m)
+    coeffs[::7, :, 2:] = 0.0  # some of lower degree
+    coeffs[1::5, :, 1] = -2 * coeffs[1::5, :, 2] * durations[1::5, None]  # q' = 0 at τ = T
+    return coeffs, durations
+
+
+@pytest.mark.parametrize("make", [hermite_coeffs, random_coeffs])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pruned_extremes_are_bitwise_those_of_every_root(monkeypatch, make, seed):
+    coeffs, durations = make(3000, seed)
+    pruned = [validate.piece_extremes(coeffs, durations, order) for order in range(3)]
+    monkeypatch.setattr(validate, "_may_vanish", lambda p, d: np.ones(len(p), dtype=bool))
+    full = [validate.piece_extremes(coeffs, durations, order) for order in range(3)]
+    for a, b in zip(pruned, full):
+        for name in ("lo", "lo_t", "hi", "hi_t"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_a_polynomial_with_a_root_on_its_piece_may_vanish():
+    rng = np.random.default_rng(3)
+    n = 5000
+    durations = rng.uniform(1e-4, 2.0, n)
+    roots = np.column_stack(
+        [durations * rng.uniform(0, 1, n), rng.normal(0, 3, n), rng.normal(0, 3, n)]
+    )
+    # (τ − r0)(τ − r1)(τ − r2) times a scale, ascending coefficients
+    polys = np.array([np.polynomial.polynomial.polyfromroots(r) for r in roots])
+    polys *= 10.0 ** rng.integers(-6, 6, (n, 1))
+    assert np.all(validate._may_vanish(polys, durations))
+    # and the most of those that keep well clear of their pieces are skipped
+    clear = np.array([np.polynomial.polynomial.polyfromroots([-1.0, -2.0, 3.0])] * 10)
+    assert not np.any(validate._may_vanish(clear, np.full(10, 1.0)))
