@@ -9,8 +9,8 @@
    `python -c pass` and `python -c "import torch"` measured in the same run.
 3. The curves JSON against the CSV, whole `trajc compile` processes: the weld seam
    (examples/ur5e_weld_seam.yaml, Cartesian) at 250, 500 and 1000 Hz and panda_lspb_lines;
-   the JSON's time over the CSV's (target ≤ 1.5), its time per set-point (flat if the writer is
-   linear in the program) and its size.
+   the JSON's time over the CSV's (target ≤ 1.5) and its size; and each writer alone in
+   process, the JSON's per set-point (flat across the rates if it is linear in the program).
 
 Timings on shared machines are noisy: medians of --repeat runs, and ratios to the reference
 commands measured in the same run.
@@ -56,11 +56,12 @@ def big_task(folder: Path, n_waypoints: int = 200, segment_s: float = 5.0) -> Pa
     return path
 
 
-def run(cmd: list[str]) -> tuple[float, float]:
-    """Wall time (s) and peak RSS (MB) of one child process."""
+def run(cmd: list[str], quiet: bool = False) -> tuple[float, float]:
+    """Wall time (s) and peak RSS (MB) of one child process (quiet: its stderr dropped)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+    stderr = subprocess.DEVNULL if quiet else None
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=stderr, cwd=ROOT)
     wall = time.perf_counter() - t0
     # ru_maxrss of children is the max over all children so far: run the big one first
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -95,15 +96,31 @@ def json_rows(repeat: int) -> None:
                 for fmt in walls:
                     out = folder / f"out.{fmt}"
                     cmd = TRAJC + ["compile", str(task), "--format", fmt, "-o", str(out)]
-                    walls[fmt].append(run(cmd)[0])
+                    walls[fmt].append(run(cmd, quiet=True)[0])
             rows = sum(1 for _ in (folder / "out.csv").open()) - 1
             csv_s, json_s = (statistics.median(walls[f]) for f in ("csv", "json"))
             size = (folder / "out.json").stat().st_size / 1e6
+            writer = writer_times(task, repeat)
             print(
                 f"  {name:<26} {rows:>6} set-points  CSV {csv_s:6.2f} s  JSON {json_s:6.2f} s "
-                f"({json_s / csv_s:.2f} x CSV, {json_s / rows * 1e6:5.0f} µs/set-point, "
-                f"{size:.2f} MB)"
+                f"({json_s / csv_s:.2f} x CSV, {size:.2f} MB); writers in process: CSV "
+                f"{writer['csv'] * 1e3:5.0f} ms, JSON {writer['json'] * 1e3:5.0f} ms "
+                f"= {writer['json'] / rows * 1e6:4.1f} µs/set-point"
             )
+
+
+def writer_times(task: Path, repeat: int) -> dict[str, float]:
+    """Median time (s) of each writer alone, in process, on one compile of `task`."""
+    from trajc.compiler import compile_task
+
+    compiled = compile_task(task)
+    times: dict[str, list[float]] = {"csv": [], "json": []}
+    for _ in range(max(repeat, 3)):
+        for fmt, samples in times.items():
+            start = time.perf_counter()
+            compiled.to_bytes(fmt)
+            samples.append(time.perf_counter() - start)
+    return {fmt: statistics.median(samples) for fmt, samples in times.items()}
 
 
 def main() -> None:
