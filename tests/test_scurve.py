@@ -405,3 +405,10 @@ def test_the_panda_scurve_example_is_jerk_limited_throughout():
     assert sum(s["space"] == "cartesian" for s in doc["segments"]) == 4
     profiles = [p for s in doc["segments"] if "scurve" in s for p in s["scurve"]["profiles"]]
     assert profiles and all(len(p["phase_durations"]) == 7 for p in profiles)
+    # every segment reports its phases; a Cartesian one those of its timing law s(t)
+    assert all("scurve" in s for s in doc["segments"])
+    for s in (s for s in doc["segments"] if s["space"] == "cartesian"):
+        assert s["scurve"]["synchronisation"] == "path"
+        (law,) = s["scurve"]["profiles"]
+        assert sum(law["phase_durations"]) == pytest.approx(s["duration"], abs=1e-12)
+        assert law["phase_durations"][0] == pytest.approx(s["duration"] / 9)

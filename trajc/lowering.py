@@ -15,7 +15,7 @@ from trajc.piecewise import Piecewise, concat, split_at
 from trajc.plan import Plan
 from trajc.runs import Run
 from trajc.sampling import TIME_TOLERANCE_S
-from trajc.schemes import lower, rules
+from trajc.schemes import Scheme, lower, rules, scurve
 from trajc.schemes.lspb import LspbInfeasible, min_single_acceleration
 from trajc.trajectory import (
     CartesianStats,
@@ -51,6 +51,7 @@ def build(plan: Plan) -> Lowered:
             curve, run_stats = _lower_cartesian(plan, run, infeasible)
             stats.update(run_stats)
             curves.append(curve)
+            phases.update(_law_phases(plan, run))
         else:  # joint space, or a time-optimal Cartesian segment on its joint path
             curves.append(_lower_run(plan, run))
             phases.update(_phases(plan, run))
@@ -159,6 +160,20 @@ def _phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
                 if d != 0.0 or p.v0 != 0.0 or p.cruise != 0.0
             )
         out[run.first + k] = ScurveInfo(sync.sync, rows)
+    return out
+
+
+def _law_phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
+    """A Cartesian scurve segment: the seven phases of its timing law s(t) (B&M's
+    preassigned proportions; the joints' limits are checked on the joint path)."""
+    if run.scheme is not Scheme.SCURVE:
+        return {}
+    out = {}
+    for k in range(run.first, run.last):
+        duration = float(plan.times[k + 1] - plan.times[k])
+        durations = scurve.preassigned_durations(duration)
+        row = PhaseRow("path", durations, ("preassigned",) * len(durations))
+        out[k] = ScurveInfo("path", (row,))
     return out
 
 

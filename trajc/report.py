@@ -195,6 +195,8 @@ def scurve_lines(seg) -> list[str]:
     how = (
         "phase-synchronised on the straight joint-space line"
         if c.sync == "phase"
+        else "the timing law s(t) of the Cartesian path, B&M's preassigned phase proportions"
+        if c.sync == "path"
         else "time-synchronised (the boundary velocities leave the line)"
     )
     out = [f"scurve: {seg.label}: {seg.t1 - seg.t0:.6g} s, {how}"]

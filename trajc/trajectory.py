@@ -94,8 +94,9 @@ class PhaseRow:
 
 @dataclass(frozen=True, slots=True)
 class ScurveInfo:
-    """A jerk-limited (double-S) segment: `sync` "phase" (one row, the line's profile) or
-    "time" (one row per joint, leaving the line between the ends)."""
+    """A jerk-limited (double-S) segment: `sync` "phase" (one row, the line's profile),
+    "time" (one row per joint, leaving the line between the ends) or "path" (one row, a
+    Cartesian segment's timing law s: 0 → 1)."""
 
     sync: str
     rows: tuple[PhaseRow, ...]

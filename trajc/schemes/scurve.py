@@ -86,6 +86,14 @@ def lower_run(run: RunInput) -> Piecewise:
     )
 
 
+def preassigned_durations(duration: float) -> tuple[float, ...]:
+    """The seven phase durations (s) of the preassigned double-S of `duration` (a Cartesian
+    segment's timing law): Tj, Ta − 2Tj, Tj, T − 2Ta, Tj, Ta − 2Tj, Tj with Ta = αT, Tj = βTa."""
+    ta = _ALPHA * duration
+    tj = _BETA * ta
+    return (tj, ta - 2 * tj, tj, duration - 2 * ta, tj, ta - 2 * tj, tj)
+
+
 def _preassigned(run: RunInput) -> Piecewise:
     """Rest to rest over each segment with B&M's preassigned phase proportions, no limits."""
     parts = []
