@@ -98,6 +98,7 @@ class Body:
     left_out: tuple[str, ...]  # links with geometry that the chain does not place
     bound_centres: np.ndarray  # (L, 3) per link, a ball containing its spheres: centre, link frame
     bound_radii: np.ndarray  # (L,) its radius, m
+    bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (as `reach`), m
 
 
 PAYLOAD = "payload"  # the name of the tool's carried solid in reports
@@ -144,22 +145,41 @@ def body(
         c, r = spheres.centres[spheres.link == k], spheres.radii[spheres.link == k]
         centres[k] = (c.min(axis=0) + c.max(axis=0)) / 2
         radii[k] = (np.linalg.norm(c - centres[k], axis=1) + r).max()
-    return Body(spheres.links, frames, offset, geometry, spheres, reach, left_out, centres, radii)
+    local = np.einsum("nij,nj->ni", offset[:, :3, :3], centres) + offset[:, :3, 3]
+    bound_reach = _lever(robot, frames, np.linalg.norm(local, axis=1))
+    return Body(
+        spheres.links,
+        frames,
+        offset,
+        geometry,
+        spheres,
+        reach,
+        left_out,
+        centres,
+        radii,
+        bound_reach,
+    )
 
 
 def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) -> np.ndarray:
-    """ρ (n_chain, n_spheres): for a revolute chain joint j before a sphere's frame f, the
-    sum of the joint offsets from j + 1 to f − 1 (plus prismatic travel) and the sphere's
-    distance from its frame's origin plus its radius; 1 for a prismatic joint."""
-    chain = [robot.joint(n) for n in robot.chain]
+    """ρ (n_chain, n_spheres) of the spheres' points (see `_lever`)."""
     local = np.einsum("nij,nj->ni", offset[s.link, :3, :3], s.centres) + offset[s.link, :3, 3]
-    own = np.linalg.norm(local, axis=1) + s.radii
-    out = np.zeros((len(chain), len(s.radii)))
+    return _lever(robot, frame[s.link], np.linalg.norm(local, axis=1) + s.radii)
+
+
+def _lever(robot: Robot, frame: np.ndarray, own: np.ndarray) -> np.ndarray:
+    """ρ (n_chain, n) for n balls, each of radius `own` about its chain frame's origin
+    (`frame`: index into the chain's frames): for a revolute chain joint j before the
+    ball's frame f, the sum of the joint offsets from j + 1 to f − 1 (plus prismatic
+    travel) and `own`, a bound on any of its points' distance from the joint's axis; 1 for
+    a prismatic joint; 0 where the joint does not move the ball."""
+    chain = [robot.joint(n) for n in robot.chain]
+    out = np.zeros((len(chain), len(own)))
     for j, joint in enumerate(chain):
         if joint.kind == "fixed":
             continue
-        for i in range(len(s.radii)):
-            f = int(frame[s.link[i]])
+        for i in range(len(own)):
+            f = int(frame[i])
             if f <= j:
                 continue
             if joint.kind == "prismatic":
@@ -175,18 +195,18 @@ def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) 
     return out
 
 
-def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Poses (N, n_chain + 1, 4, 4) in the base frame of the base link and of every chain
-    joint's child link, for joint values q (N, n_joints). A revolute joint's origin rotation
-    times its motion is A + sin θ·B + (1 − cos θ)·C with A = R₀, B = R₀·K, C = R₀·K² (K the
-    axis' cross-product matrix: Rodrigues); R·A, R·B, R·C are (3N, 3) @ (3, 3) products."""
+def chain_transforms(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Rotations (N, 3, 3) and positions (N, 3) in the base frame, one pair per frame: the
+    base link's and every chain joint's child link's, for joint values q (N, n_joints). A
+    revolute joint's origin rotation times its motion is A + sin θ·B + (1 − cos θ)·C with
+    A = R₀, B = R₀·K, C = R₀·K² (K the axis' cross-product matrix: Rodrigues); R·A, R·B,
+    R·C are (3N, 3) @ (3, 3) products. Kept as separate contiguous arrays per frame: no
+    (N, F, 4, 4) array is written on the checking path."""
     values = robot.chain_values(q)
     n = len(q)
-    out = np.zeros((n, len(robot.chain) + 1, 4, 4))
-    out[:, :, 3, 3] = 1.0
     rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     pos = np.zeros((n, 3))
-    out[:, 0, :3, :3] = rot
+    rots, poss = [rot], [pos]
     for i, name in enumerate(robot.chain):
         joint = robot.joint(name)
         r0, t0 = joint.origin[:3, :3], joint.origin[:3, 3]
@@ -202,26 +222,52 @@ def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
             rot = (flat @ r0).reshape(n, 3, 3)
             if joint.kind == "prismatic":
                 pos = pos + values[:, i, None] * (rot.reshape(-1, 3) @ joint.axis).reshape(n, 3)
-        out[:, i + 1, :3, :3] = rot
-        out[:, i + 1, :3, 3] = pos
+        rots.append(rot)
+        poss.append(pos)
+    return rots, poss
+
+
+def _homogeneous(rots: list[np.ndarray], poss: list[np.ndarray]) -> np.ndarray:
+    out = np.zeros((len(rots[0]), len(rots), 4, 4))
+    for f, (rot, pos) in enumerate(zip(rots, poss)):
+        out[:, f, :3, :3] = rot
+        out[:, f, :3, 3] = pos
+    out[:, :, 3, 3] = 1.0
     return out
+
+
+def chain_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Poses (N, n_chain + 1, 4, 4) in the base frame of the base link and of every chain
+    joint's child link (see `chain_transforms`)."""
+    return _homogeneous(*chain_transforms(robot, q))
+
+
+def link_transforms(
+    robot: Robot, b: Body, q: np.ndarray
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Rotations (N, 3, 3) and positions (N, 3) in the base frame of the body's links."""
+    frames, positions = chain_transforms(robot, q)
+    n = len(q)
+    rots, poss = [], []
+    for link in range(len(b.links)):
+        f, off = int(b.frame[link]), b.offset[link]
+        rot, pos = frames[f], positions[f]
+        if not np.array_equal(off, np.eye(4)):
+            flat = rot.reshape(-1, 3)
+            rot, pos = (
+                (flat @ off[:3, :3]).reshape(n, 3, 3),
+                pos + (flat @ off[:3, 3]).reshape(n, 3),
+            )
+        rots.append(rot)
+        poss.append(pos)
+    return rots, poss
 
 
 def link_poses(robot: Robot, b: Body, q: np.ndarray) -> np.ndarray:
     """Poses (N, L, 4, 4) in the base frame of the body's links."""
-    frames = chain_frames(robot, q)
-    n = len(q)
-    out = np.empty((n, len(b.links), 4, 4))
-    for link in range(len(b.links)):
-        f, off = frames[:, b.frame[link]], b.offset[link]
-        if np.array_equal(off, np.eye(4)):
-            out[:, link] = f
-            continue
-        rot = np.ascontiguousarray(f[:, :3, :3]).reshape(-1, 3)
-        out[:, link, :3, :3] = (rot @ off[:3, :3]).reshape(n, 3, 3)
-        out[:, link, :3, 3] = f[:, :3, 3] + (rot @ off[:3, 3]).reshape(n, 3)
-        out[:, link, 3] = (0.0, 0.0, 0.0, 1.0)
-    return out
+    if not len(b.links):
+        return np.zeros((len(q), 0, 4, 4))
+    return _homogeneous(*link_transforms(robot, b, q))
 
 
 def _apply(rot: np.ndarray, trans: np.ndarray, local: np.ndarray) -> np.ndarray:
@@ -402,15 +448,16 @@ class Report:
         }
 
 
-def swept_steps(traj: Trajectory, robot: Robot, t: np.ndarray) -> np.ndarray:
+def swept_steps(
+    traj: Trajectory, robot: Robot, t: np.ndarray, peak: np.ndarray | None = None
+) -> np.ndarray:
     """δ (N, n_chain): how far each chain joint can move within half a period of each time
-    (rad or m): |q̇|·dt/2 + A·dt²/8, A the joint's largest |q̈| over the trajectory."""
-    from trajc.validate import kinematic_extremes
-
+    (rad or m): |q̇|·dt/2 + A·dt²/8, A the joint's largest |q̈| over the trajectory (`peak`
+    (n_joints,), computed when not given)."""
     dt = 1.0 / traj.rate
     qd = traj.sample(t, 1)
-    ext = kinematic_extremes(traj, 2)
-    peak = np.maximum(np.abs(ext.lo).max(axis=0), np.abs(ext.hi).max(axis=0))
+    if peak is None:
+        peak = peak_acceleration(traj)
     per_joint = np.abs(qd) * dt / 2 + peak * dt * dt / 8  # (N, n_joints)
     index = {name: k for k, name in enumerate(robot.actuated)}
     out = np.zeros((len(t), len(robot.chain)))
@@ -421,6 +468,14 @@ def swept_steps(traj: Trajectory, robot: Robot, t: np.ndarray) -> np.ndarray:
         elif name in index:
             out[:, c] = per_joint[:, index[name]]
     return out
+
+
+def peak_acceleration(traj: Trajectory) -> np.ndarray:
+    """Each joint's largest |q̈| over the trajectory (n_joints,), from the pieces' extremes."""
+    from trajc.validate import kinematic_extremes
+
+    ext = kinematic_extremes(traj, 2)
+    return np.maximum(np.abs(ext.lo).max(axis=0), np.abs(ext.hi).max(axis=0))
 
 
 def obstacle_poses(obstacle: Obstacle, station: Station, t: np.ndarray) -> np.ndarray:
@@ -486,6 +541,7 @@ def check(
         pairs = self_pairs(robot, b, settings) if settings.self_check else Pairs((), {})
     owner = _owner(traj, t)
     s = b.spheres
+    peak = peak_acceleration(traj)
     per_obstacle = {o.name: np.full(len(t), np.inf) for o in obstacles}
     per_obstacle_link = {o.name: np.zeros(len(t), dtype=np.int64) for o in obstacles}
     self_gap = np.full(len(t), np.inf)
@@ -495,32 +551,27 @@ def check(
     for start in range(0, len(t), CHUNK):
         part = slice(start, start + CHUNK)
         tk = t[part]
-        poses = link_poses(robot, b, traj.sample(tk))
+        q = traj.sample(tk)
+        pl = placement(b, *link_transforms(robot, b, q), swept_steps(traj, robot, tk, peak))
         frames = [obstacle_poses(o, station, tk) for o in obstacles]
-        moving = [_obstacle_inflation(o, station, tk, dt) for o in obstacles]
-        link_gaps, pair_gaps = sphere_gaps(
-            b,
-            poses,
-            swept_steps(traj, robot, tk),
-            obstacles,
-            frames,
-            moving,
-            pairs,
-            settings.margin,
-        )
-        for o, g in zip(obstacles, link_gaps):
+        extras = [_obstacle_inflation(o, station, tk, dt) for o in obstacles]
+        passes = _Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
+        chosen = passes.obstacle_rows(settings.margin)
+        for o, frame, extra, rows in zip(obstacles, frames, extras, chosen):
+            g = obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
             worst = g.argmin(axis=1)
             per_obstacle[o.name][part] = g[np.arange(len(tk)), worst]
             per_obstacle_link[o.name][part] = worst
             for kk, link in zip(*np.nonzero(g < settings.margin)):
                 candidates.append((int(kk) + start, int(link), -1, o.name, float(g[kk, link])))
         if pairs.checked:
-            worst = pair_gaps.argmin(axis=1)
-            self_gap[part] = pair_gaps[np.arange(len(tk)), worst]
+            gaps = pair_gaps(b, pl, pairs, passes.pair_rows())
+            worst = gaps.argmin(axis=1)
+            self_gap[part] = gaps[np.arange(len(tk)), worst]
             self_pair[part] = worst
-            for kk, p in zip(*np.nonzero(pair_gaps < 0)):
+            for kk, p in zip(*np.nonzero(gaps < 0)):
                 a, c = pairs.checked[p]
-                candidates.append((int(kk) + start, a, c, "", float(pair_gaps[kk, p])))
+                candidates.append((int(kk) + start, a, c, "", float(gaps[kk, p])))
     clearances = _clearances(traj, t, owner, b, per_obstacle, per_obstacle_link, obstacles)
     if pairs.checked:
         for seg in traj.segments:
@@ -554,9 +605,162 @@ def check(
     )
 
 
+class _Passes:
+    """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
+    must be computed at, by trajc.broadphase: a part is left out of a segment where its
+    bound there exceeds a gap the target is seen to reach in it (computed exactly at the
+    blocks' reference rows) and clears the threshold (margin; 0 for pairs). What is left
+    out is then neither a contact nor the segment's least gap, nor tied with it: the
+    reported clearances and contacts are those of computing every part everywhere."""
+
+    def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
+        from trajc import broadphase
+
+        self._bp, self.b, self.pl, self.pairs = broadphase, b, pl, pairs
+        self.obstacles, self.frames, self.extras = obstacles, frames, extras
+        self.segment = owner - owner[0]
+        self.n_segments = int(self.segment[-1]) + 1
+        inflation = (pl.radius - b.bound_radii[:, None]).T
+        self.bb = broadphase.bounds(
+            robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
+        )
+
+    def _rows(self, lower: np.ndarray, at_ref: np.ndarray, floor: float) -> list[np.ndarray]:
+        bb, bp = self.bb, self._bp
+        upper = bp.segment_upper(at_ref, bb.ref, self.segment, self.n_segments)
+        cull = bp.culled(lower, self.segment, bb, upper, floor)  # (S, K)
+        return [np.nonzero(~cull[self.segment, k])[0] for k in range(lower.shape[1])]
+
+    def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
+        """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
+        out: list[list[np.ndarray] | None] = []
+        ref = [self.bb.ref] * len(self.b.links)
+        for k, o in enumerate(self.obstacles):
+            if not np.isfinite(self.bb.obstacle[k]).all():
+                out.append(None)
+                continue
+            at = obstacle_gaps(self.b, self.pl, o, self.frames[k], self.extras[k], margin, ref)
+            out.append(self._rows(self.bb.obstacle[k], at[self.bb.ref].min(axis=1), margin))
+        return out
+
+    def pair_rows(self) -> list[np.ndarray]:
+        """Per checked pair, the rows to compute."""
+        ref = [self.bb.ref] * len(self.pairs.checked)
+        at = pair_gaps(self.b, self.pl, self.pairs, ref)[self.bb.ref].min(axis=1)
+        return self._rows(self.bb.pair, at, 0.0)
+
+
 #: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
 #: spheres' gap is reported: a lower bound), m
 DETAIL_BAND = 0.02
+
+
+@dataclass(frozen=True, slots=True)
+class Placement:
+    """The sphere model placed at N configurations, link by link (contiguous arrays, the
+    layout the gap passes read fastest): rotations `rot` (N, 3, 3) and positions `pos`
+    (N, 3) per link, base frame; the spheres' swept inflation `infl` (n, N) m; each
+    link's bounding sphere: `centre` (L, N, 3) base frame and `radius` (L, N) m, inflation
+    included."""
+
+    rot: tuple[np.ndarray, ...]
+    pos: tuple[np.ndarray, ...]
+    infl: np.ndarray
+    centre: np.ndarray
+    radius: np.ndarray
+
+
+def placement(
+    b: Body, rots: list[np.ndarray], poss: list[np.ndarray], steps: np.ndarray
+) -> Placement:
+    """The body at its links' rotations and positions (`link_transforms`), swept by the
+    joint steps δ (N, n_chain)."""
+    s = b.spheres
+    n, n_links = len(steps), len(b.links)
+    infl = np.ascontiguousarray((steps @ b.reach).T)  # (n, N)
+    mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
+    centre = np.empty((n_links, n, 3))
+    radius = np.empty((n_links, n))
+    bc = b.bound_centres  # (L, 3), link frames
+    for link, (rot, pos) in enumerate(zip(rots, poss)):
+        c = pos + rot[..., 0] * bc[link, 0] + rot[..., 1] * bc[link, 1]
+        c += rot[..., 2] * bc[link, 2]
+        centre[link] = c
+        # the largest inflation of the link's spheres, sphere by sphere (a reduction over
+        # a short axis is slow in numpy)
+        largest = np.zeros(n)
+        for i in mine[link]:
+            np.maximum(largest, infl[i], out=largest)
+        radius[link] = b.bound_radii[link] + largest
+    return Placement(tuple(rots), tuple(poss), infl, centre, radius)
+
+
+def _spheres_of(b: Body, pl: Placement, link: int, rows: np.ndarray):
+    """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows` (placed
+    there only: elementwise, so the same numbers as placing them everywhere)."""
+    mine = b.spheres.link == link
+    c = _apply(pl.rot[link][rows], pl.pos[link][rows], b.spheres.centres[mine])
+    return c, b.spheres.radii[mine] + pl.infl[mine][:, rows].T
+
+
+def obstacle_gaps(
+    b: Body,
+    pl: Placement,
+    o: Obstacle,
+    frame: np.ndarray,
+    extra: np.ndarray,
+    margin: float,
+    rows: list[np.ndarray] | None = None,
+) -> np.ndarray:
+    """(N, L) per link, m: the gap of its bounding sphere to the obstacle at `frame` (N, 4,
+    4), or where that comes within margin + DETAIL_BAND, its spheres' least gap; the
+    obstacle's own swept inflation `extra` (N,) subtracted. `rows`: per link, the rows to
+    compute (the others are inf; a fixed obstacle only), default all."""
+    fixed = frame.strides[0] == 0 or np.all(frame == frame[0])
+    if rows is not None and fixed:
+        g = np.full(pl.radius.shape, np.inf)
+        for link, r in enumerate(rows):
+            if len(r):
+                centre, radius = pl.centre[link, r][None], pl.radius[link, r][None]
+                g[link, r] = sphere_obstacle_gaps(o.shape, frame[:1], centre, radius)[0]
+    elif fixed:
+        g = sphere_obstacle_gaps(o.shape, frame[:1], pl.centre, pl.radius)  # (L, N)
+    else:  # per set-point poses: (N, L) order
+        g = sphere_obstacle_gaps(o.shape, frame, pl.centre.swapaxes(0, 1), pl.radius.T).T
+    if extra.any():  # a fixed obstacle's zeros change nothing: skip the pass
+        g = g - extra[None, :]
+    for link in range(len(b.links)):
+        near = np.nonzero(g[link] < margin + DETAIL_BAND)[0]
+        if len(near):
+            c, r = _spheres_of(b, pl, link, near)
+            detail = sphere_obstacle_gaps(o.shape, frame[near], c, r) - extra[near, None]
+            g[link, near] = detail.min(axis=1)
+    return g.T
+
+
+def pair_gaps(
+    b: Body, pl: Placement, pairs: Pairs, rows: list[np.ndarray] | None = None
+) -> np.ndarray:
+    """(N, P) per checked pair, m: its bounding spheres' gap, or where that is below
+    DETAIL_BAND, its spheres' least gap. `rows`: per pair, the rows to compute (the others
+    are inf), default all."""
+    n = pl.centre.shape[1]
+    out = np.full((len(pairs.checked), n), np.inf)
+    for p, (la, lc) in enumerate(pairs.checked):
+        at = np.arange(n) if rows is None else rows[p]
+        if not len(at):
+            continue
+        pick = slice(None) if rows is None else at  # a view where every row is computed
+        ca, cc = pl.centre[la, pick], pl.centre[lc, pick]
+        least = _distance(ca, cc) - pl.radius[la, pick] - pl.radius[lc, pick]
+        near = np.nonzero(least < DETAIL_BAND)[0]
+        if len(near):
+            ca, ra = _spheres_of(b, pl, la, at[near])
+            cc, rc = _spheres_of(b, pl, lc, at[near])
+            gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
+            least[near] = gap.min(axis=(1, 2))
+        out[p, at] = least
+    return out.T
 
 
 def sphere_gaps(
@@ -573,49 +777,14 @@ def sphere_gaps(
     per checked link pair, m, the swept inflation (`steps` δ (N, n_chain), `moving` (N,) per
     obstacle) subtracted. Broad phase: each link's bounding sphere; its spheres are examined
     only where that comes within margin + DETAIL_BAND (else the bound's gap stands, lower)."""
-    s = b.spheres
-    n, n_links = len(poses), len(b.links)
-    infl = steps @ b.reach  # (N, n)
-    mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
-    bound_infl = np.stack([infl[:, m].max(axis=1) for m in mine], axis=1)  # (N, L)
-    bc = b.bound_centres  # (L, 3), link frames
-    rot = poses[..., :3, :3]
-    centre = poses[..., :3, 3] + rot[..., 0] * bc[:, 0, None] + rot[..., 1] * bc[:, 1, None]
-    centre += rot[..., 2] * bc[:, 2, None]  # (N, L, 3)
-    radius = b.bound_radii + bound_infl
-    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-    def spheres_of(link: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows` (placed
-        at every configuration the first time the link is needed)."""
-        if link not in cache:
-            local = s.centres[mine[link]]
-            c = _apply(poses[:, link, :3, :3], poses[:, link, :3, 3], local)
-            cache[link] = (c, s.radii[mine[link]] + infl[:, mine[link]])
-        c_all, r_all = cache[link]
-        return c_all[rows], r_all[rows]
-
-    link_gaps = []
-    for o, frame, extra in zip(obstacles, frames, moving):
-        g = sphere_obstacle_gaps(o.shape, frame, centre, radius) - extra[:, None]
-        for link in range(n_links):
-            rows = np.nonzero(g[:, link] < margin + DETAIL_BAND)[0]
-            if len(rows):
-                c, r = spheres_of(link, rows)
-                detail = sphere_obstacle_gaps(o.shape, frame[rows], c, r) - extra[rows, None]
-                g[rows, link] = detail.min(axis=1)
-        link_gaps.append(g)
-    pair_gaps = np.empty((n, len(pairs.checked)))
-    for p, (la, lc) in enumerate(pairs.checked):
-        least = _distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
-        rows = np.nonzero(least < DETAIL_BAND)[0]
-        if len(rows):
-            ca, ra = spheres_of(la, rows)
-            cc, rc = spheres_of(lc, rows)
-            gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
-            least[rows] = gap.min(axis=(1, 2))
-        pair_gaps[:, p] = least
-    return link_gaps, pair_gaps
+    rots = [np.ascontiguousarray(poses[:, link, :3, :3]) for link in range(len(b.links))]
+    poss = [np.ascontiguousarray(poses[:, link, :3, 3]) for link in range(len(b.links))]
+    pl = placement(b, rots, poss, steps)
+    link_gaps = [
+        obstacle_gaps(b, pl, o, frame, extra, margin)
+        for o, frame, extra in zip(obstacles, frames, moving)
+    ]
+    return link_gaps, pair_gaps(b, pl, pairs)
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
@@ -655,6 +824,7 @@ def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates,
         key = (int(owner[k]), link, link_b, name)
         groups.setdefault(key, []).append((gap, k))
     by_name = {o.name: o for o in obstacles}
+    peak = peak_acceleration(traj)
     exact_distance = ExactDistance(b) if exact else None
     s = b.spheres
     contacts: list[Contact] = []
@@ -663,7 +833,7 @@ def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates,
         for _, k in sorted(found):
             tk = t[k : k + 1]
             poses = link_poses(robot, b, traj.sample(tk))[0]
-            inflation = (swept_steps(traj, robot, tk) @ b.reach)[0]
+            inflation = (swept_steps(traj, robot, tk, peak) @ b.reach)[0]
             swept = float(inflation[s.link == link].max())
             if link_b < 0:
                 o = by_name[name]
