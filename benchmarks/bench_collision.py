@@ -81,11 +81,12 @@ def main() -> None:
     t = np.arange(round(traj.duration * traj.rate) + 1) / traj.rate
     n = len(t)
 
-    ours, report = [], None
+    ours, ours_cpu, report = [], [], None
     for _ in range(args.repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         report = collision.check(traj, robot, body, obstacles, settings, station, pairs)
         ours.append((time.perf_counter() - t0) / n)
+        ours_cpu.append((time.process_time() - c0) / n)
     assert report is not None
 
     # the reference: coal on the URDF's shapes, every `every`-th configuration
@@ -123,11 +124,12 @@ def main() -> None:
                         worst_self[k] = min(worst_self[k], d)
         return worst_obstacle, worst_self
 
-    theirs = []
+    theirs, theirs_cpu = [], []
     for _ in range(max(1, args.repeat // 2)):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         exact_obstacle, exact_self = loop()
         theirs.append((time.perf_counter() - t0) / len(sub))
+        theirs_cpu.append((time.process_time() - c0) / len(sub))
 
     # no contact missed: every sub-sampled configuration coal finds within the margin must
     # have been flagged by the spheres (their per-set-point least clearance below the margin)
@@ -152,7 +154,15 @@ def main() -> None:
         f"  coal loop on the URDF shapes: {m_theirs * 1e6:.1f} µs/config "
         f"(median of {len(theirs)}, {len(sub)} configurations)"
     )
-    print(f"  ratio: {m_theirs / m_ours:.1f}× faster; missed contacts: {missed}")
+    c_ours, c_theirs = statistics.median(ours_cpu), statistics.median(theirs_cpu)
+    print(
+        f"  process CPU time (less sensitive to a shared machine's load): trajc "
+        f"{c_ours * 1e6:.2f} µs/config, coal {c_theirs * 1e6:.1f} µs/config"
+    )
+    print(
+        f"  ratio: {m_theirs / m_ours:.1f}× faster (CPU time {c_theirs / c_ours:.1f}×); "
+        f"missed contacts: {missed}"
+    )
     print(
         f"  least clearance: coal {exact_obstacle.min() * 1e3:.1f} mm (obstacles), "
         f"{exact_self.min() * 1e3:.1f} mm (self); spheres ≥ {gaps_o.min() * 1e3:.1f} mm, "

@@ -131,7 +131,7 @@ def culled(
     `segment` (N,): each row's segment index, S − 1 the largest."""
     first, last = segment[bb.starts], segment[bb.stops - 1]
     out = np.zeros((len(upper), lower.shape[1]), dtype=bool)
-    for s in np.unique(segment):
+    for s in range(int(segment[0]), int(segment[-1]) + 1):  # rows run in segment order
         blocks = (first <= s) & (last >= s)
         least = lower[blocks].min(axis=0)
         out[s] = (least > upper[s]) & (least >= floor)

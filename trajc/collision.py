@@ -629,7 +629,8 @@ class _Passes:
         bb, bp = self.bb, self._bp
         upper = bp.segment_upper(at_ref, bb.ref, self.segment, self.n_segments)
         cull = bp.culled(lower, self.segment, bb, upper, floor)  # (S, K)
-        return [np.nonzero(~cull[self.segment, k])[0] for k in range(lower.shape[1])]
+        keep = ~cull[self.segment]  # (N, K)
+        return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
 
     def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
         """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
