@@ -5,6 +5,7 @@ Its place in a compile (`compiler._stages` hands a task with `avoid:` to `compil
 
     task ─ plan.resolve without `avoid` (the segment ends' configurations, IK included)
          ─ per `avoid` segment: trajc.roadmap.plan from its start to its end configuration
+           (the `graph` segments share one roadmap: its samples and checked edges)
          ─ `with_vias`: the path's inner configurations inserted as joint way-points of the
            segment (its scheme, durations shared out by path length; a pose end keeps its
            configuration as its IK seed) ─ the whole compile of that task
@@ -192,6 +193,7 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     upper = np.where(np.isfinite(p0.limits.upper), p0.limits.upper, np.pi)
     fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
     found: dict[int, roadmap.Found | potential.Descent] = {}
+    shared = roadmap.Roadmap(fs, t.roadmap)  # one roadmap for every graph segment
     infeasible = []
     for i, w in enumerate(t.waypoints):
         if not w.avoid:
@@ -201,7 +203,7 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         if w.avoid == "potential":
             f = potential.descend(fs, q0, q1, t.roadmap)
         else:
-            f = roadmap.plan(fs, q0, q1, t.roadmap)
+            f = roadmap.plan(fs, q0, q1, t.roadmap, shared)
         found[i] = f
         if f.failure:
             start = "start" if i == 0 else t.waypoints[i - 1].name

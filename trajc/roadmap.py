@@ -24,6 +24,12 @@ to collide, only that path's edges are checked, colliding ones are removed and t
 repeats. The path found is shortened greedily (`shortcut`): from each kept configuration,
 the farthest later one reachable by a checked free edge; then once more with every edge cut
 in pieces, so that a corner can be cut inside an edge.
+
+Speed, with the same answers: an edge is checked coarse to fine (every COARSE-th
+configuration first; a collision there settles it), the rest in blocks that
+trajc.broadphase bounds (`FreeSpace.free_along`: only the links and pairs whose bound does
+not clear are computed); the segments of a task that plan in one free space share one
+`Roadmap` (its free samples and the edges between them already checked).
 """
 
 from __future__ import annotations
@@ -34,7 +40,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.collision import Body, Obstacle, Pairs, link_poses, obstacle_poses, sphere_gaps
+from trajc import broadphase
+from trajc.collision import (
+    Body,
+    Obstacle,
+    Pairs,
+    link_poses,
+    link_transforms,
+    obstacle_gaps,
+    obstacle_poses,
+    pair_gaps,
+    placement,
+    sphere_gaps,
+)
 from trajc.robot import Robot
 from trajc.station import Station
 
@@ -116,6 +134,49 @@ class FreeSpace:
         obstacle, _, own = self.gaps(q)
         return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
 
+    def free_along(self, q: np.ndarray) -> np.ndarray:
+        """`free` for configurations in sequence (edges' checked points), with the same
+        answer: per block of them, the links (per obstacle) and pairs whose trajc.broadphase
+        bound keeps the margin (apart, for a pair) need no closer look; the others are
+        computed at the block's configurations, placed once."""
+        n, n_links = len(q), len(self.body.links)
+        frames = [np.broadcast_to(f, (n, 4, 4)) for f in self.frames]
+        zeros = [np.zeros(n) for _ in self.obstacles]
+        bb = broadphase.bounds(
+            self.robot,
+            self.body,
+            q,
+            np.zeros((n, n_links)),
+            self.obstacles,
+            frames,
+            zeros,
+            self.pairs,
+        )
+        size = bb.stops - bb.starts
+        near_obstacle = np.repeat(bb.obstacle < self.margin, size, axis=1)  # (O, N, L)
+        near_pair = np.repeat(bb.pair < 0.0, size, axis=0)  # (N, P)
+        out = self.within_limits(q)
+        rows = np.nonzero(out & (near_obstacle.any(axis=(0, 2)) | near_pair.any(axis=1)))[0]
+        if not len(rows):
+            return out
+        pl = placement(
+            self.body,
+            *link_transforms(self.robot, self.body, q[rows]),
+            np.zeros((len(rows), len(self.robot.chain))),
+        )
+        ok = np.ones(len(rows), dtype=bool)
+        for k, o in enumerate(self.obstacles):
+            at = [np.nonzero(near_obstacle[k, rows, link])[0] for link in range(n_links)]
+            if any(len(a) for a in at):
+                frame = np.broadcast_to(self.frames[k], (len(rows), 4, 4))
+                g = obstacle_gaps(self.body, pl, o, frame, zeros[k][rows], self.margin, at)
+                ok &= g.min(axis=1) >= self.margin
+        if self.pairs.checked:
+            at = [np.nonzero(near_pair[rows, p])[0] for p in range(len(self.pairs.checked))]
+            ok &= pair_gaps(self.body, pl, self.pairs, at).min(axis=1) >= 0.0
+        out[rows] = ok
+        return out
+
     def distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The metric d (bound on any sphere point's motion, m) between rows of a and b."""
         return np.abs(a - b) @ self.lever
@@ -187,23 +248,76 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
     return out
 
 
+#: an edge's every COARSE-th checked configuration is looked at first, all edges of a batch
+#: together: one in collision settles the edge (most tried edges collide), and only the
+#: edges still free get the configurations between
+COARSE = 8
+
+
 def edges_free(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float):
-    """Which edges are free (list of bool), checked in one batch; and how many
-    configurations that took."""
+    """Which edges are free (list of bool), checked in one batch, coarse to fine (see
+    COARSE: the same answers as checking every configuration); and how many configurations
+    the edges stand for (⌈d/Δ⌉ + 1 each, whether or not a collision found first spared
+    the rest)."""
     if not edges:
         return [], 0
     points = [edge_points(fs, a, b, delta) for a, b in edges]
-    ok = fs.free(np.concatenate(points))
-    out, k = [], 0
-    for p in points:
-        out.append(bool(ok[k : k + len(p)].all()))
-        k += len(p)
-    return out, k
+    coarse = [np.unique(np.r_[np.arange(0, len(p), COARSE), len(p) - 1]) for p in points]
+    ok = fs.free(np.concatenate([p[c] for p, c in zip(points, coarse)]))
+    alive, k = [], 0
+    for c in coarse:
+        alive.append(bool(ok[k : k + len(c)].all()))
+        k += len(c)
+    rest = [np.setdiff1d(np.arange(len(p)), c) for p, c in zip(points, coarse)]
+    todo = [i for i, good in enumerate(alive) if good and len(rest[i])]
+    if todo:
+        ok = fs.free_along(np.concatenate([points[i][rest[i]] for i in todo]))
+        k = 0
+        for i in todo:
+            alive[i] = bool(ok[k : k + len(rest[i])].all())
+            k += len(rest[i])
+    return alive, sum(len(p) for p in points)
 
 
-def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings) -> Found:
+class Roadmap:
+    """A task's roadmap, shared by the segments that plan in one free space with the same
+    settings: its free samples (drawn and checked once, on first use) and what is known of
+    the edges between two samples (checked once: free or not, keyed by the samples'
+    indices). Start and goal, and their edges, belong to each search. Deterministic: the
+    answers are those of a roadmap built afresh, only not computed twice."""
+
+    def __init__(self, fs: FreeSpace, settings: Settings) -> None:
+        self.fs, self.settings = fs, settings
+        self._samples: np.ndarray | None = None
+        self.known: dict[tuple[int, int], bool] = {}
+
+    def knows(self, edge: tuple[int, int]) -> bool:
+        """Whether an edge of a search's graph (nodes 0, 1: start and goal; i ≥ 2: sample
+        i − 2) joins two samples already checked."""
+        return edge[0] >= 2 and (edge[0] - 2, edge[1] - 2) in self.known
+
+    def samples(self) -> tuple[np.ndarray, int]:
+        """The free samples (k, n_joints), and how many configurations that checked now
+        (the first time: `nodes`; then 0)."""
+        if self._samples is not None:
+            return self._samples, 0
+        fs, settings = self.fs, self.settings
+        rng = np.random.default_rng(settings.seed)
+        drawn = rng.uniform(fs.lower, fs.upper, size=(settings.nodes, len(fs.lower)))
+        self._samples = drawn[fs.free(drawn)]
+        return self._samples, settings.nodes
+
+
+def plan(
+    fs: FreeSpace,
+    start: np.ndarray,
+    goal: np.ndarray,
+    settings: Settings,
+    roadmap: Roadmap | None = None,
+) -> Found:
     """The shortest roadmap path from start to goal, shortened (see the module docstring);
-    the straight segment when it is free (no vias)."""
+    the straight segment when it is free (no vias). `roadmap`: one shared with the task's
+    other segments (Roadmap), else a fresh one."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
     from scipy.spatial import cKDTree
@@ -217,11 +331,11 @@ def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings)
     direct, checked = edges_free(fs, [(start, goal)], delta)
     if direct[0]:
         return Found(ends, ends, 2, 1, checked)
-    rng = np.random.default_rng(settings.seed)
-    samples = rng.uniform(fs.lower, fs.upper, size=(settings.nodes, len(start)))
-    samples = samples[fs.free(samples)]
-    checked += settings.nodes
-    q = np.concatenate([ends, samples])  # 0: start, 1: goal
+    if roadmap is None:
+        roadmap = Roadmap(fs, settings)
+    samples, count = roadmap.samples()
+    checked += count
+    q = np.concatenate([ends, samples])  # 0: start, 1: goal, i ≥ 2: sample i − 2
     n = len(q)
     k = min(settings.neighbours + 1, n)
     tree = cKDTree(q * fs.lever)
@@ -231,15 +345,22 @@ def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings)
         for d, j in zip(np.atleast_1d(dist[i]), np.atleast_1d(nearest[i])):
             if j != i:
                 pairs[(min(i, int(j)), max(i, int(j)))] = float(d)
-    known: dict[tuple[int, int], bool] = {}
+    edges = list(pairs)  # insertion order: the graph's, search after search
+    first = np.array([e[0] for e in edges], dtype=np.int64)
+    second = np.array([e[1] for e in edges], dtype=np.int64)
+    weight = np.array([pairs[e] for e in edges])
+    # what the shared roadmap knows of edges between two samples (node i ≥ 2: sample i − 2)
+    known = {e: roadmap.known[(e[0] - 2, e[1] - 2)] for e in edges if roadmap.knows(e)}
+    alive = np.array([known.get(e, True) for e in edges], dtype=bool)
+    index = {e: i for i, e in enumerate(edges)}
     raw_index: list[int] | None = None
     for _ in range(SEARCHES):
-        keys = [e for e in pairs if known.get(e, True)]
-        if not keys:
+        live = np.nonzero(alive)[0]
+        if not len(live):
             break
-        rows = np.array([e[0] for e in keys] + [e[1] for e in keys])
-        cols = np.array([e[1] for e in keys] + [e[0] for e in keys])
-        weights = np.array([pairs[e] for e in keys] * 2)
+        rows = np.concatenate([first[live], second[live]])
+        cols = np.concatenate([second[live], first[live]])
+        weights = np.concatenate([weight[live], weight[live]])
         graph = csr_matrix((weights, (rows, cols)), shape=(n, n))
         _, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
         if pred[1] < 0:
@@ -252,7 +373,11 @@ def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings)
         ok, count = edges_free(fs, [(q[a], q[b]) for a, b in todo], delta)
         checked += count
         for (a, b), good in zip(todo, ok):
-            known[(min(a, b), max(a, b))] = good
+            e = (min(a, b), max(a, b))
+            known[e] = good
+            alive[index[e]] = good
+            if e[0] >= 2:
+                roadmap.known[(e[0] - 2, e[1] - 2)] = good
         if all(ok):
             raw_index = path
             break
@@ -260,7 +385,7 @@ def plan(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings)
         enclosed = [
             name
             for name, node in (("start", 0), ("goal", 1))
-            if not any(known.get(e, True) for e in pairs if node in e)
+            if not alive[(first == node) | (second == node)].any()
         ]
         why = "no path" + (f"; {' and '.join(enclosed)} enclosed" if enclosed else "")
         return Found(

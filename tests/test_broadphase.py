@@ -1,0 +1,147 @@
+"""The broad phase (trajc.broadphase) and the fast paths built on it answer exactly as the full
+computation: block bounds never exceed a gap in their block, the collision check's clearances
+are those of computing every link and pair at every set-point, edges checked coarse to fine
+and in blocks get the answers of checking every configuration, and a roadmap shared by
+segments gives the paths a fresh one gives."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trajc import broadphase, collision, compiler, roadmap
+from trajc.sampling import grid
+
+ROOT = Path(__file__).resolve().parents[1]
+WALL = ROOT / "examples" / "panda_around_wall.yaml"
+JOINT_TASK = """
+robot: ../robots/panda.urdf
+controller: {rate: 500}
+start: {joints: [0, -0.5, 0, -2.2, 0, 1.8, 0.8]}
+defaults: {scheme: quintic}
+obstacles:
+  - {name: table, box: {size: [0.8, 1.4, 0.04]}, pose: {xyz: [0.75, 0, 0.10], rpy: [0, 0, 0]}}
+  - name: post
+    cylinder: {radius: 0.04, length: 1.2}
+    pose: {xyz: [-0.45, 0.35, 0.6], rpy: [0, 0, 0]}
+  - {name: ball, sphere: {radius: 0.05}, pose: {xyz: [0.6, 0, 0.35], rpy: [0, 0, 0]}}
+collision: {margin: 10mm, self: on}
+waypoints:
+  - {joints: [0.9, 0.2, 0.1, -1.8, 0.2, 2.2, 0.8], duration: 1.0}
+  - {joints: [0.9, 0.5, 0.1, -1.6, 0.2, 2.4, 0.8], duration: 1.0}
+  - {joints: [-0.8, 0.1, -0.2, -2.0, -0.3, 2.0, 0.2], duration: 1.0}
+"""
+DEG = np.pi / 180
+
+
+@pytest.fixture(scope="module")
+def space() -> roadmap.FreeSpace:
+    session = compiler.Session()
+    t = compiler.task.parse(WALL.read_text(), WALL)
+    r = session.robot_of(t)
+    b, obstacles = collision.task_scene(t, r)
+    pairs = collision.self_pairs(r, b, t.collision)
+    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
+    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
+    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+
+
+def _walk(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
+    """A random smooth sequence of n configurations within the limits."""
+    rng = np.random.default_rng(seed)
+    start = rng.uniform(space.lower, space.upper)
+    steps = np.cumsum(rng.normal(scale=0.01, size=(n, len(start))), axis=0)
+    return np.clip(start + steps, space.lower, space.upper)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_block_bounds_never_exceed_a_gap_in_their_block(space, seed):
+    q = _walk(space, 300, seed)
+    b, n = space.body, len(q)
+    rng = np.random.default_rng(seed)
+    steps = rng.uniform(0, 2e-3, size=(n, len(space.robot.chain)))
+    frames = [np.broadcast_to(f, (n, 4, 4)) for f in space.frames]
+    zeros = [np.zeros(n) for _ in space.obstacles]
+    per, pair = collision.sphere_gaps(
+        b,
+        collision.link_poses(space.robot, b, q),
+        steps,
+        space.obstacles,
+        frames,
+        zeros,
+        space.pairs,
+        space.margin,
+    )
+    inflation = broadphase.link_inflation(b, steps)
+    bb = broadphase.bounds(
+        space.robot, b, q, inflation, space.obstacles, frames, zeros, space.pairs
+    )
+    for k, (a, c) in enumerate(zip(bb.starts, bb.stops)):
+        for o, g in enumerate(per):
+            assert np.all(bb.obstacle[o, k] <= g[a:c].min(axis=0))
+        assert np.all(bb.pair[k] <= pair[a:c].min(axis=0))
+
+
+def test_check_reports_what_computing_every_part_everywhere_gives():
+    compiled = compiler.compile_text(JOINT_TASK, ROOT / "examples")
+    traj, r, station = compiled.trajectory, compiled.robot, compiled.plan.station
+    b, obstacles = collision.task_scene(compiled.task, r)
+    report = compiled.report.collision
+    t = grid(traj.duration, traj.rate)
+    frames = [collision.obstacle_poses(o, station, t) for o in obstacles]
+    zeros = [np.zeros(len(t)) for _ in obstacles]
+    pairs = collision.self_pairs(r, b, compiled.task.collision)
+    per, pair = collision.sphere_gaps(
+        b,
+        collision.link_poses(r, b, traj.sample(t)),
+        collision.swept_steps(traj, r, t),
+        obstacles,
+        frames,
+        zeros,
+        pairs,
+        compiled.task.collision.margin,
+    )
+    owner = np.clip(np.searchsorted([s.t0 for s in traj.segments], t, side="right") - 1, 0, None)
+    named = {o.name: g for o, g in zip(obstacles, per)}
+    named["self"] = pair
+    assert {c.other for c in report.clearances} == set(named)
+    for c in report.clearances:
+        g = named[c.other][owner == c.segment]
+        row = int(np.argmin(g.min(axis=1)))
+        assert c.value == g[row].min()
+        assert c.time == t[owner == c.segment][row]
+
+
+def _edges(space: roadmap.FreeSpace, count: int, seed: int):
+    rng = np.random.default_rng(seed)
+    ends = rng.uniform(space.lower, space.upper, size=(count, 2, len(space.lower)))
+    return [(a, b) for a, b in ends]
+
+
+def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuration(space):
+    edges = _edges(space, 12, 1)
+    delta = roadmap.resolution(roadmap.Settings(), space.margin)
+    points = [roadmap.edge_points(space, a, b, delta) for a, b in edges]
+    every = [bool(space.free(p).all()) for p in points]
+    ok, count = roadmap.edges_free(space, edges, delta)
+    assert ok == every
+    assert count == sum(len(p) for p in points)
+    dense = np.concatenate(points)
+    np.testing.assert_array_equal(space.free_along(dense), space.free(dense))
+
+
+def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
+    left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
+    right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
+    assert space.free(np.stack([left, right])).all()
+    settings = roadmap.Settings(nodes=300)
+    shared = roadmap.Roadmap(space, settings)
+    there = roadmap.plan(space, left, right, settings, shared)
+    back = roadmap.plan(space, right, left, settings, shared)
+    assert shared.known  # the second search reused what the first checked
+    fresh = roadmap.plan(space, right, left, settings)
+    assert not there.failure and not back.failure
+    np.testing.assert_array_equal(back.path, fresh.path)
+    np.testing.assert_array_equal(back.raw, fresh.raw)
