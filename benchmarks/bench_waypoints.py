@@ -9,8 +9,18 @@ Prints per scene and method: success rate, median planning time (the search alon
 endpoints' IK and the compile are not timed), median path length after shortcutting in joint
 space (Σ |Δq|₂, rad) and of the TCP (m, along the straight joint-space edges), and the least
 exact (coal) distance to the obstacles over every configuration the edges were checked at
-(should be ≥ the margin's half, see trajc.roadmap). No external reference in this run: OMPL
-(RRT-Connect, PRM) and pyroboplan comparisons are not wired up yet.
+(should be ≥ the margin's half, see trajc.roadmap).
+
+References in the same run, same scenes, start and goal (`--no-ompl` leaves them out): OMPL
+2.0 (its nanobind Python bindings) RRT-Connect and PRM with an exact state validity checker,
+pinocchio + coal (`pin.computeCollisions` on the URDF's collision shapes and the obstacles,
+the task's margin as each robot–obstacle pair's security margin, the self-collision pairs
+trajc checks), each followed by its `simplifySolution`; the motion validator's resolution
+set so that no sphere point moves more than trajc's Δ between checked states (Δ/‖ρ‖₂ in
+joint space), and, as OMPL users run it, at its default (1 % of the space's extent). OMPL's
+generator is seeded once per run (ompl.util.RNG.setSeed(1); it cannot be reseeded once
+sampling has begun), so each of its `--seeds` runs is a further draw of that stream; time
+limit `--limit` s. `--scenes` picks scenes by name.
 """
 
 from __future__ import annotations
@@ -80,36 +90,144 @@ def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, fl
     return joint, tcp_length, least
 
 
+class PinocchioChecker:
+    """Exact validity of a configuration for OMPL: pinocchio's collision model of the URDF
+    (coal on its primitives and meshes) plus the payload and the obstacles; in collision
+    where a robot shape comes within the margin of an obstacle or a self pair touches."""
+
+    def __init__(self, t, r, fs) -> None:
+        import pinocchio as pin
+
+        from trajc.collision import PAYLOAD, _coal_shape
+
+        self.pin = pin
+        model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))
+        by_link: dict[str, list[int]] = {}
+        for i, g in enumerate(geoms.geometryObjects):
+            by_link.setdefault(model.frames[g.parentFrame].name, []).append(i)
+        body = fs.body
+        if PAYLOAD in body.geometry:
+            frame = model.getFrameId(r.tool)
+            placed = body.geometry[PAYLOAD][0]
+            pose = model.frames[frame].placement * pin.SE3(placed.pose)
+            obj = pin.GeometryObject(
+                PAYLOAD, model.frames[frame].parentJoint, frame, pose, _coal_shape(placed.shape)
+            )
+            by_link[PAYLOAD] = [geoms.addGeometryObject(obj)]
+        obstacle_ids = []
+        for o, frame in zip(fs.obstacles, fs.frames):
+            obj = pin.GeometryObject(o.name, 0, 0, pin.SE3(frame), _coal_shape(o.shape))
+            obstacle_ids.append(geoms.addGeometryObject(obj))
+        margins = []
+        for link in body.links:
+            for g in by_link.get(link, []):
+                for k in obstacle_ids:
+                    geoms.addCollisionPair(pin.CollisionPair(g, k))
+                    margins.append(fs.margin)
+        for a, c in fs.pairs.checked:
+            for g in by_link.get(body.links[a], []):
+                for h in by_link.get(body.links[c], []):
+                    geoms.addCollisionPair(pin.CollisionPair(g, h))
+                    margins.append(0.0)
+        self.model, self.geoms = model, geoms
+        self.data, self.gdata = model.createData(), pin.GeometryData(geoms)
+        for request, m in zip(self.gdata.collisionRequests, margins):
+            request.security_margin = m
+        names = list(model.names)[1:]
+        self.order = [names.index(n) for n in r.actuated]  # trajc → pinocchio
+
+    def valid(self, q: np.ndarray) -> bool:
+        v = np.empty(self.model.nq)
+        v[self.order] = q
+        return not self.pin.computeCollisions(
+            self.model, self.data, self.geoms, self.gdata, v, True
+        )
+
+
+def ompl_plan(fs, checker, start, goal, planner: str, resolution: float, limit: float):
+    """One OMPL solve: (path (k, n_joints) simplified, or None; seconds)."""
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    n = len(start)
+    space = ob.RealVectorStateSpace(n)
+    bounds = ob.RealVectorBounds(n)
+    for j in range(n):
+        bounds.setLow(j, float(fs.lower[j]))
+        bounds.setHigh(j, float(fs.upper[j]))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: checker.valid(np.array([s[j] for j in range(n)])))
+    if resolution > 0:
+        ss.getSpaceInformation().setStateValidityCheckingResolution(resolution)
+    a, b = space.allocState(), space.allocState()
+    for j in range(n):
+        a[j], b[j] = float(start[j]), float(goal[j])
+    ss.setStartAndGoalStates(a, b)
+    make = og.RRTConnect if planner == "rrt-connect" else og.PRM
+    ss.setPlanner(make(ss.getSpaceInformation()))
+    began = time.perf_counter()
+    solved = ss.solve(limit)
+    if not solved or not ss.haveExactSolutionPath():
+        return None, time.perf_counter() - began
+    ss.simplifySolution()
+    elapsed = time.perf_counter() - began
+    path = ss.getSolutionPath()
+    states = [path.getState(i) for i in range(path.getStateCount())]
+    return np.array([[s[j] for j in range(n)] for s in states]), elapsed
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--limit", type=float, default=10.0, help="OMPL time limit, s")
+    parser.add_argument("--no-ompl", action="store_true")
+    parser.add_argument("--scenes", nargs="*", default=list(SCENES), choices=list(SCENES))
     args = parser.parse_args()
+    if not args.no_ompl:
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
+        ou.RNG.setSeed(1)  # once, before any sampling: OMPL's one stream for the whole run
     session = compiler.Session()
     import scipy.sparse.csgraph
     import scipy.spatial  # noqa: F401  imported before the clock runs
 
     print(
-        f"{'scene':18} {'method':10} {'solved':>7} {'median ms':>10} {'joint rad':>10} "
+        f"{'scene':18} {'method':19} {'solved':>7} {'median ms':>10} {'joint rad':>10} "
         f"{'TCP m':>7} {'least exact mm':>15}"
     )
-    for name in SCENES:
+    for name in args.scenes:
         t, r, fs, start, goal = scene(name, session)
         exact = ExactDistance(fs.body)
-        for method in ("graph", "potential"):
-            seeds = range(args.seeds) if method == "graph" else range(1)
+        methods = ["graph", "potential"]
+        if not args.no_ompl:
+            checker = PinocchioChecker(t, r, fs)
+            assert checker.valid(start) and checker.valid(goal)
+            methods += ["ompl rrt-connect Δ", "ompl rrt-connect", "ompl prm Δ"]
+            extent = float(np.linalg.norm(fs.upper - fs.lower))
+            fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
+        for method in methods:
+            seeds = range(1) if method == "potential" else range(args.seeds)
             times, lengths, tcps, least, solved = [], [], [], [], 0
             for seed in seeds:
                 settings = replace(t.roadmap, seed=seed)
                 began = time.perf_counter()
                 if method == "graph":
                     found = roadmap.plan(fs, start, goal, settings)
-                else:
+                    path = None if found.failure else found.path
+                elif method == "potential":
                     found = potential.descend(fs, start, goal, settings)
+                    path = None if found.failure else found.path
+                else:
+                    planner = "prm" if "prm" in method else "rrt-connect"
+                    resolution = fine / extent if method.endswith("Δ") else 0.0
+                    path, _ = ompl_plan(fs, checker, start, goal, planner, resolution, args.limit)
                 times.append(time.perf_counter() - began)
-                if found.failure:
+                if path is None:
                     continue
                 solved += 1
-                joint, tcp, clear = measure(t, r, fs, found.path, exact)
+                joint, tcp, clear = measure(t, r, fs, path, exact)
                 lengths.append(joint)
                 tcps.append(tcp)
                 least.append(clear)
@@ -118,9 +236,10 @@ def main() -> None:
                 return f"{statistics.median(x) * scale:.4g}" if x else "-"
 
             print(
-                f"{name:18} {method:10} {solved:>3}/{len(seeds):<3} "
+                f"{name:18} {method:19} {solved:>3}/{len(seeds):<3} "
                 f"{med(times, 1e3):>10} {med(lengths):>10} {med(tcps):>7} "
-                f"{(min(least) * 1e3 if least else float('nan')):>15.4g}"
+                f"{(min(least) * 1e3 if least else float('nan')):>15.4g}",
+                flush=True,
             )
 
 
