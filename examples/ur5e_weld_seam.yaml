@@ -13,7 +13,7 @@ waypoints:
     scheme: quintic
   - name: seam_end
     pose: {xyz: [0.3, 0, 0.02], rpy: [180deg, 15deg, 0]}
-    duration: 15.04  # 0.3 m at 20 mm/s plus one blend time (0.04 s) at 0.5 m/s²
+    duration: 15.06  # 0.3 m at 20 mm/s plus one blend: 0.04 s at 0.5 m/s², plus its 0.02 s jerk phase
     space: cartesian
     scheme: lspb
     blend: {acceleration: 0.5}

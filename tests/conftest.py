@@ -26,3 +26,15 @@ def write_task(tmp_path):
         return path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def bare_robots(tmp_path_factory) -> Path:
+    """The bundled URDFs alone, without the acceleration and jerk figures beside them: a
+    robot as a URDF describes it (no acceleration or jerk limit known)."""
+    import shutil
+
+    folder = tmp_path_factory.mktemp("bare_robots")
+    for urdf in ROBOTS.glob("*.urdf"):
+        shutil.copy(urdf, folder / urdf.name)
+    return folder

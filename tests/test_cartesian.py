@@ -96,7 +96,7 @@ def test_the_same_station_program_runs_on_two_arms():
 def test_weld_seam_runs_at_constant_speed():
     c = compiled("ur5e_weld_seam.yaml")
     seg = c.trajectory.segments[1]
-    blend = 0.02 / 0.5  # V / a
+    blend = 0.02 / 0.5 + 5 / 250  # V / a, plus the jerk phase at the UR5e's figures (A / J)
     t = setpoint_times(c, seg)
     t = t[(t > seg.t0 + blend + 0.01) & (t < seg.t1 - blend - 0.01)]
     p = tcp_at(c, t)[:, :3, 3]
@@ -193,9 +193,7 @@ def test_json_records_the_cartesian_curve(tmp_path):
     # lspb with the UR5e's jerk figure: jerk-limited blends (jerk up, constant acceleration,
     # jerk down), the linear phase, and the same at the end
     assert len(law) == 7
-    # ṡ = V / L with parabolic blends; the jerk phases (20 ms) at the ends lengthen the
-    # blends, so the line runs a little faster to arrive on time
-    assert law[3]["coefficients"][1] == pytest.approx(0.02 / 0.3, rel=2e-3)
+    assert law[3]["coefficients"][1] == pytest.approx(0.02 / 0.3, rel=1e-12)  # ṡ = V / L
     assert not any(law[3]["coefficients"][2:])
 
 

@@ -129,13 +129,13 @@ def test_a_summary_line_ends_each_compile_and_q_silences_it(tree, tmp_path):
     out = tmp_path / "a.csv"
     result = cli("compile", tree / TASKS[0], "-o", out, "--format", "csv")
     report = trajc.compile_task(tree / TASKS[0]).report
-    v = max(p.ratio for p in report.peaks if p.kind.value == "velocity")
-    tau = max(p.ratio for p in report.peaks if p.kind.value == "effort")
-    line = result.stderr.splitlines()[-1]
-    assert (
-        line
-        == f"wrote {out}: 301 set-points, 3.000 s, 2 joints, peaks v {v:.2f} τ {tau:.2f} of limits"
+    v, a, j, tau = (
+        max(p.ratio for p in report.peaks if p.kind.value == kind)
+        for kind in ("velocity", "acceleration", "jerk", "effort")
     )
+    line = result.stderr.splitlines()[-1]
+    peaks = f"peaks v {v:.2f} a {a:.2f} j {j:.2f} τ {tau:.2f} of limits"  # planar2r's figures
+    assert line == f"wrote {out}: 301 set-points, 3.000 s, 2 joints, {peaks}"
     assert "\x1b" not in result.stderr  # no progress bar off a terminal
     quiet = cli("compile", tree / TASKS[0], "-o", out, "-q")
     assert quiet.exit_code == 0 and "wrote" not in quiet.stderr

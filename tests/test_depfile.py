@@ -25,7 +25,7 @@ waypoints:
 def test_the_depfile_lists_every_file_read_and_nothing_else(tmp_path, monkeypatch):
     (tmp_path / "robots").mkdir()
     shutil.copy(ROOT / "robots" / "planar2r.urdf", tmp_path / "robots")
-    limits = ROOT / "robots" / "limits" / "planar2r.joint_limits.yaml"
+    limits = ROOT / "robots" / "planar2r.joint_limits.yaml"
     shutil.copy(limits, tmp_path / "robots" / "planar2r.joint_limits.yaml")  # beside the URDF
     shutil.copy(limits, tmp_path / "chosen.joint_limits.yaml")  # the task's limits.file
     shutil.copy(EXAMPLES / "profiles" / "belt_speedup.csv", tmp_path / "profile.csv")

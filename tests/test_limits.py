@@ -190,7 +190,7 @@ def test_an_lspb_blend_takes_its_acceleration_from_the_limits_file(arm, tmp_path
 @pytest.mark.parametrize("name", ["panda", "ur5e", "planar2r", "so101"])
 def test_every_bundled_robot_has_acceleration_and_jerk_figures(name):
     robot = load_robot(ROBOTS / f"{name}.urdf")
-    got = joint_limits_file.read(ROBOTS / "limits" / f"{name}.joint_limits.yaml", robot.actuated)
+    got = joint_limits_file.read(ROBOTS / f"{name}.joint_limits.yaml", robot.actuated)
     for joint in robot.actuated:
         assert got[("acceleration", joint)].value[0] > 0
         assert got[("jerk", joint)].value[0] > 0
@@ -198,7 +198,7 @@ def test_every_bundled_robot_has_acceleration_and_jerk_figures(name):
 
 def test_the_panda_carries_frankas_published_figures():
     robot = load_robot(ROBOTS / "panda.urdf")
-    got = joint_limits_file.read(ROBOTS / "limits" / "panda.joint_limits.yaml", robot.actuated)
+    got = joint_limits_file.read(ROBOTS / "panda.joint_limits.yaml", robot.actuated)
     acc = [got[("acceleration", j)].value[0] for j in robot.actuated]
     jerk = [got[("jerk", j)].value[0] for j in robot.actuated]
     assert acc == [15, 7.5, 10, 12.5, 15, 20, 20]

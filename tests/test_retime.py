@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import shutil
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
-from conftest import ROBOTS
+from conftest import ROBOTS as BUNDLED
 from typer.testing import CliRunner
 
 from trajc.cli import ExitCode, app
@@ -22,6 +26,18 @@ waypoints:
   - {{name: b, joints: [0.5, 1], duration: 0.8, scheme: cubic}}
 """
 VERTICAL = "gravity: [0, -9.81, 0]"  # the planar arm moving in a vertical plane
+
+
+def _bare_robots() -> Path:
+    """The planar arm's URDF alone, without its acceleration and jerk figures beside it:
+    these tests retime cubic runs (their vias step in acceleration) by velocity, acceleration,
+    effort or a jerk limit the task gives."""
+    folder = Path(tempfile.mkdtemp(prefix="trajc-bare-robots-"))
+    shutil.copy(BUNDLED / "planar2r.urdf", folder / "planar2r.urdf")
+    return folder
+
+
+ROBOTS = _bare_robots()
 
 
 def task(write_task, extra: str = "", name: str = "t.yaml"):

@@ -149,11 +149,12 @@ def quintic_hermite(t0, t1, y0, y1, t):
 
 
 @pytest.mark.parametrize("name", ["craig_7_1.yaml", "craig_lspb.yaml"])
-def test_knots_carry_the_curve_and_the_controllers_quintic_reproduces_it(store, name):
+def test_knots_carry_the_curve_and_the_controllers_quintic_reproduces_it(store, name, bare_robots):
     """Every break is a point with the curve's own values; where the acceleration jumps (the
-    LSPB's blends) a twin 1 µs before carries the left piece's. Between points, the
-    controller's quintic through (p, v, a) at both ends then reproduces the program."""
-    result = trajc.compile_task(EXAMPLES / name)
+    LSPB's parabolic blends, on the URDF alone: no jerk figure) a twin 1 µs before carries
+    the left piece's. Between points, the controller's quintic through (p, v, a) at both
+    ends then reproduces the program."""
+    result = trajc.compile_task(EXAMPLES / name, robot_path=bare_robots / "planar2r.urdf")
     options = trajc.OutputOptions(ros2_points="knots")
     message = round_trip(store, result.to_bytes("ros2", options).decode(), TRAJECTORY)
     ns = [ns_of(p.time_from_start) for p in message.points]

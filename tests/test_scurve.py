@@ -354,12 +354,11 @@ def test_cli_a_too_short_duration_is_infeasible_naming_the_least(write_task):
     assert "the least is" in result.output and "give 'duration' ≥" in result.output
 
 
-def test_cli_a_missing_jerk_limit_is_a_task_error(write_task):
+def test_cli_a_missing_jerk_limit_is_a_task_error(write_task, bare_robots):
     task = write_task(
-        JOINT_TASK.format(extra="").replace(
-            "limits: {file: @ROBOTS@/panda.joint_limits.yaml}",
-            "limits: {acceleration: 5}",
-        )
+        JOINT_TASK.format(extra="")
+        .replace("limits: {file: @ROBOTS@/panda.joint_limits.yaml}", "limits: {acceleration: 5}")
+        .replace("@ROBOTS@", str(bare_robots))  # the Panda's URDF alone: no jerk figure
     )
     result = _cli("check", task)
     assert result.exit_code == 2

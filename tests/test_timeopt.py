@@ -112,12 +112,12 @@ def test_a_bound_below_the_optimum_is_refused(tmp_path):
     assert "more than its bound of 0.1 s" in result.stderr
 
 
-def test_time_optimal_needs_acceleration_limits(tmp_path):
+def test_time_optimal_needs_acceleration_limits(tmp_path, bare_robots):
     task = tmp_path / "nolimits.yaml"
-    task.write_text(
-        task_text("time-optimal").replace(
-            "limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], velocity_scale: 0.8}\n", ""
-        )
+    task.write_text(  # the Panda's URDF alone: no acceleration figure beside it
+        task_text("time-optimal")
+        .replace("limits: {acceleration: [6, 4, 6, 5, 8, 8, 8], velocity_scale: 0.8}\n", "")
+        .replace(str(ROBOTS / "panda.urdf"), str(bare_robots / "panda.urdf"))
     )
     result = run_cli("check", str(task))
     assert result.exit_code == 2
@@ -357,13 +357,11 @@ def test_time_optimal_cartesian_segment_keeps_its_line_and_every_limit():
     station = c.task.station.poses(t)
     tcp = rotations.inverse(station) @ c.robot.fk(c.trajectory.sample(t)) @ c.task.tool_offset
     a, b = (c.task.waypoints[k].pose.matrix for k in (0, 1))
-    # the path fraction each set-point was timed at: s(t) of the optimal profile
-    opt = c.plan.optimal[1]
-    prof, tau = opt.profile, t - seg.t0
-    k = np.clip(np.searchsorted(prof.t, tau, side="right") - 1, 0, len(prof.u) - 1)
-    dt = tau - prof.t[k]
-    sigma = (prof.s[k] + np.sqrt(prof.x[k]) * dt + prof.u[k] * dt**2 / 2) / opt.path.length
+    # where each set-point is along the line (its projection), and its distance off it:
+    # independent of the timing law (bang-bang or, with jerk limits, jerk-limited)
     d = b[:3, 3] - a[:3, 3]
+    sigma = (tcp[:, :3, 3] - a[:3, 3]) @ d / (d @ d)
+    assert sigma.min() >= -1e-9 and sigma.max() <= 1 + 1e-9 and np.all(np.diff(sigma) > -1e-12)
     on_line = a[:3, 3] + sigma[:, None] * d
     assert np.linalg.norm(tcp[:, :3, 3] - on_line, axis=1).max() <= 1e-9
     omega = rotations.log(a[:3, :3].T @ b[:3, :3])

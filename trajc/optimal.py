@@ -371,7 +371,11 @@ def verified_jerk_profile(
     be stretched: there every limit shrinks uniformly by the excess and it is solved again.
     Returns the profile and the largest limit shrink applied (1 = none)."""
     points = timeopt_jerk.grid(path, rest=(speeds[0] == 0, speeds[1] == 0))
-    base = timeopt.solve(path, limits.velocity, limits.acceleration, names, speeds=speeds)
+    if model is None:
+        base = timeopt.solve(path, limits.velocity, limits.acceleration, names, speeds=speeds)
+    else:  # with torque, the velocity/acceleration/torque optimum: where no timing passes,
+        # its ToppInfeasible names the path position, joint and cause (static torque …)
+        base, _ = verified_profile(path, limits, names, model, speeds)
     start = np.interp(points, base.s, base.x)
     v, a, j = (
         np.tile(x, (len(points), 1)) for x in (limits.velocity, limits.acceleration, limits.jerk)

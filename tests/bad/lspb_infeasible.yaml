@@ -1,5 +1,5 @@
 # schema: valid
-# expect: 7:5: error: segment 1 'start'→'wp1': lspb blend acceleration 1 of joint1 leaves no time for the linear phase; needs θ̈ ≥ 4|Δθ|/t² = 4; raise the blend acceleration or lengthen the duration to ≥ 2 s
+# expect: 7:5: error: segment 1 'start'→'wp1': lspb blend acceleration 1 of joint1 leaves no time for the linear phase; with the jerk limit 500 of joint1, raise its blend acceleration to ≥ 4.06613 or lengthen the duration to ≥ 2.002 s
 robot: ../../robots/planar2r.urdf
 defaults: {scheme: lspb, blend: {acceleration: 1}}
 start: {joints: [0, 0]}
