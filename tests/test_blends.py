@@ -246,7 +246,9 @@ def test_approach_and_retreat_stop_at_the_pick_and_never_misreport_a_branch_chan
     )
     assert np.max(np.abs(stopped.trajectory.curve.sample(np.array([t_pick]), 1))) <= 1e-9
     # kept blended on request: continuous, no jump, and the passing distance is reported
-    blended = approach_retreat("stop: off", 0.4)
+    # (0.41: Franka's jerk figures widen each window by 1/jerk_ratio = 2 ms, and at 0.4 the
+    # parabolic windows just touched; the jerk-limited ones fit from 0.4013 m/s²)
+    blended = approach_retreat("stop: off", 0.41)
     messages = " ".join(i.message for i in blended.report.infeasible)
     assert "IK branch change" not in messages and not blended.report.infeasible
     seg = next(s for s in blended.trajectory.segments if s.end == "pick")

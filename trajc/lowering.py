@@ -216,6 +216,33 @@ def knot_times(t0: float, t1: float, rate: float) -> np.ndarray:
     return np.concatenate([[t0], inner, [t1]])
 
 
+#: The least gap, in controller periods, between a curve break and a controller sample
+#: kept as a knot beside it. A quintic Hermite piece of length δ turns the knots' IK and
+#: difference errors ε into a jerk of order 60·ε/δ³: a sample 6 µs from a jerk-limited
+#: blend's break made a 37000 rad/s³ spike from 1e-10 rad of IK error (Panda, 1 kHz).
+#: Half a period keeps every piece between 1/2 and 3/2 periods long.
+KNOT_GAP_PERIODS = 0.5
+
+
+def run_knots(t0: float, t1: float, rate: float, breaks: np.ndarray) -> np.ndarray:
+    """The knots of a Cartesian run over [t0, t1]: its curve's breaks (where the path's
+    polynomial pieces change: blend ends, jerk phases) and the controller samples
+    (`knot_times`) farther than KNOT_GAP_PERIODS from every break, so that no Hermite
+    piece straddles a break and none is much shorter than a period."""
+    samples = knot_times(t0, t1, rate)
+    inner = np.asarray(breaks, dtype=np.float64)
+    inner = inner[(inner > t0 + TIME_TOLERANCE_S) & (inner < t1 - TIME_TOLERANCE_S)]
+    if len(inner):
+        after = np.minimum(np.searchsorted(inner, samples), len(inner) - 1)
+        before = np.maximum(after - 1, 0)
+        nearest = np.minimum(np.abs(samples - inner[before]), np.abs(inner[after] - samples))
+        keep = nearest >= KNOT_GAP_PERIODS / rate
+        keep[[0, -1]] = True
+        samples = samples[keep]
+    times = np.unique(np.concatenate([samples, inner]))
+    return times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
+
+
 def _lower_cartesian(
     plan: Plan, run: Run, infeasible: list[Infeasibility]
 ) -> tuple[Piecewise, dict[int, CartesianStats]]:
@@ -286,9 +313,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
 
     cart = plan.cartesian[run.first]
     t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
-    times = np.unique(np.concatenate([knot_times(t0, t1, plan.rate), curve.breaks]))
-    times = times[np.concatenate([[True], np.diff(times) > TIME_TOLERANCE_S])]
-    times[-1] = t1
+    times = run_knots(t0, t1, plan.rate, curve.breaks)
     # the path measure at the set-points and at the continuation's samples, from one
     # integration, so the seeds at the run's ends are the continuation's own configurations
     followed_t = t0 + cart.followed_u * (t1 - t0)
