@@ -489,7 +489,12 @@ class BlendedLines(_OverTimes):
 
     @property
     def breaks(self) -> np.ndarray:
-        edges = np.concatenate([self._via_t - self._taus, self._via_t + self._taus])
+        """Where the curve's pieces change: the window edges and, in jerk-limited windows,
+        the ends of their jerk phases (T_j inside each edge; the centre, T_j = τ)."""
+        lo, hi = self._via_t - self._taus, self._via_t + self._taus
+        limited = self._jerk_times > 0
+        phases = [lo[limited] + self._jerk_times[limited], hi[limited] - self._jerk_times[limited]]
+        edges = np.concatenate([lo, hi, *phases])
         return np.unique(np.clip(edges, self.t0, self.t1))
 
     def _evaluate(self, t: np.ndarray, velocity: bool) -> np.ndarray:
