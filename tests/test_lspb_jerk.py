@@ -351,3 +351,74 @@ def test_a_lines_law_too_weak_for_its_duration_names_the_least_acceleration():
     least = float(str(exc.value).split("≥ ")[1].split(" ")[0])
     assert least > 0.3  # parabolic: 4·|Δ|/T² = 0.3 m/s², raised by the jerk phases
     spec(least * (1 + 1e-5)).curve(np.array([0.0, 2.0]))  # must not raise
+
+
+#: test_blends' approach and retreat (0.15 m down to 'pick', a reversal it stops at, 0.15 m
+#: up, 1 s each) on the Panda with its bundled figures: the laws' jerk phases (2 ms) end
+#: 6 µs beside controller samples (0.25100605 s, 0.747 − 6e-6 s, …)
+APPROACH_RETREAT = """robot: @ROBOTS@/panda.urdf
+tool: {link: panda_link8, offset: {xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}
+station: {pose: {xyz: [0.30, -0.25, 0.0], rpy: [0, 0, 0]}}
+start: {pose: {xyz: [0.10, 0.10, 0.20], rpy: [180deg, 0, 0]},
+        seed: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}
+controller: {rate: 1000}
+limits: {velocity_scale: 0.5}
+defaults: {space: cartesian, scheme: lspb, blend: {acceleration: 0.8}}
+waypoints:
+  - {name: pick, pose: {xyz: [0.10, 0.10, 0.05], rpy: [180deg, 0, 0]}, duration: 1.0}
+  - {name: lift, pose: {xyz: [0.10, 0.10, 0.20], rpy: [180deg, 0, 0]}, duration: 1.0}
+"""
+
+
+def test_cartesian_lspb_approach_and_retreat_stays_within_the_jerk_figures(write_task):
+    """Joint jerk ≤ J·(1 + 1e-9) at 10 samples per controller period and no step
+    violations: a quintic Hermite piece 6 µs long between a law break and a controller
+    sample made 37463 rad/s³ of panda_joint2 (limit 3750) and false 1e-9 acceleration
+    steps from 1e-10 of IK error."""
+    pytest.importorskip("trajc.ik")
+    from trajc import compile_task
+
+    compiled = compile_task(write_task(APPROACH_RETREAT))
+    plan, curve = compiled.plan, compiled.trajectory.curve
+    assert np.all(np.isfinite(plan.limits.jerk)) and plan.rate == 1000
+    # the case itself: the first law's jerk phases end within 10 µs of controller samples
+    law = plan.cartesian[0].spec.curve(plan.times[:2], 1.0).law
+    off = np.abs(law.breaks * 1000 - np.round(law.breaks * 1000))
+    assert np.any((off > 0) & (off < 1e-2))
+    t0, t1 = float(curve.breaks[0]), float(curve.breaks[-1])
+    t = np.linspace(t0, t1, round((t1 - t0) * 10_000) + 1)  # 10 per controller period
+    ratio = np.abs(curve.sample(t, 3)) / plan.limits.jerk
+    assert np.max(ratio) <= 1 + 1e-9, (np.max(ratio), t[np.argmax(np.max(ratio, axis=1))])
+    steps = [v for v in compiled.report.violations if "steps by" in v.hint]
+    assert not steps, [v.hint for v in steps]
+    assert compiled.report.ok, compiled.report.violations
+
+
+def test_run_knots_keep_every_break_and_no_sample_within_half_a_period_of_one():
+    from trajc.lowering import KNOT_GAP_PERIODS, knot_times, run_knots
+
+    rate, period = 1000.0, 1e-3
+    breaks = np.array([0.0, 0.002, 0.25100605, 0.25300605, 0.74699395, 0.74899395, 0.998, 1.0])
+    knots = run_knots(0.0, 1.0, rate, breaks)
+    assert set(breaks) <= set(knots) and knots[0] == 0.0 and knots[-1] == 1.0
+    samples = np.setdiff1d(knots, breaks)
+    gaps = np.min(np.abs(samples[:, None] - breaks[None, :]), axis=1)
+    assert np.all(gaps >= KNOT_GAP_PERIODS * period)
+    pieces = np.diff(knots)
+    assert np.all(pieces >= KNOT_GAP_PERIODS * period * (1 - 1e-9))
+    assert np.all(pieces <= (1 + KNOT_GAP_PERIODS) * period * (1 + 1e-9))
+    dropped = np.setdiff1d(knot_times(0.0, 1.0, rate), knots)
+    assert np.allclose(dropped, [0.251, 0.253, 0.747, 0.749])  # the four 6 µs beside breaks
+    no_breaks = run_knots(0.0, 1.0, rate, np.array([0.0, 1.0]))
+    assert np.array_equal(no_breaks, knot_times(0.0, 1.0, rate))
+
+
+def test_jerk_limited_windows_break_at_the_ends_of_their_jerk_phases():
+    lines = _corner_run(25.0)
+    tj = lines.blend_jerk_times
+    assert tj is not None and np.all(tj > 0)
+    lo = lines._via_t - lines._taus
+    hi = lines._via_t + lines._taus
+    phases = np.concatenate([lo + tj, hi - tj])
+    assert np.all(np.min(np.abs(phases[:, None] - lines.breaks[None, :]), axis=1) <= 1e-12)
+    assert len(_corner_run(math.inf).breaks) < len(lines.breaks)
