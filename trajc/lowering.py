@@ -246,8 +246,9 @@ def run_knots(t0: float, t1: float, rate: float, breaks: np.ndarray) -> np.ndarr
 def _lower_cartesian(
     plan: Plan, run: Run, infeasible: list[Infeasibility]
 ) -> tuple[Piecewise, dict[int, CartesianStats]]:
-    """IK at every controller sample of a Cartesian run, joined by cubic Hermite pieces with
-    the exact joint velocities; infeasible where IK fails, jumps or nears a singularity."""
+    """IK at the knots of a Cartesian run (controller samples and the curve's breaks,
+    `run_knots`), joined by quintic Hermite pieces with the exact joint velocities and
+    second-order IK accelerations; infeasible where IK fails, jumps or nears a singularity."""
     cart, solver = plan.cartesian[run.first], plan.solver
     assert solver is not None  # a plan with Cartesian runs has one
     times_run = plan.times[run.first : run.last + 1]
@@ -307,8 +308,9 @@ def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver):
 
 
 def _track(plan: Plan, run: Run, curve, solver: Solver):
-    """IK along the run's curve at its knots: every controller sample and the curve's own
-    breaks (blend ends), so that no Hermite piece straddles a jump of the path acceleration."""
+    """IK along the run's curve at its knots (`run_knots`): the curve's own breaks (blend
+    ends, jerk phases), so that no Hermite piece straddles a change of the path's
+    polynomial, and the controller samples not within KNOT_GAP_PERIODS of one."""
     from trajc import ik  # torch: only Cartesian tasks get here
 
     cart = plan.cartesian[run.first]
