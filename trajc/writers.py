@@ -326,8 +326,8 @@ def _cartesian(c, time_optimal: str | None = None) -> dict:
         "joint_pieces": (
             f"{time_optimal}: the time-optimal timing of the C2 spline through IK solutions"
             if time_optimal is not None
-            else "quintic Hermite between IK solutions at every controller sample: the "
-            "segment's knots"
+            else "quintic Hermite between IK solutions at the curve's breaks and the controller "
+            "samples: the segment's knots"
         ),
         "knot_deviation": {
             "position": c.knot_deviation_position,
