@@ -465,7 +465,7 @@ def _rest_cap(terms: _Terms, bounds: Bounds, end: int) -> float:
             + np.abs(terms.e1[side, step]) / math.sqrt(6 * delta),
         )
     lim = np.minimum(bounds.jerk[step], bounds.jerk[step + 1])
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):  # c = 0 or tiny: no cap (inf)
         caps = (lim / c) ** (2 / 3)
     return float(np.min(caps))
 
