@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test examples bench clean
+.PHONY: demo test test-long examples bench clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,10 +17,17 @@ demo: $(BIN)/.installed
 	$(BIN)/trajc compile examples/ur5e_palletize.yaml --fields position,velocity,acceleration
 	@echo "wrote examples/ur5e_palletize.csv ($$(wc -l < examples/ur5e_palletize.csv) lines)"
 
+# The suite on every core; tests of one example share a worker (and its compile). Property
+# campaigns run at their quick size here, five times larger in test-long.
+PYTEST := $(BIN)/python -m pytest -n auto --dist loadgroup
+
 test: $(BIN)/.installed
 	$(BIN)/ruff check trajc tests benchmarks robots
 	$(BIN)/mypy
-	$(BIN)/python -m pytest
+	$(PYTEST)
+
+test-long: $(BIN)/.installed
+	HYPOTHESIS_PROFILE=long $(PYTEST)
 
 examples: $(BIN)/.installed
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(MAKE) -C examples

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import os
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -11,9 +12,34 @@ ROBOTS = ROOT / "robots"
 EXAMPLES = ROOT / "examples"
 DATA = Path(__file__).resolve().parent / "data"
 
-settings.register_profile("ci", max_examples=200, deadline=None)
-settings.register_profile("dev", max_examples=60, deadline=None)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+# Property campaigns run at two sizes: `make test` (locally and in CI) at "quick", `make
+# test-long` at "long" (HYPOTHESIS_PROFILE=long). A test that sets its own max_examples scales
+# it with `sized(n)`, n being its quick size.
+LONG_FACTOR = 5
+settings.register_profile("quick", max_examples=50, deadline=None)
+settings.register_profile("long", max_examples=50 * LONG_FACTOR, deadline=None)
+PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")
+settings.load_profile(PROFILE)
+
+
+def sized(quick: int) -> int:
+    """A campaign's number of examples: `quick` in `make test`, LONG_FACTOR times it long."""
+    return quick * LONG_FACTOR if PROFILE == "long" else quick
+
+
+def pytest_collection_modifyitems(items):
+    """Property tests are marked `campaign` (`pytest -m campaign` runs them alone). Under
+    xdist (`make test` runs `-n auto --dist loadgroup`) the tests of one example go to one
+    worker, so that the example compiles once there (compiled_example, example_outputs)."""
+    names = {p.name for p in EXAMPLES.glob("*.yaml")}
+    for item in items:
+        if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
+            item.add_marker(pytest.mark.campaign)
+        for value in getattr(getattr(item, "callspec", None), "params", {}).values():
+            name = value.name if isinstance(value, Path) else value
+            if isinstance(name, str) and name in names:
+                item.add_marker(pytest.mark.xdist_group(Path(name).stem))
+                break
 
 
 @pytest.fixture
@@ -38,3 +64,37 @@ def bare_robots(tmp_path_factory) -> Path:
     for urdf in ROBOTS.glob("*.urdf"):
         shutil.copy(urdf, folder / urdf.name)
     return folder
+
+
+@cache
+def compiled_example(name: str):
+    """The bundled example `name` compiled as `trajc compile` does by default, once per test
+    process: the tests that read an example's trajectory share it (a Compiled is frozen)."""
+    from trajc.compiler import compile_task
+
+    return compile_task(EXAMPLES / name)
+
+
+@pytest.fixture(scope="session")
+def example_outputs(tmp_path_factory):
+    """`example_outputs(task)` → (csv, json) paths: one `trajc compile TASK --format csv,json
+    --fields position,velocity,acceleration,effort` through the CLI per example and process,
+    shared by the tests that read the written bytes."""
+    from typer.testing import CliRunner
+
+    from trajc.cli import app
+
+    folder = tmp_path_factory.mktemp("example_outputs")
+    written: dict[Path, tuple[Path, Path]] = {}
+
+    def outputs(task: Path) -> tuple[Path, Path]:
+        if task not in written:
+            csv, doc = folder / f"{task.stem}.csv", folder / f"{task.stem}.json"
+            args = ["compile", str(task), "--format", "csv,json", "-o", str(csv), "-o", str(doc)]
+            args += ["--fields", "position,velocity,acceleration,effort"]
+            result = CliRunner().invoke(app, args)
+            assert result.exit_code == 0, result.output
+            written[task] = (csv, doc)
+        return written[task]
+
+    return outputs

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 import yaml
-from conftest import EXAMPLES
+from conftest import EXAMPLES, compiled_example
 
 import trajc
 from trajc.errors import TaskError
@@ -16,7 +16,7 @@ from trajc.errors import TaskError
 
 @pytest.mark.parametrize("name", ["craig_7_1.yaml", "planar2r_position.yaml"])
 def test_setpoints_are_the_csv_values(name, capsys):
-    result = trajc.compile_task(EXAMPLES / name)
+    result = compiled_example(name)
     assert result.report.ok
     fields = ("position", "velocity", "acceleration", "effort")
     csv = result.to_bytes("csv", trajc.OutputOptions(fields)).decode().splitlines()

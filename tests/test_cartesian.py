@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, compiled_example
 from typer.testing import CliRunner
 
 from trajc import rotations
@@ -18,9 +17,7 @@ from trajc.sampling import grid
 pytest.importorskip("trajc.ik")
 
 
-@cache
-def compiled(name: str):
-    return compile_task(EXAMPLES / name)
+compiled = compiled_example
 
 
 def tcp_at(c, t: np.ndarray) -> np.ndarray:

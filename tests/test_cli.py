@@ -79,14 +79,19 @@ GOLDEN = json.loads((ROOT / "tests" / "golden" / "outputs.json").read_text())
 
 
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
-def test_examples_compile_to_the_recorded_bytes(tmp_path, task):
+def test_examples_compile_to_the_recorded_bytes(task, example_outputs):
     """Every example's CSV (all fields) and JSON are byte-identical to the recorded ones
     (tests/golden/outputs.json): a refactoring keeps outputs, and a run repeats the last. A
     change that alters outputs on purpose regenerates the record and says why."""
-    fields = "position,velocity,acceleration,effort"
-    for fmt, extra in (("csv", ("--fields", fields)), ("json", ("--format", "json"))):
-        data = compile_to(tmp_path, task, f"a.{fmt}", *extra).read_bytes()
-        assert hashlib.sha256(data).hexdigest() == GOLDEN[task.name][fmt], fmt
+    for fmt, path in zip(("csv", "json"), example_outputs(task)):
+        assert hashlib.sha256(path.read_bytes()).hexdigest() == GOLDEN[task.name][fmt], fmt
+
+
+def test_one_format_alone_writes_the_bytes_of_several(tmp_path, example_outputs):
+    """`--format json` alone and `--format csv,json` from one compile write the same JSON."""
+    task = EXAMPLES / "pick_place_panda.yaml"
+    alone = compile_to(tmp_path, task, "a.json", "--format", "json").read_bytes()
+    assert alone == example_outputs(task)[1].read_bytes()
 
 
 def hermite_quintic(t0, t1, q0, v0, a0, q1, v1, a1, t):
@@ -144,20 +149,23 @@ def evaluate_curves(doc: dict, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
-def test_json_curves_reproduce_the_csv(tmp_path, task):
+def test_json_curves_reproduce_the_csv(task, example_outputs):
     """An independent reader: evaluate the JSON's pieces (numpy.polynomial) and knots (the
     quintic Hermite basis) at the CSV times; trajc's own reader (`curve_of`) agrees."""
     from trajc.writers import curve_of
 
-    _, rows = read_csv(compile_to(tmp_path, task, "c.csv", "--fields", "position,velocity"))
-    doc = json.loads(compile_to(tmp_path, task, "c.json", "--format", "json").read_text())
+    csv, curves = example_outputs(task)
+    header, rows = read_csv(csv)
+    doc = json.loads(curves.read_text())
     assert doc["format"] == "trajc-curves" and doc["version"] == 1
     n = len(doc["joints"])
+    assert header[1 + n].endswith(".velocity") and header[1 + 2 * n].endswith(".acceleration")
     t = np.minimum(rows[:, 0], doc["duration"])
     q, qd = evaluate_curves(doc, t)
     assert np.abs(q - rows[:, 1 : 1 + n]).max() <= 1e-12
     held = rows[:, 0] > doc["duration"]  # the final state held to the next period: at rest
-    assert np.abs(qd[~held] - rows[~held, 1 + n :]).max() <= 1e-9 * (1 + np.abs(qd).max())
+    v = rows[:, 1 + n : 1 + 2 * n]
+    assert np.abs(qd[~held] - v[~held]).max() <= 1e-9 * (1 + np.abs(qd).max())
     curve = curve_of(doc)
     assert np.abs(curve.sample(t) - rows[:, 1 : 1 + n]).max() <= 1e-12
 
@@ -349,27 +357,39 @@ def test_python_dash_m_and_console_script_agree(tmp_path):
 
 
 def test_examples_makefile_builds_every_example(tmp_path):
-    """`make -C examples` with pattern rules, on a copy so the tree stays clean."""
+    """`make -C examples` with pattern rules, on a copy so the tree stays clean: make plans a
+    compile of every example (each compiles through the CLI in the tests above) and builds two
+    of them for real, a joint and a Cartesian program; then they are up to date."""
     import shutil
 
     shutil.copytree(EXAMPLES, tmp_path / "examples")
     shutil.copytree(ROOT / "robots", tmp_path / "robots")
     trajc = f"{sys.executable} -m trajc"
+    folder = tmp_path / "examples"
+    planned = subprocess.run(
+        ["make", "-n", "-C", folder, f"TRAJC={trajc}"], check=True, capture_output=True, text=True
+    ).stdout
+    for task in EXAMPLE_TASKS:
+        assert f"compile {task.name} --format csv,json" in planned, task.name
+    built = ["craig_7_1", "pick_place_panda"]
+    targets = [f"{name}.{ext}" for name in built for ext in ("csv", "json")]
     subprocess.run(
-        ["make", "-s", "-j2", "-C", tmp_path / "examples", f"TRAJC={trajc}"],
+        ["make", "-s", "-j2", "-C", folder, f"TRAJC={trajc}", *targets],
         check=True,
         capture_output=True,
     )
-    built = {p.name for p in (tmp_path / "examples").iterdir()}
-    for task in EXAMPLE_TASKS:
-        assert f"{task.stem}.csv" in built and f"{task.stem}.json" in built
+    for name in built:
+        for fmt in ("csv", "json"):
+            assert (folder / f"{name}.{fmt}").stat().st_size > 1000
+        assert (folder / f"{name}.d").read_text().startswith(f"{name}.csv {name}.json:")
     again = subprocess.run(
-        ["make", "-C", tmp_path / "examples", f"TRAJC={trajc}"],
+        ["make", "-C", folder, f"TRAJC={trajc}", *targets],
         check=True,
         capture_output=True,
         text=True,
     )
-    assert "Nothing to be done" in again.stdout  # up to date: make trusts the outputs
+    assert "is up to date" in again.stdout or "Nothing to be done" in again.stdout
+    assert "compile" not in again.stdout  # up to date: make trusts the outputs
 
 
 def _trajc(*args: str) -> list[str]:

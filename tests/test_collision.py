@@ -13,6 +13,7 @@ import coal
 import numpy as np
 import pytest
 import trimesh
+from conftest import compiled_example
 from typer.testing import CliRunner
 
 from trajc import collision, compiler, geometry, spheres
@@ -121,12 +122,12 @@ def test_sphere_gaps_match_coal_on_random_poses(shape):
 
 @pytest.fixture(scope="module")
 def panda_pick():
-    return compiler.compile_task(EXAMPLES / "table_pick_panda.yaml")
+    return compiled_example("table_pick_panda.yaml")
 
 
 @pytest.fixture(scope="module")
 def ur5e_pick():
-    return compiler.compile_task(EXAMPLES / "table_pick_ur5e.yaml")
+    return compiled_example("table_pick_ur5e.yaml")
 
 
 def _exact_clearance(compiled, times: np.ndarray, only: str = "") -> np.ndarray:

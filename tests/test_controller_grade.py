@@ -4,11 +4,9 @@ the path, retiming that converges, violations summarised."""
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROOT, compiled_example
 from typer.testing import CliRunner
 
 from trajc.cli import ExitCode, app
@@ -21,9 +19,7 @@ pytest.importorskip("trajc.ik")
 FIGURES = ROOT / "robots"
 
 
-@cache
-def plain(name: str):
-    return compile_task(EXAMPLES / name)
+plain = compiled_example
 
 
 #: Every example, on its robot's figures (beside the URDF): within them.

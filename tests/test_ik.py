@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import compiled_example
 
 from trajc import rotations
 from trajc.robot import load, select_chain
@@ -176,9 +177,8 @@ def test_sigma_of_the_rank_and_the_range_of_the_jacobian():
 
 
 def test_so101_example_picks_with_a_tool_axis_along_a_10_cm_line():
-    from trajc.compiler import compile_task
 
-    compiled = compile_task(EXAMPLES / "so101_pick.yaml", None, None, False)
+    compiled = compiled_example("so101_pick.yaml")
     assert compiled.report.ok, [v.message(True) for v in compiled.report.violations]
     lines = [s for s in compiled.trajectory.segments if s.cartesian is not None]
     assert [round(s.cartesian.length, 12) for s in lines] == [0.1, 0.1]

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
@@ -181,7 +182,7 @@ def jerk_runs(draw):
     return times, q, acc, jerk
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=sized(40), deadline=None)
 @given(jerk_runs())
 def test_random_vias_stay_within_acceleration_and_jerk(data):
     times, q, acc, jerk = data

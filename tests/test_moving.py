@@ -6,12 +6,11 @@ station frame at that time, S(t)⁻¹·FK(q(t)), is the relative path the task a
 from __future__ import annotations
 
 import math
-from functools import cache
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROOT, compiled_example
 from typer.testing import CliRunner
 
 from trajc import rotations, station, writers
@@ -28,9 +27,7 @@ from trajc.validate import LimitKind, check
 TOL_M = TOL_RAD = 1e-9
 
 
-@cache
-def compiled(name: str):
-    return compile_task(EXAMPLES / name)
+compiled = compiled_example
 
 
 def relative_tcp(c, t: np.ndarray) -> np.ndarray:

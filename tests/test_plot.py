@@ -4,7 +4,7 @@ figures themselves are for a person to read)."""
 from __future__ import annotations
 
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, compiled_example
 from typer.testing import CliRunner
 
 from trajc.cli import app
@@ -14,8 +14,20 @@ EXAMPLE_TASKS = sorted(EXAMPLES.glob("*.yaml"))
 
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
 def test_every_example_plots(tmp_path, task):
+    """The figure of every example (its compile shared with the other tests of examples);
+    the command itself is tried below."""
+    from trajc.plot import plot_trajectory
+
     out = tmp_path / "figure.png"
-    result = CliRunner().invoke(app, ["plot", str(task), "-o", str(out), "--effort", "--jerk"])
+    plot_trajectory(compiled_example(task.name), out, effort=True, jerk=True)
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 40_000
+
+
+def test_the_plot_command_writes_the_figure(tmp_path):
+    out = tmp_path / "figure.png"
+    task = str(EXAMPLES / "pick_place_panda.yaml")
+    result = CliRunner().invoke(app, ["plot", task, "-o", str(out), "--effort", "--jerk"])
     assert result.exit_code == 0, result.output
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 40_000

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import compiled_example
 from hypothesis import given
 from hypothesis import strategies as st
 from typer.testing import CliRunner
@@ -387,13 +388,11 @@ waypoints:
 def test_the_panda_scurve_example_is_jerk_limited_throughout():
     """The example compiles end to end (one compile: IK dominates) and every segment is a
     double-S within Franka's velocity, acceleration and jerk limits (`check` passes)."""
-    from conftest import EXAMPLES
 
     from trajc import writers
-    from trajc.compiler import compile_task
     from trajc.validate import LimitKind
 
-    compiled = compile_task(EXAMPLES / "pick_place_panda_scurve.yaml")
+    compiled = compiled_example("pick_place_panda_scurve.yaml")
     assert compiled.report.ok and compiled.feasible
     assert np.all(np.isfinite(compiled.plan.limits.jerk))  # Franka's, from the limits file
     peaks = [p for p in compiled.report.peaks if p.kind is LimitKind.JERK]

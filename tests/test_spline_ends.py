@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -78,7 +79,7 @@ def test_a_single_segment_rest_to_rest_peaks_at_the_quintics_velocity():
     assert got.sample(np.array([2.0]))[0, 0] == pytest.approx(3.0, abs=1e-12)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=sized(60), deadline=None)
 @given(
     st.lists(st.floats(0.2, 3.0), min_size=1, max_size=6),
     st.data(),

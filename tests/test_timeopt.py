@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, compiled_example
 from typer.testing import CliRunner
 
 from trajc import reachability, timeopt
@@ -192,7 +192,7 @@ def dense_torque_ratio(c) -> float:
 
 
 def test_torque_limits_hold_between_grid_points_and_bind():
-    c = compile_task(EXAMPLES / "panda_time_optimal_torque.yaml")
+    c = compiled_example("panda_time_optimal_torque.yaml")
     assert c.report.ok
     ratio = dense_torque_ratio(c)
     assert 0.999 < ratio <= 1 + 1e-6
@@ -348,7 +348,7 @@ def test_time_optimal_cartesian_segment_keeps_its_line_and_every_limit():
     from trajc import rotations
     from trajc.sampling import grid
 
-    c = compile_task(EXAMPLES / "ur5e_time_optimal_line.yaml")
+    c = compiled_example("ur5e_time_optimal_line.yaml")
     assert c.report.ok
     seg = c.trajectory.segments[1]
     assert seg.time_optimal is not None and seg.cartesian is not None
