@@ -398,7 +398,7 @@ def _trajc(*args: str) -> list[str]:
 
 def test_a_reader_that_stops_early_is_not_an_error():
     """`trajc compile ... -o - | head`: the pipe closes under trajc; it ends quietly, exit 0."""
-    long = ("compile", EXAMPLES / "craig_7_1.yaml", "--rate", "100000")  # ~10 MB of CSV
+    long = ("compile", EXAMPLES / "craig_7_1.yaml", "--rate", "20000")  # ~2 MB: 30 pipe buffers
     for target in ("-", "/dev/stdout"):
         proc = subprocess.Popen(
             _trajc(*long, "-o", target), stdout=subprocess.PIPE, stderr=subprocess.PIPE
