@@ -149,3 +149,31 @@ def test_steps_are_one_violation_per_segment_and_joint_and_compile_prints_at_mos
     if len(c.report.violations) > 20:
         assert len(lines) == 22  # 20 violations, the count, "nothing written"
         assert "more violation(s)" in lines[20]
+
+
+CUBIC_FROM_REST = (
+    f"robot: {ROOT / 'robots' / 'panda.urdf'}\n"
+    "controller: {rate: 1000}\n"
+    "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
+    "defaults: {scheme: SCHEME}\n"
+    "waypoints:\n"
+    "  - {name: there, joints: [0.9, -45deg, 0, -135deg, 0, 90deg, 45deg], duration: 0.8}\n"
+)
+
+
+def test_a_cubic_from_rest_steps_its_acceleration_in_the_first_and_last_period(write_task):
+    """A cubic starts with 6Δ/T² = 8.4375 rad/s² on joint 1: from rest that is 8,437.5 rad/s³
+    over the first 1 ms period (and to rest over the last) against Franka's 7,500. The quintic
+    starts and ends at zero acceleration; --retime stretches the cubic by √(8437.5/7500)."""
+    cubic = compile_task(write_task(CUBIC_FROM_REST.replace("SCHEME", "cubic")))
+    found = [(v.kind, v.joint, v.time) for v in cubic.report.violations]
+    assert found == [(LimitKind.JERK, "panda_joint1", 0.0), (LimitKind.JERK, "panda_joint1", 0.8)]
+    first = cubic.report.violations[0]
+    assert first.value == pytest.approx(8437.5, rel=1e-9) and first.limit == 7500.0
+    assert "starts from rest with a nonzero acceleration" in first.message(True)
+    assert "jerk 8437.5 rad/s^3 at t=0 s exceeds the limit 7500 rad/s^3" in first.message(True)
+    quintic = compile_task(write_task(CUBIC_FROM_REST.replace("SCHEME", "quintic")))
+    assert quintic.report.ok, [v.message(True) for v in quintic.report.violations]
+    retimed = compile_task(write_task(CUBIC_FROM_REST.replace("SCHEME", "cubic")), retime=True)
+    assert retimed.report.ok, [v.message(True) for v in retimed.report.violations]
+    assert retimed.trajectory.duration == pytest.approx(0.8 * (8437.5 / 7500) ** 0.5, rel=1e-3)

@@ -162,5 +162,10 @@ def test_effort_columns_and_segment_peaks(write_task, tmp_path):
 def test_acceleration_step_under_a_jerk_limit_is_reported(write_task):
     compiled = compile_task(task(write_task, "limits: {jerk: 1000}"))
     steps = [v for v in compiled.report.violations if v.kind is LimitKind.JERK]
-    assert steps and all(v.value == np.inf and v.time == 1.0 for v in steps)  # at via 'a'
-    assert "use a C² scheme" in steps[0].hint
+    inner = [v for v in steps if v.value == np.inf]
+    assert inner and all(v.time == 1.0 for v in inner)  # at via 'a'
+    assert "use a C² scheme" in inner[0].hint
+    # and the cubic's first and last periods, stepping from and to rest
+    ends = [v for v in steps if v.value != np.inf]
+    assert {v.time for v in ends} == {0.0, compiled.trajectory.duration}
+    assert all(v.value > 1000 and "a nonzero acceleration" in v.hint for v in ends)

@@ -20,7 +20,14 @@ from trajc.plan import Plan, stretched
 from trajc.runs import Run
 from trajc.sampling import n_periods
 from trajc.trajectory import Trajectory
-from trajc.validate import LimitKind, Retiming, effort_times, kinematic_extremes, left_limits
+from trajc.validate import (
+    LimitKind,
+    Retiming,
+    effort_times,
+    kinematic_extremes,
+    left_limits,
+    rest_steps,
+)
 
 _TORQUE_MARGIN = 1e-7  # aim this far inside the torque limit: samples move when time stretches
 _DENSITY = 4  # torque samples per controller period when computing a stretch
@@ -57,6 +64,20 @@ def run_stretch(traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | 
         factor = float(ratio[j]) ** (1 / power)
         if factor > best.factor:
             best = Stretch(factor, kind, traj.joints[j])
+    # the step from rest in the first period (and to rest in the last): velocity and
+    # acceleration fall as 1/k and 1/k² with the stretch k, the period stays
+    for order, kind, limit in ((1, LimitKind.ACCELERATION, limits.acceleration),
+                               (2, LimitKind.JERK, limits.jerk)):  # fmt: skip
+        start, end = rest_steps(traj, plan.rate, order)
+        at_ends = [
+            x for x, here in ((start, t0 <= 1e-12), (end, t1 >= traj.duration - 1e-12)) if here
+        ]
+        for values in at_ends:
+            ratio = np.where(np.isfinite(limit), values / limit, 0.0)
+            j = int(np.argmax(ratio))
+            factor = float(ratio[j]) ** (1 / order)
+            if factor > best.factor:
+                best = Stretch(factor, kind, traj.joints[j])
     if model is not None and np.any(np.isfinite(limits.effort)):
         best = max(best, _torque_stretch(traj, t0, t1, limits, model, plan.rate), key=_factor)
     return best

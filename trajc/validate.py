@@ -333,6 +333,7 @@ def check(
             violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
     violations += _velocity_steps(traj, limits)
     violations += _acceleration_steps(traj, limits)
+    violations += _steps_from_and_to_rest(traj, limits, rate)
     violations.sort(key=lambda v: (v.time, v.joint))
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
 
@@ -364,6 +365,48 @@ def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
         "acceleration steps by {step:.6g} here; with a jerk limit use a C² scheme (spline, "
         "quintic) across this point",
     )
+
+
+def rest_steps(traj: Trajectory, rate: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """What derivative `order` (1 velocity, 2 acceleration) steps to at the start and from at
+    the end, per joint, over one controller period: |x(0)|·rate and |x(T)|·rate. The robot is
+    at rest before the program and holds its last set-point after it, so that is the next
+    derivative (acceleration, jerk) the controller sees in the first and last period."""
+    curve = traj.curve
+    start = np.abs(curve.sample(np.zeros(1), order)[0]) * rate
+    end = np.abs(curve.at_ends(order)[-1]) * rate
+    return start, end
+
+
+def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> list[Violation]:
+    """A program that starts with a velocity or acceleration (a cubic from rest) steps it in
+    its first period (and to rest in its last): a Violation where that exceeds the limit of
+    the next derivative. Stretching time lowers it (`retime.run_stretch` counts it)."""
+    out = []
+    for order, kind, limit, what in (
+        (1, LimitKind.ACCELERATION, limits.acceleration, "velocity"),
+        (2, LimitKind.JERK, limits.jerk, "acceleration"),
+    ):
+        start, end = rest_steps(traj, rate, order)
+        ends = (
+            (traj.segments[0], 0.0, start, "starts"),
+            (traj.segments[-1], traj.duration, end, "ends"),
+        )
+        for seg, at, values, edge in ends:
+            rest = "starts from rest with" if edge == "starts" else "ends at rest from"
+            hint = (
+                f"the program {rest} a nonzero {what}, stepped in one period (1/{rate:g} s); "
+                f"use a scheme that {edge} with zero {what} (quintic, or spline, lspb, scurve "
+                "or time-optimal with the jerk limit), or --retime"
+            )
+            for j in np.nonzero(np.isfinite(limit) & (values > limit * (1 + 1e-9)))[0]:
+                joint, value, bound = traj.joints[j], float(values[j]), float(limit[j])
+                out.append(
+                    Violation(
+                        kind, seg.index, seg.start, seg.end, at, joint, value, bound, seg.span, hint
+                    )
+                )
+    return out
 
 
 def _steps(
