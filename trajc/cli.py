@@ -1,4 +1,5 @@
-"""The command line: a thin typer layer over `trajc.compiler`.
+"""The command line: a thin typer layer over `trajc.compiler`: the commands and their
+options; `trajc.batch` compiles the tasks (one or many) and prints their messages.
 
 Heavy modules (numpy and the pipeline) are imported inside the commands, so that
 `trajc --help` starts fast.
@@ -8,24 +9,24 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
-from enum import Enum, IntEnum
+from enum import Enum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 
-
-class ExitCode(IntEnum):
-    """Exit codes of every trajc command."""
-
-    OK = 0  # compiled and valid
-    INVALID = 1  # compiled but a limit is violated; nothing written
-    BAD_INPUT = 2  # bad task, URDF or usage
-    INTERNAL = 3  # a bug in trajc; rerun with --debug for the traceback
-
+from trajc.batch import (
+    Request,
+    check_request,
+    compile_source,
+    compile_tasks,
+    error,
+    internal_error,
+    report,
+)
+from trajc.errors import ExitCode
 
 EXIT_CODE_HELP = "; ".join(
     f"{c.value} {d}"
@@ -121,16 +122,15 @@ RetimeOpt = Annotated[
     bool, typer.Option("--retime", help="stretch time wherever limits are exceeded (all runs)")
 ]
 
-
-#: the progress bar's console while one is shown: messages print above the bar through it
-_LIVE: list[Any] = []
-
-
-def _error(message: str) -> None:
-    if _LIVE:
-        _LIVE[-1].print(message, markup=False, highlight=False, soft_wrap=True)
-    else:
-        print(message, file=sys.stderr)
+TasksArg = Annotated[
+    list[Path],
+    typer.Argument(
+        help="task files (YAML); '-' reads one from stdin, its relative paths then resolve "
+        "from the current directory",
+        show_default=False,
+        metavar="TASK",
+    ),
+]
 
 
 def _quiet_stdout() -> None:
@@ -152,7 +152,7 @@ def _guard(debug: bool) -> Iterator[None]:
     try:
         yield
     except TrajcError as exc:
-        _error(str(exc))
+        error(str(exc))
         raise typer.Exit(ExitCode.BAD_INPUT) from None
     except BrokenPipeError:  # the reader stopped early (`| head`): its choice, not an error
         _quiet_stdout()
@@ -162,65 +162,8 @@ def _guard(debug: bool) -> Iterator[None]:
     except Exception as exc:
         if debug:
             raise
-        _error(_internal_error(exc))
+        error(internal_error(exc))
         raise typer.Exit(ExitCode.INTERNAL) from None
-
-
-def _internal_error(exc: Exception) -> str:
-    """The one line an unexpected exception becomes (the traceback only with --debug)."""
-    return (
-        f"trajc: internal error: {type(exc).__name__}: {exc}; rerun with --debug for the traceback"
-    )
-
-
-#: violation lines printed per task; the rest are counted in one line
-MAX_VIOLATION_LINES = 20
-
-
-def _report(compiled, allow: bool, most: int | None = MAX_VIOLATION_LINES) -> bool:
-    """Print what cannot be carried out (always errors), violations (errors, or warnings
-    with --allow-violations; the first `most`, then a count) and notes; True if ok."""
-    for infeasible in compiled.report.infeasible:
-        _error(str(infeasible))
-    level = "warning" if allow else "error"
-    violations = compiled.report.violations
-    shown = violations if most is None else violations[:most]
-    for v in shown:
-        angular = compiled.robot.joint(v.joint).is_angular
-        _error(f"{v.span or compiled.task.path}: {level}: {v.message(angular)}")
-    if len(shown) < len(violations):
-        rest = violations[len(shown) :]
-        joints = len({v.joint for v in rest})
-        _error(
-            f"{compiled.task.path}: {level}: … and {len(rest)} more violation(s) of "
-            f"{joints} joint(s) ('trajc check' lists every one)"
-        )
-    collision = compiled.report.collision
-    for c in collision.contacts if collision is not None else ():
-        _error(f"{c.span or compiled.task.path}: {level}: {c.message()}")
-    for note in collision.notes if collision is not None else ():
-        _error(f"{compiled.task.path}: note: {note}")
-    for r in compiled.report.retimed:
-        first, last = r.segments[0] + 1, r.segments[-1] + 1
-        _error(
-            f"{compiled.task.path}: note: retimed segments {first}–{last} "
-            f"'{r.start}'→'{r.end}' from {r.before:.6g} s to {r.after:.6g} s "
-            f"(bound by {r.joint} {r.kind.value})"
-        )
-    for note in compiled.report.notes:
-        _error(f"{compiled.task.path}: note: {note}")
-    return compiled.report.ok
-
-
-TasksArg = Annotated[
-    list[Path],
-    typer.Argument(
-        help="task files (YAML); '-' reads one from stdin, its relative paths then resolve "
-        "from the current directory",
-        show_default=False,
-        metavar="TASK",
-    ),
-]
 
 
 @app.command("compile")
@@ -307,12 +250,10 @@ def compile_(
     Example: trajc compile examples/*.yaml --format csv,json
     """
     with _guard(debug):
-        from trajc.compiler import Session
-
         options = _output_options(
             _fields(fields), ros2_points, ros2_goal, goal_tolerance, goal_time_tolerance
         )
-        request = _Request(
+        request = Request(
             _formats(fmt),
             tuple(output or ()),
             options,
@@ -322,35 +263,10 @@ def compile_(
             allow_violations,
             quiet,
         )
-        _check_request(tasks, request)
-        session = Session(tuple(package_path or ()))
-        worst = ExitCode.OK
-        rules: list[str] = []
-        with _progress(tasks, request) as step:
-            for task in tasks:
-                with step(task):
-                    worst = max(worst, _compile_one(task, request, session, debug, rules))
-        if depfile is not None and rules:
-            _write_depfile(depfile, rules)
+        check_request(tasks, request)
+        worst = compile_tasks(tasks, request, tuple(package_path or ()), debug, depfile)
         if worst is not ExitCode.OK:
             raise typer.Exit(worst)
-
-
-@dataclass(frozen=True)
-class _Request:
-    """What `trajc compile` was asked for, the same for every task."""
-
-    formats: tuple[str, ...]
-    outputs: tuple[str, ...]
-    options: Any
-    robot: Path | None
-    rate: float | None
-    retime: bool
-    allow_violations: bool
-    quiet: bool
-
-
-STDIN = Path("-")
 
 
 def _formats(text: str) -> tuple[str, ...]:
@@ -363,170 +279,6 @@ def _formats(text: str) -> tuple[str, ...]:
         what = f"unknown format {bad[0]!r}" if bad else f"expected distinct formats, got {text!r}"
         raise TrajcError(f"--format: {what}", "choose from " + ",".join(known))
     return chosen
-
-
-def _check_request(tasks: list[Path], request: _Request) -> None:
-    from trajc.errors import TrajcError
-
-    if request.outputs and len(tasks) > 1:
-        raise TrajcError(
-            "-o names one task's outputs; with several tasks each is written beside its task"
-        )
-    if request.outputs and len(request.outputs) != len(request.formats):
-        raise TrajcError(
-            f"{len(request.outputs)} -o for {len(request.formats)} formats "
-            f"({','.join(request.formats)}): give one -o per format, in order"
-        )
-    if tasks.count(STDIN) > 1:
-        raise TrajcError("stdin ('-') can be read once")
-    if STDIN in tasks and not request.outputs and len(request.formats) > 1:
-        raise TrajcError("a task from stdin writes to stdout: give one -o per format")
-
-
-def _targets(task: Path, request: _Request) -> list[str]:
-    """Where each format goes: -o in order, stdout for stdin, else beside the task."""
-    from trajc.writers import SUFFIXES
-
-    if request.outputs:
-        return list(request.outputs)
-    if task == STDIN:
-        return ["-"]
-    return [str(task.with_name(task.stem + SUFFIXES[f])) for f in request.formats]
-
-
-def _compile_one(task: Path, request: _Request, session, debug: bool, rules: list[str]) -> ExitCode:
-    """One task: compile, report, write, and add its make rule to `rules`; its exit code.
-    Bad input and internal errors end this task only (a broken stdout ends the run, as for
-    one task)."""
-    from trajc.errors import TrajcError
-
-    try:
-        compiled = _compile_source(task, request.robot, request.rate, request.retime, session)
-        ok = _report(compiled, request.allow_violations)
-        if not compiled.feasible:
-            return ExitCode.INVALID  # no motion to write, whatever is allowed
-        if not ok and not request.allow_violations:
-            _error(
-                f"{_name(task)}: error: nothing written; fix the task or pass --allow-violations"
-            )
-            return ExitCode.INVALID
-        targets = _targets(task, request)
-        for target, fmt in zip(targets, request.formats):
-            try:
-                compiled.write(target, fmt, request.options)
-            except BrokenPipeError:
-                raise
-            except OSError as exc:
-                raise TrajcError(f"cannot write {target}: {exc.strerror}") from None
-        if not request.quiet:
-            from trajc.report import summary
-
-            _error(summary(compiled, targets))
-        files = [t for t in targets if t != "-" and not _is_stream(t)]
-        if files:
-            from trajc.inputs import make_rule
-
-            rules.append(make_rule(files, list(compiled.inputs), compiled.task.path))
-        return ExitCode.OK
-    except TrajcError as exc:
-        _error(str(exc))
-        return ExitCode.BAD_INPUT
-    except (BrokenPipeError, KeyboardInterrupt):
-        raise
-    except Exception as exc:
-        if debug:
-            raise
-        _error(_internal_error(exc))
-        return ExitCode.INTERNAL
-
-
-@contextmanager
-def _progress(tasks: list[Path], request: _Request) -> Iterator[Callable]:
-    """On a terminal, a progress bar over the tasks (the current one named, with a spinner
-    and the time elapsed, so a long IK or time-optimal compile shows it is working); erased
-    when done. Nothing unless stderr is a terminal, and never in CI, with -q, or while stdout
-    carries an output."""
-    to_stdout = "-" in request.outputs or (STDIN in tasks and not request.outputs)
-    show = sys.stderr.isatty() and not (request.quiet or to_stdout or os.environ.get("CI"))
-    if not show:
-
-        @contextmanager
-        def silent(task: Path) -> Iterator[None]:
-            yield
-
-        yield silent
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        SpinnerColumn,
-        TextColumn,
-        TimeElapsedColumn,
-    )
-
-    columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn())
-    with Progress(
-        *columns,
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-        redirect_stdout=False,
-        redirect_stderr=False,
-    ) as bar:
-        job = bar.add_task("compiling", total=len(tasks))
-        _LIVE.append(bar.console)
-
-        @contextmanager
-        def step(task: Path) -> Iterator[None]:
-            bar.update(job, description=f"compiling {Path(_name(task)).name}")
-            bar.refresh()  # named now, not at the next tick: a short task is named too
-            try:
-                yield
-            finally:
-                bar.advance(job)
-
-        try:
-            yield step
-        finally:
-            _LIVE.pop()
-
-
-def _is_stream(target: str) -> bool:
-    """A target that is not a file make could check (stdout, a descriptor, a device)."""
-    path = Path(target)
-    return target.startswith(("/dev/", "/proc/")) or (path.exists() and not path.is_file())
-
-
-def _write_depfile(depfile: Path, rules: list[str]) -> None:
-    from trajc.errors import TrajcError
-    from trajc.writers import write
-
-    try:
-        write(depfile, ["".join(rules).encode()])
-    except OSError as exc:
-        raise TrajcError(f"cannot write {depfile}: {exc.strerror}") from None
-
-
-def _name(task: Path) -> str:
-    return "<stdin>" if task == STDIN else str(task)
-
-
-def _compile_source(task: Path, robot, rate, retime, session=None, package_paths=None):
-    """Compile a task file, or with '-' the task on stdin (relative paths from the cwd)."""
-    from trajc.compiler import Session, compile_task, compile_text
-    from trajc.errors import Span, TaskError
-
-    session = session or Session(tuple(package_paths or ()))
-    if task != STDIN:
-        return compile_task(task, robot, rate, retime, session=session)
-    try:
-        text = sys.stdin.buffer.read().decode("utf-8")
-    except UnicodeDecodeError:
-        raise TaskError(Span("<stdin>"), "the task is not UTF-8 text") from None
-    return compile_text(text, ".", "<stdin>", robot, rate, retime, session=session)
 
 
 def _output_options(
@@ -591,10 +343,10 @@ def check(
     with _guard(debug):
         from trajc.report import table
 
-        compiled = _compile_source(task, robot, rate, retime, package_paths=package_path)
+        compiled = compile_source(task, robot, rate, retime, package_paths=package_path)
         if compiled.feasible:
             print(table(compiled))
-        if not _report(compiled, allow=False, most=None):
+        if not report(compiled, allow=False, most=None):
             raise typer.Exit(ExitCode.INVALID)
 
 
@@ -695,8 +447,8 @@ def plot(
     with _guard(debug):
         from trajc.plot import plot_trajectory
 
-        compiled = _compile_source(task, robot, rate, retime)
-        _report(compiled, allow=True)
+        compiled = compile_source(task, robot, rate, retime)
+        report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
         plot_trajectory(compiled, output, effort, jerk, fmt.value if fmt else None)
@@ -726,7 +478,7 @@ def scene(
 
         paths = tuple(package_path or ())
         compiled = compile_task(task, robot, rate, False, paths)
-        _report(compiled, allow=True)
+        report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
         if compiled.report.collision is None:

@@ -1,8 +1,19 @@
-"""Errors that mean bad input (exit 2) and where in a file they were found."""
+"""Errors that mean bad input (exit 2), where in a file they were found, and the exit code
+of every outcome."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
+
+
+class ExitCode(IntEnum):
+    """Exit codes of every trajc command."""
+
+    OK = 0  # compiled and valid
+    INVALID = 1  # compiled but a limit is violated; nothing written
+    BAD_INPUT = 2  # bad task, URDF or usage
+    INTERNAL = 3  # a bug in trajc; rerun with --debug for the traceback
 
 
 @dataclass(frozen=True, slots=True)
