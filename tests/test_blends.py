@@ -12,8 +12,8 @@ import pytest
 from conftest import EXAMPLES
 
 from trajc import follow, report, rotations, writers
-from trajc.cartesian import BlendedLines, BlendInfeasible, CartesianRunSpec
 from trajc.compiler import compile_task, compile_text, load_robot
+from trajc.curves import BlendedLines, BlendInfeasible, CartesianRunSpec
 from trajc.errors import TaskError
 from trajc.joint_values import waypoint_times
 from trajc.runs import Run, group, segments_of

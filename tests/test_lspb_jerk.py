@@ -236,7 +236,7 @@ def test_jerk_ratio_is_the_slowest_joints_jerk_over_acceleration():
 
 
 def _corner_run(ratio: float):
-    from trajc.cartesian import BlendedLines
+    from trajc.curves import BlendedLines
     from trajc.rotations import exp
 
     points = np.array([[0, 0, 0], [0.2, 0, 0], [0.2, 0.2, 0], [0.35, 0.2, 0.1], [0.35, 0, 0.1]])
@@ -327,7 +327,7 @@ def _line_points(length: float, n: int) -> np.ndarray:
 
 
 def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
-    from trajc.cartesian import BlendedLines, BlendInfeasible
+    from trajc.curves import BlendedLines, BlendInfeasible
 
     points = _line_points(0.3, 3)[:, :3, 3]
     rotations = np.tile(np.eye(3), (3, 1, 1))
@@ -341,7 +341,7 @@ def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
 
 
 def test_a_lines_law_too_weak_for_its_duration_names_the_least_acceleration():
-    from trajc.cartesian import BlendInfeasible, CartesianRunSpec
+    from trajc.curves import BlendInfeasible, CartesianRunSpec
 
     def spec(blend: float) -> CartesianRunSpec:
         return CartesianRunSpec(_line_points(0.3, 2), Scheme.LSPB, blend=blend, jerk_ratio=5.0)

@@ -18,13 +18,8 @@ import numpy as np
 from trajc import rotations, station_rules
 from trajc import station as stations
 from trajc._frozen import readonly
-from trajc.cartesian import (
-    BlendInfeasible,
-    CartesianRunSpec,
-    follow_times,
-    path_measure,
-    path_speed,
-)
+from trajc.cartesian import follow_times, path_measure, path_speed
+from trajc.curves import BlendInfeasible, CartesianRunSpec
 from trajc.errors import Infeasibility, TaskError
 from trajc.joint_values import Order, or_fill, unwrapped
 from trajc.modes import Constraint
