@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from trajc import joint_path, timeopt, timeopt_jerk
+from trajc import jerk_programme, joint_path, timeopt, timeopt_jerk
 from trajc.dynamics import TorqueTerms
 from trajc.errors import Infeasibility, TaskError
 from trajc.follow import CartesianRun
@@ -385,7 +385,7 @@ def verified_jerk_profile(
     moving = any(x > 0 for x in speeds)
     for attempt in range(8 if moving else 4):
         effort = None if torque is None else replace(torque, limit=f)
-        bounds = timeopt_jerk.Bounds(v, a, j, effort)
+        bounds = jerk_programme.Bounds(v, a, j, effort)
         profile = timeopt_jerk.solve(path, bounds, names, points, start, speeds)
         found = _jerk_check(path, profile, limits, model)
         settled = found.worst <= 1 + (_SETTLE_TORQUE if model is not None else _SETTLE)
