@@ -4,9 +4,11 @@ acceleration trapezoidal within the blend acceleration and the jerk limit."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
+from conftest import DATA
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
@@ -317,6 +319,53 @@ def test_a_jerk_limit_too_low_for_the_durations_names_the_least_stretch(write_ta
     message = str(exc.value) + " " + (exc.value.hint or "")
     assert "segment 1 'start'→'via1'" in message and "jerk limit" in message
     assert "lengthen the run's durations by ≥ ×" in message
+
+
+#: the gripper's prismatic lift (0.1 m in 1 s; the spin and finger stay): its lspb messages
+#: give metres, its limits m/s² and m/s³
+GRIPPER_LSPB = """robot: @DATA@/gripper.urdf
+tool: {link: tcp}
+LIMITS
+defaults: {scheme: lspb, blend: {acceleration: 0.2}}
+start: {joints: [0, 0, 0]}
+waypoints:
+  - {joints: [0.1, 0, 0], duration: 1}
+"""
+
+
+def _lspb_message(write_task, text: str) -> str:
+    from trajc import compile_task
+    from trajc.errors import TaskError
+
+    with pytest.raises(TaskError) as exc:
+        compile_task(write_task(text.replace("@DATA@", str(DATA))))
+    return f"{exc.value.message}; {exc.value.hint}"
+
+
+def test_an_infeasible_lspb_message_gives_every_number_its_unit(write_task):
+    # revolute joints, jerk-limited blends: rad/s² and rad/s³ (2°/s³ = 0.0349066 rad/s³)
+    message = _lspb_message(write_task, CRAIG_TASK.replace("JERK", "2deg/s^3"))
+    stretch = float(re.findall(r"×([\d.e+-]+)$", message)[0])
+    assert message == (
+        "segment 1 'start'→'via1': lspb blend acceleration 0.872665 rad/s² of joint1 leaves "
+        "no time for the linear phase; the jerk limit 0.0349066 rad/s³ of joint1 leaves its "
+        f"blends too little time: lengthen the run's durations by ≥ ×{stretch:.6g}"
+    )
+    # a prismatic joint: m/s² and m/s³; parabolic blends need 4·0.1 m/(1 s)² = 0.4 m/s²
+    parabolic = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", ""))
+    assert parabolic == (
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
+        "the linear phase; needs θ̈ ≥ 4|Δθ|/t² = 0.4 m/s²; raise the blend acceleration or "
+        "lengthen the duration to ≥ 1.41421 s"
+    )
+    limited = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", "limits: {jerk: 5}"))
+    least, longer = (float(x) for x in re.findall(r"≥ ([\d.e+-]+)", limited))
+    assert limited == (
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
+        f"the linear phase; with the jerk limit 5 m/s³ of lift, raise its blend acceleration "
+        f"to ≥ {least:.6g} m/s² or lengthen the duration to ≥ {longer:.6g} s"
+    )
+    assert least > 0.4 and longer > math.sqrt(4 * 0.1 / 0.2)  # the jerk phases cost time
 
 
 def _line_points(length: float, n: int) -> np.ndarray:

@@ -180,28 +180,30 @@ def _law_phases(plan: Plan, run: Run) -> dict[int, ScurveInfo]:
 def _lspb_error(plan: Plan, run: Run, exc: LspbInfeasible) -> TaskError:
     seg = plan.segments[run.first + exc.segment]
     joint = plan.robot.actuated[exc.joint]
+    unit = "rad" if plan.robot.joint(joint).is_angular else "m"  # of the joint's position
     given = float(np.max(plan.blend[run.first : run.last + 1, exc.joint]))
     message = (
-        f"segment {seg.index + 1} '{seg.start}'→'{seg.end}': lspb blend acceleration {given:.6g} "
-        f"of {joint} leaves no time for the linear phase"
+        f"segment {seg.index + 1} '{seg.start}'→'{seg.end}': lspb blend acceleration "
+        f"{given:.6g} {unit}/s² of {joint} leaves no time for the linear phase"
     )
     if exc.stretch is not None:  # jerk-limited blends (trajc.schemes.jerk_blends)
-        return TaskError(seg.span, message, _jerk_limited_hint(plan, run, exc, joint))
-    hint = f"raise the blend acceleration of {joint} to ≥ {exc.acceleration:.6g}"
+        return TaskError(seg.span, message, _jerk_limited_hint(plan, run, exc, joint, unit))
+    hint = f"raise the blend acceleration of {joint} to ≥ {exc.acceleration:.6g} {unit}/s²"
     if run.last - run.first == 1:
         delta = plan.positions[run.last, exc.joint] - plan.positions[run.first, exc.joint]
         duration = plan.times[run.last] - plan.times[run.first]
         needed = min_single_acceleration(delta, duration)
         hint = (
-            f"needs θ̈ ≥ 4|Δθ|/t² = {needed:.6g}; raise the blend acceleration or lengthen "
-            f"the duration to ≥ {math.sqrt(4 * abs(delta) / given):.6g} s"
+            f"needs θ̈ ≥ 4|Δθ|/t² = {needed:.6g} {unit}/s²; raise the blend acceleration or "
+            f"lengthen the duration to ≥ {math.sqrt(4 * abs(delta) / given):.6g} s"
         )
     return TaskError(seg.span, message, hint)
 
 
-def _jerk_limited_hint(plan: Plan, run: Run, exc: LspbInfeasible, joint: str) -> str:
+def _jerk_limited_hint(plan: Plan, run: Run, exc: LspbInfeasible, joint: str, unit: str) -> str:
     """What fits where the blends are jerk-limited: the least blend acceleration (none where
-    the jerk limit alone leaves too little time) or durations longer by the least factor."""
+    the jerk limit alone leaves too little time) or durations longer by the least factor;
+    `unit`: of the joint's position (rad or m)."""
     assert exc.stretch is not None
     jerk = float(plan.limits.jerk[exc.joint]) / run.scale**3
     durations = np.diff(plan.times[run.first : run.last + 1])
@@ -209,12 +211,13 @@ def _jerk_limited_hint(plan: Plan, run: Run, exc: LspbInfeasible, joint: str) ->
         longer = f"lengthen the duration to ≥ {durations[0] * exc.stretch:.6g} s"
     else:
         longer = f"lengthen the run's durations by ≥ ×{exc.stretch:.6g}"
+    limit = f"the jerk limit {jerk:.6g} {unit}/s³ of {joint}"
     if math.isfinite(exc.acceleration):
         return (
-            f"with the jerk limit {jerk:.6g} of {joint}, raise its blend acceleration to ≥ "
-            f"{exc.acceleration:.6g} or {longer}"
+            f"with {limit}, raise its blend acceleration to ≥ {exc.acceleration:.6g} {unit}/s² "
+            f"or {longer}"
         )
-    return f"the jerk limit {jerk:.6g} of {joint} leaves its blends too little time: {longer}"
+    return f"{limit} leaves its blends too little time: {longer}"
 
 
 #: A joint step between neighbouring set-points this many times what the velocity limit
