@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from functools import cache
 
 import numpy as np
@@ -440,3 +441,32 @@ def test_spline_run_with_euler_orientation_passes_its_vias_smoothly(tmp_path):
         v = np.diff(p[:, :3, 3], axis=0) / dt
         assert np.linalg.norm(w[2] - w[1]) < 0.01 and np.linalg.norm(v[2] - v[1]) < 0.002
         assert np.linalg.norm(v[2]) > 0.02 and np.linalg.norm(w[2]) > 0.05  # passes, not stops
+
+
+def test_a_joint_too_fast_for_its_velocity_limit_is_named_with_units(write_task):
+    """A Cartesian line whose joints move far faster than a (tiny) velocity limit allows
+    between set-points is refused as a jump; the message gives each number its unit."""
+    task = write_task(
+        "robot: @ROBOTS@/planar2r.urdf\n"
+        "limits: {velocity: 0.05}\n"
+        "start: {joints: [30deg, 60deg]}\n"
+        "waypoints:\n"
+        "  - name: right\n"
+        "    pose: {xyz: [0.6, 0.2, 0], orientation: free}\n"
+        "    duration: 2.0\n"
+        "    space: cartesian\n"
+        "    scheme: quintic\n"
+    )
+    infeasible = compile_task(task).report.infeasible
+    assert len(infeasible) == 1
+    message = str(infeasible[0])
+    speed, t = (
+        float(x) for x in re.findall(r"move ([\d.e+-]+) rad/s .* t=([\d.e+-]+) s", message)[0]
+    )
+    assert speed > 4 * 0.05 and 0 <= t <= 2.0
+    assert message.endswith(
+        f"Cartesian segment 1 'start'→'right': joint2 would move {speed:.3g} rad/s between "
+        f"set-points at t={t:.6g} s, over 4× its velocity limit 0.05 rad/s (an IK branch "
+        "change or a singularity); slow the segment, add a way-point, or use 'space: joint' "
+        "for this move"
+    )

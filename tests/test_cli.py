@@ -325,6 +325,21 @@ def test_plot_writes_an_image(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
 
 
+def test_bad_ros2_goal_tolerances_name_their_units():
+    args = ["compile", EXAMPLES / "craig_7_1.yaml", "--format", "ros2", "--ros2-goal"]
+    result = cli(*args, "--ros2-goal-time-tolerance", "-0.5")
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert result.stderr == (
+        "trajc: error: --ros2-goal-time-tolerance: expected a time ≥ 0 s, got -0.5 s\n"
+    )
+    result = cli(*args, "--ros2-goal-tolerance", "0.1,-1")
+    assert result.exit_code == ExitCode.BAD_INPUT
+    assert result.stderr == (
+        "trajc: error: --ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0 (rad or m, "
+        "per s, per s²), got '0.1,-1'\n"
+    )
+
+
 def test_help_starts_without_heavy_imports():
     code = (
         "import sys, runpy\n"

@@ -389,6 +389,31 @@ def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
     BlendedLines(points, rotations, times, least * (1 + 1e-5), jerk_ratio=500.0)
 
 
+@pytest.mark.parametrize("ratio", [math.inf, 500.0])
+@pytest.mark.parametrize("turning", [False, True])
+def test_an_end_window_too_tight_gives_the_least_acceleration_in_its_unit(turning, ratio):
+    """The least blend acceleration of an end window is the tool's linear one (m/s²) on a
+    line, its angular one (rad/s²) on a pure turn: 0.3 m or 0.3 rad per 2 s segment, so
+    2·0.3/2² = 0.15 with parabolic windows, more with jerk-limited ones."""
+    from trajc.curves import BlendedLines, BlendInfeasible
+    from trajc.rotations import exp
+
+    times = np.array([0, 2.0, 4.0])
+    if turning:
+        points = np.zeros((3, 3))
+        rotations = exp(np.outer([0.0, 0.3, 0.6], [0, 0, 1.0]))
+        args: tuple[float, ...] = (math.inf, 0.1)  # only the angular blend acceleration
+    else:
+        points, rotations = _line_points(0.3, 3)[:, :3, 3], np.tile(np.eye(3), (3, 1, 1))
+        args = (0.1,)
+    with pytest.raises(BlendInfeasible) as exc:
+        BlendedLines(points, rotations, times, *args, jerk_ratio=ratio)
+    least = float(re.findall(r"≥ ([\d.e+-]+)", str(exc.value))[0])
+    unit = "rad/s²" if turning else "m/s²"
+    assert str(exc.value) == f"needs a blend acceleration ≥ {least:.6g} {unit} for this duration"
+    assert least == pytest.approx(0.15) if math.isinf(ratio) else least > 0.15
+
+
 def test_a_lines_law_too_weak_for_its_duration_names_the_least_acceleration():
     from trajc.curves import BlendInfeasible, CartesianRunSpec
 

@@ -302,12 +302,15 @@ def _output_options(
             parts = []
         if not 1 <= len(parts) <= 3 or not all(x >= 0 and x < float("inf") for x in parts):
             raise TrajcError(
-                f"--ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0, got {tolerance!r}"
+                "--ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0 (rad or m, per s, "
+                f"per s²), got {tolerance!r}"
             )
         padded = parts + [0.0] * (3 - len(parts))
         values = (padded[0], padded[1], padded[2])
     if time_tolerance is not None and not 0 <= time_tolerance < float("inf"):
-        raise TrajcError(f"--ros2-goal-time-tolerance: expected seconds ≥ 0, got {time_tolerance}")
+        raise TrajcError(
+            f"--ros2-goal-time-tolerance: expected a time ≥ 0 s, got {time_tolerance:g} s"
+        )
     return OutputOptions(fields, points.value, goal, values, time_tolerance)
 
 

@@ -137,17 +137,19 @@ def _jerk_limited_end_tau(delta: float, duration: float, acc: float, ratio: floa
     return jerk_blends.ramp(v, acc, acc * ratio).duration / 2
 
 
-def _no_end_window(delta: float, duration: float, acc: float, ratio: float, share: float) -> str:
+def _no_end_window(
+    delta: float, duration: float, acc: float, ratio: float, share: float, unit: str
+) -> str:
     """Why a run's jerk-limited end window does not fit: the least blend acceleration that
-    fits (the jerk bound grows with it), else the least duration (bisections; both only
-    widen the room the window has)."""
+    fits (`unit`: m/s² or rad/s², as `acc`; the jerk bound grows with it), else the least
+    duration (bisections; both only widen the room the window has)."""
 
     def tau(t: float, a: float) -> float:
         return _jerk_limited_end_tau(delta, t, a, ratio, share)
 
     least = _least(lambda a: not math.isnan(tau(duration, a)), acc, 1e9 * acc)
     if math.isfinite(least):
-        return f"needs a blend acceleration ≥ {least:.6g} for this duration"
+        return f"needs a blend acceleration ≥ {least:.6g} {unit} for this duration"
     longer = _least(lambda t: not math.isnan(tau(t, acc)), duration, 1e9 * duration)
     return (
         "leaves no room for its jerk-limited end blend (the joints' jerk limits bound its "
@@ -229,7 +231,10 @@ class BlendedLines(_OverTimes):
         def end_tau(k: int, share: float) -> float:
             """τ of an end window from τ·(T − share·τ) = |Δ|/(2a), the larger over p and R."""
             best = 0.0
-            for delta, acc in ((np.linalg.norm(dp[k]), a), (np.linalg.norm(dr[k]), alpha)):
+            for delta, acc, unit in (
+                (np.linalg.norm(dp[k]), a, "m/s²"),
+                (np.linalg.norm(dr[k]), alpha, "rad/s²"),
+            ):
                 if delta == 0 or math.isinf(acc):
                     continue
                 if math.isfinite(self.jerk_ratio):
@@ -239,7 +244,9 @@ class BlendedLines(_OverTimes):
                     if math.isnan(tau):
                         raise BlendInfeasible(
                             k,
-                            _no_end_window(float(delta), durations[k], acc, self.jerk_ratio, share),
+                            _no_end_window(
+                                float(delta), durations[k], acc, self.jerk_ratio, share, unit
+                            ),
                         )
                     best = max(best, tau)
                     continue
@@ -247,7 +254,7 @@ class BlendedLines(_OverTimes):
                 if disc < 0:
                     least = 4 * share * delta / (2 * durations[k] ** 2)
                     raise BlendInfeasible(
-                        k, f"needs a blend acceleration ≥ {least:.6g} for this duration"
+                        k, f"needs a blend acceleration ≥ {least:.6g} {unit} for this duration"
                     )
                 best = max(best, (durations[k] - math.sqrt(disc)) / (2 * share))
             return best

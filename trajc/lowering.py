@@ -427,11 +427,13 @@ def _refusal(
         return None
     i, j = np.argwhere(jumps)[0]
     seg, label = segment_at(times[i])
+    joint = plan.robot.actuated[j]
+    unit = "rad/s" if plan.robot.joint(joint).is_angular else "m/s"
     return Infeasibility(
         seg.span,
-        f"{label}: {plan.robot.actuated[j]} would move {step[i, j]:.3g}/s between "
-        f"set-points at t={times[i]:.6g} s, over {JUMP_FACTOR:g}× its velocity limit "
-        "(an IK branch change or a singularity)",
+        f"{label}: {joint} would move {step[i, j]:.3g} {unit} between set-points at "
+        f"t={times[i]:.6g} s, over {JUMP_FACTOR:g}× its velocity limit "
+        f"{plan.limits.velocity[j]:.3g} {unit} (an IK branch change or a singularity)",
         "slow the segment, add a way-point, or use 'space: joint' for this move",
     )
 
