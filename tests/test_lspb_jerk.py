@@ -4,10 +4,11 @@ acceleration trapezoidal within the blend acceleration and the jerk limit."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
-from conftest import sized
+from conftest import DATA, sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
@@ -237,7 +238,7 @@ def test_jerk_ratio_is_the_slowest_joints_jerk_over_acceleration():
 
 
 def _corner_run(ratio: float):
-    from trajc.cartesian import BlendedLines
+    from trajc.curves import BlendedLines
     from trajc.rotations import exp
 
     points = np.array([[0, 0, 0], [0.2, 0, 0], [0.2, 0.2, 0], [0.35, 0.2, 0.1], [0.35, 0, 0.1]])
@@ -320,6 +321,53 @@ def test_a_jerk_limit_too_low_for_the_durations_names_the_least_stretch(write_ta
     assert "lengthen the run's durations by ≥ ×" in message
 
 
+#: the gripper's prismatic lift (0.1 m in 1 s; the spin and finger stay): its lspb messages
+#: give metres, its limits m/s² and m/s³
+GRIPPER_LSPB = """robot: @DATA@/gripper.urdf
+tool: {link: tcp}
+LIMITS
+defaults: {scheme: lspb, blend: {acceleration: 0.2}}
+start: {joints: [0, 0, 0]}
+waypoints:
+  - {joints: [0.1, 0, 0], duration: 1}
+"""
+
+
+def _lspb_message(write_task, text: str) -> str:
+    from trajc import compile_task
+    from trajc.errors import TaskError
+
+    with pytest.raises(TaskError) as exc:
+        compile_task(write_task(text.replace("@DATA@", str(DATA))))
+    return f"{exc.value.message}; {exc.value.hint}"
+
+
+def test_an_infeasible_lspb_message_gives_every_number_its_unit(write_task):
+    # revolute joints, jerk-limited blends: rad/s² and rad/s³ (2°/s³ = 0.0349066 rad/s³)
+    message = _lspb_message(write_task, CRAIG_TASK.replace("JERK", "2deg/s^3"))
+    stretch = float(re.findall(r"×([\d.e+-]+)$", message)[0])
+    assert message == (
+        "segment 1 'start'→'via1': lspb blend acceleration 0.872665 rad/s² of joint1 leaves "
+        "no time for the linear phase; the jerk limit 0.0349066 rad/s³ of joint1 leaves its "
+        f"blends too little time: lengthen the run's durations by ≥ ×{stretch:.6g}"
+    )
+    # a prismatic joint: m/s² and m/s³; parabolic blends need 4·0.1 m/(1 s)² = 0.4 m/s²
+    parabolic = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", ""))
+    assert parabolic == (
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
+        "the linear phase; needs θ̈ ≥ 4|Δθ|/t² = 0.4 m/s²; raise the blend acceleration or "
+        "lengthen the duration to ≥ 1.41421 s"
+    )
+    limited = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", "limits: {jerk: 5}"))
+    least, longer = (float(x) for x in re.findall(r"≥ ([\d.e+-]+)", limited))
+    assert limited == (
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
+        f"the linear phase; with the jerk limit 5 m/s³ of lift, raise its blend acceleration "
+        f"to ≥ {least:.6g} m/s² or lengthen the duration to ≥ {longer:.6g} s"
+    )
+    assert least > 0.4 and longer > math.sqrt(4 * 0.1 / 0.2)  # the jerk phases cost time
+
+
 def _line_points(length: float, n: int) -> np.ndarray:
     """n TCP poses (4, 4) `length` m apart on the x axis, orientation fixed."""
     points = np.tile(np.eye(4), (n, 1, 1))
@@ -328,7 +376,7 @@ def _line_points(length: float, n: int) -> np.ndarray:
 
 
 def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
-    from trajc.cartesian import BlendedLines, BlendInfeasible
+    from trajc.curves import BlendedLines, BlendInfeasible
 
     points = _line_points(0.3, 3)[:, :3, 3]
     rotations = np.tile(np.eye(3), (3, 1, 1))
@@ -341,8 +389,33 @@ def test_a_jerk_limited_end_window_too_tight_names_the_least_acceleration():
     BlendedLines(points, rotations, times, least * (1 + 1e-5), jerk_ratio=500.0)
 
 
+@pytest.mark.parametrize("ratio", [math.inf, 500.0])
+@pytest.mark.parametrize("turning", [False, True])
+def test_an_end_window_too_tight_gives_the_least_acceleration_in_its_unit(turning, ratio):
+    """The least blend acceleration of an end window is the tool's linear one (m/s²) on a
+    line, its angular one (rad/s²) on a pure turn: 0.3 m or 0.3 rad per 2 s segment, so
+    2·0.3/2² = 0.15 with parabolic windows, more with jerk-limited ones."""
+    from trajc.curves import BlendedLines, BlendInfeasible
+    from trajc.rotations import exp
+
+    times = np.array([0, 2.0, 4.0])
+    if turning:
+        points = np.zeros((3, 3))
+        rotations = exp(np.outer([0.0, 0.3, 0.6], [0, 0, 1.0]))
+        args: tuple[float, ...] = (math.inf, 0.1)  # only the angular blend acceleration
+    else:
+        points, rotations = _line_points(0.3, 3)[:, :3, 3], np.tile(np.eye(3), (3, 1, 1))
+        args = (0.1,)
+    with pytest.raises(BlendInfeasible) as exc:
+        BlendedLines(points, rotations, times, *args, jerk_ratio=ratio)
+    least = float(re.findall(r"≥ ([\d.e+-]+)", str(exc.value))[0])
+    unit = "rad/s²" if turning else "m/s²"
+    assert str(exc.value) == f"needs a blend acceleration ≥ {least:.6g} {unit} for this duration"
+    assert least == pytest.approx(0.15) if math.isinf(ratio) else least > 0.15
+
+
 def test_a_lines_law_too_weak_for_its_duration_names_the_least_acceleration():
-    from trajc.cartesian import BlendInfeasible, CartesianRunSpec
+    from trajc.curves import BlendInfeasible, CartesianRunSpec
 
     def spec(blend: float) -> CartesianRunSpec:
         return CartesianRunSpec(_line_points(0.3, 2), Scheme.LSPB, blend=blend, jerk_ratio=5.0)
