@@ -31,7 +31,9 @@ from trajc.collision import (
     Body,
     Obstacle,
     Pairs,
+    Placement,
     _distance,
+    _spheres_of,
     link_poses,
     sphere_obstacle_gaps,
 )
@@ -124,18 +126,50 @@ def bounds(
 def culled(
     lower: np.ndarray, segment: np.ndarray, bb: Bounds, upper: np.ndarray, floor: float
 ) -> np.ndarray:
-    """(S, K) bool: which parts (links of an obstacle, or checked pairs) can be left out of
-    a target's pass in which segment: where their bound over the segment's blocks (`lower`
-    (n_blocks, K)) exceeds `upper` (S,), a gap the target reaches in the segment (so they
-    cannot hold its least gap), and is at least `floor` (so they hold no contact either).
-    `segment` (N,): each row's segment index, S − 1 the largest."""
-    first, last = segment[bb.starts], segment[bb.stops - 1]
-    out = np.zeros((len(upper), lower.shape[1]), dtype=bool)
-    for s in range(int(segment[0]), int(segment[-1]) + 1):  # rows run in segment order
-        blocks = (first <= s) & (last >= s)
-        least = lower[blocks].min(axis=0)
-        out[s] = (least > upper[s]) & (least >= floor)
-    return out
+    """(n_blocks, K) bool: which parts (links of an obstacle, or checked pairs) can be left
+    out of a target's pass in which block: where their bound over the block (`lower`
+    (n_blocks, K)) exceeds `upper` (S,), a gap the target reaches in the segment, for every
+    segment the block's rows lie in (so they cannot hold a segment's least gap, nor tie
+    with it), and is at least `floor` (so they hold no contact either). `segment` (N,):
+    each row's segment index, in order."""
+    highest = np.maximum.reduceat(upper[segment], bb.starts)  # (n_blocks,)
+    return (lower > highest[:, None]) & (lower >= floor)
+
+
+def sphere_pairs(
+    b: Body, pl: Placement, values: np.ndarray, bb: Bounds, pair: tuple[int, int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sphere pairs (i, j) (indices among the links' spheres, (K,) each) of a checked
+    link pair that can hold the pair's least sphere gap at some row of the blocks: the
+    others are left out of it (they cannot be the least, nor tie with it).
+
+    In the frame of the link whose chain frame comes first (f), the other link's sphere j
+    moves between a block's reference row r and its row k by at most
+    M_j(k) = Σ_{joints ≥ f} ρ_j·|Δq| (the joints before f move both links together). With
+    D_ij = |c_i(r) − c_j(r)| − r_i − r_j, sphere pair ij's gap at k (swept inflations I
+    subtracted) lies in [D_ij − M − I_i − I_j, D_ij + M]; a pair whose lower end over the
+    block exceeds the least upper end over the pairs is never the least there."""
+    la, lc = pair
+    s = b.spheres
+    ia, ic = np.nonzero(s.link == la)[0], np.nonzero(s.link == lc)[0]
+    ref = bb.ref
+    ca, _ = _spheres_of(b, pl, la, ref)
+    cc, _ = _spheres_of(b, pl, lc, ref)
+    d = _distance(ca[:, :, None], cc[:, None]) - s.radii[ia, None] - s.radii[None, ic]
+    first = int(min(b.frame[la], b.frame[lc]))
+    c_moves = bool(b.frame[lc] >= b.frame[la])  # whose spheres move relative to the other
+    rows_ref = np.repeat(ref, bb.stops - bb.starts)
+    step = np.abs(values[:, first:] - values[rows_ref, first:])
+    motion = step @ b.reach[first:, ic if c_moves else ia]  # (N, m)
+    motion = np.where(np.isnan(motion), np.inf, motion)
+    motion = np.maximum.reduceat(motion, bb.starts, axis=0)  # (n_blocks, m)
+    m = motion[:, None, :] if c_moves else motion[:, :, None]
+    infl_a = np.maximum.reduceat(pl.infl[la], bb.starts, axis=0)  # (n_blocks, m_a)
+    infl_c = np.maximum.reduceat(pl.infl[lc], bb.starts, axis=0)
+    lower = d - m - infl_a[:, :, None] - infl_c[:, None, :] - SLACK
+    upper = (d + m).min(axis=(1, 2))
+    i, j = np.nonzero((lower <= upper[:, None, None]).any(axis=0))
+    return i, j
 
 
 def segment_upper(values: np.ndarray, rows: np.ndarray, segment: np.ndarray, n: int):

@@ -146,7 +146,9 @@ def body(
         centres[k] = (c.min(axis=0) + c.max(axis=0)) / 2
         radii[k] = (np.linalg.norm(c - centres[k], axis=1) + r).max()
     local = np.einsum("nij,nj->ni", offset[:, :3, :3], centres) + offset[:, :3, 3]
-    bound_reach = _lever(robot, frames, np.linalg.norm(local, axis=1))
+    bound_reach = _axis_lever(
+        robot, frames, local, _lever(robot, frames, np.linalg.norm(local, axis=1))
+    )
     return Body(
         spheres.links,
         frames,
@@ -165,6 +167,26 @@ def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) 
     """ρ (n_chain, n_spheres) of the spheres' points (see `_lever`)."""
     local = np.einsum("nij,nj->ni", offset[s.link, :3, :3], s.centres) + offset[s.link, :3, 3]
     return _lever(robot, frame[s.link], np.linalg.norm(local, axis=1) + s.radii)
+
+
+def _axis_lever(
+    robot: Robot, frame: np.ndarray, local: np.ndarray, lever: np.ndarray
+) -> np.ndarray:
+    """`lever` (n_chain, n) of points `local` (n, 3) in their chain frames, the revolute
+    joint that moves each frame itself taking the point's distance from its axis (which
+    passes through the frame's origin, in that frame: exact, where `_lever` bounds it by
+    the distance from the origin)."""
+    out = lever.copy()
+    for i, f in enumerate(frame):
+        if f < 1:
+            continue
+        joint = robot.joint(robot.chain[int(f) - 1])
+        if joint.kind in ("revolute", "continuous"):
+            a = np.asarray(joint.axis, dtype=np.float64)
+            a = a / np.linalg.norm(a)
+            p = local[i]
+            out[int(f) - 1, i] = min(out[int(f) - 1, i], float(np.linalg.norm(p - (p @ a) * a)))
+    return out
 
 
 def _lever(robot: Robot, frame: np.ndarray, own: np.ndarray) -> np.ndarray:
@@ -204,6 +226,7 @@ def chain_transforms(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], lis
     (N, F, 4, 4) array is written on the checking path."""
     values = robot.chain_values(q)
     n = len(q)
+    sin, versin = np.sin(values.T), 1.0 - np.cos(values.T)  # (n_chain, N), contiguous rows
     rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     pos = np.zeros((n, 3))
     rots, poss = [rot], [pos]
@@ -215,9 +238,13 @@ def chain_transforms(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], lis
         if joint.kind in ("revolute", "continuous"):
             a = joint.axis
             k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-            theta = values[:, i, None, None]
-            rb, rc = (flat @ (r0 @ k)).reshape(n, 3, 3), (flat @ (r0 @ k @ k)).reshape(n, 3, 3)
-            rot = (flat @ r0).reshape(n, 3, 3) + np.sin(theta) * rb + (1.0 - np.cos(theta)) * rc
+            rot = (flat @ r0).reshape(n, 3, 3)
+            rb = (flat @ (r0 @ k)).reshape(n, 3, 3)
+            rb *= sin[i, :, None, None]
+            rot += rb  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
+            rc = (flat @ (r0 @ k @ k)).reshape(n, 3, 3)
+            rc *= versin[i, :, None, None]
+            rot += rc
         else:
             rot = (flat @ r0).reshape(n, 3, 3)
             if joint.kind == "prismatic":
@@ -558,14 +585,23 @@ def check(
         passes = _Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
         chosen = passes.obstacle_rows(settings.margin)
         for o, frame, extra, rows in zip(obstacles, frames, extras, chosen):
-            g = obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
-            worst = g.argmin(axis=1)
-            per_obstacle[o.name][part] = g[np.arange(len(tk)), worst]
+            if rows is None:  # a moving obstacle: every link at every set-point
+                g = obstacle_gaps(b, pl, o, frame, extra, settings.margin)
+                n_links, n = g.shape[1], g.shape[0]
+                found = LinkGaps(
+                    np.repeat(np.arange(n_links), n), np.tile(np.arange(n), n_links), g.T.ravel()
+                )
+            else:
+                found = fixed_obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
+            least, worst = _least_per_row(found, len(tk), len(b.links))
+            per_obstacle[o.name][part] = least
             per_obstacle_link[o.name][part] = worst
-            for kk, link in zip(*np.nonzero(g < settings.margin)):
-                candidates.append((int(kk) + start, int(link), -1, o.name, float(g[kk, link])))
+            for i in np.nonzero(found.value < settings.margin)[0]:
+                k, link, gap = int(found.row[i]), int(found.link[i]), float(found.value[i])
+                candidates.append((k + start, link, -1, o.name, gap))
         if pairs.checked:
-            gaps = pair_gaps(b, pl, pairs, passes.pair_rows())
+            rows = passes.pair_rows()
+            gaps = pair_gaps(b, pl, pairs, rows, passes.sphere_pairs(rows))
             worst = gaps.argmin(axis=1)
             self_gap[part] = gaps[np.arange(len(tk)), worst]
             self_pair[part] = worst
@@ -620,35 +656,57 @@ class _Passes:
         self.obstacles, self.frames, self.extras = obstacles, frames, extras
         self.segment = owner - owner[0]
         self.n_segments = int(self.segment[-1]) + 1
+        self.values = robot.chain_values(q)
         inflation = (pl.radius - b.bound_radii[:, None]).T
         self.bb = broadphase.bounds(
             robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
         )
 
-    def _rows(self, lower: np.ndarray, at_ref: np.ndarray, floor: float) -> list[np.ndarray]:
+    def _rows(
+        self, lower: np.ndarray, seen: np.ndarray, at: np.ndarray, floor: float
+    ) -> list[np.ndarray]:
+        """Per part, the rows to compute, from its bounds (n_blocks, K) and gaps `seen` of
+        the target at rows `at`."""
         bb, bp = self.bb, self._bp
-        upper = bp.segment_upper(at_ref, bb.ref, self.segment, self.n_segments)
-        cull = bp.culled(lower, self.segment, bb, upper, floor)  # (S, K)
-        keep = ~cull[self.segment]  # (N, K)
+        upper = bp.segment_upper(seen, at, self.segment, self.n_segments)
+        cull = bp.culled(lower, self.segment, bb, upper, floor)  # (n_blocks, K)
+        keep = np.repeat(~cull, bb.stops - bb.starts, axis=0)  # (N, K)
         return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
+
+    def _nearest(self, lower: np.ndarray) -> list[np.ndarray]:
+        """Per part, the reference rows of the blocks where its bound is the least of all
+        parts' (where the target's gap is seen: one part per block)."""
+        nearest = lower.argmin(axis=1)
+        return [self.bb.ref[nearest == k] for k in range(lower.shape[1])]
 
     def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
         """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
         out: list[list[np.ndarray] | None] = []
-        ref = [self.bb.ref] * len(self.b.links)
         for k, o in enumerate(self.obstacles):
-            if not np.isfinite(self.bb.obstacle[k]).all():
+            lower = self.bb.obstacle[k]
+            if not np.isfinite(lower).all():
                 out.append(None)
                 continue
-            at = obstacle_gaps(self.b, self.pl, o, self.frames[k], self.extras[k], margin, ref)
-            out.append(self._rows(self.bb.obstacle[k], at[self.bb.ref].min(axis=1), margin))
+            seen = fixed_obstacle_gaps(
+                self.b, self.pl, o, self.frames[k], self.extras[k], margin, self._nearest(lower)
+            )
+            out.append(self._rows(lower, seen.value, seen.row, margin))
         return out
 
     def pair_rows(self) -> list[np.ndarray]:
         """Per checked pair, the rows to compute."""
-        ref = [self.bb.ref] * len(self.pairs.checked)
-        at = pair_gaps(self.b, self.pl, self.pairs, ref)[self.bb.ref].min(axis=1)
-        return self._rows(self.bb.pair, at, 0.0)
+        at = self._nearest(self.bb.pair)
+        gaps = pair_gaps(self.b, self.pl, self.pairs, at)
+        seen = np.concatenate([gaps[rows, p] for p, rows in enumerate(at)])
+        return self._rows(self.bb.pair, seen, np.concatenate(at), 0.0)
+
+    def sphere_pairs(self, rows: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray] | None]:
+        """Per checked pair with rows to compute, the sphere pairs that can hold its least
+        gap there (trajc.broadphase.sphere_pairs)."""
+        return [
+            self._bp.sphere_pairs(self.b, self.pl, self.values, self.bb, pair) if len(r) else None
+            for pair, r in zip(self.pairs.checked, rows)
+        ]
 
 
 #: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
@@ -660,13 +718,13 @@ DETAIL_BAND = 0.02
 class Placement:
     """The sphere model placed at N configurations, link by link (contiguous arrays, the
     layout the gap passes read fastest): rotations `rot` (N, 3, 3) and positions `pos`
-    (N, 3) per link, base frame; the spheres' swept inflation `infl` (n, N) m; each
+    (N, 3) per link, base frame; its spheres' swept inflations `infl` (N, m) m; each
     link's bounding sphere: `centre` (L, N, 3) base frame and `radius` (L, N) m, inflation
     included."""
 
     rot: tuple[np.ndarray, ...]
     pos: tuple[np.ndarray, ...]
-    infl: np.ndarray
+    infl: tuple[np.ndarray, ...]
     centre: np.ndarray
     radius: np.ndarray
 
@@ -678,30 +736,99 @@ def placement(
     joint steps δ (N, n_chain)."""
     s = b.spheres
     n, n_links = len(steps), len(b.links)
-    infl = np.ascontiguousarray((steps @ b.reach).T)  # (n, N)
     mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
     centre = np.empty((n_links, n, 3))
     radius = np.empty((n_links, n))
     bc = b.bound_centres  # (L, 3), link frames
+    infl = []
     for link, (rot, pos) in enumerate(zip(rots, poss)):
         c = pos + rot[..., 0] * bc[link, 0] + rot[..., 1] * bc[link, 1]
         c += rot[..., 2] * bc[link, 2]
         centre[link] = c
-        # the largest inflation of the link's spheres, sphere by sphere (a reduction over
-        # a short axis is slow in numpy)
+        # the link's spheres' inflations (a product per link: the same numbers as the
+        # whole product's columns, faster), and their largest, sphere by sphere (a
+        # reduction over a short axis is slow in numpy)
+        own = _product(steps, b.reach[:, mine[link]])  # (N, m)
+        infl.append(own)
         largest = np.zeros(n)
-        for i in mine[link]:
-            np.maximum(largest, infl[i], out=largest)
+        for i in range(own.shape[1]):
+            np.maximum(largest, own[:, i], out=largest)
         radius[link] = b.bound_radii[link] + largest
-    return Placement(tuple(rots), tuple(poss), infl, centre, radius)
+    return Placement(tuple(rots), tuple(poss), tuple(infl), centre, radius)
 
 
-def _spheres_of(b: Body, pl: Placement, link: int, rows: np.ndarray):
-    """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows` (placed
-    there only: elementwise, so the same numbers as placing them everywhere)."""
-    mine = b.spheres.link == link
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b for b of one or more columns, each column the number a product with more
+    columns gives it (numpy takes a one-column product to BLAS's matrix-vector routine,
+    whose sums round otherwise)."""
+    if b.shape[1] == 1:
+        return (a @ np.repeat(b, 2, axis=1))[:, :1]
+    return a @ b
+
+
+def _spheres_of(
+    b: Body, pl: Placement, link: int, rows: np.ndarray, which: np.ndarray | None = None
+):
+    """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres (`which` of them,
+    indices among the link's, default all) at `rows` (placed there only: elementwise, so
+    the same numbers as placing them everywhere)."""
+    mine = np.nonzero(b.spheres.link == link)[0]
+    infl = pl.infl[link][rows]  # (K, m)
+    if which is not None:
+        mine, infl = mine[which], infl[:, which]
     c = _apply(pl.rot[link][rows], pl.pos[link][rows], b.spheres.centres[mine])
-    return c, b.spheres.radii[mine] + pl.infl[mine][:, rows].T
+    return c, b.spheres.radii[mine] + infl
+
+
+def _fixed(frame: np.ndarray) -> bool:
+    """Whether an obstacle's frames (N, 4, 4) are one pose for every set-point."""
+    return frame.strides[0] == 0 or bool(np.all(frame == frame[0]))
+
+
+@dataclass(frozen=True, slots=True)
+class LinkGaps:
+    """Gaps of a fixed obstacle computed for some (link, row) entries, link by link and in
+    row order within a link: `link` (K,), `row` (K,) into the placed configurations,
+    `value` (K,) m (as `obstacle_gaps` defines them)."""
+
+    link: np.ndarray
+    row: np.ndarray
+    value: np.ndarray
+
+
+def fixed_obstacle_gaps(
+    b: Body,
+    pl: Placement,
+    o: Obstacle,
+    frame: np.ndarray,
+    extra: np.ndarray,
+    margin: float,
+    rows: list[np.ndarray],
+) -> LinkGaps:
+    """`obstacle_gaps` of an obstacle at one pose (`frame` (N, 4, 4), all equal) for the
+    rows given per link (sorted), computed as a whole: one signed-distance pass over the
+    entries' bounding spheres, then the spheres of the entries within margin +
+    DETAIL_BAND, link by link."""
+    n = pl.radius.shape[1]
+    link = np.repeat(np.arange(len(rows)), [len(r) for r in rows])
+    row = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
+    flat = link * n + row
+    centre = pl.centre.reshape(-1, 3)[flat][None]
+    value = sphere_obstacle_gaps(o.shape, frame[:1], centre, pl.radius.reshape(-1)[flat][None])
+    value = value[0]
+    if extra.any():  # a fixed obstacle's zeros change nothing: skip the pass
+        value = value - extra[row]
+    near = np.nonzero(value < margin + DETAIL_BAND)[0]
+    if len(near):
+        bounds = np.searchsorted(link[near], np.arange(len(rows) + 1))
+        for k in range(len(rows)):
+            sel = near[bounds[k] : bounds[k + 1]]
+            if len(sel):
+                at = row[sel]
+                c, r = _spheres_of(b, pl, k, at)
+                detail = sphere_obstacle_gaps(o.shape, frame[at], c, r) - extra[at, None]
+                value[sel] = detail.min(axis=1)
+    return LinkGaps(link, row, value)
 
 
 def obstacle_gaps(
@@ -717,14 +844,13 @@ def obstacle_gaps(
     4), or where that comes within margin + DETAIL_BAND, its spheres' least gap; the
     obstacle's own swept inflation `extra` (N,) subtracted. `rows`: per link, the rows to
     compute (the others are inf; a fixed obstacle only), default all."""
-    fixed = frame.strides[0] == 0 or np.all(frame == frame[0])
+    fixed = _fixed(frame)
     if rows is not None and fixed:
+        part = fixed_obstacle_gaps(b, pl, o, frame, extra, margin, rows)
         g = np.full(pl.radius.shape, np.inf)
-        for link, r in enumerate(rows):
-            if len(r):
-                centre, radius = pl.centre[link, r][None], pl.radius[link, r][None]
-                g[link, r] = sphere_obstacle_gaps(o.shape, frame[:1], centre, radius)[0]
-    elif fixed:
+        g[part.link, part.row] = part.value
+        return g.T
+    if fixed:
         g = sphere_obstacle_gaps(o.shape, frame[:1], pl.centre, pl.radius)  # (L, N)
     else:  # per set-point poses: (N, L) order
         g = sphere_obstacle_gaps(o.shape, frame, pl.centre.swapaxes(0, 1), pl.radius.T).T
@@ -740,11 +866,17 @@ def obstacle_gaps(
 
 
 def pair_gaps(
-    b: Body, pl: Placement, pairs: Pairs, rows: list[np.ndarray] | None = None
+    b: Body,
+    pl: Placement,
+    pairs: Pairs,
+    rows: list[np.ndarray] | None = None,
+    spheres: list[tuple[np.ndarray, np.ndarray] | None] | None = None,
 ) -> np.ndarray:
     """(N, P) per checked pair, m: its bounding spheres' gap, or where that is below
     DETAIL_BAND, its spheres' least gap. `rows`: per pair, the rows to compute (the others
-    are inf), default all."""
+    are inf), default all; `spheres`: per pair, the sphere pairs (i, j) (indices among each
+    link's spheres) that can hold its least gap at those rows (trajc.broadphase's
+    `sphere_pairs`; the others are left out of the least), default (None) all."""
     n = pl.centre.shape[1]
     out = np.full((len(pairs.checked), n), np.inf)
     for p, (la, lc) in enumerate(pairs.checked):
@@ -755,7 +887,15 @@ def pair_gaps(
         ca, cc = pl.centre[la, pick], pl.centre[lc, pick]
         least = _distance(ca, cc) - pl.radius[la, pick] - pl.radius[lc, pick]
         near = np.nonzero(least < DETAIL_BAND)[0]
-        if len(near):
+        if len(near) and spheres is not None and spheres[p] is not None:
+            i, j = spheres[p]  # type: ignore[misc]
+            used_a, i = np.unique(i, return_inverse=True)
+            used_c, j = np.unique(j, return_inverse=True)
+            ca, ra = _spheres_of(b, pl, la, at[near], used_a)
+            cc, rc = _spheres_of(b, pl, lc, at[near], used_c)
+            gap = _distance(ca[:, i], cc[:, j]) - ra[:, i] - rc[:, j]
+            least[near] = gap.min(axis=1)
+        elif len(near):
             ca, ra = _spheres_of(b, pl, la, at[near])
             cc, rc = _spheres_of(b, pl, lc, at[near])
             gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
@@ -786,6 +926,21 @@ def sphere_gaps(
         for o, frame, extra in zip(obstacles, frames, moving)
     ]
     return link_gaps, pair_gaps(b, pl, pairs)
+
+
+def _least_per_row(found: LinkGaps, n: int, n_links: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per row (n,): the least gap of the entries and its link (the first link of the least
+    where several tie; inf and 0 where no entry is), as an argmin over the links of the
+    (n, L) gaps with inf for entries not computed gives."""
+    least = np.full(n, np.inf)
+    worst = np.zeros(n, dtype=np.int64)
+    bounds = np.searchsorted(found.link, np.arange(n_links + 1))
+    for k in range(n_links):
+        row, value = found.row[bounds[k] : bounds[k + 1]], found.value[bounds[k] : bounds[k + 1]]
+        lower = value < least[row]
+        least[row[lower]] = value[lower]
+        worst[row[lower]] = k
+    return least, worst
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
