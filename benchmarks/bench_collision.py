@@ -21,7 +21,7 @@ from pathlib import Path
 import coal
 import numpy as np
 
-from trajc import collision, compiler
+from trajc import collision, compiler, exact, sphere_gaps
 from trajc.errors import Span
 from trajc.geometry import Box, Cylinder, Sphere
 
@@ -93,10 +93,9 @@ def main() -> None:
     sub = t[:: args.every]
     poses = collision.link_poses(robot, body, traj.sample(sub))
     shapes = [
-        [(collision._coal_shape(p.shape), p.pose) for p in body.geometry[link]]
-        for link in body.links
+        [(exact.coal_shape(p.shape), p.pose) for p in body.geometry[link]] for link in body.links
     ]
-    geoms = [(collision._coal_shape(s), p) for _, s, p in OBSTACLES]
+    geoms = [(exact.coal_shape(s), p) for _, s, p in OBSTACLES]
     request = coal.DistanceRequest()
 
     def tf(m: np.ndarray):
@@ -176,7 +175,7 @@ def _sphere_gaps(traj, robot, body, obstacles, station, pairs, t, margin):
     frames = [collision.obstacle_poses(o, station, t) for o in obstacles]
     moving = [np.zeros(len(t)) for _ in obstacles]
     steps = collision.swept_steps(traj, robot, t)
-    link_gaps, pair_gaps = collision.sphere_gaps(
+    link_gaps, pair_gaps = sphere_gaps.sphere_gaps(
         body, poses, steps, obstacles, frames, moving, pairs, margin
     )
     obstacle = np.min([g.min(axis=1) for g in link_gaps], axis=0)

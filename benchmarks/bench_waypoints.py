@@ -36,7 +36,8 @@ import numpy as np
 
 from trajc import compiler, plan, potential, roadmap
 from trajc.avoidance import strip
-from trajc.collision import ExactDistance, Pairs, obstacle_poses, self_pairs, task_scene
+from trajc.collision import Pairs, obstacle_poses, self_pairs, task_scene
+from trajc.exact import ExactDistance
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL = ROOT / "examples" / "panda_around_wall.yaml"
@@ -98,7 +99,8 @@ class PinocchioChecker:
     def __init__(self, t, r, fs) -> None:
         import pinocchio as pin
 
-        from trajc.collision import PAYLOAD, _coal_shape
+        from trajc.collision import PAYLOAD
+        from trajc.exact import coal_shape as _coal_shape
 
         self.pin = pin
         model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))

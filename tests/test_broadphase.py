@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trajc import broadphase, collision, compiler, roadmap
+from trajc import broadphase, collision, compiler, roadmap, sphere_gaps
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,7 +64,7 @@ def test_block_bounds_never_exceed_a_gap_in_their_block(space, seed):
     steps = rng.uniform(0, 2e-3, size=(n, len(space.robot.chain)))
     frames = [np.broadcast_to(f, (n, 4, 4)) for f in space.frames]
     zeros = [np.zeros(n) for _ in space.obstacles]
-    per, pair = collision.sphere_gaps(
+    per, pair = sphere_gaps.sphere_gaps(
         b,
         collision.link_poses(space.robot, b, q),
         steps,
@@ -93,7 +93,7 @@ def test_check_reports_what_computing_every_part_everywhere_gives():
     frames = [collision.obstacle_poses(o, station, t) for o in obstacles]
     zeros = [np.zeros(len(t)) for _ in obstacles]
     pairs = collision.self_pairs(r, b, compiled.task.collision)
-    per, pair = collision.sphere_gaps(
+    per, pair = sphere_gaps.sphere_gaps(
         b,
         collision.link_poses(r, b, traj.sample(t)),
         collision.swept_steps(traj, r, t),

@@ -15,9 +15,10 @@ import pytest
 import trimesh
 from typer.testing import CliRunner
 
-from trajc import collision, compiler, geometry, spheres
+from trajc import collision, compiler, geometry, sphere_gaps, spheres
 from trajc.cli import app
 from trajc.errors import RobotError, Span, TrajcError
+from trajc.exact import ExactDistance, coal_shape
 from trajc.geometry import Box, Cylinder, Mesh, Sphere, signed_distance
 from trajc.robot import load_robot
 from trajc.rotations import rpy_matrix
@@ -89,7 +90,7 @@ def test_signed_distance_closed_forms():
 
 
 def _coal(shape):
-    return collision._coal_shape(shape)
+    return coal_shape(shape)
 
 
 def _tf(t: np.ndarray):
@@ -105,7 +106,7 @@ def test_sphere_gaps_match_coal_on_random_poses(shape):
     frames[:, :3, 3] = rng.uniform(-0.1, 0.1, (n, 3))
     centres = rng.uniform(-0.25, 0.25, (n, 1, 3))
     radii = np.array([0.03])
-    gaps = collision.sphere_obstacle_gaps(shape, frames, centres, radii)[:, 0]
+    gaps = sphere_gaps.sphere_obstacle_gaps(shape, frames, centres, radii)[:, 0]
     request, ball, geom = coal.DistanceRequest(), coal.Sphere(0.03), _coal(shape)
     exact = []
     for k in range(n):
@@ -217,17 +218,17 @@ def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
     times = np.arange(3.0)
     body = collision.load_body(compiled.robot)
     poses = collision.link_poses(compiled.robot, body, traj.sample(times))
-    centres = collision.sphere_centres(body, poses)
+    centres = sphere_gaps.sphere_centres(body, poses)
     sheet = compiled.task.obstacles[0]
     frames = collision.obstacle_poses(sheet, compiled.plan.station, times)
-    static = collision.sphere_obstacle_gaps(sheet.shape, frames, centres, body.spheres.radii)
+    static = sphere_gaps.sphere_obstacle_gaps(sheet.shape, frames, centres, body.spheres.radii)
     assert static.min() > 0  # at the set-points alone: clear
     contacts = compiled.report.collision.contacts
     assert contacts and contacts[0].other == "sheet"
     # the arm does cross it: densely sampled, the exact geometry meets the sheet
     dense = np.linspace(0.0, 2.0, 201)
     moved = collision.link_poses(compiled.robot, body, traj.sample(dense))
-    exact = collision.ExactDistance(body)
+    exact = ExactDistance(body)
     wrist = body.links.index("panda_link6")
     d = [exact.to_obstacle(wrist, moved[k, wrist], sheet, frames[0]) for k in range(len(dense))]
     assert min(d) < 0
@@ -309,16 +310,16 @@ def test_exact_confirmation_dismisses_what_only_spheres_see():
     q = np.zeros((1, robot.n_joints))
     poses = collision.link_poses(robot, body, q)
     base = body.links.index("base_link")
-    centres = collision.sphere_centres(body, poses)[0][body.spheres.link == base]
+    centres = sphere_gaps.sphere_centres(body, poses)[0][body.spheres.link == base]
     top = float((centres[:, 2] + body.spheres.radii[body.spheres.link == base]).max())
     # a thin plate just above the base's cylinder top (z 0.09), below its cover's top
     pose = np.eye(4)
     pose[:3, 3] = [0.0, 0.0, (0.09 + top) / 2]
     plate = collision.Obstacle("plate", Box((0.05, 0.05, 0.002)), pose, "base", False, Span("t"))
-    exact = collision.ExactDistance(body).to_obstacle(base, poses[0, base], plate, pose)
+    exact = ExactDistance(body).to_obstacle(base, poses[0, base], plate, pose)
     assert exact > 0.01
     radii = body.spheres.radii[body.spheres.link == base]
-    gaps = collision.sphere_obstacle_gaps(plate.shape, pose[None], centres[None], radii)
+    gaps = sphere_gaps.sphere_obstacle_gaps(plate.shape, pose[None], centres[None], radii)
     assert gaps.min() < 0  # the spheres alone would call it a contact
 
 

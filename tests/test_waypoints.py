@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trajc import avoidance, collision, compiler, roadmap
+from trajc.exact import ExactDistance
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,7 +43,7 @@ def _coal_clear(compiled, every: int) -> float:
     set-point, m."""
     traj, r, t = compiled.trajectory, compiled.robot, compiled.task
     b, obstacles = collision.task_scene(t, r)
-    exact = collision.ExactDistance(b)
+    exact = ExactDistance(b)
     times = grid(traj.duration, traj.rate)[::every]
     poses = collision.link_poses(r, b, traj.sample(times))
     least = np.inf

@@ -11,7 +11,7 @@ the ball about that point of radius R + M + I (R the bounding radius, I the larg
 inflation of the link's spheres in the block) contains the link's inflated spheres at every
 configuration of the block. Signed distances are 1-Lipschitz, so that ball's gap to an
 obstacle (less the obstacle's own largest inflation in the block) is at most every gap
-`collision.sphere_gaps` reports for the link in the block (its bound's or its spheres'), and
+`sphere_gaps.sphere_gaps` reports for the link in the block (its bound's or its spheres'), and
 the gap between two such balls at most the pair's. A block whose bounds clear the
 thresholds cannot hold a contact, and a least clearance lies in a block whose bound does not
 exceed it: exact (sphere model) gaps are needed only there.
@@ -27,17 +27,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import (
-    Body,
-    Obstacle,
-    Pairs,
-    Placement,
-    _distance,
-    _spheres_of,
-    link_poses,
-    sphere_obstacle_gaps,
-)
+from trajc.collision import Body, Obstacle, Pairs, link_poses
 from trajc.robot import Robot
+from trajc.sphere_gaps import (
+    Placement,
+    distance,
+    fixed_obstacle_gaps,
+    pair_gaps,
+    sphere_obstacle_gaps,
+    spheres_of,
+)
 
 BLOCK = 16  # configurations per block
 SLACK = 1e-9  # m taken off every bound: rounding never lifts a bound above a gap
@@ -118,7 +117,7 @@ def bounds(
         per_obstacle[k] = gap - np.maximum.reduceat(extra, starts)[:, None] - SLACK
     per_pair = np.empty((len(starts), len(pairs.checked)))
     for p, (la, lc) in enumerate(pairs.checked):
-        gap = _distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
+        gap = distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
         per_pair[:, p] = gap - SLACK
     return Bounds(starts, stops, ref, per_obstacle, per_pair)
 
@@ -153,9 +152,9 @@ def sphere_pairs(
     s = b.spheres
     ia, ic = np.nonzero(s.link == la)[0], np.nonzero(s.link == lc)[0]
     ref = bb.ref
-    ca, _ = _spheres_of(b, pl, la, ref)
-    cc, _ = _spheres_of(b, pl, lc, ref)
-    d = _distance(ca[:, :, None], cc[:, None]) - s.radii[ia, None] - s.radii[None, ic]
+    ca, _ = spheres_of(b, pl, la, ref)
+    cc, _ = spheres_of(b, pl, lc, ref)
+    d = distance(ca[:, :, None], cc[:, None]) - s.radii[ia, None] - s.radii[None, ic]
     first = int(min(b.frame[la], b.frame[lc]))
     c_moves = bool(b.frame[lc] >= b.frame[la])  # whose spheres move relative to the other
     rows_ref = np.repeat(ref, bb.stops - bb.starts)
@@ -178,3 +177,69 @@ def segment_upper(values: np.ndarray, rows: np.ndarray, segment: np.ndarray, n: 
     out = np.full(n, np.inf)
     np.minimum.at(out, segment[rows], values)
     return out
+
+
+class Passes:
+    """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
+    must be computed at, by trajc.broadphase: a part is left out of a segment where its
+    bound there exceeds a gap the target is seen to reach in it (computed exactly at the
+    blocks' reference rows) and clears the threshold (margin; 0 for pairs). What is left
+    out is then neither a contact nor the segment's least gap, nor tied with it: the
+    reported clearances and contacts are those of computing every part everywhere."""
+
+    def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
+        self.b, self.pl, self.pairs = b, pl, pairs
+        self.obstacles, self.frames, self.extras = obstacles, frames, extras
+        self.segment = owner - owner[0]
+        self.n_segments = int(self.segment[-1]) + 1
+        self.values = robot.chain_values(q)
+        inflation = (pl.radius - b.bound_radii[:, None]).T
+        self.bb = bounds(
+            robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
+        )
+
+    def _rows(
+        self, lower: np.ndarray, seen: np.ndarray, at: np.ndarray, floor: float
+    ) -> list[np.ndarray]:
+        """Per part, the rows to compute, from its bounds (n_blocks, K) and gaps `seen` of
+        the target at rows `at`."""
+        bb = self.bb
+        upper = segment_upper(seen, at, self.segment, self.n_segments)
+        cull = culled(lower, self.segment, bb, upper, floor)  # (n_blocks, K)
+        keep = np.repeat(~cull, bb.stops - bb.starts, axis=0)  # (N, K)
+        return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
+
+    def _nearest(self, lower: np.ndarray) -> list[np.ndarray]:
+        """Per part, the reference rows of the blocks where its bound is the least of all
+        parts' (where the target's gap is seen: one part per block)."""
+        nearest = lower.argmin(axis=1)
+        return [self.bb.ref[nearest == k] for k in range(lower.shape[1])]
+
+    def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
+        """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
+        out: list[list[np.ndarray] | None] = []
+        for k, o in enumerate(self.obstacles):
+            lower = self.bb.obstacle[k]
+            if not np.isfinite(lower).all():
+                out.append(None)
+                continue
+            seen = fixed_obstacle_gaps(
+                self.b, self.pl, o, self.frames[k], self.extras[k], margin, self._nearest(lower)
+            )
+            out.append(self._rows(lower, seen.value, seen.row, margin))
+        return out
+
+    def pair_rows(self) -> list[np.ndarray]:
+        """Per checked pair, the rows to compute."""
+        at = self._nearest(self.bb.pair)
+        gaps = pair_gaps(self.b, self.pl, self.pairs, at)
+        seen = np.concatenate([gaps[rows, p] for p, rows in enumerate(at)])
+        return self._rows(self.bb.pair, seen, np.concatenate(at), 0.0)
+
+    def sphere_pairs(self, rows: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray] | None]:
+        """Per checked pair with rows to compute, the sphere pairs that can hold its least
+        gap there (trajc.broadphase.sphere_pairs)."""
+        return [
+            sphere_pairs(self.b, self.pl, self.values, self.bb, pair) if len(r) else None
+            for pair, r in zip(self.pairs.checked, rows)
+        ]

@@ -22,11 +22,8 @@ seed) or in at least 95 % of them (by the sphere model, contact meaning spheres 
 left out; `ignore` and `check` override. Self-collision uses no margin (the links' geometry is
 their own safety volume); obstacles use `margin`.
 
-Exact confirmation uses coal (hpp-fcl's successor, with pinocchio the reference of the
-robotics stack; GJK/EPA on the primitives give signed distances, penetration depth
-included; a mesh is a BVH of its triangles) at every set-point where the sphere clearance is
-below the margin: the exact distance minus the same swept inflation decides. coal is imported
-only on that path.
+The exact confirmation of the contacts the spheres find: trajc.exact; the sphere-gap passes:
+trajc.sphere_gaps; which of them are computed where: trajc.broadphase.
 """
 
 from __future__ import annotations
@@ -39,9 +36,19 @@ import numpy as np
 
 from trajc._frozen import readonly
 from trajc.errors import Span
-from trajc.geometry import Mesh, Placed, Shape, bounding_radius, signed_distance
+from trajc.geometry import Placed, Shape, bounding_radius
 from trajc.robot import Robot
-from trajc.spheres import SphereModel, cover, model
+from trajc.sphere_gaps import (
+    LinkGaps,
+    distance,
+    fixed_obstacle_gaps,
+    least_per_row,
+    obstacle_gaps,
+    pair_gaps,
+    placement,
+    sphere_centres,
+)
+from trajc.spheres import SphereModel, model
 from trajc.station import Station
 from trajc.trajectory import Trajectory
 
@@ -297,31 +304,6 @@ def link_poses(robot: Robot, b: Body, q: np.ndarray) -> np.ndarray:
     return _homogeneous(*link_transforms(robot, b, q))
 
 
-def _apply(rot: np.ndarray, trans: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """Points local (m, 3) placed by rotations (K, 3, 3) and translations (K, 3) → (K, m, 3)."""
-    out = trans[:, None, :] + rot[:, None, :, 0] * local[None, :, 0, None]
-    out += rot[:, None, :, 1] * local[None, :, 1, None]
-    out += rot[:, None, :, 2] * local[None, :, 2, None]
-    return out
-
-
-def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
-    """Sphere centres (N, n, 3) in the base frame from link poses (N, L, 4, 4) (the model's
-    spheres come grouped by link, in link order)."""
-    s = b.spheres
-    parts = []
-    for link in range(len(b.links)):
-        local = s.centres[s.link == link]  # (m, 3)
-        parts.append(_apply(poses[:, link, :3, :3], poses[:, link, :3, 3], local))
-    return np.concatenate(parts, axis=1)
-
-
-def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a − b| over the last axis (of length 3), with broadcasting."""
-    x, y, z = (a[..., i] - b[..., i] for i in range(3))
-    return np.sqrt(x * x + y * y + z * z)
-
-
 # --- self-collision pairs ----------------------------------------------------------------
 
 
@@ -363,7 +345,7 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
     s = b.spheres
     for a, c in candidates:
         ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
-        gap = _distance(centres[:, ia, None], centres[:, None, ic])
+        gap = distance(centres[:, ia, None], centres[:, None, ic])
         gap -= s.radii[ia, None] + s.radii[None, ic]
         hits = float(np.mean(gap.min(axis=(1, 2)) < 0))
         if hits == 0.0:
@@ -515,7 +497,7 @@ def obstacle_poses(obstacle: Obstacle, station: Station, t: np.ndarray) -> np.nd
     return np.broadcast_to(station.poses(ref)[0] @ obstacle.pose, (len(t), 4, 4))
 
 
-def _obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: float):
+def obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: float):
     if obstacle.frame == "base" or not obstacle.attached or not station.moving:
         return np.zeros(len(t))
     twist = station.twists(t)
@@ -524,27 +506,6 @@ def _obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt:
     )
     speed = np.linalg.norm(twist[:, :3], axis=1) + np.linalg.norm(twist[:, 3:], axis=1) * rho
     return speed * dt / 2
-
-
-def sphere_obstacle_gaps(
-    shape: Shape, frames: np.ndarray, centres: np.ndarray, radii: np.ndarray
-) -> np.ndarray:
-    """Signed gaps (N, n) m between spheres (centres (N, n, 3), radii (n,) or (N, n), base
-    frame) and an obstacle shape at frames (N, 4, 4): closed forms for the primitives; a
-    mesh through its own sphere cover (so a gap ≤ the true one)."""
-    if frames.strides[0] == 0 or np.all(frames == frames[0]):  # one pose for all set-points
-        shifted = (centres - frames[0, :3, 3]).reshape(-1, 3)
-        local = (shifted @ frames[0, :3, :3]).reshape(centres.shape)
-    else:
-        local = (centres - frames[:, None, :3, 3]) @ frames[:, :3, :3]
-    if not isinstance(shape, Mesh):
-        return signed_distance(shape, local) - radii
-    c, r = cover(shape)
-    out = np.full(local.shape[:2], np.inf)
-    for k in range(0, len(c), 16):
-        d = _distance(local[:, :, None, :], c[None, None, k : k + 16])
-        out = np.minimum(out, (d - r[k : k + 16]).min(axis=-1))
-    return out - radii
 
 
 def check(
@@ -560,6 +521,8 @@ def check(
     """Check every set-point of `traj` (and the motion between them, see the module
     docstring); contacts the spheres find below the margin are confirmed on the exact
     geometry (`exact`), others are dismissed."""
+    from trajc.broadphase import Passes
+    from trajc.exact import confirm
     from trajc.sampling import grid
 
     t = grid(traj.duration, traj.rate)
@@ -581,8 +544,8 @@ def check(
         q = traj.sample(tk)
         pl = placement(b, *link_transforms(robot, b, q), swept_steps(traj, robot, tk, peak))
         frames = [obstacle_poses(o, station, tk) for o in obstacles]
-        extras = [_obstacle_inflation(o, station, tk, dt) for o in obstacles]
-        passes = _Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
+        extras = [obstacle_inflation(o, station, tk, dt) for o in obstacles]
+        passes = Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
         chosen = passes.obstacle_rows(settings.margin)
         for o, frame, extra, rows in zip(obstacles, frames, extras, chosen):
             if rows is None:  # a moving obstacle: every link at every set-point
@@ -593,7 +556,7 @@ def check(
                 )
             else:
                 found = fixed_obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
-            least, worst = _least_per_row(found, len(tk), len(b.links))
+            least, worst = least_per_row(found, len(tk), len(b.links))
             per_obstacle[o.name][part] = least
             per_obstacle_link[o.name][part] = worst
             for i in np.nonzero(found.value < settings.margin)[0]:
@@ -621,7 +584,7 @@ def check(
                     seg.index, "self", float(self_gap[k]), float(t[k]), b.links[a], b.links[c]
                 )
             )
-    contacts, dismissed = _confirm(
+    contacts, dismissed = confirm(
         traj, robot, b, obstacles, settings, station, t, owner, candidates, exact
     )
     notes: tuple[str, ...] = ()
@@ -639,308 +602,6 @@ def check(
         dismissed,
         notes,
     )
-
-
-class _Passes:
-    """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
-    must be computed at, by trajc.broadphase: a part is left out of a segment where its
-    bound there exceeds a gap the target is seen to reach in it (computed exactly at the
-    blocks' reference rows) and clears the threshold (margin; 0 for pairs). What is left
-    out is then neither a contact nor the segment's least gap, nor tied with it: the
-    reported clearances and contacts are those of computing every part everywhere."""
-
-    def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
-        from trajc import broadphase
-
-        self._bp, self.b, self.pl, self.pairs = broadphase, b, pl, pairs
-        self.obstacles, self.frames, self.extras = obstacles, frames, extras
-        self.segment = owner - owner[0]
-        self.n_segments = int(self.segment[-1]) + 1
-        self.values = robot.chain_values(q)
-        inflation = (pl.radius - b.bound_radii[:, None]).T
-        self.bb = broadphase.bounds(
-            robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
-        )
-
-    def _rows(
-        self, lower: np.ndarray, seen: np.ndarray, at: np.ndarray, floor: float
-    ) -> list[np.ndarray]:
-        """Per part, the rows to compute, from its bounds (n_blocks, K) and gaps `seen` of
-        the target at rows `at`."""
-        bb, bp = self.bb, self._bp
-        upper = bp.segment_upper(seen, at, self.segment, self.n_segments)
-        cull = bp.culled(lower, self.segment, bb, upper, floor)  # (n_blocks, K)
-        keep = np.repeat(~cull, bb.stops - bb.starts, axis=0)  # (N, K)
-        return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
-
-    def _nearest(self, lower: np.ndarray) -> list[np.ndarray]:
-        """Per part, the reference rows of the blocks where its bound is the least of all
-        parts' (where the target's gap is seen: one part per block)."""
-        nearest = lower.argmin(axis=1)
-        return [self.bb.ref[nearest == k] for k in range(lower.shape[1])]
-
-    def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
-        """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
-        out: list[list[np.ndarray] | None] = []
-        for k, o in enumerate(self.obstacles):
-            lower = self.bb.obstacle[k]
-            if not np.isfinite(lower).all():
-                out.append(None)
-                continue
-            seen = fixed_obstacle_gaps(
-                self.b, self.pl, o, self.frames[k], self.extras[k], margin, self._nearest(lower)
-            )
-            out.append(self._rows(lower, seen.value, seen.row, margin))
-        return out
-
-    def pair_rows(self) -> list[np.ndarray]:
-        """Per checked pair, the rows to compute."""
-        at = self._nearest(self.bb.pair)
-        gaps = pair_gaps(self.b, self.pl, self.pairs, at)
-        seen = np.concatenate([gaps[rows, p] for p, rows in enumerate(at)])
-        return self._rows(self.bb.pair, seen, np.concatenate(at), 0.0)
-
-    def sphere_pairs(self, rows: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray] | None]:
-        """Per checked pair with rows to compute, the sphere pairs that can hold its least
-        gap there (trajc.broadphase.sphere_pairs)."""
-        return [
-            self._bp.sphere_pairs(self.b, self.pl, self.values, self.bb, pair) if len(r) else None
-            for pair, r in zip(self.pairs.checked, rows)
-        ]
-
-
-#: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
-#: spheres' gap is reported: a lower bound), m
-DETAIL_BAND = 0.02
-
-
-@dataclass(frozen=True, slots=True)
-class Placement:
-    """The sphere model placed at N configurations, link by link (contiguous arrays, the
-    layout the gap passes read fastest): rotations `rot` (N, 3, 3) and positions `pos`
-    (N, 3) per link, base frame; its spheres' swept inflations `infl` (N, m) m; each
-    link's bounding sphere: `centre` (L, N, 3) base frame and `radius` (L, N) m, inflation
-    included."""
-
-    rot: tuple[np.ndarray, ...]
-    pos: tuple[np.ndarray, ...]
-    infl: tuple[np.ndarray, ...]
-    centre: np.ndarray
-    radius: np.ndarray
-
-
-def placement(
-    b: Body, rots: list[np.ndarray], poss: list[np.ndarray], steps: np.ndarray
-) -> Placement:
-    """The body at its links' rotations and positions (`link_transforms`), swept by the
-    joint steps δ (N, n_chain)."""
-    s = b.spheres
-    n, n_links = len(steps), len(b.links)
-    mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
-    centre = np.empty((n_links, n, 3))
-    radius = np.empty((n_links, n))
-    bc = b.bound_centres  # (L, 3), link frames
-    infl = []
-    for link, (rot, pos) in enumerate(zip(rots, poss)):
-        c = pos + rot[..., 0] * bc[link, 0] + rot[..., 1] * bc[link, 1]
-        c += rot[..., 2] * bc[link, 2]
-        centre[link] = c
-        # the link's spheres' inflations (a product per link: the same numbers as the
-        # whole product's columns, faster), and their largest, sphere by sphere (a
-        # reduction over a short axis is slow in numpy)
-        own = _product(steps, b.reach[:, mine[link]])  # (N, m)
-        infl.append(own)
-        largest = np.zeros(n)
-        for i in range(own.shape[1]):
-            np.maximum(largest, own[:, i], out=largest)
-        radius[link] = b.bound_radii[link] + largest
-    return Placement(tuple(rots), tuple(poss), tuple(infl), centre, radius)
-
-
-def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a @ b for b of one or more columns, each column the number a product with more
-    columns gives it (numpy takes a one-column product to BLAS's matrix-vector routine,
-    whose sums round otherwise)."""
-    if b.shape[1] == 1:
-        return (a @ np.repeat(b, 2, axis=1))[:, :1]
-    return a @ b
-
-
-def _spheres_of(
-    b: Body, pl: Placement, link: int, rows: np.ndarray, which: np.ndarray | None = None
-):
-    """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres (`which` of them,
-    indices among the link's, default all) at `rows` (placed there only: elementwise, so
-    the same numbers as placing them everywhere)."""
-    mine = np.nonzero(b.spheres.link == link)[0]
-    infl = pl.infl[link][rows]  # (K, m)
-    if which is not None:
-        mine, infl = mine[which], infl[:, which]
-    c = _apply(pl.rot[link][rows], pl.pos[link][rows], b.spheres.centres[mine])
-    return c, b.spheres.radii[mine] + infl
-
-
-def _fixed(frame: np.ndarray) -> bool:
-    """Whether an obstacle's frames (N, 4, 4) are one pose for every set-point."""
-    return frame.strides[0] == 0 or bool(np.all(frame == frame[0]))
-
-
-@dataclass(frozen=True, slots=True)
-class LinkGaps:
-    """Gaps of a fixed obstacle computed for some (link, row) entries, link by link and in
-    row order within a link: `link` (K,), `row` (K,) into the placed configurations,
-    `value` (K,) m (as `obstacle_gaps` defines them)."""
-
-    link: np.ndarray
-    row: np.ndarray
-    value: np.ndarray
-
-
-def fixed_obstacle_gaps(
-    b: Body,
-    pl: Placement,
-    o: Obstacle,
-    frame: np.ndarray,
-    extra: np.ndarray,
-    margin: float,
-    rows: list[np.ndarray],
-) -> LinkGaps:
-    """`obstacle_gaps` of an obstacle at one pose (`frame` (N, 4, 4), all equal) for the
-    rows given per link (sorted), computed as a whole: one signed-distance pass over the
-    entries' bounding spheres, then the spheres of the entries within margin +
-    DETAIL_BAND, link by link."""
-    n = pl.radius.shape[1]
-    link = np.repeat(np.arange(len(rows)), [len(r) for r in rows])
-    row = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
-    flat = link * n + row
-    centre = pl.centre.reshape(-1, 3)[flat][None]
-    value = sphere_obstacle_gaps(o.shape, frame[:1], centre, pl.radius.reshape(-1)[flat][None])
-    value = value[0]
-    if extra.any():  # a fixed obstacle's zeros change nothing: skip the pass
-        value = value - extra[row]
-    near = np.nonzero(value < margin + DETAIL_BAND)[0]
-    if len(near):
-        bounds = np.searchsorted(link[near], np.arange(len(rows) + 1))
-        for k in range(len(rows)):
-            sel = near[bounds[k] : bounds[k + 1]]
-            if len(sel):
-                at = row[sel]
-                c, r = _spheres_of(b, pl, k, at)
-                detail = sphere_obstacle_gaps(o.shape, frame[at], c, r) - extra[at, None]
-                value[sel] = detail.min(axis=1)
-    return LinkGaps(link, row, value)
-
-
-def obstacle_gaps(
-    b: Body,
-    pl: Placement,
-    o: Obstacle,
-    frame: np.ndarray,
-    extra: np.ndarray,
-    margin: float,
-    rows: list[np.ndarray] | None = None,
-) -> np.ndarray:
-    """(N, L) per link, m: the gap of its bounding sphere to the obstacle at `frame` (N, 4,
-    4), or where that comes within margin + DETAIL_BAND, its spheres' least gap; the
-    obstacle's own swept inflation `extra` (N,) subtracted. `rows`: per link, the rows to
-    compute (the others are inf; a fixed obstacle only), default all."""
-    fixed = _fixed(frame)
-    if rows is not None and fixed:
-        part = fixed_obstacle_gaps(b, pl, o, frame, extra, margin, rows)
-        g = np.full(pl.radius.shape, np.inf)
-        g[part.link, part.row] = part.value
-        return g.T
-    if fixed:
-        g = sphere_obstacle_gaps(o.shape, frame[:1], pl.centre, pl.radius)  # (L, N)
-    else:  # per set-point poses: (N, L) order
-        g = sphere_obstacle_gaps(o.shape, frame, pl.centre.swapaxes(0, 1), pl.radius.T).T
-    if extra.any():  # a fixed obstacle's zeros change nothing: skip the pass
-        g = g - extra[None, :]
-    for link in range(len(b.links)):
-        near = np.nonzero(g[link] < margin + DETAIL_BAND)[0]
-        if len(near):
-            c, r = _spheres_of(b, pl, link, near)
-            detail = sphere_obstacle_gaps(o.shape, frame[near], c, r) - extra[near, None]
-            g[link, near] = detail.min(axis=1)
-    return g.T
-
-
-def pair_gaps(
-    b: Body,
-    pl: Placement,
-    pairs: Pairs,
-    rows: list[np.ndarray] | None = None,
-    spheres: list[tuple[np.ndarray, np.ndarray] | None] | None = None,
-) -> np.ndarray:
-    """(N, P) per checked pair, m: its bounding spheres' gap, or where that is below
-    DETAIL_BAND, its spheres' least gap. `rows`: per pair, the rows to compute (the others
-    are inf), default all; `spheres`: per pair, the sphere pairs (i, j) (indices among each
-    link's spheres) that can hold its least gap at those rows (trajc.broadphase's
-    `sphere_pairs`; the others are left out of the least), default (None) all."""
-    n = pl.centre.shape[1]
-    out = np.full((len(pairs.checked), n), np.inf)
-    for p, (la, lc) in enumerate(pairs.checked):
-        at = np.arange(n) if rows is None else rows[p]
-        if not len(at):
-            continue
-        pick = slice(None) if rows is None else at  # a view where every row is computed
-        ca, cc = pl.centre[la, pick], pl.centre[lc, pick]
-        least = _distance(ca, cc) - pl.radius[la, pick] - pl.radius[lc, pick]
-        near = np.nonzero(least < DETAIL_BAND)[0]
-        if len(near) and spheres is not None and spheres[p] is not None:
-            i, j = spheres[p]  # type: ignore[misc]
-            used_a, i = np.unique(i, return_inverse=True)
-            used_c, j = np.unique(j, return_inverse=True)
-            ca, ra = _spheres_of(b, pl, la, at[near], used_a)
-            cc, rc = _spheres_of(b, pl, lc, at[near], used_c)
-            gap = _distance(ca[:, i], cc[:, j]) - ra[:, i] - rc[:, j]
-            least[near] = gap.min(axis=1)
-        elif len(near):
-            ca, ra = _spheres_of(b, pl, la, at[near])
-            cc, rc = _spheres_of(b, pl, lc, at[near])
-            gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
-            least[near] = gap.min(axis=(1, 2))
-        out[p, at] = least
-    return out.T
-
-
-def sphere_gaps(
-    b: Body,
-    poses: np.ndarray,
-    steps: np.ndarray,
-    obstacles: tuple[Obstacle, ...],
-    frames: list[np.ndarray],
-    moving: list[np.ndarray],
-    pairs: Pairs,
-    margin: float,
-) -> tuple[list[np.ndarray], np.ndarray]:
-    """The sphere model's gaps at N configurations: per obstacle (N, L) per link, and (N, P)
-    per checked link pair, m, the swept inflation (`steps` δ (N, n_chain), `moving` (N,) per
-    obstacle) subtracted. Broad phase: each link's bounding sphere; its spheres are examined
-    only where that comes within margin + DETAIL_BAND (else the bound's gap stands, lower)."""
-    rots = [np.ascontiguousarray(poses[:, link, :3, :3]) for link in range(len(b.links))]
-    poss = [np.ascontiguousarray(poses[:, link, :3, 3]) for link in range(len(b.links))]
-    pl = placement(b, rots, poss, steps)
-    link_gaps = [
-        obstacle_gaps(b, pl, o, frame, extra, margin)
-        for o, frame, extra in zip(obstacles, frames, moving)
-    ]
-    return link_gaps, pair_gaps(b, pl, pairs)
-
-
-def _least_per_row(found: LinkGaps, n: int, n_links: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per row (n,): the least gap of the entries and its link (the first link of the least
-    where several tie; inf and 0 where no entry is), as an argmin over the links of the
-    (n, L) gaps with inf for entries not computed gives."""
-    least = np.full(n, np.inf)
-    worst = np.zeros(n, dtype=np.int64)
-    bounds = np.searchsorted(found.link, np.arange(n_links + 1))
-    for k in range(n_links):
-        row, value = found.row[bounds[k] : bounds[k + 1]], found.value[bounds[k] : bounds[k + 1]]
-        lower = value < least[row]
-        least[row[lower]] = value[lower]
-        worst[row[lower]] = k
-    return least, worst
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
@@ -966,125 +627,6 @@ def _clearances(traj, t, owner, b, per_obstacle, per_link, obstacles) -> list[Cl
                 )
             )
     return out
-
-
-def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, exact):
-    """Confirm the candidates (set-point, link, obstacle or link, sphere gap) on the exact
-    geometry, per segment, link and other body: in order of the sphere gap, until one is
-    confirmed (it becomes the Contact: the deepest set-point by the spheres) or all are
-    dismissed. Returns the contacts and how many set-points the exact geometry cleared."""
-    if not candidates:
-        return (), 0
-    groups: dict[tuple[int, int, int, str], list[tuple[float, int]]] = {}
-    for k, link, link_b, name, gap in candidates:
-        key = (int(owner[k]), link, link_b, name)
-        groups.setdefault(key, []).append((gap, k))
-    by_name = {o.name: o for o in obstacles}
-    peak = peak_acceleration(traj)
-    exact_distance = ExactDistance(b) if exact else None
-    s = b.spheres
-    contacts: list[Contact] = []
-    dismissed: set[int] = set()
-    for (segment, link, link_b, name), found in sorted(groups.items()):
-        for _, k in sorted(found):
-            tk = t[k : k + 1]
-            poses = link_poses(robot, b, traj.sample(tk))[0]
-            inflation = (swept_steps(traj, robot, tk, peak) @ b.reach)[0]
-            swept = float(inflation[s.link == link].max())
-            if link_b < 0:
-                o = by_name[name]
-                frame = obstacle_poses(o, station, tk)[0]
-                swept += float(_obstacle_inflation(o, station, tk, 1.0 / traj.rate)[0])
-                d = (
-                    exact_distance.to_obstacle(link, poses[link], o, frame)
-                    if exact_distance is not None
-                    else -math.inf
-                )
-                margin, other, is_self = settings.margin, name, False
-            else:
-                swept += float(inflation[s.link == link_b].max())
-                d = (
-                    exact_distance.between(link, poses[link], link_b, poses[link_b])
-                    if exact_distance is not None
-                    else -math.inf
-                )
-                margin, other, is_self = 0.0, b.links[link_b], True
-            clearance = d - swept
-            if clearance >= margin:
-                dismissed.add(k)
-                continue
-            seg = traj.segments[segment]
-            contacts.append(
-                Contact(
-                    seg.index,
-                    seg.start,
-                    seg.end,
-                    float(t[k]),
-                    b.links[link],
-                    other,
-                    is_self,
-                    float(clearance),
-                    margin,
-                    seg.span,
-                )
-            )
-            break
-    contacts.sort(key=lambda c: (c.time, c.link, c.other))
-    return tuple(contacts), len(dismissed)
-
-
-class ExactDistance:
-    """Exact signed distances with coal between a link's collision shapes and an obstacle
-    or another link (m; negative: penetration depth)."""
-
-    def __init__(self, b: Body) -> None:
-        import coal
-
-        self._coal = coal
-        self._links = [
-            [(_coal_shape(p.shape), p.pose) for p in b.geometry[link]] for link in b.links
-        ]
-        self._obstacles: dict[int, object] = {}
-        self._request = coal.DistanceRequest()
-
-    def _distance(self, g1, t1: np.ndarray, g2, t2: np.ndarray) -> float:
-        coal = self._coal
-        result = coal.DistanceResult()
-        a = coal.Transform3s(np.ascontiguousarray(t1[:3, :3]), np.ascontiguousarray(t1[:3, 3]))
-        c = coal.Transform3s(np.ascontiguousarray(t2[:3, :3]), np.ascontiguousarray(t2[:3, 3]))
-        return float(coal.distance(g1, a, g2, c, self._request, result))
-
-    def to_obstacle(self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray) -> float:
-        key = id(o)
-        if key not in self._obstacles:
-            self._obstacles[key] = _coal_shape(o.shape)
-        geom = self._obstacles[key]
-        return min(self._distance(g, pose @ local, geom, frame) for g, local in self._links[link])
-
-    def between(self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray) -> float:
-        return min(
-            self._distance(g, pose_a @ la, h, pose_c @ lc)
-            for g, la in self._links[a]
-            for h, lc in self._links[c]
-        )
-
-
-def _coal_shape(shape: Shape):
-    import coal
-
-    from trajc.geometry import Box, Cylinder, Sphere
-
-    if isinstance(shape, Box):
-        return coal.Box(*shape.size)
-    if isinstance(shape, Cylinder):
-        return coal.Cylinder(shape.radius, shape.length)
-    if isinstance(shape, Sphere):
-        return coal.Sphere(shape.radius)
-    model_ = coal.BVHModelOBBRSS()
-    model_.beginModel(len(shape.faces), len(shape.vertices))
-    model_.addSubModel(np.ascontiguousarray(shape.vertices), np.ascontiguousarray(shape.faces))
-    model_.endModel()
-    return model_
 
 
 def load_body(

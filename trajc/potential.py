@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.collision import DETAIL_BAND
 from trajc.roadmap import FreeSpace, Settings, edges_free, resolution, shortcut
+from trajc.sphere_gaps import DETAIL_BAND
 
 INFLUENCE_M = 0.05  # d₀: the distance at which an obstacle starts to push
 ETA = 2e-4  # η, m²: the repulsion's weight against the pull (U in m)

@@ -41,19 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc import broadphase
-from trajc.collision import (
-    Body,
-    Obstacle,
-    Pairs,
-    link_poses,
-    link_transforms,
-    obstacle_gaps,
-    obstacle_poses,
-    pair_gaps,
-    placement,
-    sphere_gaps,
-)
+from trajc.collision import Body, Obstacle, Pairs, link_poses, link_transforms, obstacle_poses
 from trajc.robot import Robot
+from trajc.sphere_gaps import obstacle_gaps, pair_gaps, placement, sphere_gaps
 from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations

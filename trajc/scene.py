@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import collision
+from trajc import collision, sphere_gaps
 from trajc.geometry import Box, Cylinder, Mesh, Sphere
 from trajc.sampling import grid
 
@@ -32,7 +32,7 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     payload = task.payload.shape if task.payload is not None else None
     body = collision.load_body(robot, tuple(package_paths), payload)
     poses = collision.link_poses(robot, body, traj.sample(np.array([at])))
-    centres = collision.sphere_centres(body, poses)[0]
+    centres = sphere_gaps.sphere_centres(body, poses)[0]
     fig = plt.figure(figsize=(8, 7))
     ax = fig.add_subplot(projection="3d")
     u, v = np.mgrid[0 : 2 * np.pi : 12j, 0 : np.pi : 7j]
