@@ -181,11 +181,13 @@ def segment_upper(values: np.ndarray, rows: np.ndarray, segment: np.ndarray, n: 
 
 class Passes:
     """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
-    must be computed at, by trajc.broadphase: a part is left out of a segment where its
-    bound there exceeds a gap the target is seen to reach in it (computed exactly at the
-    blocks' reference rows) and clears the threshold (margin; 0 for pairs). What is left
-    out is then neither a contact nor the segment's least gap, nor tied with it: the
-    reported clearances and contacts are those of computing every part everywhere."""
+    must be computed at: a part is left out of a block where its bound there exceeds a gap
+    the target is seen to reach in the block's segment (computed exactly at the blocks'
+    reference rows, for the part whose bound is the least in each block) and clears the
+    threshold (margin; 0 for pairs). What is left out is then neither a contact nor the
+    segment's least gap, nor tied with it: the reported clearances and contacts are those
+    of computing every part everywhere. A pair's spheres are further narrowed to the
+    sphere pairs that can hold its least (`sphere_pairs`)."""
 
     def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
         self.b, self.pl, self.pairs = b, pl, pairs

@@ -105,7 +105,7 @@ class Body:
     left_out: tuple[str, ...]  # links with geometry that the chain does not place
     bound_centres: np.ndarray  # (L, 3) per link, a ball containing its spheres: centre, link frame
     bound_radii: np.ndarray  # (L,) its radius, m
-    bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (as `reach`), m
+    bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (`_axis_lever`), m
 
 
 PAYLOAD = "payload"  # the name of the tool's carried solid in reports
