@@ -145,3 +145,27 @@ def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     assert not there.failure and not back.failure
     np.testing.assert_array_equal(back.path, fresh.path)
     np.testing.assert_array_equal(back.raw, fresh.raw)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_sphere_pairs_keep_every_pairs_least(space, seed):
+    """The sphere pairs that broadphase.sphere_pairs keeps give each checked pair the least
+    gap all its sphere pairs give, at every configuration (the same float), and leave some
+    out where links move little relative to each other."""
+    q = _walk(space, 400, seed)
+    b, n = space.body, len(q)
+    steps = np.random.default_rng(seed).uniform(0, 2e-3, size=(n, len(space.robot.chain)))
+    pl = sphere_gaps.placement(b, *collision.link_transforms(space.robot, b, q), steps)
+    pairs = collision.Pairs(
+        tuple((a, c) for a in range(len(b.links)) for c in range(a + 1, len(b.links))), {}
+    )
+    inflation = (pl.radius - b.bound_radii[:, None]).T
+    bb = broadphase.bounds(space.robot, b, q, inflation, (), [], [], pairs, centres=pl.centre)
+    values = space.robot.chain_values(q)
+    kept = [broadphase.sphere_pairs(b, pl, values, bb, pair) for pair in pairs.checked]
+    rows = [np.arange(n)] * len(pairs.checked)
+    full = sphere_gaps.pair_gaps(b, pl, pairs, rows)
+    np.testing.assert_array_equal(sphere_gaps.pair_gaps(b, pl, pairs, rows, kept), full)
+    counts = np.bincount(b.spheres.link, minlength=len(b.links))
+    every = sum(int(counts[a] * counts[c]) for a, c in pairs.checked)
+    assert sum(len(i) for i, _ in kept) < every
