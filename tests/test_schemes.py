@@ -162,3 +162,21 @@ def test_derivative_coefficients_match_numpy_polynomial(order):
             want = np.polynomial.polynomial.polyder(coeffs[i, j], order)
             np.testing.assert_allclose(got[i, j, : len(want)], want, rtol=1e-14)
             assert not np.any(got[i, j, max(len(want), 7 - order) :])
+
+
+@pytest.mark.parametrize("order", range(3))
+def test_sampling_piece_by_piece_gives_the_numbers_of_sampling_time_by_time(order):
+    """Piecewise.sample over a fine ordered grid (evaluated piece by piece) gives the same
+    floats as each time's own piece's polynomial; unordered times take the other path."""
+    from trajc.piecewise import BY_PIECE, Piecewise, derivative, horner
+
+    rng = np.random.default_rng(order)
+    breaks = np.cumsum(np.concatenate([[0.0], rng.uniform(0.5, 2.0, size=4)]))
+    curve = Piecewise(breaks, rng.normal(size=(4, 3, 6)))
+    t = np.linspace(-0.1, breaks[-1] + 0.1, 4 * BY_PIECE * 3 + 1)  # clamped at the ends
+    clipped = np.clip(t, breaks[0], breaks[-1])
+    idx = curve.piece_index(clipped)
+    want = horner(derivative(curve.coeffs, order)[idx], clipped - breaks[idx])
+    np.testing.assert_array_equal(curve.sample(t, order), want)
+    shuffled = rng.permutation(len(t))
+    np.testing.assert_array_equal(curve.sample(t[shuffled], order), want[shuffled])

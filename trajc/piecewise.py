@@ -62,10 +62,17 @@ class Piecewise:
         return np.clip(idx, 0, len(self.breaks) - 2)
 
     def sample(self, t: np.ndarray, order: int = 0) -> np.ndarray:
-        """Derivative `order` at times t (n,) → (n, n_joints). Times outside are clamped."""
+        """Derivative `order` at times t (n,) → (n, n_joints). Times outside are clamped.
+        Times in order over pieces much longer than their spacing (a controller grid over
+        joint-space segments) are evaluated piece by piece: the same numbers, without
+        copying a piece's coefficients to every time."""
         t = np.clip(np.asarray(t, dtype=np.float64), self.breaks[0], self.breaks[-1])
         idx = self.piece_index(t)
-        return horner(derivative(self.coeffs, order)[idx], t - self.breaks[idx])
+        coeffs = derivative(self.coeffs, order)
+        tau = t - self.breaks[idx]
+        if t.ndim == 1 and len(t) >= BY_PIECE * len(coeffs) and np.all(idx[1:] >= idx[:-1]):
+            return _horner_by_piece(coeffs, idx, tau)
+        return horner(coeffs[idx], tau)
 
     def at_ends(self, order: int = 0) -> np.ndarray:
         """Derivative `order` at the end of every piece by its own polynomial (m, n_joints):
@@ -78,6 +85,22 @@ class Piecewise:
         if pad < 0:
             raise ValueError("cannot lower the degree of a piecewise polynomial")
         return Piecewise(self.breaks, np.pad(self.coeffs, ((0, 0), (0, 0), (0, pad))))
+
+
+BY_PIECE = 64  # times per piece from which `sample` evaluates piece by piece
+
+
+def _horner_by_piece(coeffs: np.ndarray, idx: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """`horner(coeffs[idx], tau)` for `idx` (n,) in order, each piece's times at once with
+    its coefficients (m, n_joints, d+1) broadcast: elementwise the same operations."""
+    out = np.empty((len(tau), coeffs.shape[1]))
+    starts = np.searchsorted(idx, np.arange(len(coeffs) + 1))
+    for i in np.nonzero(np.diff(starts))[0]:
+        rows = slice(starts[i], starts[i + 1])
+        out[rows] = horner(
+            np.broadcast_to(coeffs[i], (starts[i + 1] - starts[i], *coeffs.shape[1:])), tau[rows]
+        )
+    return out
 
 
 def horner(coeffs: np.ndarray, tau: np.ndarray) -> np.ndarray:
