@@ -11,7 +11,7 @@ the ball about that point of radius R + M + I (R the bounding radius, I the larg
 inflation of the link's spheres in the block) contains the link's inflated spheres at every
 configuration of the block. Signed distances are 1-Lipschitz, so that ball's gap to an
 obstacle (less the obstacle's own largest inflation in the block) is at most every gap
-`collision.sphere_gaps` reports for the link in the block (its bound's or its spheres'), and
+`sphere_gaps.sphere_gaps` reports for the link in the block (its bound's or its spheres'), and
 the gap between two such balls at most the pair's. A block whose bounds clear the
 thresholds cannot hold a contact, and a least clearance lies in a block whose bound does not
 exceed it: exact (sphere model) gaps are needed only there.
@@ -27,15 +27,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import (
-    Body,
-    Obstacle,
-    Pairs,
-    _distance,
-    link_poses,
-    sphere_obstacle_gaps,
-)
+from trajc.collision import Body, Obstacle, Pairs, link_poses
 from trajc.robot import Robot
+from trajc.sphere_gaps import (
+    Placement,
+    distance,
+    fixed_obstacle_gaps,
+    pair_gaps,
+    sphere_obstacle_gaps,
+    spheres_of,
+)
 
 BLOCK = 16  # configurations per block
 SLACK = 1e-9  # m taken off every bound: rounding never lifts a bound above a gap
@@ -116,7 +117,7 @@ def bounds(
         per_obstacle[k] = gap - np.maximum.reduceat(extra, starts)[:, None] - SLACK
     per_pair = np.empty((len(starts), len(pairs.checked)))
     for p, (la, lc) in enumerate(pairs.checked):
-        gap = _distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
+        gap = distance(centre[:, la], centre[:, lc]) - radius[:, la] - radius[:, lc]
         per_pair[:, p] = gap - SLACK
     return Bounds(starts, stops, ref, per_obstacle, per_pair)
 
@@ -124,18 +125,50 @@ def bounds(
 def culled(
     lower: np.ndarray, segment: np.ndarray, bb: Bounds, upper: np.ndarray, floor: float
 ) -> np.ndarray:
-    """(S, K) bool: which parts (links of an obstacle, or checked pairs) can be left out of
-    a target's pass in which segment: where their bound over the segment's blocks (`lower`
-    (n_blocks, K)) exceeds `upper` (S,), a gap the target reaches in the segment (so they
-    cannot hold its least gap), and is at least `floor` (so they hold no contact either).
-    `segment` (N,): each row's segment index, S − 1 the largest."""
-    first, last = segment[bb.starts], segment[bb.stops - 1]
-    out = np.zeros((len(upper), lower.shape[1]), dtype=bool)
-    for s in range(int(segment[0]), int(segment[-1]) + 1):  # rows run in segment order
-        blocks = (first <= s) & (last >= s)
-        least = lower[blocks].min(axis=0)
-        out[s] = (least > upper[s]) & (least >= floor)
-    return out
+    """(n_blocks, K) bool: which parts (links of an obstacle, or checked pairs) can be left
+    out of a target's pass in which block: where their bound over the block (`lower`
+    (n_blocks, K)) exceeds `upper` (S,), a gap the target reaches in the segment, for every
+    segment the block's rows lie in (so they cannot hold a segment's least gap, nor tie
+    with it), and is at least `floor` (so they hold no contact either). `segment` (N,):
+    each row's segment index, in order."""
+    highest = np.maximum.reduceat(upper[segment], bb.starts)  # (n_blocks,)
+    return (lower > highest[:, None]) & (lower >= floor)
+
+
+def sphere_pairs(
+    b: Body, pl: Placement, values: np.ndarray, bb: Bounds, pair: tuple[int, int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sphere pairs (i, j) (indices among the links' spheres, (K,) each) of a checked
+    link pair that can hold the pair's least sphere gap at some row of the blocks: the
+    others are left out of it (they cannot be the least, nor tie with it).
+
+    In the frame of the link whose chain frame comes first (f), the other link's sphere j
+    moves between a block's reference row r and its row k by at most
+    M_j(k) = Σ_{joints ≥ f} ρ_j·|Δq| (the joints before f move both links together). With
+    D_ij = |c_i(r) − c_j(r)| − r_i − r_j, sphere pair ij's gap at k (swept inflations I
+    subtracted) lies in [D_ij − M − I_i − I_j, D_ij + M]; a pair whose lower end over the
+    block exceeds the least upper end over the pairs is never the least there."""
+    la, lc = pair
+    s = b.spheres
+    ia, ic = np.nonzero(s.link == la)[0], np.nonzero(s.link == lc)[0]
+    ref = bb.ref
+    ca, _ = spheres_of(b, pl, la, ref)
+    cc, _ = spheres_of(b, pl, lc, ref)
+    d = distance(ca[:, :, None], cc[:, None]) - s.radii[ia, None] - s.radii[None, ic]
+    first = int(min(b.frame[la], b.frame[lc]))
+    c_moves = bool(b.frame[lc] >= b.frame[la])  # whose spheres move relative to the other
+    rows_ref = np.repeat(ref, bb.stops - bb.starts)
+    step = np.abs(values[:, first:] - values[rows_ref, first:])
+    motion = step @ b.reach[first:, ic if c_moves else ia]  # (N, m)
+    motion = np.where(np.isnan(motion), np.inf, motion)
+    motion = np.maximum.reduceat(motion, bb.starts, axis=0)  # (n_blocks, m)
+    m = motion[:, None, :] if c_moves else motion[:, :, None]
+    infl_a = np.maximum.reduceat(pl.infl[la], bb.starts, axis=0)  # (n_blocks, m_a)
+    infl_c = np.maximum.reduceat(pl.infl[lc], bb.starts, axis=0)
+    lower = d - m - infl_a[:, :, None] - infl_c[:, None, :] - SLACK
+    upper = (d + m).min(axis=(1, 2))
+    i, j = np.nonzero((lower <= upper[:, None, None]).any(axis=0))
+    return i, j
 
 
 def segment_upper(values: np.ndarray, rows: np.ndarray, segment: np.ndarray, n: int):
@@ -144,3 +177,71 @@ def segment_upper(values: np.ndarray, rows: np.ndarray, segment: np.ndarray, n: 
     out = np.full(n, np.inf)
     np.minimum.at(out, segment[rows], values)
     return out
+
+
+class Passes:
+    """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
+    must be computed at: a part is left out of a block where its bound there exceeds a gap
+    the target is seen to reach in the block's segment (computed exactly at the blocks'
+    reference rows, for the part whose bound is the least in each block) and clears the
+    threshold (margin; 0 for pairs). What is left out is then neither a contact nor the
+    segment's least gap, nor tied with it: the reported clearances and contacts are those
+    of computing every part everywhere. A pair's spheres are further narrowed to the
+    sphere pairs that can hold its least (`sphere_pairs`)."""
+
+    def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
+        self.b, self.pl, self.pairs = b, pl, pairs
+        self.obstacles, self.frames, self.extras = obstacles, frames, extras
+        self.segment = owner - owner[0]
+        self.n_segments = int(self.segment[-1]) + 1
+        self.values = robot.chain_values(q)
+        inflation = (pl.radius - b.bound_radii[:, None]).T
+        self.bb = bounds(
+            robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
+        )
+
+    def _rows(
+        self, lower: np.ndarray, seen: np.ndarray, at: np.ndarray, floor: float
+    ) -> list[np.ndarray]:
+        """Per part, the rows to compute, from its bounds (n_blocks, K) and gaps `seen` of
+        the target at rows `at`."""
+        bb = self.bb
+        upper = segment_upper(seen, at, self.segment, self.n_segments)
+        cull = culled(lower, self.segment, bb, upper, floor)  # (n_blocks, K)
+        keep = np.repeat(~cull, bb.stops - bb.starts, axis=0)  # (N, K)
+        return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
+
+    def _nearest(self, lower: np.ndarray) -> list[np.ndarray]:
+        """Per part, the reference rows of the blocks where its bound is the least of all
+        parts' (where the target's gap is seen: one part per block)."""
+        nearest = lower.argmin(axis=1)
+        return [self.bb.ref[nearest == k] for k in range(lower.shape[1])]
+
+    def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
+        """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
+        out: list[list[np.ndarray] | None] = []
+        for k, o in enumerate(self.obstacles):
+            lower = self.bb.obstacle[k]
+            if not np.isfinite(lower).all():
+                out.append(None)
+                continue
+            seen = fixed_obstacle_gaps(
+                self.b, self.pl, o, self.frames[k], self.extras[k], margin, self._nearest(lower)
+            )
+            out.append(self._rows(lower, seen.value, seen.row, margin))
+        return out
+
+    def pair_rows(self) -> list[np.ndarray]:
+        """Per checked pair, the rows to compute."""
+        at = self._nearest(self.bb.pair)
+        gaps = pair_gaps(self.b, self.pl, self.pairs, at)
+        seen = np.concatenate([gaps[rows, p] for p, rows in enumerate(at)])
+        return self._rows(self.bb.pair, seen, np.concatenate(at), 0.0)
+
+    def sphere_pairs(self, rows: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray] | None]:
+        """Per checked pair with rows to compute, the sphere pairs that can hold its least
+        gap there (trajc.broadphase.sphere_pairs)."""
+        return [
+            sphere_pairs(self.b, self.pl, self.values, self.bb, pair) if len(r) else None
+            for pair, r in zip(self.pairs.checked, rows)
+        ]

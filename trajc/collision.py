@@ -22,11 +22,8 @@ seed) or in at least 95 % of them (by the sphere model, contact meaning spheres 
 left out; `ignore` and `check` override. Self-collision uses no margin (the links' geometry is
 their own safety volume); obstacles use `margin`.
 
-Exact confirmation uses coal (hpp-fcl's successor, with pinocchio the reference of the
-robotics stack; GJK/EPA on the primitives give signed distances, penetration depth
-included; a mesh is a BVH of its triangles) at every set-point where the sphere clearance is
-below the margin: the exact distance minus the same swept inflation decides. coal is imported
-only on that path.
+The exact confirmation of the contacts the spheres find: trajc.exact; the sphere-gap passes:
+trajc.sphere_gaps; which of them are computed where: trajc.broadphase.
 """
 
 from __future__ import annotations
@@ -39,9 +36,19 @@ import numpy as np
 
 from trajc._frozen import readonly
 from trajc.errors import Span
-from trajc.geometry import Mesh, Placed, Shape, bounding_radius, signed_distance
+from trajc.geometry import Placed, Shape, bounding_radius
 from trajc.robot import Robot
-from trajc.spheres import SphereModel, cover, model
+from trajc.sphere_gaps import (
+    LinkGaps,
+    distance,
+    fixed_obstacle_gaps,
+    least_per_row,
+    obstacle_gaps,
+    pair_gaps,
+    placement,
+    sphere_centres,
+)
+from trajc.spheres import SphereModel, model
 from trajc.station import Station
 from trajc.trajectory import Trajectory
 
@@ -98,7 +105,7 @@ class Body:
     left_out: tuple[str, ...]  # links with geometry that the chain does not place
     bound_centres: np.ndarray  # (L, 3) per link, a ball containing its spheres: centre, link frame
     bound_radii: np.ndarray  # (L,) its radius, m
-    bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (as `reach`), m
+    bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (`_axis_lever`), m
 
 
 PAYLOAD = "payload"  # the name of the tool's carried solid in reports
@@ -146,7 +153,9 @@ def body(
         centres[k] = (c.min(axis=0) + c.max(axis=0)) / 2
         radii[k] = (np.linalg.norm(c - centres[k], axis=1) + r).max()
     local = np.einsum("nij,nj->ni", offset[:, :3, :3], centres) + offset[:, :3, 3]
-    bound_reach = _lever(robot, frames, np.linalg.norm(local, axis=1))
+    bound_reach = _axis_lever(
+        robot, frames, local, _lever(robot, frames, np.linalg.norm(local, axis=1))
+    )
     return Body(
         spheres.links,
         frames,
@@ -165,6 +174,26 @@ def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) 
     """ρ (n_chain, n_spheres) of the spheres' points (see `_lever`)."""
     local = np.einsum("nij,nj->ni", offset[s.link, :3, :3], s.centres) + offset[s.link, :3, 3]
     return _lever(robot, frame[s.link], np.linalg.norm(local, axis=1) + s.radii)
+
+
+def _axis_lever(
+    robot: Robot, frame: np.ndarray, local: np.ndarray, lever: np.ndarray
+) -> np.ndarray:
+    """`lever` (n_chain, n) of points `local` (n, 3) in their chain frames, the revolute
+    joint that moves each frame itself taking the point's distance from its axis (which
+    passes through the frame's origin, in that frame: exact, where `_lever` bounds it by
+    the distance from the origin)."""
+    out = lever.copy()
+    for i, f in enumerate(frame):
+        if f < 1:
+            continue
+        joint = robot.joint(robot.chain[int(f) - 1])
+        if joint.kind in ("revolute", "continuous"):
+            a = np.asarray(joint.axis, dtype=np.float64)
+            a = a / np.linalg.norm(a)
+            p = local[i]
+            out[int(f) - 1, i] = min(out[int(f) - 1, i], float(np.linalg.norm(p - (p @ a) * a)))
+    return out
 
 
 def _lever(robot: Robot, frame: np.ndarray, own: np.ndarray) -> np.ndarray:
@@ -204,6 +233,7 @@ def chain_transforms(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], lis
     (N, F, 4, 4) array is written on the checking path."""
     values = robot.chain_values(q)
     n = len(q)
+    sin, versin = np.sin(values.T), 1.0 - np.cos(values.T)  # (n_chain, N), contiguous rows
     rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     pos = np.zeros((n, 3))
     rots, poss = [rot], [pos]
@@ -215,9 +245,13 @@ def chain_transforms(robot: Robot, q: np.ndarray) -> tuple[list[np.ndarray], lis
         if joint.kind in ("revolute", "continuous"):
             a = joint.axis
             k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-            theta = values[:, i, None, None]
-            rb, rc = (flat @ (r0 @ k)).reshape(n, 3, 3), (flat @ (r0 @ k @ k)).reshape(n, 3, 3)
-            rot = (flat @ r0).reshape(n, 3, 3) + np.sin(theta) * rb + (1.0 - np.cos(theta)) * rc
+            rot = (flat @ r0).reshape(n, 3, 3)
+            rb = (flat @ (r0 @ k)).reshape(n, 3, 3)
+            rb *= sin[i, :, None, None]
+            rot += rb  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
+            rc = (flat @ (r0 @ k @ k)).reshape(n, 3, 3)
+            rc *= versin[i, :, None, None]
+            rot += rc
         else:
             rot = (flat @ r0).reshape(n, 3, 3)
             if joint.kind == "prismatic":
@@ -270,31 +304,6 @@ def link_poses(robot: Robot, b: Body, q: np.ndarray) -> np.ndarray:
     return _homogeneous(*link_transforms(robot, b, q))
 
 
-def _apply(rot: np.ndarray, trans: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """Points local (m, 3) placed by rotations (K, 3, 3) and translations (K, 3) → (K, m, 3)."""
-    out = trans[:, None, :] + rot[:, None, :, 0] * local[None, :, 0, None]
-    out += rot[:, None, :, 1] * local[None, :, 1, None]
-    out += rot[:, None, :, 2] * local[None, :, 2, None]
-    return out
-
-
-def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
-    """Sphere centres (N, n, 3) in the base frame from link poses (N, L, 4, 4) (the model's
-    spheres come grouped by link, in link order)."""
-    s = b.spheres
-    parts = []
-    for link in range(len(b.links)):
-        local = s.centres[s.link == link]  # (m, 3)
-        parts.append(_apply(poses[:, link, :3, :3], poses[:, link, :3, 3], local))
-    return np.concatenate(parts, axis=1)
-
-
-def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a − b| over the last axis (of length 3), with broadcasting."""
-    x, y, z = (a[..., i] - b[..., i] for i in range(3))
-    return np.sqrt(x * x + y * y + z * z)
-
-
 # --- self-collision pairs ----------------------------------------------------------------
 
 
@@ -336,7 +345,7 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
     s = b.spheres
     for a, c in candidates:
         ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
-        gap = _distance(centres[:, ia, None], centres[:, None, ic])
+        gap = distance(centres[:, ia, None], centres[:, None, ic])
         gap -= s.radii[ia, None] + s.radii[None, ic]
         hits = float(np.mean(gap.min(axis=(1, 2)) < 0))
         if hits == 0.0:
@@ -488,7 +497,7 @@ def obstacle_poses(obstacle: Obstacle, station: Station, t: np.ndarray) -> np.nd
     return np.broadcast_to(station.poses(ref)[0] @ obstacle.pose, (len(t), 4, 4))
 
 
-def _obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: float):
+def obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: float):
     if obstacle.frame == "base" or not obstacle.attached or not station.moving:
         return np.zeros(len(t))
     twist = station.twists(t)
@@ -497,27 +506,6 @@ def _obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt:
     )
     speed = np.linalg.norm(twist[:, :3], axis=1) + np.linalg.norm(twist[:, 3:], axis=1) * rho
     return speed * dt / 2
-
-
-def sphere_obstacle_gaps(
-    shape: Shape, frames: np.ndarray, centres: np.ndarray, radii: np.ndarray
-) -> np.ndarray:
-    """Signed gaps (N, n) m between spheres (centres (N, n, 3), radii (n,) or (N, n), base
-    frame) and an obstacle shape at frames (N, 4, 4): closed forms for the primitives; a
-    mesh through its own sphere cover (so a gap ≤ the true one)."""
-    if frames.strides[0] == 0 or np.all(frames == frames[0]):  # one pose for all set-points
-        shifted = (centres - frames[0, :3, 3]).reshape(-1, 3)
-        local = (shifted @ frames[0, :3, :3]).reshape(centres.shape)
-    else:
-        local = (centres - frames[:, None, :3, 3]) @ frames[:, :3, :3]
-    if not isinstance(shape, Mesh):
-        return signed_distance(shape, local) - radii
-    c, r = cover(shape)
-    out = np.full(local.shape[:2], np.inf)
-    for k in range(0, len(c), 16):
-        d = _distance(local[:, :, None, :], c[None, None, k : k + 16])
-        out = np.minimum(out, (d - r[k : k + 16]).min(axis=-1))
-    return out - radii
 
 
 def check(
@@ -533,6 +521,8 @@ def check(
     """Check every set-point of `traj` (and the motion between them, see the module
     docstring); contacts the spheres find below the margin are confirmed on the exact
     geometry (`exact`), others are dismissed."""
+    from trajc.broadphase import Passes
+    from trajc.exact import confirm
     from trajc.sampling import grid
 
     t = grid(traj.duration, traj.rate)
@@ -554,18 +544,27 @@ def check(
         q = traj.sample(tk)
         pl = placement(b, *link_transforms(robot, b, q), swept_steps(traj, robot, tk, peak))
         frames = [obstacle_poses(o, station, tk) for o in obstacles]
-        extras = [_obstacle_inflation(o, station, tk, dt) for o in obstacles]
-        passes = _Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
+        extras = [obstacle_inflation(o, station, tk, dt) for o in obstacles]
+        passes = Passes(robot, b, q, pl, obstacles, frames, extras, pairs, owner[part])
         chosen = passes.obstacle_rows(settings.margin)
         for o, frame, extra, rows in zip(obstacles, frames, extras, chosen):
-            g = obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
-            worst = g.argmin(axis=1)
-            per_obstacle[o.name][part] = g[np.arange(len(tk)), worst]
+            if rows is None:  # a moving obstacle: every link at every set-point
+                g = obstacle_gaps(b, pl, o, frame, extra, settings.margin)
+                n_links, n = g.shape[1], g.shape[0]
+                found = LinkGaps(
+                    np.repeat(np.arange(n_links), n), np.tile(np.arange(n), n_links), g.T.ravel()
+                )
+            else:
+                found = fixed_obstacle_gaps(b, pl, o, frame, extra, settings.margin, rows)
+            least, worst = least_per_row(found, len(tk), len(b.links))
+            per_obstacle[o.name][part] = least
             per_obstacle_link[o.name][part] = worst
-            for kk, link in zip(*np.nonzero(g < settings.margin)):
-                candidates.append((int(kk) + start, int(link), -1, o.name, float(g[kk, link])))
+            for i in np.nonzero(found.value < settings.margin)[0]:
+                k, link, gap = int(found.row[i]), int(found.link[i]), float(found.value[i])
+                candidates.append((k + start, link, -1, o.name, gap))
         if pairs.checked:
-            gaps = pair_gaps(b, pl, pairs, passes.pair_rows())
+            rows = passes.pair_rows()
+            gaps = pair_gaps(b, pl, pairs, rows, passes.sphere_pairs(rows))
             worst = gaps.argmin(axis=1)
             self_gap[part] = gaps[np.arange(len(tk)), worst]
             self_pair[part] = worst
@@ -585,7 +584,7 @@ def check(
                     seg.index, "self", float(self_gap[k]), float(t[k]), b.links[a], b.links[c]
                 )
             )
-    contacts, dismissed = _confirm(
+    contacts, dismissed = confirm(
         traj, robot, b, obstacles, settings, station, t, owner, candidates, exact
     )
     notes: tuple[str, ...] = ()
@@ -603,189 +602,6 @@ def check(
         dismissed,
         notes,
     )
-
-
-class _Passes:
-    """Which rows of a chunk of set-points each link (per obstacle) and each checked pair
-    must be computed at, by trajc.broadphase: a part is left out of a segment where its
-    bound there exceeds a gap the target is seen to reach in it (computed exactly at the
-    blocks' reference rows) and clears the threshold (margin; 0 for pairs). What is left
-    out is then neither a contact nor the segment's least gap, nor tied with it: the
-    reported clearances and contacts are those of computing every part everywhere."""
-
-    def __init__(self, robot, b, q, pl, obstacles, frames, extras, pairs, owner) -> None:
-        from trajc import broadphase
-
-        self._bp, self.b, self.pl, self.pairs = broadphase, b, pl, pairs
-        self.obstacles, self.frames, self.extras = obstacles, frames, extras
-        self.segment = owner - owner[0]
-        self.n_segments = int(self.segment[-1]) + 1
-        inflation = (pl.radius - b.bound_radii[:, None]).T
-        self.bb = broadphase.bounds(
-            robot, b, q, inflation, obstacles, frames, extras, pairs, centres=pl.centre
-        )
-
-    def _rows(self, lower: np.ndarray, at_ref: np.ndarray, floor: float) -> list[np.ndarray]:
-        bb, bp = self.bb, self._bp
-        upper = bp.segment_upper(at_ref, bb.ref, self.segment, self.n_segments)
-        cull = bp.culled(lower, self.segment, bb, upper, floor)  # (S, K)
-        keep = ~cull[self.segment]  # (N, K)
-        return [np.nonzero(keep[:, k])[0] for k in range(lower.shape[1])]
-
-    def obstacle_rows(self, margin: float) -> list[list[np.ndarray] | None]:
-        """Per obstacle, per link the rows to compute (None: all, a moving obstacle)."""
-        out: list[list[np.ndarray] | None] = []
-        ref = [self.bb.ref] * len(self.b.links)
-        for k, o in enumerate(self.obstacles):
-            if not np.isfinite(self.bb.obstacle[k]).all():
-                out.append(None)
-                continue
-            at = obstacle_gaps(self.b, self.pl, o, self.frames[k], self.extras[k], margin, ref)
-            out.append(self._rows(self.bb.obstacle[k], at[self.bb.ref].min(axis=1), margin))
-        return out
-
-    def pair_rows(self) -> list[np.ndarray]:
-        """Per checked pair, the rows to compute."""
-        ref = [self.bb.ref] * len(self.pairs.checked)
-        at = pair_gaps(self.b, self.pl, self.pairs, ref)[self.bb.ref].min(axis=1)
-        return self._rows(self.bb.pair, at, 0.0)
-
-
-#: gaps below margin + this are computed sphere by sphere (above it, the links' bounding
-#: spheres' gap is reported: a lower bound), m
-DETAIL_BAND = 0.02
-
-
-@dataclass(frozen=True, slots=True)
-class Placement:
-    """The sphere model placed at N configurations, link by link (contiguous arrays, the
-    layout the gap passes read fastest): rotations `rot` (N, 3, 3) and positions `pos`
-    (N, 3) per link, base frame; the spheres' swept inflation `infl` (n, N) m; each
-    link's bounding sphere: `centre` (L, N, 3) base frame and `radius` (L, N) m, inflation
-    included."""
-
-    rot: tuple[np.ndarray, ...]
-    pos: tuple[np.ndarray, ...]
-    infl: np.ndarray
-    centre: np.ndarray
-    radius: np.ndarray
-
-
-def placement(
-    b: Body, rots: list[np.ndarray], poss: list[np.ndarray], steps: np.ndarray
-) -> Placement:
-    """The body at its links' rotations and positions (`link_transforms`), swept by the
-    joint steps δ (N, n_chain)."""
-    s = b.spheres
-    n, n_links = len(steps), len(b.links)
-    infl = np.ascontiguousarray((steps @ b.reach).T)  # (n, N)
-    mine = [np.nonzero(s.link == link)[0] for link in range(n_links)]
-    centre = np.empty((n_links, n, 3))
-    radius = np.empty((n_links, n))
-    bc = b.bound_centres  # (L, 3), link frames
-    for link, (rot, pos) in enumerate(zip(rots, poss)):
-        c = pos + rot[..., 0] * bc[link, 0] + rot[..., 1] * bc[link, 1]
-        c += rot[..., 2] * bc[link, 2]
-        centre[link] = c
-        # the largest inflation of the link's spheres, sphere by sphere (a reduction over
-        # a short axis is slow in numpy)
-        largest = np.zeros(n)
-        for i in mine[link]:
-            np.maximum(largest, infl[i], out=largest)
-        radius[link] = b.bound_radii[link] + largest
-    return Placement(tuple(rots), tuple(poss), infl, centre, radius)
-
-
-def _spheres_of(b: Body, pl: Placement, link: int, rows: np.ndarray):
-    """Centres (K, m, 3) and inflated radii (K, m) of a link's spheres at `rows` (placed
-    there only: elementwise, so the same numbers as placing them everywhere)."""
-    mine = b.spheres.link == link
-    c = _apply(pl.rot[link][rows], pl.pos[link][rows], b.spheres.centres[mine])
-    return c, b.spheres.radii[mine] + pl.infl[mine][:, rows].T
-
-
-def obstacle_gaps(
-    b: Body,
-    pl: Placement,
-    o: Obstacle,
-    frame: np.ndarray,
-    extra: np.ndarray,
-    margin: float,
-    rows: list[np.ndarray] | None = None,
-) -> np.ndarray:
-    """(N, L) per link, m: the gap of its bounding sphere to the obstacle at `frame` (N, 4,
-    4), or where that comes within margin + DETAIL_BAND, its spheres' least gap; the
-    obstacle's own swept inflation `extra` (N,) subtracted. `rows`: per link, the rows to
-    compute (the others are inf; a fixed obstacle only), default all."""
-    fixed = frame.strides[0] == 0 or np.all(frame == frame[0])
-    if rows is not None and fixed:
-        g = np.full(pl.radius.shape, np.inf)
-        for link, r in enumerate(rows):
-            if len(r):
-                centre, radius = pl.centre[link, r][None], pl.radius[link, r][None]
-                g[link, r] = sphere_obstacle_gaps(o.shape, frame[:1], centre, radius)[0]
-    elif fixed:
-        g = sphere_obstacle_gaps(o.shape, frame[:1], pl.centre, pl.radius)  # (L, N)
-    else:  # per set-point poses: (N, L) order
-        g = sphere_obstacle_gaps(o.shape, frame, pl.centre.swapaxes(0, 1), pl.radius.T).T
-    if extra.any():  # a fixed obstacle's zeros change nothing: skip the pass
-        g = g - extra[None, :]
-    for link in range(len(b.links)):
-        near = np.nonzero(g[link] < margin + DETAIL_BAND)[0]
-        if len(near):
-            c, r = _spheres_of(b, pl, link, near)
-            detail = sphere_obstacle_gaps(o.shape, frame[near], c, r) - extra[near, None]
-            g[link, near] = detail.min(axis=1)
-    return g.T
-
-
-def pair_gaps(
-    b: Body, pl: Placement, pairs: Pairs, rows: list[np.ndarray] | None = None
-) -> np.ndarray:
-    """(N, P) per checked pair, m: its bounding spheres' gap, or where that is below
-    DETAIL_BAND, its spheres' least gap. `rows`: per pair, the rows to compute (the others
-    are inf), default all."""
-    n = pl.centre.shape[1]
-    out = np.full((len(pairs.checked), n), np.inf)
-    for p, (la, lc) in enumerate(pairs.checked):
-        at = np.arange(n) if rows is None else rows[p]
-        if not len(at):
-            continue
-        pick = slice(None) if rows is None else at  # a view where every row is computed
-        ca, cc = pl.centre[la, pick], pl.centre[lc, pick]
-        least = _distance(ca, cc) - pl.radius[la, pick] - pl.radius[lc, pick]
-        near = np.nonzero(least < DETAIL_BAND)[0]
-        if len(near):
-            ca, ra = _spheres_of(b, pl, la, at[near])
-            cc, rc = _spheres_of(b, pl, lc, at[near])
-            gap = _distance(ca[:, :, None], cc[:, None]) - ra[:, :, None] - rc[:, None]
-            least[near] = gap.min(axis=(1, 2))
-        out[p, at] = least
-    return out.T
-
-
-def sphere_gaps(
-    b: Body,
-    poses: np.ndarray,
-    steps: np.ndarray,
-    obstacles: tuple[Obstacle, ...],
-    frames: list[np.ndarray],
-    moving: list[np.ndarray],
-    pairs: Pairs,
-    margin: float,
-) -> tuple[list[np.ndarray], np.ndarray]:
-    """The sphere model's gaps at N configurations: per obstacle (N, L) per link, and (N, P)
-    per checked link pair, m, the swept inflation (`steps` δ (N, n_chain), `moving` (N,) per
-    obstacle) subtracted. Broad phase: each link's bounding sphere; its spheres are examined
-    only where that comes within margin + DETAIL_BAND (else the bound's gap stands, lower)."""
-    rots = [np.ascontiguousarray(poses[:, link, :3, :3]) for link in range(len(b.links))]
-    poss = [np.ascontiguousarray(poses[:, link, :3, 3]) for link in range(len(b.links))]
-    pl = placement(b, rots, poss, steps)
-    link_gaps = [
-        obstacle_gaps(b, pl, o, frame, extra, margin)
-        for o, frame, extra in zip(obstacles, frames, moving)
-    ]
-    return link_gaps, pair_gaps(b, pl, pairs)
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
@@ -811,125 +627,6 @@ def _clearances(traj, t, owner, b, per_obstacle, per_link, obstacles) -> list[Cl
                 )
             )
     return out
-
-
-def _confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, exact):
-    """Confirm the candidates (set-point, link, obstacle or link, sphere gap) on the exact
-    geometry, per segment, link and other body: in order of the sphere gap, until one is
-    confirmed (it becomes the Contact: the deepest set-point by the spheres) or all are
-    dismissed. Returns the contacts and how many set-points the exact geometry cleared."""
-    if not candidates:
-        return (), 0
-    groups: dict[tuple[int, int, int, str], list[tuple[float, int]]] = {}
-    for k, link, link_b, name, gap in candidates:
-        key = (int(owner[k]), link, link_b, name)
-        groups.setdefault(key, []).append((gap, k))
-    by_name = {o.name: o for o in obstacles}
-    peak = peak_acceleration(traj)
-    exact_distance = ExactDistance(b) if exact else None
-    s = b.spheres
-    contacts: list[Contact] = []
-    dismissed: set[int] = set()
-    for (segment, link, link_b, name), found in sorted(groups.items()):
-        for _, k in sorted(found):
-            tk = t[k : k + 1]
-            poses = link_poses(robot, b, traj.sample(tk))[0]
-            inflation = (swept_steps(traj, robot, tk, peak) @ b.reach)[0]
-            swept = float(inflation[s.link == link].max())
-            if link_b < 0:
-                o = by_name[name]
-                frame = obstacle_poses(o, station, tk)[0]
-                swept += float(_obstacle_inflation(o, station, tk, 1.0 / traj.rate)[0])
-                d = (
-                    exact_distance.to_obstacle(link, poses[link], o, frame)
-                    if exact_distance is not None
-                    else -math.inf
-                )
-                margin, other, is_self = settings.margin, name, False
-            else:
-                swept += float(inflation[s.link == link_b].max())
-                d = (
-                    exact_distance.between(link, poses[link], link_b, poses[link_b])
-                    if exact_distance is not None
-                    else -math.inf
-                )
-                margin, other, is_self = 0.0, b.links[link_b], True
-            clearance = d - swept
-            if clearance >= margin:
-                dismissed.add(k)
-                continue
-            seg = traj.segments[segment]
-            contacts.append(
-                Contact(
-                    seg.index,
-                    seg.start,
-                    seg.end,
-                    float(t[k]),
-                    b.links[link],
-                    other,
-                    is_self,
-                    float(clearance),
-                    margin,
-                    seg.span,
-                )
-            )
-            break
-    contacts.sort(key=lambda c: (c.time, c.link, c.other))
-    return tuple(contacts), len(dismissed)
-
-
-class ExactDistance:
-    """Exact signed distances with coal between a link's collision shapes and an obstacle
-    or another link (m; negative: penetration depth)."""
-
-    def __init__(self, b: Body) -> None:
-        import coal
-
-        self._coal = coal
-        self._links = [
-            [(_coal_shape(p.shape), p.pose) for p in b.geometry[link]] for link in b.links
-        ]
-        self._obstacles: dict[int, object] = {}
-        self._request = coal.DistanceRequest()
-
-    def _distance(self, g1, t1: np.ndarray, g2, t2: np.ndarray) -> float:
-        coal = self._coal
-        result = coal.DistanceResult()
-        a = coal.Transform3s(np.ascontiguousarray(t1[:3, :3]), np.ascontiguousarray(t1[:3, 3]))
-        c = coal.Transform3s(np.ascontiguousarray(t2[:3, :3]), np.ascontiguousarray(t2[:3, 3]))
-        return float(coal.distance(g1, a, g2, c, self._request, result))
-
-    def to_obstacle(self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray) -> float:
-        key = id(o)
-        if key not in self._obstacles:
-            self._obstacles[key] = _coal_shape(o.shape)
-        geom = self._obstacles[key]
-        return min(self._distance(g, pose @ local, geom, frame) for g, local in self._links[link])
-
-    def between(self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray) -> float:
-        return min(
-            self._distance(g, pose_a @ la, h, pose_c @ lc)
-            for g, la in self._links[a]
-            for h, lc in self._links[c]
-        )
-
-
-def _coal_shape(shape: Shape):
-    import coal
-
-    from trajc.geometry import Box, Cylinder, Sphere
-
-    if isinstance(shape, Box):
-        return coal.Box(*shape.size)
-    if isinstance(shape, Cylinder):
-        return coal.Cylinder(shape.radius, shape.length)
-    if isinstance(shape, Sphere):
-        return coal.Sphere(shape.radius)
-    model_ = coal.BVHModelOBBRSS()
-    model_.beginModel(len(shape.faces), len(shape.vertices))
-    model_.addSubModel(np.ascontiguousarray(shape.vertices), np.ascontiguousarray(shape.faces))
-    model_.endModel()
-    return model_
 
 
 def load_body(
