@@ -5,6 +5,7 @@ reported, and roadmap edges are checked at the resolution they promise."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -153,3 +154,79 @@ def test_vias_share_the_segment_time_and_subdivision_stays_on_the_path(post):
     np.testing.assert_array_equal(fine[::4], path)
     middle = (path[0] + path[1]) / 2
     np.testing.assert_allclose(fine[2], middle)
+
+
+@pytest.fixture(scope="module")
+def wall_space(session):
+    """The free space of panda_around_wall.yaml and its segment's ends (as trajc.avoidance
+    builds them)."""
+    from trajc import plan
+
+    t = compiler.task.parse(WALL.read_text(), WALL)
+    r = session.robot_of(t)
+    bare = avoidance.strip(t)
+    p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
+    b, obstacles = collision.task_scene(t, r)
+    pairs = collision.self_pairs(r, b, t.collision)
+    fs = roadmap.free_space(
+        r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
+    )
+    return t, fs, p0.positions[0], p0.positions[1]
+
+
+def _every_point_free(fs, edges, delta) -> list[bool]:
+    points = [roadmap.edge_points(fs, a, b, delta) for a, b in edges]
+    ok = fs.free(np.concatenate(points))
+    out, k = [], 0
+    for p in points:
+        out.append(bool(ok[k : k + len(p)].all()))
+        k += len(p)
+    return out
+
+
+def test_edges_free_answers_as_checking_every_configuration(wall_space):
+    """Clearance-certified edge checks (trajc.roadmap.edges_free) give the answers of
+    looking at every configuration of every edge; the coarse look never calls a free edge
+    colliding."""
+    _, fs, start, goal = wall_space
+    rng = np.random.default_rng(7)
+    ends = rng.uniform(fs.lower, fs.upper, size=(90, len(start)))
+    ends = ends[fs.free(ends)]
+    edges = [(a, a + rng.uniform(0.02, 0.6) * (b - a)) for a, b in itertools.pairwise(ends)]
+    # and across the wall, between configurations near the segment's ends: mostly colliding
+    noise = rng.normal(0.0, 0.15, size=(2, 20, len(start)))
+    edges += [(start + u, goal + v) for u, v in zip(*noise)]
+    expected = _every_point_free(fs, edges, 0.005)
+    assert 5 < sum(expected) < len(edges) - 5  # both answers are exercised
+    ok, count = roadmap.edges_free(fs, edges, 0.005)
+    assert ok == expected
+    assert count == sum(len(roadmap.edge_points(fs, a, b, 0.005)) for a, b in edges)
+    coarse, _ = roadmap.edges_free(fs, edges, 0.005, coarse=True)
+    assert all(c for c, e in zip(coarse, expected) if e)
+
+
+def test_shortcut_keeps_the_ends_shortens_and_checks_every_edge(wall_space):
+    t, fs, start, goal = wall_space
+    delta = roadmap.resolution(t.roadmap, fs.margin)
+    found = roadmap.plan(fs, start, goal, t.roadmap)
+    assert not found.failure and len(found.raw) > 2
+    short, _ = roadmap.shortcut(fs, found.raw, delta, seed=3)
+    np.testing.assert_array_equal(short[[0, -1]], found.raw[[0, -1]])
+    length = lambda p: float(fs.distance(p[1:], p[:-1]).sum())  # noqa: E731
+    assert length(short) < length(found.raw)
+    assert all(_every_point_free(fs, list(itertools.pairwise(short)), delta))
+    again, _ = roadmap.shortcut(fs, found.raw, delta, seed=3)
+    np.testing.assert_array_equal(again, short)
+
+
+def test_the_lazy_search_finds_the_shortest_free_roadmap_path_however_it_batches(
+    wall_space, monkeypatch
+):
+    """Looking at the near-shortest paths' edges with each search's (CORRIDOR) changes how
+    many searches run, not the roadmap path found."""
+    t, fs, start, goal = wall_space
+    found = roadmap.plan(fs, start, goal, t.roadmap)
+    monkeypatch.setattr(roadmap, "CORRIDOR_EDGES", 0)
+    alone = roadmap.plan(fs, start, goal, t.roadmap)
+    np.testing.assert_array_equal(alone.raw, found.raw)
+    np.testing.assert_array_equal(alone.path, found.path)

@@ -20,16 +20,27 @@ Search (lazy PRM): `nodes` configurations drawn uniformly within the joint limit
 `numpy.random.default_rng(seed)` stream: the same task gives the same roadmap), the free ones
 kept with start and goal, each joined to its `neighbours` nearest in the metric (a k-d tree
 under the weighted L1 norm); Dijkstra finds the shortest path over the edges not yet known
-to collide, only that path's edges are checked, colliding ones are removed and the search
-repeats. The path found is shortened greedily (`shortcut`): from each kept configuration,
-the farthest later one reachable by a checked free edge; then once more with every edge cut
-in pieces, so that a corner can be cut inside an edge.
+to collide, that path's unchecked edges are checked, colliding ones are removed and the
+search repeats until a path's edges are all free: the shortest free path of the roadmap.
+With each search's check, the first stride (below) of the unchecked edges of the paths
+nearly as short (`_corridor`: Dijkstra from both ends gives each edge's shortest path
+through it) is looked at in the same batch: a collision found there spares a search; the
+path found is the same.
 
-Speed, with the same answers: an edge is checked coarse to fine (every COARSE-th
-configuration first; a collision there settles it), the rest in blocks that
-trajc.broadphase bounds (`FreeSpace.free_along`: only the links and pairs whose bound does
-not clear are computed); the segments of a task that plan in one free space share one
-`Roadmap` (its free samples and the edges between them already checked).
+Shortening (`shortcut`, every edge checked like a roadmap edge): the path's vertices joined
+by the shortest chain of free edges between them (all pairs in one batch); then rounds of
+random shortcuts, a batch each, between points anywhere along the path (the last round's
+half partial: one joint moved straight while the others keep to the path), seeded by the
+roadmap's seed; then the vertices again.
+
+Speed, with the same answers: an edge's configurations are looked at in strides (STRIDES),
+all edges of a batch together; one that is free certifies its neighbours on the edge within
+its clearance (the sphere model's gap less the margin, half a self-collision pair's gap: no
+sphere point moves farther than d), which then need no look; a collision settles the edge;
+what is left is looked at in blocks that trajc.broadphase bounds (`FreeSpace.free_along`:
+only the links and pairs whose bound does not clear are computed). The segments of a task
+that plan in one free space share one `Roadmap` (its free samples and the edges between
+them already checked).
 """
 
 from __future__ import annotations
@@ -62,8 +73,6 @@ NEIGHBOURS = 12
 SEED = 0
 BATCH = 4096  # configurations per collision batch
 SEARCHES = 200  # lazy re-searches before giving up
-SHORTCUT_BATCH = 4  # shortcut candidates checked per batch
-SHORTCUT_SPLIT = 4  # pieces per edge in the second shortcutting pass
 
 
 @dataclass(frozen=True, slots=True)
@@ -248,34 +257,87 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
     return out
 
 
-#: an edge's every COARSE-th checked configuration is looked at first, all edges of a batch
-#: together: one in collision settles the edge (most tried edges collide), and only the
-#: edges still free get the configurations between
-COARSE = 8
+#: an edge's checked configurations are looked at in stages, every STRIDES[k]-th of those not
+#: yet settled, all edges of a batch together; one in collision settles its edge (most tried
+#: edges collide); one that is free certifies its neighbours within its clearance (below);
+#: the configurations left after the last stride are looked at all together
+STRIDES = (16, 4)
+CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
 
 
-def edges_free(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float):
-    """Which edges are free (list of bool), checked in one batch, coarse to fine (see
-    COARSE: the same answers as checking every configuration); and how many configurations
-    the edges stand for (⌈d/Δ⌉ + 1 each, whether or not a collision found first spared
-    the rest)."""
+def clearance(fs: FreeSpace, q: np.ndarray) -> np.ndarray:
+    """(N,) m in the metric d: how far from each configuration (within the joint limits) the
+    sphere model stays free, −1 where it is not free. d bounds any sphere point's motion, so
+    a sphere's gap to a fixed obstacle falls by at most d and a self pair's by at most 2·d:
+    the obstacle gap less the margin, and half the least self-collision gap, whichever is
+    less (the gaps are the model's lower bounds: those of free())."""
+    obstacle, _, own = fs.gaps(q)
+    radius = np.minimum(obstacle - fs.margin, own / 2.0)
+    ok = fs.within_limits(q) & (obstacle >= fs.margin) & (own >= 0.0)
+    return np.where(ok, radius, -1.0)
+
+
+def edges_free(
+    fs: FreeSpace,
+    edges: list[tuple[np.ndarray, np.ndarray]],
+    delta: float,
+    coarse: bool | list[bool] = False,
+):
+    """Which edges are free (list of bool): an edge is free when all of its configurations
+    `edge_points` are (`FreeSpace.free`). The same answers, with fewer configurations
+    computed: in stages (STRIDES), a configuration looked at either is not free (its edge
+    is not) or certifies those of its edge within its `clearance` (less CERTIFY_SLACK; the
+    straight edge's points i, k lie |i − k|·h apart in d, h its spacing), which are then
+    free without a look; the ones still unsettled after the strides are looked at together
+    (`free_along`). Also returns how many configurations the edges stand for (⌈d/Δ⌉ + 1
+    each, whether or not a collision found first or a clearance spared the rest).
+    `coarse` (for all edges or per edge): the first stride only, False where it finds a
+    collision, True where it finds none (not yet a proof that the edge is free)."""
     if not edges:
         return [], 0
     points = [edge_points(fs, a, b, delta) for a, b in edges]
-    coarse = [np.unique(np.r_[np.arange(0, len(p), COARSE), len(p) - 1]) for p in points]
-    ok = fs.free(np.concatenate([p[c] for p, c in zip(points, coarse)]))
-    alive, k = [], 0
-    for c in coarse:
-        alive.append(bool(ok[k : k + len(c)].all()))
-        k += len(c)
-    rest = [np.setdiff1d(np.arange(len(p)), c) for p, c in zip(points, coarse)]
-    todo = [i for i, good in enumerate(alive) if good and len(rest[i])]
+    spacing = [float(fs.distance(p[:1], p[-1:])[0]) / max(1, len(p) - 1) for p in points]
+    open_ = [np.ones(len(p), dtype=bool) for p in points]  # not yet settled
+    alive = [True] * len(points)
+    only = [coarse] * len(edges) if isinstance(coarse, bool) else list(coarse)
+    for stride in STRIDES:
+        picks = []
+        for i, (p, unsettled) in enumerate(zip(points, open_)):
+            if not alive[i] or (only[i] and stride != STRIDES[0]):
+                picks.append(np.empty(0, dtype=np.int64))
+                continue
+            at = np.arange(0, len(p), stride)
+            if stride == STRIDES[0]:
+                at = np.union1d(at, [len(p) - 1])
+            picks.append(at[unsettled[at]])
+        if not any(len(at) for at in picks):
+            break
+        radius = clearance(fs, np.concatenate([p[at] for p, at in zip(points, picks)]))
+        k = 0
+        for i, at in enumerate(picks):
+            r = radius[k : k + len(at)]
+            k += len(at)
+            if not len(at):
+                continue
+            if (r < 0).any():
+                alive[i] = False
+                continue
+            reach = np.floor(np.maximum(r - CERTIFY_SLACK, 0.0) / max(spacing[i], 1e-300))
+            index = np.arange(len(points[i]))
+            lo = np.searchsorted(at, index, side="right") - 1  # nearest looked-at below
+            hi = np.minimum(lo + 1, len(at) - 1)
+            below = (lo >= 0) & (index - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
+            above = (at[hi] >= index) & (at[hi] - index <= reach[hi])
+            open_[i] &= ~(below | above)
+            open_[i][at] = False
+    todo = [i for i, good in enumerate(alive) if good and not only[i] and open_[i].any()]
     if todo:
-        ok = fs.free_along(np.concatenate([points[i][rest[i]] for i in todo]))
+        ok = fs.free_along(np.concatenate([points[i][open_[i]] for i in todo]))
         k = 0
         for i in todo:
-            alive[i] = bool(ok[k : k + len(rest[i])].all())
-            k += len(rest[i])
+            m = int(open_[i].sum())
+            alive[i] = bool(ok[k : k + m].all())
+            k += m
     return alive, sum(len(p) for p in points)
 
 
@@ -308,6 +370,24 @@ class Roadmap:
         return self._samples, settings.nodes
 
 
+def _neighbour_edges(fs: FreeSpace, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The roadmap's edges: each node joined to its k nearest in the metric (a k-d tree under
+    the weighted L1 norm), as (first, second) node indices, first < second, sorted."""
+    from scipy.spatial import cKDTree
+
+    n = len(q)
+    k = min(k + 1, n)
+    tree = cKDTree(q * fs.lever)
+    _, nearest = tree.query(q * fs.lever, k=k, p=1)
+    nearest = np.asarray(nearest).reshape(n, k)
+    rows = np.repeat(np.arange(n), k)
+    cols = nearest.ravel()
+    keep = cols != rows
+    a, b = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
+    key = np.unique(a.astype(np.int64) * n + b)
+    return key // n, key % n
+
+
 def plan(
     fs: FreeSpace,
     start: np.ndarray,
@@ -320,7 +400,6 @@ def plan(
     other segments (Roadmap), else a fresh one."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
-    from scipy.spatial import cKDTree
 
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
@@ -337,97 +416,223 @@ def plan(
     checked += count
     q = np.concatenate([ends, samples])  # 0: start, 1: goal, i ≥ 2: sample i − 2
     n = len(q)
-    k = min(settings.neighbours + 1, n)
-    tree = cKDTree(q * fs.lever)
-    dist, nearest = tree.query(q * fs.lever, k=k, p=1)
-    pairs: dict[tuple[int, int], float] = {}
-    for i in range(n):
-        for d, j in zip(np.atleast_1d(dist[i]), np.atleast_1d(nearest[i])):
-            if j != i:
-                pairs[(min(i, int(j)), max(i, int(j)))] = float(d)
-    edges = list(pairs)  # insertion order: the graph's, search after search
-    first = np.array([e[0] for e in edges], dtype=np.int64)
-    second = np.array([e[1] for e in edges], dtype=np.int64)
-    weight = np.array([pairs[e] for e in edges])
-    # what the shared roadmap knows of edges between two samples (node i ≥ 2: sample i − 2)
-    known = {e: roadmap.known[(e[0] - 2, e[1] - 2)] for e in edges if roadmap.knows(e)}
-    alive = np.array([known.get(e, True) for e in edges], dtype=bool)
-    index = {e: i for i, e in enumerate(edges)}
+    first, second = _neighbour_edges(fs, q, settings.neighbours)
+    weight = fs.distance(q[first], q[second])
+    # what is known of each edge: 1 free, 0 in collision, −1 not checked (the shared
+    # roadmap's knowledge of edges between two samples, node i ≥ 2 being sample i − 2)
+    state = np.array(
+        [
+            roadmap.known.get((int(a) - 2, int(b) - 2), -1) if a >= 2 else -1
+            for a, b in zip(first, second)
+        ],
+        dtype=np.int8,
+    )
     raw_index: list[int] | None = None
     for _ in range(SEARCHES):
-        live = np.nonzero(alive)[0]
-        if not len(live):
-            break
+        live = np.nonzero(state != 0)[0]
         rows = np.concatenate([first[live], second[live]])
         cols = np.concatenate([second[live], first[live]])
-        weights = np.concatenate([weight[live], weight[live]])
-        graph = csr_matrix((weights, (rows, cols)), shape=(n, n))
-        _, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
-        if pred[1] < 0:
+        graph = csr_matrix((np.r_[weight[live], weight[live]], (rows, cols)), shape=(n, n))
+        dist, pred = dijkstra(graph, directed=False, indices=[0, 1], return_predecessors=True)
+        if pred[0, 1] < 0:
             break
         path = [1]
         while path[-1] != 0:
-            path.append(int(pred[path[-1]]))
+            path.append(int(pred[0, path[-1]]))
         path.reverse()
-        todo = [(a, b) for a, b in itertools.pairwise(path) if (min(a, b), max(a, b)) not in known]
-        ok, count = edges_free(fs, [(q[a], q[b]) for a, b in todo], delta)
+        on_path = [_edge_index(first, second, a, b) for a, b in itertools.pairwise(path)]
+        if all(state[e] == 1 for e in on_path):
+            raw_index = path
+            break
+        todo = [e for e in on_path if state[e] != 1]
+        near = [e for e in _corridor(state, first, second, weight, dist) if e not in todo]
+        ok, count = edges_free(
+            fs,
+            [(q[first[e]], q[second[e]]) for e in todo + near],
+            delta,
+            [False] * len(todo) + [True] * len(near),
+        )
         checked += count
-        for (a, b), good in zip(todo, ok):
-            e = (min(a, b), max(a, b))
-            known[e] = good
-            alive[index[e]] = good
-            if e[0] >= 2:
-                roadmap.known[(e[0] - 2, e[1] - 2)] = good
-        if all(ok):
+        for e, good in zip(todo, ok):
+            state[e] = int(good)
+        for e, good in zip(near, ok[len(todo) :]):
+            state[e] = PASSED if good else 0
+        for e in todo + near:
+            if first[e] >= 2 and state[e] in (0, 1):
+                roadmap.known[(int(first[e]) - 2, int(second[e]) - 2)] = bool(state[e])
+        if all(ok[: len(todo)]):
             raw_index = path
             break
     if raw_index is None:
         enclosed = [
             name
             for name, node in (("start", 0), ("goal", 1))
-            if not alive[(first == node) | (second == node)].any()
+            if not (state[(first == node) | (second == node)] != 0).any()
         ]
         why = "no path" + (f"; {' and '.join(enclosed)} enclosed" if enclosed else "")
         return Found(
-            np.empty((0, len(start))), np.empty((0, len(start))), n, len(pairs), checked, why
+            np.empty((0, len(start))), np.empty((0, len(start))), n, len(first), checked, why
         )
     raw = q[raw_index]
-    short, count = shortcut(fs, raw, delta)
-    return Found(short, raw, n, len(pairs), checked + count)
+    short, count = shortcut(fs, raw, delta, settings.seed)
+    return Found(short, raw, n, len(first), checked + count)
 
 
-def shortcut(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
-    """Greedy shortcutting, twice: from each kept configuration the farthest later one joined
-    to it by a free (checked) edge (tried SHORTCUT_BATCH at a time, farthest first); then the
-    same over the result with every edge cut in SHORTCUT_SPLIT, so corners can be cut inside
-    an edge; the shorter in the metric is kept. Every edge of the result is checked."""
-    first, checked = _greedy(fs, path, delta)
-    if len(first) <= 2:
-        return first, checked
-    s = np.arange(SHORTCUT_SPLIT)[:, None] / SHORTCUT_SPLIT
-    dense = np.concatenate([*(a + s * (b - a) for a, b in itertools.pairwise(first)), first[-1:]])
-    second, count = _greedy(fs, dense, delta)
-    return (second if _length(fs, second) < _length(fs, first) else first), checked + count
+def _edge_index(first: np.ndarray, second: np.ndarray, a: int, b: int) -> int:
+    """The index of edge {a, b} in the sorted (first, second) arrays."""
+    lo, hi = min(a, b), max(a, b)
+    n_before = np.searchsorted(first, lo, side="left")
+    n_upto = np.searchsorted(first, lo, side="right")
+    return int(n_before + np.searchsorted(second[n_before:n_upto], hi))
+
+
+PASSED = 2  # an edge's state: the coarse stride found no collision (not yet a proof)
+
+#: a lazy search checks, with the unchecked edges of its shortest path, those of the other
+#: paths nearly as short: the unchecked edges whose shortest path through them is within
+#: CORRIDOR × the shortest, shortest first, CORRIDOR_EDGES at most (one batch, where one
+#: edge per search would take a search per collision found)
+CORRIDOR = 1.5
+CORRIDOR_EDGES = 24
+
+
+def _corridor(state, first, second, weight, dist) -> list[int]:
+    """The unchecked edges a search looks at coarsely (see CORRIDOR)."""
+    through = np.minimum(
+        dist[0, first] + weight + dist[1, second], dist[0, second] + weight + dist[1, first]
+    )
+    best = dist[0, 1]
+    near = np.nonzero((state == -1) & (through <= CORRIDOR * best))[0]
+    near = near[np.argsort(through[near], kind="stable")]
+    return [int(e) for e in near[:CORRIDOR_EDGES]]
+
+
+SHORTCUT_ROUNDS = 5  # rounds of random shortcuts
+SHORTCUT_TRIES = 32  # random shortcuts checked per round, in one batch
+PARTIAL_ROUNDS = 1  # the last rounds' tries are half partial shortcuts
+
+
+def shortcut(
+    fs: FreeSpace, path: np.ndarray, delta: float, seed: int = SEED
+) -> tuple[np.ndarray, int]:
+    """A path from the first configuration of `path` to its last, no longer in the metric,
+    every edge checked free: the fewest-vertex shortest subsequence of the path's
+    configurations joined by free edges (`_reduced`); then SHORTCUT_ROUNDS rounds of random
+    shortcuts between points anywhere along the path (`numpy.random.default_rng(seed)`: the
+    same path gives the same result), each round's SHORTCUT_TRIES checked in one batch and
+    the free ones spliced in, the largest saving first, without overlap; then `_reduced`
+    again. Returns the path and how many configurations its checks stood for."""
+    short, checked = _reduced(fs, path, delta)
+    rng = np.random.default_rng(seed)
+    for k in range(SHORTCUT_ROUNDS):
+        if len(short) <= 2:
+            break
+        short, count = _random_shortcuts(
+            fs, short, delta, rng, k >= SHORTCUT_ROUNDS - PARTIAL_ROUNDS
+        )
+        checked += count
+    short, count = _reduced(fs, short, delta)
+    return short, checked + count
 
 
 def _length(fs: FreeSpace, path: np.ndarray) -> float:
     return float(fs.distance(path[1:], path[:-1]).sum())
 
 
-def _greedy(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
+def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
+    """The shortest path (in the metric; the fewest vertices among equals) over the path's
+    own configurations in order, joined by the path's edges (free) or by any later one that
+    a checked edge reaches: all such edges checked in one batch."""
+    n = len(path)
+    if n <= 2:
+        return path, 0
+    pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
+    ok, checked = edges_free(fs, [(path[i], path[j]) for i, j in pairs], delta)
+    reach = {i: [(i + 1, True)] for i in range(n - 1)}
+    for (i, j), good in zip(pairs, ok):
+        if good:
+            reach[i].append((j, True))
+    best = np.full(n, np.inf)  # from vertex i to the end: (length, vertices)
+    hops = np.zeros(n, dtype=np.int64)
+    step = np.full(n, -1, dtype=np.int64)
+    best[-1] = 0.0
+    for i in range(n - 2, -1, -1):
+        for j, _ in reach[i]:
+            d = float(fs.distance(path[i][None], path[j][None])[0]) + best[j]
+            if d < best[i] - 1e-12 or (abs(d - best[i]) <= 1e-12 and hops[j] + 1 < hops[i]):
+                best[i], hops[i], step[i] = d, hops[j] + 1, j
     kept = [0]
-    checked = 0
-    while kept[-1] < len(path) - 1:
-        i = kept[-1]
-        later = list(range(len(path) - 1, i + 1, -1))
-        chosen = i + 1  # the path's own edge: free
-        for k in range(0, len(later), SHORTCUT_BATCH):
-            tried = later[k : k + SHORTCUT_BATCH]
-            ok, count = edges_free(fs, [(path[i], path[j]) for j in tried], delta)
-            checked += count
-            good = next((j for j, free in zip(tried, ok) if free), None)
-            if good is not None:
-                chosen = good
-                break
-        kept.append(chosen)
+    while kept[-1] != n - 1:
+        kept.append(int(step[kept[-1]]))
     return path[kept], checked
+
+
+def _random_shortcuts(
+    fs: FreeSpace, path: np.ndarray, delta: float, rng, partial: bool
+) -> tuple[np.ndarray, int]:
+    """One round of random shortcuts (see `shortcut`): SHORTCUT_TRIES pairs of points drawn
+    uniformly along the path's length (in the metric) on different edges; for half of them
+    (drawn) the straight edge between the two, for the others a partial shortcut: one
+    joint (drawn) moved linearly in the path's length between the two points while the
+    others keep to the path (its vertices between them kept, that joint replaced). Every
+    edge of every try checked in one batch; the free tries spliced in, the largest saving
+    in the metric first, each only where it overlaps none already taken."""
+    along = np.r_[0.0, np.cumsum(fs.distance(path[1:], path[:-1]))]
+    total = along[-1]
+    u = np.sort(rng.uniform(0.0, total, size=(SHORTCUT_TRIES, 2)), axis=1)
+    joint = rng.integers(-len(path[0]), len(path[0]), size=SHORTCUT_TRIES)  # < 0: all joints
+    if not partial:
+        joint[:] = -1
+    edge = np.clip(np.searchsorted(along, u, side="right") - 1, 0, len(path) - 2)
+
+    def point(s: float, e: int) -> np.ndarray:
+        f = (s - along[e]) / max(along[e + 1] - along[e], 1e-300)
+        return path[e] + f * (path[e + 1] - path[e])
+
+    tries, pieces = [], []
+    for k in range(SHORTCUT_TRIES):
+        if edge[k, 0] == edge[k, 1]:
+            continue
+        a, b = point(u[k, 0], edge[k, 0]), point(u[k, 1], edge[k, 1])
+        if joint[k] < 0:
+            piece = np.stack([a, b])
+        else:
+            inner = path[edge[k, 0] + 1 : edge[k, 1] + 1].copy()
+            f = (along[edge[k, 0] + 1 : edge[k, 1] + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
+            inner[:, joint[k]] = a[joint[k]] + f * (b[joint[k]] - a[joint[k]])
+            piece = np.concatenate([a[None], inner, b[None]])
+        tries.append(k)
+        pieces.append(piece)
+    if not tries:
+        return path, 0
+    spans = [(p[i], p[i + 1]) for p in pieces for i in range(len(p) - 1)]
+    ok, checked = edges_free(fs, spans, delta)
+    free, at = [], 0
+    for p in pieces:
+        free.append(all(ok[at : at + len(p) - 1]))
+        at += len(p) - 1
+    saving = [(u[k, 1] - u[k, 0]) - _length(fs, p) for k, p in zip(tries, pieces)]
+    taken: list[int] = []
+    for i in sorted(range(len(tries)), key=lambda i: -saving[i]):
+        k = tries[i]
+        if not free[i] or saving[i] <= 1e-12:
+            continue
+        if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
+            taken.append(i)
+    if not taken:
+        return path, checked
+    taken.sort(key=lambda i: u[tries[i], 0])
+    out = [path[0]]
+    at = 0  # the path's vertices up to `at` are in `out`
+    for i in taken:
+        k = tries[i]
+        out.extend(path[at + 1 : edge[k, 0] + 1])
+        out.extend(pieces[i])
+        at = edge[k, 1]
+    out.extend(path[at + 1 :])
+    return _without_repeats(np.array(out)), checked
+
+
+def _without_repeats(path: np.ndarray) -> np.ndarray:
+    keep = np.r_[True, np.any(path[1:] != path[:-1], axis=1)]
+    return path[keep]
