@@ -541,12 +541,12 @@ def _length(fs: FreeSpace, path: np.ndarray) -> float:
 
 def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
     """The shortest path (in the metric; the fewest vertices among equals) over the path's
-    own configurations in order, joined by the path's edges (free) or by any later one that
-    a checked edge reaches: all such edges checked in one batch."""
+    own configurations in order, joined by the path's edges (free) or by a later one that a
+    checked edge reaches (`_later`): all such edges checked in one batch."""
     n = len(path)
     if n <= 2:
         return path, 0
-    pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
+    pairs = [(i, j) for i in range(n) for j in _later(i, n)]
     ok, checked = edges_free(fs, [(path[i], path[j]) for i, j in pairs], delta)
     reach = {i: [(i + 1, True)] for i in range(n - 1)}
     for (i, j), good in zip(pairs, ok):
@@ -565,6 +565,25 @@ def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray,
     while kept[-1] != n - 1:
         kept.append(int(step[kept[-1]]))
     return path[kept], checked
+
+
+REDUCE_ALL = 12  # paths of up to this many vertices try every later vertex from each
+
+
+def _later(i: int, n: int) -> list[int]:
+    """The later vertices `_reduced` tries from vertex i of n (beyond the next): every one
+    on a path of up to REDUCE_ALL vertices; on a longer one (a descent's many small steps)
+    those REDUCE_ALL − 2 ahead and then at doubling distances, and the last."""
+    if n <= REDUCE_ALL:
+        return list(range(i + 2, n))
+    ahead = set(range(i + 2, min(n, i + REDUCE_ALL)))
+    step = REDUCE_ALL
+    while i + step < n:
+        ahead.add(i + step)
+        step *= 2
+    if i + 2 < n:
+        ahead.add(n - 1)
+    return sorted(ahead)
 
 
 def _random_shortcuts(
