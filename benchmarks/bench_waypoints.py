@@ -6,7 +6,8 @@ Method I (`avoid: graph`, trajc.roadmap) over several roadmap seeds and Method I
     python benchmarks/bench_waypoints.py [--seeds 10]
 
 Prints per scene and method: success rate, median planning time (the search alone: the
-endpoints' IK and the compile are not timed), median path length after shortcutting in joint
+endpoints' IK and the compile are not timed; wall-clock, and the process's CPU time, which
+a machine shared with other work inflates less), median path length after shortcutting in joint
 space (Σ |Δq|₂, rad) and of the TCP (m, along the straight joint-space edges), and the least
 exact (coal) distance to the obstacles over every configuration the edges were checked at
 (should be ≥ the margin's half, see trajc.roadmap).
@@ -194,8 +195,8 @@ def main() -> None:
     import scipy.spatial  # noqa: F401  imported before the clock runs
 
     print(
-        f"{'scene':18} {'method':19} {'solved':>7} {'median ms':>10} {'joint rad':>10} "
-        f"{'TCP m':>7} {'least exact mm':>15}"
+        f"{'scene':18} {'method':19} {'solved':>7} {'median ms':>10} {'cpu ms':>8} "
+        f"{'joint rad':>10} {'TCP m':>7} {'least exact mm':>15}"
     )
     for name in args.scenes:
         t, r, fs, start, goal = scene(name, session)
@@ -209,10 +210,10 @@ def main() -> None:
             fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
         for method in methods:
             seeds = range(1) if method == "potential" else range(args.seeds)
-            times, lengths, tcps, least, solved = [], [], [], [], 0
+            times, cpu, lengths, tcps, least, solved = [], [], [], [], [], 0
             for seed in seeds:
                 settings = replace(t.roadmap, seed=seed)
-                began = time.perf_counter()
+                began, began_cpu = time.perf_counter(), time.process_time()
                 if method == "graph":
                     found = roadmap.plan(fs, start, goal, settings)
                     path = None if found.failure else found.path
@@ -224,6 +225,7 @@ def main() -> None:
                     resolution = fine / extent if method.endswith("Δ") else 0.0
                     path, _ = ompl_plan(fs, checker, start, goal, planner, resolution, args.limit)
                 times.append(time.perf_counter() - began)
+                cpu.append(time.process_time() - began_cpu)
                 if path is None:
                     continue
                 solved += 1
@@ -237,7 +239,7 @@ def main() -> None:
 
             print(
                 f"{name:18} {method:19} {solved:>3}/{len(seeds):<3} "
-                f"{med(times, 1e3):>10} {med(lengths):>10} {med(tcps):>7} "
+                f"{med(times, 1e3):>10} {med(cpu, 1e3):>8} {med(lengths):>10} {med(tcps):>7} "
                 f"{(min(least) * 1e3 if least else float('nan')):>15.4g}",
                 flush=True,
             )
