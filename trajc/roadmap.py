@@ -244,7 +244,7 @@ class Found:
     raw: np.ndarray
     nodes: int
     edges: int
-    checked: int  # configurations collision-checked
+    checked: int  # configurations the checked edges stand for (edges_free: ⌈d/Δ⌉ + 1 each)
     failure: str = ""
 
 
