@@ -411,9 +411,12 @@ def _trajc(*args: str) -> list[str]:
     return [sys.executable, "-m", "trajc", *map(str, args)]
 
 
-def test_a_reader_that_stops_early_is_not_an_error():
-    """`trajc compile ... -o - | head`: the pipe closes under trajc; it ends quietly, exit 0."""
+def test_a_reader_that_stops_early_is_not_an_error(bare_robots):
+    """`trajc compile ... -o - | head`: the pipe closes under trajc; it ends quietly, exit 0.
+    (On the bare URDF: with planar2r's jerk limit the cubic's start from rest would be a
+    violation at 20 kHz.)"""
     long = ("compile", EXAMPLES / "craig_7_1.yaml", "--rate", "20000")  # ~2 MB: 30 pipe buffers
+    long += ("--robot", bare_robots / "planar2r.urdf")
     for target in ("-", "/dev/stdout"):
         proc = subprocess.Popen(
             _trajc(*long, "-o", target), stdout=subprocess.PIPE, stderr=subprocess.PIPE
