@@ -99,6 +99,19 @@ def test_random_short_paths_keep_every_limit_with_continuous_acceleration(points
     assert np.abs(hit - np.array(points)).max() <= 1e-9
 
 
+def test_the_final_stretch_leaves_no_rounding_overshoot():
+    """Found by the campaign above: settled at 1.0019 of the jerk limit, stretched by its
+    cube root, the lowered pieces still reached 1 + 1.3e-9 of it (rounding on the short steps
+    next to the rest); what is left now goes by a further stretch."""
+    path = timeopt.chord_path(np.array([[0, 0, 0], [0, -0.5524885029340044, 0], [0, 0.9375, 1]]))
+    lim = limits([1.5, 2.0, 2.5], [6.0, 8.0, 10.0], [20.0, 30.0, 40.0])
+    profile, _ = optimal.verified_jerk_profile(path, lim, NAMES)
+    curve = profile.lower(path, 0.0)
+    jerk = piece_extremes(curve.coeffs, curve.durations, 3)
+    assert np.max(np.maximum(np.abs(jerk.lo), np.abs(jerk.hi)) / lim.jerk) <= 1.0
+    assert_within(curve, lim)
+
+
 TASK = (
     f"robot: {ROBOTS / 'panda.urdf'}\n"
     "start: {joints: [0, -45deg, 0, -135deg, 0, 90deg, 45deg]}\n"
