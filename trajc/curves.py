@@ -21,7 +21,7 @@ from trajc.cartesian import CartesianPath, timing
 from trajc.modes import Constraint, Orientation
 from trajc.piecewise import Piecewise
 from trajc.rotations import exp, log, matrix_rpy, rpy_matrices, rpy_rate_matrix
-from trajc.schemes import RunInput, Scheme, jerk_blends, lower, rules
+from trajc.schemes import RunInput, Scheme, jerk_blends, lower, rules, spline
 from trajc.schemes.cubic import coefficients as cubic_coefficients
 from trajc.schemes.lspb import LspbInfeasible
 from trajc.schemes.quintic import coefficients as quintic_coefficients
@@ -474,6 +474,10 @@ class ViaCurve(_OverTimes):
     times: np.ndarray  # (m+1,)
     scheme: Scheme
     free_orientation: bool = False
+    # the joints' jerk limits are known: a spline leaves and reaches rest at zero
+    # acceleration too (as in joint space, `spline.end_accelerations`), not the clamped
+    # spline's own, which a controller sees as a step in its first and last period
+    rest_accelerations: bool = False
     # derived in __post_init__: the scheme's position curve, and the Euler angles η(t)
     # about each segment's start orientation (None: orientation free)
     _position: Piecewise = field(init=False, repr=False, compare=False)
@@ -483,8 +487,14 @@ class ViaCurve(_OverTimes):
         t = np.asarray(self.times, dtype=np.float64)
         m = len(t) - 1
         nan = np.full((m + 1, 3), np.nan)
-        run = RunInput(t, self.points, nan.copy(), nan.copy(), nan.copy())
-        object.__setattr__(self, "_position", lower(self.scheme, run))
+        if self.rest_accelerations and self.scheme is Scheme.SPLINE:
+            rest = np.zeros((2, 3))
+            knots, points = spline.with_end_accelerations(t, self.points, rest[0], rest[1], rest)
+            position = spline.clamped(knots, points, rest[0], rest[1])
+        else:
+            run = RunInput(t, self.points, nan.copy(), nan.copy(), nan.copy())
+            position = lower(self.scheme, run)
+        object.__setattr__(self, "_position", position)
         if self.free_orientation:
             object.__setattr__(self, "_eta", None)
             return
@@ -630,6 +640,7 @@ class CartesianRunSpec:
                 times,
                 self.scheme,
                 self.free_orientation,
+                math.isfinite(self.jerk_ratio),
             )
         return BlendedLines(
             self.points[:, :3, 3],
