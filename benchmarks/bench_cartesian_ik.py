@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import ik, rotations
+from trajc import ik, rotations, tracking
 from trajc.compiler import compile_task
 from trajc.sampling import grid
 
@@ -66,7 +66,8 @@ def main() -> None:
     args = parser.parse_args()
 
     stage = {"follow": 0.0, "track": 0.0}
-    ik.follow, ik.track = timed(stage, "follow", ik.follow), timed(stage, "track", ik.track)
+    ik.follow = timed(stage, "follow", ik.follow)
+    tracking.track = timed(stage, "track", tracking.track)
     compiled = compile_task(TASK)  # warm: imports and first-call costs out of the figures
     follows, tracks, totals = [], [], []
     for _ in range(args.repeat):

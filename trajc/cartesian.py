@@ -148,7 +148,7 @@ def path_speed(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
 def path_measure(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
     """The progress along a Cartesian curve (dimensionless, 0 at t[0]) at increasing times
     t: ∫ path_speed dt by Simpson's rule on each interval. A path coordinate, unlike time,
-    stands still while the tool does (trajc.ik.sample_rates)."""
+    stands still while the tool does (trajc.tracking.sample_rates)."""
     t = np.asarray(t, dtype=np.float64)
     if len(t) < 2:
         return np.zeros(len(t))

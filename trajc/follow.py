@@ -108,7 +108,7 @@ def follow(
     (station frame) that the previous way-point asked for (`start_constraint`: what it
     constrained, which a hold keeps); jerk_ratio: the lspb law's jerk bound per unit of its
     blend acceleration (`CartesianRunSpec.jerk_ratio`)."""
-    from trajc import ik  # torch: only tasks that need IK get here
+    from trajc import ik, tracking  # torch: only tasks that need IK get here
 
     wps = at.task.waypoints[run.first : run.last]
     first = wps[0]
@@ -140,12 +140,12 @@ def follow(
         return Followed(stopped, None, end_pose, constraint, failure)
     # null-space rates by progress along the path, not time: they stop where the tool does
     measure = path_measure(curve, result.s, length_scale)
-    fd = ik.sample_rates(result.q, measure, path_speed(curve, result.s, length_scale))
-    rates = ik.joint_rates(solver, result.q, curve.twist(result.s), fd, constraint)
+    fd = tracking.sample_rates(result.q, measure, path_speed(curve, result.s, length_scale))
+    rates = tracking.joint_rates(solver, result.q, curve.twist(result.s), fd, constraint)
     duration = times[-1] - times[0]
     ends = result.q[[0, -1]]
     boundary = _boundary_rates(at, solver, spec, times, ends)
-    accelerations = ik.track_accelerations(
+    accelerations = tracking.track_accelerations(
         solver,
         ends,
         boundary,
@@ -163,7 +163,7 @@ def follow(
         boundary,
         np.array([accelerations[1][0], accelerations[0][1]]),
     )
-    at_vias = ik.interpolate(times[1:], result.s, result.q)
+    at_vias = tracking.interpolate(times[1:], result.s, result.q)
     at_vias[-1] = result.q[-1]
     _check_arrival(at, wps[-1], at_vias[-1])
     full = constraint is Constraint.FULL
@@ -218,14 +218,14 @@ def _curve(spec: CartesianRunSpec, times: np.ndarray, wps):
 def _boundary_rates(at: Placement, solver, spec, times, ends: np.ndarray) -> np.ndarray:
     """Joint rates at the run's ends (2, n): zero, or on a moving station those that carry
     the tool with it (at rest relative to the station)."""
-    from trajc import ik
+    from trajc import tracking
 
     if not at.task.station.moving:
         return np.zeros_like(ends)
     _, carried = stations.compose(
         at.task.station, times[[0, -1]], spec.points[[0, -1]], np.zeros((2, 6))
     )
-    return ik.joint_rates(solver, ends, carried, np.zeros_like(ends), spec.constraint)
+    return tracking.joint_rates(solver, ends, carried, np.zeros_like(ends), spec.constraint)
 
 
 def _check_arrival(at: Placement, last: Waypoint, arrived: np.ndarray) -> None:

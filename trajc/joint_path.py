@@ -53,7 +53,7 @@ class JointPath:
 
 def of_cartesian(cart: CartesianRun, context: IkContext, wp: Waypoint) -> JointPath:
     """The joint path a time-optimal Cartesian segment fixes (see the module docstring)."""
-    from trajc import ik
+    from trajc import tracking
 
     solver, spec = context.solver, cart.spec
     curve = spec.curve(np.array([0.0, 1.0]))  # geometric: time is the path fraction σ
@@ -61,7 +61,7 @@ def of_cartesian(cart: CartesianRun, context: IkContext, wp: Waypoint) -> JointP
     if not measure > 1e-12:
         raise TaskError(wp.scheme_span, "a time-optimal Cartesian segment needs a path to time")
     sigma = np.linspace(0.0, 1.0, timeopt.GRID_POINTS + 1)
-    tracked = ik.track(
+    tracked = tracking.track(
         solver,
         curve.poses(sigma),
         curve.twist(sigma),

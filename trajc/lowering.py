@@ -305,10 +305,10 @@ def _lower_cartesian(
 
 
 def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver, tracked):
-    """Second-order IK at the knots (trajc.ik.track_accelerations), one-sided where the
+    """Second-order IK at the knots (trajc.tracking.track_accelerations), one-sided where the
     run's scheme steps the path's acceleration (an lspb blend edge, a cubic via). pk's
     Jacobians at q are IK's own (`tracked`), but at the run's ends, where q is the plan's."""
-    from trajc import ik
+    from trajc import tracking
 
     cart = plan.cartesian[run.first]
     steps = np.zeros(len(times), dtype=bool)
@@ -323,7 +323,7 @@ def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver, tr
         jac, pose = tracked.jacobian.copy(), tracked.pk_pose.copy()
         jac[[0, -1]], pose[[0, -1]] = solver.jacobian(q[[0, -1]])
         at_q = (jac, pose)
-    return ik.track_accelerations(
+    return tracking.track_accelerations(
         solver, q, qd, times, curve.twist, cart.spec.constraint, plan.length_scale, steps, at_q
     )
 
@@ -332,7 +332,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     """IK along the run's curve at its knots (`run_knots`): the curve's own breaks (blend
     ends, jerk phases), so that no Hermite piece straddles a change of the path's
     polynomial, and the controller samples not within KNOT_GAP_PERIODS of one."""
-    from trajc import ik  # torch: only Cartesian tasks get here
+    from trajc import tracking  # torch: only Cartesian tasks get here
 
     cart = plan.cartesian[run.first]
     t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
@@ -345,7 +345,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     measure = on_grid[np.searchsorted(grid, times)]
     followed_m = on_grid[np.searchsorted(grid, followed_t)]
     speed = path_speed(curve, times, plan.length_scale)
-    tracked = ik.track(
+    tracked = tracking.track(
         solver,
         curve.poses(times),
         curve.twist(times),
@@ -355,7 +355,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
         cart.followed_q,
         cart.spec.constraint,
         plan.length_scale,
-        seeds=ik.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
+        seeds=tracking.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
     )
     return times, tracked
 

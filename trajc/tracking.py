@@ -1,0 +1,258 @@
+"""Tracking: IK at every sample of a timed path, seeded from the geometric continuation
+(`trajc.ik.follow`), and the joint rates and accelerations that keep the TCP on the path —
+q̇ = J⁺·V + (I − J⁺J)·q̇_fd and its second-order counterpart, with the null-space motion a
+redundant arm's samples make.
+
+The Newton step, the constrained rows and the singularity measures are `trajc.ik`'s; this
+module only strings them along a path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc.ik import Solver, constrained_rows, constrained_twist, off_range, sigma_min
+
+
+@dataclass(frozen=True, slots=True)
+class Tracked:
+    """IK along a timed path, per sample (N,): joint values and velocities (N, n), pose errors
+    by numpy FK, smallest singular value of the reach-scaled Jacobian and manipulability."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    sigma_min: np.ndarray
+    manipulability: np.ndarray
+    off_range: np.ndarray  # share of the path's twist the arm cannot make (`off_range`)
+    jacobian: np.ndarray | None = None  # TCP Jacobians (N, 6, n) at q, pk's
+    pk_pose: np.ndarray | None = None  # TCP poses (N, 4, 4) at q, pk's (numpy FK verifies)
+
+
+def track(
+    solver: Solver,
+    poses: np.ndarray,
+    twists: np.ndarray,
+    s: np.ndarray,
+    s_dot: np.ndarray,
+    followed_s: np.ndarray,
+    followed_q: np.ndarray,
+    constraint: str,
+    length_scale: float,
+    followed_slopes: np.ndarray | None = None,
+    progress: tuple[np.ndarray, np.ndarray] | None = None,
+    seeds: np.ndarray | None = None,
+) -> Tracked:
+    """IK at every sample of a timed path in one batch, each seeded by interpolating the
+    geometric continuation (`follow`) at its coordinate s, so every sample lands on the
+    followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
+    redundant arms the null-space motion the samples themselves make, differenced in
+    `progress` (the path measure at the samples and its rate, `sample_rates`; default s
+    and ṡ). `seeds` (N, n), where given, replace the interpolated ones."""
+    if seeds is None:
+        seeds = interpolate(s, followed_s, followed_q, followed_slopes)
+    q, jac, pk_pose = solver.newton(poses, seeds, constraint, near=True)
+    pose = solver.tcp(q)
+    pos, rot = solver.errors(q, poses, constraint, pose)
+    j = constrained_rows(jac, pose, constraint)
+    qd_fd = sample_rates(q, *(progress or (s, s_dot)))
+    twist = constrained_twist(twists, pose, constraint)
+    rank = solver.rank(constraint)
+    qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
+    share = off_range(j, twist, rank, length_scale)
+    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share, jac, pk_pose)
+
+
+def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
+    """Finite-difference joint rates dq/ds·ṡ (N, n) of samples q (N, n) at path coordinates
+    s (N,) advancing at ṡ (N,). With a coordinate that measures progress along the path
+    (`cartesian.path_measure`), not time, the estimate vanishes where the tool stops, so
+    the null-space motion a redundant arm's samples make stops with it (a time coordinate
+    left the Panda's joint 1 turning at 0.0225 rad/s as its TCP came to rest, then forced
+    to 0 in one period: −92 rad/s²). A hold (ds = 0) has no rate."""
+    if len(q) <= 2:
+        return np.zeros_like(q)
+    if np.all(np.diff(s) > 0):  # second order on uneven spacing (a break between samples)
+        return np.gradient(q, s, axis=0) * s_dot[:, None]
+    fd = np.gradient(q, axis=0)
+    ds = np.gradient(s)
+    return fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
+
+
+#: Time step (s) of the differences along the motion that give second-order IK its
+#: J̇·q̇ and d/dt V terms (at most a quarter of the knot spacing): truncation O(h²) and
+#: rounding ~1e-16/h, both far below what the quintic pieces resolve.
+ACCELERATION_STEP_S = 1e-6
+
+
+def track_accelerations(
+    solver: Solver,
+    q: np.ndarray,
+    qd: np.ndarray,
+    times: np.ndarray,
+    twists_at,
+    constraint: str,
+    length_scale: float,
+    steps: np.ndarray,
+    at_q: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint accelerations at the knots of a tracked path, just before and just after each
+    ((N, n) twice), by second-order IK: differentiating J·q̇ = V along the motion gives
+    J·q̈ = b with b = d/dt V − J̇·q̇, so
+
+        q̈ = J⁺·b + (I − J⁺J)·q̈_fd
+
+    the least-norm acceleration that keeps the TCP on its path, plus for redundant arms the
+    null-space part of the finite-difference estimate q̈_fd of the rates' own change (as the
+    rates take the samples' null-space motion). b is d/dt of (V_c(t) − J_c(q)·q̇) with q̇
+    held, the constrained rows (trajc.ik.constrained_rows) included, by central differences
+    along (q ± h·q̇, t ± h) — one formula for every constraint. `twists_at(t)` gives the
+    path's TCP twists (N, 6); `steps` (N,) marks the knots where the path's own acceleration
+    steps (an lspb blend edge, a cubic via): there, and at the ends, one-sided differences
+    give the value on each side, and before ≠ after. q̈_fd is zero at the ends. `at_q`: pk's
+    TCP Jacobians and poses at q where already known (`Tracked`), else computed here."""
+    n = len(times)
+    h = np.full(n, ACCELERATION_STEP_S)
+    if n > 1:
+        quarter = 0.25 * np.diff(times)
+        h[:-1] = np.minimum(h[:-1], quarter)
+        h[1:] = np.minimum(h[1:], quarter)
+    h = (times + h) - times  # the step the times can represent
+
+    def held(offsets: np.ndarray, index: np.ndarray, qdd: np.ndarray | None = None):
+        """V_c − J_c·q̇ at t + offset on the motion, to second order where q̈ is known."""
+        qq = q[index] + offsets[:, None] * qd[index]
+        if qdd is not None:
+            qq = qq + 0.5 * offsets[:, None] ** 2 * qdd
+        jac, pose = solver.jacobian(qq)
+        r = constrained_rows(jac, pose, constraint)
+        c = constrained_twist(twists_at(times[index] + offsets), pose, constraint)
+        return c - np.einsum("nij,nj->ni", r, qd[index])
+
+    everywhere = np.arange(n)
+    ahead, behind = held(h, everywhere), held(-h, everywhere)
+    central = (ahead - behind) / (2 * h[:, None])
+    after, before = central.copy(), central.copy()
+    one_sided = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
+    jac, pose = solver.jacobian(q) if at_q is None else at_q
+    rows = constrained_rows(jac, pose, constraint)
+    rank = solver.rank(constraint)
+    if len(one_sided):
+        # one-sided differences along q ± h·q̇ err by O(h) (the path bends by h²·q̈/2, which
+        # central ones cancel): a second pass on the first pass's q̈ makes them O(h²)
+        k, hk = one_sided, h[one_sided]
+        at = held(np.zeros_like(hk), k)
+        qdd_after = qdd_before = None
+        for _ in range(2):
+            ahead1, behind1 = held(hk, k, qdd_after), held(-hk, k, qdd_before)
+            ahead2, behind2 = held(2 * hk, k, qdd_after), held(-2 * hk, k, qdd_before)
+            after[k] = (-3 * at + 4 * ahead1 - ahead2) / (2 * hk[:, None])
+            before[k] = (3 * at - 4 * behind1 + behind2) / (2 * hk[:, None])
+            zero = np.zeros((len(k), q.shape[1]))
+            qdd_after = _rates(rows[k], after[k], zero, rank, length_scale)[0]
+            qdd_before = _rates(rows[k], before[k], zero, rank, length_scale)[0]
+    before[0], after[-1] = after[0], before[-1]
+    null_fd = np.gradient(qd, times, axis=0) if n > 2 else np.zeros_like(qd)
+    # none at the ends, as the rates there have none (a run meets its neighbours at rest on
+    # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
+    null_fd[[0, -1]] = 0.0
+    return (
+        _rates(rows, before, null_fd, rank, length_scale)[0],
+        _rates(rows, after, null_fd, rank, length_scale)[0],
+    )
+
+
+def joint_rates(
+    solver: Solver, q: np.ndarray, twists: np.ndarray, fd: np.ndarray, constraint: str
+) -> np.ndarray:
+    """q̇ = J⁺·V + (I − J⁺J)·q̇_fd at configurations q (N, n) for TCP twists V (N, 6): the
+    exact rate the path demands, plus for redundant arms the null-space part of the finite
+    difference estimate q̇_fd (N, n)."""
+    jac, pose = solver.jacobian(q)
+    j = constrained_rows(jac, pose, constraint)
+    twist = constrained_twist(twists, pose, constraint)
+    return _rates(j, twist, fd, solver.rank(constraint), solver.length_scale)[0]
+
+
+def _rates(
+    j: np.ndarray, twist: np.ndarray, fd: np.ndarray, rank: int, length_scale: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r),
+    and the manipulability (N,), the product of the arm's `rank` singular values of J.
+    Full rank: J⁺ from the Gram matrix J·Jᵀ (or JᵀJ for tall J), regular away from
+    singularities (which are refused before this matters); an arm of lower rank for these
+    rows (a 5-DoF arm keeping a tool axis): the pseudo-inverse truncated to that rank, of the
+    reach-scaled rows."""
+    if rank < min(j.shape[1:]):
+        return _truncated_rates(j, twist, fd, rank, length_scale)
+    jt = np.swapaxes(j, 1, 2)
+    n = j.shape[2]
+    wide = j.shape[1] <= n
+    gram = j @ jt if wide else jt @ j
+    pinv = jt @ np.linalg.inv(gram) if wide else np.linalg.inv(gram) @ jt
+    qd = np.einsum("nij,nj->ni", pinv, twist)
+    if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
+        qd += fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, fd))
+    return qd, np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
+
+
+def _truncated_rates(j, twist, fd, rank: int, length_scale: float):
+    scale = np.r_[np.full(3, 1 / length_scale), np.ones(j.shape[1] - 3)]
+    u, sv, vt = np.linalg.svd(j * scale[None, :, None], full_matrices=False)
+    u, sv, vt = u[:, :, :rank], sv[:, :rank], vt[:, :rank]
+    # J_s⁺ = V·Σ⁻¹·Uᵀ on the kept directions; J_s q̇ = S·V is what the rows ask for
+    qd = np.einsum("nki,nk->ni", vt, np.einsum("nik,ni->nk", u, twist * scale) / sv)
+    qd += fd - np.einsum("nki,nk->ni", vt, np.einsum("nki,ni->nk", vt, fd))
+    manip = np.prod(np.linalg.svd(j, compute_uv=False)[:, :rank], axis=1)
+    return qd, manip
+
+
+def interpolate(
+    s: np.ndarray, xs: np.ndarray, ys: np.ndarray, slopes: np.ndarray | None = None
+) -> np.ndarray:
+    """Cubic Hermite interpolation of samples ys (k, n) at xs (k,) with the given slopes
+    (default: finite differences): seeds orders of magnitude closer than linear ones, so
+    Newton needs one step."""
+    if slopes is None and len(xs) < 3:
+        return np.stack([np.interp(s, xs, ys[:, j]) for j in range(ys.shape[1])], axis=1)
+    if slopes is None:
+        slopes = np.gradient(ys, xs, axis=0)
+    i = np.clip(np.searchsorted(xs, s, side="right") - 1, 0, len(xs) - 2)
+    h = (xs[i + 1] - xs[i])[:, None]
+    u = ((s - xs[i])[:, None]) / h
+    h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+    h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+    return h00 * ys[i] + h10 * h * slopes[i] + h01 * ys[i + 1] + h11 * h * slopes[i + 1]
+
+
+def smooth_seeds(
+    m: np.ndarray,
+    followed_m: np.ndarray,
+    followed_q: np.ndarray,
+    end_slopes: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
+) -> np.ndarray:
+    """Seeds (N, n) at path measures m (N,) from the continuation's configurations at its
+    measures: a C² cubic spline in the path measure (scipy's, not-a-knot). Newton from
+    these keeps their null-space part, so a redundant arm's null-space motion is C² in
+    time (a Hermite seed with estimated slopes made it C¹: 8,000 rad/s³ jerk spikes at the
+    Panda's continuation knots) and stands still where the tool does. Samples of a hold
+    (no progress) collapse to their first.
+
+    end_slopes: dq/dm (n,) the spline must have at its first and last measure (None: free,
+    not-a-knot). Where a run ends moving (a moving station), the joint rates there are the
+    run's boundary rates and its neighbour's too; seeds with a free end slope put a
+    null-space velocity there of their own (8 % of panda_joint1's rate at the turntable's
+    hold → line junction), which the first Hermite piece then undid in 1 ms (34,000 rad/s³)."""
+    from scipy.interpolate import CubicSpline
+
+    keep = np.concatenate([[True], np.diff(followed_m) > 1e-12 * max(followed_m[-1], 1.0)])
+    xs, ys = followed_m[keep], followed_q[keep]
+    if len(xs) < 2:
+        return np.repeat(ys[:1], len(m), axis=0)
+    if len(xs) < 3:
+        return interpolate(m, xs, ys)
+    bc = tuple("not-a-knot" if d is None else (1, d) for d in end_slopes)
+    return CubicSpline(xs, ys, axis=0, bc_type=bc)(np.clip(m, xs[0], xs[-1]))
