@@ -275,3 +275,24 @@ def test_pk_runs_on_one_thread_and_puts_the_callers_setting_back():
     finally:
         torch.set_num_threads(before)
         kin.chain.forward_kinematics = forward
+
+
+def test_pk_in_chunks_of_rows_is_bitwise_one_call(monkeypatch):
+    """Long batches go to pk PK_ROWS rows at a time (cache-sized tensors); every row's
+    Jacobian and pose are the same bits as from one call over all rows."""
+    robot = chain("panda")
+    kin = kinematics.Kinematics.of(robot)
+    q = random_q(robot, 1000, 6)
+    whole = kin.jacobian(q)
+    calls = []
+    pk_jacobian = kin.chain.jacobian
+
+    def counted(th, **kwargs):
+        calls.append(len(th))
+        return pk_jacobian(th, **kwargs)
+
+    monkeypatch.setattr(kinematics, "PK_ROWS", 300)
+    monkeypatch.setattr(kin.chain, "jacobian", counted)
+    chunked = kin.jacobian(q)
+    assert calls == [300, 300, 300, 100]
+    assert all(np.array_equal(a, b) for a, b in zip(whole, chunked))

@@ -64,6 +64,10 @@ _PK_TYPE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "pris
 #: the project's 2-core machine under load, the Panda's Jacobian: 25 rows 2.3 ms on one thread
 #: against 66 ms on two, 10,000 rows 0.86 s against 1.86 s; the answers are bitwise the same.
 PK_THREADS = 1
+#: Rows per pk call. pk builds (frames, rows, 4, 4) tensors for a batch; beyond a few
+#: thousand rows they leave the cache: the Panda's Jacobian at 10,000 rows took 434 ms in one
+#: call and 353 ms in chunks of 2,048 (best of 9, loaded 2-core machine), bitwise the same.
+PK_ROWS = 2048
 
 
 @contextmanager
@@ -131,10 +135,19 @@ class Kinematics:
 
     def jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Geometric Jacobians (N, 6, n_joints), rows [v; ω] in the base frame at the tool
-        link origin, and the tool link poses (N, 4, 4)."""
+        link origin, and the tool link poses (N, 4, 4); pk evaluates them PK_ROWS rows at a
+        time (each row's result is the same whatever the batch)."""
+        th = self._chain_q(np.atleast_2d(q))
         with _pk_threads():
-            jac, pose = self.chain.jacobian(self._chain_q(np.atleast_2d(q)), ret_eef_pose=True)
-        return self._fold_mimic(jac.numpy()), pose.numpy()
+            if len(th) <= PK_ROWS:
+                jac, pose = self.chain.jacobian(th, ret_eef_pose=True)
+                return self._fold_mimic(jac.numpy()), pose.numpy()
+            jacs, poses = np.empty((len(th), 6, th.shape[1])), np.empty((len(th), 4, 4))
+            for start in range(0, len(th), PK_ROWS):
+                rows = slice(start, start + PK_ROWS)
+                jac, pose = self.chain.jacobian(th[rows], ret_eef_pose=True)
+                jacs[rows], poses[rows] = jac.numpy(), pose.numpy()
+        return self._fold_mimic(jacs), poses
 
     def _fold_mimic(self, jac: np.ndarray) -> np.ndarray:
         robot = self.robot
