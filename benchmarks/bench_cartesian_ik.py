@@ -5,10 +5,14 @@ next to the Robotics Toolbox for Python's C++ LM solver on the same poses, in th
     python benchmarks/bench_cartesian_ik.py [--repeat 5]
 
 Needs the bench extra (`pip install -e '.[bench]'`: roboticstoolbox-python). Prints medians:
-trajc's whole `trajc compile` process, its stages in process (geometric continuation,
-set-point IK, the rest), set-points per second of the IK stage, the largest pose error of the
-set-points by trajc's numpy FK; the Toolbox script's whole process and solve loop, its
-poses per second and its largest error; and the ratios.
+trajc's whole `trajc compile` process, its import of torch and pytorch-kinematics (from
+`python -X importtime`, separate runs of the same command), its stages in process
+(geometric continuation, set-point IK, the rest), set-points per second of the IK stage, the
+largest pose error of the set-points by trajc's numpy FK; the Toolbox script's whole process
+and solve loop, its poses per second and its largest error; and the three ratios of issue 16
+item 1 (targets ≤ 1): IK stage (continuation + set-point IK) / the Toolbox's solve loop,
+compile in process / 0.5 s, trajc's own share of the whole process (the whole minus the torch
+and pytorch-kinematics imports) / the Toolbox script's whole process.
 """
 
 from __future__ import annotations
@@ -27,6 +31,8 @@ from trajc import ik, rotations, tracking
 from trajc.compiler import compile_task
 from trajc.sampling import grid
 
+#: The issue's target for the in-process compile of this program (s).
+COMPILE_TARGET_S = 0.5
 HERE = Path(__file__).resolve().parent
 TASK = HERE / "panda_cartesian_10s.yaml"
 URDF = HERE.parent / "robots" / "panda.urdf"
@@ -53,6 +59,27 @@ def setpoint_targets(compiled) -> tuple[np.ndarray, np.ndarray]:
         inside = (t >= curve.t0) & (t <= curve.t1)
         poses[inside] = curve.poses(t[inside])
     return t, poses
+
+
+def heavy_imports(stderr: str) -> float:
+    """Seconds `python -X importtime` spent importing torch and pytorch-kinematics: the
+    cumulative time of each such module not imported inside another one counted."""
+    rows = []
+    for line in stderr.splitlines():
+        if not line.startswith("import time:") or "imported package" in line:
+            continue
+        _, cumulative, name = line.split("|")
+        depth = (len(name) - len(name.lstrip(" ")) - 1) // 2
+        rows.append((depth, int(cumulative), name.strip()))
+    total, inside = 0, None  # post-order (children first): reversed, a parent comes first
+    for depth, cumulative, name in reversed(rows):
+        if inside is not None and depth > inside:
+            continue
+        inside = None
+        if name == "torch" or name.split(".")[0] == "pytorch_kinematics":
+            total += cumulative
+            inside = depth
+    return total * 1e-6
 
 
 def pose_errors(robot, q: np.ndarray, targets: np.ndarray, offset: np.ndarray):
@@ -86,14 +113,19 @@ def main() -> None:
         out = Path(tmp)
         np.save(out / "poses.npy", targets @ rotations.inverse(offset))
         np.save(out / "q0.npy", compiled.plan.positions[0])
-        trajc_proc, rtb_proc, rtb_loop = [], [], []
+        trajc_proc, trajc_imports, rtb_proc, rtb_loop = [], [], [], []
+        command = ["-m", "trajc", "compile", str(TASK), "-o", str(out / "t.csv")]
         for _ in range(args.repeat):
             start = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "trajc", "compile", str(TASK), "-o", str(out / "t.csv")],
-                check=True,
-            )
+            subprocess.run([sys.executable, *command], check=True)
             trajc_proc.append(time.perf_counter() - start)
+            traced = subprocess.run(
+                [sys.executable, "-X", "importtime", *command],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            trajc_imports.append(heavy_imports(traced.stderr))
             start = time.perf_counter()
             done = subprocess.run(
                 [
@@ -116,12 +148,16 @@ def main() -> None:
     n = len(t)
     med = statistics.median
     ik_time = med(tracks)
+    stage_time = med([f + t for f, t in zip(follows, tracks, strict=True)])
+    own = med(trajc_proc) - med(trajc_imports)
     print(
         f"program: {TASK.name}, {n} set-points, robot {compiled.robot.name}, "
         f"median of {args.repeat}"
     )
     print("trajc")
     print(f"  whole process (trajc compile → CSV)   {med(trajc_proc):8.3f} s")
+    print(f"    of which torch + pk imports         {med(trajc_imports):8.3f} s")
+    print(f"    trajc's own share                   {own:8.3f} s")
     print(f"  compile in process                    {med(totals):8.3f} s")
     print(f"    geometric continuation (follow)     {med(follows):8.3f} s")
     print(
@@ -141,9 +177,14 @@ def main() -> None:
         f"= {n / med(rtb_loop):,.0f} poses/s"
     )
     print(f"  max pose error (numpy FK)             {rtb_pos.max():.3g} m, {rtb_rot.max():.3g} rad")
-    print("ratios")
+    print("ratios (issue 16 item 1: each ≤ 1)")
+    print(f"  IK stage (follow + track) / solve loop {stage_time / med(rtb_loop):7.3f}")
+    target = f"compile in process / {COMPILE_TARGET_S} s"
+    print(f"  {target:38s}{med(totals) / COMPILE_TARGET_S:8.3f}")
+    print(f"  trajc's own share / toolbox whole     {own / med(rtb_proc):8.3f}")
+    print("other ratios")
+    print(f"  set-point IK (track) / solve loop     {ik_time / med(rtb_loop):8.3f}")
     print(f"  whole process trajc / toolbox         {med(trajc_proc) / med(rtb_proc):8.3f}")
-    print(f"  IK stage trajc / toolbox solve loop   {ik_time / med(rtb_loop):8.3f}")
 
 
 if __name__ == "__main__":
