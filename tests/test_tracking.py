@@ -75,3 +75,15 @@ def test_short_paths_and_holds_are_solved_directly_or_collapsed():
     pos, rot = solver.errors(q, poses[hold])
     assert pos.max() <= 1e-9 and rot.max() <= 1e-9
     assert np.ptp(q[100:141], axis=0).max() <= 1e-12
+
+
+def test_no_spline_spans_a_break():
+    """Where the path's derivatives may jump (a blend edge), the answers' spline would ring:
+    each stretch between breaks has its own, and one too short for four coarse samples is
+    solved from its seeds."""
+    coarse, stretches = tracking._coarse_samples(200, np.array([50, 60]))
+    assert stretches == [(0, 50), (60, 199)]
+    assert coarse[50:61].all()
+    assert coarse[[0, 8, 48, 68, 196, 199]].all()
+    assert not coarse[1:8].any() and not coarse[61:68].any()
+    assert np.count_nonzero(coarse) == 7 + 11 + 17 + 1  # 0..48, 50..60, 68..196, 199

@@ -356,6 +356,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
         cart.spec.constraint,
         plan.length_scale,
         seeds=tracking.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
+        breaks=np.searchsorted(times, curve.breaks[(curve.breaks > t0) & (curve.breaks < t1)]),
     )
     return times, tracked
 

@@ -9,6 +9,7 @@ module only strings them along a path.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,16 +46,18 @@ def track(
     followed_slopes: np.ndarray | None = None,
     progress: tuple[np.ndarray, np.ndarray] | None = None,
     seeds: np.ndarray | None = None,
+    breaks: np.ndarray | None = None,
 ) -> Tracked:
     """IK at every sample of a timed path in one batch, each seeded by interpolating the
     geometric continuation (`follow`) at its coordinate s, so every sample lands on the
     followed branch. Velocities: q̇ = J⁺·V + (I − J⁺J)·q̇_fd — the exact TCP twist, and for
     redundant arms the null-space motion the samples themselves make, differenced in
     `progress` (the path measure at the samples and its rate, `sample_rates`; default s
-    and ṡ). `seeds` (N, n), where given, replace the interpolated ones."""
+    and ṡ). `seeds` (N, n), where given, replace the interpolated ones; `breaks`: sample
+    indices where the path's derivatives may jump (`solve_samples`)."""
     if seeds is None:
         seeds = interpolate(s, followed_s, followed_q, followed_slopes)
-    q, jac, pk_pose = solve_samples(solver, poses, seeds, s, constraint)
+    q, jac, pk_pose = solve_samples(solver, poses, seeds, s, constraint, breaks)
     pose = solver.tcp(q)
     pos, rot = solver.errors(q, poses, constraint, pose)
     j = constrained_rows(jac, pose, constraint)
@@ -67,35 +70,70 @@ def track(
 
 
 #: Every COARSE_STRIDE-th sample of a long path is solved first; the rest start from the
-#: C² spline through those answers. Measured on the 10,001 set-points of
-#: benchmarks/panda_cartesian_10s.yaml: the continuation's seeds are off by 4e-5 (median;
-#: p90 1.8e-3), three Newton steps; the spline through the coarse answers by ~1e-10, one step.
+#: C² spline through those answers, one spline per stretch between the path's breaks.
+#: Measured on the 10,001 set-points of benchmarks/panda_cartesian_10s.yaml: the
+#: continuation's seeds are off by 4e-5 (median; p90 1.6e-3), three Newton steps; the
+#: spline through the coarse answers by ~1e-11, one step.
 COARSE_STRIDE = 8
 
 
 def solve_samples(
-    solver: Solver, poses: np.ndarray, seeds: np.ndarray, s: np.ndarray, constraint: str
+    solver: Solver,
+    poses: np.ndarray,
+    seeds: np.ndarray,
+    s: np.ndarray,
+    constraint: str,
+    breaks: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Newton from close starts at every sample of a path (poses (N, 4, 4), seeds (N, n) at
     path coordinates s (N,), non-decreasing): joint values, pk's TCP Jacobians and poses
-    there, as `Solver.newton` returns them. A long path is solved coarse to fine (see
+    there, as `Solver.newton` returns them. A long stretch is solved coarse to fine (see
     COARSE_STRIDE): the predictor brings the fine samples' starts within ~1e-10 of their
-    answers, so each takes the one Newton step every close start takes, and pk evaluates
-    ~25 % fewer rows. Its null-space part is that of the seeds, as with Newton alone."""
-    n = len(s)
-    if n < 4 * COARSE_STRIDE:
-        return solver.newton(poses, seeds, constraint, near=True)
-    coarse = np.zeros(n, dtype=bool)
-    coarse[::COARSE_STRIDE] = True
-    coarse[-1] = True
-    q_c, jac_c, pose_c = solver.newton(poses[coarse], seeds[coarse], constraint, near=True)
+    answers, so each takes the one Newton step every close start takes (the coarse ones one
+    more), and pk evaluates ~20 % fewer rows. `breaks`: sample indices where the path's
+    derivatives may jump (its pieces' ends: a blend edge bends the path), which no spline
+    spans; a stretch between them too short for the predictor is solved from the seeds.
+    The null-space part of an answer is that of its start, as with Newton alone."""
+    coarse, stretches = _coarse_samples(len(s), np.array([] if breaks is None else breaks))
+    q, jac, pose = solver.newton(poses[coarse], seeds[coarse], constraint, near=True)
+    if not stretches:
+        return q, jac, pose
+    # one more step, as every fine sample takes one from its close start: a coarse answer
+    # left anywhere inside the goal (up to half the tolerance) beside exact neighbours is a
+    # kink the quintic pieces turn into jerk (5e-10 rad over 1 ms knots: ~30 rad/s³)
+    q, jac, pose = solver.newton(poses[coarse], q, constraint, near=True, start=(jac, pose))
+    out_q = np.empty_like(seeds)
+    out_q[coarse] = q
     fine = ~coarse
-    predicted = _through(s[coarse], q_c, s[fine])
-    q_f, jac_f, pose_f = solver.newton(poses[fine], predicted, constraint, near=True)
-    q, jac, pose = np.empty_like(seeds), np.empty((n, *jac_c.shape[1:])), np.empty((n, 4, 4))
-    q[coarse], jac[coarse], pose[coarse] = q_c, jac_c, pose_c
-    q[fine], jac[fine], pose[fine] = q_f, jac_f, pose_f
-    return q, jac, pose
+    for a, b in stretches:  # the ends, a and b, are coarse samples
+        nodes = np.nonzero(coarse[a : b + 1])[0] + a
+        inside = np.nonzero(fine[a : b + 1])[0] + a
+        out_q[inside] = _through(s[nodes], out_q[nodes], s[inside])
+    q_f, jac_f, pose_f = solver.newton(poses[fine], out_q[fine], constraint, near=True)
+    out_q[fine] = q_f
+    out_jac = np.empty((len(s), *jac.shape[1:]))
+    out_pose = np.empty((len(s), 4, 4))
+    out_jac[coarse], out_pose[coarse] = jac, pose
+    out_jac[fine], out_pose[fine] = jac_f, pose_f
+    return out_q, out_jac, out_pose
+
+
+def _coarse_samples(n: int, breaks: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Which of n samples are solved first (N,), and the stretches (first, last sample)
+    whose other samples are predicted from them: between consecutive breaks (and the
+    ends), those with at least four coarse samples; shorter ones are all coarse."""
+    ends = np.unique(np.concatenate([[0, n - 1], breaks]).astype(int).clip(0, n - 1))
+    coarse = np.zeros(n, dtype=bool)
+    stretches = []
+    for a, b in itertools.pairwise(ends):
+        if b - a < 3 * COARSE_STRIDE:
+            coarse[a : b + 1] = True
+            continue
+        coarse[a : b + 1 : COARSE_STRIDE] = True
+        coarse[b] = True
+        stretches.append((int(a), int(b)))
+    coarse[ends] = True
+    return coarse, stretches
 
 
 def _through(xs: np.ndarray, ys: np.ndarray, x: np.ndarray) -> np.ndarray:
