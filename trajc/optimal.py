@@ -322,14 +322,6 @@ def verified_profile(
         stretch = max(stretch, found.terms.least_stretch(limits.effort * _TORQUE_AIM))
     if stretch > 1.0 and not moving:
         profile = profile.stretched(stretch * (1 + 1e-12))
-        # the lowered pieces keep 1/k, 1/k², 1/k³ only to rounding, which the short steps
-        # next to a rest amplify (seen: jerk at 1 + 1.3e-9 of its limit after the stretch):
-        # what is left over goes by a further stretch
-        for _ in range(3):
-            left = _jerk_check(path, profile, limits, None)
-            if max(float(r.max()) for r in left.ratios) <= 1.0:
-                break
-            profile = profile.stretched(max(left.stretch, 1 + 1e-9) * (1 + 1e-12))
     shrinks = [(limits.velocity / v).max(), (limits.acceleration / a).max()]
     if model is not None:
         shrinks.append((limits.effort * _TORQUE_AIM / f).max())
