@@ -353,7 +353,9 @@ def test_time_optimal_cartesian_segment_keeps_its_line_and_every_limit():
     seg = c.trajectory.segments[1]
     assert seg.time_optimal is not None and seg.cartesian is not None
     t = grid(c.trajectory.duration, c.plan.rate)
-    t = t[(t >= seg.t0) & (t <= seg.t1)]
+    # the segment's set-points, its ends included (t1 = 2.398 may come out an ulp below the
+    # grid's 2.398: the position there is continuous)
+    t = t[(t >= seg.t0 - 1e-9) & (t <= seg.t1 + 1e-9)]
     station = c.task.station.poses(t)
     tcp = rotations.inverse(station) @ c.robot.fk(c.trajectory.sample(t)) @ c.task.tool_offset
     a, b = (c.task.waypoints[k].pose.matrix for k in (0, 1))
