@@ -168,6 +168,11 @@ def test_a_cubic_from_rest_steps_its_acceleration_in_the_first_and_last_period(w
     assert first.value == pytest.approx(8437.5, rel=1e-9) and first.limit == 7500.0
     assert "starts from rest with a nonzero acceleration" in first.message(True)
     assert "jerk 8437.5 rad/s^3 at t=0 s exceeds the limit 7500 rad/s^3" in first.message(True)
+    # the report's peak jerk is that step too (in the pieces the cubic's jerk is 135 rad/s³)
+    peak = next(
+        p for p in cubic.report.peaks if (p.kind, p.joint) == (LimitKind.JERK, "panda_joint1")
+    )
+    assert (peak.value, peak.time, peak.ratio) == pytest.approx((8437.5, 0.0, 1.125), rel=1e-9)
     quintic = compile_task(write_task(CUBIC_FROM_REST.replace("SCHEME", "quintic")))
     assert quintic.report.ok, [v.message(True) for v in quintic.report.violations]
     retimed = compile_task(write_task(CUBIC_FROM_REST.replace("SCHEME", "cubic")), retime=True)

@@ -335,7 +335,35 @@ def check(
     violations += _acceleration_steps(traj, limits)
     violations += _steps_from_and_to_rest(traj, limits, rate)
     violations.sort(key=lambda v: (v.time, v.joint))
+    peaks = _with_rest_steps(peaks, traj, limits, rate)
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
+
+
+def _with_rest_steps(
+    peaks: list[Peak], traj: Trajectory, limits: Limits, rate: float
+) -> list[Peak]:
+    """The acceleration and jerk peaks with the first and last periods' steps from and to
+    rest (`rest_steps`) counted: where a program starts with an acceleration, that step is
+    the jerk its controller sees there, and the summary's ratio must say so."""
+    out = list(peaks)
+    where = {(p.kind, p.joint): k for k, p in enumerate(out)}
+    curve = traj.curve
+    for order, kind, limit in ((1, LimitKind.ACCELERATION, limits.acceleration),
+                               (2, LimitKind.JERK, limits.jerk)):  # fmt: skip
+        start, end = rest_steps(traj, rate, order)
+        # the step's sign: from 0 to x(0) at the start, from x(T) to 0 at the end
+        signs = (np.sign(curve.sample(np.zeros(1), order)[0]), -np.sign(curve.at_ends(order)[-1]))
+        for j, joint in enumerate(traj.joints):
+            k = where[kind, joint]
+            for value, sign, at in (
+                (start[j], signs[0][j], 0.0),
+                (end[j], signs[1][j], traj.duration),
+            ):
+                if value > abs(out[k].value):
+                    bound = float(limit[j])
+                    ratio = value / bound if np.isfinite(bound) and bound > 0 else 0.0
+                    out[k] = Peak(kind, joint, float(sign * value), at, bound, float(ratio))
+    return out
 
 
 def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
