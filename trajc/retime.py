@@ -21,6 +21,7 @@ from trajc.runs import Run
 from trajc.sampling import n_periods
 from trajc.trajectory import Trajectory
 from trajc.validate import (
+    REST_STEPS,
     LimitKind,
     Retiming,
     effort_times,
@@ -66,8 +67,8 @@ def run_stretch(traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | 
             best = Stretch(factor, kind, traj.joints[j])
     # the step from rest in the first period (and to rest in the last): velocity and
     # acceleration fall as 1/k and 1/k² with the stretch k, the period stays
-    for order, kind, limit in ((1, LimitKind.ACCELERATION, limits.acceleration),
-                               (2, LimitKind.JERK, limits.jerk)):  # fmt: skip
+    for order, kind in REST_STEPS:
+        limit = getattr(limits, kind.value)
         start, end = rest_steps(traj, plan.rate, order)
         at_ends = [
             x for x, here in ((start, t0 <= 1e-12), (end, t1 >= traj.duration - 1e-12)) if here

@@ -348,8 +348,8 @@ def _with_rest_steps(
     out = list(peaks)
     where = {(p.kind, p.joint): k for k, p in enumerate(out)}
     curve = traj.curve
-    for order, kind, limit in ((1, LimitKind.ACCELERATION, limits.acceleration),
-                               (2, LimitKind.JERK, limits.jerk)):  # fmt: skip
+    for order, kind in REST_STEPS:
+        limit = getattr(limits, kind.value)
         start, end = rest_steps(traj, rate, order)
         # the step's sign: from 0 to x(0) at the start, from x(T) to 0 at the end
         signs = (np.sign(curve.sample(np.zeros(1), order)[0]), -np.sign(curve.at_ends(order)[-1]))
@@ -395,6 +395,11 @@ def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
     )
 
 
+#: the derivative orders whose step from (to) rest in one period `rest_steps` measures, each
+#: with the limit that bounds it: velocity by the acceleration limit, acceleration by the jerk
+REST_STEPS = ((1, LimitKind.ACCELERATION), (2, LimitKind.JERK))
+
+
 def rest_steps(traj: Trajectory, rate: float, order: int) -> tuple[np.ndarray, np.ndarray]:
     """What derivative `order` (1 velocity, 2 acceleration) steps to at the start and from at
     the end, per joint, over one controller period: |x(0)|·rate and |x(T)|·rate. The robot is
@@ -411,10 +416,8 @@ def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> li
     its first period (and to rest in its last): a Violation where that exceeds the limit of
     the next derivative. Stretching time lowers it (`retime.run_stretch` counts it)."""
     out = []
-    for order, kind, limit, what in (
-        (1, LimitKind.ACCELERATION, limits.acceleration, "velocity"),
-        (2, LimitKind.JERK, limits.jerk, "acceleration"),
-    ):
+    for order, kind in REST_STEPS:
+        limit, what = getattr(limits, kind.value), ("velocity", "acceleration")[order - 1]
         start, end = rest_steps(traj, rate, order)
         ends = (
             (traj.segments[0], 0.0, start, "starts"),
