@@ -137,7 +137,7 @@ def test_blend_radius_over_the_acceleration_limit_names_the_via():
     with pytest.raises(BlendInfeasible) as err:
         _lines(radii, limit=2.0)
     assert err.value.segment == 0  # the via ends segment 0 of the run
-    assert "max_acceleration 2 m/s²" in str(err.value)
+    assert "max_acceleration 2 m/s^2" in str(err.value)
 
 
 def test_blend_curve_is_continuous_where_an_end_window_reaches_past_a_midpoint():
@@ -234,7 +234,7 @@ def test_report_and_json_carry_passing_distances_radius_and_stops():
 def test_approach_and_retreat_stop_at_the_pick_and_never_misreport_a_branch_change():
     # a stop from 0.15 m in 1 s needs 0.6 m/s² at least (the blend alone needed 0.3), a
     # little more with Franka's jerk figures (jerk-limited blends last θ̈/J longer)
-    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.60\d* m/s²") as err:
+    with pytest.raises(TaskError, match=r"needs a blend acceleration ≥ 0\.60\d* m/s\^2") as err:
         approach_retreat("", 0.4)
     assert "give 'pick' 'stop: off' to blend past it (a reversal: 180°" in str(err.value)
     stopped = approach_retreat("", 0.8)

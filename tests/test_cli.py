@@ -344,7 +344,7 @@ def test_bad_ros2_goal_tolerances_name_their_units():
     assert result.exit_code == ExitCode.BAD_INPUT
     assert result.stderr == (
         "trajc: error: --ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0 (rad or m, "
-        "per s, per s²), got '0.1,-1'\n"
+        "per s, per s^2), got '0.1,-1'\n"
     )
 
 

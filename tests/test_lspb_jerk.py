@@ -347,23 +347,23 @@ def test_an_infeasible_lspb_message_gives_every_number_its_unit(write_task):
     message = _lspb_message(write_task, CRAIG_TASK.replace("JERK", "2deg/s^3"))
     stretch = float(re.findall(r"×([\d.e+-]+)$", message)[0])
     assert message == (
-        "segment 1 'start'→'via1': lspb blend acceleration 0.872665 rad/s² of joint1 leaves "
-        "no time for the linear phase; the jerk limit 0.0349066 rad/s³ of joint1 leaves its "
+        "segment 1 'start'→'via1': lspb blend acceleration 0.872665 rad/s^2 of joint1 leaves "
+        "no time for the linear phase; the jerk limit 0.0349066 rad/s^3 of joint1 leaves its "
         f"blends too little time: lengthen the run's durations by ≥ ×{stretch:.6g}"
     )
     # a prismatic joint: m/s² and m/s³; parabolic blends need 4·0.1 m/(1 s)² = 0.4 m/s²
     parabolic = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", ""))
     assert parabolic == (
-        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
-        "the linear phase; needs θ̈ ≥ 4|Δθ|/t² = 0.4 m/s²; raise the blend acceleration or "
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s^2 of lift leaves no time for "
+        "the linear phase; needs θ̈ ≥ 4|Δθ|/t² = 0.4 m/s^2; raise the blend acceleration or "
         "lengthen the duration to ≥ 1.41421 s"
     )
     limited = _lspb_message(write_task, GRIPPER_LSPB.replace("LIMITS", "limits: {jerk: 5}"))
     least, longer = (float(x) for x in re.findall(r"≥ ([\d.e+-]+)", limited))
     assert limited == (
-        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s² of lift leaves no time for "
-        f"the linear phase; with the jerk limit 5 m/s³ of lift, raise its blend acceleration "
-        f"to ≥ {least:.6g} m/s² or lengthen the duration to ≥ {longer:.6g} s"
+        "segment 1 'start'→'wp1': lspb blend acceleration 0.2 m/s^2 of lift leaves no time for "
+        f"the linear phase; with the jerk limit 5 m/s^3 of lift, raise its blend acceleration "
+        f"to ≥ {least:.6g} m/s^2 or lengthen the duration to ≥ {longer:.6g} s"
     )
     assert least > 0.4 and longer > math.sqrt(4 * 0.1 / 0.2)  # the jerk phases cost time
 
@@ -409,7 +409,7 @@ def test_an_end_window_too_tight_gives_the_least_acceleration_in_its_unit(turnin
     with pytest.raises(BlendInfeasible) as exc:
         BlendedLines(points, rotations, times, *args, jerk_ratio=ratio)
     least = float(re.findall(r"≥ ([\d.e+-]+)", str(exc.value))[0])
-    unit = "rad/s²" if turning else "m/s²"
+    unit = "rad/s^2" if turning else "m/s^2"
     assert str(exc.value) == f"needs a blend acceleration ≥ {least:.6g} {unit} for this duration"
     assert least == pytest.approx(0.15) if math.isinf(ratio) else least > 0.15
 

@@ -137,6 +137,26 @@ waypoints:
     parse(text, tmp_path / "t.yaml")  # no slip: the units say what was meant
 
 
+@pytest.mark.parametrize(
+    ("acceleration", "jerk"), [("2 rad/s²", "90 deg/s³"), ("2 rad/s^2", "90 deg/s^3")]
+)
+def test_units_with_superscripts_read_as_their_caret_spelling(
+    acceleration, jerk, tmp_path, validator
+):
+    """trajc's docs print rad/s²; its messages and UNITS spell rad/s^2: a unit copied from
+    either reads the same, in the parser and in the schema."""
+    from trajc.task import parse
+
+    text = (
+        f"limits: {{jerk: {jerk}, acceleration: [{acceleration}, {acceleration}]}}\n"
+        "start: {joints: [0, 0]}\nwaypoints:\n  - {joints: [1, 0], duration: 1}\n"
+    )
+    validator.validate(yaml.safe_load(text))
+    task = parse(text, tmp_path / "t.yaml")
+    assert task.jerk_limit.value.value.value == pytest.approx(math.pi / 2, rel=1e-15)
+    assert task.acceleration_limit.value[0].value.value == 2.0
+
+
 def test_a_joint_value_beyond_its_range_even_in_degrees_is_a_limit_violation(write_task):
     task = write_task(
         "robot: @ROBOTS@/planar2r.urdf\nstart: {joints: [0, 0]}\n"

@@ -215,7 +215,7 @@ def compile_(
         typer.Option(
             "--ros2-goal-tolerance",
             metavar="POS[,VEL[,ACC]]",
-            help="with --ros2-goal: every joint's goal tolerance, rad or m (and per s, s²)",
+            help="with --ros2-goal: every joint's goal tolerance, rad or m (and per s, s^2)",
         ),
     ] = None,
     goal_time_tolerance: Annotated[
@@ -303,7 +303,7 @@ def _output_options(
         if not 1 <= len(parts) <= 3 or not all(x >= 0 and x < float("inf") for x in parts):
             raise TrajcError(
                 "--ros2-goal-tolerance: expected POS[,VEL[,ACC]], numbers ≥ 0 (rad or m, per s, "
-                f"per s²), got {tolerance!r}"
+                f"per s^2), got {tolerance!r}"
             )
         padded = parts + [0.0] * (3 - len(parts))
         values = (padded[0], padded[1], padded[2])

@@ -42,7 +42,7 @@ def _law_infeasible(
 ) -> BlendInfeasible:
     """An lspb law that does not fit its duration, in the tool's units: the least blend
     acceleration, or where the law's jerk bound leaves too little time, the least duration."""
-    unit = (path.length, "m/s²") if path.length > 1e-12 else (path.angle, "rad/s²")
+    unit = (path.length, "m/s^2") if path.length > 1e-12 else (path.angle, "rad/s^2")
     least = exc.acceleration * unit[0] * scale**2
     if math.isfinite(least):
         return BlendInfeasible(
@@ -232,8 +232,8 @@ class BlendedLines(_OverTimes):
             """τ of an end window from τ·(T − share·τ) = |Δ|/(2a), the larger over p and R."""
             best = 0.0
             for delta, acc, unit in (
-                (np.linalg.norm(dp[k]), a, "m/s²"),
-                (np.linalg.norm(dr[k]), alpha, "rad/s²"),
+                (np.linalg.norm(dp[k]), a, "m/s^2"),
+                (np.linalg.norm(dr[k]), alpha, "rad/s^2"),
             ):
                 if delta == 0 or math.isinf(acc):
                     continue
@@ -289,8 +289,8 @@ class BlendedLines(_OverTimes):
                     raise BlendInfeasible(
                         k - 1,
                         f"blends within {radii[k]:.6g} m only at a tool acceleration of "
-                        f"{raised:.6g} m/s² > max_acceleration "
-                        f"{self.acceleration_limit:.6g} m/s²",
+                        f"{raised:.6g} m/s^2 > max_acceleration "
+                        f"{self.acceleration_limit:.6g} m/s^2",
                         "raise 'blend: {radius: ...}' or 'max_acceleration', slow the "
                         "segments about this via, or stop here ('stop: on')",
                     )

@@ -33,8 +33,25 @@ UNITS: Mapping[str, Mapping[str, float]] = {
     "angular_jerk": {"rad/s^3": 1.0, "deg/s^3": math.pi / 180},
     "linear_jerk": {"m/s^3": 1.0, "mm/s^3": 1e-3},
 }
+#: superscripts people write in units (rad/s², as trajc's own docs print them) → the
+#: spelling UNITS and trajc's messages use (rad/s^2)
+_SUPERSCRIPTS = {"²": "^2", "³": "^3"}
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z][A-Za-z/^0-9]*)\s*$")
+_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([A-Za-z][A-Za-z/^0-9²³]*)\s*$")
+
+
+def _canonical_unit(text: str) -> str:
+    for superscript, caret in _SUPERSCRIPTS.items():
+        text = text.replace(superscript, caret)
+    return text
+
+
+def _spellings(unit: str) -> list[str]:
+    """A unit as UNITS spells it, and with superscripts where it has powers."""
+    written = unit
+    for superscript, caret in _SUPERSCRIPTS.items():
+        written = written.replace(caret, superscript)
+    return [unit] if written == unit else [unit, written]
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,7 +129,7 @@ class Number(Decl):
         match = _QUANTITY.match(node.value) if node.tag == "tag:yaml.org,2002:str" else None
         if match and self.families:
             for family in self.families:
-                factor = UNITS[family].get(match.group(2))
+                factor = UNITS[family].get(_canonical_unit(match.group(2)))
                 if factor is not None:
                     return Quantity(float(match.group(1)) * factor, family)
         raise TaskError(span, _named(key, f"expected {self._expected()}, got {node.value!r}"))
@@ -136,7 +153,9 @@ class Number(Decl):
                 number[key] = value
         # PyYAML (YAML 1.1) reads 1e-9 as a string: the parser takes it as a number, and so
         # does the schema (a unit is optional in the string form)
-        units = "|".join(re.escape(u) for f in self.families for u in UNITS[f])
+        units = "|".join(
+            re.escape(w) for f in self.families for u in UNITS[f] for w in _spellings(u)
+        )
         unit = rf"({units})?" if units else ""
         text = {"type": "string", "pattern": rf"^\s*{_NUMBER}\s*{unit}\s*$"}
         return self._describe({"anyOf": [number, text]})

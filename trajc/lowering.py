@@ -184,17 +184,17 @@ def _lspb_error(plan: Plan, run: Run, exc: LspbInfeasible) -> TaskError:
     given = float(np.max(plan.blend[run.first : run.last + 1, exc.joint]))
     message = (
         f"segment {seg.index + 1} '{seg.start}'→'{seg.end}': lspb blend acceleration "
-        f"{given:.6g} {unit}/s² of {joint} leaves no time for the linear phase"
+        f"{given:.6g} {unit}/s^2 of {joint} leaves no time for the linear phase"
     )
     if exc.stretch is not None:  # jerk-limited blends (trajc.schemes.jerk_blends)
         return TaskError(seg.span, message, _jerk_limited_hint(plan, run, exc, joint, unit))
-    hint = f"raise the blend acceleration of {joint} to ≥ {exc.acceleration:.6g} {unit}/s²"
+    hint = f"raise the blend acceleration of {joint} to ≥ {exc.acceleration:.6g} {unit}/s^2"
     if run.last - run.first == 1:
         delta = plan.positions[run.last, exc.joint] - plan.positions[run.first, exc.joint]
         duration = plan.times[run.last] - plan.times[run.first]
         needed = min_single_acceleration(delta, duration)
         hint = (
-            f"needs θ̈ ≥ 4|Δθ|/t² = {needed:.6g} {unit}/s²; raise the blend acceleration or "
+            f"needs θ̈ ≥ 4|Δθ|/t² = {needed:.6g} {unit}/s^2; raise the blend acceleration or "
             f"lengthen the duration to ≥ {math.sqrt(4 * abs(delta) / given):.6g} s"
         )
     return TaskError(seg.span, message, hint)
@@ -211,10 +211,10 @@ def _jerk_limited_hint(plan: Plan, run: Run, exc: LspbInfeasible, joint: str, un
         longer = f"lengthen the duration to ≥ {durations[0] * exc.stretch:.6g} s"
     else:
         longer = f"lengthen the run's durations by ≥ ×{exc.stretch:.6g}"
-    limit = f"the jerk limit {jerk:.6g} {unit}/s³ of {joint}"
+    limit = f"the jerk limit {jerk:.6g} {unit}/s^3 of {joint}"
     if math.isfinite(exc.acceleration):
         return (
-            f"with {limit}, raise its blend acceleration to ≥ {exc.acceleration:.6g} {unit}/s² "
+            f"with {limit}, raise its blend acceleration to ≥ {exc.acceleration:.6g} {unit}/s^2 "
             f"or {longer}"
         )
     return f"{limit} leaves its blends too little time: {longer}"

@@ -183,7 +183,7 @@ def _passing(seg) -> str:
     out = f"; blends past '{seg.end}' at {c.via_passing[0]:.3g} m, {c.via_passing[1]:.3g} rad"
     if c.blend_radius is not None:
         out += (
-            f" (radius {c.blend_radius:.3g} m; blend acceleration {c.blend_acceleration:.4g} m/s²)"
+            f" (radius {c.blend_radius:.3g} m; blend acceleration {c.blend_acceleration:.4g} m/s^2)"
         )
     return out
 

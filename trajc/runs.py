@@ -236,7 +236,7 @@ def tool_blend(wps) -> tuple[float, float]:
                 node.span if node is not None else wp.scheme_span,
                 f"Cartesian {wp.scheme.value} segment to '{wp.name}' needs one blend "
                 "acceleration of the tool",
-                "give 'blend: {acceleration: ...}' in m/s² (rad/s² for a pure rotation)",
+                "give 'blend: {acceleration: ...}' in m/s^2 (rad/s^2 for a pure rotation)",
             )
         angular = wp.blend_angular.value.value if wp.blend_angular is not None else math.inf
         found.append((node.value.value.value, angular, node.span))

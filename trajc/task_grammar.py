@@ -17,21 +17,21 @@ DEFAULT_RATE_HZ = 1000.0
 
 JOINT_POSITION = Number(("angle", "length"), doc="rad or m; or e.g. '90deg', '100mm'")
 JOINT_VELOCITY = Number(("angular_velocity", "linear_velocity"), doc="rad/s or m/s")
-JOINT_ACCELERATION = Number(("angular_acceleration", "linear_acceleration"), doc="rad/s² or m/s²")
+JOINT_ACCELERATION = Number(("angular_acceleration", "linear_acceleration"), doc="rad/s^2 or m/s^2")
 POSITIVE_ACCELERATION = Number(
-    ("angular_acceleration", "linear_acceleration"), exclusive_minimum=0, doc="rad/s² or m/s²"
+    ("angular_acceleration", "linear_acceleration"), exclusive_minimum=0, doc="rad/s^2 or m/s^2"
 )
 
 BLEND = Record(
     {
         "acceleration": PerJoint(
             POSITIVE_ACCELERATION,
-            doc="blend acceleration magnitude (Cartesian segments: of the tool, m/s²)",
+            doc="blend acceleration magnitude (Cartesian segments: of the tool, m/s^2)",
         ),
         "angular_acceleration": Number(
             ("angular_acceleration",),
             exclusive_minimum=0,
-            doc="Cartesian segments: the tool's angular blend acceleration, rad/s²",
+            doc="Cartesian segments: the tool's angular blend acceleration, rad/s^2",
         ),
         "radius": Number(
             ("length",),
@@ -44,7 +44,7 @@ BLEND = Record(
             ("linear_acceleration",),
             exclusive_minimum=0,
             doc="Cartesian lspb: the most a 'radius' may raise the tool's blend acceleration "
-            "to, m/s² (default: no bound)",
+            "to, m/s^2 (default: no bound)",
         ),
     },
     doc="parabolic blends of an lspb segment; keys not given here come from 'defaults'",
@@ -310,7 +310,7 @@ TASK = Record(
             {"rate": Number(("frequency",), exclusive_minimum=0, doc="set-points per second")}
         ),
         "gravity": ListOf(
-            Number(("linear_acceleration",)), 3, 3, doc="gravity in the base frame, m/s²"
+            Number(("linear_acceleration",)), 3, 3, doc="gravity in the base frame, m/s^2"
         ),
         "payload": Record(
             {**PAYLOAD.fields, "shape": PAYLOAD_SHAPE}, required=PAYLOAD.required, doc=PAYLOAD.doc
@@ -352,7 +352,7 @@ TASK = Record(
                 "acceleration": PerJoint(POSITIVE_ACCELERATION, doc="joint acceleration limit"),
                 "jerk": PerJoint(
                     Number(("angular_jerk", "linear_jerk"), exclusive_minimum=0),
-                    doc="joint jerk limit, rad/s³ or m/s³",
+                    doc="joint jerk limit, rad/s^3 or m/s^3",
                 ),
                 "velocity_scale": Number(
                     exclusive_minimum=0, maximum=1, doc="fraction of the velocity limit"
