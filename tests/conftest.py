@@ -31,7 +31,7 @@ def pytest_collection_modifyitems(items):
     """Property tests are marked `campaign` (`pytest -m campaign` runs them alone). Under
     xdist (`make test` runs `-n auto --dist loadgroup`) the tests of one example go to one
     worker, so that the example compiles once there (compiled_example, example_outputs)."""
-    names = {p.name for p in EXAMPLES.glob("*.yaml")}
+    names = {p.name for p in EXAMPLES.glob("*.yaml")} | {p.stem for p in EXAMPLES.glob("*.yaml")}
     for item in items:
         if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
             item.add_marker(pytest.mark.campaign)
@@ -79,20 +79,32 @@ def compiled_example(name: str):
 def example_outputs(tmp_path_factory):
     """`example_outputs(task)` → (csv, json) paths: one `trajc compile TASK --format csv,json
     --fields position,velocity,acceleration,effort` through the CLI per example and process,
-    shared by the tests that read the written bytes."""
+    shared by the tests that read the written bytes. The CLI's compile of a task with the
+    default options is `compile_task(task)`, so it reuses `compiled_example`'s (each example
+    compiled once per process, not twice); test_cli's one-format test checks on a joint and
+    a Cartesian example that a real CLI compile writes the same bytes."""
     from typer.testing import CliRunner
 
+    from trajc import batch
     from trajc.cli import app
 
     folder = tmp_path_factory.mktemp("example_outputs")
     written: dict[Path, tuple[Path, Path]] = {}
+    compile_source = batch.compile_source
+
+    def shared(task, robot, rate, retime, session=None, package_paths=None):
+        if task.parent == EXAMPLES and (robot, rate, retime) == (None, None, False):
+            return compiled_example(task.name)
+        return compile_source(task, robot, rate, retime, session, package_paths)
 
     def outputs(task: Path) -> tuple[Path, Path]:
         if task not in written:
             csv, doc = folder / f"{task.stem}.csv", folder / f"{task.stem}.json"
             args = ["compile", str(task), "--format", "csv,json", "-o", str(csv), "-o", str(doc)]
             args += ["--fields", "position,velocity,acceleration,effort"]
-            result = CliRunner().invoke(app, args)
+            with pytest.MonkeyPatch.context() as patch:
+                patch.setattr(batch, "compile_source", shared)
+                result = CliRunner().invoke(app, args)
             assert result.exit_code == 0, result.output
             written[task] = (csv, doc)
         return written[task]

@@ -173,14 +173,11 @@ def test_singular_cartesian_segment_is_refused_with_the_remedy(tmp_path):
     assert "a singularity" in message and "use 'space: joint'" in message
 
 
-def test_json_records_the_cartesian_curve(tmp_path):
+@pytest.mark.xdist_group("ur5e_weld_seam")
+def test_json_records_the_cartesian_curve(example_outputs):
     import json
 
-    out = tmp_path / "w.json"
-    result = run_cli(
-        "compile", str(EXAMPLES / "ur5e_weld_seam.yaml"), "--format", "json", "-o", str(out)
-    )
-    assert result.exit_code == 0, result.output
+    out = example_outputs(EXAMPLES / "ur5e_weld_seam.yaml")[1]
     seg = json.loads(out.read_text())["segments"][1]
     cart = seg["cartesian"]
     assert seg["space"] == "cartesian" and cart["frame"] == "station"

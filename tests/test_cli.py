@@ -87,9 +87,11 @@ def test_examples_compile_to_the_recorded_bytes(task, example_outputs):
         assert hashlib.sha256(path.read_bytes()).hexdigest() == GOLDEN[task.name][fmt], fmt
 
 
-def test_one_format_alone_writes_the_bytes_of_several(tmp_path, example_outputs):
-    """`--format json` alone and `--format csv,json` from one compile write the same JSON."""
-    task = EXAMPLES / "pick_place_panda.yaml"
+@pytest.mark.parametrize("name", ["pick_place_panda", "ur5e_weld_seam"])  # joint, Cartesian
+def test_one_format_alone_writes_the_bytes_of_several(tmp_path, example_outputs, name):
+    """`--format json` alone and `--format csv,json` write the same JSON; and a compile of
+    its own through the CLI writes the bytes `example_outputs` writes from the shared one."""
+    task = EXAMPLES / f"{name}.yaml"
     alone = compile_to(tmp_path, task, "a.json", "--format", "json").read_bytes()
     assert alone == example_outputs(task)[1].read_bytes()
 

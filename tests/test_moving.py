@@ -188,8 +188,12 @@ def test_a_station_that_does_not_move_compiles_to_the_bytes_of_a_fixed_one(tmp_p
     assert len(fixed) > 100_000
 
 
+@pytest.mark.xdist_group("belt_profile_ur5e")
 def test_compiles_to_the_same_bytes_twice():
-    first = csv_bytes(EXAMPLES / "belt_profile_ur5e.yaml")
+    """A compile of its own writes the bytes of the one the example's other tests share."""
+    c = compiled_example("belt_profile_ur5e.yaml")
+    fields = ("position", "velocity", "acceleration")
+    first = b"".join(writers.csv_chunks(c.trajectory, fields, c.torques))
     assert csv_bytes(EXAMPLES / "belt_profile_ur5e.yaml") == first
 
 
@@ -306,15 +310,11 @@ def test_unreachable_waypoint_on_a_belt_names_its_time_and_an_earlier_one(tmp_pa
     assert "the part is within reach at t=" in message and "earlier" in message
 
 
-def test_json_describes_the_station_motion_and_the_hold(tmp_path):
+@pytest.mark.xdist_group("conveyor_pick_ur5e")
+def test_json_describes_the_station_motion_and_the_hold(example_outputs):
     import json
 
-    out = tmp_path / "c.json"
-    result = CliRunner().invoke(
-        app,
-        ["compile", str(EXAMPLES / "conveyor_pick_ur5e.yaml"), "--format", "json", "-o", str(out)],
-    )
-    assert result.exit_code == 0, result.output
+    out = example_outputs(EXAMPLES / "conveyor_pick_ur5e.yaml")[1]
     doc = json.loads(out.read_text())
     assert doc["station"]["motion"] == "conveyor"
     assert doc["station"]["velocity"] == pytest.approx([0.0, 0.2, 0.0], abs=1e-15)

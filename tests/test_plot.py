@@ -26,7 +26,7 @@ def test_every_example_plots(tmp_path, task):
 
 def test_the_plot_command_writes_the_figure(tmp_path):
     out = tmp_path / "figure.png"
-    task = str(EXAMPLES / "pick_place_panda.yaml")
+    task = str(EXAMPLES / "ur5e_payload_retime.yaml")
     result = CliRunner().invoke(app, ["plot", task, "-o", str(out), "--effort", "--jerk"])
     assert result.exit_code == 0, result.output
     data = out.read_bytes()
