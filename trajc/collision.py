@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from trajc._frozen import readonly
+from trajc.blas import one_blas_thread
 from trajc.errors import Span
 from trajc.geometry import Placed, Shape, bounding_radius
 from trajc.robot import Robot
@@ -316,6 +317,7 @@ class Pairs:
     excluded: dict[tuple[int, int], str]
 
 
+@one_blas_thread()
 def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
     """The sampling rule (see the module docstring): deterministic for a seed."""
     links = b.links
@@ -508,6 +510,7 @@ def obstacle_inflation(obstacle: Obstacle, station: Station, t: np.ndarray, dt: 
     return speed * dt / 2
 
 
+@one_blas_thread()  # its products are small: one thread is faster (trajc.blas)
 def check(
     traj: Trajectory,
     robot: Robot,
