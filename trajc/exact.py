@@ -139,8 +139,11 @@ def coal_shape(shape: Shape):
         return coal.Cylinder(shape.radius, shape.length)
     if isinstance(shape, Sphere):
         return coal.Sphere(shape.radius)
+    # addVertices / addTriangles take (n, 3) arrays; addSubModel wants std::vectors, which
+    # coal's bindings convert from numpy only once pinocchio has registered its converters
     model_ = coal.BVHModelOBBRSS()
     model_.beginModel(len(shape.faces), len(shape.vertices))
-    model_.addSubModel(np.ascontiguousarray(shape.vertices), np.ascontiguousarray(shape.faces))
+    model_.addVertices(np.ascontiguousarray(shape.vertices, dtype=np.float64))
+    model_.addTriangles(np.ascontiguousarray(shape.faces, dtype=np.int64))
     model_.endModel()
     return model_
