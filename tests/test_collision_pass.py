@@ -3,14 +3,19 @@ the process's default, and what a first pass over the README's collision section
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+import trimesh
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from trajc import collision, compiler, exact
+from trajc import collision, compiler, exact, sphere_gaps, spheres
+from trajc.geometry import Mesh, Placed
+from trajc.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -82,3 +87,53 @@ def test_mesh_shapes_reach_coal_without_pinocchio():
         mesh, box = map(float, row.split())
         assert mesh == pytest.approx(box, abs=1e-9)
         assert box == pytest.approx(x - 0.06 - 0.02, abs=1e-9)
+
+
+def _exhaustive_covering_error(shapes, centres, radii) -> float:
+    n = spheres.ERROR_SAMPLES
+    i = np.arange(n) + 0.5
+    polar, azimuth = np.arccos(1 - 2 * i / n), math.pi * (1 + 5**0.5) * i
+    unit = np.column_stack(
+        [np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)]
+    )
+    points = (centres[:, None, :] + radii[:, None, None] * unit[None]).reshape(-1, 3)
+    return max(0.0, float(spheres.union_distance(shapes, points).max()))
+
+
+def test_covering_error_skips_only_spheres_that_cannot_be_the_farthest():
+    """The error is measured in the order of each sphere's Lipschitz bound and stops where
+    no bound exceeds what was found (example-robot-data's Panda took 34 s in `trajc info
+    --collision`, most of it here): the same number as sampling every sphere."""
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.07)
+    mesh.apply_scale((1.0, 0.6, 1.8))
+    placed = (Placed(Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), "e"), np.eye(4)),)
+    centres, radii = spheres.cover(placed[0].shape)
+    assert len(radii) > 3 * spheres.ERROR_BATCH
+    found = spheres.covering_error(placed, centres, radii)
+    assert found == _exhaustive_covering_error(placed, centres, radii) > 0
+    body = collision.load_body(load_robot(ROOT / "robots" / "ur5e.urdf"))
+    s = body.spheres
+    for k, link in enumerate(s.links):
+        mine = s.link == k
+        shapes = body.geometry[link]
+        assert s.error[k] == _exhaustive_covering_error(shapes, s.centres[mine], s.radii[mine])
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5e"])
+def test_self_pair_sampling_pairs_only_near_spheres_and_decides_as_all_pairs(name):
+    robot = load_robot(ROOT / "robots" / f"{name}.urdf")
+    body = collision.load_body(robot)
+    q = np.random.default_rng(4).uniform(-3, 3, (400, robot.n_joints))
+    poses = collision.link_poses(robot, body, q)
+    centres = sphere_gaps.sphere_centres(body, poses)
+    bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], body.bound_centres) + poses[..., :3, 3]
+    s, decided = body.spheres, 0
+    for a in range(len(body.links)):
+        for c in range(a + 1, len(body.links)):
+            ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
+            gap = sphere_gaps.distance(centres[:, ia, None], centres[:, None, ic])
+            gap -= s.radii[ia, None] + s.radii[None, ic]
+            every = gap.min(axis=(1, 2)) < 0
+            assert np.array_equal(collision._in_contact(body, centres, bounds, a, c), every)
+            decided += int(every.any() and not every.all())
+    assert decided > 3  # pairs in contact at some configurations and not at others

@@ -343,13 +343,11 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
     lower = np.where(np.isfinite(lower), lower, -math.pi)
     upper = np.where(np.isfinite(upper), upper, math.pi)
     q = rng.uniform(lower, upper, size=(settings.samples, robot.n_joints))
-    centres = sphere_centres(b, link_poses(robot, b, q))
-    s = b.spheres
+    poses = link_poses(robot, b, q)
+    centres = sphere_centres(b, poses)
+    bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], b.bound_centres) + poses[..., :3, 3]
     for a, c in candidates:
-        ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
-        gap = distance(centres[:, ia, None], centres[:, None, ic])
-        gap -= s.radii[ia, None] + s.radii[None, ic]
-        hits = float(np.mean(gap.min(axis=(1, 2)) < 0))
+        hits = float(np.mean(_in_contact(b, centres, bounds, a, c)))
         if hits == 0.0:
             excluded[(a, c)] = "never"
         elif hits >= ALWAYS:
@@ -363,6 +361,35 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
                 excluded.pop(key, None)  # type: ignore[arg-type]
     checked = tuple((a, c) for a in range(n) for c in range(a + 1, n) if (a, c) not in excluded)
     return Pairs(checked, excluded)
+
+
+#: sphere gaps computed at once at most in `_in_contact` (memory: 8 bytes each, ×4)
+CONTACT_BATCH = 1 << 20
+
+
+def _in_contact(b: Body, centres: np.ndarray, bounds: np.ndarray, a: int, c: int) -> np.ndarray:
+    """(S,) bool: whether any sphere of link a overlaps one of link c, at S configurations
+    (sphere centres (S, n, 3), links' bounding-sphere centres (S, L, 3), base frame). A
+    sphere farther from the other link's bounding sphere than both radii overlaps none of
+    its spheres: only the spheres near the other link are paired, a batch of configurations
+    at a time (a mesh link has hundreds of spheres: all pairs at 2000 configurations would
+    be GBs)."""
+    s = b.spheres
+    ia, ic = np.nonzero(s.link == a)[0], np.nonzero(s.link == c)[0]
+    ca, cc = centres[:, ia], centres[:, ic]
+    near_a = distance(ca, bounds[:, c, None]) - s.radii[ia] - b.bound_radii[c] <= 1e-9
+    near_c = distance(cc, bounds[:, a, None]) - s.radii[ic] - b.bound_radii[a] <= 1e-9
+    out = np.zeros(len(centres), dtype=bool)
+    rows = np.nonzero(near_a.any(axis=1) & near_c.any(axis=1))[0]
+    step = max(1, CONTACT_BATCH // max(1, len(ia) * len(ic)))
+    for start in range(0, len(rows), step):
+        at = rows[start : start + step]
+        i = np.nonzero(near_a[at].any(axis=0))[0]
+        j = np.nonzero(near_c[at].any(axis=0))[0]
+        gap = distance(ca[at][:, i, None], cc[at][:, None, j])
+        gap -= s.radii[ia[i], None] + s.radii[None, ic[j]]
+        out[at] = gap.min(axis=(1, 2)) < 0
+    return out
 
 
 def _joined(robot: Robot, b: Body, a: int, c: int) -> bool:

@@ -149,9 +149,12 @@ def _mesh_cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 def placed_cover(placed: Placed, link: tuple[Placed, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
     """The cover of a placed shape, centres in the owner's frame: of its candidates, the one
     that lies least outside the union of `link` (the owner's shapes; default: this one)."""
+    candidates = covers(placed.shape)
     best: tuple[float, np.ndarray, np.ndarray] | None = None
-    for centres, radii in covers(placed.shape):
+    for centres, radii in candidates:
         c = centres @ placed.pose[:3, :3].T + placed.pose[:3, 3]
+        if len(candidates) == 1:  # nothing to choose: no error to measure
+            return c, radii
         error = covering_error(link or (placed,), c, radii)
         if best is None or error < best[0]:
             best = (error, c, radii)
@@ -168,9 +171,21 @@ def union_distance(shapes: tuple[Placed, ...], points: np.ndarray) -> np.ndarray
     return out
 
 
+#: spheres whose surface samples are measured together in `covering_error`
+ERROR_BATCH = 16
+
+
 def covering_error(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.ndarray) -> float:
     """How far outside the shapes a point of the spheres lies, at most (sampled on the sphere
-    surfaces, Fibonacci points), m; 0 when the spheres hug the geometry exactly."""
+    surfaces, Fibonacci points), m; 0 when the spheres hug the geometry exactly.
+
+    Signed distance is 1-Lipschitz, so no point of a sphere lies farther out than its
+    centre's distance plus its radius: the spheres are measured in that bound's falling
+    order, and those whose bound does not exceed the largest distance found are skipped (the
+    same maximum as measuring all; a mesh's hundreds of cells, most deep inside, cost a few
+    batches instead of seconds of closest-point queries)."""
+    if not len(centres):
+        return 0.0
     n = ERROR_SAMPLES
     i = np.arange(n) + 0.5
     polar = np.arccos(1 - 2 * i / n)
@@ -178,10 +193,16 @@ def covering_error(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.nd
     unit = np.column_stack(
         [np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)]
     )
-    points = (centres[:, None, :] + radii[:, None, None] * unit[None]).reshape(-1, 3)
-    if not len(points):
-        return 0.0
-    return max(0.0, float(union_distance(shapes, points).max()))
+    bound = union_distance(shapes, centres) + radii
+    order = np.argsort(-bound, kind="stable")
+    worst = 0.0
+    for start in range(0, len(order), ERROR_BATCH):
+        batch = order[start : start + ERROR_BATCH]
+        if bound[batch[0]] <= worst:
+            break
+        points = (centres[batch, None, :] + radii[batch, None, None] * unit[None]).reshape(-1, 3)
+        worst = max(worst, float(union_distance(shapes, points).max()))
+    return worst
 
 
 #: surface samples per shape when a sidecar's spheres are checked to contain the geometry
