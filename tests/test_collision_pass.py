@@ -3,6 +3,7 @@ the process's default, and what a first pass over the README's collision section
 
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 import sys
@@ -13,7 +14,7 @@ import pytest
 import trimesh
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from trajc import collision, compiler, exact, sphere_gaps, spheres
+from trajc import collision, compiler, exact, sphere_gaps, spheres, writers
 from trajc.geometry import Mesh, Placed
 from trajc.robot import load_robot
 
@@ -137,3 +138,84 @@ def test_self_pair_sampling_pairs_only_near_spheres_and_decides_as_all_pairs(nam
             assert np.array_equal(collision._in_contact(body, centres, bounds, a, c), every)
             decided += int(every.any() and not every.all())
     assert decided > 3  # pairs in contact at some configurations and not at others
+
+
+def test_json_clearances_name_their_segment_as_the_document_does():
+    """A clearance's `segment` is the document's segment `index` (from 1), the one whose
+    time span holds its time (it was the 0-based position: one lower than its segment)."""
+    compiled = compiler.compile_task(EXAMPLES / "table_pick_panda.yaml")
+    document = json.loads(compiled.to_bytes("json", writers.OutputOptions()))
+    spans = {s["index"]: (s["t0"], s["t0"] + s["duration"]) for s in document["segments"]}
+    clearances = document["collision"]["clearances"]
+    assert {c["segment"] for c in clearances} == set(spans)
+    for c in clearances:
+        t0, t1 = spans[c["segment"]]
+        assert t0 <= c["time"] <= t1, c
+
+
+SHEET_TASK = """
+robot: {robot}
+controller: {{rate: 1}}
+start: {{joints: [0, 0, 0, -90deg, 0, 90deg, 0]}}
+obstacles:
+  - {{name: sheet, box: {{size: [0.3, 0.002, 0.5]}}, frame: base,
+     pose: {{xyz: [0.51665, -0.18859, 0.7], rpy: [0, 0, -0.35]}}}}
+  - {{name: post, mesh: post.stl, pose: {{xyz: [-0.5, 0.5, 0.3], rpy: [0, 0, 0]}}, frame: base}}
+collision: {{margin: 0, self: off}}
+waypoints:
+  - {{name: swing, joints: [-1.6, 0, 0, -90deg, 0, 90deg, 0], duration: 2.0, scheme: cubic}}
+"""
+
+
+def test_scene_draws_mesh_obstacles_and_marks_the_nearest_sphere(tmp_path, monkeypatch):
+    """`trajc scene` drew a mesh obstacle as its name only (the task's unloaded MeshFile);
+    the closest approach was a dot at the mean of the link's spheres, labelled with the
+    spheres' bound only. Now: the mesh, the link's sphere nearest the obstacle, and the
+    label names the link, the obstacle and the exact depth of the contact there."""
+    from trajc import scene
+
+    trimesh.creation.cylinder(radius=0.05, height=0.6).export(tmp_path / "post.stl")
+    task = tmp_path / "sheet.yaml"
+    task.write_text(SHEET_TASK.format(robot=ROOT / "robots" / "panda.urdf"))
+    compiled = compiler.compile_task(task)
+    report = compiled.report.collision
+    assert report is not None and report.contacts  # the arm swings through the sheet
+    drawn, labels, nearest = [], [], []
+    draw, label, spheres_ = scene._draw_obstacle, scene._closest_label, scene.closest_spheres
+
+    def draw_spy(ax, shape, frame, name):
+        drawn.append(type(shape).__name__)
+        draw(ax, shape, frame, name)
+
+    def label_spy(worst, report):
+        labels.append(label(worst, report))
+        return labels[-1]
+
+    def spheres_spy(body, centres, worst, shapes, frames):
+        nearest.append((body, centres, worst, spheres_(body, centres, worst, shapes, frames)))
+        return nearest[-1][-1]
+
+    monkeypatch.setattr(scene, "_draw_obstacle", draw_spy)
+    monkeypatch.setattr(scene, "_closest_label", label_spy)
+    monkeypatch.setattr(scene, "closest_spheres", spheres_spy)
+    shown = scene.plot_scene(compiled, tmp_path / "scene.png")
+    assert drawn == ["Box", "Mesh"]
+    worst = scene.closest(report)
+    assert shown == worst.time
+    contact = next(
+        c
+        for c in report.contacts
+        if (c.time, c.link, c.other) == (worst.time, worst.link, worst.other)
+    )
+    assert labels == [
+        f"closest: {worst.link}–sheet ≥ {worst.value * 1e3:.3g} mm (spheres), "
+        f"exact {contact.clearance * 1e3:.3g} mm"
+    ]
+    body, centres, _, (i,) = nearest[0]
+    s = body.spheres
+    mine = np.nonzero(s.link == body.links.index(worst.link))[0]
+    sheet = trimesh.creation.box(extents=(0.3, 0.002, 0.5))
+    frame = collision.obstacle_poses(compiled.task.obstacles[0], compiled.plan.station, [0.0])[0]
+    local = (centres[mine] - frame[:3, 3]) @ frame[:3, :3]
+    gaps = -trimesh.proximity.signed_distance(sheet, local) - s.radii[mine]  # trimesh: inside > 0
+    assert gaps[list(mine).index(i)] == pytest.approx(gaps.min(), abs=1e-9)

@@ -466,7 +466,8 @@ class Report:
         return not self.contacts
 
     def document(self) -> dict:
-        """The JSON form (the curves document's "collision"): m and s."""
+        """The JSON form (the curves document's "collision"): m and s; a clearance's
+        `segment` is the `index` of its segment in the document's "segments" (from 1)."""
         return {
             "model": "spheres containing the URDF collision geometry, swept over each period",
             "margin": self.margin,
@@ -474,7 +475,7 @@ class Report:
             "self_pairs": [list(p) for p in self.pairs],
             "clearances": [
                 {
-                    "segment": c.segment,
+                    "segment": c.segment + 1,
                     "other": c.other,
                     "clearance": c.value,
                     "time": c.time,

@@ -29,10 +29,14 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     report = compiled.report.collision
     worst = closest(report) if report is not None else None
     at = float(time if time is not None else (worst.time if worst is not None else 0.0))
-    payload = task.payload.shape if task.payload is not None else None
-    body = collision.load_body(robot, tuple(package_paths), payload)
+    # the checked body and the obstacles as checked (a mesh obstacle loaded: drawn)
+    body, obstacles = collision.task_scene(task, robot, package_paths)
     poses = collision.link_poses(robot, body, traj.sample(np.array([at])))
     centres = sphere_gaps.sphere_centres(body, poses)[0]
+    frames = {
+        o.name: collision.obstacle_poses(o, compiled.plan.station, np.array([at]))[0]
+        for o in obstacles
+    }
     fig = plt.figure(figsize=(8, 7))
     ax = fig.add_subplot(projection="3d")
     u, v = np.mgrid[0 : 2 * np.pi : 12j, 0 : np.pi : 7j]
@@ -42,17 +46,19 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
         p = c + r * unit
         link = int(body.spheres.link[i])
         ax.plot_wireframe(p[..., 0], p[..., 1], p[..., 2], color=colours(link % 10), lw=0.3)
-    for o in task.obstacles:
-        frame = collision.obstacle_poses(o, compiled.plan.station, np.array([at]))[0]
-        _draw_obstacle(ax, o.shape, frame, o.name)
+    for o in obstacles:
+        _draw_obstacle(ax, o.shape, frames[o.name], o.name)
     t = grid(traj.duration, min(traj.rate, 200.0))
     tcp = robot.fk(traj.sample(t)) @ task.tool_offset
     ax.plot(tcp[:, 0, 3], tcp[:, 1, 3], tcp[:, 2, 3], "k-", lw=1.0, label="TCP path")
     if worst is not None and abs(worst.time - at) < 0.5 / traj.rate:
-        k = body.links.index(worst.link)
-        mine = body.spheres.link == k
-        point = centres[mine].mean(axis=0)
-        ax.scatter(*point, color="red", s=60, label=f"closest: {worst.value * 1e3:.3g} mm")
+        shapes = {o.name: o.shape for o in obstacles}
+        nearest = closest_spheres(body, centres, worst, shapes, frames)
+        for i in nearest:
+            p = centres[i] + body.spheres.radii[i] * unit
+            ax.plot_wireframe(p[..., 0], p[..., 1], p[..., 2], color="red", lw=0.8)
+        point = centres[list(nearest)].mean(axis=0)
+        ax.scatter(*point, color="red", s=60, label=_closest_label(worst, report))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
@@ -66,6 +72,41 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     fig.savefig(output, dpi=120)
     plt.close(fig)
     return at
+
+
+def closest_spheres(
+    body: collision.Body,
+    centres: np.ndarray,
+    worst: collision.Clearance,
+    shapes: dict,
+    frames: dict[str, np.ndarray],
+) -> tuple[int, ...]:
+    """The sphere (indices into the model; two for a link pair) nearest the other side of
+    the closest approach `worst`, at the drawn configuration (centres (n, 3), base frame;
+    obstacle `shapes` and `frames` (4, 4) by name)."""
+    s = body.spheres
+    mine = np.nonzero(s.link == body.links.index(worst.link))[0]
+    if worst.other != "self":
+        gaps = sphere_gaps.sphere_obstacle_gaps(
+            shapes[worst.other], frames[worst.other][None], centres[None, mine], s.radii[mine]
+        )[0]
+        return (int(mine[np.argmin(gaps)]),)
+    theirs = np.nonzero(s.link == body.links.index(worst.link_b))[0]
+    gaps = sphere_gaps.distance(centres[mine, None], centres[None, theirs])
+    gaps -= s.radii[mine, None] + s.radii[None, theirs]
+    i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+    return int(mine[i]), int(theirs[j])
+
+
+def _closest_label(worst: collision.Clearance, report: collision.Report) -> str:
+    """The marker's legend: who, the spheres' bound and, for a contact there, its exact
+    depth."""
+    other = worst.link_b if worst.other == "self" else worst.other
+    label = f"closest: {worst.link}–{other} ≥ {worst.value * 1e3:.3g} mm (spheres)"
+    for c in report.contacts:
+        if c.link == worst.link and c.other == other and abs(c.time - worst.time) < 1e-9:
+            label += f", exact {c.clearance * 1e3:.3g} mm"
+    return label
 
 
 def _draw_obstacle(ax, shape, frame: np.ndarray, name: str) -> None:
