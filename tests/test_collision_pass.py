@@ -12,9 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+import yaml
 from threadpoolctl import threadpool_info, threadpool_limits
+from typer.testing import CliRunner
 
 from trajc import collision, compiler, exact, sphere_gaps, spheres, writers
+from trajc.cli import app
 from trajc.geometry import Mesh, Placed
 from trajc.robot import load_robot
 
@@ -219,3 +222,25 @@ def test_scene_draws_mesh_obstacles_and_marks_the_nearest_sphere(tmp_path, monke
     local = (centres[mine] - frame[:3, 3]) @ frame[:3, :3]
     gaps = -trimesh.proximity.signed_distance(sheet, local) - s.radii[mine]  # trimesh: inside > 0
     assert gaps[list(mine).index(i)] == pytest.approx(gaps.min(), abs=1e-9)
+
+
+def test_info_collision_json_gives_the_spheres_in_the_sidecar_form(tmp_path):
+    """`trajc info --collision --format json` printed no collision model at all (the flag
+    was honoured in text only); it now carries the spheres as a `<stem>.spheres.yaml` would
+    give them: written beside a copy of the URDF, they are the model trajc then uses."""
+    result = CliRunner().invoke(
+        app, ["info", str(ROOT / "robots" / "ur5e.urdf"), "--collision", "--format", "json"]
+    )
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.output)["collision"]
+    body = collision.load_body(load_robot(ROOT / "robots" / "ur5e.urdf"))
+    assert document["covering_error"] == dict(zip(body.links, body.spheres.error))
+    assert ["elbow_link", "wrist_3_link"] in document["self_pairs"]
+    assert {"links": ["base_link", "shoulder_pan_link"], "why": "adjacent"} in document["left_out"]
+    urdf = tmp_path / "ur5e.urdf"
+    urdf.write_bytes((ROOT / "robots" / "ur5e.urdf").read_bytes())
+    (tmp_path / "ur5e.spheres.yaml").write_text(yaml.safe_dump(document["spheres"]))
+    given = collision.load_body(load_robot(urdf))
+    assert given.spheres.links == body.spheres.links
+    assert np.array_equal(given.spheres.centres, body.spheres.centres)
+    assert np.array_equal(given.spheres.radii, body.spheres.radii)

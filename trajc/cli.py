@@ -388,18 +388,26 @@ def info(
         found = None if tool else tree(model, base)
         chosen = tool or (found.default if found else None)
         robot = select_chain(model, base, chosen) if chosen else None
+        if collision and robot is not None:
+            from trajc.collision import Settings, load_body, self_pairs
+
+            body = load_body(robot, tuple(package_path or ()))
+            pairs = self_pairs(robot, body, Settings())
         if fmt is InfoFormat.json:
-            print(json.dumps(robot_document(model, found, robot), indent=2))
+            document = robot_document(model, found, robot)
+            if collision and robot is not None:
+                from trajc.report import collision_document
+
+                document["collision"] = collision_document(body, pairs)
+            print(json.dumps(document, indent=2))
             return
         parts = [] if found is None else [tree_table(model, found)]
         if robot is not None:
             parts.append(robot_table(robot))
         if collision and robot is not None:
-            from trajc.collision import Settings, load_body, self_pairs
             from trajc.report import collision_table
 
-            body = load_body(robot, tuple(package_path or ()))
-            parts.append(collision_table(body, self_pairs(robot, body, Settings())))
+            parts.append(collision_table(body, pairs))
         print("\n\n".join(parts))
 
 

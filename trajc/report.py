@@ -110,6 +110,27 @@ def collision_table(body, pairs) -> str:
     return "\n".join(lines)
 
 
+def collision_document(body, pairs) -> dict:
+    """`trajc info --collision --format json`: the sphere model per link in the sidecar's
+    form ({link: [[x, y, z, r], ...]}, m, link frame: a `<urdf stem>.spheres.yaml` to start
+    tuning from), each link's covering error (m), the self-collision pairs checked and why
+    each other pair is left out."""
+    s = body.spheres
+    return {
+        "spheres": {
+            link: [[*map(float, c), float(r)] for c, r in zip(s.centres[mine], s.radii[mine])]
+            for link, mine in ((link, s.link == k) for k, link in enumerate(body.links))
+        },
+        "covering_error": dict(zip(body.links, map(float, s.error))),
+        "self_pairs": [[body.links[a], body.links[c]] for a, c in pairs.checked],
+        "left_out": [
+            {"links": [body.links[a], body.links[c]], "why": why}
+            for (a, c), why in sorted(pairs.excluded.items())
+        ],
+        "not_on_chain": list(body.left_out),
+    }
+
+
 def _orientation(constraint: Constraint, error: float) -> str:
     if constraint is Constraint.POSITION:
         return ", orientation free"
