@@ -16,8 +16,9 @@ import yaml
 from threadpoolctl import threadpool_info, threadpool_limits
 from typer.testing import CliRunner
 
-from trajc import collision, compiler, exact, sphere_gaps, spheres, writers
+from trajc import collision, compiler, exact, geometry, sphere_gaps, spheres, writers
 from trajc.cli import app
+from trajc.errors import RobotError
 from trajc.geometry import Mesh, Placed
 from trajc.robot import load_robot
 
@@ -244,3 +245,26 @@ def test_info_collision_json_gives_the_spheres_in_the_sidecar_form(tmp_path):
     assert given.spheres.links == body.spheres.links
     assert np.array_equal(given.spheres.centres, body.spheres.centres)
     assert np.array_equal(given.spheres.radii, body.spheres.radii)
+
+
+@pytest.mark.parametrize(
+    ("filename", "hint"),
+    [
+        ("package://arm_description/meshes/forearm.stl", "--package-path"),
+        ("meshes/forearm.stl", "relative to the URDF's folder"),
+    ],
+)
+def test_a_missing_mesh_hints_at_what_finds_it(tmp_path, filename, hint):
+    """A package search path finds package:// meshes only: a missing plain path was told to
+    pass --package-path as well."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="arm"><link name="base"/><link name="forearm"><collision><geometry>'
+        f'<mesh filename="{filename}"/></geometry></collision></link>'
+        '<joint name="j" type="revolute"><parent link="base"/><child link="forearm"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    with pytest.raises(RobotError, match=r"link 'forearm'.*forearm\.stl") as raised:
+        geometry.link_geometry(urdf)
+    assert hint in raised.value.hint
+    assert ("--package-path" in raised.value.hint) == filename.startswith("package://")

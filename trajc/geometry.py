@@ -222,11 +222,13 @@ def _collision(
         path = resolve_mesh(filename, urdf_path, package_paths)
         if path is None or not path.is_file():
             looked = f" (looked for {path})" if path is not None else ""
+            hint = (  # a search path finds packages only; a plain path is the URDF's
+                "pass --package-path DIR (the folder holding the package) or set ROS_PACKAGE_PATH"
+                if filename.startswith("package://")
+                else "mesh paths without package:// are relative to the URDF's folder"
+            )
             raise RobotError(
-                where,
-                f"link '{link}'",
-                f"collision mesh {filename!r} not found{looked}",
-                "pass --package-path DIR (the folder holding the package) or set ROS_PACKAGE_PATH",
+                where, f"link '{link}'", f"collision mesh {filename!r} not found{looked}", hint
             )
         return Placed(load_mesh(path, scale, where, link), pose)
     raise RobotError(
