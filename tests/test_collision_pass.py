@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 
 from trajc import collision, compiler, exact, geometry, sphere_gaps, spheres, writers
 from trajc.cli import app
-from trajc.errors import RobotError
+from trajc.errors import RobotError, Span
 from trajc.geometry import Mesh, Placed
 from trajc.robot import load_robot
 
@@ -268,3 +268,38 @@ def test_a_missing_mesh_hints_at_what_finds_it(tmp_path, filename, hint):
         geometry.link_geometry(urdf)
     assert hint in raised.value.hint
     assert ("--package-path" in raised.value.hint) == filename.startswith("package://")
+
+
+def test_a_mesh_hull_stands_in_only_where_it_clears_what_the_decision_needs(tmp_path):
+    """ExactDistance measures a mesh by its convex hull first: a hull that clears `enough`
+    clears the mesh (it contains it), and below that every distance is the triangles'. An
+    L-shaped link: a ball in its notch is inside the hull yet clear of the mesh."""
+    boxes = [trimesh.creation.box((0.2, 0.05, 0.05)), trimesh.creation.box((0.05, 0.2, 0.05))]
+    boxes[0].apply_translation((0.1, 0, 0))
+    boxes[1].apply_translation((0, 0.1, 0))
+    trimesh.util.concatenate(boxes).export(tmp_path / "ell.stl")
+    (tmp_path / "ell.urdf").write_text(
+        '<robot name="ell"><link name="base"/><link name="ell"><collision><geometry>'
+        '<mesh filename="ell.stl"/></geometry></collision></link>'
+        '<joint name="j" type="revolute"><parent link="base"/><child link="ell"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    robot = load_robot(tmp_path / "ell.urdf")
+    body = collision.load_body(robot)
+    link = body.links.index("ell")
+    measure = exact.ExactDistance(body)
+    assert exact._measured(body.geometry["ell"][0].shape)[1] is not None  # qhull: a hull
+    for xyz, inside_hull in (((0.08, 0.08, 0.0), True), ((0.5, 0.4, 0.0), False)):
+        ball = collision.Obstacle(
+            "ball", geometry.Sphere(0.01), np.eye(4), "base", False, Span("t")
+        )
+        frame = np.eye(4)
+        frame[:3, 3] = xyz
+        full = measure.to_obstacle(link, np.eye(4), ball, frame)
+        for enough in (0.0, 0.02, 0.3, 1.0):
+            found = measure.to_obstacle(link, np.eye(4), ball, frame, enough)
+            if full < enough + exact.HULL_SLACK or inside_hull:
+                assert found == full
+            else:
+                assert enough <= found <= full
+        assert full > 0.02  # clear of the triangles, in the notch too

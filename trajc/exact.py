@@ -6,6 +6,12 @@ robotics stack; GJK/EPA on the primitives give signed distances, penetration dep
 included; a mesh is a BVH of its triangles) at every set-point where the sphere clearance is
 below the margin: the exact distance minus the same swept inflation decides. coal is imported
 only on that path.
+
+A mesh is first measured by its convex hull (qhull, once per mesh): the hull contains the
+mesh, so a hull as far as the decision needs clears the mesh too, and only the others are
+measured on the triangles (a BVH query costs ~0.7 ms, a hull's a few µs; a mesh robot's
+loose sphere cover flags thousands of set-points). The candidates' link poses and swept
+inflations are computed in one batch.
 """
 
 from __future__ import annotations
@@ -42,32 +48,35 @@ def confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, 
     peak = peak_acceleration(traj)
     exact_distance = ExactDistance(b) if exact else None
     s = b.spheres
+    rows = np.unique([k for k, *_ in candidates])
+    row = {int(k): i for i, k in enumerate(rows)}
+    all_poses = link_poses(robot, b, traj.sample(t[rows]))
+    all_inflations = swept_steps(traj, robot, t[rows], peak) @ b.reach
     contacts: list[Contact] = []
     dismissed: set[int] = set()
     for (segment, link, link_b, name), found in sorted(groups.items()):
         for _, k in sorted(found):
             tk = t[k : k + 1]
-            poses = link_poses(robot, b, traj.sample(tk))[0]
-            inflation = (swept_steps(traj, robot, tk, peak) @ b.reach)[0]
+            poses, inflation = all_poses[row[k]], all_inflations[row[k]]
             swept = float(inflation[s.link == link].max())
             if link_b < 0:
                 o = by_name[name]
                 frame = obstacle_poses(o, station, tk)[0]
                 swept += float(obstacle_inflation(o, station, tk, 1.0 / traj.rate)[0])
+                margin, other, is_self = settings.margin, name, False
                 d = (
-                    exact_distance.to_obstacle(link, poses[link], o, frame)
+                    exact_distance.to_obstacle(link, poses[link], o, frame, margin + swept)
                     if exact_distance is not None
                     else -math.inf
                 )
-                margin, other, is_self = settings.margin, name, False
             else:
                 swept += float(inflation[s.link == link_b].max())
+                margin, other, is_self = 0.0, b.links[link_b], True
                 d = (
-                    exact_distance.between(link, poses[link], link_b, poses[link_b])
+                    exact_distance.between(link, poses[link], link_b, poses[link_b], swept)
                     if exact_distance is not None
                     else -math.inf
                 )
-                margin, other, is_self = 0.0, b.links[link_b], True
             clearance = d - swept
             if clearance >= margin:
                 dismissed.add(k)
@@ -92,18 +101,25 @@ def confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, 
     return tuple(contacts), len(dismissed)
 
 
+#: m: a hull distance clears a mesh only this far above what the decision needs (GJK's
+#: tolerance)
+HULL_SLACK = 1e-6
+
+
 class ExactDistance:
     """Exact signed distances with coal between a link's collision shapes and an obstacle
-    or another link (m; negative: penetration depth)."""
+    or another link (m; negative: penetration depth). `enough` (m): a distance of at least
+    that much may be returned as found on a mesh's convex hull (a lower bound, itself ≥
+    `enough`); below it, every distance is the exact one."""
 
     def __init__(self, b: Body) -> None:
         import coal
 
         self._coal = coal
         self._links = [
-            [(coal_shape(p.shape), p.pose) for p in b.geometry[link]] for link in b.links
+            [_measured(p.shape) + (p.pose,) for p in b.geometry[link]] for link in b.links
         ]
-        self._obstacles: dict[int, object] = {}
+        self._obstacles: dict[int, tuple[object, object | None]] = {}
         self._request = coal.DistanceRequest()
 
     def _distance(self, g1, t1: np.ndarray, g2, t2: np.ndarray) -> float:
@@ -113,19 +129,52 @@ class ExactDistance:
         c = coal.Transform3s(np.ascontiguousarray(t2[:3, :3]), np.ascontiguousarray(t2[:3, 3]))
         return float(coal.distance(g1, a, g2, c, self._request, result))
 
-    def to_obstacle(self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray) -> float:
+    def _pair(self, a: tuple, t1: np.ndarray, c: tuple, t2: np.ndarray, enough: float) -> float:
+        """Between two (shape, hull or None) at poses t1, t2: the hulls' distance where a
+        hull stands in and clears `enough`, else the shapes'."""
+        if a[1] is not None or c[1] is not None:
+            first = a[1] if a[1] is not None else a[0]
+            second = c[1] if c[1] is not None else c[0]
+            hull = self._distance(first, t1, second, t2)
+            if hull >= enough + HULL_SLACK:
+                return hull
+        return self._distance(a[0], t1, c[0], t2)
+
+    def to_obstacle(
+        self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray, enough=math.inf
+    ) -> float:
         key = id(o)
         if key not in self._obstacles:
-            self._obstacles[key] = coal_shape(o.shape)
+            self._obstacles[key] = _measured(o.shape)
         geom = self._obstacles[key]
-        return min(self._distance(g, pose @ local, geom, frame) for g, local in self._links[link])
-
-    def between(self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray) -> float:
         return min(
-            self._distance(g, pose_a @ la, h, pose_c @ lc)
-            for g, la in self._links[a]
-            for h, lc in self._links[c]
+            self._pair((g, h), pose @ local, geom, frame, enough)
+            for g, h, local in self._links[link]
         )
+
+    def between(
+        self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray, enough=math.inf
+    ) -> float:
+        return min(
+            self._pair((g, h), pose_a @ la, (gc, hc), pose_c @ lc, enough)
+            for g, h, la in self._links[a]
+            for gc, hc, lc in self._links[c]
+        )
+
+
+def _measured(shape: Shape) -> tuple[object, object | None]:
+    """coal's geometry of a shape and, for a mesh, its convex hull (None where qhull is
+    not built into coal, or for a primitive)."""
+    from trajc.geometry import Mesh
+
+    geom = coal_shape(shape)
+    if not isinstance(shape, Mesh):
+        return geom, None
+    try:
+        geom.buildConvexHull(False, "Qt")
+    except RuntimeError:  # coal built without qhull: every mesh distance on the triangles
+        return geom, None
+    return geom, geom.convex
 
 
 def coal_shape(shape: Shape):
