@@ -183,3 +183,21 @@ def test_no_time_grid_asks_for_terabytes(duration):
 
     with pytest.raises(TrajcError, match="samples, more than trajc holds"):
         grid(duration, 1000.0)
+
+
+def test_a_choice_given_as_a_boolean_names_the_choices(tmp_path):
+    """`attached: true` (YAML reads a boolean) says what the key takes, not "a string"."""
+    from trajc.errors import TaskError
+    from trajc.task import parse
+
+    text = (
+        "start: {joints: [0, 0]}\n"
+        "obstacles:\n"
+        "  - {name: cleat, sphere: {radius: 0.02}, attached: true,\n"
+        "     pose: {xyz: [1, 0, 0], rpy: [0, 0, 0]}}\n"
+        "waypoints:\n  - {joints: [1, 0], duration: 1}\n"
+    )
+    with pytest.raises(TaskError) as err:
+        parse(text, tmp_path / "t.yaml")
+    assert str(err.value).endswith("attached: expected one of station, base, got 'true'")
+    assert str(err.value).startswith(f"{tmp_path / 't.yaml'}:3:")

@@ -172,7 +172,8 @@ class Text(Decl):
     def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
         span = span_of(node, file)
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
-            raise TaskError(span, _named(key, f"expected a string, got {_kind(node)}"))
+            expected = f"one of {', '.join(self.choices)}" if self.choices else "a string"
+            raise TaskError(span, _named(key, f"expected {expected}, got {_kind(node)}"))
         if self.path and "\0" in node.value:
             raise TaskError(span, _named(key, "a file path cannot hold a NUL byte (\\0)"))
         if self.choices and node.value not in self.choices:
