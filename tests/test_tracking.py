@@ -87,3 +87,151 @@ def test_no_spline_spans_a_break():
     assert coarse[[0, 8, 48, 68, 196, 199]].all()
     assert not coarse[1:8].any() and not coarse[61:68].any()
     assert np.count_nonzero(coarse) == 7 + 11 + 17 + 1  # 0..48, 50..60, 68..196, 199
+
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def solver_for(urdf: Path, tool: str | None = None):
+    robot = select_chain(load(urdf), None, tool)
+    offset = rotations.pose(rotations.rpy_matrix(np.array([0.3, -0.2, 0.5])), [0.02, -0.01, 0.1])
+    return ik.Solver.of(robot, offset, IkSettings())
+
+
+def moving(solver, n: int, seed: int):
+    lo, hi = ik.sample_limits(solver.robot)
+    rng = np.random.default_rng(seed)
+    inside = 0.1 * (hi - lo)
+    return rng.uniform(lo + inside, hi - inside, (n, len(lo))), rng.uniform(-1.5, 1.5, (n, len(lo)))
+
+
+def rate_by_differences(solver, q, qd, h=1e-4):
+    """d/dε J(q + ε·q̇)·q̇ at ε = 0, fourth order in h: the oracle for J̇·q̇."""
+    twist = [
+        np.einsum("nij,nj->ni", solver.jacobian(q + e * h * qd)[0], qd) for e in (-2, -1, 1, 2)
+    ]
+    return (twist[0] - 8 * twist[1] + 8 * twist[2] - twist[3]) / (12 * h)
+
+
+@pytest.mark.parametrize(
+    "urdf, tool",
+    [
+        (ROBOTS / "panda.urdf", None),
+        (ROBOTS / "ur5e.urdf", None),
+        (DATA / "gripper.urdf", "finger_a"),  # prismatic, continuous, prismatic
+        (DATA / "gripper.urdf", "tcp"),  # a mimic finger: the differences
+    ],
+)
+def test_jacobian_rate_is_the_derivative_of_the_twist_along_the_motion(urdf, tool):
+    solver = solver_for(urdf, tool)
+    q, qd = moving(solver, 6, 3)
+    jac = solver.jacobian(q)[0]
+    got = solver.jacobian_rate(q, qd, jac)
+    want = rate_by_differences(solver, q, qd)
+    scale = np.linalg.norm(want, axis=1, keepdims=True) + 1e-3
+    assert np.max(np.abs(got - want) / scale) <= 1e-8
+    # the TCP origin's acceleration at q̈ = 0, by the verifying numpy FK (second differences:
+    # coarser), so the linear rows are those of the TCP point and not of the tool link's
+    h = 1e-4
+    p = [solver.tcp(q + e * h * qd)[:, :3, 3] for e in (-1, 0, 1)]
+    accel = (p[0] - 2 * p[1] + p[2]) / h**2
+    assert np.max(np.abs(got[:, :3] - accel)) <= 1e-5 * (1 + np.abs(accel).max())
+
+
+def test_the_pure_rate_needs_no_pk_call_where_the_columns_are_the_chain():
+    plain = solver_for(ROBOTS / "panda.urdf")
+    mimic = solver_for(DATA / "gripper.urdf", "tcp")
+    assert plain.kinematics.serial_columns and not mimic.kinematics.serial_columns
+    for solver, calls in ((plain, 0), (mimic, 2)):
+        q, qd = moving(solver, 4, 5)
+        jac = solver.jacobian(q)[0]
+        rows = counting(solver)
+        solver.jacobian_rate(q, qd, jac)
+        assert len(rows) == calls
+
+
+def held_by_differences(solver, q, qd, times, twists_at, constraint, length_scale, steps):
+    """Second-order IK as trajc did it before J̇·q̇ was analytic (the oracle): b = d/dt of
+    V_c(t) − J_c(q)·q̇ by differences along (q ± h·q̇, t ± h), one-sided at steps and ends
+    with a second pass on the first pass's q̈."""
+    n = len(times)
+    h = np.full(n, 1e-6)
+    quarter = 0.25 * np.diff(times)
+    h[:-1], h[1:] = np.minimum(h[:-1], quarter), np.minimum(h[1:], quarter)
+    h = (times + h) - times
+
+    def held(offsets, index, qdd=None):
+        qq = q[index] + offsets[:, None] * qd[index]
+        if qdd is not None:
+            qq = qq + 0.5 * offsets[:, None] ** 2 * qdd
+        jac, pose = solver.jacobian(qq)
+        r = ik.constrained_rows(jac, pose, constraint)
+        c = ik.constrained_twist(twists_at(times[index] + offsets), pose, constraint)
+        return c - np.einsum("nij,nj->ni", r, qd[index])
+
+    everywhere = np.arange(n)
+    central = (held(h, everywhere) - held(-h, everywhere)) / (2 * h[:, None])
+    after, before = central.copy(), central.copy()
+    k = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
+    jac, pose = solver.jacobian(q)
+    rows = ik.constrained_rows(jac, pose, constraint)
+    rank = solver.rank(constraint)
+    hk = h[k]
+    at = held(np.zeros_like(hk), k)
+    qdd_after = qdd_before = None
+    for _ in range(2):
+        ahead1, behind1 = held(hk, k, qdd_after), held(-hk, k, qdd_before)
+        ahead2, behind2 = held(2 * hk, k, qdd_after), held(-2 * hk, k, qdd_before)
+        after[k] = (-3 * at + 4 * ahead1 - ahead2) / (2 * hk[:, None])
+        before[k] = (3 * at - 4 * behind1 + behind2) / (2 * hk[:, None])
+        zero = np.zeros((len(k), q.shape[1]))
+        qdd_after = tracking._rates(rows[k], after[k], zero, rank, length_scale)[0]
+        qdd_before = tracking._rates(rows[k], before[k], zero, rank, length_scale)[0]
+    before[0], after[-1] = after[0], before[-1]
+    null_fd = np.gradient(qd, times, axis=0)
+    null_fd[[0, -1]] = 0.0
+    return tuple(tracking._rates(rows, b, null_fd, rank, length_scale)[0] for b in (before, after))
+
+
+@pytest.mark.parametrize(
+    "urdf, tool, constraint",
+    [
+        (ROBOTS / "panda.urdf", None, "full"),
+        (ROBOTS / "panda.urdf", None, "axis"),
+        (ROBOTS / "panda.urdf", None, "position"),
+        (ROBOTS / "ur5e.urdf", None, "full"),
+        (ROBOTS / "so101.urdf", None, "axis"),  # rank 4 for 5 rows: truncated pseudo-inverse
+        (DATA / "gripper.urdf", "tcp", "position"),  # a mimic finger: J̇·q̇ by differences
+    ],
+)
+def test_second_order_ik_agrees_with_differences_along_the_motion(urdf, tool, constraint):
+    """The path: a smooth joint motion q(t); its TCP twists V(t) = J(q(t))·q̇(t). The knots'
+    rates are that motion's own, so J·q̈ = b holds with the motion's q̈ wherever the rows
+    determine it; the accelerations must match the differences of before at 1e-8."""
+    solver = solver_for(urdf, tool)
+    lo, hi = ik.sample_limits(solver.robot)
+    span = np.minimum(hi - lo, 2.0)  # well inside the limits and away from singularities
+    mid, half = (lo + hi) / 2 + 0.3 * span, 0.2 * span
+    phase = np.arange(len(lo))
+
+    def motion(t, order):
+        w = 1.3 + 0.2 * phase
+        return [
+            mid + half * np.sin(w * t[:, None] + phase),
+            half * w * np.cos(w * t[:, None] + phase),
+        ][order]
+
+    def twists_at(t):
+        return np.einsum("nij,nj->ni", solver.jacobian(motion(t, 0))[0], motion(t, 1))
+
+    times = np.linspace(0.0, 0.4, 41)
+    q, qd = motion(times, 0), motion(times, 1)
+    steps = np.zeros(len(times), dtype=bool)
+    steps[17] = True  # one-sided there: both sides of a smooth path agree
+    args = (solver, q, qd, times, twists_at, constraint, solver.length_scale, steps)
+    got = tracking.track_accelerations(*args)
+    want = held_by_differences(*args)
+    for g, w in zip(got, want, strict=True):
+        scale = np.linalg.norm(w, axis=1, keepdims=True) + 1e-6
+        assert np.max(np.abs(g - w) / scale) <= 1e-8
+    assert np.max(np.abs(got[0][17] - got[1][17])) <= 1e-6 * np.abs(got[1][17]).max()

@@ -110,6 +110,18 @@ class Solver:
         jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
         return jac, pose
 
+    def jacobian_rate(self, q: np.ndarray, qd: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """J̇·q̇ (N, 6), rows [v; ω] in the base frame: how the TCP twist J(q)·q̇ changes as q
+        moves at q̇ (N, n) with q̇ held, given the TCP Jacobians `jac` (N, 6, n) at q (N, n).
+        Where the Jacobian's columns are the chain's joints in chain order (no mimic joint
+        folded onto a leader), from the columns alone (`jacobian_rate`: no pk call); else by
+        central differences of J·q̇ along q ± h·q̇ (h = JACOBIAN_RATE_STEP_S, two pk calls)."""
+        if self.kinematics.serial_columns:
+            return jacobian_rate(jac, qd)
+        h = JACOBIAN_RATE_STEP_S
+        ahead, behind = self.jacobian(q + h * qd)[0], self.jacobian(q - h * qd)[0]
+        return np.einsum("nij,nj->ni", ahead - behind, qd) / (2 * h)
+
     def errors(
         self,
         q: np.ndarray,
@@ -268,6 +280,33 @@ def residual(
     rotation = cross * np.where(sin > 1e-12, angle / np.where(sin > 1e-12, sin, 1.0), 1.0)[:, None]
     basis = np.stack(axis_basis(z), axis=1)  # (N, 2, 3)
     return np.concatenate([e[:, :3], np.einsum("nki,ni->nk", basis, rotation)], axis=1), rows
+
+
+def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """J̇·q̇ (N, 6) of a serial chain's geometric TCP Jacobians jac (N, 6, n) (rows [v; ω] in
+    the base frame, the twist of the TCP origin; columns the chain's joints base to tip)
+    moving at joint rates qd (N, n). A revolute column is [z_i × (p − p_i); z_i], a prismatic
+    one [z_i; 0]. Joint i's axis turns with the joints before it, ż_i = ω_<i × z_i
+    (ω_<i = Σ_{k<i} J_ω,k·q̇_k), and the TCP moves away from it at Σ_{k≥i} J_v,k·q̇_k + ω_<i × r_i,
+    so (the Jacobi identity folding the two ω_<i terms into one)
+
+        d/dt J_v,i = ω_<i × J_v,i + J_ω,i × Σ_{k≥i} J_v,k·q̇_k,   d/dt J_ω,i = ω_<i × J_ω,i
+
+    one formula for both kinds (a prismatic column has J_ω,i = 0). Exact: no step size."""
+    jv, jw = jac[:, :3], jac[:, 3:]
+    v_of, w_of = jv * qd[:, None, :], jw * qd[:, None, :]  # each joint's share of the twist
+    w_before = np.cumsum(w_of, axis=2) - w_of  # ω_<i (N, 3, n)
+    v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·q̇_k (N, 3, n)
+    dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
+    dw = np.cross(w_before, jw, axis=1)
+    return np.concatenate(
+        [np.einsum("nij,nj->ni", dv, qd), np.einsum("nij,nj->ni", dw, qd)], axis=1
+    )
+
+
+#: Step (s) of the differences along q ± h·q̇ that give J̇·q̇ where the Jacobian's columns are
+#: not the chain's own (`Solver.jacobian_rate`): truncation O(h²), rounding ~1e-16/h.
+JACOBIAN_RATE_STEP_S = 1e-6
 
 
 def constrained_rows(jac: np.ndarray, pose: np.ndarray, constraint: str) -> np.ndarray:
@@ -475,6 +514,55 @@ def constrained_twist(twists: np.ndarray, pose: np.ndarray, constraint: str) -> 
     return np.column_stack(
         [twists[:, :3], np.einsum("ni,ni->n", e1, w), np.einsum("ni,ni->n", e2, w)]
     )
+
+
+def constrained_twist_rate(
+    twists: np.ndarray,
+    twist_rates: np.ndarray,
+    jac: np.ndarray,
+    pose: np.ndarray,
+    qd: np.ndarray,
+    jac_rate: np.ndarray,
+    constraint: str,
+) -> np.ndarray:
+    """How fast the constrained twist the joints still owe, V_c − J_c·q̇, changes along the
+    motion with q̇ held: the right side b (N, r) of second-order IK J_c·q̈ = b. Inputs: the
+    path's TCP twists V and their time derivatives (N, 6), the TCP Jacobians (N, 6, n) and
+    poses (N, 4, 4) at q, the rates q̇ (N, n) and J̇·q̇ (N, 6) (`Solver.jacobian_rate`).
+    "full": V̇ − J̇·q̇; "position": its linear rows; "axis" sees the angular rows in the basis
+    E perpendicular to the TCP's z axis (`constrained_rows`), which turns with the TCP
+    (ż = ω × z, ω = J_ω·q̇): b_ω = Ė·(ω_path − ω) + E·(ω̇_path − (J̇·q̇)_ω)."""
+    b = twist_rates - jac_rate
+    if constraint == "full":
+        return b
+    if constraint == "position":
+        return b[:, :3]
+    omega = np.einsum("nij,nj->ni", jac[:, 3:], qd)
+    z = pose[:, :3, 2]
+    e1, e2 = axis_basis(z)
+    e1_dot, e2_dot = axis_basis_rate(z, np.cross(omega, z), e1)
+    owed = twists[:, 3:] - omega
+    return np.column_stack(
+        [
+            b[:, :3],
+            np.einsum("ni,ni->n", e1_dot, owed) + np.einsum("ni,ni->n", e1, b[:, 3:]),
+            np.einsum("ni,ni->n", e2_dot, owed) + np.einsum("ni,ni->n", e2, b[:, 3:]),
+        ]
+    )
+
+
+def axis_basis_rate(
+    z: np.ndarray, z_dot: np.ndarray, e1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Time derivatives (N, 3) of `axis_basis(z)` = (e1, e2) as unit vectors z (N, 3) move at
+    z_dot (N, 3) (its helper vector is piecewise constant): e1 = a/|a| with a = z × helper,
+    ė1 = (I − e1·e1ᵀ)·ȧ/|a|; e2 = z × e1, ė2 = ż × e1 + z × ė1."""
+    helper = np.where(np.abs(z[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    a = np.cross(z, helper)
+    a_dot = np.cross(z_dot, helper)
+    e1_dot = a_dot - e1 * np.einsum("ni,ni->n", e1, a_dot)[:, None]
+    e1_dot /= np.linalg.norm(a, axis=1, keepdims=True)
+    return e1_dot, np.cross(z_dot, e1) + np.cross(z, e1_dot)
 
 
 def sample_limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:

@@ -122,6 +122,15 @@ class Kinematics:
     def of(cls, robot: Robot) -> Kinematics:
         return cls(robot, build_chain(robot))
 
+    @property
+    def serial_columns(self) -> bool:
+        """The Jacobian's columns are the chain's moving joints in chain order, one each: no
+        mimic joint on the chain folds its column onto a leader's."""
+        robot = self.robot
+        return all(
+            robot.joint(n).mimic is None for n in robot.chain if robot.joint(n).kind != "fixed"
+        )
+
     def _chain_q(self, q: np.ndarray) -> torch.Tensor:
         values = self.robot.chain_values(q)
         moving = [i for i, n in enumerate(self.robot.chain) if self.robot.joint(n).kind != "fixed"]

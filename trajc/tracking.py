@@ -14,7 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.ik import Solver, constrained_rows, constrained_twist, off_range, sigma_min
+from trajc.ik import (
+    Solver,
+    constrained_rows,
+    constrained_twist,
+    constrained_twist_rate,
+    off_range,
+    sigma_min,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,9 +170,9 @@ def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
     return fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
 
 
-#: Time step (s) of the differences along the motion that give second-order IK its
-#: J̇·q̇ and d/dt V terms (at most a quarter of the knot spacing): truncation O(h²) and
-#: rounding ~1e-16/h, both far below what the quintic pieces resolve.
+#: Time step (s) of the differences in time that give second-order IK the path's d/dt V
+#: (at most a quarter of the knot spacing): truncation O(h²) and rounding ~1e-16/h, both far
+#: below what the quintic pieces resolve.
 ACCELERATION_STEP_S = 1e-6
 
 
@@ -189,12 +196,14 @@ def track_accelerations(
     the least-norm acceleration that keeps the TCP on its path, plus for redundant arms the
     null-space part of the finite-difference estimate q̈_fd of the rates' own change (as the
     rates take the samples' null-space motion). b is d/dt of (V_c(t) − J_c(q)·q̇) with q̇
-    held, the constrained rows (trajc.ik.constrained_rows) included, by central differences
-    along (q ± h·q̇, t ± h) — one formula for every constraint. `twists_at(t)` gives the
-    path's TCP twists (N, 6); `steps` (N,) marks the knots where the path's own acceleration
-    steps (an lspb blend edge, a cubic via): there, and at the ends, one-sided differences
-    give the value on each side, and before ≠ after. q̈_fd is zero at the ends. `at_q`: pk's
-    TCP Jacobians and poses at q where already known (`Tracked`), else computed here."""
+    held, the constrained rows (trajc.ik.constrained_rows) included
+    (`ik.constrained_twist_rate`): J̇·q̇ from the Jacobians at q (`Solver.jacobian_rate`),
+    d/dt V by differences in time of the path's twists. `twists_at(t)` gives those (N, 6);
+    `steps` (N,) marks the knots where the path's own acceleration steps (an lspb blend
+    edge, a cubic via): there, and at the ends, one-sided differences give d/dt V on each
+    side, and before ≠ after (J̇·q̇ depends on q and q̇ alone, the same on both sides).
+    q̈_fd is zero at the ends. `at_q`: pk's TCP Jacobians and poses at q where already known
+    (`Tracked`), else computed here."""
     n = len(times)
     h = np.full(n, ACCELERATION_STEP_S)
     if n > 1:
@@ -202,47 +211,36 @@ def track_accelerations(
         h[:-1] = np.minimum(h[:-1], quarter)
         h[1:] = np.minimum(h[1:], quarter)
     h = (times + h) - times  # the step the times can represent
-
-    def held(offsets: np.ndarray, index: np.ndarray, qdd: np.ndarray | None = None):
-        """V_c − J_c·q̇ at t + offset on the motion, to second order where q̈ is known."""
-        qq = q[index] + offsets[:, None] * qd[index]
-        if qdd is not None:
-            qq = qq + 0.5 * offsets[:, None] ** 2 * qdd
-        jac, pose = solver.jacobian(qq)
-        r = constrained_rows(jac, pose, constraint)
-        c = constrained_twist(twists_at(times[index] + offsets), pose, constraint)
-        return c - np.einsum("nij,nj->ni", r, qd[index])
-
-    everywhere = np.arange(n)
-    ahead, behind = held(h, everywhere), held(-h, everywhere)
-    central = (ahead - behind) / (2 * h[:, None])
+    twists = twists_at(times)
+    central = (twists_at(times + h) - twists_at(times - h)) / (2 * h[:, None])
     after, before = central.copy(), central.copy()
-    one_sided = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
+    everywhere = np.arange(n)
+    k = np.nonzero(steps | (everywhere == 0) | (everywhere == n - 1))[0]
+    if len(k):  # second order, from one side: (∓3·V(t) ± 4·V(t ± h) ∓ V(t ± 2h)) / 2h
+        hk = h[k][:, None]
+        at, t = twists[k], times[k]
+        ahead1, ahead2 = twists_at(t + h[k]), twists_at(t + 2 * h[k])
+        behind1, behind2 = twists_at(t - h[k]), twists_at(t - 2 * h[k])
+        after[k] = (-3 * at + 4 * ahead1 - ahead2) / (2 * hk)
+        before[k] = (3 * at - 4 * behind1 + behind2) / (2 * hk)
+    before[0], after[-1] = after[0], before[-1]
     jac, pose = solver.jacobian(q) if at_q is None else at_q
     rows = constrained_rows(jac, pose, constraint)
+    jac_rate = solver.jacobian_rate(q, qd, jac)
     rank = solver.rank(constraint)
-    if len(one_sided):
-        # one-sided differences along q ± h·q̇ err by O(h) (the path bends by h²·q̈/2, which
-        # central ones cancel): a second pass on the first pass's q̈ makes them O(h²)
-        k, hk = one_sided, h[one_sided]
-        at = held(np.zeros_like(hk), k)
-        qdd_after = qdd_before = None
-        for _ in range(2):
-            ahead1, behind1 = held(hk, k, qdd_after), held(-hk, k, qdd_before)
-            ahead2, behind2 = held(2 * hk, k, qdd_after), held(-2 * hk, k, qdd_before)
-            after[k] = (-3 * at + 4 * ahead1 - ahead2) / (2 * hk[:, None])
-            before[k] = (3 * at - 4 * behind1 + behind2) / (2 * hk[:, None])
-            zero = np.zeros((len(k), q.shape[1]))
-            qdd_after = _rates(rows[k], after[k], zero, rank, length_scale)[0]
-            qdd_before = _rates(rows[k], before[k], zero, rank, length_scale)[0]
-    before[0], after[-1] = after[0], before[-1]
     null_fd = np.gradient(qd, times, axis=0) if n > 2 else np.zeros_like(qd)
     # none at the ends, as the rates there have none (a run meets its neighbours at rest on
     # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
     null_fd[[0, -1]] = 0.0
-    return (
-        _rates(rows, before, null_fd, rank, length_scale)[0],
-        _rates(rows, after, null_fd, rank, length_scale)[0],
+    return tuple(  # type: ignore[return-value]
+        _rates(
+            rows,
+            constrained_twist_rate(twists, rate, jac, pose, qd, jac_rate, constraint),
+            null_fd,
+            rank,
+            length_scale,
+        )[0]
+        for rate in (before, after)
     )
 
 
