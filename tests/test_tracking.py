@@ -58,9 +58,10 @@ def test_coarse_to_fine_meets_the_tolerances_with_fewer_pk_rows():
     assert sum(rows) <= 0.85 * plain_rows
     # the same branch and, for this redundant arm, the same null-space answer to ~1e-7 rad
     assert np.max(np.abs(q - plain[0])) <= 1e-6
-    # pk's Jacobians and poses are those at the answers
+    # pk's Jacobians and poses are those at the answers: evaluated there, or carried there
+    # from the start over a step of ≤ CARRY_STEP (`ik.carried`), to rounding
     again = solver.jacobian(q)
-    assert np.array_equal(jac, again[0]) and np.array_equal(pk_pose, again[1])
+    assert np.max(np.abs(jac - again[0])) <= 1e-14 and np.max(np.abs(pk_pose - again[1])) <= 1e-14
 
 
 def test_short_paths_and_holds_are_solved_directly_or_collapsed():
@@ -235,3 +236,39 @@ def test_second_order_ik_agrees_with_differences_along_the_motion(urdf, tool, co
         scale = np.linalg.norm(w, axis=1, keepdims=True) + 1e-6
         assert np.max(np.abs(g - w) / scale) <= 1e-8
     assert np.max(np.abs(got[0][17] - got[1][17])) <= 1e-6 * np.abs(got[1][17]).max()
+
+
+def test_jacobian_and_pose_carried_over_a_small_step_are_pks_there():
+    solver = solver_for(ROBOTS / "panda.urdf")
+    q, direction = moving(solver, 5, 7)
+    jac, pose = solver.jacobian(q)
+    for size in (1e-8, 1e-5):
+        dq = size * direction / np.abs(direction).max(axis=1, keepdims=True)
+        got_jac, got_pose = ik.carried(jac, pose, dq)
+        want_jac, want_pose = solver.jacobian(q + dq)
+        # first order: the remainder is size² (times the reach), rounding at CARRY_STEP
+        bound = 1e-14 + 2 * size**2
+        assert np.max(np.abs(got_jac - want_jac)) <= bound
+        assert np.max(np.abs(got_pose - want_pose)) <= bound
+
+
+def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeypatch):
+    """Samples whose starts are already inside the goal (the predictor's, ~1e-11 off) take
+    the one step every close start takes; their Jacobian and pose are carried there, not
+    evaluated again: the same answers as with the evaluation, for half the pk rows."""
+    solver, _, poses, seeds = panda_path(200)
+    answers = solver.newton(poses, solver.newton(poses, seeds, near=True)[0], near=True)[0]
+    rng = np.random.default_rng(0)
+    starts = answers + 1e-12 * rng.standard_normal(answers.shape)  # inside the goal
+    rows = counting(solver)
+    q, jac, pose = solver.newton(poses, starts, near=True)
+    assert sum(rows) == len(starts)  # pk at the starts only
+    assert np.all(q != starts)  # every row stepped
+    rows.clear()
+    monkeypatch.setattr(ik, "CARRY_STEP", 0.0)  # every step evaluated by pk, as before
+    q_pk, jac_pk, pose_pk = solver.newton(poses, starts, near=True)
+    assert sum(rows) == 2 * len(starts)
+    assert np.max(np.abs(q - q_pk)) <= 1e-15
+    assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
+    pos, rot = solver.errors(q, poses)  # numpy FK verifies
+    assert pos.max() <= 1e-12 and rot.max() <= 1e-12

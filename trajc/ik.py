@@ -24,7 +24,7 @@ import numpy as np
 
 from trajc.kinematics import Kinematics
 from trajc.robot import Robot
-from trajc.rotations import pose_error, skew, turn
+from trajc.rotations import exp, pose_error, skew, turn
 from trajc.task import IkSettings
 
 
@@ -178,7 +178,8 @@ class Solver:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Levenberg–Marquardt on the pose error; each row independent of the others. Steps
         that do not reduce a row's error are rejected and its damping raised. Returns the joint
-        values, and the TCP Jacobians and TCP poses (pk's) there. `start`: the Jacobians and
+        values, and the TCP Jacobians and TCP poses (pk's) there (from close starts already
+        inside the goal, carried over their one step: `carried`). `start`: the Jacobians and
         poses at q (inside the joint limits) where a previous call returned them, so they
         are not computed again."""
         options = self.options
@@ -228,6 +229,18 @@ class Solver:
             lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
             y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
             trial = np.clip(q[idx] + np.einsum("nji,nj->ni", j, y), lower, upper)
+            if near and k == 0 and self.kinematics.serial_columns:
+                # a row already inside the goal takes its one step (as above) without pk:
+                # so small a step needs no check that it lowers the error (numpy FK
+                # verifies the answer), and its Jacobian and pose are carried to it
+                step = trial - q[idx]
+                inside = (cost[idx] <= goal) & (np.max(np.abs(step), axis=1) <= CARRY_STEP)
+                done = idx[inside]
+                jac[done], pose[done] = carried(jac[done], pose[done], step[inside])
+                q[done] = trial[inside]
+                idx, trial = idx[~inside], trial[~inside]
+                if not len(idx):
+                    continue
             tj, tpose = self.jacobian(trial)
             terr, trows = residual(tj, tpose, targets[idx], constraint)
             tcost = np.einsum("ni,ni->n", terr, terr)
@@ -282,26 +295,46 @@ def residual(
     return np.concatenate([e[:, :3], np.einsum("nki,ni->nk", basis, rotation)], axis=1), rows
 
 
-def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """J̇·q̇ (N, 6) of a serial chain's geometric TCP Jacobians jac (N, 6, n) (rows [v; ω] in
-    the base frame, the twist of the TCP origin; columns the chain's joints base to tip)
-    moving at joint rates qd (N, n). A revolute column is [z_i × (p − p_i); z_i], a prismatic
-    one [z_i; 0]. Joint i's axis turns with the joints before it, ż_i = ω_<i × z_i
-    (ω_<i = Σ_{k<i} J_ω,k·q̇_k), and the TCP moves away from it at Σ_{k≥i} J_v,k·q̇_k + ω_<i × r_i,
-    so (the Jacobi identity folding the two ω_<i terms into one)
+def jacobian_derivative(jac: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """The derivative (N, 6, n) of a serial chain's geometric TCP Jacobians jac (N, 6, n)
+    (rows [v; ω] in the base frame, the twist of the TCP origin; columns the chain's joints
+    base to tip) in the direction dq (N, n): Σ_k ∂J/∂q_k·dq_k. A revolute column is
+    [z_i × (p − p_i); z_i], a prismatic one [z_i; 0]. Joint i's axis turns with the joints
+    before it, ż_i = ω_<i × z_i (ω_<i = Σ_{k<i} J_ω,k·dq_k), and the TCP moves away from it at
+    Σ_{k≥i} J_v,k·dq_k + ω_<i × r_i, so (the Jacobi identity folding the two ω_<i terms)
 
-        d/dt J_v,i = ω_<i × J_v,i + J_ω,i × Σ_{k≥i} J_v,k·q̇_k,   d/dt J_ω,i = ω_<i × J_ω,i
+        d J_v,i = ω_<i × J_v,i + J_ω,i × Σ_{k≥i} J_v,k·dq_k,   d J_ω,i = ω_<i × J_ω,i
 
     one formula for both kinds (a prismatic column has J_ω,i = 0). Exact: no step size."""
     jv, jw = jac[:, :3], jac[:, 3:]
-    v_of, w_of = jv * qd[:, None, :], jw * qd[:, None, :]  # each joint's share of the twist
+    v_of, w_of = jv * dq[:, None, :], jw * dq[:, None, :]  # each joint's share of the twist
     w_before = np.cumsum(w_of, axis=2) - w_of  # ω_<i (N, 3, n)
-    v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·q̇_k (N, 3, n)
+    v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·dq_k (N, 3, n)
     dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
-    dw = np.cross(w_before, jw, axis=1)
-    return np.concatenate(
-        [np.einsum("nij,nj->ni", dv, qd), np.einsum("nij,nj->ni", dw, qd)], axis=1
-    )
+    return np.concatenate([dv, np.cross(w_before, jw, axis=1)], axis=1)
+
+
+def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """J̇·q̇ (N, 6) of a serial chain's TCP Jacobians jac (N, 6, n) moving at joint rates qd
+    (N, n) (`jacobian_derivative` in the direction q̇, applied to q̇)."""
+    return np.einsum("nij,nj->ni", jacobian_derivative(jac, qd), qd)
+
+
+def carried(jac: np.ndarray, pose: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A serial chain's TCP Jacobians (N, 6, n) and poses (N, 4, 4) at q, carried to q + dq
+    (N, n) to first order: J + dJ(dq) (`jacobian_derivative`), the TCP moved by J·dq (its
+    rotation by exp of the angular part). The remainder is second order, |dq|² times the
+    chain's reach: below float64 rounding for |dq| ≤ CARRY_STEP."""
+    twist = np.einsum("nij,nj->ni", jac, dq)
+    out = pose.copy()
+    out[:, :3, 3] += twist[:, :3]
+    out[:, :3, :3] = exp(twist[:, 3:]) @ pose[:, :3, :3]
+    return jac + jacobian_derivative(jac, dq), out
+
+
+#: Largest joint change (rad or m) over which pk's Jacobian and pose are carried (`carried`)
+#: instead of evaluated again: the second-order remainder, ~1e-16 × the reach, is rounding.
+CARRY_STEP = 1e-8
 
 
 #: Step (s) of the differences along q ± h·q̇ that give J̇·q̇ where the Jacobian's columns are

@@ -36,8 +36,10 @@ class Tracked:
     sigma_min: np.ndarray
     manipulability: np.ndarray
     off_range: np.ndarray  # share of the path's twist the arm cannot make (`off_range`)
-    jacobian: np.ndarray | None = None  # TCP Jacobians (N, 6, n) at q, pk's
-    pk_pose: np.ndarray | None = None  # TCP poses (N, 4, 4) at q, pk's (numpy FK verifies)
+    # TCP Jacobians (N, 6, n) and poses (N, 4, 4) at q: pk's, or carried to q from pk's over
+    # a last step of ≤ ik.CARRY_STEP (to rounding); numpy FK verifies the poses
+    jacobian: np.ndarray | None = None
+    pk_pose: np.ndarray | None = None
 
 
 def track(
@@ -97,9 +99,11 @@ def solve_samples(
     there, as `Solver.newton` returns them. A long stretch is solved coarse to fine (see
     COARSE_STRIDE): the predictor brings the fine samples' starts within ~1e-10 of their
     answers, so each takes the one Newton step every close start takes (the coarse ones one
-    more), and pk evaluates ~20 % fewer rows. `breaks`: sample indices where the path's
-    derivatives may jump (its pieces' ends: a blend edge bends the path), which no spline
-    spans; a stretch between them too short for the predictor is solved from the seeds.
+    more), and that step is so small that pk's Jacobian and pose are carried to it
+    (`ik.carried`): pk evaluates a fine sample once, at its start. `breaks`: sample indices
+    where the path's derivatives may jump (its pieces' ends: a blend edge bends the path),
+    which no spline spans; a stretch between them too short for the predictor is solved
+    from the seeds.
     The null-space part of an answer is that of its start, as with Newton alone."""
     coarse, stretches = _coarse_samples(len(s), np.array([] if breaks is None else breaks))
     q, jac, pose = solver.newton(poses[coarse], seeds[coarse], constraint, near=True)
