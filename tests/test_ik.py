@@ -277,6 +277,28 @@ def test_pk_runs_on_one_thread_and_puts_the_callers_setting_back():
         kin.chain.forward_kinematics = forward
 
 
+def test_pk_calls_run_in_inference_mode_with_the_same_answers(monkeypatch):
+    """pk's calls skip autograd's bookkeeping (kinematics._pk_calls): the same bits as a
+    plain call, and torch's mode is the caller's again after."""
+    import torch
+
+    robot = chain("panda")
+    kin = kinematics.Kinematics.of(robot)
+    q = random_q(robot, 50, 8)
+    modes = []
+    pk_jacobian = kin.chain.jacobian
+
+    def spy(th, **kwargs):
+        modes.append(torch.is_inference_mode_enabled())
+        return pk_jacobian(th, **kwargs)
+
+    monkeypatch.setattr(kin.chain, "jacobian", spy)
+    jac, pose = kin.jacobian(q)
+    assert modes == [True] and not torch.is_inference_mode_enabled()
+    plain_jac, plain_pose = pk_jacobian(torch.from_numpy(q), ret_eef_pose=True)
+    assert np.array_equal(jac, plain_jac.numpy()) and np.array_equal(pose, plain_pose.numpy())
+
+
 def test_pk_in_chunks_of_rows_is_bitwise_one_call(monkeypatch):
     """Long batches go to pk PK_ROWS rows at a time (cache-sized tensors); every row's
     Jacobian and pose are the same bits as from one call over all rows."""
