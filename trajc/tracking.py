@@ -236,16 +236,15 @@ def track_accelerations(
     # none at the ends, as the rates there have none (a run meets its neighbours at rest on
     # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
     null_fd[[0, -1]] = 0.0
-    return tuple(  # type: ignore[return-value]
-        _rates(
-            rows,
-            constrained_twist_rate(twists, rate, jac, pose, qd, jac_rate, constraint),
-            null_fd,
-            rank,
-            length_scale,
-        )[0]
-        for rate in (before, after)
+    after_b = constrained_twist_rate(twists, after, jac, pose, qd, jac_rate, constraint)
+    qdd_after = _rates(rows, after_b, null_fd, rank, length_scale)[0]
+    # before and after differ only where d/dt V was taken one-sided: the steps and the ends
+    before_b = constrained_twist_rate(
+        twists[k], before[k], jac[k], pose[k], qd[k], jac_rate[k], constraint
     )
+    qdd_before = qdd_after.copy()
+    qdd_before[k] = _rates(rows[k], before_b, null_fd[k], rank, length_scale)[0]
+    return qdd_before, qdd_after
 
 
 def joint_rates(
