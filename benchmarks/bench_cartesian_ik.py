@@ -12,7 +12,9 @@ largest pose error of the set-points by trajc's numpy FK; the Toolbox script's w
 and solve loop, its poses per second and its largest error; and the three ratios of issue 16
 item 1 (targets ≤ 1): IK stage (continuation + set-point IK) / the Toolbox's solve loop,
 compile in process / 0.5 s, trajc's own share of the whole process (the whole minus the torch
-and pytorch-kinematics imports) / the Toolbox script's whole process.
+and pytorch-kinematics imports) / the Toolbox script's whole process. Also the rows pk
+evaluates (Jacobian and pose) in one compile, per stage ("rest": the start-pose multi-start,
+second-order IK at run ends, the rank).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 
 from trajc import ik, rotations, tracking
 from trajc.compiler import compile_task
+from trajc.kinematics import Kinematics
 from trajc.sampling import grid
 
 #: The issue's target for the in-process compile of this program (s).
@@ -38,13 +41,31 @@ TASK = HERE / "panda_cartesian_10s.yaml"
 URDF = HERE.parent / "robots" / "panda.urdf"
 
 
+#: The stage running now ("rest" outside follow and track), for the pk row counts.
+RUNNING = ["rest"]
+
+
 def timed(stage: dict[str, float], name: str, f):
     def wrapper(*args, **kwargs):
         start = time.perf_counter()
+        RUNNING.append(name)
         try:
             return f(*args, **kwargs)
         finally:
+            RUNNING.pop()
             stage[name] += time.perf_counter() - start
+
+    return wrapper
+
+
+def counted(rows: dict[str, list[int]], f):
+    """pk's Jacobian-and-pose evaluations: rows and calls per stage (the IK's currency)."""
+
+    def wrapper(self, q):
+        count = rows.setdefault(RUNNING[-1], [0, 0])
+        count[0] += len(np.atleast_2d(q))
+        count[1] += 1
+        return f(self, q)
 
     return wrapper
 
@@ -96,6 +117,11 @@ def main() -> None:
     ik.follow = timed(stage, "follow", ik.follow)
     tracking.track = timed(stage, "track", tracking.track)
     compiled = compile_task(TASK)  # warm: imports and first-call costs out of the figures
+    pk_rows: dict[str, list[int]] = {}
+    evaluate = Kinematics.jacobian
+    Kinematics.jacobian = counted(pk_rows, evaluate)  # type: ignore[method-assign]
+    compile_task(TASK)
+    Kinematics.jacobian = evaluate  # type: ignore[method-assign]
     follows, tracks, totals = [], [], []
     for _ in range(args.repeat):
         stage.update(follow=0.0, track=0.0)
@@ -170,6 +196,12 @@ def main() -> None:
         f"  max pose error (numpy FK)             {trajc_pos.max():.3g} m, "
         f"{trajc_rot.max():.3g} rad"
     )
+    total_rows = sum(r for r, _ in pk_rows.values())
+    calls = sum(c for _, c in pk_rows.values())
+    print(f"  pk Jacobian + pose rows per compile   {total_rows:8,d} in {calls} calls")
+    for name in ("follow", "track", "rest"):
+        r, c = pk_rows.get(name, [0, 0])
+        print(f"    {name:34s}{r:8,d} in {c} calls")
     print("Robotics Toolbox ik_LM (C++), seeded with the previous solution")
     print(f"  whole process (import, load, solve)   {med(rtb_proc):8.3f} s")
     print(
