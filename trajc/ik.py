@@ -475,10 +475,13 @@ def follow(
     the result says why."""
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
+    # the targets of the samples asked for, in one batch (a halved step asks for its own)
+    ahead = np.asarray(fractions[1:], dtype=np.float64)
+    planned = dict(zip(ahead.tolist(), poses(ahead), strict=True)) if len(ahead) else {}
     known = None  # pk's Jacobian and pose at out_q[-1], once a Newton call has returned them
     while pending:
         s = pending[-1]
-        target = poses(np.array([s]))
+        target = planned[s][None] if s in planned else poses(np.array([s]))
         q, jac, pose = solver.newton(
             target, out_q[-1][None], constraint, iterations=60, near=True, start=known
         )
