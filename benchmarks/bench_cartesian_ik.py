@@ -14,7 +14,8 @@ item 1 (targets ≤ 1): IK stage (continuation + set-point IK) / the Toolbox's s
 compile in process / 0.5 s, trajc's own share of the whole process (the whole minus the torch
 and pytorch-kinematics imports) / the Toolbox script's whole process. Also the rows pk
 evaluates (Jacobian and pose) in one compile, per stage ("rest": the start-pose multi-start,
-second-order IK at run ends, the rank).
+second-order IK at run ends, the rank), and the floor: one pk evaluation of the Jacobian
+and pose at every set-point, which the rates q̇ = J⁺·V need, against the Toolbox's loop.
 """
 
 from __future__ import annotations
@@ -139,9 +140,12 @@ def main() -> None:
         out = Path(tmp)
         np.save(out / "poses.npy", targets @ rotations.inverse(offset))
         np.save(out / "q0.npy", compiled.plan.positions[0])
-        trajc_proc, trajc_imports, rtb_proc, rtb_loop = [], [], [], []
+        trajc_proc, trajc_imports, rtb_proc, rtb_loop, floor = [], [], [], [], []
         command = ["-m", "trajc", "compile", str(TASK), "-o", str(out / "t.csv")]
         for _ in range(args.repeat):
+            start = time.perf_counter()
+            compiled.plan.solver.jacobian(q)  # the floor: one pk evaluation per set-point
+            floor.append(time.perf_counter() - start)
             start = time.perf_counter()
             subprocess.run([sys.executable, *command], check=True)
             trajc_proc.append(time.perf_counter() - start)
@@ -209,6 +213,10 @@ def main() -> None:
         f"= {n / med(rtb_loop):,.0f} poses/s"
     )
     print(f"  max pose error (numpy FK)             {rtb_pos.max():.3g} m, {rtb_rot.max():.3g} rad")
+    print(
+        f"  floor: one pk Jacobian + pose per set-point {med(floor):8.3f} s "
+        f"= {n / med(floor):,.0f} rows/s (the rates q̇ = J⁺·V need it)"
+    )
     print("ratios (issue 16 item 1: each ≤ 1)")
     print(f"  IK stage (follow + track) / solve loop {stage_time / med(rtb_loop):7.3f}")
     target = f"compile in process / {COMPILE_TARGET_S} s"
@@ -216,6 +224,7 @@ def main() -> None:
     print(f"  trajc's own share / toolbox whole     {own / med(rtb_proc):8.3f}")
     print("other ratios")
     print(f"  set-point IK (track) / solve loop     {ik_time / med(rtb_loop):8.3f}")
+    print(f"  floor / solve loop                    {med(floor) / med(rtb_loop):8.3f}")
     print(f"  whole process trajc / toolbox         {med(trajc_proc) / med(rtb_proc):8.3f}")
 
 
