@@ -111,7 +111,8 @@ def solve_samples(
         return q, jac, pose
     # one more step, as every fine sample takes one from its close start: a coarse answer
     # left anywhere inside the goal (up to half the tolerance) beside exact neighbours is a
-    # kink the quintic pieces turn into jerk (5e-10 rad over 1 ms knots: ~30 rad/s³)
+    # kink the quintic pieces turn into jerk (5e-10 rad over 1 ms knots: ~30 rad/s³); a step
+    # that small is carried (`ik.carried`), so it costs no pk row
     q, jac, pose = solver.newton(poses[coarse], q, constraint, near=True, start=(jac, pose))
     out_q = np.empty_like(seeds)
     out_q[coarse] = q
