@@ -131,10 +131,12 @@ def ur5e_pick():
     return compiled_example("table_pick_ur5e.yaml")
 
 
-def _exact_clearance(compiled, times: np.ndarray, only: str = "") -> np.ndarray:
-    """coal's least distance (m) from every collision link and the payload to every
-    obstacle at each time: the independent oracle (URDF geometry, yourdfpy-free FK of
-    trajc.robot composed per link)."""
+def _exact_clearance(
+    compiled, times: np.ndarray, only: str = "", link_only: str = ""
+) -> np.ndarray:
+    """coal's least distance (m) from every collision link and the payload (or `link_only`)
+    to every obstacle (or `only`) at each time: the independent oracle (URDF geometry,
+    yourdfpy-free FK of trajc.robot composed per link)."""
     robot, task = compiled.robot, compiled.task
     body = collision.load_body(robot, payload=task.payload.shape if task.payload else None)
     poses = collision.link_poses(robot, body, compiled.trajectory.sample(times))
@@ -146,6 +148,8 @@ def _exact_clearance(compiled, times: np.ndarray, only: str = "") -> np.ndarray:
         frame = collision.obstacle_poses(o, compiled.plan.station, times[:1])[0]
         geom = _coal(o.shape)
         for link_index, link in enumerate(body.links):
+            if link_only and link != link_only:
+                continue
             for placed in body.geometry[link]:
                 shape = _coal(placed.shape)
                 for k in range(len(times)):
@@ -172,25 +176,28 @@ def test_passing_examples_clear_by_coal_at_every_set_point(example, request):
             assert c.value <= _exact_clearance(compiled, np.array([c.time]), c.other)[0] + 1e-9
 
 
-def test_failing_example_collides_where_trajc_says(tmp_path):
-    task = EXAMPLES / "failing" / "table_pick_panda_fixture.yaml"
+@pytest.mark.parametrize(
+    ("name", "link", "start", "end", "segment"),
+    [
+        ("table_pick_panda_fixture", "payload", "pick", "lift", 3),  # the hand, on a line
+        ("table_pick_ur5e_forearm", "elbow_link", "above_place", "place", 5),  # the forearm
+    ],
+)
+def test_failing_example_collides_where_trajc_says(name, link, start, end, segment):
+    task = EXAMPLES / "failing" / f"{name}.yaml"
     compiled = compiler.compile_task(task)
     contacts = compiled.report.collision.contacts
     assert not compiled.report.ok and contacts
+    assert not compiled.report.violations  # only the geometry fails
     worst = min(contacts, key=lambda c: c.clearance)
-    assert (worst.link, worst.other, worst.start, worst.end) == (
-        "payload",
-        "fixture",
-        "pick",
-        "lift",
-    )
-    exact = _exact_clearance(compiled, np.array([worst.time]))[0]
-    assert exact < 0  # coal sees the penetration too
+    assert (worst.link, worst.other, worst.start, worst.end) == (link, "fixture", start, end)
+    exact = _exact_clearance(compiled, np.array([worst.time]), "fixture", link)[0]
+    assert exact < 0  # coal sees that link's penetration too
     assert worst.clearance <= exact  # the reported depth includes the swept motion
     result = CliRunner().invoke(app, ["check", str(task)])
     assert result.exit_code == 1
-    assert "payload penetrates obstacle 'fixture' by" in result.output
-    assert "segment 3 'pick'→'lift'" in result.output
+    assert f"{link} penetrates obstacle 'fixture' by" in result.output
+    assert f"segment {segment} '{start}'→'{end}'" in result.output
 
 
 THIN_TASK = """
