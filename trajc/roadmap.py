@@ -52,9 +52,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc import broadphase
-from trajc.collision import Body, Obstacle, Pairs, link_poses, link_transforms, obstacle_poses
+from trajc.collision import Body, Obstacle, Pairs, link_transforms
 from trajc.robot import Robot
-from trajc.sphere_gaps import obstacle_gaps, pair_gaps, placement, sphere_gaps
+from trajc.scene_arrays import SceneArrays, configuration_gaps, prepare
+from trajc.sphere_gaps import DETAIL_BAND, obstacle_gaps, pair_gaps, placement
 from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
@@ -67,54 +68,68 @@ SEARCHES = 200  # lazy re-searches before giving up
 
 @dataclass(frozen=True, slots=True)
 class FreeSpace:
-    """The collision model of one task, for configurations: robot, body, obstacles placed in
-    the base frame (a moving station's at its reference time), the self-collision pairs, the
-    obstacle margin (m), joint limits (n_joints,), lever arms ρ (n_joints,) m/rad."""
+    """The collision model of one task, for configurations: the scene's arrays (robot,
+    body, obstacles placed in the base frame (a moving station's at its reference time),
+    the self-collision pairs: trajc.scene_arrays), the obstacle margin (m), joint limits
+    (n_joints,), lever arms ρ (n_joints,) m/rad."""
 
-    robot: Robot
-    body: Body
-    obstacles: tuple[Obstacle, ...]
-    frames: tuple[np.ndarray, ...]  # (4, 4) per obstacle
-    pairs: Pairs
+    scene: SceneArrays
     margin: float
     lower: np.ndarray
     upper: np.ndarray
     lever: np.ndarray
 
+    @property
+    def robot(self) -> Robot:
+        return self.scene.robot
+
+    @property
+    def body(self) -> Body:
+        return self.scene.body
+
+    @property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        return self.scene.obstacles
+
+    @property
+    def frames(self) -> np.ndarray:
+        """(n_obstacles, 4, 4) base frame."""
+        return self.scene.frames
+
+    @property
+    def pairs(self) -> Pairs:
+        return self.scene.pairs
+
     def link_gaps(self, q: np.ndarray, reach: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """The sphere model's gaps at configurations q (N, n_joints): (N, n_obstacles, L)
         per obstacle and link, (N, P) per checked self-collision pair, m (a link farther
-        than margin + reach + collision.DETAIL_BAND from an obstacle, a pair farther than
-        DETAIL_BAND apart: its bounding spheres' gap, a lower bound)."""
-        n = len(q)
-        per_link = np.full((n, len(self.obstacles), len(self.body.links)), np.inf)
-        pair_gaps = np.full((n, len(self.pairs.checked)), np.inf)
-        for start in range(0, n, BATCH):
-            part = q[start : start + BATCH]
-            m = len(part)
-            poses = link_poses(self.robot, self.body, part)
-            steps = np.zeros((m, len(self.robot.chain)))
-            frames = [np.broadcast_to(f, (m, 4, 4)) for f in self.frames]
-            moving = [np.zeros(m) for _ in self.obstacles]
-            per, pair = sphere_gaps(
-                self.body,
-                poses,
-                steps,
-                self.obstacles,
-                frames,
-                moving,
-                self.pairs,
-                self.margin + reach,
-            )
-            for o, g in enumerate(per):
-                per_link[start : start + m, o] = g
-            pair_gaps[start : start + m] = pair
-        return per_link, pair_gaps
+        than margin + reach + sphere_gaps.DETAIL_BAND from an obstacle, a pair farther
+        than DETAIL_BAND apart: its bounding spheres' gap, a lower bound)."""
+        return self._gaps(q, self.margin + reach + DETAIL_BAND, DETAIL_BAND)
 
-    def gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _gaps(self, q: np.ndarray, obstacle_below: float, pair_below: float):
+        """trajc.scene_arrays.configuration_gaps, BATCH configurations at a time."""
+        if len(q) <= BATCH:
+            g = configuration_gaps(self.scene, q, obstacle_below, pair_below)
+            return g.obstacle, g.pair
+        parts = [
+            self._gaps(q[k : k + BATCH], obstacle_below, pair_below)
+            for k in range(0, len(q), BATCH)
+        ]
+        return np.concatenate([o for o, _ in parts]), np.concatenate([p for _, p in parts])
+
+    def gaps(
+        self, q: np.ndarray, decide: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per configuration (N,): least obstacle gap (m), index of that obstacle, least
-        self-collision gap (m) of the sphere model; inf where there is none."""
-        per_link, pair_gaps = self.link_gaps(q)
+        self-collision gap (m) of the sphere model; inf where there is none. `decide`: the
+        spheres looked at only where a link's bound is below the margin (a pair's below
+        0), enough to tell whether the configuration is free (elsewhere the bounds' gaps,
+        lower, stand in for the band `link_gaps` details)."""
+        if decide:
+            per_link, pair_gaps = self._gaps(q, self.margin, 0.0)
+        else:
+            per_link, pair_gaps = self.link_gaps(q)
         n = len(q)
         if per_link.shape[1] and per_link.shape[2]:
             least = per_link.min(axis=2)
@@ -130,7 +145,7 @@ class FreeSpace:
     def free(self, q: np.ndarray) -> np.ndarray:
         """(N,) bool: within the joint limits, margin kept from every obstacle, no self
         contact (sphere model)."""
-        obstacle, _, own = self.gaps(q)
+        obstacle, _, own = self.gaps(q, decide=True)
         return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
 
     def free_along(self, q: np.ndarray) -> np.ndarray:
@@ -203,8 +218,8 @@ def free_space(
         elif name in index:
             lever[index[name]] += rho
     lever = np.where(lever > 0, lever, 1e-3)  # a joint moving no sphere still moves
-    frames = tuple(obstacle_poses(o, station, np.zeros(1))[0] for o in obstacles)
-    return FreeSpace(robot, body, obstacles, frames, pairs, margin, lower, upper, lever)
+    scene = prepare(robot, body, obstacles, pairs, station)
+    return FreeSpace(scene, margin, lower, upper, lever)
 
 
 @dataclass(frozen=True, slots=True)
@@ -261,7 +276,7 @@ def clearance(fs: FreeSpace, q: np.ndarray) -> np.ndarray:
     a sphere's gap to a fixed obstacle falls by at most d and a self pair's by at most 2·d:
     the obstacle gap less the margin, and half the least self-collision gap, whichever is
     less (the gaps are the model's lower bounds: those of free())."""
-    obstacle, _, own = fs.gaps(q)
+    obstacle, _, own = fs.gaps(q, decide=True)
     radius = np.minimum(obstacle - fs.margin, own / 2.0)
     ok = fs.within_limits(q) & (obstacle >= fs.margin) & (own >= 0.0)
     return np.where(ok, radius, -1.0)
@@ -532,29 +547,75 @@ def _length(fs: FreeSpace, path: np.ndarray) -> float:
 def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
     """The shortest path (in the metric; the fewest vertices among equals) over the path's
     own configurations in order, joined by the path's edges (free) or by a later one that a
-    checked edge reaches (`_later`): all such edges checked in one batch."""
+    checked edge reaches (`_later`). Lazily (`_settle`): the shortest path treating the
+    edges not yet checked as free, its unchecked edges checked, until it is all free: the
+    path found is that of checking every such edge."""
     n = len(path)
     if n <= 2:
         return path, 0
     pairs = [(i, j) for i in range(n) for j in _later(i, n)]
-    ok, checked = edges_free(fs, [(path[i], path[j]) for i, j in pairs], delta)
-    reach = {i: [(i + 1, True)] for i in range(n - 1)}
-    for (i, j), good in zip(pairs, ok):
-        if good:
-            reach[i].append((j, True))
+    length = {(i, j): float(fs.distance(path[i][None], path[j][None])[0]) for i, j in pairs}
+    length.update(
+        {(i, i + 1): float(fs.distance(path[i][None], path[i + 1][None])[0]) for i in range(n - 1)}
+    )
+
+    def shortest(state: np.ndarray) -> list[int]:
+        kept = _shortest_subsequence(n, pairs, state, length)
+        on = {(a, b) for a, b in itertools.pairwise(kept)}
+        return [k for k, e in enumerate(pairs) if e in on]
+
+    candidates = [[(path[i], path[j])] for i, j in pairs]
+    state, checked = _settle(fs, candidates, delta, shortest)
+    kept = _shortest_subsequence(n, pairs, state, length)
+    return path[kept], checked
+
+
+def _shortest_subsequence(n: int, pairs, state: np.ndarray, length) -> list[int]:
+    """The vertices kept by the shortest path from vertex 0 to n − 1 over the path's edges
+    (i, i + 1) and the pairs whose state is not 0 (in collision) (the fewest vertices
+    among equal lengths, within 1e-12 m)."""
+    reach: dict[int, list[int]] = {i: [i + 1] for i in range(n - 1)}
+    for (i, j), st in zip(pairs, state):
+        if st != 0:
+            reach[i].append(j)
     best = np.full(n, np.inf)  # from vertex i to the end: (length, vertices)
     hops = np.zeros(n, dtype=np.int64)
     step = np.full(n, -1, dtype=np.int64)
     best[-1] = 0.0
     for i in range(n - 2, -1, -1):
-        for j, _ in reach[i]:
-            d = float(fs.distance(path[i][None], path[j][None])[0]) + best[j]
+        for j in reach[i]:
+            d = length[(i, j)] + best[j]
             if d < best[i] - 1e-12 or (abs(d - best[i]) <= 1e-12 and hops[j] + 1 < hops[i]):
                 best[i], hops[i], step[i] = d, hops[j] + 1, j
     kept = [0]
     while kept[-1] != n - 1:
         kept.append(int(step[kept[-1]]))
-    return path[kept], checked
+    return kept
+
+
+def _settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]], delta, choose):
+    """Which candidates (each a chain of edges) a choice needs to know free, checked
+    lazily: all candidates' edges looked at coarsely in one batch (a collision found
+    settles a candidate as not free), then, until the candidates `choose(state)` returns
+    (state per candidate: 1 free, 0 not, −1 unknown, treated as free) are all known free,
+    its unknown ones checked in full, one batch per round. A choice that depends only on
+    which candidates are free (larger ones preferred) then equals the choice made knowing
+    every candidate. Returns the state and how many configurations the candidates' edges
+    stand for (⌈d/Δ⌉ + 1 each, all of them: edges_free's count)."""
+    flat = [e for c in candidates for e in c]
+    owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
+    state = np.full(len(candidates), -1, dtype=np.int8)
+    coarse, checked = edges_free(fs, flat, delta, coarse=True)
+    state[owner[~np.array(coarse, dtype=bool)]] = 0
+    while True:
+        todo = [int(k) for k in choose(state) if state[k] == -1]
+        if not todo:
+            return state, checked
+        ok, _ = edges_free(fs, [e for k in todo for e in candidates[k]], delta)
+        at = 0
+        for k in todo:
+            state[k] = int(all(ok[at : at + len(candidates[k])]))
+            at += len(candidates[k])
 
 
 REDUCE_ALL = 12  # paths of up to this many vertices try every later vertex from each
@@ -614,20 +675,24 @@ def _random_shortcuts(
         pieces.append(piece)
     if not tries:
         return path, 0
-    spans = [(p[i], p[i + 1]) for p in pieces for i in range(len(p) - 1)]
-    ok, checked = edges_free(fs, spans, delta)
-    free, at = [], 0
-    for p in pieces:
-        free.append(all(ok[at : at + len(p) - 1]))
-        at += len(p) - 1
     saving = [(u[k, 1] - u[k, 0]) - _length(fs, p) for k, p in zip(tries, pieces)]
-    taken: list[int] = []
-    for i in sorted(range(len(tries)), key=lambda i: -saving[i]):
-        k = tries[i]
-        if not free[i] or saving[i] <= 1e-12:
-            continue
-        if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
-            taken.append(i)
+    order = sorted(range(len(tries)), key=lambda i: -saving[i])
+
+    def largest_first(state: np.ndarray) -> list[int]:
+        """The tries spliced in: the largest saving first, each only where it overlaps none
+        already taken (a try of state 0, in collision, left out)."""
+        taken: list[int] = []
+        for i in order:
+            k = tries[i]
+            if state[i] == 0 or saving[i] <= 1e-12:
+                continue
+            if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
+                taken.append(i)
+        return taken
+
+    candidates = [[(p[i], p[i + 1]) for i in range(len(p) - 1)] for p in pieces]
+    state, checked = _settle(fs, candidates, delta, largest_first)
+    taken = largest_first(state)
     if not taken:
         return path, checked
     taken.sort(key=lambda i: u[tries[i], 0])

@@ -1,0 +1,74 @@
+"""The prepared scene (trajc.scene_arrays) gives the trajectory check's sphere-model gaps float
+for float at static configurations, whatever the batch, and its decision-only pass (spheres
+looked at only below the thresholds) tells free from not free as the full pass does."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trajc import collision, compiler, roadmap, scene_arrays, sphere_gaps
+
+ROOT = Path(__file__).resolve().parents[1]
+WALL = ROOT / "examples" / "panda_around_wall.yaml"
+
+
+@pytest.fixture(scope="module")
+def space() -> roadmap.FreeSpace:
+    session = compiler.Session()
+    t = compiler.task.parse(WALL.read_text(), WALL)
+    r = session.robot_of(t)
+    b, obstacles = collision.task_scene(t, r)
+    pairs = collision.self_pairs(r, b, t.collision)
+    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
+    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
+    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+
+
+def _configurations(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
+    """Uniform within the limits, half of them folded near the table (mostly colliding)."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(space.lower, space.upper, size=(n, len(space.lower)))
+    near = np.array([0.0, 0.9, 0.0, -1.2, 0.0, 2.0, 0.8]) + rng.normal(0, 0.4, (n // 2, 7))
+    return np.concatenate([q, np.clip(near, space.lower, space.upper)])
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
+    q = _configurations(space, 200, seed)
+    b, n = space.body, len(q)
+    frames = [np.broadcast_to(f, (n, 4, 4)) for f in space.frames]
+    per, pair = sphere_gaps.sphere_gaps(
+        b,
+        collision.link_poses(space.robot, b, q),
+        np.zeros((n, len(space.robot.chain))),
+        space.obstacles,
+        frames,
+        [np.zeros(n) for _ in space.obstacles],
+        space.pairs,
+        space.margin,
+    )
+    assert (pair < sphere_gaps.DETAIL_BAND).sum() > 50  # the sphere-pair pass is exercised
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    got = scene_arrays.configuration_gaps(space.scene, q, limit)
+    np.testing.assert_array_equal(got.obstacle, np.stack(per, axis=1))
+    np.testing.assert_array_equal(got.pair, pair)
+    # a row alone, and small batches (placed all at once) give the same numbers
+    for k in (0, 7, n - 1):
+        alone = scene_arrays.configuration_gaps(space.scene, q[k : k + 1], limit)
+        np.testing.assert_array_equal(alone.obstacle[0], got.obstacle[k])
+        np.testing.assert_array_equal(alone.pair[0], got.pair[k])
+    few = scene_arrays.configuration_gaps(space.scene, q[:5], limit)
+    np.testing.assert_array_equal(few.pair, got.pair[:5])
+
+
+def test_the_decision_pass_tells_free_as_the_full_pass(space):
+    q = _configurations(space, 600, 11)
+    obstacle, _, own = space.gaps(q)
+    full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
+    assert 50 < full.sum() < len(q) - 50
+    np.testing.assert_array_equal(space.free(q), full)
+    quick, _, quick_own = space.gaps(q, decide=True)
+    assert np.all(quick <= obstacle) and np.all(quick_own <= own)  # bounds stand in: lower

@@ -1,0 +1,296 @@
+"""The collision scene of one task as flat arrays, prepared once for many batches of
+configurations: the robot's spheres (grouped by link), its links' bounding spheres, the
+obstacles placed in the base frame, the checked self-collision pairs and every sphere pair
+of each (`SceneArrays`, built by `prepare`); and the sphere model's gaps at N static
+configurations in a fixed number of array passes whatever the number of links, obstacles
+or pairs (`configuration_gaps`), for the planners (trajc.roadmap, trajc.potential).
+
+The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
+bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
+link's spheres' gaps; per checked pair, the bounding spheres' gap, or below DETAIL_BAND
+the least over all sphere pairs of the two links. Every number is an elementwise function
+of one configuration (the same arithmetic, in the same order, as the link-by-link passes;
+a least is exact whatever the grouping), so the planners' answers are those of the
+trajectory check's model. Each gap is a lower bound of the exact geometry's (the spheres
+contain the links): a configuration the model calls free is free.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajc._frozen import readonly
+from trajc.collision import Body, Obstacle, Pairs, obstacle_poses
+from trajc.robot import Robot
+from trajc.sphere_gaps import DETAIL_BAND, _apply, distance, sphere_obstacle_gaps
+from trajc.station import Station
+
+
+@dataclass(frozen=True, slots=True)
+class JointStep:
+    """One chain joint of the forward kinematics: its origin's translation `offset` (3,)
+    and rotation R₀ (3, 3); for a revolute joint R₀·K and R₀·K² (`sine`, `versine`: the
+    terms of sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product matrix); `axis`
+    (3,) for a prismatic one (collision.chain_transforms)."""
+
+    offset: np.ndarray
+    rotation: np.ndarray
+    sine: np.ndarray
+    versine: np.ndarray
+    axis: np.ndarray
+    revolute: bool
+    prismatic: bool
+
+
+def _joint_step(joint) -> JointStep:
+    r0, t0 = joint.origin[:3, :3], joint.origin[:3, 3]
+    a = np.asarray(joint.axis, dtype=np.float64)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    revolute = joint.kind in ("revolute", "continuous")
+    return JointStep(
+        np.ascontiguousarray(t0, dtype=np.float64),
+        np.ascontiguousarray(r0, dtype=np.float64),
+        r0 @ k,
+        r0 @ k @ k,
+        a,
+        revolute,
+        joint.kind == "prismatic",
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class SceneArrays:
+    """A task's collision scene for static configurations. Spheres (S of them) come grouped
+    by link in link order: link `link` (S,), `first` (L + 1,) where each link's spheres
+    begin; `centres` (S, 3) m in their link frames, `radii` (S,) m. `frames` (O, 4, 4): each
+    obstacle in the base frame (a station-fixed one at the station's reference time);
+    `moving` (O,): it moves with a moving station (its frame here is the reference one).
+    Checked pairs (P): links `pair_a`, `pair_b` (P,); every sphere pair of each, grouped by
+    pair: spheres `sphere_a`, `sphere_b` (K,) (global indices), `pair_first` (P + 1,)."""
+
+    robot: Robot
+    body: Body
+    obstacles: tuple[Obstacle, ...]
+    pairs: Pairs
+    frames: np.ndarray
+    moving: np.ndarray
+    link: np.ndarray
+    first: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+    pair_a: np.ndarray
+    pair_b: np.ndarray
+    sphere_a: np.ndarray
+    sphere_b: np.ndarray
+    pair_first: np.ndarray
+    joints: tuple[JointStep, ...]
+    link_offset: tuple[np.ndarray | None, ...]
+
+    def __post_init__(self) -> None:
+        for name in ("frames", "centres", "radii"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
+        for name in ("moving", "link", "first", "pair_a", "pair_b", "sphere_a", "sphere_b"):
+            index = np.array(getattr(self, name), copy=True)
+            index.setflags(write=False)
+            object.__setattr__(self, name, index)
+        pair_first = np.array(self.pair_first, dtype=np.int64, copy=True)
+        pair_first.setflags(write=False)
+        object.__setattr__(self, "pair_first", pair_first)
+
+
+def prepare(
+    robot: Robot, body: Body, obstacles: tuple[Obstacle, ...], pairs: Pairs, station: Station
+) -> SceneArrays:
+    """The scene's arrays (see SceneArrays), built once per task."""
+    s = body.spheres
+    n_links = len(body.links)
+    counts = np.bincount(s.link, minlength=n_links) if len(s.link) else np.zeros(n_links, int)
+    first = np.r_[0, np.cumsum(counts)].astype(np.int64)
+    if len(s.link) and np.any(np.diff(s.link) < 0):
+        raise ValueError("the sphere model's spheres are not grouped by link")
+    frames = np.array([obstacle_poses(o, station, np.zeros(1))[0] for o in obstacles])
+    moving = np.array([o.attached and station.moving for o in obstacles], dtype=bool)
+    a = np.array([p[0] for p in pairs.checked], dtype=np.int64)
+    b = np.array([p[1] for p in pairs.checked], dtype=np.int64)
+    sphere_a, sphere_b, pair_first = [], [], [0]
+    for la, lb in pairs.checked:
+        ia = np.arange(first[la], first[la + 1])
+        ib = np.arange(first[lb], first[lb + 1])
+        sphere_a.append(np.repeat(ia, len(ib)))  # the (i, j) order of an (m_a, m_b) grid
+        sphere_b.append(np.tile(ib, len(ia)))
+        pair_first.append(pair_first[-1] + len(ia) * len(ib))
+    empty = np.zeros(0, dtype=np.int64)
+    return SceneArrays(
+        robot,
+        body,
+        obstacles,
+        pairs,
+        frames.reshape(len(obstacles), 4, 4),
+        moving,
+        np.asarray(s.link, dtype=np.int64),
+        first,
+        s.centres,
+        s.radii,
+        a,
+        b,
+        np.concatenate(sphere_a) if sphere_a else empty,
+        np.concatenate(sphere_b) if sphere_b else empty,
+        np.array(pair_first, dtype=np.int64),
+        tuple(_joint_step(robot.joint(name)) for name in robot.chain),
+        tuple(None if np.array_equal(off, np.eye(4)) else off for off in body.offset),
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class ConfigurationGaps:
+    """The sphere model's gaps at N configurations, m: `obstacle` (N, O, L) per obstacle
+    and link, `pair` (N, P) per checked pair (see the module docstring)."""
+
+    obstacle: np.ndarray
+    pair: np.ndarray
+
+
+def configuration_gaps(
+    scene: SceneArrays, q: np.ndarray, obstacle_below: float, pair_below: float = DETAIL_BAND
+) -> ConfigurationGaps:
+    """The gaps at configurations q (N, n_joints) (see the module docstring): a link's
+    spheres are looked at where its bounding sphere's gap to an obstacle is below
+    `obstacle_below` (m; the trajectory check's: margin + DETAIL_BAND), a pair's where its
+    bounding spheres' gap is below `pair_below` (DETAIL_BAND); elsewhere the bound's gap
+    stands (a lower bound of the spheres')."""
+    body = scene.body
+    n, n_links = len(q), len(body.links)
+    rot, pos = link_frames(scene, q)
+    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
+    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
+    centre += rot[..., 1] * bc[..., 1, None]
+    centre += rot[..., 2] * bc[..., 2, None]
+    radius = np.broadcast_to(body.bound_radii[:, None], (n_links, n))
+    bound = [
+        sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)  # (L, N)
+        for k, o in enumerate(scene.obstacles)
+    ]
+    near = [np.nonzero(g < obstacle_below) for g in bound]  # (links, rows) each
+    pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
+    near_pair = np.nonzero(pair < pair_below)
+    rows = np.unique(np.concatenate([r for _, r in near] + [near_pair[1]]))
+    links = np.unique(
+        np.concatenate(
+            [k for k, _ in near] + [scene.pair_a[near_pair[0]], scene.pair_b[near_pair[0]]]
+        )
+    )
+    placed = _sphere_centres(scene, rot, pos, rows, links)  # (R, S, 3)
+    obstacle = np.empty((n, len(scene.obstacles), n_links))
+    for k, (o, g, (link, row)) in enumerate(zip(scene.obstacles, bound, near)):
+        if len(link):
+            at = np.searchsorted(rows, row)
+            g[link, row] = _least_sphere_gaps(scene, placed, o, scene.frames[k][None], link, at)
+        obstacle[:, k] = g.T
+    if len(near_pair[0]):
+        p, row = near_pair
+        pair[p, row] = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
+    return ConfigurationGaps(obstacle, pair.T)
+
+
+def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
+    at configurations q (N, n_joints): collision.link_transforms' numbers (the same
+    products in the same order, with the joints' constant matrices made once)."""
+    n = len(q)
+    values = scene.robot.chain_values(q)
+    sin, versin = np.sin(values.T), 1.0 - np.cos(values.T)
+    rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    position = np.zeros((n, 3))
+    frames, positions = [rot], [position]
+    for i, j in enumerate(scene.joints):
+        flat = rot.reshape(-1, 3)
+        position = position + (flat @ j.offset).reshape(n, 3)
+        rot = (flat @ j.rotation).reshape(n, 3, 3)
+        if j.revolute:
+            rb = (flat @ j.sine).reshape(n, 3, 3)
+            rb *= sin[i, :, None, None]
+            rot += rb
+            rc = (flat @ j.versine).reshape(n, 3, 3)
+            rc *= versin[i, :, None, None]
+            rot += rc
+        elif j.prismatic:
+            position = position + values[:, i, None] * (rot.reshape(-1, 3) @ j.axis).reshape(n, 3)
+        frames.append(rot)
+        positions.append(position)
+    n_links = len(scene.body.links)
+    out_rot, out_pos = np.empty((n_links, n, 3, 3)), np.empty((n_links, n, 3))
+    for link in range(n_links):
+        f, off = int(scene.body.frame[link]), scene.link_offset[link]
+        if off is None:
+            out_rot[link], out_pos[link] = frames[f], positions[f]
+        else:
+            flat = frames[f].reshape(-1, 3)
+            out_rot[link] = (flat @ off[:3, :3]).reshape(n, 3, 3)
+            out_pos[link] = positions[f] + (flat @ off[:3, 3]).reshape(n, 3)
+    return out_rot, out_pos
+
+
+#: up to this many configurations, the spheres are placed all at once (one gather of every
+#: sphere's link frame); beyond, link by link (one gather per link, shared by its spheres)
+GATHER_ROWS = 32
+
+
+def _sphere_centres(scene: SceneArrays, rot, pos, rows: np.ndarray, links) -> np.ndarray:
+    """The centres (R, S, 3) of the spheres of `links` (the others left unset) at
+    configurations `rows`, base frame (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y +
+    R₂·z in that order: the numbers of sphere_gaps.spheres_of)."""
+    if len(rows) <= GATHER_ROWS:
+        link, local = scene.link[:, None], scene.centres[:, None, :]
+        r = rot[link, rows[None, :]]  # (S, R, 3, 3)
+        out = pos[link, rows[None, :]] + r[..., 0] * local[..., 0, None]
+        out += r[..., 1] * local[..., 1, None]
+        out += r[..., 2] * local[..., 2, None]
+        return out.swapaxes(0, 1)
+    out = np.empty((len(rows), len(scene.radii), 3))
+    for k in links:
+        a, b = scene.first[k], scene.first[k + 1]
+        if b > a:
+            out[:, a:b] = _apply(rot[k, rows], pos[k, rows], scene.centres[a:b])
+    return out
+
+
+def _expand(first: np.ndarray, group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For entries each of one group (group (E,), group g's members first[g]:first[g + 1]):
+    every (entry, member) pair, entries in order: entry index (K,), member index (K,)."""
+    count = first[group + 1] - first[group]
+    entry = np.repeat(np.arange(len(group)), count)
+    offsets = np.r_[0, np.cumsum(count)[:-1]]
+    member = first[group][entry] + np.arange(int(count.sum())) - offsets[entry]
+    return entry, member
+
+
+def _least_per_entry(values: np.ndarray, entry: np.ndarray, n_entries: int) -> np.ndarray:
+    """The least of `values` (K,) per entry (entry (K,) sorted, every entry present)."""
+    starts = np.searchsorted(entry, np.arange(n_entries))
+    return np.minimum.reduceat(values, starts)
+
+
+def _least_sphere_gaps(scene: SceneArrays, placed, o: Obstacle, frame, link, at) -> np.ndarray:
+    """Per (link, row) entry (`at`: rows into `placed` (R, S, 3)), the least gap of the
+    link's spheres to obstacle o at frame (1, 4, 4)."""
+    entry, sphere = _expand(scene.first, link)
+    centres = placed[at[entry], sphere]
+    gap = sphere_obstacle_gaps(o.shape, frame, centres[None], scene.radii[sphere][None])[0]
+    return _least_per_entry(gap, entry, len(link))
+
+
+def _pair_bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """(P, N): the checked pairs' bounding spheres' gaps (sphere_gaps.pair_gaps' order)."""
+    a, b = scene.pair_a, scene.pair_b
+    return distance(centre[a], centre[b]) - radius[a] - radius[b]
+
+
+def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
+    """Per (pair, row) entry, the least gap over the pair's sphere pairs."""
+    entry, k = _expand(scene.pair_first, p)
+    i, j = scene.sphere_a[k], scene.sphere_b[k]
+    row = at[entry]
+    gap = distance(placed[row, i], placed[row, j]) - scene.radii[i] - scene.radii[j]
+    return _least_per_entry(gap, entry, len(p))
