@@ -128,8 +128,8 @@ def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuratio
     ok, count = roadmap.edges_free(space, edges, delta)
     assert ok == every
     assert count == sum(len(p) for p in points)
-    dense = np.concatenate(points)
-    np.testing.assert_array_equal(space.free_along(dense), space.free(dense))
+    grid = roadmap.edge_grid(space, edges, delta)
+    np.testing.assert_array_equal(grid.points, np.concatenate(points))  # float for float
 
 
 def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):

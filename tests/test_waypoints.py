@@ -137,7 +137,9 @@ def test_edges_are_checked_within_the_resolution(a, b, delta):
     """Consecutive checked configurations of an edge are at most Δ apart in the metric (the
     bound on any sphere point's motion), and the ends are checked."""
     lever = np.array([0.9, 0.6, 0.2])
-    fs = roadmap.FreeSpace(None, 0.0, -np.ones(3), np.ones(3), lever)  # type: ignore[arg-type]
+    fs = roadmap.FreeSpace(
+        None, 0.0, -np.ones(3), np.ones(3), lever, lever[:, None], lever[:, None]
+    )  # type: ignore[arg-type]
     points = roadmap.edge_points(fs, np.array(a), np.array(b), delta)
     np.testing.assert_allclose(points[0], a)
     np.testing.assert_allclose(points[-1], b)

@@ -28,19 +28,23 @@ through it) is looked at in the same batch: a collision found there spares a sea
 path found is the same.
 
 Shortening (`shortcut`, every edge checked like a roadmap edge): the path's vertices joined
-by the shortest chain of free edges between them (all pairs in one batch); then rounds of
-random shortcuts, a batch each, between points anywhere along the path (the last round's
-half partial: one joint moved straight while the others keep to the path), seeded by the
-roadmap's seed; then the vertices again.
+by the shortest chain of free edges between them; then rounds of random shortcuts between
+points anywhere along the path (the last round's half partial: one joint moved straight
+while the others keep to the path), seeded by the roadmap's seed, the free ones spliced in
+largest saving first; then the vertices again. Both choices are made lazily (`_settle`):
+every candidate looked at coarsely in one batch, then in full only the candidates the
+choice would take, until those are all known free: the choice of checking every one.
 
-Speed, with the same answers: an edge's configurations are looked at in strides (STRIDES),
-all edges of a batch together; one that is free certifies its neighbours on the edge within
-its clearance (the sphere model's gap less the margin, half a self-collision pair's gap: no
-sphere point moves farther than d), which then need no look; a collision settles the edge;
-what is left is looked at in blocks that trajc.broadphase bounds (`FreeSpace.free_along`:
-only the links and pairs whose bound does not clear are computed). The segments of a task
-that plan in one free space share one `Roadmap` (its free samples and the edges between
-them already checked).
+Speed, with the same answers: the collision model is prepared once per task as arrays
+(trajc.scene_arrays: a batch of configurations costs a fixed number of array passes);
+the configurations of all edges of a batch form one array (`edge_grid`) looked at in
+strides (STRIDES), each stride one pass; one in collision settles its edge; one that is
+free certifies its neighbours on the edge within `certified_steps` (each link's gap less
+the margin over how far one step moves that link's spheres, each pair's gap over how far
+it moves them relative to each other: per-link and per-pair levers, tighter than the
+metric's), which then need no look; what is left is looked at in one pass. The segments
+of a task that plan in one free space share one `Roadmap` (its free samples and the
+edges between them already checked).
 """
 
 from __future__ import annotations
@@ -51,11 +55,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc import broadphase
-from trajc.collision import Body, Obstacle, Pairs, link_transforms
+from trajc.collision import Body, Obstacle, Pairs
 from trajc.robot import Robot
 from trajc.scene_arrays import SceneArrays, configuration_gaps, prepare
-from trajc.sphere_gaps import DETAIL_BAND, obstacle_gaps, pair_gaps, placement
+from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
@@ -71,13 +74,18 @@ class FreeSpace:
     """The collision model of one task, for configurations: the scene's arrays (robot,
     body, obstacles placed in the base frame (a moving station's at its reference time),
     the self-collision pairs: trajc.scene_arrays), the obstacle margin (m), joint limits
-    (n_joints,), lever arms ρ (n_joints,) m/rad."""
+    (n_joints,), lever arms ρ (n_joints,) m/rad (the metric's: any sphere's), and per
+    link (n_joints, L) and per checked pair (n_joints, P) (`link_lever`, `pair_lever`:
+    how far a joint's motion moves the link's spheres, or one link's spheres relative to
+    the other's, m/rad; see `free_space`)."""
 
     scene: SceneArrays
     margin: float
     lower: np.ndarray
     upper: np.ndarray
     lever: np.ndarray
+    link_lever: np.ndarray
+    pair_lever: np.ndarray
 
     @property
     def robot(self) -> Robot:
@@ -148,49 +156,6 @@ class FreeSpace:
         obstacle, _, own = self.gaps(q, decide=True)
         return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
 
-    def free_along(self, q: np.ndarray) -> np.ndarray:
-        """`free` for configurations in sequence (edges' checked points), with the same
-        answer: per block of them, the links (per obstacle) and pairs whose trajc.broadphase
-        bound keeps the margin (apart, for a pair) need no closer look; the others are
-        computed at the block's configurations, placed once."""
-        n, n_links = len(q), len(self.body.links)
-        frames = [np.broadcast_to(f, (n, 4, 4)) for f in self.frames]
-        zeros = [np.zeros(n) for _ in self.obstacles]
-        bb = broadphase.bounds(
-            self.robot,
-            self.body,
-            q,
-            np.zeros((n, n_links)),
-            self.obstacles,
-            frames,
-            zeros,
-            self.pairs,
-        )
-        size = bb.stops - bb.starts
-        near_obstacle = np.repeat(bb.obstacle < self.margin, size, axis=1)  # (O, N, L)
-        near_pair = np.repeat(bb.pair < 0.0, size, axis=0)  # (N, P)
-        out = self.within_limits(q)
-        rows = np.nonzero(out & (near_obstacle.any(axis=(0, 2)) | near_pair.any(axis=1)))[0]
-        if not len(rows):
-            return out
-        pl = placement(
-            self.body,
-            *link_transforms(self.robot, self.body, q[rows]),
-            np.zeros((len(rows), len(self.robot.chain))),
-        )
-        ok = np.ones(len(rows), dtype=bool)
-        for k, o in enumerate(self.obstacles):
-            at = [np.nonzero(near_obstacle[k, rows, link])[0] for link in range(n_links)]
-            if any(len(a) for a in at):
-                frame = np.broadcast_to(self.frames[k], (len(rows), 4, 4))
-                g = obstacle_gaps(self.body, pl, o, frame, zeros[k][rows], self.margin, at)
-                ok &= g.min(axis=1) >= self.margin
-        if self.pairs.checked:
-            at = [np.nonzero(near_pair[rows, p])[0] for p in range(len(self.pairs.checked))]
-            ok &= pair_gaps(self.body, pl, self.pairs, at).min(axis=1) >= 0.0
-        out[rows] = ok
-        return out
-
     def distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The metric d (bound on any sphere point's motion, m) between rows of a and b."""
         return np.abs(a - b) @ self.lever
@@ -207,19 +172,48 @@ def free_space(
     upper: np.ndarray,
 ) -> FreeSpace:
     """The free space of a task; ρ_j per actuated joint from the body's reach (a mimic
-    joint's lever counts on its leader, times its multiplier)."""
-    index = {name: k for k, name in enumerate(robot.actuated)}
-    lever = np.zeros(robot.n_joints)
-    for c, name in enumerate(robot.chain):
-        joint = robot.joint(name)
-        rho = float(body.reach[c].max()) if body.reach.shape[1] else 0.0
-        if joint.mimic is not None:
-            lever[index[joint.mimic.leader]] += abs(joint.mimic.multiplier) * rho
-        elif name in index:
-            lever[index[name]] += rho
+    joint's lever counts on its leader, times its multiplier): the largest of any sphere
+    (the metric's), of each link's spheres, and per checked pair of the later link's
+    spheres about the joints after the earlier link's frame (the joints before it move
+    both links together: they change no gap between them)."""
+    reach = body.reach  # (n_chain, S)
+    per_link = np.zeros((len(robot.chain), len(body.links)))
+    for link in range(len(body.links)):
+        mine = body.spheres.link == link
+        if mine.any():
+            per_link[:, link] = reach[:, mine].max(axis=1)
+    per_pair = np.zeros((len(robot.chain), len(pairs.checked)))
+    for p, (a, c) in enumerate(pairs.checked):
+        first = int(min(body.frame[a], body.frame[c]))
+        later = c if body.frame[c] >= body.frame[a] else a
+        per_pair[first:, p] = per_link[first:, later]
+    anywhere = reach.max(axis=1) if reach.shape[1] else np.zeros(len(robot.chain))
+    lever = _per_actuated(robot, anywhere[:, None])[:, 0]
     lever = np.where(lever > 0, lever, 1e-3)  # a joint moving no sphere still moves
     scene = prepare(robot, body, obstacles, pairs, station)
-    return FreeSpace(scene, margin, lower, upper, lever)
+    return FreeSpace(
+        scene,
+        margin,
+        lower,
+        upper,
+        lever,
+        _per_actuated(robot, per_link),
+        _per_actuated(robot, per_pair),
+    )
+
+
+def _per_actuated(robot: Robot, per_chain: np.ndarray) -> np.ndarray:
+    """Levers (n_chain, K) of the chain joints as levers (n_joints, K) of the actuated ones
+    (a mimic joint's on its leader, times |multiplier|)."""
+    index = {name: k for k, name in enumerate(robot.actuated)}
+    out = np.zeros((robot.n_joints, per_chain.shape[1]))
+    for c, name in enumerate(robot.chain):
+        joint = robot.joint(name)
+        if joint.mimic is not None:
+            out[index[joint.mimic.leader]] += abs(joint.mimic.multiplier) * per_chain[c]
+        elif name in index:
+            out[index[name]] += per_chain[c]
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -249,7 +243,7 @@ class Found:
     raw: np.ndarray
     nodes: int
     edges: int
-    checked: int  # configurations the checked edges stand for (edges_free: ⌈d/Δ⌉ + 1 each)
+    checked: int  # configurations the checks stood for (edges_free's count, per check)
     failure: str = ""
 
 
@@ -266,20 +260,62 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
 #: yet settled, all edges of a batch together; one in collision settles its edge (most tried
 #: edges collide); one that is free certifies its neighbours within its clearance (below);
 #: the configurations left after the last stride are looked at all together
-STRIDES = (16, 4)
+STRIDES = (64, 16, 4)
 CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
 
 
-def clearance(fs: FreeSpace, q: np.ndarray) -> np.ndarray:
-    """(N,) m in the metric d: how far from each configuration (within the joint limits) the
-    sphere model stays free, −1 where it is not free. d bounds any sphere point's motion, so
-    a sphere's gap to a fixed obstacle falls by at most d and a self pair's by at most 2·d:
-    the obstacle gap less the margin, and half the least self-collision gap, whichever is
-    less (the gaps are the model's lower bounds: those of free())."""
-    obstacle, _, own = fs.gaps(q, decide=True)
-    radius = np.minimum(obstacle - fs.margin, own / 2.0)
-    ok = fs.within_limits(q) & (obstacle >= fs.margin) & (own >= 0.0)
-    return np.where(ok, radius, -1.0)
+def certified_steps(
+    fs: FreeSpace, q: np.ndarray, link_step: np.ndarray, pair_step: np.ndarray
+) -> np.ndarray:
+    """(N,) for configurations q (N, n_joints) within the joint limits, each on an edge
+    whose step moves each link's spheres at most `link_step` (N, L) m and each checked
+    pair's spheres relative to each other at most `pair_step` (N, P) m (FreeSpace's link
+    and pair levers times the step's |Δq|): how many steps along its edge the sphere model
+    stays free, −1 where it is not free here. A link's gap to a fixed obstacle falls by at
+    most its motion, a pair's by at most their relative motion: the least over links of
+    (gap − margin − CERTIFY_SLACK) / link_step and over pairs of (gap − CERTIFY_SLACK) /
+    pair_step (the gaps are the model's lower bounds: those of free())."""
+    per_link, pair = fs._gaps(q, fs.margin, 0.0)
+    link_gap = per_link.min(axis=1, initial=np.inf)  # (N, L): the nearest obstacle's
+    ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
+        pair.min(axis=1, initial=np.inf) >= 0.0
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        by_link = np.where(
+            link_step > 0, (link_gap - fs.margin - CERTIFY_SLACK) / link_step, np.inf
+        )
+        by_pair = np.where(pair_step > 0, (pair - CERTIFY_SLACK) / pair_step, np.inf)
+    steps = np.minimum(by_link.min(axis=1, initial=np.inf), by_pair.min(axis=1, initial=np.inf))
+    return np.where(ok, np.floor(np.maximum(steps, 0.0)), -1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeGrid:
+    """The checked configurations of several edges, concatenated edge after edge: `points`
+    (T, n_joints) (each edge's `edge_points`, float for float), `edge` (T,) which edge,
+    `index` (T,) the position on it, `first` (E + 1,) where each edge's begin."""
+
+    points: np.ndarray
+    edge: np.ndarray
+    index: np.ndarray
+    first: np.ndarray
+
+
+def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
+    """Every edge's `edge_points`, in one array: the same steps (⌈d/Δ⌉, at least 1) and the
+    same numbers (numpy's linspace: k·(1/steps); a + s·(b − a); the end exactly b)."""
+    steps = np.array(
+        [max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta)) for a, b in edges]
+    )
+    first = np.r_[0, np.cumsum(steps + 1)]
+    edge = np.repeat(np.arange(len(edges)), steps + 1)
+    index = np.arange(first[-1]) - first[edge]
+    start = np.array([a for a, _ in edges])
+    span = np.array([b - a for a, b in edges])
+    s = index * (1.0 / steps[edge]) + 0.0
+    points = start[edge] + s[:, None] * span[edge]
+    points[first[1:] - 1] = [b for _, b in edges]
+    return EdgeGrid(points, edge, index, first)
 
 
 def edges_free(
@@ -291,59 +327,55 @@ def edges_free(
     """Which edges are free (list of bool): an edge is free when all of its configurations
     `edge_points` are (`FreeSpace.free`). The same answers, with fewer configurations
     computed: in stages (STRIDES), a configuration looked at either is not free (its edge
-    is not) or certifies those of its edge within its `clearance` (less CERTIFY_SLACK; the
-    straight edge's points i, k lie |i − k|·h apart in d, h its spacing), which are then
-    free without a look; the ones still unsettled after the strides are looked at together
-    (`free_along`). Also returns how many configurations the edges stand for (⌈d/Δ⌉ + 1
-    each, whether or not a collision found first or a clearance spared the rest).
-    `coarse` (for all edges or per edge): the first stride only, False where it finds a
-    collision, True where it finds none (not yet a proof that the edge is free)."""
+    is not) or certifies those of its edge within its `certified_steps` (the straight
+    edge's points i, k lie |i − k| steps apart, each moving a link's or a pair's spheres
+    at most the step's |Δq| times their levers), which are then free without a look; the
+    ones still unsettled after the strides are looked at together (`FreeSpace.free`).
+    All edges' configurations in one array (`edge_grid`), every stage one pass over it.
+    Also returns how many configurations the edges stand for (⌈d/Δ⌉ + 1 each, whether or
+    not a collision found first or a clearance spared the rest). `coarse` (for all edges
+    or per edge): the first stride only, False where it finds a collision, True where it
+    finds none (not yet a proof that the edge is free)."""
     if not edges:
         return [], 0
-    points = [edge_points(fs, a, b, delta) for a, b in edges]
-    spacing = [float(fs.distance(p[:1], p[-1:])[0]) / max(1, len(p) - 1) for p in points]
-    open_ = [np.ones(len(p), dtype=bool) for p in points]  # not yet settled
-    alive = [True] * len(points)
-    only = [coarse] * len(edges) if isinstance(coarse, bool) else list(coarse)
-    for stride in STRIDES:
-        picks = []
-        for i, (p, unsettled) in enumerate(zip(points, open_)):
-            if not alive[i] or (only[i] and stride != STRIDES[0]):
-                picks.append(np.empty(0, dtype=np.int64))
-                continue
-            at = np.arange(0, len(p), stride)
-            if stride == STRIDES[0]:
-                at = np.union1d(at, [len(p) - 1])
-            picks.append(at[unsettled[at]])
-        if not any(len(at) for at in picks):
+    grid = edge_grid(fs, edges, delta)
+    sizes = np.diff(grid.first)
+    step = np.abs(np.array([b - a for a, b in edges])) / np.maximum(sizes - 1, 1)[:, None]
+    link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
+    only = np.broadcast_to(np.asarray(coarse, dtype=bool), (len(edges),))
+    last = grid.index == sizes[grid.edge] - 1
+    unsettled = np.ones(len(grid.points), dtype=bool)
+    alive = np.ones(len(edges), dtype=bool)
+    for stage, stride in enumerate(STRIDES):
+        wanted = alive if stage == 0 else alive & ~only
+        on_stride = (grid.index % stride == 0) | (last if stage == 0 else False)
+        at = np.nonzero(unsettled & wanted[grid.edge] & on_stride)[0]
+        if not len(at):
             break
-        radius = clearance(fs, np.concatenate([p[at] for p, at in zip(points, picks)]))
-        k = 0
-        for i, at in enumerate(picks):
-            r = radius[k : k + len(at)]
-            k += len(at)
-            if not len(at):
-                continue
-            if (r < 0).any():
-                alive[i] = False
-                continue
-            reach = np.floor(np.maximum(r - CERTIFY_SLACK, 0.0) / max(spacing[i], 1e-300))
-            index = np.arange(len(points[i]))
-            lo = np.searchsorted(at, index, side="right") - 1  # nearest looked-at below
-            hi = np.minimum(lo + 1, len(at) - 1)
-            below = (lo >= 0) & (index - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
-            above = (at[hi] >= index) & (at[hi] - index <= reach[hi])
-            open_[i] &= ~(below | above)
-            open_[i][at] = False
-    todo = [i for i, good in enumerate(alive) if good and not only[i] and open_[i].any()]
-    if todo:
-        ok = fs.free_along(np.concatenate([points[i][open_[i]] for i in todo]))
-        k = 0
-        for i in todo:
-            m = int(open_[i].sum())
-            alive[i] = bool(ok[k : k + m].all())
-            k += m
-    return alive, sum(len(p) for p in points)
+        owner = grid.edge[at]
+        reach = certified_steps(fs, grid.points[at], link_step[owner], pair_step[owner])
+        alive[owner[reach < 0]] = False
+        _certify(grid, unsettled, at, reach)
+    todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
+    if len(todo):
+        bad = grid.edge[todo[~fs.free(grid.points[todo])]]
+        alive[bad] = False
+    return [bool(x) for x in alive], len(grid.points)
+
+
+def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
+    """Settle the configurations looked at (`at`, flat indices in order) and those of their
+    edge within their reach (in steps) of the nearest looked-at one below or above."""
+    i = np.nonzero(unsettled)[0]
+    lo = np.searchsorted(at, i, side="right") - 1  # nearest looked-at at or below
+    hi = lo + 1
+    has_lo = (lo >= 0) & (grid.edge[at[np.maximum(lo, 0)]] == grid.edge[i])
+    below = has_lo & (i - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
+    top = np.minimum(hi, len(at) - 1)
+    has_hi = (hi < len(at)) & (grid.edge[at[top]] == grid.edge[i])
+    above = has_hi & (at[top] - i <= reach[top])
+    unsettled[i[below | above]] = False
+    unsettled[at] = False
 
 
 class Roadmap:
