@@ -129,7 +129,7 @@ def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuratio
     assert ok == every
     assert count == sum(len(p) for p in points)
     grid = roadmap.edge_grid(space, edges, delta)
-    np.testing.assert_array_equal(grid.points, np.concatenate(points))  # float for float
+    np.testing.assert_array_equal(grid.at(np.arange(count)), np.concatenate(points))  # exactly
 
 
 def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):

@@ -291,31 +291,42 @@ def certified_steps(
 
 @dataclass(frozen=True, slots=True)
 class EdgeGrid:
-    """The checked configurations of several edges, concatenated edge after edge: `points`
-    (T, n_joints) (each edge's `edge_points`, float for float), `edge` (T,) which edge,
-    `index` (T,) the position on it, `first` (E + 1,) where each edge's begin."""
+    """The checked configurations of several edges, numbered edge after edge: configuration
+    t is `index[t]` of the `steps + 1` of edge `edge[t]` (`first` (E + 1,): where each edge's
+    begin); edge e runs from `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places
+    some of them (each edge's `edge_points`, float for float)."""
 
-    points: np.ndarray
+    start: np.ndarray
+    span: np.ndarray
+    end: np.ndarray
+    steps: np.ndarray
+    first: np.ndarray
     edge: np.ndarray
     index: np.ndarray
-    first: np.ndarray
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        """Configurations t (K,) (numpy's linspace: k·(1/steps); a + s·(b − a); the end
+        exactly b)."""
+        e, k = self.edge[t], self.index[t]
+        s = k * (1.0 / self.steps[e]) + 0.0
+        out = self.start[e] + s[:, None] * self.span[e]
+        last = k == self.steps[e]
+        out[last] = self.end[e[last]]
+        return out
 
 
 def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
-    """Every edge's `edge_points`, in one array: the same steps (⌈d/Δ⌉, at least 1) and the
-    same numbers (numpy's linspace: k·(1/steps); a + s·(b − a); the end exactly b)."""
+    """Every edge's `edge_points` (the same steps: ⌈d/Δ⌉, at least 1), numbered in one
+    sequence, placed only where looked at (`EdgeGrid.at`)."""
     steps = np.array(
         [max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta)) for a, b in edges]
     )
     first = np.r_[0, np.cumsum(steps + 1)]
     edge = np.repeat(np.arange(len(edges)), steps + 1)
-    index = np.arange(first[-1]) - first[edge]
     start = np.array([a for a, _ in edges])
+    end = np.array([b for _, b in edges])
     span = np.array([b - a for a, b in edges])
-    s = index * (1.0 / steps[edge]) + 0.0
-    points = start[edge] + s[:, None] * span[edge]
-    points[first[1:] - 1] = [b for _, b in edges]
-    return EdgeGrid(points, edge, index, first)
+    return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
 
 
 def edges_free(
@@ -339,12 +350,12 @@ def edges_free(
     if not edges:
         return [], 0
     grid = edge_grid(fs, edges, delta)
-    sizes = np.diff(grid.first)
-    step = np.abs(np.array([b - a for a, b in edges])) / np.maximum(sizes - 1, 1)[:, None]
+    sizes = grid.steps + 1
+    step = np.abs(grid.span) / grid.steps[:, None]
     link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
     only = np.broadcast_to(np.asarray(coarse, dtype=bool), (len(edges),))
     last = grid.index == sizes[grid.edge] - 1
-    unsettled = np.ones(len(grid.points), dtype=bool)
+    unsettled = np.ones(len(grid.edge), dtype=bool)
     alive = np.ones(len(edges), dtype=bool)
     for stage, stride in enumerate(STRIDES):
         wanted = alive if stage == 0 else alive & ~only
@@ -353,14 +364,17 @@ def edges_free(
         if not len(at):
             break
         owner = grid.edge[at]
-        reach = certified_steps(fs, grid.points[at], link_step[owner], pair_step[owner])
+        reach = certified_steps(fs, grid.at(at), link_step[owner], pair_step[owner])
         alive[owner[reach < 0]] = False
+        unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
+        if stage == 0:
+            unsettled[only[grid.edge]] = False  # nor a coarse one
         _certify(grid, unsettled, at, reach)
     todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
     if len(todo):
-        bad = grid.edge[todo[~fs.free(grid.points[todo])]]
+        bad = grid.edge[todo[~fs.free(grid.at(todo))]]
         alive[bad] = False
-    return [bool(x) for x in alive], len(grid.points)
+    return [bool(x) for x in alive], len(grid.edge)
 
 
 def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
