@@ -64,6 +64,16 @@ def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
     np.testing.assert_array_equal(few.pair, got.pair[:5])
 
 
+def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):
+    q = _configurations(space, 200, 5)
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    monkeypatch.setattr(scene_arrays, "PAIR_BY_PAIR", 0)
+    by_pair = scene_arrays.configuration_gaps(space.scene, q, limit)
+    monkeypatch.setattr(scene_arrays, "PAIR_BY_PAIR", 10**9)
+    at_once = scene_arrays.configuration_gaps(space.scene, q, limit)
+    np.testing.assert_array_equal(by_pair.pair, at_once.pair)
+
+
 def test_the_decision_pass_tells_free_as_the_full_pass(space):
     q = _configurations(space, 600, 11)
     obstacle, _, own = space.gaps(q)

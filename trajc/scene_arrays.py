@@ -287,10 +287,32 @@ def _pair_bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray)
     return distance(centre[a], centre[b]) - radius[a] - radius[b]
 
 
+#: beyond this many entries (pair, configuration), a pair's sphere gaps are computed pair by
+#: pair as a grid of its two links' spheres (no gather per sphere pair)
+PAIR_BY_PAIR = 512
+
+
 def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
-    """Per (pair, row) entry, the least gap over the pair's sphere pairs."""
+    """Per (pair, row) entry, the least gap over the pair's sphere pairs (|c_i − c_j| −
+    r_i − r_j, sphere_gaps.pair_gaps' numbers)."""
+    if len(p) > PAIR_BY_PAIR:
+        return _least_sphere_pair_gaps_by_pair(scene, placed, p, at)
     entry, k = _expand(scene.pair_first, p)
     i, j = scene.sphere_a[k], scene.sphere_b[k]
     row = at[entry]
     gap = distance(placed[row, i], placed[row, j]) - scene.radii[i] - scene.radii[j]
     return _least_per_entry(gap, entry, len(p))
+
+
+def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.ndarray:
+    """`_least_sphere_pair_gaps`, one checked pair at a time."""
+    out = np.empty(len(p))
+    for pair in np.unique(p):
+        mine = np.nonzero(p == pair)[0]
+        a, b = scene.pair_a[pair], scene.pair_b[pair]
+        sa = slice(scene.first[a], scene.first[a + 1])
+        sb = slice(scene.first[b], scene.first[b + 1])
+        ca, cb = placed[at[mine], sa], placed[at[mine], sb]  # (K, m_a, 3), (K, m_b, 3)
+        gap = distance(ca[:, :, None], cb[:, None]) - scene.radii[sa, None] - scene.radii[sb]
+        out[mine] = gap.min(axis=(1, 2))
+    return out
