@@ -1,6 +1,9 @@
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
+import tempfile
 from functools import cache
 from pathlib import Path
 
@@ -18,6 +21,10 @@ DATA = Path(__file__).resolve().parent / "data"
 LONG_FACTOR = 5
 settings.register_profile("quick", max_examples=50, deadline=None)
 settings.register_profile("long", max_examples=50 * LONG_FACTOR, deadline=None)
+# tests compute what they check: trajc's on-disk cache (trajc.disk_cache) is one of this
+# test process's own, not the user's
+os.environ["TRAJC_CACHE_DIR"] = tempfile.mkdtemp(prefix="trajc-test-cache-")
+atexit.register(shutil.rmtree, os.environ["TRAJC_CACHE_DIR"], ignore_errors=True)
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")
 settings.load_profile(PROFILE)
 

@@ -346,8 +346,7 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
     poses = link_poses(robot, b, q)
     centres = sphere_centres(b, poses)
     bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], b.bound_centres) + poses[..., :3, 3]
-    for a, c in candidates:
-        hits = float(np.mean(_in_contact(b, centres, bounds, a, c)))
+    for (a, c), hits in zip(candidates, _contact_shares(b, centres, bounds, candidates)):
         if hits == 0.0:
             excluded[(a, c)] = "never"
         elif hits >= ALWAYS:
@@ -361,6 +360,27 @@ def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
                 excluded.pop(key, None)  # type: ignore[arg-type]
     checked = tuple((a, c) for a in range(n) for c in range(a + 1, n) if (a, c) not in excluded)
     return Pairs(checked, excluded)
+
+
+def _contact_shares(
+    b: Body, centres: np.ndarray, bounds: np.ndarray, candidates: list[tuple[int, int]]
+) -> np.ndarray:
+    """The share of the sampled configurations in which each candidate pair is in contact
+    (len(candidates),): a mesh robot's sampling costs seconds, so the shares are kept on
+    disk (`trajc.disk_cache`) under the digest of everything `_in_contact` reads."""
+    from trajc import disk_cache
+
+    pairs = np.array(candidates, dtype=np.int64).reshape(-1, 2)
+    s = b.spheres
+    name = disk_cache.digest(
+        "self-pairs", s.link, s.radii, b.bound_radii, centres, bounds, pairs, CONTACT_BATCH
+    )
+    kept = disk_cache.load("self-pairs", name)
+    if kept is not None and kept["shares"].shape == (len(pairs),):
+        return kept["shares"]
+    shares = np.array([np.mean(_in_contact(b, centres, bounds, a, c)) for a, c in candidates])
+    disk_cache.store("self-pairs", name, shares=shares)
+    return shares
 
 
 #: sphere gaps computed at once at most in `_in_contact` (memory: 8 bytes each, ×4)

@@ -12,7 +12,8 @@ provably contains it (the fast model of `trajc.collision`).
   its surface, and replaced by its circumscribed sphere. Every point x of the solid lies in
   some cell; either that cell's centre is inside, or the segment from the centre to x crosses
   the surface, so the surface is no farther than |x − centre| ≤ the half-diagonal: the cell
-  is kept and x covered. Covers of meshes are cached in memory by the mesh's bytes.
+  is kept and x covered. Covers of meshes are cached by the mesh's bytes, in memory and on
+  disk (`trajc.disk_cache`).
 
 The covering error of a link is the one-sided Hausdorff distance from the cover to the
 geometry: how far outside the geometry a point of the spheres can lie (measured on samples
@@ -33,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trajc import disk_cache
 from trajc._frozen import readonly
 from trajc.geometry import (
     Box,
@@ -131,6 +133,8 @@ def _mesh_cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     key = hashlib.sha256(
         mesh.vertices.tobytes() + mesh.faces.tobytes() + str(MESH_CELLS).encode()
     ).hexdigest()
+    if key not in _MESH_CACHE and (kept := disk_cache.load("mesh-cover", key)) is not None:
+        _MESH_CACHE[key] = (kept["centres"], kept["radii"])
     if key not in _MESH_CACHE:
         low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
         edge = max(float((high - low).max()) / MESH_CELLS, 1e-9)
@@ -142,6 +146,7 @@ def _mesh_cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         distance = signed_distance(mesh, centres)
         keep = distance <= radii * (1 + 1e-9)
         _MESH_CACHE[key] = (centres[keep], radii[keep])
+        disk_cache.store("mesh-cover", key, centres=centres[keep], radii=radii[keep])
     centres, radii = _MESH_CACHE[key]
     return centres.copy(), radii.copy()
 

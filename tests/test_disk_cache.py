@@ -1,0 +1,77 @@
+"""The on-disk cache of mesh covers and self-collision sampling (trajc.disk_cache): the same
+answers from the cache as computed, nothing stale, and a cache that cannot be used is no
+error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROBOTS
+
+from trajc import collision, disk_cache, spheres
+from trajc.geometry import Mesh
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch) -> Path:
+    folder = tmp_path / "cache"
+    monkeypatch.setenv(disk_cache.CACHE_ENV, str(folder))
+    return folder
+
+
+def _panda():
+    from trajc.robot import load_robot
+
+    robot = load_robot(ROBOTS / "panda.urdf")
+    return robot, collision.load_body(robot)
+
+
+def test_self_pairs_come_back_from_the_cache_as_computed(cache, monkeypatch):
+    robot, b = _panda()
+    settings = collision.Settings()
+    computed = collision.self_pairs(robot, b, settings)
+    assert len(list((cache / "self-pairs").glob("*.npz"))) == 1
+
+    def must_not_run(*args):
+        raise AssertionError("the cached shares were not used")
+
+    monkeypatch.setattr(collision, "_in_contact", must_not_run)
+    assert collision.self_pairs(robot, b, settings) == computed
+    # another seed samples other configurations: a new entry, not the old one
+    with pytest.raises(AssertionError, match="not used"):
+        collision.self_pairs(robot, b, collision.Settings(seed=1))
+
+
+def test_a_truncated_entry_is_computed_again(cache):
+    robot, b = _panda()
+    computed = collision.self_pairs(robot, b, collision.Settings())
+    (entry,) = (cache / "self-pairs").glob("*.npz")
+    entry.write_bytes(entry.read_bytes()[:100])
+    assert collision.self_pairs(robot, b, collision.Settings()) == computed
+    assert len(entry.read_bytes()) > 100  # and written anew
+
+
+def test_an_unwritable_or_disabled_cache_is_no_error(tmp_path, monkeypatch):
+    robot, b = _panda()
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv(disk_cache.CACHE_ENV, str(blocker / "cache"))
+    computed = collision.self_pairs(robot, b, collision.Settings())
+    monkeypatch.setenv(disk_cache.CACHE_ENV, "")
+    assert disk_cache.directory() is None
+    assert collision.self_pairs(robot, b, collision.Settings()) == computed
+
+
+def test_a_mesh_cover_comes_back_from_the_disk_bit_for_bit(cache, monkeypatch):
+    vertices = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]], dtype=float)
+    faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    mesh = Mesh(vertices, faces, "tetrahedron")
+    computed = spheres.cover(mesh)
+    assert len(computed[0]) > 0
+    monkeypatch.setattr(spheres, "_MESH_CACHE", {})  # a new process: only the disk has it
+    monkeypatch.setattr(spheres, "signed_distance", None)  # would fail if called
+    kept = spheres.cover(mesh)
+    assert all(np.array_equal(a, b) for a, b in zip(computed, kept, strict=True))
+    assert len(list((cache / "mesh-cover").glob("*.npz"))) == 1
