@@ -318,15 +318,29 @@ class EdgeGrid:
 def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
     """Every edge's `edge_points` (the same steps: ⌈d/Δ⌉, at least 1), numbered in one
     sequence, placed only where looked at (`EdgeGrid.at`)."""
-    steps = np.array(
-        [max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta)) for a, b in edges]
-    )
-    first = np.r_[0, np.cumsum(steps + 1)]
-    edge = np.repeat(np.arange(len(edges)), steps + 1)
     start = np.array([a for a, _ in edges])
     end = np.array([b for _, b in edges])
-    span = np.array([b - a for a, b in edges])
+    span = end - start
+    # row by row as fs.distance of one pair (a stacked product: the float of edge_points)
+    d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
+    steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
+    first = np.r_[0, np.cumsum(steps + 1)]
+    edge = np.repeat(np.arange(len(edges)), steps + 1)
     return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeLooks:
+    """What a check of edges found (`edge_looks`): `free` per edge (bool; under `coarse`,
+    no collision found by the first stride); `count`, how many configurations the edges
+    stand for (⌈d/Δ⌉ + 1 each); `first` per edge, the `certified_steps` of its first
+    stride's configurations in order (those of STRIDES[0] and its end), or None where
+    that stride found a collision: a later full check of the edge starts from them
+    (`edge_looks`' `looked`) instead of looking again."""
+
+    free: tuple[bool, ...]
+    count: int
+    first: tuple[np.ndarray | None, ...]
 
 
 def edges_free(
@@ -335,20 +349,33 @@ def edges_free(
     delta: float,
     coarse: bool | list[bool] = False,
 ):
-    """Which edges are free (list of bool): an edge is free when all of its configurations
-    `edge_points` are (`FreeSpace.free`). The same answers, with fewer configurations
-    computed: in stages (STRIDES), a configuration looked at either is not free (its edge
-    is not) or certifies those of its edge within its `certified_steps` (the straight
-    edge's points i, k lie |i − k| steps apart, each moving a link's or a pair's spheres
-    at most the step's |Δq| times their levers), which are then free without a look; the
-    ones still unsettled after the strides are looked at together (`FreeSpace.free`).
-    All edges' configurations in one array (`edge_grid`), every stage one pass over it.
-    Also returns how many configurations the edges stand for (⌈d/Δ⌉ + 1 each, whether or
-    not a collision found first or a clearance spared the rest). `coarse` (for all edges
-    or per edge): the first stride only, False where it finds a collision, True where it
-    finds none (not yet a proof that the edge is free)."""
+    """Which edges are free (list of bool), and how many configurations they stand for:
+    `edge_looks`' answers."""
+    looks = edge_looks(fs, edges, delta, coarse)
+    return list(looks.free), looks.count
+
+
+def edge_looks(
+    fs: FreeSpace,
+    edges: list[tuple[np.ndarray, np.ndarray]],
+    delta: float,
+    coarse: bool | list[bool] = False,
+    looked: list[np.ndarray | None] | None = None,
+) -> EdgeLooks:
+    """Which edges are free: an edge is free when all of its configurations `edge_points`
+    are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
+    stages (STRIDES), a configuration looked at either is not free (its edge is not) or
+    certifies those of its edge within its `certified_steps` (the straight edge's points
+    i, k lie |i − k| steps apart, each moving a link's or a pair's spheres at most the
+    step's |Δq| times their levers), which are then free without a look; the ones still
+    unsettled after the strides are looked at together (`FreeSpace.free`). All edges'
+    configurations in one array (`edge_grid`), every stage one pass over it. `coarse`
+    (for all edges or per edge): the first stride only, False where it finds a collision,
+    True where it finds none (not yet a proof that the edge is free). `looked` (per edge,
+    or None): the first stride's `certified_steps` from an earlier look at the same edge
+    (`EdgeLooks.first`, free there), used in place of looking again."""
     if not edges:
-        return [], 0
+        return EdgeLooks((), 0, ())
     grid = edge_grid(fs, edges, delta)
     sizes = grid.steps + 1
     step = np.abs(grid.span) / grid.steps[:, None]
@@ -357,6 +384,8 @@ def edges_free(
     last = grid.index == sizes[grid.edge] - 1
     unsettled = np.ones(len(grid.edge), dtype=bool)
     alive = np.ones(len(edges), dtype=bool)
+    known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
+    first: list[np.ndarray | None] = [None] * len(edges)
     for stage, stride in enumerate(STRIDES):
         wanted = alive if stage == 0 else alive & ~only
         on_stride = (grid.index % stride == 0) | (last if stage == 0 else False)
@@ -364,7 +393,20 @@ def edges_free(
         if not len(at):
             break
         owner = grid.edge[at]
-        reach = certified_steps(fs, grid.at(at), link_step[owner], pair_step[owner])
+        reach = np.empty(len(at))
+        look = ~known[owner] if stage == 0 else np.ones(len(at), dtype=bool)
+        if look.any():
+            reach[look] = certified_steps(
+                fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
+            )
+        if stage == 0:
+            if not look.all():
+                assert looked is not None
+                reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
+            cut = np.nonzero(np.diff(owner))[0] + 1
+            clear = np.minimum.reduceat(reach, np.r_[0, cut]) >= 0
+            for e, ok, mine in zip(owner[np.r_[0, cut]], clear, np.split(reach, cut)):
+                first[e] = mine if ok else None
         alive[owner[reach < 0]] = False
         unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
         if stage == 0:
@@ -374,7 +416,7 @@ def edges_free(
     if len(todo):
         bad = grid.edge[todo[~fs.free(grid.at(todo))]]
         alive[bad] = False
-    return [bool(x) for x in alive], len(grid.edge)
+    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), tuple(first))
 
 
 def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
@@ -471,14 +513,14 @@ def plan(
     weight = fs.distance(q[first], q[second])
     # what is known of each edge: 1 free, 0 in collision, −1 not checked (the shared
     # roadmap's knowledge of edges between two samples, node i ≥ 2 being sample i − 2)
-    state = np.array(
-        [
+    state = np.full(len(first), -1, dtype=np.int8)
+    if roadmap.known:
+        state[:] = [
             roadmap.known.get((int(a) - 2, int(b) - 2), -1) if a >= 2 else -1
             for a, b in zip(first, second)
-        ],
-        dtype=np.int8,
-    )
+        ]
     raw_index: list[int] | None = None
+    passed: dict[int, np.ndarray] = {}  # PASSED edges' first stride (EdgeLooks.first)
     for _ in range(SEARCHES):
         live = np.nonzero(state != 0)[0]
         rows = np.concatenate([first[live], second[live]])
@@ -497,13 +539,17 @@ def plan(
             break
         todo = [e for e in on_path if state[e] != 1]
         near = [e for e in _corridor(state, first, second, weight, dist) if e not in todo]
-        ok, count = edges_free(
+        looks = edge_looks(
             fs,
             [(q[first[e]], q[second[e]]) for e in todo + near],
             delta,
             [False] * len(todo) + [True] * len(near),
+            [passed.get(e) for e in todo] + [None] * len(near),
         )
-        checked += count
+        ok, checked = looks.free, checked + looks.count
+        for e, look in zip(near, looks.first[len(todo) :]):
+            if look is not None:
+                passed[e] = look
         for e, good in zip(todo, ok):
             state[e] = int(good)
         for e, good in zip(near, ok[len(todo) :]):
@@ -651,13 +697,17 @@ def _settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]]
     flat = [e for c in candidates for e in c]
     owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
     state = np.full(len(candidates), -1, dtype=np.int8)
-    coarse, checked = edges_free(fs, flat, delta, coarse=True)
-    state[owner[~np.array(coarse, dtype=bool)]] = 0
+    coarse = edge_looks(fs, flat, delta, coarse=True)
+    state[owner[~np.array(coarse.free, dtype=bool)]] = 0
+    begin = np.r_[0, np.cumsum([len(c) for c in candidates])]
     while True:
         todo = [int(k) for k in choose(state) if state[k] == -1]
         if not todo:
-            return state, checked
-        ok, _ = edges_free(fs, [e for k in todo for e in candidates[k]], delta)
+            return state, coarse.count
+        flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
+        ok = edge_looks(
+            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first[i] for i in flat_todo]
+        ).free
         at = 0
         for k in todo:
             state[k] = int(all(ok[at : at + len(candidates[k])]))
