@@ -260,7 +260,7 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
 #: yet settled, all edges of a batch together; one in collision settles its edge (most tried
 #: edges collide); one that is free certifies its neighbours within its clearance (below);
 #: the configurations left after the last stride are looked at all together
-STRIDES = (64, 16, 4)
+STRIDES = (64, 8)
 CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
 
 
