@@ -333,14 +333,21 @@ def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: 
 class EdgeLooks:
     """What a check of edges found (`edge_looks`): `free` per edge (bool; under `coarse`,
     no collision found by the first stride); `count`, how many configurations the edges
-    stand for (⌈d/Δ⌉ + 1 each); `first` per edge, the `certified_steps` of its first
-    stride's configurations in order (those of STRIDES[0] and its end), or None where
-    that stride found a collision: a later full check of the edge starts from them
-    (`edge_looks`' `looked`) instead of looking again."""
+    stand for (⌈d/Δ⌉ + 1 each); the `certified_steps` of the first stride's
+    configurations (those of STRIDES[0] and each edge's end), edge after edge
+    (`stride_reach`, edge e's from `stride_first[e]` to `stride_first[e + 1]`): a later
+    full check of an edge starts from them (`first`) instead of looking again."""
 
     free: tuple[bool, ...]
     count: int
-    first: tuple[np.ndarray | None, ...]
+    stride_reach: np.ndarray
+    stride_first: np.ndarray
+
+    def first(self, e: int) -> np.ndarray | None:
+        """Edge e's first stride's certified steps, in order; None where that stride found
+        a collision (or did not look: an empty check)."""
+        mine = self.stride_reach[self.stride_first[e] : self.stride_first[e + 1]]
+        return mine if len(mine) and mine.min() >= 0 else None
 
 
 def edges_free(
@@ -375,7 +382,7 @@ def edge_looks(
     or None): the first stride's `certified_steps` from an earlier look at the same edge
     (`EdgeLooks.first`, free there), used in place of looking again."""
     if not edges:
-        return EdgeLooks((), 0, ())
+        return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
     sizes = grid.steps + 1
     step = np.abs(grid.span) / grid.steps[:, None]
@@ -385,7 +392,7 @@ def edge_looks(
     unsettled = np.ones(len(grid.edge), dtype=bool)
     alive = np.ones(len(edges), dtype=bool)
     known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
-    first: list[np.ndarray | None] = [None] * len(edges)
+    stride_reach, stride_first = np.empty(0), np.zeros(len(edges) + 1, dtype=np.int64)
     for stage, stride in enumerate(STRIDES):
         wanted = alive if stage == 0 else alive & ~only
         on_stride = (grid.index % stride == 0) | (last if stage == 0 else False)
@@ -403,10 +410,8 @@ def edge_looks(
             if not look.all():
                 assert looked is not None
                 reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
-            cut = np.nonzero(np.diff(owner))[0] + 1
-            clear = np.minimum.reduceat(reach, np.r_[0, cut]) >= 0
-            for e, ok, mine in zip(owner[np.r_[0, cut]], clear, np.split(reach, cut)):
-                first[e] = mine if ok else None
+            stride_reach = reach.copy()
+            stride_first[1:] = np.cumsum(np.bincount(owner, minlength=len(edges)))
         alive[owner[reach < 0]] = False
         unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
         if stage == 0:
@@ -416,7 +421,7 @@ def edge_looks(
     if len(todo):
         bad = grid.edge[todo[~fs.free(grid.at(todo))]]
         alive[bad] = False
-    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), tuple(first))
+    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), stride_reach, stride_first)
 
 
 def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
@@ -547,8 +552,8 @@ def plan(
             [passed.get(e) for e in todo] + [None] * len(near),
         )
         ok, checked = looks.free, checked + looks.count
-        for e, look in zip(near, looks.first[len(todo) :]):
-            if look is not None:
+        for k, e in enumerate(near, start=len(todo)):
+            if (look := looks.first(k)) is not None:
                 passed[e] = look
         for e, good in zip(todo, ok):
             state[e] = int(good)
@@ -706,7 +711,7 @@ def _settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]]
             return state, coarse.count
         flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
         ok = edge_looks(
-            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first[i] for i in flat_todo]
+            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first(i) for i in flat_todo]
         ).free
         at = 0
         for k in todo:
