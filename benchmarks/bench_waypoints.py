@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import compiler, plan, potential, roadmap
+from trajc import compiler, edge_checks, plan, potential, roadmap
 from trajc.avoidance import strip
 from trajc.collision import Pairs, obstacle_poses, self_pairs, task_scene
 from trajc.exact import ExactDistance
@@ -75,7 +75,7 @@ def scene(name: str, session: compiler.Session):
 def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, float, float]:
     delta = roadmap.resolution(t.roadmap, fs.margin)
     dense = np.concatenate(
-        [roadmap.edge_points(fs, a, b, delta) for a, b in itertools.pairwise(path)]
+        [edge_checks.edge_points(fs, a, b, delta) for a, b in itertools.pairwise(path)]
     )
     joint = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     tcp = (r.fk(dense) @ t.tool_offset)[:, :3, 3]

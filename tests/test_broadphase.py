@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trajc import broadphase, collision, compiler, roadmap, sphere_gaps
+from trajc import broadphase, collision, compiler, edge_checks, roadmap, sphere_gaps
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,12 +123,12 @@ def _edges(space: roadmap.FreeSpace, count: int, seed: int):
 def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuration(space):
     edges = _edges(space, 12, 1)
     delta = roadmap.resolution(roadmap.Settings(), space.margin)
-    points = [roadmap.edge_points(space, a, b, delta) for a, b in edges]
+    points = [edge_checks.edge_points(space, a, b, delta) for a, b in edges]
     every = [bool(space.free(p).all()) for p in points]
-    ok, count = roadmap.edges_free(space, edges, delta)
+    ok, count = edge_checks.edges_free(space, edges, delta)
     assert ok == every
     assert count == sum(len(p) for p in points)
-    grid = roadmap.edge_grid(space, edges, delta)
+    grid = edge_checks.edge_grid(space, edges, delta)
     np.testing.assert_array_equal(grid.at(np.arange(count)), np.concatenate(points))  # exactly
 
 

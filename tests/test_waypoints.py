@@ -14,7 +14,7 @@ from conftest import sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trajc import avoidance, collision, compiler, roadmap
+from trajc import avoidance, collision, compiler, edge_checks, roadmap
 from trajc.exact import ExactDistance
 from trajc.sampling import grid
 
@@ -140,7 +140,7 @@ def test_edges_are_checked_within_the_resolution(a, b, delta):
     fs = roadmap.FreeSpace(
         None, 0.0, -np.ones(3), np.ones(3), lever, lever[:, None], lever[:, None]
     )  # type: ignore[arg-type]
-    points = roadmap.edge_points(fs, np.array(a), np.array(b), delta)
+    points = edge_checks.edge_points(fs, np.array(a), np.array(b), delta)
     np.testing.assert_allclose(points[0], a)
     np.testing.assert_allclose(points[-1], b)
     assert np.all(fs.distance(points[1:], points[:-1]) <= delta * (1 + 1e-12))
@@ -179,7 +179,7 @@ def wall_space(session):
 
 
 def _every_point_free(fs, edges, delta) -> list[bool]:
-    points = [roadmap.edge_points(fs, a, b, delta) for a, b in edges]
+    points = [edge_checks.edge_points(fs, a, b, delta) for a, b in edges]
     ok = fs.free(np.concatenate(points))
     out, k = [], 0
     for p in points:
@@ -189,7 +189,7 @@ def _every_point_free(fs, edges, delta) -> list[bool]:
 
 
 def test_edges_free_answers_as_checking_every_configuration(wall_space):
-    """Clearance-certified edge checks (trajc.roadmap.edges_free) give the answers of
+    """Clearance-certified edge checks (trajc.edge_checks.edges_free) give the answers of
     looking at every configuration of every edge; the coarse look never calls a free edge
     colliding."""
     _, fs, start, goal = wall_space
@@ -202,10 +202,10 @@ def test_edges_free_answers_as_checking_every_configuration(wall_space):
     edges += [(start + u, goal + v) for u, v in zip(*noise)]
     expected = _every_point_free(fs, edges, 0.005)
     assert 5 < sum(expected) < len(edges) - 5  # both answers are exercised
-    ok, count = roadmap.edges_free(fs, edges, 0.005)
+    ok, count = edge_checks.edges_free(fs, edges, 0.005)
     assert ok == expected
-    assert count == sum(len(roadmap.edge_points(fs, a, b, 0.005)) for a, b in edges)
-    coarse, _ = roadmap.edges_free(fs, edges, 0.005, coarse=True)
+    assert count == sum(len(edge_checks.edge_points(fs, a, b, 0.005)) for a, b in edges)
+    coarse, _ = edge_checks.edges_free(fs, edges, 0.005, coarse=True)
     assert all(c for c, e in zip(coarse, expected) if e)
 
 

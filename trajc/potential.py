@@ -30,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.roadmap import FreeSpace, Settings, edges_free, resolution, shortcut
+from trajc.edge_checks import edges_free
+from trajc.roadmap import FreeSpace, Settings, resolution, shortcut
 from trajc.sphere_gaps import DETAIL_BAND
 
 INFLUENCE_M = 0.05  # d₀: the distance at which an obstacle starts to push

@@ -1,0 +1,247 @@
+"""Edge checks of the planners (trajc.roadmap, trajc.potential): whether straight joint-space
+edges are free in a `FreeSpace`, each at its `edge_points` (⌈d/Δ⌉ + 1 evenly spaced
+configurations, d the roadmap's metric), with the answers of checking every one of them.
+
+Speed, with the same answers: the collision model is prepared once per task as arrays
+(trajc.scene_arrays: a batch of configurations costs a fixed number of array passes);
+the configurations of all edges of a batch form one array (`edge_grid`) looked at in
+strides (STRIDES), each stride one pass; one in collision settles its edge; one that is
+free certifies its neighbours on the edge within `certified_steps` (each link's gap less
+the margin over how far one step moves that link's spheres, each pair's gap over how far
+it moves them relative to each other: per-link and per-pair levers, tighter than the
+metric's), which then need no look; what is left is looked at in one pass.
+A choice among candidate edges is made lazily (`settle`): every candidate looked at
+coarsely, then in full only those the choice would take.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from trajc.roadmap import FreeSpace
+
+
+def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
+    """The configurations (m, n_joints) an edge is checked at, both ends included."""
+    steps = max(1, math.ceil(float(fs.distance(a[None], b[None])[0]) / delta))
+    s = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    out = a + s * (b - a)
+    out[-1] = b  # the end exactly
+    return out
+
+
+#: an edge's checked configurations are looked at in stages, every STRIDES[k]-th of those not
+#: yet settled, all edges of a batch together; one in collision settles its edge (most tried
+#: edges collide); one that is free certifies its neighbours within its clearance (below);
+#: the configurations left after the last stride are looked at all together
+STRIDES = (64, 8)
+CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
+
+
+def certified_steps(
+    fs: FreeSpace, q: np.ndarray, link_step: np.ndarray, pair_step: np.ndarray
+) -> np.ndarray:
+    """(N,) for configurations q (N, n_joints) within the joint limits, each on an edge
+    whose step moves each link's spheres at most `link_step` (N, L) m and each checked
+    pair's spheres relative to each other at most `pair_step` (N, P) m (FreeSpace's link
+    and pair levers times the step's |Δq|): how many steps along its edge the sphere model
+    stays free, −1 where it is not free here. A link's gap to a fixed obstacle falls by at
+    most its motion, a pair's by at most their relative motion: the least over links of
+    (gap − margin − CERTIFY_SLACK) / link_step and over pairs of (gap − CERTIFY_SLACK) /
+    pair_step (the gaps are the model's lower bounds: those of free())."""
+    per_link, pair = fs._gaps(q, fs.margin, 0.0)
+    link_gap = per_link.min(axis=1, initial=np.inf)  # (N, L): the nearest obstacle's
+    ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
+        pair.min(axis=1, initial=np.inf) >= 0.0
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        by_link = np.where(
+            link_step > 0, (link_gap - fs.margin - CERTIFY_SLACK) / link_step, np.inf
+        )
+        by_pair = np.where(pair_step > 0, (pair - CERTIFY_SLACK) / pair_step, np.inf)
+    steps = np.minimum(by_link.min(axis=1, initial=np.inf), by_pair.min(axis=1, initial=np.inf))
+    return np.where(ok, np.floor(np.maximum(steps, 0.0)), -1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeGrid:
+    """The checked configurations of several edges, numbered edge after edge: configuration
+    t is `index[t]` of the `steps + 1` of edge `edge[t]` (`first` (E + 1,): where each edge's
+    begin); edge e runs from `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places
+    some of them (each edge's `edge_points`, float for float)."""
+
+    start: np.ndarray
+    span: np.ndarray
+    end: np.ndarray
+    steps: np.ndarray
+    first: np.ndarray
+    edge: np.ndarray
+    index: np.ndarray
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        """Configurations t (K,) (numpy's linspace: k·(1/steps); a + s·(b − a); the end
+        exactly b)."""
+        e, k = self.edge[t], self.index[t]
+        s = k * (1.0 / self.steps[e]) + 0.0
+        out = self.start[e] + s[:, None] * self.span[e]
+        last = k == self.steps[e]
+        out[last] = self.end[e[last]]
+        return out
+
+
+def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
+    """Every edge's `edge_points` (the same steps: ⌈d/Δ⌉, at least 1), numbered in one
+    sequence, placed only where looked at (`EdgeGrid.at`)."""
+    start = np.array([a for a, _ in edges])
+    end = np.array([b for _, b in edges])
+    span = end - start
+    # row by row as fs.distance of one pair (a stacked product: the float of edge_points)
+    d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
+    steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
+    first = np.r_[0, np.cumsum(steps + 1)]
+    edge = np.repeat(np.arange(len(edges)), steps + 1)
+    return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeLooks:
+    """What a check of edges found (`edge_looks`): `free` per edge (bool; under `coarse`,
+    no collision found by the first stride); `count`, how many configurations the edges
+    stand for (⌈d/Δ⌉ + 1 each); the `certified_steps` of the first stride's
+    configurations (those of STRIDES[0] and each edge's end), edge after edge
+    (`stride_reach`, edge e's from `stride_first[e]` to `stride_first[e + 1]`): a later
+    full check of an edge starts from them (`first`) instead of looking again."""
+
+    free: tuple[bool, ...]
+    count: int
+    stride_reach: np.ndarray
+    stride_first: np.ndarray
+
+    def first(self, e: int) -> np.ndarray | None:
+        """Edge e's first stride's certified steps, in order; None where that stride found
+        a collision (or did not look: an empty check)."""
+        mine = self.stride_reach[self.stride_first[e] : self.stride_first[e + 1]]
+        return mine if len(mine) and mine.min() >= 0 else None
+
+
+def edges_free(
+    fs: FreeSpace,
+    edges: list[tuple[np.ndarray, np.ndarray]],
+    delta: float,
+    coarse: bool | list[bool] = False,
+):
+    """Which edges are free (list of bool), and how many configurations they stand for:
+    `edge_looks`' answers."""
+    looks = edge_looks(fs, edges, delta, coarse)
+    return list(looks.free), looks.count
+
+
+def edge_looks(
+    fs: FreeSpace,
+    edges: list[tuple[np.ndarray, np.ndarray]],
+    delta: float,
+    coarse: bool | list[bool] = False,
+    looked: list[np.ndarray | None] | None = None,
+) -> EdgeLooks:
+    """Which edges are free: an edge is free when all of its configurations `edge_points`
+    are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
+    stages (STRIDES), a configuration looked at either is not free (its edge is not) or
+    certifies those of its edge within its `certified_steps` (the straight edge's points
+    i, k lie |i − k| steps apart, each moving a link's or a pair's spheres at most the
+    step's |Δq| times their levers), which are then free without a look; the ones still
+    unsettled after the strides are looked at together (`FreeSpace.free`). All edges'
+    configurations in one array (`edge_grid`), every stage one pass over it. `coarse`
+    (for all edges or per edge): the first stride only, False where it finds a collision,
+    True where it finds none (not yet a proof that the edge is free). `looked` (per edge,
+    or None): the first stride's `certified_steps` from an earlier look at the same edge
+    (`EdgeLooks.first`, free there), used in place of looking again."""
+    if not edges:
+        return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
+    grid = edge_grid(fs, edges, delta)
+    sizes = grid.steps + 1
+    step = np.abs(grid.span) / grid.steps[:, None]
+    link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
+    only = np.broadcast_to(np.asarray(coarse, dtype=bool), (len(edges),))
+    last = grid.index == sizes[grid.edge] - 1
+    unsettled = np.ones(len(grid.edge), dtype=bool)
+    alive = np.ones(len(edges), dtype=bool)
+    known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
+    stride_reach, stride_first = np.empty(0), np.zeros(len(edges) + 1, dtype=np.int64)
+    for stage, stride in enumerate(STRIDES):
+        wanted = alive if stage == 0 else alive & ~only
+        on_stride = (grid.index % stride == 0) | (last if stage == 0 else False)
+        at = np.nonzero(unsettled & wanted[grid.edge] & on_stride)[0]
+        if not len(at):
+            break
+        owner = grid.edge[at]
+        reach = np.empty(len(at))
+        look = ~known[owner] if stage == 0 else np.ones(len(at), dtype=bool)
+        if look.any():
+            reach[look] = certified_steps(
+                fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
+            )
+        if stage == 0:
+            if not look.all():
+                assert looked is not None
+                reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
+            stride_reach = reach.copy()
+            stride_first[1:] = np.cumsum(np.bincount(owner, minlength=len(edges)))
+        alive[owner[reach < 0]] = False
+        unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
+        if stage == 0:
+            unsettled[only[grid.edge]] = False  # nor a coarse one
+        _certify(grid, unsettled, at, reach)
+    todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
+    if len(todo):
+        bad = grid.edge[todo[~fs.free(grid.at(todo))]]
+        alive[bad] = False
+    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), stride_reach, stride_first)
+
+
+def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
+    """Settle the configurations looked at (`at`, flat indices in order) and those of their
+    edge within their reach (in steps) of the nearest looked-at one below or above."""
+    i = np.nonzero(unsettled)[0]
+    lo = np.searchsorted(at, i, side="right") - 1  # nearest looked-at at or below
+    hi = lo + 1
+    has_lo = (lo >= 0) & (grid.edge[at[np.maximum(lo, 0)]] == grid.edge[i])
+    below = has_lo & (i - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
+    top = np.minimum(hi, len(at) - 1)
+    has_hi = (hi < len(at)) & (grid.edge[at[top]] == grid.edge[i])
+    above = has_hi & (at[top] - i <= reach[top])
+    unsettled[i[below | above]] = False
+    unsettled[at] = False
+
+
+def settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]], delta, choose):
+    """Which candidates (each a chain of edges) a choice needs to know free, checked
+    lazily: all candidates' edges looked at coarsely in one batch (a collision found
+    settles a candidate as not free), then, until the candidates `choose(state)` returns
+    (state per candidate: 1 free, 0 not, −1 unknown, treated as free) are all known free,
+    its unknown ones checked in full, one batch per round. A choice that depends only on
+    which candidates are free (larger ones preferred) then equals the choice made knowing
+    every candidate. Returns the state and how many configurations the candidates' edges
+    stand for (⌈d/Δ⌉ + 1 each, all of them: edges_free's count)."""
+    flat = [e for c in candidates for e in c]
+    owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
+    state = np.full(len(candidates), -1, dtype=np.int8)
+    coarse = edge_looks(fs, flat, delta, coarse=True)
+    state[owner[~np.array(coarse.free, dtype=bool)]] = 0
+    begin = np.r_[0, np.cumsum([len(c) for c in candidates])]
+    while True:
+        todo = [int(k) for k in choose(state) if state[k] == -1]
+        if not todo:
+            return state, coarse.count
+        flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
+        ok = edge_looks(
+            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first(i) for i in flat_todo]
+        ).free
+        at = 0
+        for k in todo:
+            state[k] = int(all(ok[at : at + len(candidates[k])]))
+            at += len(candidates[k])
