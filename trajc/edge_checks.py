@@ -163,44 +163,53 @@ def edge_looks(
     if not edges:
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
-    sizes = grid.steps + 1
     step = np.abs(grid.span) / grid.steps[:, None]
     link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
     only = np.broadcast_to(np.asarray(coarse, dtype=bool), (len(edges),))
-    last = grid.index == sizes[grid.edge] - 1
-    unsettled = np.ones(len(grid.edge), dtype=bool)
     alive = np.ones(len(edges), dtype=bool)
     known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
-    stride_reach, stride_first = np.empty(0), np.zeros(len(edges) + 1, dtype=np.int64)
-    for stage, stride in enumerate(STRIDES):
-        wanted = alive if stage == 0 else alive & ~only
-        on_stride = (grid.index % stride == 0) | (last if stage == 0 else False)
-        at = np.nonzero(unsettled & wanted[grid.edge] & on_stride)[0]
+    at = _first_stride(grid, STRIDES[0])
+    owner = grid.edge[at]
+    reach = np.empty(len(at))
+    look = ~known[owner]
+    if look.any():
+        reach[look] = certified_steps(
+            fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
+        )
+    if not look.all():
+        assert looked is not None
+        reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
+    stride_first = np.r_[0, np.cumsum(np.bincount(owner, minlength=len(edges)))]
+    looks = reach.copy()
+    alive[owner[reach < 0]] = False
+    # the rest only for the edges still alive and not coarse (a coarse batch's many edges
+    # need no pass over all their configurations)
+    unsettled = (alive & ~only)[grid.edge]
+    if unsettled.any():
+        _certify(grid, unsettled, at, reach)
+    for stride in STRIDES[1:]:
+        at = np.nonzero(unsettled & (grid.index % stride == 0))[0]
         if not len(at):
             break
         owner = grid.edge[at]
-        reach = np.empty(len(at))
-        look = ~known[owner] if stage == 0 else np.ones(len(at), dtype=bool)
-        if look.any():
-            reach[look] = certified_steps(
-                fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
-            )
-        if stage == 0:
-            if not look.all():
-                assert looked is not None
-                reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
-            stride_reach = reach.copy()
-            stride_first[1:] = np.cumsum(np.bincount(owner, minlength=len(edges)))
+        reach = certified_steps(fs, grid.at(at), link_step[owner], pair_step[owner])
         alive[owner[reach < 0]] = False
         unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
-        if stage == 0:
-            unsettled[only[grid.edge]] = False  # nor a coarse one
         _certify(grid, unsettled, at, reach)
     todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
     if len(todo):
         bad = grid.edge[todo[~fs.free(grid.at(todo))]]
         alive[bad] = False
-    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), stride_reach, stride_first)
+    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), looks, stride_first)
+
+
+def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
+    """The flat indices, in order, of every `stride`-th configuration of each edge and of
+    its end."""
+    counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
+    owner = np.repeat(np.arange(len(grid.steps)), counts)
+    local = np.arange(int(counts.sum())) - np.r_[0, np.cumsum(counts)[:-1]][owner]
+    return grid.first[owner] + np.minimum(local * stride, grid.steps[owner])
 
 
 def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
