@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import wall_free_space
 
 from trajc import broadphase, collision, compiler, edge_checks, roadmap, sphere_gaps
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
-WALL = ROOT / "examples" / "panda_around_wall.yaml"
 JOINT_TASK = """
 robot: ../robots/panda.urdf
 controller: {rate: 500}
@@ -38,14 +38,7 @@ DEG = np.pi / 180
 
 @pytest.fixture(scope="module")
 def space() -> roadmap.FreeSpace:
-    session = compiler.Session()
-    t = compiler.task.parse(WALL.read_text(), WALL)
-    r = session.robot_of(t)
-    b, obstacles = collision.task_scene(t, r)
-    pairs = collision.self_pairs(r, b, t.collision)
-    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
-    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
-    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+    return wall_free_space()
 
 
 def _walk(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:

@@ -4,27 +4,16 @@ looked at only below the thresholds) tells free from not free as the full pass d
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import wall_free_space
 
-from trajc import collision, compiler, roadmap, scene_arrays, sphere_gaps
-
-ROOT = Path(__file__).resolve().parents[1]
-WALL = ROOT / "examples" / "panda_around_wall.yaml"
+from trajc import collision, roadmap, scene_arrays, sphere_gaps
 
 
 @pytest.fixture(scope="module")
 def space() -> roadmap.FreeSpace:
-    session = compiler.Session()
-    t = compiler.task.parse(WALL.read_text(), WALL)
-    r = session.robot_of(t)
-    b, obstacles = collision.task_scene(t, r)
-    pairs = collision.self_pairs(r, b, t.collision)
-    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
-    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
-    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+    return wall_free_space()
 
 
 def _configurations(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
