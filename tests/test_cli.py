@@ -364,9 +364,10 @@ def test_help_starts_without_heavy_imports():
     assert "Exit codes: 0 compiled and valid" in out.stdout
 
 
-def test_python_dash_m_and_console_script_agree(tmp_path):
+@pytest.mark.parametrize("module", ["trajc", "trajc.cli"])
+def test_python_dash_m_and_console_script_agree(module):
     out = subprocess.run(
-        [sys.executable, "-m", "trajc", "compile", EXAMPLES / "craig_7_1.yaml", "-o", "-"],
+        [sys.executable, "-m", module, "compile", EXAMPLES / "craig_7_1.yaml", "-o", "-"],
         capture_output=True,
         check=True,
     )

@@ -502,3 +502,7 @@ def scene(
 
 def main() -> None:
     app()
+
+
+if __name__ == "__main__":  # python -m trajc.cli, as python -m trajc
+    main()
