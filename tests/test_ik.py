@@ -318,3 +318,37 @@ def test_pk_in_chunks_of_rows_is_bitwise_one_call(monkeypatch):
     chunked = kin.jacobian(q)
     assert calls == [300, 300, 300, 100]
     assert all(np.array_equal(a, b) for a, b in zip(whole, chunked))
+
+
+def test_crawling_starts_are_let_go_and_the_closest_answer_stays(monkeypatch):
+    """The benchmark's start pose: many of the Panda's 25 random starts creep along joint
+    limits 0.1-1 off to the last of 200 Newton iterations. Let go (ik.CRAWL_ERROR), the
+    multi-start takes a fraction of the iterations; a start that meets the tolerances with
+    the rule meets them bitwise the same without it (each start iterates on its own); the
+    few late escapes it loses are not the answer closest to the seed."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1034]), IkSettings())
+    target = rotations.pose(rotations.rpy_matrix([np.pi, 0, 0]), [0.45, -0.15, 0.35])[None]
+    seed = np.deg2rad([[[0, -45, 0, -135, 0, 90, 45]]])
+    calls = []
+    jacobian = solver.kinematics.jacobian
+
+    def counted(q):
+        calls.append(len(q))
+        return jacobian(q)
+
+    def closest(found):
+        ok = np.nonzero(found.ok[0])[0]
+        return found.q[0, ok[np.argmin(np.linalg.norm(found.q[0, ok] - seed[0], axis=1))]]
+
+    object.__setattr__(solver.kinematics, "jacobian", counted)
+    let_go = solver.solve(target, seed, "full", np.array([7]))
+    with_rule = len(calls)
+    calls.clear()
+    monkeypatch.setattr(ik, "CRAWL_ERROR", np.inf)
+    kept = solver.solve(target, seed, "full", np.array([7]))
+    assert with_rule < len(calls) / 2
+    assert np.count_nonzero(let_go.ok) >= 8
+    assert np.all(kept.ok[let_go.ok])
+    assert np.array_equal(kept.q[let_go.ok], let_go.q[let_go.ok])
+    assert np.array_equal(closest(kept), closest(let_go))

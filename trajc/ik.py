@@ -207,12 +207,15 @@ class Solver:
         project = deficient and near
         eye = np.eye(rank if project else err.shape[1])
         # a start that has not cut its error by 1% in STALL_ITERATIONS iterations while still far
-        # from the goal sits in a local minimum or against a joint limit: let it go
+        # from the goal sits in a local minimum or against a joint limit: let it go; so does one
+        # that crawls, still CRAWL_ERROR off and its cost not cut tenfold in as many (a start
+        # in Newton's basin is within a few steps of the goal, not that far)
         stuck = np.zeros(len(q), dtype=bool)
         checkpoint = cost.copy()
         for k in range(options.iterations if iterations is None else iterations):
             if k and k % STALL_ITERATIONS == 0:
                 stuck |= (cost > 0.99 * checkpoint) & (cost > goal * 1e6)
+                stuck |= (cost > 0.1 * checkpoint) & (cost > CRAWL_ERROR**2)
                 checkpoint = cost.copy()
             # from close starts every row takes one step, however close its start: a seed that
             # happened to fall inside the goal would otherwise keep its seed's error (up to half
@@ -432,6 +435,15 @@ def off_range_cause(constraint: str, share: float) -> str:
 FOLLOW_JUMP = 0.2
 FOLLOW_MIN_STEP = 1e-5  # fraction of the path
 STALL_ITERATIONS = 25
+#: Pose error (m and rad together, the norm of Newton's residual) above which a start that has
+#: not cut its cost tenfold in STALL_ITERATIONS iterations is let go as crawling. Of the
+#: Panda's 25 random starts at benchmarks/panda_cartesian_10s.yaml's start pose, 11 crept
+#: along joint limits at errors of 0.1-1 to the last of 200 iterations (the multi-start
+#: 1.16 s → 0.34 s there, loaded machine). A crawler sometimes escapes and converges after
+#: 75-100 iterations (1 or 2 of 26 starts at some of the bundled examples' way-points): those
+#: are lost, but none was the answer chosen, and every example's configurations are bitwise
+#: those without the rule (the report's count of starts that met the tolerances drops by them).
+CRAWL_ERROR = 1e-2
 
 
 @dataclass(frozen=True, slots=True)
