@@ -238,6 +238,15 @@ def test_second_order_ik_agrees_with_differences_along_the_motion(urdf, tool, co
     assert np.max(np.abs(got[0][17] - got[1][17])) <= 1e-6 * np.abs(got[1][17]).max()
 
 
+def test_the_columns_cross_product_is_numpys_bitwise():
+    """`ik._cross` (the derivative's cross products without np.cross's axis moves) gives
+    np.cross's bits, one row and many."""
+    rng = np.random.default_rng(3)
+    for shape in ((1, 3, 7), (500, 3, 6)):
+        a, b = rng.normal(size=shape), rng.normal(size=shape)
+        assert np.array_equal(ik._cross(a, b), np.cross(a, b, axis=1))
+
+
 def test_jacobian_and_pose_carried_over_a_small_step_are_pks_there():
     solver = solver_for(ROBOTS / "panda.urdf")
     q, direction = moving(solver, 5, 7)

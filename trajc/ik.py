@@ -313,8 +313,17 @@ def jacobian_derivative(jac: np.ndarray, dq: np.ndarray) -> np.ndarray:
     v_of, w_of = jv * dq[:, None, :], jw * dq[:, None, :]  # each joint's share of the twist
     w_before = np.cumsum(w_of, axis=2) - w_of  # ω_<i (N, 3, n)
     v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·dq_k (N, 3, n)
-    dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
-    return np.concatenate([dv, np.cross(w_before, jw, axis=1)], axis=1)
+    dv = _cross(w_before, jv) + _cross(jw, v_from)
+    return np.concatenate([dv, _cross(w_before, jw)], axis=1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b along axis 1 of (N, 3, n) arrays: `np.cross(a, b, axis=1)` bitwise (the same
+    products and differences) without its axis moves and checks, which cost a one-row
+    continuation step more than the products (~3× the whole call)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:
