@@ -352,3 +352,76 @@ def test_crawling_starts_are_let_go_and_the_closest_answer_stays(monkeypatch):
     assert np.all(kept.ok[let_go.ok])
     assert np.array_equal(kept.q[let_go.ok], let_go.q[let_go.ok])
     assert np.array_equal(closest(kept), closest(let_go))
+
+
+def _line(solver, q0, length, n):
+    """TCP poses along a straight line of `length` m from FK of q0, orientation held, at n+1
+    equally spaced fractions: (poses(s), fractions)."""
+    start = solver.tcp(q0[None])[0]
+    direction = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
+
+    def poses(s):
+        out = np.repeat(start[None], len(s), axis=0)
+        out[:, :3, 3] += np.asarray(s)[:, None] * length * direction
+        return out
+
+    return poses, np.linspace(0.0, 1.0, n + 1)
+
+
+@pytest.mark.parametrize("name", ["ur5e", "panda"])
+def test_the_coarse_continuation_takes_one_pk_call_a_sample_on_the_same_branch(name):
+    """Coarse steps then one batch refinement (`follow` with coarse on) against plain Newton
+    at every sample: the same branch (a 6-DoF arm's unique answer to 1e-9; the Panda's null
+    space drifts differently by a little), every answer within the tolerances by numpy FK,
+    and ~1 pk call per sample where plain Newton takes ~3."""
+    robot = chain(name)
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
+    q0 = {"ur5e": [0.3, -1.4, 1.6, -1.8, -1.5, 0.4], "panda": [0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8]}
+    poses, fractions = _line(solver, np.array(q0[name]), 0.3, 15)
+    calls = []
+    jacobian = solver.kinematics.jacobian
+
+    def counted(q):
+        calls.append(len(q))
+        return jacobian(q)
+
+    object.__setattr__(solver.kinematics, "jacobian", counted)
+    plain = ik.follow(solver, poses, np.array(q0[name]), fractions, "full", 1.0, coarse=False)
+    plain_calls = len(calls)
+    calls.clear()
+    found = ik.follow(solver, poses, np.array(q0[name]), fractions, "full", 1.0)
+    assert plain.failure is None and found.failure is None
+    assert np.array_equal(found.s, plain.s) and np.array_equal(found.q[0], plain.q[0])
+    pos, rot = solver.errors(found.q[1:], poses(found.s[1:]))
+    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+    assert np.max(np.abs(found.q - plain.q)) <= (1e-9 if name == "ur5e" else 1e-2)
+    assert len(calls) <= len(fractions) + 4 < plain_calls / 2
+
+
+def test_a_coarse_step_that_misses_is_plain_newtons_and_a_failure_is_plain_newtons_own(
+    monkeypatch,
+):
+    """A sample the coarse step leaves farther than FOLLOW_COARSE is solved by plain Newton
+    from the same start (here every sample: the answers are plain Newton's, bitwise), and a
+    path the arm cannot follow (this one leaves the Panda's reach) fails where and as plain
+    Newton alone fails."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
+    q0 = np.array([0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8])
+    poses, fractions = _line(solver, q0, 0.3, 15)
+    plain = ik.follow(solver, poses, q0, fractions, "full", 1.0, coarse=False)
+    with monkeypatch.context() as patch:
+        patch.setattr(ik, "FOLLOW_COARSE", -1.0)
+        missed = ik.follow(solver, poses, q0, fractions, "full", 1.0)
+    assert np.array_equal(missed.s, plain.s) and np.array_equal(missed.q, plain.q)
+    line, fractions = _line(solver, q0, 2.0, 40)
+    span = 8e-4  # fractions this short leave few halvings before ik.FOLLOW_MIN_STEP
+
+    def far(s):
+        return line(np.asarray(s) / span)
+
+    plain = ik.follow(solver, far, q0, span * fractions, "full", 1.0, coarse=False)
+    found = ik.follow(solver, far, q0, span * fractions, "full", 1.0)
+    assert len(plain.s) >= 3 and plain.failure is not None  # it gets part of the way
+    assert found.failure == plain.failure
+    assert np.array_equal(found.s, plain.s) and np.array_equal(found.q, plain.q)

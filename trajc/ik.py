@@ -110,6 +110,12 @@ class Solver:
         jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
         return jac, pose
 
+    def full_rank(self, constraint: str) -> bool:
+        """Whether the arm has full rank for a constraint's rows (`rank`): a 5-DoF arm keeping
+        a tool axis has not, and steps from close starts only in its strong directions."""
+        rows = {"full": 6, "axis": 5, "position": 3}[constraint]
+        return self.rank(constraint) >= min(rows, self.robot.n_joints)
+
     def jacobian_rate(self, q: np.ndarray, qd: np.ndarray, jac: np.ndarray) -> np.ndarray:
         """J̇·q̇ (N, 6), rows [v; ω] in the base frame: how the TCP twist J(q)·q̇ changes as q
         moves at q̇ (N, n) with q̇ held, given the TCP Jacobians `jac` (N, 6, n) at q (N, n).
@@ -344,6 +350,21 @@ def carried(jac: np.ndarray, pose: np.ndarray, dq: np.ndarray) -> tuple[np.ndarr
     return jac + jacobian_derivative(jac, dq), out
 
 
+def modelled(jac: np.ndarray, pose: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A serial chain's TCP Jacobians (N, 6, n) and poses (N, 4, 4) at q, carried to q + dq
+    (N, n) to second order in the pose: the TCP moves by the twist J·dq + ½·dJ(dq)·dq
+    (`jacobian_derivative`), its rotation by exp of the angular part; the Jacobian to first
+    order, J + dJ(dq). Along q + ε·dq the TCP origin's second derivative is dJ_v(dq)·dq, and
+    the rotation (Magnus) differs from exp(ε·ω + ε²/2·dJ_ω(dq)·dq) only at ε³: the pose's
+    remainder is third order, ~|dq|³ × the reach (`carried`'s is second order)."""
+    d = jacobian_derivative(jac, dq)
+    twist = np.einsum("nij,nj->ni", jac + 0.5 * d, dq)
+    out = pose.copy()
+    out[:, :3, 3] += twist[:, :3]
+    out[:, :3, :3] = exp(twist[:, 3:]) @ pose[:, :3, :3]
+    return jac + d, out
+
+
 #: Largest joint change (rad or m) over which pk's Jacobian and pose are carried (`carried`)
 #: instead of evaluated again: the second-order remainder, ~1e-16 × the reach, is rounding.
 CARRY_STEP = 1e-8
@@ -489,20 +510,43 @@ def follow(
     fractions: np.ndarray,
     constraint: str,
     length_scale: float,
+    coarse: bool | None = None,
 ) -> FollowResult:
     """Continuation along a path: each geometric sample's IK starts from its neighbour's
     solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
     that fails or jumps more than FOLLOW_JUMP is halved; where a step that small still fails,
-    the result says why."""
+    the result says why.
+
+    Where the arm has full rank for the constraint (`coarse`: force on or off), the branch
+    is fixed first by one Newton step per sample from its neighbour's pk evaluation
+    (`_coarse_step`: one pk call per sample, a few 1e-4 off), and the samples are then
+    refined in one batch (`Solver.refine`): plain Newton takes three pk calls per sample,
+    one sequential row each. A sample the coarse step does not bring within FOLLOW_COARSE
+    is solved by plain Newton there; a path where a step fails, or where the refined answers
+    jump or miss, is followed again by plain Newton alone."""
+    if coarse is None:
+        coarse = solver.full_rank(constraint)
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
     pending = list(fractions[1:][::-1])
     # the targets of the samples asked for, in one batch (a halved step asks for its own)
     ahead = np.asarray(fractions[1:], dtype=np.float64)
     planned = dict(zip(ahead.tolist(), poses(ahead), strict=True)) if len(ahead) else {}
     known = None  # pk's Jacobian and pose at out_q[-1], once a Newton call has returned them
+    rough: list[tuple[int, np.ndarray]] = []  # samples the coarse step gave: index, target
     while pending:
         s = pending[-1]
         target = planned[s][None] if s in planned else poses(np.array([s]))
+        if coarse:
+            if known is None:
+                known = solver.jacobian(out_q[-1][None])
+            q, jac, pose, near = _coarse_step(solver, target, out_q[-1], known, constraint)
+            if near and np.max(np.abs(q[0] - out_q[-1])) <= FOLLOW_JUMP:
+                rough.append((len(out_q), target[0]))
+                out_s.append(s)
+                out_q.append(q[0])
+                known = (jac, pose)
+                pending.pop()
+                continue
         q, jac, pose = solver.newton(
             target, out_q[-1][None], constraint, iterations=60, near=True, start=known
         )
@@ -515,6 +559,8 @@ def follow(
             known = (jac, pose)
             pending.pop()
             continue
+        if rough:  # the failure's figures as plain Newton finds them
+            return follow(solver, poses, q_start, fractions, constraint, length_scale, False)
         if s - out_s[-1] <= FOLLOW_MIN_STEP:
             failure = _follow_failure(
                 solver,
@@ -528,7 +574,53 @@ def follow(
             )
             return FollowResult(np.array(out_s), np.array(out_q), failure)
         pending.append((s + out_s[-1]) / 2)
-    return FollowResult(np.array(out_s), np.array(out_q))
+    q = np.array(out_q)
+    if rough:
+        rows = [k for k, _ in rough]
+        targets = np.array([t for _, t in rough])
+        refined, jac, pose = solver.newton(targets, q[rows], constraint, near=True)
+        # one more step, as plain Newton's last from a few 1e-5 lands far inside the goal: a
+        # step that small is carried (`carried`), no pk call
+        refined = solver.newton(targets, refined, constraint, near=True, start=(jac, pose))[0]
+        q[rows] = refined
+        jumps = np.max(np.abs(np.diff(q, axis=0)), axis=1, initial=0.0)
+        ok = solver.ok(*solver.errors(refined, targets, constraint))
+        if not (np.all(ok) and np.all(jumps <= FOLLOW_JUMP)):
+            return follow(solver, poses, q_start, fractions, constraint, length_scale, False)
+    return FollowResult(np.array(out_s), q)
+
+
+def _gauss_newton(solver: Solver, jac, pose, target, constraint: str) -> np.ndarray:
+    """The damped Gauss–Newton step (N, n) of close starts (`IkSettings.near_damping`) at
+    TCP Jacobians (N, 6, n) and poses (N, 4, 4) towards TCP targets (N, 4, 4)."""
+    err, rows = residual(jac, pose, target, constraint)
+    jjt = rows @ np.swapaxes(rows, 1, 2)
+    lam = solver.options.near_damping * (1 + np.trace(jjt, axis1=1, axis2=2))[:, None, None]
+    y = np.linalg.solve(jjt + lam * np.eye(jjt.shape[1]), err[:, :, None])[:, :, 0]
+    return np.einsum("nji,nj->ni", rows, y)
+
+
+#: Largest pose error (m, rad) a continuation sample's coarse step (`_coarse_step`) may
+#: leave for the batch refinement: far inside the basin of Newton from close starts, far
+#: below the distance between IK branches.
+FOLLOW_COARSE = 1e-3
+
+
+def _coarse_step(solver: Solver, target, q0, known, constraint: str):
+    """One Gauss–Newton step from the previous sample's joint values q0 (n,), with pk's TCP
+    Jacobian and pose there `known` ((1, 6, n), (1, 4, 4)), towards the TCP target
+    (1, 4, 4): the joint values (1, n), pk's Jacobian and pose there, and whether its pose
+    error (pk's) is within FOLLOW_COARSE. A 2 cm, 5° step of the Panda leaves ~1e-4."""
+    lower, upper = solver.robot.limit_array("lower"), solver.robot.limit_array("upper")
+    jac, pose = known
+    q = np.clip(q0[None] + _gauss_newton(solver, jac, pose, target, constraint), lower, upper)
+    # the step's second-order error, from the model of pk's evaluation at q0 (`modelled`)
+    jac, pose = modelled(known[0], known[1], q - q0[None])
+    q = np.clip(q + _gauss_newton(solver, jac, pose, target, constraint), lower, upper)
+    jac, pose = solver.jacobian(q)
+    miss = residual(jac, pose, target, constraint)[0][0]
+    near = bool(np.max(np.abs(miss)) <= FOLLOW_COARSE)
+    return q, jac, pose, near
 
 
 def _follow_failure(solver, poses, s_last, q_last, s, constraint, length_scale, found):
