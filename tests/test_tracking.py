@@ -281,3 +281,20 @@ def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeyp
     assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
     pos, rot = solver.errors(q, poses)  # numpy FK verifies
     assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+
+
+@pytest.mark.parametrize("rows", [3, 6, 7])
+def test_rates_by_one_solve_are_the_pseudo_inverses(rows):
+    """`tracking._rates` (one solve with the Gram matrix, no inverse): J⁺·V + (I − J⁺J)·fd
+    by numpy's pseudo-inverse, for a redundant (3, 6 rows of 7 joints), square and tall J."""
+    rng = np.random.default_rng(rows)
+    n = 6 if rows == 7 else 7
+    j = rng.normal(size=(50, rows, n))
+    twist, fd = rng.normal(size=(50, rows)), rng.normal(size=(50, n))
+    pinv = np.linalg.pinv(j)
+    want = np.einsum("nij,nj->ni", pinv, twist)
+    want += fd - np.einsum("nij,nj->ni", pinv @ j, fd)
+    got, manip = tracking._rates(j, twist, fd, min(rows, n), 1.0)
+    assert np.max(np.abs(got - want)) <= 1e-10 * np.abs(want).max()
+    sv = np.linalg.svd(j, compute_uv=False)
+    assert np.allclose(manip, np.prod(sv, axis=1), rtol=1e-10)

@@ -265,20 +265,25 @@ def _rates(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r),
     and the manipulability (N,), the product of the arm's `rank` singular values of J.
-    Full rank: J⁺ from the Gram matrix J·Jᵀ (or JᵀJ for tall J), regular away from
-    singularities (which are refused before this matters); an arm of lower rank for these
-    rows (a 5-DoF arm keeping a tool axis): the pseudo-inverse truncated to that rank, of the
-    reach-scaled rows."""
+    Full rank: through the Gram matrix J·Jᵀ (or JᵀJ for tall J), regular away from
+    singularities (which are refused before this matters), by one solve each, not its
+    inverse: for wide J, q̇ = fd + Jᵀ·(J·Jᵀ)⁻¹·(V − J·fd) (fd only where J is redundant);
+    an arm of lower rank for these rows (a 5-DoF arm keeping a tool axis): the
+    pseudo-inverse truncated to that rank, of the reach-scaled rows."""
     if rank < min(j.shape[1:]):
         return _truncated_rates(j, twist, fd, rank, length_scale)
     jt = np.swapaxes(j, 1, 2)
     n = j.shape[2]
     wide = j.shape[1] <= n
     gram = j @ jt if wide else jt @ j
-    pinv = jt @ np.linalg.inv(gram) if wide else np.linalg.inv(gram) @ jt
-    qd = np.einsum("nij,nj->ni", pinv, twist)
-    if wide and j.shape[1] < n:  # redundant: add the null-space motion the samples make
-        qd += fd - np.einsum("nij,nj->ni", pinv, np.einsum("nij,nj->ni", j, fd))
+    if wide:
+        redundant = j.shape[1] < n  # add the null-space motion the samples make
+        owed = twist - np.einsum("nij,nj->ni", j, fd) if redundant else twist
+        qd = np.einsum("nij,nj->ni", jt, np.linalg.solve(gram, owed[:, :, None])[:, :, 0])
+        if redundant:
+            qd += fd
+    else:
+        qd = np.linalg.solve(gram, np.einsum("nij,nj->ni", jt, twist)[:, :, None])[:, :, 0]
     return qd, np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
 
 
