@@ -469,10 +469,11 @@ STALL_ITERATIONS = 25
 #: not cut its cost tenfold in STALL_ITERATIONS iterations is let go as crawling. Of the
 #: Panda's 25 random starts at benchmarks/panda_cartesian_10s.yaml's start pose, 11 crept
 #: along joint limits at errors of 0.1-1 to the last of 200 iterations (the multi-start
-#: 1.16 s → 0.34 s there, loaded machine). A crawler sometimes escapes and converges after
-#: 75-100 iterations (1 or 2 of 26 starts at some of the bundled examples' way-points): those
-#: are lost, but none was the answer chosen, and every example's configurations are bitwise
-#: those without the rule (the report's count of starts that met the tolerances drops by them).
+#: 0.84-1.38 s → 0.41-0.45 s there, loaded machine). A crawler sometimes escapes and
+#: converges after 75-100 iterations (1 or 2 of 26 starts at some of the bundled examples'
+#: way-points): those are lost, but none was the answer chosen, and every example's
+#: configurations are bitwise those without the rule (the report's count of starts that met
+#: the tolerances drops by them).
 CRAWL_ERROR = 1e-2
 
 
