@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import ik, rotations, tracking
+from trajc import continuation, rotations, tracking
 from trajc.compiler import compile_task
 from trajc.kinematics import Kinematics
 from trajc.sampling import grid
@@ -115,7 +115,7 @@ def main() -> None:
     args = parser.parse_args()
 
     stage = {"follow": 0.0, "track": 0.0}
-    ik.follow = timed(stage, "follow", ik.follow)
+    continuation.follow = timed(stage, "follow", continuation.follow)
     tracking.track = timed(stage, "track", tracking.track)
     compiled = compile_task(TASK)  # warm: imports and first-call costs out of the figures
     pk_rows: dict[str, list[int]] = {}

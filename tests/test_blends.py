@@ -21,7 +21,7 @@ from trajc.schemes import Scheme
 from trajc.stops import REVERSAL_DEG, mark_reversals
 from trajc.task import parse
 
-ik = pytest.importorskip("trajc.ik")
+continuation = pytest.importorskip("trajc.continuation")
 
 EXAMPLE = EXAMPLES / "pick_lspb_stop_panda.yaml"
 ROBOTS = EXAMPLES.parent / "robots"
@@ -266,13 +266,13 @@ def test_a_joint_jump_inside_a_turning_blend_names_the_turn_not_an_ik_branch():
     points = np.array([task.start_pose.matrix, *(w.pose.matrix for w in task.waypoints)])
     curve = CartesianRunSpec(points, Scheme.LSPB, blend=0.4).curve(at.times)
     run = Run(Scheme.LSPB, 0, 2)
-    jump = ik.FollowFailure(
+    jump = continuation.FollowFailure(
         s=1.02, position_error=0.0, orientation_error=0.0, jump=0.238, sigma_min=1.0
     )
     found = follow._failure(at, run, jump, points, curve)
     assert "turns back by 180° at 'pick' without stopping" in found.message
     assert "IK branch change" not in found.message and "'stop: on'" in found.hint
-    on_line = ik.FollowFailure(
+    on_line = continuation.FollowFailure(
         s=0.1, position_error=0.0, orientation_error=0.0, jump=0.238, sigma_min=1.0
     )
     assert "(an IK branch change)" in follow._failure(at, run, on_line, points, curve).message

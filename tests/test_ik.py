@@ -16,6 +16,7 @@ ROBOTS = Path(__file__).resolve().parent.parent / "robots"
 
 ik = pytest.importorskip("trajc.ik")
 kinematics = pytest.importorskip("trajc.kinematics")
+continuation = pytest.importorskip("trajc.continuation")
 
 
 def chain(name: str):
@@ -386,10 +387,11 @@ def test_the_coarse_continuation_takes_one_pk_call_a_sample_on_the_same_branch(n
         return jacobian(q)
 
     object.__setattr__(solver.kinematics, "jacobian", counted)
-    plain = ik.follow(solver, poses, np.array(q0[name]), fractions, "full", 1.0, coarse=False)
+    start = np.array(q0[name])
+    plain = continuation.follow(solver, poses, start, fractions, "full", 1.0, coarse=False)
     plain_calls = len(calls)
     calls.clear()
-    found = ik.follow(solver, poses, np.array(q0[name]), fractions, "full", 1.0)
+    found = continuation.follow(solver, poses, start, fractions, "full", 1.0)
     assert plain.failure is None and found.failure is None
     assert np.array_equal(found.s, plain.s) and np.array_equal(found.q[0], plain.q[0])
     pos, rot = solver.errors(found.q[1:], poses(found.s[1:]))
@@ -409,19 +411,19 @@ def test_a_coarse_step_that_misses_is_plain_newtons_and_a_failure_is_plain_newto
     solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
     q0 = np.array([0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8])
     poses, fractions = _line(solver, q0, 0.3, 15)
-    plain = ik.follow(solver, poses, q0, fractions, "full", 1.0, coarse=False)
+    plain = continuation.follow(solver, poses, q0, fractions, "full", 1.0, coarse=False)
     with monkeypatch.context() as patch:
-        patch.setattr(ik, "FOLLOW_COARSE", -1.0)
-        missed = ik.follow(solver, poses, q0, fractions, "full", 1.0)
+        patch.setattr(continuation, "FOLLOW_COARSE", -1.0)
+        missed = continuation.follow(solver, poses, q0, fractions, "full", 1.0)
     assert np.array_equal(missed.s, plain.s) and np.array_equal(missed.q, plain.q)
     line, fractions = _line(solver, q0, 2.0, 40)
-    span = 8e-4  # fractions this short leave few halvings before ik.FOLLOW_MIN_STEP
+    span = 8e-4  # fractions this short leave few halvings before continuation.FOLLOW_MIN_STEP
 
     def far(s):
         return line(np.asarray(s) / span)
 
-    plain = ik.follow(solver, far, q0, span * fractions, "full", 1.0, coarse=False)
-    found = ik.follow(solver, far, q0, span * fractions, "full", 1.0)
+    plain = continuation.follow(solver, far, q0, span * fractions, "full", 1.0, coarse=False)
+    found = continuation.follow(solver, far, q0, span * fractions, "full", 1.0)
     assert len(plain.s) >= 3 and plain.failure is not None  # it gets part of the way
     assert found.failure == plain.failure
     assert np.array_equal(found.s, plain.s) and np.array_equal(found.q, plain.q)

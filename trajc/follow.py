@@ -103,7 +103,7 @@ def follow(
     (station frame) that the previous way-point asked for (`start_constraint`: what it
     constrained, which a hold keeps); jerk_ratio: the lspb law's jerk bound per unit of its
     blend acceleration (`CartesianRunSpec.jerk_ratio`)."""
-    from trajc import ik, tracking  # torch: only tasks that need IK get here
+    from trajc import continuation, tracking  # torch: only tasks that need IK get here
 
     wps = at.task.waypoints[run.first : run.last]
     first = wps[0]
@@ -125,7 +125,9 @@ def follow(
     )
     times = at.times[run.first : run.last + 1]
     curve = _curve(spec, times, wps)
-    result = ik.follow(solver, curve.poses, previous, follow_times(curve), constraint, length_scale)
+    result = continuation.follow(
+        solver, curve.poses, previous, follow_times(curve), constraint, length_scale
+    )
     if result.failure is not None:
         reached = result.q[-1]
         full = constraint is Constraint.FULL
@@ -238,8 +240,8 @@ def _check_arrival(at: Placement, last: Waypoint, arrived: np.ndarray) -> None:
 
 
 def _failure(at: Placement, run: Run, result, points, curve) -> Infeasibility:
-    """Where and why the continuation stopped (an `ik.FollowFailure`) on `curve` through the
-    poses `points`."""
+    """Where and why the continuation stopped (a `continuation.FollowFailure`) on `curve`
+    through the poses `points`."""
     times, wps = at.times, at.task.waypoints
     k = int(np.clip(np.searchsorted(times, result.s, side="right") - 1, run.first, run.last - 1))
     wp = wps[k]

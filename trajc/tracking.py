@@ -1,5 +1,5 @@
 """Tracking: IK at every sample of a timed path, seeded from the geometric continuation
-(`trajc.ik.follow`), and the joint rates and accelerations that keep the TCP on the path —
+(`trajc.continuation.follow`), and the joint rates and accelerations that keep the TCP on the path —
 q̇ = J⁺·V + (I − J⁺J)·q̇_fd and its second-order counterpart, with the null-space motion a
 redundant arm's samples make.
 
