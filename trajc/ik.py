@@ -110,6 +110,12 @@ class Solver:
         jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
         return jac, pose
 
+    def full_rank(self, constraint: str) -> bool:
+        """Whether the arm has full rank for a constraint's rows (`rank`): a 5-DoF arm keeping
+        a tool axis has not, and steps from close starts only in its strong directions."""
+        rows = {"full": 6, "axis": 5, "position": 3}[constraint]
+        return self.rank(constraint) >= min(rows, self.robot.n_joints)
+
     def jacobian_rate(self, q: np.ndarray, qd: np.ndarray, jac: np.ndarray) -> np.ndarray:
         """J̇·q̇ (N, 6), rows [v; ω] in the base frame: how the TCP twist J(q)·q̇ changes as q
         moves at q̇ (N, n) with q̇ held, given the TCP Jacobians `jac` (N, 6, n) at q (N, n).
@@ -207,12 +213,15 @@ class Solver:
         project = deficient and near
         eye = np.eye(rank if project else err.shape[1])
         # a start that has not cut its error by 1% in STALL_ITERATIONS iterations while still far
-        # from the goal sits in a local minimum or against a joint limit: let it go
+        # from the goal sits in a local minimum or against a joint limit: let it go; so does one
+        # that crawls, still CRAWL_ERROR off and its cost not cut tenfold in as many (a start
+        # in Newton's basin is within a few steps of the goal, not that far)
         stuck = np.zeros(len(q), dtype=bool)
         checkpoint = cost.copy()
         for k in range(options.iterations if iterations is None else iterations):
             if k and k % STALL_ITERATIONS == 0:
                 stuck |= (cost > 0.99 * checkpoint) & (cost > goal * 1e6)
+                stuck |= (cost > 0.1 * checkpoint) & (cost > CRAWL_ERROR**2)
                 checkpoint = cost.copy()
             # from close starts every row takes one step, however close its start: a seed that
             # happened to fall inside the goal would otherwise keep its seed's error (up to half
@@ -310,8 +319,17 @@ def jacobian_derivative(jac: np.ndarray, dq: np.ndarray) -> np.ndarray:
     v_of, w_of = jv * dq[:, None, :], jw * dq[:, None, :]  # each joint's share of the twist
     w_before = np.cumsum(w_of, axis=2) - w_of  # ω_<i (N, 3, n)
     v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·dq_k (N, 3, n)
-    dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
-    return np.concatenate([dv, np.cross(w_before, jw, axis=1)], axis=1)
+    dv = _cross(w_before, jv) + _cross(jw, v_from)
+    return np.concatenate([dv, _cross(w_before, jw)], axis=1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b along axis 1 of (N, 3, n) arrays: `np.cross(a, b, axis=1)` bitwise (the same
+    products and differences) without its axis moves and checks, which cost a one-row
+    continuation step more than the products (~3× the whole call)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -330,6 +348,21 @@ def carried(jac: np.ndarray, pose: np.ndarray, dq: np.ndarray) -> tuple[np.ndarr
     out[:, :3, 3] += twist[:, :3]
     out[:, :3, :3] = exp(twist[:, 3:]) @ pose[:, :3, :3]
     return jac + jacobian_derivative(jac, dq), out
+
+
+def modelled(jac: np.ndarray, pose: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A serial chain's TCP Jacobians (N, 6, n) and poses (N, 4, 4) at q, carried to q + dq
+    (N, n) to second order in the pose: the TCP moves by the twist J·dq + ½·dJ(dq)·dq
+    (`jacobian_derivative`), its rotation by exp of the angular part; the Jacobian to first
+    order, J + dJ(dq). Along q + ε·dq the TCP origin's second derivative is dJ_v(dq)·dq, and
+    the rotation (Magnus) differs from exp(ε·ω + ε²/2·dJ_ω(dq)·dq) only at ε³: the pose's
+    remainder is third order, ~|dq|³ × the reach (`carried`'s is second order)."""
+    d = jacobian_derivative(jac, dq)
+    twist = np.einsum("nij,nj->ni", jac + 0.5 * d, dq)
+    out = pose.copy()
+    out[:, :3, 3] += twist[:, :3]
+    out[:, :3, :3] = exp(twist[:, 3:]) @ pose[:, :3, :3]
+    return jac + d, out
 
 
 #: Largest joint change (rad or m) over which pk's Jacobian and pose are carried (`carried`)
@@ -427,103 +460,17 @@ def off_range_cause(constraint: str, share: float) -> str:
     )
 
 
-#: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
-#: before the step is halved: larger means the solver jumped to another IK branch.
-FOLLOW_JUMP = 0.2
-FOLLOW_MIN_STEP = 1e-5  # fraction of the path
 STALL_ITERATIONS = 25
-
-
-@dataclass(frozen=True, slots=True)
-class FollowFailure:
-    """Following a path failed at fraction s: the best errors reached there and why."""
-
-    s: float
-    position_error: float
-    orientation_error: float
-    jump: float
-    sigma_min: float  # reach-scaled, of the arm's rank, at the last configuration reached
-    cause: str = ""  # set where the path leaves what the arm can do (`off_range_cause`)
-
-    @property
-    def branch_jump(self) -> bool:
-        """The step failed because the joints would jump (another IK branch)."""
-        return self.jump > FOLLOW_JUMP
-
-
-@dataclass(frozen=True, slots=True)
-class FollowResult:
-    """A continuation: the fractions s (k,) reached and the joint values there (k, n), and
-    `failure` where it stopped short of the path's end (None: it followed all of it)."""
-
-    s: np.ndarray
-    q: np.ndarray
-    failure: FollowFailure | None = None
-
-
-def follow(
-    solver: Solver,
-    poses,
-    q_start: np.ndarray,
-    fractions: np.ndarray,
-    constraint: str,
-    length_scale: float,
-) -> FollowResult:
-    """Continuation along a path: each geometric sample's IK starts from its neighbour's
-    solution, so the configuration stays on one branch. `poses(s)` gives TCP targets. A step
-    that fails or jumps more than FOLLOW_JUMP is halved; where a step that small still fails,
-    the result says why."""
-    out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
-    pending = list(fractions[1:][::-1])
-    # the targets of the samples asked for, in one batch (a halved step asks for its own)
-    ahead = np.asarray(fractions[1:], dtype=np.float64)
-    planned = dict(zip(ahead.tolist(), poses(ahead), strict=True)) if len(ahead) else {}
-    known = None  # pk's Jacobian and pose at out_q[-1], once a Newton call has returned them
-    while pending:
-        s = pending[-1]
-        target = planned[s][None] if s in planned else poses(np.array([s]))
-        q, jac, pose = solver.newton(
-            target, out_q[-1][None], constraint, iterations=60, near=True, start=known
-        )
-        pos, rot = solver.errors(q, target, constraint)
-        jump = float(np.max(np.abs(q[0] - out_q[-1])))
-        good = bool(solver.ok(pos, rot)[0]) and jump <= FOLLOW_JUMP
-        if good:
-            out_s.append(s)
-            out_q.append(q[0])
-            known = (jac, pose)
-            pending.pop()
-            continue
-        if s - out_s[-1] <= FOLLOW_MIN_STEP:
-            failure = _follow_failure(
-                solver,
-                poses,
-                out_s[-1],
-                out_q[-1],
-                s,
-                constraint,
-                length_scale,
-                (float(pos[0]), float(rot[0]), jump),
-            )
-            return FollowResult(np.array(out_s), np.array(out_q), failure)
-        pending.append((s + out_s[-1]) / 2)
-    return FollowResult(np.array(out_s), np.array(out_q))
-
-
-def _follow_failure(solver, poses, s_last, q_last, s, constraint, length_scale, found):
-    """Why following stopped at fraction s: σ of the arm's rank at the last configuration
-    reached, and whether the step it could not take leaves the range of the Jacobian."""
-    jac, pose = solver.jacobian(q_last[None])
-    rows = constrained_rows(jac, pose, constraint)
-    rank = solver.rank(constraint)
-    sigma = sigma_min(rows, length_scale, rank)[0]
-    # the step the path demands, from the path itself (the TCP is off it by the IK error)
-    here, ahead = poses(np.array([s_last])), poses(np.array([s]))
-    step = constrained_twist(pose_error(here, ahead), pose, constraint)
-    share = float(off_range(rows, step, rank, length_scale)[0])
-    cause = off_range_cause(constraint, share) if share > RANGE_TOLERANCE else ""
-    position_error, orientation_error, jump = found
-    return FollowFailure(s, position_error, orientation_error, jump, float(sigma), cause)
+#: Pose error (m and rad together, the norm of Newton's residual) above which a start that has
+#: not cut its cost tenfold in STALL_ITERATIONS iterations is let go as crawling. Of the
+#: Panda's 25 random starts at benchmarks/panda_cartesian_10s.yaml's start pose, 11 crept
+#: along joint limits at errors of 0.1-1 to the last of 200 iterations (the multi-start
+#: 0.84-1.38 s → 0.41-0.45 s there, loaded machine). A crawler sometimes escapes and
+#: converges after 75-100 iterations (1 or 2 of 26 starts at some of the bundled examples'
+#: way-points): those are lost, but none was the answer chosen, and every example's
+#: configurations are bitwise those without the rule (the report's count of starts that met
+#: the tolerances drops by them).
+CRAWL_ERROR = 1e-2
 
 
 def sigma_min(rows: np.ndarray, length_scale: float, rank: int | None = None) -> np.ndarray:
