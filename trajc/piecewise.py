@@ -10,6 +10,7 @@ Evaluation is right-continuous at a break (the later piece is used), except at t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 from math import comb, perm
@@ -66,13 +67,15 @@ class Piecewise:
         Times in order over pieces much longer than their spacing (a controller grid over
         joint-space segments) are evaluated piece by piece: the same numbers, without
         copying a piece's coefficients to every time."""
-        t = np.clip(np.asarray(t, dtype=np.float64), self.breaks[0], self.breaks[-1])
-        idx = self.piece_index(t)
-        coeffs = derivative(self.coeffs, order)
-        tau = t - self.breaks[idx]
-        if t.ndim == 1 and len(t) >= BY_PIECE * len(coeffs) and np.all(idx[1:] >= idx[:-1]):
-            return _horner_by_piece(coeffs, idx, tau)
-        return horner(coeffs[idx], tau)
+        return self.sampler((order,)).samples(t, (order,))[0]
+
+    def sampler(self, orders: Sequence[int]) -> Sampler:
+        """The derivatives `orders` made ready to be sampled many times (`Sampler`)."""
+        columns = []
+        for order in orders:
+            coeffs = derivative(self.coeffs, order)
+            columns.append(tuple(readonly(coeffs[:, :, k]) for k in range(coeffs.shape[2])))
+        return Sampler(self.breaks, tuple(orders), tuple(columns))
 
     def at_ends(self, order: int = 0) -> np.ndarray:
         """Derivative `order` at the end of every piece by its own polynomial (m, n_joints):
@@ -90,16 +93,62 @@ class Piecewise:
 BY_PIECE = 64  # times per piece from which `sample` evaluates piece by piece
 
 
-def _horner_by_piece(coeffs: np.ndarray, idx: np.ndarray, tau: np.ndarray) -> np.ndarray:
+@dataclass(frozen=True, slots=True)
+class Sampler:
+    """A curve's derivatives `orders`, each one's coefficients found once and held as one
+    contiguous (m, n_joints) array per power of τ (what an evaluation gathers by piece), so
+    that several orders at the same times, or the same orders at many batches of times,
+    locate the pieces once and do not re-derive the curve. `samples(t, orders)` gives,
+    value for value, `Piecewise.sample(t, order)` for each order: Horner's rule in the same
+    operations, τ^d's coefficient first."""
+
+    breaks: np.ndarray  # (m+1,) s
+    orders: tuple[int, ...]
+    columns: tuple[tuple[np.ndarray, ...], ...]  # per order, per power k: (m, n_joints)
+
+    def samples(self, t: np.ndarray, orders: Sequence[int]) -> tuple[np.ndarray, ...]:
+        """Derivatives `orders` (a subset of `self.orders`) at times t (n,), each (n,
+        n_joints); times outside the curve are clamped."""
+        breaks = self.breaks
+        t = np.clip(np.asarray(t, dtype=np.float64), breaks[0], breaks[-1])
+        idx = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, len(breaks) - 2)
+        tau = t - breaks[idx]
+        by_piece = (
+            t.ndim == 1 and len(t) >= BY_PIECE * (len(breaks) - 1) and np.all(idx[1:] >= idx[:-1])
+        )
+        out = []
+        for order in orders:
+            columns = self.columns[self.orders.index(order)]
+            if by_piece:
+                out.append(_horner_by_piece(columns, idx, tau))
+            else:
+                out.append(_horner_gathered(columns, idx, tau))
+        return tuple(out)
+
+
+def _horner_gathered(columns: tuple[np.ndarray, ...], idx: np.ndarray, tau: np.ndarray):
+    """`horner(coeffs[idx], tau)` → (n, n_joints), gathering one power's coefficients
+    (m, n_joints) at a time: elementwise the same operations."""
+    out = np.zeros((len(tau), columns[0].shape[1]))
+    tau = tau[:, None]
+    for k in range(len(columns) - 1, -1, -1):
+        out *= tau
+        out += columns[k].take(idx, axis=0)
+    return out
+
+
+def _horner_by_piece(columns: tuple[np.ndarray, ...], idx: np.ndarray, tau: np.ndarray):
     """`horner(coeffs[idx], tau)` for `idx` (n,) in order, each piece's times at once with
-    its coefficients (m, n_joints, d+1) broadcast: elementwise the same operations."""
-    out = np.empty((len(tau), coeffs.shape[1]))
-    starts = np.searchsorted(idx, np.arange(len(coeffs) + 1))
+    its coefficients broadcast: elementwise the same operations."""
+    out = np.empty((len(tau), columns[0].shape[1]))
+    starts = np.searchsorted(idx, np.arange(len(columns[0]) + 1))
     for i in np.nonzero(np.diff(starts))[0]:
         rows = slice(starts[i], starts[i + 1])
-        out[rows] = horner(
-            np.broadcast_to(coeffs[i], (starts[i + 1] - starts[i], *coeffs.shape[1:])), tau[rows]
-        )
+        value = np.zeros((starts[i + 1] - starts[i], columns[0].shape[1]))
+        t = tau[rows, None]
+        for k in range(len(columns) - 1, -1, -1):
+            value = value * t + columns[k][i]
+        out[rows] = value
     return out
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from trajc import rotations
 from trajc.errors import Span
 from trajc.modes import Constraint, Orientation, Space
-from trajc.piecewise import Piecewise
+from trajc.piecewise import Piecewise, Sampler
 from trajc.schemes import Scheme
 
 
@@ -145,9 +146,19 @@ class Trajectory:
 
     def sample(self, t: np.ndarray, order: int = 0) -> np.ndarray:
         """Derivative `order` at times t (n,) s → (n, n_joints); held constant past the end."""
-        values = self.curve.sample(t, order)
-        if order > 0:
-            values[np.asarray(t) > self.curve.end] = 0.0
+        return self.samples(t, (order,))[0]
+
+    def samples(
+        self, t: np.ndarray, orders: Sequence[int], sampler: Sampler | None = None
+    ) -> tuple[np.ndarray, ...]:
+        """`sample(t, order)` for each of `orders`, the pieces located once; `sampler`: the
+        curve's `Piecewise.sampler` for (at least) those orders, where one is at hand."""
+        sampler = sampler or self.curve.sampler(orders)
+        values = sampler.samples(t, orders)
+        past = np.asarray(t) > self.curve.end
+        for order, value in zip(orders, values):
+            if order > 0:
+                value[past] = 0.0
         return values
 
     def segment_at(self, t: float) -> SegmentInfo:

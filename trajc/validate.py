@@ -344,11 +344,13 @@ def left_limits(traj: Trajectory) -> tuple[np.ndarray, tuple[np.ndarray, ...], n
 def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
     """Joint torques (len(t), n_joints) along the trajectory, in batches."""
     out = np.empty((len(t), len(traj.joints)))
+    sampler = traj.curve.sampler(_STATE)
     for s in range(0, len(t), _CHUNK):
-        chunk = t[s : s + _CHUNK]
-        q, qd, qdd = (traj.sample(chunk, k) for k in range(3))
-        out[s : s + _CHUNK] = inverse_dynamics(q, qd, qdd)
+        out[s : s + _CHUNK] = inverse_dynamics(*traj.samples(t[s : s + _CHUNK], _STATE, sampler))
     return out
+
+
+_STATE = (0, 1, 2)  # the derivatives inverse dynamics takes: q, q̇, q̈
 
 
 def _batched(inverse_dynamics: InverseDynamics, q, qd, qdd) -> np.ndarray:
