@@ -138,17 +138,21 @@ def rnea(
     """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m.
 
     Vectors are held component-major, (3, N), so that every step is a handful of contiguous
-    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues)."""
+    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues), and
+    what is constant along the samples (a revolute joint's origin, a fixed joint's rotation,
+    a body's COM) stays one (3, 1) column, broadcast. The links past the last one with mass
+    or inertia (a massless tool flange) carry nothing: the passes stop there, and those
+    joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
     values, rates, accels = robot.chain_values(q), chain_rates(robot, qd), chain_rates(robot, qdd)
-    n, count = len(q), len(robot.chain)
+    n, count = len(q), _carrying(m)
     w, dw = np.zeros((3, n)), np.zeros((3, n))
     base = -m.gravity if gravity else np.zeros(3)  # base acceleration stands in for gravity
     a = np.repeat(base[:, None], n, axis=1)
     rot, pos, forces, moments = [], [], [], []
-    for i, name in enumerate(robot.chain):  # outward: velocities and accelerations (6.45–6.50)
-        joint = robot.joint(name)
+    for i in range(count):  # outward: velocities and accelerations (6.45–6.50)
+        joint = robot.joint(robot.chain[i])
         z = joint.axis[:, None]
         r, p = _child_in_parent(joint, values[:, i])
         a = _rt_apply(r, a + _cross(dw, p) + _cross(w, _cross(w, p)))
@@ -164,7 +168,7 @@ def rnea(
         moments.append(body.inertia @ dw + _cross(w, body.inertia @ w))
         rot.append(r)
         pos.append(p)
-    tau = np.zeros((n, count))
+    tau = np.zeros((n, len(robot.chain)))
     f, nm = np.zeros((3, n)), np.zeros((3, n))
     for i in range(count - 1, -1, -1):  # inward: forces and moments (6.51–6.53)
         if i + 1 < count:
@@ -177,27 +181,35 @@ def rnea(
     return _to_actuated(robot, tau, qd if friction else None)
 
 
+def _carrying(m: Model) -> int:
+    """How many chain elements, from the base, the passes need: up to the last body with
+    mass or inertia (the ones past it add exact zeros to every force and moment)."""
+    carrying = [i for i, b in enumerate(m.bodies) if b.mass != 0 or np.any(b.inertia != 0)]
+    return carrying[-1] + 1 if carrying else 0
+
+
 def _child_in_parent(joint, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame."""
+    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame; either
+    is (3, 3, 1) or (3, 1) where it does not move with the joint."""
     r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
-    n = len(value)
     if joint.kind in ("revolute", "continuous"):
         x, y, zz = joint.axis
         k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
         m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
         r = r0[:, :, None] + m1[:, :, None] * np.sin(value) + m2[:, :, None] * (1 - np.cos(value))
-        return r, np.repeat(p0[:, None], n, axis=1)
-    r = np.repeat(r0[:, :, None], n, axis=2)
+        return r, p0[:, None]
     if joint.kind == "prismatic":
-        return r, p0[:, None] + (r0 @ joint.axis)[:, None] * value
-    return r, np.repeat(p0[:, None], n, axis=1)
+        return r0[:, :, None], p0[:, None] + (r0 @ joint.axis)[:, None] * value
+    return r0[:, :, None], p0[:, None]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product of (3, N) (or (3, 1)) component-major vectors."""
-    return np.stack(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(a[j], b[k], out=out[i])
+        out[i] -= a[k] * b[j]
+    return out
 
 
 def _apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
