@@ -155,17 +155,27 @@ def rnea(
         joint = robot.joint(robot.chain[i])
         z = joint.axis[:, None]
         r, p = _child_in_parent(joint, values[:, i])
-        a = _rt_apply(r, a + _cross(dw, p) + _cross(w, _cross(w, p)))
+        # sums are taken left to right, into the first term's fresh array where it has one
+        a = a + _cross(dw, p)
+        a += _cross(w, _cross(w, p))
+        a = _rt_apply(r, a)
         w, dw = _rt_apply(r, w), _rt_apply(r, dw)
         if joint.kind in ("revolute", "continuous"):
-            dw = dw + rates[:, i] * _cross(w, z) + accels[:, i] * z
-            w = w + rates[:, i] * z
+            dw += rates[:, i] * _cross(w, z)
+            dw += accels[:, i] * z
+            w += rates[:, i] * z
         elif joint.kind == "prismatic":
-            a = a + 2 * rates[:, i] * _cross(w, z) + accels[:, i] * z
+            a += 2 * rates[:, i] * _cross(w, z)
+            a += accels[:, i] * z
         body = m.bodies[i]
         c = body.com[:, None]
-        forces.append(body.mass * (a + _cross(dw, c) + _cross(w, _cross(w, c))))
-        moments.append(body.inertia @ dw + _cross(w, body.inertia @ w))
+        force = a + _cross(dw, c)
+        force += _cross(w, _cross(w, c))
+        force *= body.mass
+        forces.append(force)
+        moment = body.inertia @ dw
+        moment += _cross(w, body.inertia @ w)
+        moments.append(moment)
         rot.append(r)
         pos.append(p)
     tau = np.zeros((n, len(robot.chain)))
@@ -173,9 +183,11 @@ def rnea(
     for i in range(count - 1, -1, -1):  # inward: forces and moments (6.51–6.53)
         if i + 1 < count:
             f = _apply(rot[i + 1], f)
-            nm = _apply(rot[i + 1], nm) + _cross(pos[i + 1], f)
-        nm = nm + moments[i] + _cross(m.bodies[i].com[:, None], forces[i])
-        f = f + forces[i]
+            nm = _apply(rot[i + 1], nm)
+            nm += _cross(pos[i + 1], f)
+        nm += moments[i]
+        nm += _cross(m.bodies[i].com[:, None], forces[i])
+        f += forces[i]
         joint = robot.joint(robot.chain[i])
         tau[:, i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
     return _to_actuated(robot, tau, qd if friction else None)
@@ -196,7 +208,10 @@ def _child_in_parent(joint, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, y, zz = joint.axis
         k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
         m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
-        r = r0[:, :, None] + m1[:, :, None] * np.sin(value) + m2[:, :, None] * (1 - np.cos(value))
+        # r0 + m1·sin θ + m2·(1 − cos θ), summed in that order, in one (3, 3, N) array
+        r = m1[:, :, None] * np.sin(value)
+        r += r0[:, :, None]
+        r += m2[:, :, None] * (1 - np.cos(value))
         return r, p0[:, None]
     if joint.kind == "prismatic":
         return r0[:, :, None], p0[:, None] + (r0 @ joint.axis)[:, None] * value
@@ -214,12 +229,18 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """R·v for rotations (3, 3, N) and vectors (3, N)."""
-    return r[:, 0] * v[0] + r[:, 1] * v[1] + r[:, 2] * v[2]
+    out = r[:, 0] * v[0]
+    out += r[:, 1] * v[1]
+    out += r[:, 2] * v[2]
+    return out
 
 
 def _rt_apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rᵀ·v for rotations (3, 3, N) and vectors (3, N)."""
-    return r[0] * v[0] + r[1] * v[1] + r[2] * v[2]
+    out = r[0] * v[0]
+    out += r[1] * v[1]
+    out += r[2] * v[2]
+    return out
 
 
 def _to_actuated(robot: Robot, tau_chain: np.ndarray, qd: np.ndarray | None) -> np.ndarray:
