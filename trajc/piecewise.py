@@ -125,6 +125,18 @@ class Sampler:
                 out.append(_horner_gathered(columns, idx, tau))
         return tuple(out)
 
+    def at_starts(self, order: int) -> np.ndarray:
+        """Derivative `order` (one of `self.orders`) at the start of every piece (m,
+        n_joints): `samples(breaks[:-1], (order,))[0]`, right-continuous at the breaks."""
+        columns = self.columns[self.orders.index(order)]
+        return _horner_gathered(columns, np.arange(len(columns[0])), np.zeros(len(columns[0])))
+
+    def at_ends(self, order: int) -> np.ndarray:
+        """Derivative `order` at the end of every piece by its own polynomial (m, n_joints):
+        `Piecewise.at_ends(order)`, the left limits at the breaks."""
+        columns = self.columns[self.orders.index(order)]
+        return _horner_gathered(columns, np.arange(len(columns[0])), np.diff(self.breaks))
+
 
 def _horner_gathered(columns: tuple[np.ndarray, ...], idx: np.ndarray, tau: np.ndarray):
     """`horner(coeffs[idx], tau)` → (n, n_joints), gathering one power's coefficients

@@ -19,12 +19,13 @@ import numpy as np
 
 from trajc.errors import Infeasibility, Span
 from trajc.limits import Limits
-from trajc.piecewise import derivative
+from trajc.piecewise import Sampler, derivative
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
 _CHUNK = 10_000  # samples per inverse-dynamics batch
+_STATE = (0, 1, 2)  # the derivatives inverse dynamics takes (q, q̇, q̈), and BreakValues holds
 
 #: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
 InverseDynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -136,6 +137,24 @@ class Extremes:
     hi: np.ndarray
     hi_t: np.ndarray
     owner: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class BreakValues:
+    """Position, velocity and acceleration of a curve at its breaks, found once for the
+    checks that look there: left[k] (m, n_joints) each piece's own polynomial at its end
+    (the left limits, `Piecewise.at_ends(k)`), right[k] (m, n_joints) each piece at its
+    start (right-continuous: `Piecewise.sample(breaks[:-1], k)`), for k = 0, 1, 2."""
+
+    left: tuple[np.ndarray, ...]
+    right: tuple[np.ndarray, ...]
+
+
+def break_values(sampler: Sampler) -> BreakValues:
+    """`BreakValues` from a curve's sampler of (at least) orders 0, 1 and 2."""
+    return BreakValues(
+        tuple(sampler.at_ends(k) for k in _STATE), tuple(sampler.at_starts(k) for k in _STATE)
+    )
 
 
 def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
@@ -325,32 +344,40 @@ def effort_times(
     return np.unique(np.clip(t, 0.0, traj.duration))
 
 
-def left_limits(traj: Trajectory) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
+def left_limits(
+    traj: Trajectory, at_breaks: BreakValues | None = None
+) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
     """The motion just before every inner break where the acceleration steps (samples are
     right-continuous, so torque there would otherwise be seen from one side only): times,
-    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece."""
+    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece.
+    at_breaks: the curve's `BreakValues`, where already found."""
     curve = traj.curve
     if len(curve.breaks) <= 2:
         empty = np.zeros((0, curve.n_joints))
         return np.zeros(0), (empty, empty, empty), np.zeros(0, dtype=int)
     inner = curve.breaks[1:-1]
-    ends = [curve.at_ends(order)[:-1] for order in range(3)]
-    right = curve.sample(inner, 2)
+    at_breaks = at_breaks or break_values(curve.sampler(_STATE))
+    ends = [left[:-1] for left in at_breaks.left]
+    right = at_breaks.right[2][1:]
     steps = np.any(np.abs(ends[2] - right) > 1e-12 * (1 + np.abs(right)), axis=1)
     k = np.nonzero(steps)[0]
     return inner[k], tuple(e[k] for e in ends), _owner(traj, curve.breaks[k])
 
 
-def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
-    """Joint torques (len(t), n_joints) along the trajectory, in batches."""
+def torques(
+    traj: Trajectory,
+    t: np.ndarray,
+    inverse_dynamics: InverseDynamics,
+    sampler: Sampler | None = None,
+) -> np.ndarray:
+    """Joint torques (len(t), n_joints) along the trajectory, in batches; sampler: the
+    curve's, of (at least) orders 0, 1 and 2, where one is at hand."""
     out = np.empty((len(t), len(traj.joints)))
-    sampler = traj.curve.sampler(_STATE)
+    sampler = sampler or traj.curve.sampler(_STATE)
     for s in range(0, len(t), _CHUNK):
         out[s : s + _CHUNK] = inverse_dynamics(*traj.samples(t[s : s + _CHUNK], _STATE, sampler))
     return out
 
-
-_STATE = (0, 1, 2)  # the derivatives inverse dynamics takes: q, q̇, q̈
 
 
 def _batched(inverse_dynamics: InverseDynamics, q, qd, qdd) -> np.ndarray:
@@ -377,13 +404,15 @@ def check(
         LimitKind.EFFORT: (-limits.effort, limits.effort),
     }
     extremes = {kind: kinematic_extremes(traj, order) for kind, order in ORDER.items()}
+    sampler = traj.curve.sampler(_STATE)
+    at_breaks = break_values(sampler)  # the break checks' samples, shared
     segment_effort: tuple[tuple[float, ...], ...] = ()
     if inverse_dynamics is not None:
         known = {order: extremes[kind] for kind, order in ORDER.items()}
         t = effort_times(traj, rate, known)
-        tau = torques(traj, t, inverse_dynamics)
+        tau = torques(traj, t, inverse_dynamics, sampler)
         owner = _owner(traj, t)
-        t_left, state, owner_left = left_limits(traj)
+        t_left, state, owner_left = left_limits(traj, at_breaks)
         if len(t_left):
             tau = np.vstack([tau, _batched(inverse_dynamics, *state)])
             t, owner = np.concatenate([t, t_left]), np.concatenate([owner, owner_left])
@@ -397,28 +426,27 @@ def check(
         for j, joint in enumerate(traj.joints):
             peaks.append(_peak(kind, joint, ext, j, lower[j], upper[j]))
             violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
-    violations += _velocity_steps(traj, limits)
-    violations += _acceleration_steps(traj, limits)
-    violations += _steps_from_and_to_rest(traj, limits, rate)
+    violations += _velocity_steps(traj, limits, at_breaks)
+    violations += _acceleration_steps(traj, limits, at_breaks)
+    violations += _steps_from_and_to_rest(traj, limits, rate, at_breaks)
     violations.sort(key=lambda v: (v.time, v.joint))
-    peaks = _with_rest_steps(peaks, traj, limits, rate)
+    peaks = _with_rest_steps(peaks, traj, limits, rate, at_breaks)
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
 
 
 def _with_rest_steps(
-    peaks: list[Peak], traj: Trajectory, limits: Limits, rate: float
+    peaks: list[Peak], traj: Trajectory, limits: Limits, rate: float, at_breaks: BreakValues
 ) -> list[Peak]:
     """The acceleration and jerk peaks with the first and last periods' steps from and to
     rest (`rest_steps`) counted: where a program starts with an acceleration, that step is
     the jerk its controller sees there, and the summary's ratio must say so."""
     out = list(peaks)
     where = {(p.kind, p.joint): k for k, p in enumerate(out)}
-    curve = traj.curve
     for order, kind in REST_STEPS:
         limit = getattr(limits, kind.value)
-        start, end = rest_steps(traj, rate, order)
+        start, end = rest_steps(traj, rate, order, at_breaks)
         # the step's sign: from 0 to x(0) at the start, from x(T) to 0 at the end
-        signs = (np.sign(curve.sample(np.zeros(1), order)[0]), -np.sign(curve.at_ends(order)[-1]))
+        signs = (np.sign(at_breaks.right[order][0]), -np.sign(at_breaks.left[order][-1]))
         for j, joint in enumerate(traj.joints):
             k = where[kind, joint]
             for value, sign, at in (
@@ -432,12 +460,13 @@ def _with_rest_steps(
     return out
 
 
-def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+def _velocity_steps(traj: Trajectory, limits: Limits, at_breaks: BreakValues) -> list[Violation]:
     """A step in velocity at a break (a junction whose runs disagree, e.g. a path that moves
     with a station meeting one that does not) is an unbounded acceleration: one Violation
     per joint and break, whatever the acceleration limit."""
     return _steps(
         traj,
+        at_breaks,
         1,
         LimitKind.ACCELERATION,
         limits.acceleration,
@@ -447,11 +476,14 @@ def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
     )
 
 
-def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+def _acceleration_steps(
+    traj: Trajectory, limits: Limits, at_breaks: BreakValues
+) -> list[Violation]:
     """With a jerk limit, a step in acceleration (LSPB blends, cubic vias, a junction between
     runs) is an unbounded jerk that no retiming can remove: one Violation per joint and break."""
     return _steps(
         traj,
+        at_breaks,
         2,
         LimitKind.JERK,
         limits.jerk,
@@ -466,25 +498,32 @@ def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
 REST_STEPS = ((1, LimitKind.ACCELERATION), (2, LimitKind.JERK))
 
 
-def rest_steps(traj: Trajectory, rate: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+def rest_steps(
+    traj: Trajectory, rate: float, order: int, at_breaks: BreakValues | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """What derivative `order` (1 velocity, 2 acceleration) steps to at the start and from at
     the end, per joint, over one controller period: |x(0)|·rate and |x(T)|·rate. The robot is
     at rest before the program and holds its last set-point after it, so that is the next
-    derivative (acceleration, jerk) the controller sees in the first and last period."""
-    curve = traj.curve
-    start = np.abs(curve.sample(np.zeros(1), order)[0]) * rate
-    end = np.abs(curve.at_ends(order)[-1]) * rate
-    return start, end
+    derivative (acceleration, jerk) the controller sees in the first and last period.
+    at_breaks: the curve's `BreakValues`, where already found (its time starts at 0)."""
+    if at_breaks is None:
+        curve = traj.curve
+        first, last = curve.sample(np.zeros(1), order)[0], curve.at_ends(order)[-1]
+    else:
+        first, last = at_breaks.right[order][0], at_breaks.left[order][-1]
+    return np.abs(first) * rate, np.abs(last) * rate
 
 
-def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> list[Violation]:
+def _steps_from_and_to_rest(
+    traj: Trajectory, limits: Limits, rate: float, at_breaks: BreakValues
+) -> list[Violation]:
     """A program that starts with a velocity or acceleration (a cubic from rest) steps it in
     its first period (and to rest in its last): a Violation where that exceeds the limit of
     the next derivative. Stretching time lowers it (`retime.run_stretch` counts it)."""
     out = []
     for order, kind in REST_STEPS:
         limit, what = getattr(limits, kind.value), ("velocity", "acceleration")[order - 1]
-        start, end = rest_steps(traj, rate, order)
+        start, end = rest_steps(traj, rate, order, at_breaks)
         ends = (
             (traj.segments[0], 0.0, start, "starts"),
             (traj.segments[-1], traj.duration, end, "ends"),
@@ -507,7 +546,13 @@ def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> li
 
 
 def _steps(
-    traj: Trajectory, order: int, kind: LimitKind, limit: np.ndarray, checked, hint: str
+    traj: Trajectory,
+    at_breaks: BreakValues,
+    order: int,
+    kind: LimitKind,
+    limit: np.ndarray,
+    checked,
+    hint: str,
 ) -> list[Violation]:
     """Violations where derivative `order` jumps at a break (relative 1e-9) for the joints
     `checked`: the next derivative is unbounded there."""
@@ -515,8 +560,8 @@ def _steps(
     inner = curve.breaks[1:-1]
     if not len(inner) or not np.any(checked):
         return []
-    left = curve.at_ends(order)[:-1]
-    right = curve.sample(inner, order)
+    left = at_breaks.left[order][:-1]
+    right = at_breaks.right[order][1:]
     step = np.abs(right - left)
     # within 1e-9 of the larger side, or of the terms that evaluating the ending piece at its
     # end adds up (a quintic's are far larger than its end value: rounding, not a step)
