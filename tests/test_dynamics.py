@@ -147,3 +147,20 @@ def test_off_chain_links_and_friction(tmp_path):
     expected = ours[:, 1] + 0.7 * qd[:, 1] + 0.2 * np.sign(qd[:, 1])
     assert np.abs(with_friction[:, 1] - expected).max() < 1e-12
     assert np.abs(with_friction[:, 0] - ours[:, 0]).max() < 1e-12
+
+
+def test_the_passes_stop_at_the_last_link_that_carries_something(monkeypatch):
+    """The Panda's flange (panda_joint8's link) has neither mass nor inertia: RNEA's passes
+    stop before it, and the torques are bitwise those of passes over the whole chain (it
+    added exact zeros); a payload on the tool makes the flange carry it again."""
+    robot = load_robot(ROBOTS / "panda.urdf")
+    q, (qd, qdd) = states(robot, n=200)
+    bare = dynamics.model(robot)
+    loaded = dynamics.model(robot, dynamics.Body(2.0, np.array([0, 0, 0.1]), np.eye(3) * 1e-3))
+    assert dynamics._carrying(bare) == len(robot.chain) - 1
+    assert dynamics._carrying(loaded) == len(robot.chain)
+    short = [dynamics.rnea(bare, q, qd, qdd, g, f) for g in (True, False) for f in (True, False)]
+    monkeypatch.setattr(dynamics, "_carrying", lambda m: len(m.robot.chain))
+    whole = [dynamics.rnea(bare, q, qd, qdd, g, f) for g in (True, False) for f in (True, False)]
+    for a, b in zip(short, whole):
+        np.testing.assert_array_equal(a, b)

@@ -58,3 +58,42 @@ def test_a_polynomial_with_a_root_on_its_piece_may_vanish():
     # and the most of those that keep well clear of their pieces are skipped
     clear = np.array([np.polynomial.polynomial.polyfromroots([-1.0, -2.0, 3.0])] * 10)
     assert not np.any(validate._may_vanish(clear, np.full(10, 1.0)))
+
+
+def candidate_extremes(coeffs, durations, order):
+    """The reference: every candidate (τ = 0, τ = T, each real root of the next derivative)
+    of every (piece, joint) in one (m, n_joints, c) array, np.argmin / np.argmax over it."""
+    used = np.nonzero(np.any(coeffs != 0, axis=(0, 1)))[0]
+    coeffs = coeffs[:, :, : max(int(used[-1]) + 1 if len(used) else 1, order + 2)]
+    f = validate.derivative(coeffs, order)
+    df = validate.derivative(f, 1)
+    m, nj, width = coeffs.shape
+    roots = validate._real_roots(df.reshape(m * nj, width)).reshape(m, nj, -1)
+    ends = np.broadcast_to(durations[:, None, None], (m, nj, 1))
+    candidates = np.concatenate([np.zeros((m, nj, 1)), ends, roots], axis=-1)
+    inside = ~np.isnan(candidates) & (candidates >= 0) & (candidates <= ends)
+    tau = np.where(inside, candidates, 0.0)
+    values = np.zeros_like(tau)
+    for k in range(width - 1, -1, -1):
+        values = values * tau + f[:, :, k : k + 1]
+    lo_i = np.argmin(np.where(inside, values, np.inf), axis=-1)[..., None]
+    hi_i = np.argmax(np.where(inside, values, -np.inf), axis=-1)[..., None]
+    pick = np.take_along_axis
+    return [pick(a, i, axis=-1)[..., 0] for a, i in ((values, lo_i), (tau, lo_i))] + [
+        pick(a, i, axis=-1)[..., 0] for a, i in ((values, hi_i), (tau, hi_i))
+    ]
+
+
+@pytest.mark.parametrize("make", [hermite_coeffs, random_coeffs])
+def test_extremes_by_blocks_and_running_minima_are_bitwise_those_of_one_candidate_array(make):
+    """piece_extremes (coefficient-major blocks, a running first min/max, roots only where
+    they may count) gives, value for value and time for time, the extremes of one array of
+    every candidate reduced by np.argmin / np.argmax (the first of equal values wins)."""
+    coeffs, durations = make(5000, 4)  # more rows than one block
+    coeffs = coeffs.copy()
+    coeffs[::11] = coeffs[::11].round(1)  # ties between candidates, and zero coefficients
+    for order in range(4):
+        got = validate.piece_extremes(coeffs, durations, order)
+        want = candidate_extremes(coeffs, durations, order)
+        for name, w in zip(("lo", "lo_t", "hi", "hi_t"), want):
+            assert np.array_equal(getattr(got, name), w), (order, name)

@@ -180,3 +180,30 @@ def test_sampling_piece_by_piece_gives_the_numbers_of_sampling_time_by_time(orde
     np.testing.assert_array_equal(curve.sample(t, order), want)
     shuffled = rng.permutation(len(t))
     np.testing.assert_array_equal(curve.sample(t[shuffled], order), want[shuffled])
+
+
+def test_a_sampler_gives_the_numbers_of_each_time_s_own_piece():
+    """Piecewise.sampler: several orders at once, at times in and out of order and outside
+    the curve, and the pieces' starts and ends, are each bitwise Horner's rule on the time's
+    own piece of the derivative (`horner(derivative(coeffs, k)[idx], τ)`), as `sample` is."""
+    from trajc.piecewise import BY_PIECE, Piecewise, derivative, horner
+
+    rng = np.random.default_rng(7)
+    breaks = np.cumsum(np.concatenate([[0.0], rng.uniform(1e-3, 2.0, size=40)]))
+    coeffs = rng.normal(size=(40, 3, 6)) * 10.0 ** rng.integers(-4, 4, (40, 3, 6))
+    curve = Piecewise(breaks, coeffs)
+    sampler = curve.sampler((0, 1, 2, 3))
+
+    def own_piece(t, order):
+        clipped = np.clip(t, breaks[0], breaks[-1])
+        idx = curve.piece_index(clipped)
+        return horner(derivative(coeffs, order)[idx], clipped - breaks[idx])
+
+    fine = np.linspace(-0.5, breaks[-1] + 0.5, 40 * BY_PIECE * 2)  # piece by piece
+    for t in (fine, rng.permutation(fine), rng.uniform(-1.0, breaks[-1] + 1.0, 999), breaks):
+        for order, got in zip((2, 0, 3), sampler.samples(t, (2, 0, 3))):
+            np.testing.assert_array_equal(got, own_piece(t, order))
+    for order in range(4):
+        ends = horner(derivative(coeffs, order), np.diff(breaks))
+        np.testing.assert_array_equal(sampler.at_ends(order), ends)
+        np.testing.assert_array_equal(sampler.at_starts(order), own_piece(breaks[:-1], order))

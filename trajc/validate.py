@@ -379,7 +379,6 @@ def torques(
     return out
 
 
-
 def _batched(inverse_dynamics: InverseDynamics, q, qd, qdd) -> np.ndarray:
     out = np.empty_like(q)
     for s in range(0, len(q), _CHUNK):
