@@ -300,8 +300,9 @@ def _lower_cartesian(
     joint_curve = hermite(times, q, qd, before, after)
     mid = (times[:-1] + times[1:]) / 2
     deviation = solver.errors(joint_curve.sample(mid), curve.poses(mid), cart.spec.constraint)
+    passing = curve.via_passing()  # the run's, once: 201 poses per via
     stats = {
-        run.first + k: _segment_stats(plan, run, k, curve, times, tracked, mid, deviation)
+        run.first + k: _segment_stats(plan, run, k, curve, times, tracked, mid, deviation, passing)
         for k in range(run.last - run.first)
     }
     return joint_curve, stats
@@ -440,10 +441,10 @@ def _refusal(
 
 
 def _segment_stats(
-    plan: Plan, run: Run, k: int, curve, times, tracked, mid, deviation
+    plan: Plan, run: Run, k: int, curve, times, tracked, mid, deviation, passing
 ) -> CartesianStats:
     """What IK met on segment k of the run: at its knots, and between them (`deviation`
-    of the Hermite pieces at the midpoints `mid`)."""
+    of the Hermite pieces at the midpoints `mid`); passing: the run's `via_passing()`."""
     spec = plan.cartesian[run.first].spec
     a, b = float(plan.times[run.first + k]), float(plan.times[run.first + k + 1])
     here = (times >= a) & (times <= b)
@@ -451,7 +452,6 @@ def _segment_stats(
     lowest = np.nonzero(here)[0][np.argmin(tracked.sigma_min[here])]
     least = np.nonzero(here)[0][np.argmin(tracked.manipulability[here])]
     start, end = spec.points[k], spec.points[k + 1]
-    passing = curve.via_passing()
     half_widths = getattr(curve, "blend_half_widths", None)
     jerk_times = getattr(curve, "blend_jerk_times", None)
     radius = math.inf if spec.radii is None else float(spec.radii[k + 1])
