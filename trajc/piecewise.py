@@ -74,7 +74,7 @@ class Piecewise:
         columns = []
         for order in orders:
             coeffs = derivative(self.coeffs, order)
-            columns.append(tuple(readonly(coeffs[:, :, k]) for k in range(coeffs.shape[2])))
+            columns.append(tuple(coeffs[:, :, k] for k in range(coeffs.shape[2])))
         return Sampler(self.breaks, tuple(orders), tuple(columns))
 
     def at_ends(self, order: int = 0) -> np.ndarray:
@@ -105,6 +105,11 @@ class Sampler:
     breaks: np.ndarray  # (m+1,) s
     orders: tuple[int, ...]
     columns: tuple[tuple[np.ndarray, ...], ...]  # per order, per power k: (m, n_joints)
+
+    def __post_init__(self) -> None:  # read-only, contiguous copies
+        object.__setattr__(self, "breaks", readonly(self.breaks))
+        columns = tuple(tuple(readonly(c) for c in order) for order in self.columns)
+        object.__setattr__(self, "columns", columns)
 
     def samples(self, t: np.ndarray, orders: Sequence[int]) -> tuple[np.ndarray, ...]:
         """Derivatives `orders` (a subset of `self.orders`) at times t (n,), each (n,
