@@ -138,76 +138,109 @@ def rnea(
     """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m.
 
     Vectors are held component-major, (3, N), so that every step is a handful of contiguous
-    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues)."""
+    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues), and
+    what is constant along the samples (a revolute joint's origin, a fixed joint's rotation,
+    a body's COM) stays one (3, 1) column, broadcast. The links past the last one with mass
+    or inertia (a massless tool flange) carry nothing: the passes stop there, and those
+    joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
     values, rates, accels = robot.chain_values(q), chain_rates(robot, qd), chain_rates(robot, qdd)
-    n, count = len(q), len(robot.chain)
+    n, count = len(q), _carrying(m)
     w, dw = np.zeros((3, n)), np.zeros((3, n))
     base = -m.gravity if gravity else np.zeros(3)  # base acceleration stands in for gravity
     a = np.repeat(base[:, None], n, axis=1)
     rot, pos, forces, moments = [], [], [], []
-    for i, name in enumerate(robot.chain):  # outward: velocities and accelerations (6.45–6.50)
-        joint = robot.joint(name)
+    for i in range(count):  # outward: velocities and accelerations (6.45–6.50)
+        joint = robot.joint(robot.chain[i])
         z = joint.axis[:, None]
         r, p = _child_in_parent(joint, values[:, i])
-        a = _rt_apply(r, a + _cross(dw, p) + _cross(w, _cross(w, p)))
+        # sums are taken left to right, into the first term's fresh array where it has one
+        a = a + _cross(dw, p)
+        a += _cross(w, _cross(w, p))
+        a = _rt_apply(r, a)
         w, dw = _rt_apply(r, w), _rt_apply(r, dw)
         if joint.kind in ("revolute", "continuous"):
-            dw = dw + rates[:, i] * _cross(w, z) + accels[:, i] * z
-            w = w + rates[:, i] * z
+            dw += rates[:, i] * _cross(w, z)
+            dw += accels[:, i] * z
+            w += rates[:, i] * z
         elif joint.kind == "prismatic":
-            a = a + 2 * rates[:, i] * _cross(w, z) + accels[:, i] * z
+            a += 2 * rates[:, i] * _cross(w, z)
+            a += accels[:, i] * z
         body = m.bodies[i]
         c = body.com[:, None]
-        forces.append(body.mass * (a + _cross(dw, c) + _cross(w, _cross(w, c))))
-        moments.append(body.inertia @ dw + _cross(w, body.inertia @ w))
+        force = a + _cross(dw, c)
+        force += _cross(w, _cross(w, c))
+        force *= body.mass
+        forces.append(force)
+        moment = body.inertia @ dw
+        moment += _cross(w, body.inertia @ w)
+        moments.append(moment)
         rot.append(r)
         pos.append(p)
-    tau = np.zeros((n, count))
+    tau = np.zeros((n, len(robot.chain)))
     f, nm = np.zeros((3, n)), np.zeros((3, n))
     for i in range(count - 1, -1, -1):  # inward: forces and moments (6.51–6.53)
         if i + 1 < count:
             f = _apply(rot[i + 1], f)
-            nm = _apply(rot[i + 1], nm) + _cross(pos[i + 1], f)
-        nm = nm + moments[i] + _cross(m.bodies[i].com[:, None], forces[i])
-        f = f + forces[i]
+            nm = _apply(rot[i + 1], nm)
+            nm += _cross(pos[i + 1], f)
+        nm += moments[i]
+        nm += _cross(m.bodies[i].com[:, None], forces[i])
+        f += forces[i]
         joint = robot.joint(robot.chain[i])
         tau[:, i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
     return _to_actuated(robot, tau, qd if friction else None)
 
 
+def _carrying(m: Model) -> int:
+    """How many chain elements, from the base, the passes need: up to the last body with
+    mass or inertia (the ones past it add exact zeros to every force and moment)."""
+    carrying = [i for i, b in enumerate(m.bodies) if b.mass != 0 or np.any(b.inertia != 0)]
+    return carrying[-1] + 1 if carrying else 0
+
+
 def _child_in_parent(joint, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame."""
+    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame; either
+    is (3, 3, 1) or (3, 1) where it does not move with the joint."""
     r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
-    n = len(value)
     if joint.kind in ("revolute", "continuous"):
         x, y, zz = joint.axis
         k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
         m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
-        r = r0[:, :, None] + m1[:, :, None] * np.sin(value) + m2[:, :, None] * (1 - np.cos(value))
-        return r, np.repeat(p0[:, None], n, axis=1)
-    r = np.repeat(r0[:, :, None], n, axis=2)
+        # r0 + m1·sin θ + m2·(1 − cos θ), summed in that order, in one (3, 3, N) array
+        r = m1[:, :, None] * np.sin(value)
+        r += r0[:, :, None]
+        r += m2[:, :, None] * (1 - np.cos(value))
+        return r, p0[:, None]
     if joint.kind == "prismatic":
-        return r, p0[:, None] + (r0 @ joint.axis)[:, None] * value
-    return r, np.repeat(p0[:, None], n, axis=1)
+        return r0[:, :, None], p0[:, None] + (r0 @ joint.axis)[:, None] * value
+    return r0[:, :, None], p0[:, None]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product of (3, N) (or (3, 1)) component-major vectors."""
-    return np.stack(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(a[j], b[k], out=out[i])
+        out[i] -= a[k] * b[j]
+    return out
 
 
 def _apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """R·v for rotations (3, 3, N) and vectors (3, N)."""
-    return r[:, 0] * v[0] + r[:, 1] * v[1] + r[:, 2] * v[2]
+    out = r[:, 0] * v[0]
+    out += r[:, 1] * v[1]
+    out += r[:, 2] * v[2]
+    return out
 
 
 def _rt_apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rᵀ·v for rotations (3, 3, N) and vectors (3, N)."""
-    return r[0] * v[0] + r[1] * v[1] + r[2] * v[2]
+    out = r[0] * v[0]
+    out += r[1] * v[1]
+    out += r[2] * v[2]
+    return out
 
 
 def _to_actuated(robot: Robot, tau_chain: np.ndarray, qd: np.ndarray | None) -> np.ndarray:

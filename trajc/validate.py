@@ -12,19 +12,20 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from math import comb
+from math import comb, perm
 from typing import Any
 
 import numpy as np
 
 from trajc.errors import Infeasibility, Span
 from trajc.limits import Limits
-from trajc.piecewise import derivative
+from trajc.piecewise import Sampler, derivative
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
 _CHUNK = 10_000  # samples per inverse-dynamics batch
+_STATE = (0, 1, 2)  # the derivatives inverse dynamics takes (q, q̇, q̈), and BreakValues holds
 
 #: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
 InverseDynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -138,41 +139,112 @@ class Extremes:
     owner: np.ndarray
 
 
-def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
-    """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1).
-    Times are local (τ); owner is left empty (see `kinematic_extremes`)."""
-    # the pieces' common degree (a trajectory of cubics is stored in degree-6 slots)
-    used = np.nonzero(np.any(coeffs != 0, axis=(0, 1)))[0]
-    coeffs = coeffs[:, :, : max(int(used[-1]) + 1 if len(used) else 1, order + 2)]
-    f = derivative(coeffs, order)
-    df = derivative(f, 1)
-    m, nj, width = coeffs.shape
-    taus = [np.zeros((m, nj)), np.broadcast_to(durations[:, None], (m, nj))]
-    polys = df.reshape(m * nj, width)
-    # only a derivative that may vanish on its piece can place an extreme inside it: the
-    # others' roots (all outside, or complex) would be discarded below, so they are not
-    # computed (at 1 kHz most Hermite pieces' accelerations keep one sign)
-    may = _may_vanish(polys, np.repeat(durations, nj))
-    roots = np.full((m * nj, max(width - 1, 1)), np.nan)
-    roots[may] = _real_roots(polys[may])
-    roots = roots.reshape(m, nj, -1)
-    taus += [roots[:, :, k] for k in range(roots.shape[2])]
-    candidates = np.stack(taus, axis=-1)  # (m, nj, c), NaN where no root
-    inside = ~np.isnan(candidates) & (candidates >= 0) & (candidates <= durations[:, None, None])
-    tau = np.where(inside, candidates, 0.0)
-    values = np.zeros_like(tau)
-    for k in range(width - 1, -1, -1):
-        values = values * tau + f[:, :, k : k + 1]
-    lo_v = np.where(inside, values, np.inf)
-    hi_v = np.where(inside, values, -np.inf)
-    lo_i, hi_i = np.argmin(lo_v, axis=-1), np.argmax(hi_v, axis=-1)
-    return Extremes(
-        _pick(lo_v, lo_i), _pick(tau, lo_i), _pick(hi_v, hi_i), _pick(tau, hi_i), np.empty(0)
+@dataclass(frozen=True, slots=True)
+class BreakValues:
+    """Position, velocity and acceleration of a curve at its breaks, found once for the
+    checks that look there: left[k] (m, n_joints) each piece's own polynomial at its end
+    (the left limits, `Piecewise.at_ends(k)`), right[k] (m, n_joints) each piece at its
+    start (right-continuous: `Piecewise.sample(breaks[:-1], k)`), for k = 0, 1, 2."""
+
+    left: tuple[np.ndarray, ...]
+    right: tuple[np.ndarray, ...]
+
+
+def break_values(sampler: Sampler) -> BreakValues:
+    """`BreakValues` from a curve's sampler of (at least) orders 0, 1 and 2."""
+    return BreakValues(
+        tuple(sampler.at_ends(k) for k in _STATE), tuple(sampler.at_starts(k) for k in _STATE)
     )
 
 
-def _pick(values: np.ndarray, index: np.ndarray) -> np.ndarray:
-    return np.take_along_axis(values, index[..., None], axis=-1)[..., 0]
+def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
+    """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1).
+    Times are local (τ); owner is left empty (see `kinematic_extremes`).
+
+    The candidates of each (piece, joint) are τ = 0, τ = T and the real roots of the next
+    derivative inside [0, T], in that order; the first least (greatest) value wins. The
+    (piece, joint) rows are taken in blocks of _BLOCK, each held coefficient-major,
+    (d+1, rows), so that every step is one pass over a short contiguous row that stays in
+    cache; the rows are independent, so blocks give the numbers one pass would."""
+    # the pieces' common degree (a trajectory of cubics is stored in degree-6 slots)
+    m, nj = coeffs.shape[:2]
+    flat = coeffs.reshape(m * nj, -1)
+    used = np.nonzero(np.any(flat != 0, axis=0))[0]
+    width = min(max(int(used[-1]) + 1 if len(used) else 1, order + 2), flat.shape[1])
+    ends = np.repeat(durations, nj)
+    out = np.empty((4, m * nj))
+    for s in range(0, m * nj, _BLOCK):
+        rows = slice(s, s + _BLOCK)
+        f = _derivative_rows(flat[rows, :width].T, order)
+        out[:, rows] = _row_extremes(f, _derivative_rows(f, 1), ends[rows])
+    lo, lo_t, hi, hi_t = (a.reshape(m, nj) for a in out)
+    return Extremes(lo, lo_t, hi, hi_t, np.empty(0))
+
+
+_BLOCK = 4096  # (piece, joint) rows per block of `piece_extremes`
+
+
+def _row_extremes(f: np.ndarray, df: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, ...]:
+    """lo, lo_t, hi, hi_t (N,) of the polynomials f (d+1, N) on [0, ends], df their
+    derivatives, both coefficient-major."""
+    lo = _horner_rows(f, np.zeros(len(ends)))
+    lo_t = np.zeros(len(ends))
+    hi, hi_t = lo.copy(), lo_t.copy()
+    at_end = _horner_rows(f, ends)
+    _take_lower(lo, lo_t, at_end, ends)
+    _take_higher(hi, hi_t, at_end, ends)
+    # only a derivative that may vanish on its piece can place an extreme inside it: the
+    # others' roots (all outside, or complex) would not count, so they are not computed
+    # (at 1 kHz most Hermite pieces' accelerations keep one sign)
+    may = np.nonzero(_may_vanish(df.T, ends))[0]
+    if not len(may):
+        return lo, lo_t, hi, hi_t
+    roots = _real_roots(df[:, may].T)
+    f_may, ends_may = f[:, may], ends[may]
+    lo_m, lo_t_m, hi_m, hi_t_m = lo[may], lo_t[may], hi[may], hi_t[may]
+    for k in range(roots.shape[1]):
+        root = roots[:, k]
+        if np.all(np.isnan(root)):  # no row has this root (real and within its degree)
+            continue
+        inside = ~np.isnan(root) & (root >= 0) & (root <= ends_may)
+        tau = np.where(inside, root, 0.0)
+        value = _horner_rows(f_may, tau)
+        _take_lower(lo_m, lo_t_m, np.where(inside, value, np.inf), tau)
+        _take_higher(hi_m, hi_t_m, np.where(inside, value, -np.inf), tau)
+    lo[may], lo_t[may], hi[may], hi_t[may] = lo_m, lo_t_m, hi_m, hi_t_m
+    return lo, lo_t, hi, hi_t
+
+
+def _derivative_rows(rows: np.ndarray, order: int) -> np.ndarray:
+    """`piecewise.derivative` of coefficient-major rows (d+1, N): the same products."""
+    out = np.zeros(rows.shape)
+    for k in range(len(rows) - order):
+        out[k] = rows[k + order] * float(perm(k + order, order))
+    return out
+
+
+def _horner_rows(rows: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Σ_k rows[k]·τ^k for coefficient-major rows (d+1, N) at τ (N,), by Horner's rule in
+    the order `piecewise.horner` takes (the same values)."""
+    value = np.zeros_like(tau)
+    for k in range(len(rows) - 1, -1, -1):
+        value = value * tau + rows[k]
+    return value
+
+
+def _take_lower(best: np.ndarray, best_t: np.ndarray, value: np.ndarray, t: np.ndarray) -> None:
+    """Where `value` is below `best` (or NaN where `best` is not: as `np.argmin` takes the
+    first NaN), take it and its time, in place: a running first minimum over candidates."""
+    take = (value < best) | (np.isnan(value) & ~np.isnan(best))
+    np.copyto(best, value, where=take)
+    np.copyto(best_t, t, where=take)
+
+
+def _take_higher(best: np.ndarray, best_t: np.ndarray, value: np.ndarray, t: np.ndarray) -> None:
+    """`_take_lower` for the first maximum."""
+    take = (value > best) | (np.isnan(value) & ~np.isnan(best))
+    np.copyto(best, value, where=take)
+    np.copyto(best_t, t, where=take)
 
 
 #: A polynomial is taken to keep its sign on [0, T] only where every Bernstein coefficient
@@ -184,18 +256,29 @@ SIGN_MARGIN = 1e-9
 def _may_vanish(polys: np.ndarray, durations: np.ndarray) -> np.ndarray:
     """Whether each ascending polynomial (N, d+1) may have a root on [0, T] (durations (N,)):
     False only where its Bernstein coefficients on [0, T] (whose convex hull holds the
-    polynomial) all have one sign with room to spare (SIGN_MARGIN)."""
+    polynomial) all have one sign with room to spare (SIGN_MARGIN). Coefficient-major, one
+    pass per coefficient."""
     width = polys.shape[1]
     d = width - 1
-    scaled = polys * durations[:, None] ** np.arange(width)  # in u = τ / T, on [0, 1]
-    # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
-    to_bernstein = np.array(
-        [[comb(i, k) / comb(d, k) if k <= i else 0.0 for k in range(width)] for i in range(width)]
-    )
-    b = scaled @ to_bernstein.T
-    margin = SIGN_MARGIN * np.sum(np.abs(scaled), axis=1, keepdims=True)
-    one_sign = np.all(b > margin, axis=1) | np.all(b < -margin, axis=1)
-    return ~one_sign
+    rows = polys.T
+    scaled = []  # a_k T^k: the polynomial in u = τ / T, on [0, 1]
+    power = np.ones_like(durations)
+    for k in range(width):
+        scaled.append(rows[k] * power)
+        power = power * durations
+    total = np.abs(scaled[0])
+    for k in range(1, width):
+        total = total + np.abs(scaled[k])
+    margin = SIGN_MARGIN * total
+    above = np.ones(len(durations), dtype=bool)
+    below = np.ones(len(durations), dtype=bool)
+    for i in range(width):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
+        b = scaled[0] * (comb(i, 0) / comb(d, 0))
+        for k in range(1, i + 1):
+            b = b + scaled[k] * (comb(i, k) / comb(d, k))
+        above &= b > margin
+        below &= b < -margin
+    return ~(above | below)
 
 
 def _real_roots(polys: np.ndarray) -> np.ndarray:
@@ -261,29 +344,38 @@ def effort_times(
     return np.unique(np.clip(t, 0.0, traj.duration))
 
 
-def left_limits(traj: Trajectory) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
+def left_limits(
+    traj: Trajectory, at_breaks: BreakValues | None = None
+) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
     """The motion just before every inner break where the acceleration steps (samples are
     right-continuous, so torque there would otherwise be seen from one side only): times,
-    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece."""
+    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece.
+    at_breaks: the curve's `BreakValues`, where already found."""
     curve = traj.curve
     if len(curve.breaks) <= 2:
         empty = np.zeros((0, curve.n_joints))
         return np.zeros(0), (empty, empty, empty), np.zeros(0, dtype=int)
     inner = curve.breaks[1:-1]
-    ends = [curve.at_ends(order)[:-1] for order in range(3)]
-    right = curve.sample(inner, 2)
+    at_breaks = at_breaks or break_values(curve.sampler(_STATE))
+    ends = [left[:-1] for left in at_breaks.left]
+    right = at_breaks.right[2][1:]
     steps = np.any(np.abs(ends[2] - right) > 1e-12 * (1 + np.abs(right)), axis=1)
     k = np.nonzero(steps)[0]
     return inner[k], tuple(e[k] for e in ends), _owner(traj, curve.breaks[k])
 
 
-def torques(traj: Trajectory, t: np.ndarray, inverse_dynamics: InverseDynamics) -> np.ndarray:
-    """Joint torques (len(t), n_joints) along the trajectory, in batches."""
+def torques(
+    traj: Trajectory,
+    t: np.ndarray,
+    inverse_dynamics: InverseDynamics,
+    sampler: Sampler | None = None,
+) -> np.ndarray:
+    """Joint torques (len(t), n_joints) along the trajectory, in batches; sampler: the
+    curve's, of (at least) orders 0, 1 and 2, where one is at hand."""
     out = np.empty((len(t), len(traj.joints)))
+    sampler = sampler or traj.curve.sampler(_STATE)
     for s in range(0, len(t), _CHUNK):
-        chunk = t[s : s + _CHUNK]
-        q, qd, qdd = (traj.sample(chunk, k) for k in range(3))
-        out[s : s + _CHUNK] = inverse_dynamics(q, qd, qdd)
+        out[s : s + _CHUNK] = inverse_dynamics(*traj.samples(t[s : s + _CHUNK], _STATE, sampler))
     return out
 
 
@@ -311,13 +403,15 @@ def check(
         LimitKind.EFFORT: (-limits.effort, limits.effort),
     }
     extremes = {kind: kinematic_extremes(traj, order) for kind, order in ORDER.items()}
+    sampler = traj.curve.sampler(_STATE)
+    at_breaks = break_values(sampler)  # the break checks' samples, shared
     segment_effort: tuple[tuple[float, ...], ...] = ()
     if inverse_dynamics is not None:
         known = {order: extremes[kind] for kind, order in ORDER.items()}
         t = effort_times(traj, rate, known)
-        tau = torques(traj, t, inverse_dynamics)
+        tau = torques(traj, t, inverse_dynamics, sampler)
         owner = _owner(traj, t)
-        t_left, state, owner_left = left_limits(traj)
+        t_left, state, owner_left = left_limits(traj, at_breaks)
         if len(t_left):
             tau = np.vstack([tau, _batched(inverse_dynamics, *state)])
             t, owner = np.concatenate([t, t_left]), np.concatenate([owner, owner_left])
@@ -331,28 +425,27 @@ def check(
         for j, joint in enumerate(traj.joints):
             peaks.append(_peak(kind, joint, ext, j, lower[j], upper[j]))
             violations += _violations(traj, kind, joint, ext, j, lower[j], upper[j])
-    violations += _velocity_steps(traj, limits)
-    violations += _acceleration_steps(traj, limits)
-    violations += _steps_from_and_to_rest(traj, limits, rate)
+    violations += _velocity_steps(traj, limits, at_breaks)
+    violations += _acceleration_steps(traj, limits, at_breaks)
+    violations += _steps_from_and_to_rest(traj, limits, rate, at_breaks)
     violations.sort(key=lambda v: (v.time, v.joint))
-    peaks = _with_rest_steps(peaks, traj, limits, rate)
+    peaks = _with_rest_steps(peaks, traj, limits, rate, at_breaks)
     return Report(tuple(peaks), tuple(violations), segment_effort=segment_effort)
 
 
 def _with_rest_steps(
-    peaks: list[Peak], traj: Trajectory, limits: Limits, rate: float
+    peaks: list[Peak], traj: Trajectory, limits: Limits, rate: float, at_breaks: BreakValues
 ) -> list[Peak]:
     """The acceleration and jerk peaks with the first and last periods' steps from and to
     rest (`rest_steps`) counted: where a program starts with an acceleration, that step is
     the jerk its controller sees there, and the summary's ratio must say so."""
     out = list(peaks)
     where = {(p.kind, p.joint): k for k, p in enumerate(out)}
-    curve = traj.curve
     for order, kind in REST_STEPS:
         limit = getattr(limits, kind.value)
-        start, end = rest_steps(traj, rate, order)
+        start, end = rest_steps(traj, rate, order, at_breaks)
         # the step's sign: from 0 to x(0) at the start, from x(T) to 0 at the end
-        signs = (np.sign(curve.sample(np.zeros(1), order)[0]), -np.sign(curve.at_ends(order)[-1]))
+        signs = (np.sign(at_breaks.right[order][0]), -np.sign(at_breaks.left[order][-1]))
         for j, joint in enumerate(traj.joints):
             k = where[kind, joint]
             for value, sign, at in (
@@ -366,12 +459,13 @@ def _with_rest_steps(
     return out
 
 
-def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+def _velocity_steps(traj: Trajectory, limits: Limits, at_breaks: BreakValues) -> list[Violation]:
     """A step in velocity at a break (a junction whose runs disagree, e.g. a path that moves
     with a station meeting one that does not) is an unbounded acceleration: one Violation
     per joint and break, whatever the acceleration limit."""
     return _steps(
         traj,
+        at_breaks,
         1,
         LimitKind.ACCELERATION,
         limits.acceleration,
@@ -381,11 +475,14 @@ def _velocity_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
     )
 
 
-def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
+def _acceleration_steps(
+    traj: Trajectory, limits: Limits, at_breaks: BreakValues
+) -> list[Violation]:
     """With a jerk limit, a step in acceleration (LSPB blends, cubic vias, a junction between
     runs) is an unbounded jerk that no retiming can remove: one Violation per joint and break."""
     return _steps(
         traj,
+        at_breaks,
         2,
         LimitKind.JERK,
         limits.jerk,
@@ -400,25 +497,32 @@ def _acceleration_steps(traj: Trajectory, limits: Limits) -> list[Violation]:
 REST_STEPS = ((1, LimitKind.ACCELERATION), (2, LimitKind.JERK))
 
 
-def rest_steps(traj: Trajectory, rate: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+def rest_steps(
+    traj: Trajectory, rate: float, order: int, at_breaks: BreakValues | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """What derivative `order` (1 velocity, 2 acceleration) steps to at the start and from at
     the end, per joint, over one controller period: |x(0)|·rate and |x(T)|·rate. The robot is
     at rest before the program and holds its last set-point after it, so that is the next
-    derivative (acceleration, jerk) the controller sees in the first and last period."""
-    curve = traj.curve
-    start = np.abs(curve.sample(np.zeros(1), order)[0]) * rate
-    end = np.abs(curve.at_ends(order)[-1]) * rate
-    return start, end
+    derivative (acceleration, jerk) the controller sees in the first and last period.
+    at_breaks: the curve's `BreakValues`, where already found (its time starts at 0)."""
+    if at_breaks is None:
+        curve = traj.curve
+        first, last = curve.sample(np.zeros(1), order)[0], curve.at_ends(order)[-1]
+    else:
+        first, last = at_breaks.right[order][0], at_breaks.left[order][-1]
+    return np.abs(first) * rate, np.abs(last) * rate
 
 
-def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> list[Violation]:
+def _steps_from_and_to_rest(
+    traj: Trajectory, limits: Limits, rate: float, at_breaks: BreakValues
+) -> list[Violation]:
     """A program that starts with a velocity or acceleration (a cubic from rest) steps it in
     its first period (and to rest in its last): a Violation where that exceeds the limit of
     the next derivative. Stretching time lowers it (`retime.run_stretch` counts it)."""
     out = []
     for order, kind in REST_STEPS:
         limit, what = getattr(limits, kind.value), ("velocity", "acceleration")[order - 1]
-        start, end = rest_steps(traj, rate, order)
+        start, end = rest_steps(traj, rate, order, at_breaks)
         ends = (
             (traj.segments[0], 0.0, start, "starts"),
             (traj.segments[-1], traj.duration, end, "ends"),
@@ -441,7 +545,13 @@ def _steps_from_and_to_rest(traj: Trajectory, limits: Limits, rate: float) -> li
 
 
 def _steps(
-    traj: Trajectory, order: int, kind: LimitKind, limit: np.ndarray, checked, hint: str
+    traj: Trajectory,
+    at_breaks: BreakValues,
+    order: int,
+    kind: LimitKind,
+    limit: np.ndarray,
+    checked,
+    hint: str,
 ) -> list[Violation]:
     """Violations where derivative `order` jumps at a break (relative 1e-9) for the joints
     `checked`: the next derivative is unbounded there."""
@@ -449,8 +559,8 @@ def _steps(
     inner = curve.breaks[1:-1]
     if not len(inner) or not np.any(checked):
         return []
-    left = curve.at_ends(order)[:-1]
-    right = curve.sample(inner, order)
+    left = at_breaks.left[order][:-1]
+    right = at_breaks.right[order][1:]
     step = np.abs(right - left)
     # within 1e-9 of the larger side, or of the terms that evaluating the ending piece at its
     # end adds up (a quintic's are far larger than its end value: rounding, not a step)
