@@ -1,5 +1,9 @@
 """Benchmark (run by hand): way-point generation around obstacles on the Panda, in scenes
-built from primitives (examples/panda_around_wall.yaml's cell with its wall replaced):
+built from primitives (examples/panda_around_wall.yaml's robot, payload and margin, its
+table and wall replaced by each scene's obstacles): wall, tall wall, wall and ceiling, box
+(the wall task's start and goal), and in the style of MotionBenchMaker table pick (the hand
+down between a box and a bottle on the table), shelf (horizontal into a cubby) and cage
+(down through a slot in its top), each with fixed start and goal joint values (printed).
 Method I (`avoid: graph`, trajc.roadmap) over several roadmap seeds and Method II
 (`avoid: potential`, trajc.potential, deterministic), the same start and goal.
 
@@ -30,7 +34,7 @@ import argparse
 import itertools
 import statistics
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -42,25 +46,112 @@ from trajc.exact import ExactDistance
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL = ROOT / "examples" / "panda_around_wall.yaml"
+TABLE_LINE = (
+    "  - {name: table, box: {size: [0.6, 1.2, 0.04]}, pose: {xyz: [0.50, 0, -0.02], "
+    "rpy: [0, 0, 0]}}\n"
+)
 WALL_LINE = (
     "  - {name: wall, box: {size: [0.40, 0.04, 0.45]}, pose: {xyz: [0.50, 0, 0.225], "
     "rpy: [0, 0, 0]}}\n"
 )
+
+
+def _boxes(*rows: tuple[str, tuple[float, ...], tuple[float, ...]]) -> str:
+    """Obstacle lines of boxes: (name, size (x, y, z) m, centre (x, y, z) m), axis-aligned."""
+    return "".join(
+        f"  - {{name: {name}, box: {{size: {list(size)}}}, pose: {{xyz: {list(xyz)}, "
+        "rpy: [0, 0, 0]}}\n"
+        for name, size, xyz in rows
+    )
+
+
+def _bars(*rows: tuple[str, float, float, float, float]) -> str:
+    """Obstacle lines of upright cylinders: (name, radius, length, x, y) m, standing on the
+    table (z from 0 to length)."""
+    return "".join(
+        f"  - {{name: {name}, cylinder: {{radius: {r}, length: {h}}}, pose: {{xyz: [{x}, {y}, "
+        f"{h / 2}], rpy: [0, 0, 0]}}}}\n"
+        for name, r, h, x, y in rows
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """A benchmark problem: the obstacle lines that replace the wall cell's (table and wall,
+    examples/panda_around_wall.yaml; same robot, payload, margin), and the start and goal
+    joint values (rad, panda_joint1..7), or None for the wall task's own way-points (IK)."""
+
+    obstacles: str
+    start: tuple[float, ...] | None = None
+    goal: tuple[float, ...] | None = None
+
+
+# above the table, left of the scene's object, the hand down (TCP [0.40, -0.35, 0.35] m)
+ABOVE_TABLE = (-0.766, -0.0645, 0.0462, -2.0866, 0.0033, 2.0221, 0.0641)
 SCENES = {
-    "wall": WALL_LINE,
-    "tall wall": WALL_LINE.replace("0.45]}", "0.70]}").replace("0.225]", "0.35]"),
-    "wall and ceiling": WALL_LINE
-    + "  - {name: ceiling, box: {size: [0.5, 0.8, 0.04]}, pose: {xyz: [0.50, 0, 0.75], "
-    "rpy: [0, 0, 0]}}\n",
-    "box": "  - {name: box, box: {size: [0.25, 0.25, 0.30]}, pose: {xyz: [0.50, 0, 0.15], "
-    "rpy: [0, 0, 0]}}\n",
+    "wall": Scene(TABLE_LINE + WALL_LINE),
+    "tall wall": Scene(
+        TABLE_LINE + WALL_LINE.replace("0.45]}", "0.70]}").replace("0.225]", "0.35]")
+    ),
+    "wall and ceiling": Scene(
+        TABLE_LINE + WALL_LINE + _boxes(("ceiling", (0.5, 0.8, 0.04), (0.50, 0, 0.75)))
+    ),
+    "box": Scene(TABLE_LINE + _boxes(("box", (0.25, 0.25, 0.30), (0.50, 0, 0.15)))),
+    # MotionBenchMaker-style problems: table pick, shelf, cage (fixed start and goal)
+    # the hand down between a box and a bottle on the table (TCP [0.50, 0.155, 0.07] m,
+    # fingers across the gap), from above the table on the box's other side
+    "table pick": Scene(
+        TABLE_LINE
+        + _boxes(("box", (0.12, 0.12, 0.18), (0.50, 0, 0.09)))
+        + _bars(("bottle", 0.04, 0.22, 0.50, 0.30)),
+        ABOVE_TABLE,
+        (-0.0831, 0.4241, 0.3501, -2.2986, -0.3218, 2.679, -0.2573),
+    ),
+    # a two-cubby shelf unit on a deeper table (examples/panda_shelf.yaml's): the hand
+    # horizontal in the upper cubby (TCP [0.66, 0, 0.92] m, 11 cm in), from above the table
+    # left of the shelf (TCP [0.35, -0.45, 0.25] m)
+    "shelf": Scene(
+        _boxes(
+            ("table", (0.8, 1.2, 0.04), (0.60, 0, -0.02)),
+            ("shelf_base", (0.32, 0.44, 0.50), (0.66, 0, 0.25)),
+            ("shelf_left", (0.32, 0.02, 0.56), (0.66, -0.21, 0.78)),
+            ("shelf_right", (0.32, 0.02, 0.56), (0.66, 0.21, 0.78)),
+            ("shelf_back", (0.02, 0.44, 0.56), (0.81, 0, 0.78)),
+            ("shelf_board", (0.32, 0.44, 0.02), (0.66, 0, 0.78)),
+            ("shelf_top", (0.32, 0.44, 0.02), (0.66, 0, 1.07)),
+        ),
+        (-1.0435, 0.1529, 0.1375, -2.0856, -0.0266, 2.237, -0.1058),
+        (0.0, 0.0748, 0.0, -1.2026, 0.0, 2.8481, 0.7854),
+    ),
+    # a cage on the table: a top with a 26 cm slot, corner and middle bars, rails; the hand
+    # down inside it through the slot (TCP [0.58, 0.15, 0.20] m), from beside it, low (TCP
+    # [0.56, -0.22, 0.12] m: up over the rail and the top, and down through the slot)
+    "cage": Scene(
+        TABLE_LINE
+        + _boxes(
+            ("top_front", (0.08, 0.36, 0.02), (0.40, 0.15, 0.33)),
+            ("top_back", (0.08, 0.36, 0.02), (0.74, 0.15, 0.33)),
+            ("rail_left", (0.40, 0.02, 0.02), (0.57, -0.02, 0.16)),
+            ("rail_right", (0.40, 0.02, 0.02), (0.57, 0.32, 0.16)),
+        )
+        + _bars(
+            *[
+                (f"bar_{k + 1}", 0.01, 0.32, x, y)
+                for k, (x, y) in enumerate(itertools.product((0.37, 0.77), (-0.02, 0.15, 0.32)))
+            ]
+        ),
+        (-0.3817, 0.4501, 0.0075, -2.0264, -0.0053, 2.4765, 0.4146),
+        (-0.0748, 0.3204, 0.3436, -2.0114, -0.144, 2.3091, 1.1353),
+    ),
 }
 
 
 def scene(name: str, session: compiler.Session):
     text = WALL.read_text()
-    assert WALL_LINE in text
-    t = compiler.task.parse(text.replace(WALL_LINE, SCENES[name]), WALL)
+    cell = TABLE_LINE + WALL_LINE
+    assert cell in text
+    problem = SCENES[name]
+    t = compiler.task.parse(text.replace(cell, problem.obstacles), WALL)
     r = session.robot_of(t)
     bare = strip(t)
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
@@ -69,7 +160,9 @@ def scene(name: str, session: compiler.Session):
     fs = roadmap.free_space(
         r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
     )
-    return t, r, fs, p0.positions[0], p0.positions[1]
+    start = p0.positions[0] if problem.start is None else np.array(problem.start)
+    goal = p0.positions[1] if problem.goal is None else np.array(problem.goal)
+    return t, r, fs, start, goal
 
 
 def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, float, float]:
@@ -202,6 +295,11 @@ def main() -> None:
     )
     for name in args.scenes:
         t, r, fs, start, goal = scene(name, session)
+        ends = "  ".join(
+            f"{what} [{', '.join(f'{v:.4f}' for v in q)}]"
+            for what, q in (("start", start), ("goal", goal))
+        )
+        print(f"{name}: {ends} rad", flush=True)
         exact = ExactDistance(fs.body)
         methods = ["graph", "potential"]
         if not args.no_ompl:
