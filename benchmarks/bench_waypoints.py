@@ -26,6 +26,16 @@ joint space), and, as OMPL users run it, at its default (1 % of the space's exte
 generator is seeded once per run (ompl.util.RNG.setSeed(1); it cannot be reseeded once
 sampling has begun), so each of its `--seeds` runs is a further draw of that stream; time
 limit `--limit` s. `--scenes` picks scenes by name.
+
+And pyroboplan 1.3.1's RRT-Connect and PRM (`Pyroboplan`: the same pinocchio models and
+collision pairs, the obstacles grown by the margin; seeded per run; `--limit` s), each path
+through its `shortcut_path`. Its 1.3.1 shortcut splices in one edge it never checked (it
+checks q_low → q_high, then joins the vertex before q_low to q_high), so every edge of
+every path it returns, as planned and shortcut, is checked again with the exact checker
+above every Δ/‖ρ‖₂ rad, and the number refused is printed under its rows. pyroboplan is
+not a dependency (its pins, pin==4.0.0, drake and matplotlib==3.10.9, conflict with
+trajc's): install it by hand with `pip install --no-deps pyroboplan==1.3.1`; without it
+the script says so in one line and leaves its rows out.
 """
 
 from __future__ import annotations
@@ -34,7 +44,7 @@ import argparse
 import itertools
 import statistics
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -185,52 +195,81 @@ def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, fl
     return joint, tcp_length, least
 
 
+def pinocchio_models(r, fs, grown: float):
+    """pinocchio's model and collision model of the URDF (coal on its primitives and
+    meshes) plus the payload and the scene's obstacles (each grown by `grown` m on every
+    side, see `grown_shape`), the collision pairs trajc checks: every robot link with every
+    obstacle, then the checked self-collision pairs. Returns (model, geoms, the number of
+    robot–obstacle pairs (listed first), trajc's joint order in pinocchio's q)."""
+    import pinocchio as pin
+
+    from trajc.collision import PAYLOAD
+    from trajc.exact import coal_shape
+
+    model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))
+    by_link: dict[str, list[int]] = {}
+    for i, g in enumerate(geoms.geometryObjects):
+        by_link.setdefault(model.frames[g.parentFrame].name, []).append(i)
+    body = fs.body
+    if PAYLOAD in body.geometry:
+        frame = model.getFrameId(r.tool)
+        placed = body.geometry[PAYLOAD][0]
+        pose = model.frames[frame].placement * pin.SE3(placed.pose)
+        obj = pin.GeometryObject(
+            PAYLOAD, model.frames[frame].parentJoint, frame, pose, coal_shape(placed.shape)
+        )
+        by_link[PAYLOAD] = [geoms.addGeometryObject(obj)]
+    obstacle_ids = []
+    for o, frame in zip(fs.obstacles, fs.frames):
+        shape = grown_shape(o.shape, grown) if grown > 0 else coal_shape(o.shape)
+        obj = pin.GeometryObject(o.name, 0, 0, pin.SE3(frame), shape)
+        obstacle_ids.append(geoms.addGeometryObject(obj))
+    to_obstacles = 0
+    for link in body.links:
+        for g in by_link.get(link, []):
+            for k in obstacle_ids:
+                geoms.addCollisionPair(pin.CollisionPair(g, k))
+                to_obstacles += 1
+    for a, c in fs.pairs.checked:
+        for g in by_link.get(body.links[a], []):
+            for h in by_link.get(body.links[c], []):
+                geoms.addCollisionPair(pin.CollisionPair(g, h))
+    names = list(model.names)[1:]
+    return model, geoms, to_obstacles, [names.index(n) for n in r.actuated]
+
+
+def grown_shape(shape, by: float):
+    """The coal shape of a primitive grown by `by` m on every side: a box's size + 2·by, a
+    cylinder's radius + by and length + 2·by, a sphere's radius + by. Each contains the
+    points within `by` of the shape (a box's and a cylinder's corners are rounded there, so
+    it is slightly more: conservative)."""
+    import coal
+
+    from trajc.geometry import Box, Cylinder, Sphere
+
+    if isinstance(shape, Box):
+        return coal.Box(*(np.asarray(shape.size) + 2 * by))
+    if isinstance(shape, Cylinder):
+        return coal.Cylinder(shape.radius + by, shape.length + 2 * by)
+    if isinstance(shape, Sphere):
+        return coal.Sphere(shape.radius + by)
+    raise ValueError("a mesh obstacle cannot be grown here: the benchmark's are primitives")
+
+
 class PinocchioChecker:
-    """Exact validity of a configuration for OMPL: pinocchio's collision model of the URDF
-    (coal on its primitives and meshes) plus the payload and the obstacles; in collision
-    where a robot shape comes within the margin of an obstacle or a self pair touches."""
+    """Exact validity of a configuration for OMPL (and of any path's edges):
+    `pinocchio_models` without growth, in collision where a robot shape comes within the
+    margin of an obstacle (each such pair's security margin) or a self pair touches."""
 
     def __init__(self, t, r, fs) -> None:
         import pinocchio as pin
 
-        from trajc.collision import PAYLOAD
-        from trajc.exact import coal_shape as _coal_shape
-
         self.pin = pin
-        model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))
-        by_link: dict[str, list[int]] = {}
-        for i, g in enumerate(geoms.geometryObjects):
-            by_link.setdefault(model.frames[g.parentFrame].name, []).append(i)
-        body = fs.body
-        if PAYLOAD in body.geometry:
-            frame = model.getFrameId(r.tool)
-            placed = body.geometry[PAYLOAD][0]
-            pose = model.frames[frame].placement * pin.SE3(placed.pose)
-            obj = pin.GeometryObject(
-                PAYLOAD, model.frames[frame].parentJoint, frame, pose, _coal_shape(placed.shape)
-            )
-            by_link[PAYLOAD] = [geoms.addGeometryObject(obj)]
-        obstacle_ids = []
-        for o, frame in zip(fs.obstacles, fs.frames):
-            obj = pin.GeometryObject(o.name, 0, 0, pin.SE3(frame), _coal_shape(o.shape))
-            obstacle_ids.append(geoms.addGeometryObject(obj))
-        margins = []
-        for link in body.links:
-            for g in by_link.get(link, []):
-                for k in obstacle_ids:
-                    geoms.addCollisionPair(pin.CollisionPair(g, k))
-                    margins.append(fs.margin)
-        for a, c in fs.pairs.checked:
-            for g in by_link.get(body.links[a], []):
-                for h in by_link.get(body.links[c], []):
-                    geoms.addCollisionPair(pin.CollisionPair(g, h))
-                    margins.append(0.0)
+        model, geoms, to_obstacles, self.order = pinocchio_models(r, fs, 0.0)
         self.model, self.geoms = model, geoms
         self.data, self.gdata = model.createData(), pin.GeometryData(geoms)
-        for request, m in zip(self.gdata.collisionRequests, margins):
-            request.security_margin = m
-        names = list(model.names)[1:]
-        self.order = [names.index(n) for n in r.actuated]  # trajc → pinocchio
+        for k, request in enumerate(self.gdata.collisionRequests):
+            request.security_margin = fs.margin if k < to_obstacles else 0.0
 
     def valid(self, q: np.ndarray) -> bool:
         v = np.empty(self.model.nq)
@@ -238,6 +277,15 @@ class PinocchioChecker:
         return not self.pin.computeCollisions(
             self.model, self.data, self.geoms, self.gdata, v, True
         )
+
+    def path_valid(self, path: np.ndarray, step: float) -> bool:
+        """Every configuration at most `step` rad apart (joint-space L2) on every straight
+        edge of the path, its ends included, valid."""
+        for a, b in itertools.pairwise(path):
+            n = int(np.ceil(np.linalg.norm(b - a) / step)) + 1
+            if not all(self.valid(a + s * (b - a)) for s in np.linspace(0.0, 1.0, n)):
+                return False
+        return True
 
 
 def ompl_plan(fs, checker, start, goal, planner: str, resolution: float, limit: float):
@@ -273,24 +321,123 @@ def ompl_plan(fs, checker, start, goal, planner: str, resolution: float, limit: 
     return np.array([[s[j] for j in range(n)] for s in states]), elapsed
 
 
+@dataclass(frozen=True, slots=True)
+class PyroboplanSolve:
+    """One pyroboplan solve: its path (k, n_joints, trajc's joint order) as its planner
+    returned it and after its `shortcut_path`, or None; seconds (planning and shortcutting,
+    wall-clock and CPU)."""
+
+    raw: np.ndarray | None
+    shortened: np.ndarray | None
+    seconds: float
+    cpu: float
+
+
+class Pyroboplan:
+    """pyroboplan 1.3.1's PRM and RRT-Connect on `pinocchio_models` with every obstacle grown
+    by the task's margin (its planners take one `distance_padding` for every pair, self pairs
+    included, and its PRM none at all: growing the obstacles keeps the margin to them and
+    lets links touch nothing, as OMPL's checker does), its defaults otherwise (0.05 rad
+    between checked configurations); RRT-Connect bidirectional, `max_planning_time` the
+    limit; PRM's roadmap grown afresh per seed for at most the limit (`construction_timeout`,
+    its default 5000 nodes), then A*; each path then through its `shortcut_path`."""
+
+    def __init__(self, r, fs) -> None:
+        self.model, self.geoms, _, self.order = pinocchio_models(r, fs, fs.margin)
+
+    def solve(self, planner: str, start, goal, seed: int, limit: float) -> PyroboplanSolve:
+        import contextlib
+        import io
+
+        from pyroboplan.planning.path_shortcutting import shortcut_path
+        from pyroboplan.planning.prm import PRMPlanner, PRMPlannerOptions
+        from pyroboplan.planning.rrt import RRTPlanner, RRTPlannerOptions
+
+        a, b = np.empty(self.model.nq), np.empty(self.model.nq)
+        a[self.order], b[self.order] = start, goal
+        began, began_cpu = time.perf_counter(), time.process_time()
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints its progress
+            if planner == "prm":
+                options = PRMPlannerOptions(rng_seed=seed, construction_timeout=limit)
+                prm = PRMPlanner(self.model, self.geoms, options)
+                prm.construct_roadmap()
+                found = prm.plan(a, b)
+            else:
+                options = RRTPlannerOptions(
+                    rrt_connect=True,
+                    bidirectional_rrt=True,
+                    max_planning_time=limit,
+                    rng_seed=seed,
+                )
+                found = RRTPlanner(self.model, self.geoms, options).plan(a, b)
+            raw = [np.array(q) for q in found] if found else None
+            # shortcut_path splices its path in place: it gets a copy
+            short = shortcut_path(self.model, self.geoms, list(raw)) if raw else None
+        seconds, cpu = time.perf_counter() - began, time.process_time() - began_cpu
+        if raw is None or short is None:
+            return PyroboplanSolve(None, None, seconds, cpu)
+        return PyroboplanSolve(
+            np.array(raw)[:, self.order], np.array(short)[:, self.order], seconds, cpu
+        )
+
+
+@dataclass
+class Row:
+    """One method's results on one scene over its seeds."""
+
+    times: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)
+    lengths: list[float] = field(default_factory=list)
+    tcps: list[float] = field(default_factory=list)
+    least: list[float] = field(default_factory=list)
+    runs: int = 0
+    invalid_raw: int = 0  # pyroboplan: paths with an edge the exact checker refuses
+    invalid_short: int = 0
+
+    def line(self, name: str, method: str) -> str:
+        def med(x: list[float], scale: float = 1.0) -> str:
+            return f"{statistics.median(x) * scale:.4g}" if x else "-"
+
+        return (
+            f"{name:18} {method:22} {len(self.lengths):>3}/{self.runs:<3} "
+            f"{med(self.times, 1e3):>10} {med(self.cpu, 1e3):>8} {med(self.lengths):>10} "
+            f"{med(self.tcps):>7} {(min(self.least) * 1e3 if self.least else float('nan')):>15.4g}"
+        )
+
+
+def pyroboplan_installed() -> bool:
+    try:
+        import pyroboplan  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=10)
-    parser.add_argument("--limit", type=float, default=10.0, help="OMPL time limit, s")
-    parser.add_argument("--no-ompl", action="store_true")
+    parser.add_argument("--limit", type=float, default=10.0, help="OMPL's, pyroboplan's limit, s")
+    parser.add_argument("--no-ompl", action="store_true", help="without OMPL and pyroboplan")
     parser.add_argument("--scenes", nargs="*", default=list(SCENES), choices=list(SCENES))
     args = parser.parse_args()
-    if not args.no_ompl:
+    references = not args.no_ompl
+    with_pyroboplan = references and pyroboplan_installed()
+    if references:
         from ompl import util as ou
 
         ou.setLogLevel(ou.LogLevel.LOG_WARN)
         ou.RNG.setSeed(1)  # once, before any sampling: OMPL's one stream for the whole run
+        if not with_pyroboplan:
+            print(
+                "pyroboplan is not installed: its rows are left out "
+                "(pip install --no-deps pyroboplan==1.3.1)"
+            )
     session = compiler.Session()
     import scipy.sparse.csgraph
     import scipy.spatial  # noqa: F401  imported before the clock runs
 
     print(
-        f"{'scene':18} {'method':19} {'solved':>7} {'median ms':>10} {'cpu ms':>8} "
+        f"{'scene':18} {'method':22} {'solved':>7} {'median ms':>10} {'cpu ms':>8} "
         f"{'joint rad':>10} {'TCP m':>7} {'least exact mm':>15}"
     )
     for name in args.scenes:
@@ -302,47 +449,59 @@ def main() -> None:
         print(f"{name}: {ends} rad", flush=True)
         exact = ExactDistance(fs.body)
         methods = ["graph", "potential"]
-        if not args.no_ompl:
+        checker = pyro = None
+        fine = extent = 0.0
+        if references:
             checker = PinocchioChecker(t, r, fs)
             assert checker.valid(start) and checker.valid(goal)
             methods += ["ompl rrt-connect Δ", "ompl rrt-connect", "ompl prm Δ"]
             extent = float(np.linalg.norm(fs.upper - fs.lower))
             fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
+        if with_pyroboplan:
+            pyro = Pyroboplan(r, fs)
+            methods += ["pyroboplan rrt-connect", "pyroboplan prm"]
         for method in methods:
-            seeds = range(1) if method == "potential" else range(args.seeds)
-            times, cpu, lengths, tcps, least, solved = [], [], [], [], [], 0
-            for seed in seeds:
+            row = Row()
+            for seed in range(1) if method == "potential" else range(args.seeds):
+                row.runs += 1
                 settings = replace(t.roadmap, seed=seed)
                 began, began_cpu = time.perf_counter(), time.process_time()
                 if method == "graph":
                     found = roadmap.plan(fs, start, goal, settings)
                     path = None if found.failure else found.path
                 elif method == "potential":
-                    found = potential.descend(fs, start, goal, settings)
-                    path = None if found.failure else found.path
-                else:
+                    descent = potential.descend(fs, start, goal, settings)
+                    path = None if descent.failure else descent.path
+                elif method.startswith("ompl"):
                     planner = "prm" if "prm" in method else "rrt-connect"
                     resolution = fine / extent if method.endswith("Δ") else 0.0
                     path, _ = ompl_plan(fs, checker, start, goal, planner, resolution, args.limit)
-                times.append(time.perf_counter() - began)
-                cpu.append(time.process_time() - began_cpu)
+                else:
+                    assert pyro is not None and checker is not None
+                    planner = "prm" if "prm" in method else "rrt-connect"
+                    solve = pyro.solve(planner, start, goal, seed, args.limit)
+                    path = solve.shortened
+                    if solve.raw is not None and path is not None:
+                        row.invalid_raw += not checker.path_valid(solve.raw, fine)
+                        row.invalid_short += not checker.path_valid(path, fine)
+                row.times.append(time.perf_counter() - began)
+                row.cpu.append(time.process_time() - began_cpu)
+                if method.startswith("pyroboplan"):  # its own clock: not the exact checks'
+                    row.times[-1], row.cpu[-1] = solve.seconds, solve.cpu
                 if path is None:
                     continue
-                solved += 1
                 joint, tcp, clear = measure(t, r, fs, path, exact)
-                lengths.append(joint)
-                tcps.append(tcp)
-                least.append(clear)
-
-            def med(x: list[float], scale: float = 1.0) -> str:
-                return f"{statistics.median(x) * scale:.4g}" if x else "-"
-
-            print(
-                f"{name:18} {method:19} {solved:>3}/{len(seeds):<3} "
-                f"{med(times, 1e3):>10} {med(cpu, 1e3):>8} {med(lengths):>10} {med(tcps):>7} "
-                f"{(min(least) * 1e3 if least else float('nan')):>15.4g}",
-                flush=True,
-            )
+                row.lengths.append(joint)
+                row.tcps.append(tcp)
+                row.least.append(clear)
+            print(row.line(name, method), flush=True)
+            if method.startswith("pyroboplan") and row.lengths:
+                print(
+                    f"{'':18} {'':22} paths with an edge the exact checker refuses (every "
+                    f"{fine:.2g} rad): as planned {row.invalid_raw}/{len(row.lengths)}, "
+                    f"shortcut {row.invalid_short}/{len(row.lengths)}",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":
