@@ -340,7 +340,10 @@ class Pyroboplan:
     lets links touch nothing, as OMPL's checker does), its defaults otherwise (0.05 rad
     between checked configurations); RRT-Connect bidirectional, `max_planning_time` the
     limit; PRM's roadmap grown afresh per seed for at most the limit (`construction_timeout`,
-    its default 5000 nodes), then A*; each path then through its `shortcut_path`."""
+    its default 5000 nodes), each node joined to its 15 nearest (its default) at any distance
+    as OMPL's PRM does (its default radius, 0.5 rad, joined none of ~790 nodes grown in 10 s
+    on the box scene: the Panda's nearest samples are ~2 rad apart), then A* (its time is
+    the roadmap's plus the query's); each path then through its `shortcut_path`."""
 
     def __init__(self, r, fs) -> None:
         self.model, self.geoms, _, self.order = pinocchio_models(r, fs, fs.margin)
@@ -358,7 +361,9 @@ class Pyroboplan:
         began, began_cpu = time.perf_counter(), time.process_time()
         with contextlib.redirect_stdout(io.StringIO()):  # it prints its progress
             if planner == "prm":
-                options = PRMPlannerOptions(rng_seed=seed, construction_timeout=limit)
+                options = PRMPlannerOptions(
+                    rng_seed=seed, construction_timeout=limit, max_neighbor_radius=np.inf
+                )
                 prm = PRMPlanner(self.model, self.geoms, options)
                 prm.construct_roadmap()
                 found = prm.plan(a, b)
