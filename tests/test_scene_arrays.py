@@ -71,3 +71,46 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space):
     np.testing.assert_array_equal(space.free(q), full)
     quick, _, quick_own = space.gaps(q, decide=True)
     assert np.all(quick <= obstacle) and np.all(quick_own <= own)  # bounds stand in: lower
+
+
+@pytest.mark.parametrize(
+    "urdf, tool",
+    [
+        ("robots/ur5e.urdf", None),  # its links on 7 of the chain's 8 frames
+        ("tests/data/gripper.urdf", "tcp"),  # mimic, continuous and prismatic joints
+    ],
+)
+def test_link_frames_are_the_checks_float_for_float(urdf, tool):
+    """The planners' link frames (one array, each joint's products written in place) are
+    the numbers of the trajectory check's collision.link_transforms on other chains than
+    the Panda's: mimic, prismatic and continuous joints, a link offset from its frame."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from trajc.geometry import Placed, Sphere
+    from trajc.robot import load_robot
+    from trajc.rotations import rpy_matrices
+    from trajc.station import Fixed
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / urdf, tool=tool)
+    links = [robot.joint(name).child for name in robot.chain]
+    ball = (Placed(Sphere(0.02), np.eye(4)),)
+    b = collision.body(robot, {link: ball for link in links})
+    offset = np.array(b.offset, copy=True)
+    offset[1, :3, :3] = rpy_matrices(np.array([[0.3, -0.2, 1.1]]))[0]
+    offset[1, :3, 3] = [0.01, -0.02, 0.05]
+    b = replace(b, offset=offset)
+    scene = scene_arrays.prepare(robot, b, (), collision.Pairs((), {}), Fixed(np.eye(4)))
+    lower = np.array([max(robot.joint(j).limits.lower, -4.0) for j in robot.actuated])
+    upper = np.array([min(robot.joint(j).limits.upper, 4.0) for j in robot.actuated])
+    q = np.random.default_rng(3).uniform(lower, upper, size=(37, len(lower)))
+    rot, pos = scene_arrays.link_frames(scene, q)
+    rots, poss = collision.link_transforms(robot, b, q)
+    assert len(rot) == len(rots) == len(b.links) >= 2
+    for link in range(len(b.links)):
+        np.testing.assert_array_equal(rot[link], rots[link])
+        np.testing.assert_array_equal(pos[link], poss[link])
+    for k in (0, 36):
+        alone = scene_arrays.link_frames(scene, q[k : k + 1])
+        np.testing.assert_array_equal(alone[0][:, 0], rot[:, k])
+        np.testing.assert_array_equal(alone[1][:, 0], pos[:, k])

@@ -87,11 +87,23 @@ class SceneArrays:
     pair_first: np.ndarray
     joints: tuple[JointStep, ...]
     link_offset: tuple[np.ndarray | None, ...]
+    chain_column: np.ndarray
+    mimics: tuple[tuple[int, int, float, float], ...]
+    frames_are_links: bool
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
-        for name in ("moving", "link", "first", "pair_a", "pair_b", "sphere_a", "sphere_b"):
+        for name in (
+            "moving",
+            "link",
+            "first",
+            "pair_a",
+            "pair_b",
+            "sphere_a",
+            "sphere_b",
+            "chain_column",
+        ):
             index = np.array(getattr(self, name), copy=True)
             index.setflags(write=False)
             object.__setattr__(self, name, index)
@@ -122,6 +134,14 @@ def prepare(
         sphere_b.append(np.tile(ib, len(ia)))
         pair_first.append(pair_first[-1] + len(ia) * len(ib))
     empty = np.zeros(0, dtype=np.int64)
+    offsets = tuple(None if np.array_equal(off, np.eye(4)) else off for off in body.offset)
+    index = {name: k for k, name in enumerate(robot.actuated)}
+    column, mimics = [], []
+    for c, name in enumerate(robot.chain):
+        mimic = robot.joint(name).mimic
+        column.append(index[name] if mimic is None and name in index else -1)
+        if mimic is not None:
+            mimics.append((c, index[mimic.leader], mimic.multiplier, mimic.offset))
     return SceneArrays(
         robot,
         body,
@@ -139,7 +159,11 @@ def prepare(
         np.concatenate(sphere_b) if sphere_b else empty,
         np.array(pair_first, dtype=np.int64),
         tuple(_joint_step(robot.joint(name)) for name in robot.chain),
-        tuple(None if np.array_equal(off, np.eye(4)) else off for off in body.offset),
+        offsets,
+        np.array(column, dtype=np.int64),
+        tuple(mimics),
+        np.array_equal(body.frame, np.arange(len(robot.chain) + 1))
+        and all(off is None for off in offsets),
     )
 
 
@@ -194,41 +218,56 @@ def configuration_gaps(
     return ConfigurationGaps(obstacle, pair.T)
 
 
+def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
+    """Robot.chain_values' numbers (N, n_chain) from the columns found once (`prepare`):
+    an actuated joint's column of q, a mimic joint's multiplier·leader + offset, 0 else."""
+    values = q[:, np.maximum(scene.chain_column, 0)]
+    values[:, scene.chain_column < 0] = 0.0
+    for c, leader, multiplier, offset in scene.mimics:
+        values[:, c] = multiplier * q[:, leader] + offset
+    return values
+
+
 def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
     at configurations q (N, n_joints): collision.link_transforms' numbers (the same
-    products in the same order, with the joints' constant matrices made once)."""
+    products, sums and their order), every frame's product written in place into one
+    array (no per-joint or per-link allocation), the chain's values from columns found
+    once (`chain_values`)."""
     n = len(q)
-    values = scene.robot.chain_values(q)
-    sin, versin = np.sin(values.T), 1.0 - np.cos(values.T)
-    rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-    position = np.zeros((n, 3))
-    frames, positions = [rot], [position]
+    values = chain_values(scene, q)
+    # per joint and configuration, repeated for the 9 entries of its rotation (one
+    # contiguous pass per product, as the (N, 3, 3) products' broadcasts give)
+    sin9 = np.repeat(np.sin(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    versin9 = np.repeat(1.0 - np.cos(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    n_frames = len(scene.joints) + 1
+    rot = np.empty((n_frames, 3 * n, 3))  # frame f's rotations (N, 3, 3) as (3N, 3) rows
+    position = np.empty((n_frames, n, 3))
+    rot[0].reshape(n, 3, 3)[...] = np.eye(3)
+    position[0] = 0.0
+    term = np.empty((3 * n, 3))
     for i, j in enumerate(scene.joints):
-        flat = rot.reshape(-1, 3)
-        position = position + (flat @ j.offset).reshape(n, 3)
-        rot = (flat @ j.rotation).reshape(n, 3, 3)
-        if j.revolute:
-            rb = (flat @ j.sine).reshape(n, 3, 3)
-            rb *= sin[i, :, None, None]
-            rot += rb
-            rc = (flat @ j.versine).reshape(n, 3, 3)
-            rc *= versin[i, :, None, None]
-            rot += rc
+        flat, out = rot[i], rot[i + 1]
+        np.add(position[i], (flat @ j.offset).reshape(n, 3), out=position[i + 1])
+        np.matmul(flat, j.rotation, out=out)
+        if j.revolute:  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
+            np.matmul(flat, j.sine, out=term)
+            term *= sin9[i]
+            out += term
+            np.matmul(flat, j.versine, out=term)
+            term *= versin9[i]
+            out += term
         elif j.prismatic:
-            position = position + values[:, i, None] * (rot.reshape(-1, 3) @ j.axis).reshape(n, 3)
-        frames.append(rot)
-        positions.append(position)
-    n_links = len(scene.body.links)
-    out_rot, out_pos = np.empty((n_links, n, 3, 3)), np.empty((n_links, n, 3))
-    for link in range(n_links):
-        f, off = int(scene.body.frame[link]), scene.link_offset[link]
-        if off is None:
-            out_rot[link], out_pos[link] = frames[f], positions[f]
-        else:
-            flat = frames[f].reshape(-1, 3)
+            position[i + 1] += values[:, i, None] * (out @ j.axis).reshape(n, 3)
+    frames = rot.reshape(n_frames, n, 3, 3)
+    if scene.frames_are_links:
+        return frames, position
+    out_rot, out_pos = frames[scene.body.frame], position[scene.body.frame]
+    for link, off in enumerate(scene.link_offset):
+        if off is not None:
+            flat = out_rot[link].reshape(-1, 3)
+            out_pos[link] = out_pos[link] + (flat @ off[:3, 3]).reshape(n, 3)
             out_rot[link] = (flat @ off[:3, :3]).reshape(n, 3, 3)
-            out_pos[link] = positions[f] + (flat @ off[:3, 3]).reshape(n, 3)
     return out_rot, out_pos
 
 
