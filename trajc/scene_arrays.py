@@ -199,13 +199,16 @@ def configuration_gaps(
     near = [np.nonzero(g < obstacle_below) for g in bound]  # (links, rows) each
     pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
     near_pair = np.nonzero(pair < pair_below)
-    rows = np.unique(np.concatenate([r for _, r in near] + [near_pair[1]]))
-    links = np.unique(
+    # the (link, configuration) entries whose spheres are looked at, link by link
+    p_near, row_near = near_pair
+    entry = np.unique(
         np.concatenate(
-            [k for k, _ in near] + [scene.pair_a[near_pair[0]], scene.pair_b[near_pair[0]]]
+            [k * n + r for k, r in near]
+            + [scene.pair_a[p_near] * n + row_near, scene.pair_b[p_near] * n + row_near]
         )
     )
-    placed = _sphere_centres(scene, rot, pos, rows, links)  # (R, S, 3)
+    rows = np.unique(entry % n)
+    placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
     obstacle = np.empty((n, len(scene.obstacles), n_links))
     for k, (o, g, (link, row)) in enumerate(zip(scene.obstacles, bound, near)):
         if len(link):
@@ -276,22 +279,29 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
 GATHER_ROWS = 32
 
 
-def _sphere_centres(scene: SceneArrays, rot, pos, rows: np.ndarray, links) -> np.ndarray:
-    """The centres (R, S, 3) of the spheres of `links` (the others left unset) at
-    configurations `rows`, base frame (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y +
-    R₂·z in that order: the numbers of sphere_gaps.spheres_of)."""
+def _sphere_centres(
+    scene: SceneArrays, rot, pos, rows: np.ndarray, link: np.ndarray, row: np.ndarray
+) -> np.ndarray:
+    """The centres (R, S, 3) of the spheres at configurations `rows` (R,), base frame
+    (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the numbers of
+    sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by link, then
+    row), the others left unset (or set, for a few rows: all at once)."""
     if len(rows) <= GATHER_ROWS:
-        link, local = scene.link[:, None], scene.centres[:, None, :]
-        r = rot[link, rows[None, :]]  # (S, R, 3, 3)
-        out = pos[link, rows[None, :]] + r[..., 0] * local[..., 0, None]
+        which, local = scene.link[:, None], scene.centres[:, None, :]
+        r = rot[which, rows[None, :]]  # (S, R, 3, 3)
+        out = pos[which, rows[None, :]] + r[..., 0] * local[..., 0, None]
         out += r[..., 1] * local[..., 1, None]
         out += r[..., 2] * local[..., 2, None]
         return out.swapaxes(0, 1)
     out = np.empty((len(rows), len(scene.radii), 3))
-    for k in links:
+    starts = np.flatnonzero(np.r_[True, link[1:] != link[:-1]])
+    for lo, hi in zip(starts, np.r_[starts[1:], len(link)]):
+        k = link[lo]
         a, b = scene.first[k], scene.first[k + 1]
         if b > a:
-            out[:, a:b] = _apply(rot[k, rows], pos[k, rows], scene.centres[a:b])
+            mine = row[lo:hi]
+            at = np.searchsorted(rows, mine)
+            out[at, a:b] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b])
     return out
 
 
