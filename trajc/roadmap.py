@@ -50,7 +50,7 @@ import numpy as np
 from trajc.collision import Body, Obstacle, Pairs
 from trajc.edge_checks import edge_looks, edges_free, settle
 from trajc.robot import Robot
-from trajc.scene_arrays import SceneArrays, configuration_gaps, prepare
+from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
 from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
@@ -145,9 +145,15 @@ class FreeSpace:
 
     def free(self, q: np.ndarray) -> np.ndarray:
         """(N,) bool: within the joint limits, margin kept from every obstacle, no self
-        contact (sphere model)."""
-        obstacle, _, own = self.gaps(q, decide=True)
-        return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
+        contact (sphere model): `gaps(q, decide=True)`'s answer, each configuration's
+        spheres looked at only until it is known to collide
+        (trajc.scene_arrays.configurations_free), BATCH at a time."""
+        parts = [
+            configurations_free(self.scene, q[k : k + BATCH], self.margin)
+            for k in range(0, len(q), BATCH)
+        ]
+        inside = np.concatenate(parts) if parts else np.zeros(0, dtype=bool)
+        return self.within_limits(q) & inside
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The metric d (bound on any sphere point's motion, m) between rows of a and b."""

@@ -221,6 +221,47 @@ def configuration_gaps(
     return ConfigurationGaps(obstacle, pair.T)
 
 
+def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.ndarray:
+    """(N,) bool: whether the sphere model keeps `margin` (m) from every obstacle and no
+    checked pair's spheres overlap at configurations q (N, n_joints) (joint limits not
+    looked at): `configuration_gaps(scene, q, margin, 0.0)`'s answer (every obstacle gap
+    ≥ margin, every pair gap ≥ 0), found with less: obstacle by obstacle and then the
+    pairs, each configuration's spheres looked at only while it is not yet known to
+    collide (a least found below the threshold settles it). The same gaps where looked
+    at (elementwise), so the same answer."""
+    body = scene.body
+    n, n_links = len(q), len(body.links)
+    rot, pos = link_frames(scene, q)
+    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
+    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
+    centre += rot[..., 1] * bc[..., 1, None]
+    centre += rot[..., 2] * bc[..., 2, None]
+    radius = np.broadcast_to(body.bound_radii[:, None], (n_links, n))
+    free = np.ones(n, dtype=bool)
+    for k, o in enumerate(scene.obstacles):
+        bound = sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)
+        link, row = np.nonzero((bound < margin) & free)
+        if len(link):
+            order = np.lexsort((row, link))
+            link, row = link[order], row[order]
+            rows = np.unique(row)
+            placed = _sphere_centres(scene, rot, pos, rows, link, row)
+            at = np.searchsorted(rows, row)
+            gap = _least_sphere_gaps(scene, placed, o, scene.frames[k][None], link, at)
+            free[row[gap < margin]] = False
+    if len(scene.pair_a):
+        pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
+        p, row = np.nonzero((pair < 0.0) & free)
+        if len(p):
+            link = np.concatenate([scene.pair_a[p], scene.pair_b[p]])
+            entry = np.unique(link * n + np.concatenate([row, row]))
+            rows = np.unique(row)
+            placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
+            gap = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
+            free[row[gap < 0.0]] = False
+    return free
+
+
 def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
     """Robot.chain_values' numbers (N, n_chain) from the columns found once (`prepare`):
     an actuated joint's column of q, a mimic joint's multiplier·leader + offset, 0 else."""
