@@ -333,12 +333,24 @@ def plan(
         ]
     raw_index: list[int] | None = None
     passed: dict[int, np.ndarray] = {}  # PASSED edges' first stride (EdgeLooks.first)
+    # the graph both ways as CSR arrays, rows in order and columns sorted within each (the
+    # layout scipy gives the (row, column) form), of which each search keeps the live edges
+    both_rows, both_cols = np.r_[first, second], np.r_[second, first]
+    order = np.lexsort((both_cols, both_rows))
+    both_rows, both_cols, both_weight = (
+        both_rows[order],
+        both_cols[order],
+        np.r_[weight, weight][order],
+    )
+    both_edge = np.r_[np.arange(len(first)), np.arange(len(first))][order]
     for _ in range(SEARCHES):
-        live = np.nonzero(state != 0)[0]
-        rows = np.concatenate([first[live], second[live]])
-        cols = np.concatenate([second[live], first[live]])
-        graph = csr_matrix((np.r_[weight[live], weight[live]], (rows, cols)), shape=(n, n))
-        dist, pred = dijkstra(graph, directed=False, indices=[0, 1], return_predecessors=True)
+        live = state[both_edge] != 0
+        counts = np.bincount(both_rows[live], minlength=n)
+        graph = csr_matrix(
+            (both_weight[live], both_cols[live], np.r_[0, np.cumsum(counts)]), shape=(n, n)
+        )
+        # both ways given: a directed search on it (an undirected one adds the transpose)
+        dist, pred = dijkstra(graph, directed=True, indices=[0, 1], return_predecessors=True)
         if pred[0, 1] < 0:
             break
         path = [1]
