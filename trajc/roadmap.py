@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.collision import Body, Obstacle, Pairs
-from trajc.edge_checks import edge_looks, edges_free, settle
+from trajc.edge_checks import edge_looks, settle
 from trajc.robot import Robot
 from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
 from trajc.sphere_gaps import DETAIL_BAND
@@ -242,7 +242,7 @@ class Found:
     raw: np.ndarray
     nodes: int
     edges: int
-    checked: int  # configurations the checks stood for (edges_free's count, per check)
+    checked: int  # configurations the checks stood for (edge_looks' count, per check)
     failure: str = ""
 
 
@@ -308,12 +308,15 @@ def plan(
 
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
-    ends_free = fs.free(ends)
+    # the straight edge's check looks at its ends first (its first stride): whether they
+    # are free (FreeSpace.free's answer, with the joint limits) comes with it
+    direct = edge_looks(fs, [(start, goal)], delta)
+    ends_free = fs.within_limits(ends) & (direct.stride_reach[[0, -1]] >= 0)
     if not ends_free.all():
         which = " and ".join(n for n, ok in zip(("start", "goal"), ends_free) if not ok)
         return Found(np.empty((0, len(start))), np.empty((0, len(start))), 0, 0, 2, which)
-    direct, checked = edges_free(fs, [(start, goal)], delta)
-    if direct[0]:
+    checked = direct.count
+    if direct.free[0]:
         return Found(ends, ends, 2, 1, checked)
     if roadmap is None:
         roadmap = Roadmap(fs, settings)
@@ -546,15 +549,14 @@ def _random_shortcuts(
         joint[:] = -1
     edge = np.clip(np.searchsorted(along, u, side="right") - 1, 0, len(path) - 2)
 
-    def point(s: float, e: int) -> np.ndarray:
-        f = (s - along[e]) / max(along[e + 1] - along[e], 1e-300)
-        return path[e] + f * (path[e + 1] - path[e])
-
+    # the points, all at once (each the float of path[e] + f·(path[e + 1] − path[e]))
+    f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
+    points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
     tries, pieces = [], []
     for k in range(SHORTCUT_TRIES):
         if edge[k, 0] == edge[k, 1]:
             continue
-        a, b = point(u[k, 0], edge[k, 0]), point(u[k, 1], edge[k, 1])
+        a, b = points[k, 0], points[k, 1]
         if joint[k] < 0:
             piece = np.stack([a, b])
         else:
