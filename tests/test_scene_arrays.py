@@ -69,6 +69,8 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space):
     full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
     assert 50 < full.sum() < len(q) - 50
     np.testing.assert_array_equal(space.free(q), full)
+    for k in (0, 299, 599):  # a few configurations at a time: the spheres placed all at once
+        np.testing.assert_array_equal(space.free(q[k : k + 20]), full[k : k + 20])
     quick, _, quick_own = space.gaps(q, decide=True)
     assert np.all(quick <= obstacle) and np.all(quick_own <= own)  # bounds stand in: lower
 

@@ -3,7 +3,9 @@ configurations: the robot's spheres (grouped by link), its links' bounding spher
 obstacles placed in the base frame, the checked self-collision pairs and every sphere pair
 of each (`SceneArrays`, built by `prepare`); and the sphere model's gaps at N static
 configurations in a fixed number of array passes whatever the number of links, obstacles
-or pairs (`configuration_gaps`), for the planners (trajc.roadmap, trajc.potential).
+or pairs (`configuration_gaps`), or only whether they are free (`configurations_free`:
+each configuration looked at only until it is known to collide), for the planners
+(trajc.roadmap, trajc.potential).
 
 The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
 bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
