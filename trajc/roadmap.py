@@ -48,9 +48,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.collision import Body, Obstacle, Pairs
-from trajc.edge_checks import edge_looks, edges_free, settle
+from trajc.edge_checks import edge_looks, settle
 from trajc.robot import Robot
-from trajc.scene_arrays import SceneArrays, configuration_gaps, prepare
+from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
 from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
@@ -145,9 +145,15 @@ class FreeSpace:
 
     def free(self, q: np.ndarray) -> np.ndarray:
         """(N,) bool: within the joint limits, margin kept from every obstacle, no self
-        contact (sphere model)."""
-        obstacle, _, own = self.gaps(q, decide=True)
-        return self.within_limits(q) & (obstacle >= self.margin) & (own >= 0.0)
+        contact (sphere model): `gaps(q, decide=True)`'s answer, each configuration's
+        spheres looked at only until it is known to collide
+        (trajc.scene_arrays.configurations_free), BATCH at a time."""
+        parts = [
+            configurations_free(self.scene, q[k : k + BATCH], self.margin)
+            for k in range(0, len(q), BATCH)
+        ]
+        inside = np.concatenate(parts) if parts else np.zeros(0, dtype=bool)
+        return self.within_limits(q) & inside
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The metric d (bound on any sphere point's motion, m) between rows of a and b."""
@@ -236,7 +242,7 @@ class Found:
     raw: np.ndarray
     nodes: int
     edges: int
-    checked: int  # configurations the checks stood for (edges_free's count, per check)
+    checked: int  # configurations the checks stood for (edge_looks' count, per check)
     failure: str = ""
 
 
@@ -302,12 +308,15 @@ def plan(
 
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
-    ends_free = fs.free(ends)
+    # the straight edge's check looks at its ends first (its first stride): whether they
+    # are free (FreeSpace.free's answer, with the joint limits) comes with it
+    direct = edge_looks(fs, [(start, goal)], delta)
+    ends_free = fs.within_limits(ends) & (direct.stride_reach[[0, -1]] >= 0)
     if not ends_free.all():
         which = " and ".join(n for n, ok in zip(("start", "goal"), ends_free) if not ok)
         return Found(np.empty((0, len(start))), np.empty((0, len(start))), 0, 0, 2, which)
-    direct, checked = edges_free(fs, [(start, goal)], delta)
-    if direct[0]:
+    checked = direct.count
+    if direct.free[0]:
         return Found(ends, ends, 2, 1, checked)
     if roadmap is None:
         roadmap = Roadmap(fs, settings)
@@ -327,12 +336,24 @@ def plan(
         ]
     raw_index: list[int] | None = None
     passed: dict[int, np.ndarray] = {}  # PASSED edges' first stride (EdgeLooks.first)
+    # the graph both ways as CSR arrays, rows in order and columns sorted within each (the
+    # layout scipy gives the (row, column) form), of which each search keeps the live edges
+    both_rows, both_cols = np.r_[first, second], np.r_[second, first]
+    order = np.lexsort((both_cols, both_rows))
+    both_rows, both_cols, both_weight = (
+        both_rows[order],
+        both_cols[order],
+        np.r_[weight, weight][order],
+    )
+    both_edge = np.r_[np.arange(len(first)), np.arange(len(first))][order]
     for _ in range(SEARCHES):
-        live = np.nonzero(state != 0)[0]
-        rows = np.concatenate([first[live], second[live]])
-        cols = np.concatenate([second[live], first[live]])
-        graph = csr_matrix((np.r_[weight[live], weight[live]], (rows, cols)), shape=(n, n))
-        dist, pred = dijkstra(graph, directed=False, indices=[0, 1], return_predecessors=True)
+        live = state[both_edge] != 0
+        counts = np.bincount(both_rows[live], minlength=n)
+        graph = csr_matrix(
+            (both_weight[live], both_cols[live], np.r_[0, np.cumsum(counts)]), shape=(n, n)
+        )
+        # both ways given: a directed search on it (an undirected one adds the transpose)
+        dist, pred = dijkstra(graph, directed=True, indices=[0, 1], return_predecessors=True)
         if pred[0, 1] < 0:
             break
         path = [1]
@@ -528,15 +549,14 @@ def _random_shortcuts(
         joint[:] = -1
     edge = np.clip(np.searchsorted(along, u, side="right") - 1, 0, len(path) - 2)
 
-    def point(s: float, e: int) -> np.ndarray:
-        f = (s - along[e]) / max(along[e + 1] - along[e], 1e-300)
-        return path[e] + f * (path[e + 1] - path[e])
-
+    # the points, all at once (each the float of path[e] + f·(path[e + 1] − path[e]))
+    f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
+    points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
     tries, pieces = [], []
     for k in range(SHORTCUT_TRIES):
         if edge[k, 0] == edge[k, 1]:
             continue
-        a, b = point(u[k, 0], edge[k, 0]), point(u[k, 1], edge[k, 1])
+        a, b = points[k, 0], points[k, 1]
         if joint[k] < 0:
             piece = np.stack([a, b])
         else:

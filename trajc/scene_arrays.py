@@ -3,7 +3,9 @@ configurations: the robot's spheres (grouped by link), its links' bounding spher
 obstacles placed in the base frame, the checked self-collision pairs and every sphere pair
 of each (`SceneArrays`, built by `prepare`); and the sphere model's gaps at N static
 configurations in a fixed number of array passes whatever the number of links, obstacles
-or pairs (`configuration_gaps`), for the planners (trajc.roadmap, trajc.potential).
+or pairs (`configuration_gaps`), or only whether they are free (`configurations_free`:
+each configuration looked at only until it is known to collide), for the planners
+(trajc.roadmap, trajc.potential).
 
 The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
 bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
@@ -87,11 +89,23 @@ class SceneArrays:
     pair_first: np.ndarray
     joints: tuple[JointStep, ...]
     link_offset: tuple[np.ndarray | None, ...]
+    chain_column: np.ndarray
+    mimics: tuple[tuple[int, int, float, float], ...]
+    frames_are_links: bool
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
-        for name in ("moving", "link", "first", "pair_a", "pair_b", "sphere_a", "sphere_b"):
+        for name in (
+            "moving",
+            "link",
+            "first",
+            "pair_a",
+            "pair_b",
+            "sphere_a",
+            "sphere_b",
+            "chain_column",
+        ):
             index = np.array(getattr(self, name), copy=True)
             index.setflags(write=False)
             object.__setattr__(self, name, index)
@@ -122,6 +136,14 @@ def prepare(
         sphere_b.append(np.tile(ib, len(ia)))
         pair_first.append(pair_first[-1] + len(ia) * len(ib))
     empty = np.zeros(0, dtype=np.int64)
+    offsets = tuple(None if np.array_equal(off, np.eye(4)) else off for off in body.offset)
+    index = {name: k for k, name in enumerate(robot.actuated)}
+    column, mimics = [], []
+    for c, name in enumerate(robot.chain):
+        mimic = robot.joint(name).mimic
+        column.append(index[name] if mimic is None and name in index else -1)
+        if mimic is not None:
+            mimics.append((c, index[mimic.leader], mimic.multiplier, mimic.offset))
     return SceneArrays(
         robot,
         body,
@@ -139,7 +161,11 @@ def prepare(
         np.concatenate(sphere_b) if sphere_b else empty,
         np.array(pair_first, dtype=np.int64),
         tuple(_joint_step(robot.joint(name)) for name in robot.chain),
-        tuple(None if np.array_equal(off, np.eye(4)) else off for off in body.offset),
+        offsets,
+        np.array(column, dtype=np.int64),
+        tuple(mimics),
+        np.array_equal(body.frame, np.arange(len(robot.chain) + 1))
+        and all(off is None for off in offsets),
     )
 
 
@@ -175,13 +201,16 @@ def configuration_gaps(
     near = [np.nonzero(g < obstacle_below) for g in bound]  # (links, rows) each
     pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
     near_pair = np.nonzero(pair < pair_below)
-    rows = np.unique(np.concatenate([r for _, r in near] + [near_pair[1]]))
-    links = np.unique(
+    # the (link, configuration) entries whose spheres are looked at, link by link
+    p_near, row_near = near_pair
+    entry = np.unique(
         np.concatenate(
-            [k for k, _ in near] + [scene.pair_a[near_pair[0]], scene.pair_b[near_pair[0]]]
+            [k * n + r for k, r in near]
+            + [scene.pair_a[p_near] * n + row_near, scene.pair_b[p_near] * n + row_near]
         )
     )
-    placed = _sphere_centres(scene, rot, pos, rows, links)  # (R, S, 3)
+    rows = np.unique(entry % n)
+    placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
     obstacle = np.empty((n, len(scene.obstacles), n_links))
     for k, (o, g, (link, row)) in enumerate(zip(scene.obstacles, bound, near)):
         if len(link):
@@ -194,41 +223,97 @@ def configuration_gaps(
     return ConfigurationGaps(obstacle, pair.T)
 
 
+def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.ndarray:
+    """(N,) bool: whether the sphere model keeps `margin` (m) from every obstacle and no
+    checked pair's spheres overlap at configurations q (N, n_joints) (joint limits not
+    looked at): `configuration_gaps(scene, q, margin, 0.0)`'s answer (every obstacle gap
+    ≥ margin, every pair gap ≥ 0), found with less: obstacle by obstacle and then the
+    pairs, each configuration's spheres looked at only while it is not yet known to
+    collide (a least found below the threshold settles it). The same gaps where looked
+    at (elementwise), so the same answer."""
+    body = scene.body
+    n, n_links = len(q), len(body.links)
+    rot, pos = link_frames(scene, q)
+    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
+    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
+    centre += rot[..., 1] * bc[..., 1, None]
+    centre += rot[..., 2] * bc[..., 2, None]
+    radius = np.broadcast_to(body.bound_radii[:, None], (n_links, n))
+    free = np.ones(n, dtype=bool)
+    for k, o in enumerate(scene.obstacles):
+        bound = sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)
+        link, row = np.nonzero((bound < margin) & free)
+        if len(link):
+            order = np.lexsort((row, link))
+            link, row = link[order], row[order]
+            rows = np.unique(row)
+            placed = _sphere_centres(scene, rot, pos, rows, link, row)
+            at = np.searchsorted(rows, row)
+            gap = _least_sphere_gaps(scene, placed, o, scene.frames[k][None], link, at)
+            free[row[gap < margin]] = False
+    if len(scene.pair_a):
+        pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
+        p, row = np.nonzero((pair < 0.0) & free)
+        if len(p):
+            link = np.concatenate([scene.pair_a[p], scene.pair_b[p]])
+            entry = np.unique(link * n + np.concatenate([row, row]))
+            rows = np.unique(row)
+            placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
+            gap = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
+            free[row[gap < 0.0]] = False
+    return free
+
+
+def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
+    """Robot.chain_values' numbers (N, n_chain) from the columns found once (`prepare`):
+    an actuated joint's column of q, a mimic joint's multiplier·leader + offset, 0 else."""
+    values = q[:, np.maximum(scene.chain_column, 0)]
+    values[:, scene.chain_column < 0] = 0.0
+    for c, leader, multiplier, offset in scene.mimics:
+        values[:, c] = multiplier * q[:, leader] + offset
+    return values
+
+
 def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
     at configurations q (N, n_joints): collision.link_transforms' numbers (the same
-    products in the same order, with the joints' constant matrices made once)."""
+    products, sums and their order), every frame's product written in place into one
+    array (no per-joint or per-link allocation), the chain's values from columns found
+    once (`chain_values`)."""
     n = len(q)
-    values = scene.robot.chain_values(q)
-    sin, versin = np.sin(values.T), 1.0 - np.cos(values.T)
-    rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-    position = np.zeros((n, 3))
-    frames, positions = [rot], [position]
+    values = chain_values(scene, q)
+    # per joint and configuration, repeated for the 9 entries of its rotation (one
+    # contiguous pass per product, as the (N, 3, 3) products' broadcasts give)
+    sin9 = np.repeat(np.sin(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    versin9 = np.repeat(1.0 - np.cos(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    n_frames = len(scene.joints) + 1
+    rot = np.empty((n_frames, 3 * n, 3))  # frame f's rotations (N, 3, 3) as (3N, 3) rows
+    position = np.empty((n_frames, n, 3))
+    rot[0].reshape(n, 3, 3)[...] = np.eye(3)
+    position[0] = 0.0
+    term = np.empty((3 * n, 3))
     for i, j in enumerate(scene.joints):
-        flat = rot.reshape(-1, 3)
-        position = position + (flat @ j.offset).reshape(n, 3)
-        rot = (flat @ j.rotation).reshape(n, 3, 3)
-        if j.revolute:
-            rb = (flat @ j.sine).reshape(n, 3, 3)
-            rb *= sin[i, :, None, None]
-            rot += rb
-            rc = (flat @ j.versine).reshape(n, 3, 3)
-            rc *= versin[i, :, None, None]
-            rot += rc
+        flat, out = rot[i], rot[i + 1]
+        np.add(position[i], (flat @ j.offset).reshape(n, 3), out=position[i + 1])
+        np.matmul(flat, j.rotation, out=out)
+        if j.revolute:  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
+            np.matmul(flat, j.sine, out=term)
+            term *= sin9[i]
+            out += term
+            np.matmul(flat, j.versine, out=term)
+            term *= versin9[i]
+            out += term
         elif j.prismatic:
-            position = position + values[:, i, None] * (rot.reshape(-1, 3) @ j.axis).reshape(n, 3)
-        frames.append(rot)
-        positions.append(position)
-    n_links = len(scene.body.links)
-    out_rot, out_pos = np.empty((n_links, n, 3, 3)), np.empty((n_links, n, 3))
-    for link in range(n_links):
-        f, off = int(scene.body.frame[link]), scene.link_offset[link]
-        if off is None:
-            out_rot[link], out_pos[link] = frames[f], positions[f]
-        else:
-            flat = frames[f].reshape(-1, 3)
+            position[i + 1] += values[:, i, None] * (out @ j.axis).reshape(n, 3)
+    frames = rot.reshape(n_frames, n, 3, 3)
+    if scene.frames_are_links:
+        return frames, position
+    out_rot, out_pos = frames[scene.body.frame], position[scene.body.frame]
+    for link, off in enumerate(scene.link_offset):
+        if off is not None:
+            flat = out_rot[link].reshape(-1, 3)
+            out_pos[link] = out_pos[link] + (flat @ off[:3, 3]).reshape(n, 3)
             out_rot[link] = (flat @ off[:3, :3]).reshape(n, 3, 3)
-            out_pos[link] = positions[f] + (flat @ off[:3, 3]).reshape(n, 3)
     return out_rot, out_pos
 
 
@@ -237,22 +322,29 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
 GATHER_ROWS = 32
 
 
-def _sphere_centres(scene: SceneArrays, rot, pos, rows: np.ndarray, links) -> np.ndarray:
-    """The centres (R, S, 3) of the spheres of `links` (the others left unset) at
-    configurations `rows`, base frame (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y +
-    R₂·z in that order: the numbers of sphere_gaps.spheres_of)."""
+def _sphere_centres(
+    scene: SceneArrays, rot, pos, rows: np.ndarray, link: np.ndarray, row: np.ndarray
+) -> np.ndarray:
+    """The centres (R, S, 3) of the spheres at configurations `rows` (R,), base frame
+    (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the numbers of
+    sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by link, then
+    row), the others left unset (or set, for a few rows: all at once)."""
     if len(rows) <= GATHER_ROWS:
-        link, local = scene.link[:, None], scene.centres[:, None, :]
-        r = rot[link, rows[None, :]]  # (S, R, 3, 3)
-        out = pos[link, rows[None, :]] + r[..., 0] * local[..., 0, None]
+        which, local = scene.link[:, None], scene.centres[:, None, :]
+        r = rot[which, rows[None, :]]  # (S, R, 3, 3)
+        out = pos[which, rows[None, :]] + r[..., 0] * local[..., 0, None]
         out += r[..., 1] * local[..., 1, None]
         out += r[..., 2] * local[..., 2, None]
         return out.swapaxes(0, 1)
     out = np.empty((len(rows), len(scene.radii), 3))
-    for k in links:
+    starts = np.flatnonzero(np.r_[True, link[1:] != link[:-1]])
+    for lo, hi in zip(starts, np.r_[starts[1:], len(link)]):
+        k = link[lo]
         a, b = scene.first[k], scene.first[k + 1]
         if b > a:
-            out[:, a:b] = _apply(rot[k, rows], pos[k, rows], scene.centres[a:b])
+            mine = row[lo:hi]
+            at = np.searchsorted(rows, mine)
+            out[at, a:b] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b])
     return out
 
 
