@@ -169,3 +169,39 @@ def test_acceleration_step_under_a_jerk_limit_is_reported(write_task):
     ends = [v for v in steps if v.value != np.inf]
     assert {v.time for v in ends} == {0.0, compiled.trajectory.duration}
     assert all(v.value > 1000 and "a nonzero acceleration" in v.hint for v in ends)
+
+
+CARTESIAN_RETIME = """\
+robot: {robots}/panda.urdf
+tool: {{link: panda_link8, offset: {{xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}}}
+start:
+  pose: {{xyz: [0.45, -0.20, 0.40], rpy: [180deg, 0, 0]}}
+  seed: [-30deg, 30deg, 0, -120deg, 0, 150deg, 45deg]
+controller: {{rate: 1000}}
+waypoints:
+  - name: a
+    pose: {{xyz: [0.6, 0.20, 0.40], rpy: [180deg, 0, 0]}}
+    duration: 0.4
+    space: cartesian
+    scheme: quintic
+    retime: on
+"""
+
+
+def test_a_cartesian_run_is_stretched_again_until_its_limits_hold(write_task, monkeypatch):
+    """A Cartesian run is tracked again at its stretched set-point times, so its peaks scale
+    as 1/k only to the accuracy of the pieces between set-points: this run's first stretch
+    (whole periods) leaves it short of an acceleration limit, and a second round closes it."""
+    from trajc import compiler
+
+    path = write_task(CARTESIAN_RETIME.format(robots=BUNDLED), "line.yaml")
+    compiled = compile_task(path)
+    assert compiled.report.ok, compiled.report.violations
+    (record,) = compiled.report.retimed
+    assert record.before == pytest.approx(0.4) and record.after > 0.4
+    monkeypatch.setattr(compiler, "RETIME_ROUNDS", 1)  # the first round alone falls short
+    once = compile_task(path)
+    (short,) = once.report.violations
+    assert short.kind is record.kind  # the limit the second round stretched for
+    assert once.report.retimed[0].after < record.after
+    assert "retime: on did not reach it in 1 rounds" in short.hint

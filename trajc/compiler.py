@@ -297,8 +297,7 @@ def _stages(t: task.Task, session: Session) -> Compiled:
     traj = lowered.trajectory
     retimed: tuple[validate.Retiming, ...] = ()
     if any(run.retime for run in p.runs):
-        p, retimed = retime_plan(p, traj, model)
-        traj = lowering.build(p).trajectory if retimed else traj
+        p, traj, retimed = retime_plan(p, traj, model)
     report = validate.check(traj, p.limits, _inverse_dynamics(model, p), p.rate)
     report = replace(report, retimed=retimed, violations=_with_hints(report, p, traj, model))
     report = replace(report, notes=(*limits.unknown_notes(p.limits, r.actuated), *report.notes))
@@ -313,8 +312,27 @@ def _stages(t: task.Task, session: Session) -> Compiled:
     return Compiled(t, r, p, traj, report, model)
 
 
-def retime_plan(p: plan.Plan, traj, model) -> tuple[plan.Plan, tuple[validate.Retiming, ...]]:
-    return retime.apply(p, traj, model)
+#: rounds of retiming at most: a stretch is exact where the run's joint path is fixed, but a
+#: Cartesian run is tracked again at its stretched set-point times (its pieces between them
+#: move), so its peaks scale as 1/k only to the pieces' accuracy: the stretched run is checked
+#: again and stretched again while it is still short (a second round suffices in practice)
+RETIME_ROUNDS = 4
+
+
+def retime_plan(
+    p: plan.Plan, traj, model
+) -> tuple[plan.Plan, lowering.Trajectory, tuple[validate.Retiming, ...]]:
+    """The plan with every `retime: on` run stretched until its limits hold (or
+    RETIME_ROUNDS are spent: the check then reports what is left), its trajectory, and one
+    record per stretched run (its first duration, its last)."""
+    records: tuple[validate.Retiming, ...] = ()
+    for _ in range(RETIME_ROUNDS):
+        p, more = retime.apply(p, traj, model)
+        if not more:
+            break
+        traj = lowering.build(p).trajectory
+        records = retime.merged(records, more)
+    return p, traj, records
 
 
 def _inverse_dynamics(model: dynamics.Model, p: plan.Plan):
@@ -367,7 +385,12 @@ def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
             before = float(p.times[run.last] - p.times[run.first])
             hint = (
                 f"stretch '{first.start}'→'{last.end}' from {before:.6g} s to ≥ "
-                f"{before * s.factor:.6g} s (×{s.factor:.4g}), or set 'retime: on'"
+                f"{before * s.factor:.6g} s (×{s.factor:.4g})"
+                + (
+                    f" (retime: on did not reach it in {RETIME_ROUNDS} rounds)"
+                    if run.retime
+                    else ", or set 'retime: on'"
+                )
             )
             if p.station.moving:  # the path moves with the timing: no exact factor
                 hint = (

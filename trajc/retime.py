@@ -10,7 +10,7 @@ more densely than the controller rate.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -141,6 +141,16 @@ def apply(
             )
         )
     return (stretched(plan, scales) if scales else plan), tuple(records)
+
+
+def merged(first: tuple[Retiming, ...], then: tuple[Retiming, ...]) -> tuple[Retiming, ...]:
+    """The records of two rounds of `apply` as one per run: its duration before the first
+    round, after the last, and the limit that bound the last stretch."""
+    by_run = {r.segments: r for r in first}
+    for r in then:
+        was = by_run.get(r.segments)
+        by_run[r.segments] = r if was is None else replace(r, before=was.before)
+    return tuple(sorted(by_run.values(), key=lambda r: r.segments))
 
 
 def _require_rest_at_ends(plan: Plan, run: Run) -> None:
