@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 from trajc.piecewise import Piecewise
@@ -128,6 +128,9 @@ def test_derivatives_agree_with_finite_differences(data, scheme, frac):
 
 
 @given(runs(), st.sampled_from(LOWERED))
+# found by hypothesis: a displacement whose square underflows (along_line took it for none,
+# and the still axis's infinite preassigned limits gave NaN coefficients)
+@example((np.array([0.0, 1.0]), np.array([[0.0, 0.0], [0.0, 2.46303999e-266]])), Scheme.SCURVE)
 def test_exact_extremes_bound_dense_samples(data, scheme):
     times, q = data
     try:

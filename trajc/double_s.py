@@ -430,7 +430,20 @@ def along_line(delta: np.ndarray, v0: np.ndarray, v1: np.ndarray) -> tuple[float
     """(ṡ0, ṡ1) where the boundary velocities are multiples of Δ (v = ṡ·Δ), else None."""
     norm2 = float(delta @ delta)
     if norm2 == 0.0:
-        return None
+        if not np.any(delta):
+            return None
+        # a displacement so small (≲ 1e-154) that its square underflows to 0: the rates
+        # from Δ scaled to unit size (otherwise the segment fell to time synchronisation,
+        # whose still axes get infinite preassigned limits: 0·∞ = NaN coefficients)
+        size = float(np.abs(delta).max())
+        unit = delta / size
+        return _rates_along(unit, v0 / size, v1 / size, float(unit @ unit))
+    return _rates_along(delta, v0, v1, norm2)
+
+
+def _rates_along(
+    delta: np.ndarray, v0: np.ndarray, v1: np.ndarray, norm2: float
+) -> tuple[float, float] | None:
     rates = []
     for v in (v0, v1):
         s = float(v @ delta) / norm2
