@@ -32,7 +32,7 @@ import coal
 import numpy as np
 from threadpoolctl import threadpool_info
 
-from trajc import collision, compiler, exact, sphere_gaps
+from trajc import collision, compiler, exact, link_pairs, robot_body, sphere_gaps
 from trajc.errors import Span
 from trajc.geometry import Box, Cylinder, Mesh, Sphere, link_geometry
 
@@ -91,7 +91,7 @@ def main() -> None:
     settings = collision.Settings(margin=args.margin)
     body = collision.load_body(robot)
     t0 = time.perf_counter()
-    pairs = collision.self_pairs(robot, body, settings)
+    pairs = link_pairs.self_pairs(robot, body, settings)
     pairs_time = time.perf_counter() - t0
     t = np.arange(round(traj.duration * traj.rate) + 1) / traj.rate
     n = len(t)
@@ -111,7 +111,7 @@ def main() -> None:
     default_wall, default_cpu, _ = ours(collision.check.__wrapped__)  # type: ignore[attr-defined]
 
     sub = t[:: args.every]
-    poses = collision.link_poses(robot, body, traj.sample(sub))
+    poses = robot_body.link_poses(robot, body, traj.sample(sub))
     obstacle_tf = [(exact.coal_shape(s), _tf(p)) for _, s, p in OBSTACLES]
     primitives = [
         [(exact.coal_shape(p.shape), p.pose) for p in body.geometry[link]] for link in body.links
@@ -187,7 +187,7 @@ def _tf(m: np.ndarray):
     return coal.Transform3s(m[:3, :3].copy(), m[:3, 3].copy())
 
 
-def _hulls(body: collision.Body) -> list[list[tuple[object, np.ndarray]]]:
+def _hulls(body: robot_body.Body) -> list[list[tuple[object, np.ndarray]]]:
     """Per body link, the convex hulls (coal.Convex, qhull) of example-robot-data's Panda
     collision meshes of that link, with their poses in the link frame."""
     package = ERD.parents[3]  # the folder holding the package example-robot-data
@@ -204,7 +204,7 @@ def _hulls(body: collision.Body) -> list[list[tuple[object, np.ndarray]]]:
     return out
 
 
-def _pinocchio(robot, body: collision.Body, pairs: collision.Pairs, q: np.ndarray, repeat: int):
+def _pinocchio(robot, body: robot_body.Body, pairs: link_pairs.Pairs, q: np.ndarray, repeat: int):
     """pinocchio's computeDistances over example-robot-data's Panda with its body links'
     meshes as convex hulls, the obstacles fixed to the world and one collision pair per
     link and obstacle and per checked link pair: (median wall, median CPU) s per
@@ -257,7 +257,7 @@ def _pinocchio(robot, body: collision.Body, pairs: collision.Pairs, q: np.ndarra
     return statistics.median(wall), statistics.median(cpu), (worst_obstacle, worst_self)
 
 
-def _coal_loop(shapes, obstacle_tf, pairs: collision.Pairs, poses: np.ndarray):
+def _coal_loop(shapes, obstacle_tf, pairs: link_pairs.Pairs, poses: np.ndarray):
     """Per configuration, the least coal distance of the links' `shapes` (per link, (coal
     geometry, pose in the link frame)) to the obstacles, and between the checked pairs."""
     request = coal.DistanceRequest()
@@ -286,7 +286,7 @@ def _describe(blas: list[dict]) -> str:
 
 def _sphere_gaps(traj, robot, body, obstacles, station, pairs, t, margin):
     """trajc's per-set-point least gaps (obstacles, self), swept inflation included."""
-    poses = collision.link_poses(robot, body, traj.sample(t))
+    poses = robot_body.link_poses(robot, body, traj.sample(t))
     frames = [collision.obstacle_poses(o, station, t) for o in obstacles]
     moving = [np.zeros(len(t)) for _ in obstacles]
     steps = collision.swept_steps(traj, robot, t)

@@ -51,8 +51,9 @@ import numpy as np
 
 from trajc import compiler, edge_checks, plan, potential, roadmap
 from trajc.avoidance import strip
-from trajc.collision import Pairs, obstacle_poses, self_pairs, task_scene
+from trajc.collision import obstacle_poses, task_scene
 from trajc.exact import ExactDistance
+from trajc.link_pairs import Pairs, self_pairs
 
 ROOT = Path(__file__).resolve().parents[1]
 WALL = ROOT / "examples" / "panda_around_wall.yaml"
@@ -183,7 +184,7 @@ def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, fl
     joint = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     tcp = (r.fk(dense) @ t.tool_offset)[:, :3, 3]
     tcp_length = float(np.linalg.norm(np.diff(tcp, axis=0), axis=1).sum())
-    from trajc.collision import link_poses
+    from trajc.robot_body import link_poses
 
     poses = link_poses(r, fs.body, dense[::4])
     least = np.inf
@@ -203,8 +204,8 @@ def pinocchio_models(r, fs, grown: float):
     robot–obstacle pairs (listed first), trajc's joint order in pinocchio's q)."""
     import pinocchio as pin
 
-    from trajc.collision import PAYLOAD
     from trajc.exact import coal_shape
+    from trajc.robot_body import PAYLOAD
 
     model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))
     by_link: dict[str, list[int]] = {}

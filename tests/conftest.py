@@ -88,13 +88,13 @@ def wall_free_space():
     """The free joint space of examples/panda_around_wall.yaml as the planner sees it
     (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits), once per test
     process."""
-    from trajc import collision, compiler, roadmap
+    from trajc import collision, compiler, link_pairs, roadmap
 
     path = EXAMPLES / "panda_around_wall.yaml"
     t = compiler.task.parse(path.read_text(), path)
     r = compiler.Session().robot_of(t)
     b, obstacles = collision.task_scene(t, r)
-    pairs = collision.self_pairs(r, b, t.collision)
+    pairs = link_pairs.self_pairs(r, b, t.collision)
     lower = np.array([r.joint(j).limits.lower for j in r.actuated])
     upper = np.array([r.joint(j).limits.upper for j in r.actuated])
     return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)

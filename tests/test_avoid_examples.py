@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from conftest import compiled_example
 
-from trajc import collision, compiler
+from trajc import collision, compiler, link_pairs, robot_body
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +45,7 @@ class Oracle:
         pairs = [(g, k) for g in robot_geoms for k in ids]
         self.to_obstacles = self._prepared(geoms, pairs)
         _, own_geoms, _ = self._robot(compiled, body)
-        checked = collision.self_pairs(r, body, t.collision).checked
+        checked = link_pairs.self_pairs(r, body, t.collision).checked
         own = [
             (g, h)
             for a, c in checked
@@ -68,14 +68,14 @@ class Oracle:
         by_link: dict[str, list[int]] = {}
         for i, g in enumerate(geoms.geometryObjects):
             by_link.setdefault(model.frames[g.parentFrame].name, []).append(i)
-        if collision.PAYLOAD in body.geometry:
+        if robot_body.PAYLOAD in body.geometry:
             frame = model.getFrameId(r.tool)
-            placed = body.geometry[collision.PAYLOAD][0]
+            placed = body.geometry[robot_body.PAYLOAD][0]
             pose = model.frames[frame].placement * pin.SE3(placed.pose)
             joint = model.frames[frame].parentJoint
             shape = coal_shape(placed.shape)
-            obj = pin.GeometryObject(collision.PAYLOAD, joint, frame, pose, shape)
-            by_link[collision.PAYLOAD] = [geoms.addGeometryObject(obj)]
+            obj = pin.GeometryObject(robot_body.PAYLOAD, joint, frame, pose, shape)
+            by_link[robot_body.PAYLOAD] = [geoms.addGeometryObject(obj)]
         return model, geoms, by_link
 
     def _obstacles(self, compiled, geoms, obstacles) -> list[int]:

@@ -12,7 +12,16 @@ import numpy as np
 import pytest
 from conftest import wall_free_space
 
-from trajc import broadphase, collision, compiler, edge_checks, roadmap, sphere_gaps
+from trajc import (
+    broadphase,
+    collision,
+    compiler,
+    edge_checks,
+    link_pairs,
+    roadmap,
+    robot_body,
+    sphere_gaps,
+)
 from trajc.sampling import grid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +68,7 @@ def test_block_bounds_never_exceed_a_gap_in_their_block(space, seed):
     zeros = [np.zeros(n) for _ in space.obstacles]
     per, pair = sphere_gaps.sphere_gaps(
         b,
-        collision.link_poses(space.robot, b, q),
+        robot_body.link_poses(space.robot, b, q),
         steps,
         space.obstacles,
         frames,
@@ -85,10 +94,10 @@ def test_check_reports_what_computing_every_part_everywhere_gives():
     t = grid(traj.duration, traj.rate)
     frames = [collision.obstacle_poses(o, station, t) for o in obstacles]
     zeros = [np.zeros(len(t)) for _ in obstacles]
-    pairs = collision.self_pairs(r, b, compiled.task.collision)
+    pairs = link_pairs.self_pairs(r, b, compiled.task.collision)
     per, pair = sphere_gaps.sphere_gaps(
         b,
-        collision.link_poses(r, b, traj.sample(t)),
+        robot_body.link_poses(r, b, traj.sample(t)),
         collision.swept_steps(traj, r, t),
         obstacles,
         frames,
@@ -148,8 +157,8 @@ def test_sphere_pairs_keep_every_pairs_least(space, seed):
     q = _walk(space, 400, seed)
     b, n = space.body, len(q)
     steps = np.random.default_rng(seed).uniform(0, 2e-3, size=(n, len(space.robot.chain)))
-    pl = sphere_gaps.placement(b, *collision.link_transforms(space.robot, b, q), steps)
-    pairs = collision.Pairs(
+    pl = sphere_gaps.placement(b, *robot_body.link_transforms(space.robot, b, q), steps)
+    pairs = link_pairs.Pairs(
         tuple((a, c) for a in range(len(b.links)) for c in range(a + 1, len(b.links))), {}
     )
     inflation = (pl.radius - b.bound_radii[:, None]).T

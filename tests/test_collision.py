@@ -16,7 +16,7 @@ import trimesh
 from conftest import compiled_example
 from typer.testing import CliRunner
 
-from trajc import collision, compiler, geometry, sphere_gaps, spheres
+from trajc import collision, compiler, geometry, link_pairs, robot_body, sphere_gaps, spheres
 from trajc.cli import app
 from trajc.errors import RobotError, Span, TrajcError
 from trajc.exact import ExactDistance, coal_shape
@@ -139,7 +139,7 @@ def _exact_clearance(
     yourdfpy-free FK of trajc.robot composed per link)."""
     robot, task = compiled.robot, compiled.task
     body = collision.load_body(robot, payload=task.payload.shape if task.payload else None)
-    poses = collision.link_poses(robot, body, compiled.trajectory.sample(times))
+    poses = robot_body.link_poses(robot, body, compiled.trajectory.sample(times))
     request = coal.DistanceRequest()
     out = np.full(len(times), np.inf)
     for o in task.obstacles:
@@ -225,7 +225,7 @@ def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
     traj = compiled.trajectory
     times = np.arange(3.0)
     body = collision.load_body(compiled.robot)
-    poses = collision.link_poses(compiled.robot, body, traj.sample(times))
+    poses = robot_body.link_poses(compiled.robot, body, traj.sample(times))
     centres = sphere_gaps.sphere_centres(body, poses)
     sheet = compiled.task.obstacles[0]
     frames = collision.obstacle_poses(sheet, compiled.plan.station, times)
@@ -235,7 +235,7 @@ def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
     assert contacts and contacts[0].other == "sheet"
     # the arm does cross it: densely sampled, the exact geometry meets the sheet
     dense = np.linspace(0.0, 2.0, 201)
-    moved = collision.link_poses(compiled.robot, body, traj.sample(dense))
+    moved = robot_body.link_poses(compiled.robot, body, traj.sample(dense))
     exact = ExactDistance(body)
     wrist = body.links.index("panda_link6")
     d = [exact.to_obstacle(wrist, moved[k, wrist], sheet, frames[0]) for k in range(len(dense))]
@@ -245,14 +245,14 @@ def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
 def test_self_collision_pairs_are_deterministic_and_skip_adjacent_links():
     robot = load_robot(ROBOTS / "panda.urdf")
     body = collision.load_body(robot)
-    first = collision.self_pairs(robot, body, collision.Settings(seed=3))
-    again = collision.self_pairs(robot, body, collision.Settings(seed=3))
+    first = link_pairs.self_pairs(robot, body, collision.Settings(seed=3))
+    again = link_pairs.self_pairs(robot, body, collision.Settings(seed=3))
     assert first == again and first.checked
     index = {link: k for k, link in enumerate(body.links)}
     for k in range(1, 8):
         pair = (index[f"panda_link{k - 1}"], index[f"panda_link{k}"])
         assert pair not in first.checked and first.excluded[pair] == "adjacent"
-    forced = collision.self_pairs(
+    forced = link_pairs.self_pairs(
         robot,
         body,
         collision.Settings(
@@ -316,7 +316,7 @@ def test_exact_confirmation_dismisses_what_only_spheres_see():
     robot = load_robot(ROBOTS / "ur5e.urdf")
     body = collision.load_body(robot)
     q = np.zeros((1, robot.n_joints))
-    poses = collision.link_poses(robot, body, q)
+    poses = robot_body.link_poses(robot, body, q)
     base = body.links.index("base_link")
     centres = sphere_gaps.sphere_centres(body, poses)[0][body.spheres.link == base]
     top = float((centres[:, 2] + body.spheres.radii[body.spheres.link == base]).max())

@@ -16,7 +16,17 @@ import yaml
 from threadpoolctl import threadpool_info, threadpool_limits
 from typer.testing import CliRunner
 
-from trajc import collision, compiler, exact, geometry, sphere_gaps, spheres, writers
+from trajc import (
+    collision,
+    compiler,
+    exact,
+    geometry,
+    link_pairs,
+    robot_body,
+    sphere_gaps,
+    spheres,
+    writers,
+)
 from trajc.cli import app
 from trajc.errors import RobotError, Span
 from trajc.geometry import Mesh, Placed
@@ -49,7 +59,7 @@ def test_the_check_runs_on_one_blas_thread_and_restores_the_default(monkeypatch)
 
 def test_self_pair_sampling_runs_on_one_blas_thread(monkeypatch):
     seen: list[set[int]] = []
-    link_poses = collision.link_poses
+    link_poses = robot_body.link_poses
 
     def spy(*args, **kwargs):
         seen.append(_blas_threads())
@@ -57,9 +67,9 @@ def test_self_pair_sampling_runs_on_one_blas_thread(monkeypatch):
 
     robot = compiler.compile_task(EXAMPLES / "pick_place_panda.yaml").robot
     body = collision.load_body(robot)
-    monkeypatch.setattr(collision, "link_poses", spy)
+    monkeypatch.setattr(link_pairs, "link_poses", spy)
     with threadpool_limits(2, user_api="blas"):
-        collision.self_pairs(robot, body, collision.Settings(samples=50))
+        link_pairs.self_pairs(robot, body, collision.Settings(samples=50))
     assert seen == [{1}]
 
 
@@ -129,7 +139,7 @@ def test_self_pair_sampling_pairs_only_near_spheres_and_decides_as_all_pairs(nam
     robot = load_robot(ROOT / "robots" / f"{name}.urdf")
     body = collision.load_body(robot)
     q = np.random.default_rng(4).uniform(-3, 3, (400, robot.n_joints))
-    poses = collision.link_poses(robot, body, q)
+    poses = robot_body.link_poses(robot, body, q)
     centres = sphere_gaps.sphere_centres(body, poses)
     bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], body.bound_centres) + poses[..., :3, 3]
     s, decided = body.spheres, 0
@@ -139,7 +149,7 @@ def test_self_pair_sampling_pairs_only_near_spheres_and_decides_as_all_pairs(nam
             gap = sphere_gaps.distance(centres[:, ia, None], centres[:, None, ic])
             gap -= s.radii[ia, None] + s.radii[None, ic]
             every = gap.min(axis=(1, 2)) < 0
-            assert np.array_equal(collision._in_contact(body, centres, bounds, a, c), every)
+            assert np.array_equal(link_pairs._in_contact(body, centres, bounds, a, c), every)
             decided += int(every.any() and not every.all())
     assert decided > 3  # pairs in contact at some configurations and not at others
 

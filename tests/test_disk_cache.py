@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import ROBOTS
 
-from trajc import collision, disk_cache, spheres
+from trajc import collision, disk_cache, link_pairs, spheres
 from trajc.geometry import Mesh
 
 
@@ -31,25 +31,25 @@ def _panda():
 def test_self_pairs_come_back_from_the_cache_as_computed(cache, monkeypatch):
     robot, b = _panda()
     settings = collision.Settings()
-    computed = collision.self_pairs(robot, b, settings)
+    computed = link_pairs.self_pairs(robot, b, settings)
     assert len(list((cache / "self-pairs").glob("*.npz"))) == 1
 
     def must_not_run(*args):
         raise AssertionError("the cached shares were not used")
 
-    monkeypatch.setattr(collision, "_in_contact", must_not_run)
-    assert collision.self_pairs(robot, b, settings) == computed
+    monkeypatch.setattr(link_pairs, "_in_contact", must_not_run)
+    assert link_pairs.self_pairs(robot, b, settings) == computed
     # another seed samples other configurations: a new entry, not the old one
     with pytest.raises(AssertionError, match="not used"):
-        collision.self_pairs(robot, b, collision.Settings(seed=1))
+        link_pairs.self_pairs(robot, b, collision.Settings(seed=1))
 
 
 def test_a_truncated_entry_is_computed_again(cache):
     robot, b = _panda()
-    computed = collision.self_pairs(robot, b, collision.Settings())
+    computed = link_pairs.self_pairs(robot, b, collision.Settings())
     (entry,) = (cache / "self-pairs").glob("*.npz")
     entry.write_bytes(entry.read_bytes()[:100])
-    assert collision.self_pairs(robot, b, collision.Settings()) == computed
+    assert link_pairs.self_pairs(robot, b, collision.Settings()) == computed
     assert len(entry.read_bytes()) > 100  # and written anew
 
 
@@ -58,10 +58,10 @@ def test_an_unwritable_or_disabled_cache_is_no_error(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
     monkeypatch.setenv(disk_cache.CACHE_ENV, str(blocker / "cache"))
-    computed = collision.self_pairs(robot, b, collision.Settings())
+    computed = link_pairs.self_pairs(robot, b, collision.Settings())
     monkeypatch.setenv(disk_cache.CACHE_ENV, "")
     assert disk_cache.directory() is None
-    assert collision.self_pairs(robot, b, collision.Settings()) == computed
+    assert link_pairs.self_pairs(robot, b, collision.Settings()) == computed
 
 
 def test_a_mesh_cover_comes_back_from_the_disk_bit_for_bit(cache, monkeypatch):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import wall_free_space
 
-from trajc import collision, roadmap, scene_arrays, sphere_gaps
+from trajc import link_pairs, roadmap, robot_body, scene_arrays, sphere_gaps
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +31,7 @@ def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
     frames = [np.broadcast_to(f, (n, 4, 4)) for f in space.frames]
     per, pair = sphere_gaps.sphere_gaps(
         b,
-        collision.link_poses(space.robot, b, q),
+        robot_body.link_poses(space.robot, b, q),
         np.zeros((n, len(space.robot.chain))),
         space.obstacles,
         frames,
@@ -84,7 +84,7 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space):
 )
 def test_link_frames_are_the_checks_float_for_float(urdf, tool):
     """The planners' link frames (one array, each joint's products written in place) are
-    the numbers of the trajectory check's collision.link_transforms on other chains than
+    the numbers of the trajectory check's robot_body.link_transforms on other chains than
     the Panda's: mimic, prismatic and continuous joints, a link offset from its frame."""
     from dataclasses import replace
     from pathlib import Path
@@ -97,17 +97,17 @@ def test_link_frames_are_the_checks_float_for_float(urdf, tool):
     robot = load_robot(Path(__file__).resolve().parents[1] / urdf, tool=tool)
     links = [robot.joint(name).child for name in robot.chain]
     ball = (Placed(Sphere(0.02), np.eye(4)),)
-    b = collision.body(robot, {link: ball for link in links})
+    b = robot_body.body(robot, {link: ball for link in links})
     offset = np.array(b.offset, copy=True)
     offset[1, :3, :3] = rpy_matrices(np.array([[0.3, -0.2, 1.1]]))[0]
     offset[1, :3, 3] = [0.01, -0.02, 0.05]
     b = replace(b, offset=offset)
-    scene = scene_arrays.prepare(robot, b, (), collision.Pairs((), {}), Fixed(np.eye(4)))
+    scene = scene_arrays.prepare(robot, b, (), link_pairs.Pairs((), {}), Fixed(np.eye(4)))
     lower = np.array([max(robot.joint(j).limits.lower, -4.0) for j in robot.actuated])
     upper = np.array([min(robot.joint(j).limits.upper, 4.0) for j in robot.actuated])
     q = np.random.default_rng(3).uniform(lower, upper, size=(37, len(lower)))
     rot, pos = scene_arrays.link_frames(scene, q)
-    rots, poss = collision.link_transforms(robot, b, q)
+    rots, poss = robot_body.link_transforms(robot, b, q)
     assert len(rot) == len(rots) == len(b.links) >= 2
     for link in range(len(b.links)):
         np.testing.assert_array_equal(rot[link], rots[link])

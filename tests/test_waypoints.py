@@ -14,7 +14,7 @@ from conftest import sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trajc import avoidance, collision, compiler, edge_checks, roadmap
+from trajc import avoidance, collision, compiler, edge_checks, link_pairs, roadmap, robot_body
 from trajc.exact import ExactDistance
 from trajc.sampling import grid
 
@@ -47,7 +47,7 @@ def _coal_clear(compiled, every: int) -> float:
     b, obstacles = collision.task_scene(t, r)
     exact = ExactDistance(b)
     times = grid(traj.duration, traj.rate)[::every]
-    poses = collision.link_poses(r, b, traj.sample(times))
+    poses = robot_body.link_poses(r, b, traj.sample(times))
     least = np.inf
     for o in obstacles:
         frame = collision.obstacle_poses(o, compiled.plan.station, times[:1])[0]
@@ -171,7 +171,7 @@ def wall_space(session):
     bare = avoidance.strip(t)
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
     b, obstacles = collision.task_scene(t, r)
-    pairs = collision.self_pairs(r, b, t.collision)
+    pairs = link_pairs.self_pairs(r, b, t.collision)
     fs = roadmap.free_space(
         r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
     )

@@ -160,8 +160,9 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     """Compile a task with `avoid:` way-points (see the module docstring); `stages` is the
     compile of a task without them (compiler._stages)."""
     from trajc import plan, potential, roadmap, validate
-    from trajc.collision import Pairs, self_pairs, task_scene
+    from trajc.collision import task_scene
     from trajc.compiler import Compiled
+    from trajc.link_pairs import Pairs, self_pairs
 
     for w in t.waypoints:
         if w.avoid and w.space.value == "cartesian":

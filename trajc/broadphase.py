@@ -27,8 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import Body, Obstacle, Pairs, link_poses
+from trajc.collision import Obstacle
+from trajc.link_pairs import Pairs
 from trajc.robot import Robot
+from trajc.robot_body import Body, link_poses
 from trajc.sphere_gaps import (
     Placement,
     distance,

@@ -21,16 +21,15 @@ import math
 import numpy as np
 
 from trajc.collision import (
-    Body,
     Contact,
     Obstacle,
-    link_poses,
     obstacle_inflation,
     obstacle_poses,
     peak_acceleration,
     swept_steps,
 )
 from trajc.geometry import Shape
+from trajc.robot_body import Body, link_poses
 
 
 def confirm(traj, robot, b, obstacles, settings, station, t, owner, candidates, exact):

@@ -47,9 +47,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.collision import Body, Obstacle, Pairs
+from trajc.collision import Obstacle
 from trajc.edge_checks import edge_looks, settle
+from trajc.link_pairs import Pairs
 from trajc.robot import Robot
+from trajc.robot_body import Body
 from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
 from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station

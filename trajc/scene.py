@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import collision, sphere_gaps
+from trajc import collision, robot_body, sphere_gaps
 from trajc.geometry import Box, Cylinder, Mesh, Sphere
 from trajc.sampling import grid
 
@@ -31,7 +31,7 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     at = float(time if time is not None else (worst.time if worst is not None else 0.0))
     # the checked body and the obstacles as checked (a mesh obstacle loaded: drawn)
     body, obstacles = collision.task_scene(task, robot, package_paths)
-    poses = collision.link_poses(robot, body, traj.sample(np.array([at])))
+    poses = robot_body.link_poses(robot, body, traj.sample(np.array([at])))
     centres = sphere_gaps.sphere_centres(body, poses)[0]
     frames = {
         o.name: collision.obstacle_poses(o, compiled.plan.station, np.array([at]))[0]
@@ -75,7 +75,7 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
 
 
 def closest_spheres(
-    body: collision.Body,
+    body: robot_body.Body,
     centres: np.ndarray,
     worst: collision.Clearance,
     shapes: dict,

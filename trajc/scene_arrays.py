@@ -24,8 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import Body, Obstacle, Pairs, obstacle_poses
+from trajc.collision import Obstacle, obstacle_poses
+from trajc.link_pairs import Pairs
 from trajc.robot import Robot
+from trajc.robot_body import Body
 from trajc.sphere_gaps import DETAIL_BAND, _apply, distance, sphere_obstacle_gaps
 from trajc.station import Station
 
@@ -35,7 +37,7 @@ class JointStep:
     """One chain joint of the forward kinematics: its origin's translation `offset` (3,)
     and rotation R₀ (3, 3); for a revolute joint R₀·K and R₀·K² (`sine`, `versine`: the
     terms of sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product matrix); `axis`
-    (3,) for a prismatic one (collision.chain_transforms)."""
+    (3,) for a prismatic one (robot_body.chain_transforms)."""
 
     offset: np.ndarray
     rotation: np.ndarray
@@ -276,7 +278,7 @@ def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
 
 def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
-    at configurations q (N, n_joints): collision.link_transforms' numbers (the same
+    at configurations q (N, n_joints): robot_body.link_transforms' numbers (the same
     products, sums and their order), every frame's product written in place into one
     array (no per-joint or per-link allocation), the chain's values from columns found
     once (`chain_values`)."""

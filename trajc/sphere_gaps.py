@@ -18,7 +18,9 @@ from trajc.geometry import Mesh, Shape, signed_distance
 from trajc.spheres import cover
 
 if TYPE_CHECKING:
-    from trajc.collision import Body, Obstacle, Pairs
+    from trajc.collision import Obstacle
+    from trajc.link_pairs import Pairs
+    from trajc.robot_body import Body
 
 
 def _apply(rot: np.ndarray, trans: np.ndarray, local: np.ndarray) -> np.ndarray:
