@@ -1,8 +1,10 @@
-"""Record the sha256 of every example's outputs (CSV with all fields, curves JSON) and the
-exit code and stderr of `check` on the failing examples, as tests/golden/outputs.json.
+"""Record the sha256 of every example's outputs (examples/*.yaml: CSV with all fields,
+curves JSON) as tests/golden/outputs.json; the failing examples (examples/failing/) are not
+recorded here, their tests assert what `check` reports.
 
 Run by hand (`python tests/golden/regen_outputs.py`) only when a change alters outputs on
-purpose; the commit that does so says why. tests/test_golden_outputs.py compares against it."""
+purpose; the commit that does so says why. tests/test_cli.py (`-k recorded_bytes`) compares
+against it."""
 
 from __future__ import annotations
 
