@@ -164,9 +164,13 @@ def test_vias_share_the_segment_time_and_subdivision_stays_on_the_path(post):
 def wall_space(session):
     """The free space of panda_around_wall.yaml and its segment's ends (as trajc.avoidance
     builds them)."""
+    return _space(session, WALL)
+
+
+def _space(session, path: Path):
     from trajc import plan
 
-    t = compiler.task.parse(WALL.read_text(), WALL)
+    t = compiler.task.parse(path.read_text(), path)
     r = session.robot_of(t)
     bare = avoidance.strip(t)
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
@@ -234,3 +238,28 @@ def test_the_lazy_search_finds_the_shortest_free_roadmap_path_however_it_batches
     alone = roadmap.plan(fs, start, goal, t.roadmap)
     np.testing.assert_array_equal(alone.raw, found.raw)
     np.testing.assert_array_equal(alone.path, found.path)
+
+
+# benchmarks/bench_waypoints.py's shelf problem: from above the table left of the shelf to
+# the hand horizontal 11 cm inside the upper cubby (rad)
+SHELF_START = (-1.0435, 0.1529, 0.1375, -2.0856, -0.0266, 2.237, -0.1058)
+SHELF_GOAL = (0.0, 0.0748, 0.0, -1.2026, 0.0, 2.8481, 0.7854)
+
+
+def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, monkeypatch):
+    """The uniform roadmap does not reach the hand inside a cubby ("goal enclosed"); the
+    samples drawn about the cut-off end do, every edge of the path free, the same path
+    twice."""
+    t, fs, _, _ = _space(session, EXAMPLES / "panda_shelf.yaml")
+    start, goal = np.array(SHELF_START), np.array(SHELF_GOAL)
+    delta = roadmap.resolution(t.roadmap, fs.margin)
+    found = roadmap.plan(fs, start, goal, t.roadmap)
+    assert not found.failure
+    np.testing.assert_array_equal(found.path[[0, -1]], np.stack([start, goal]))
+    assert all(_every_point_free(fs, list(itertools.pairwise(found.path)), delta))
+    assert all(_every_point_free(fs, list(itertools.pairwise(found.raw)), delta))
+    again = roadmap.plan(fs, start, goal, t.roadmap)
+    np.testing.assert_array_equal(again.path, found.path)
+    monkeypatch.setattr(roadmap, "END_ROUNDS", 0)
+    uniform = roadmap.plan(fs, start, goal, t.roadmap)
+    assert uniform.failure == "no path; goal enclosed"

@@ -27,6 +27,15 @@ nearly as short (`_corridor`: Dijkstra from both ends gives each edge's shortest
 through it) is looked at in the same batch: a collision found there spares a search; the
 path found is the same.
 
+Narrow ends (PRM's expansion step, on demand): where the search finds no path (an end in a
+pocket, the hand in a cubby or down a slot, whose free way out is a narrow passage the uniform
+samples do not reach), each end cut off from the other (the smaller part of the graph over the
+edges not known to collide, both where equal) gets END_NODES samples drawn about the nodes of
+its part, at metric distances log-uniform from 5 cm to 1 m, each free one joined to its
+nearest nodes and to the BRIDGES nearest of the other end's part, and the search goes on;
+END_ROUNDS rounds at most, the radii growing END_GROWTH times a round. A search that finds a
+path draws none: those roadmaps, paths and times are the uniform roadmap's.
+
 Shortening (`shortcut`, every edge checked like a roadmap edge): the path's vertices joined
 by the shortest chain of free edges between them; then rounds of random shortcuts between
 points anywhere along the path (the last round's half partial: one joint moved straight
@@ -250,8 +259,12 @@ class Roadmap:
     """A task's roadmap, shared by the segments that plan in one free space with the same
     settings: its free samples (drawn and checked once, on first use) and what is known of
     the edges between two samples (checked once: free or not, keyed by the samples'
-    indices). Start and goal, and their edges, belong to each search. Deterministic: the
-    answers are those of a roadmap built afresh, only not computed twice."""
+    indices). Start and goal, and their edges, belong to each search, and so do the samples
+    drawn about narrow ends. Deterministic: the answers are those of a roadmap built
+    afresh, only not computed twice, where the uniform samples give a path; where they do
+    not, which nodes the end samples are drawn about depends on which edges are known to
+    collide, so a segment's vias can depend on the segments planned before it (the same
+    task still gives the same vias)."""
 
     def __init__(self, fs: FreeSpace, settings: Settings) -> None:
         self.fs, self.settings = fs, settings
@@ -302,10 +315,9 @@ def plan(
 ) -> Found:
     """The shortest roadmap path from start to goal, shortened (see the module docstring);
     the straight segment when it is free (no vias). `roadmap`: one shared with the task's
-    other segments (Roadmap), else a fresh one."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import dijkstra
-
+    other segments (Roadmap), else a fresh one. Where the search finds no path, an end cut
+    off from the other gets samples drawn about it (`_end_samples`) and the search goes on,
+    up to END_ROUNDS times."""
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
     # the straight edge's check looks at its ends first (its first stride): whether they
@@ -322,84 +334,191 @@ def plan(
         roadmap = Roadmap(fs, settings)
     samples, count = roadmap.samples()
     checked += count
-    q = np.concatenate([ends, samples])  # 0: start, 1: goal, i ≥ 2: sample i − 2
-    n = len(q)
-    first, second = _neighbour_edges(fs, q, settings.neighbours)
-    weight = fs.distance(q[first], q[second])
-    # what is known of each edge: 1 free, 0 in collision, −1 not checked (the shared
-    # roadmap's knowledge of edges between two samples, node i ≥ 2 being sample i − 2)
-    state = np.full(len(first), -1, dtype=np.int8)
-    if roadmap.known:
-        state[:] = [
-            roadmap.known.get((int(a) - 2, int(b) - 2), -1) if a >= 2 else -1
-            for a, b in zip(first, second)
-        ]
-    raw_index: list[int] | None = None
-    passed: dict[int, np.ndarray] = {}  # PASSED edges' first stride (EdgeLooks.first)
-    # the graph both ways as CSR arrays, rows in order and columns sorted within each (the
-    # layout scipy gives the (row, column) form), of which each search keeps the live edges
-    both_rows, both_cols = np.r_[first, second], np.r_[second, first]
-    order = np.lexsort((both_cols, both_rows))
-    both_rows, both_cols, both_weight = (
-        both_rows[order],
-        both_cols[order],
-        np.r_[weight, weight][order],
-    )
-    both_edge = np.r_[np.arange(len(first)), np.arange(len(first))][order]
-    for _ in range(SEARCHES):
-        live = state[both_edge] != 0
-        counts = np.bincount(both_rows[live], minlength=n)
-        graph = csr_matrix(
-            (both_weight[live], both_cols[live], np.r_[0, np.cumsum(counts)]), shape=(n, n)
-        )
-        # both ways given: a directed search on it (an undirected one adds the transpose)
-        dist, pred = dijkstra(graph, directed=True, indices=[0, 1], return_predecessors=True)
-        if pred[0, 1] < 0:
+    search = _Search(fs, roadmap, np.concatenate([ends, samples]), delta)
+    raw_index, count = search.run()
+    checked += count
+    for round_ in range(END_ROUNDS):
+        if raw_index is not None or not (cut := search.cut_off()):
             break
-        path = [1]
-        while path[-1] != 0:
-            path.append(int(pred[0, path[-1]]))
-        path.reverse()
-        on_path = [_edge_index(first, second, a, b) for a, b in itertools.pairwise(path)]
-        if all(state[e] == 1 for e in on_path):
-            raw_index = path
-            break
-        todo = [e for e in on_path if state[e] != 1]
-        near = [e for e in _corridor(state, first, second, weight, dist) if e not in todo]
-        looks = edge_looks(
-            fs,
-            [(q[first[e]], q[second[e]]) for e in todo + near],
-            delta,
-            [False] * len(todo) + [True] * len(near),
-            [passed.get(e) for e in todo] + [None] * len(near),
-        )
-        ok, checked = looks.free, checked + looks.count
-        for k, e in enumerate(near, start=len(todo)):
-            if (look := looks.first(k)) is not None:
-                passed[e] = look
-        for e, good in zip(todo, ok):
-            state[e] = int(good)
-        for e, good in zip(near, ok[len(todo) :]):
-            state[e] = PASSED if good else 0
-        for e in todo + near:
-            if first[e] >= 2 and state[e] in (0, 1):
-                roadmap.known[(int(first[e]) - 2, int(second[e]) - 2)] = bool(state[e])
-        if all(ok[: len(todo)]):
-            raw_index = path
-            break
+        parts = [np.isfinite(search.dist[end]) for end in (0, 1)]
+        for end in cut:
+            centres = search.q[np.nonzero(parts[end])[0]]
+            drawn = _end_samples(fs, centres, settings.seed, round_, end)
+            search.add(drawn[fs.free(drawn)], np.nonzero(parts[1 - end])[0])
+            checked += len(drawn)
+        raw_index, count = search.run()
+        checked += count
+    n, n_edges = len(search.q), len(search.first)
     if raw_index is None:
         enclosed = [
             name
             for name, node in (("start", 0), ("goal", 1))
-            if not (state[(first == node) | (second == node)] != 0).any()
+            if not (search.state[(search.first == node) | (search.second == node)] != 0).any()
         ]
         why = "no path" + (f"; {' and '.join(enclosed)} enclosed" if enclosed else "")
-        return Found(
-            np.empty((0, len(start))), np.empty((0, len(start))), n, len(first), checked, why
-        )
-    raw = q[raw_index]
+        return Found(np.empty((0, len(start))), np.empty((0, len(start))), n, n_edges, checked, why)
+    raw = search.q[raw_index]
     short, count = shortcut(fs, raw, delta, settings.seed)
-    return Found(short, raw, n, len(first), checked + count)
+    return Found(short, raw, n, n_edges, checked + count)
+
+
+#: where the search finds no path, an end cut off from the other (`_Search.cut_off`) gets
+#: END_NODES samples drawn about it, at metric distances log-uniform in END_RADII m, and
+#: the search goes on; END_ROUNDS times at most, each round's radii END_GROWTH times the
+#: last's. The narrow scenes' ends (the hand in a cubby, down a slot) have free edges out
+#: at ~0.3 m in the metric, but their nearest roadmap samples are ~1 m away and blocked:
+#: the samples bridge the mouth of the pocket. A roadmap that finds a path draws none.
+END_NODES = 150
+END_RADII = (0.05, 1.0)
+END_GROWTH = 1.5
+END_ROUNDS = 8
+BRIDGES = 4
+
+
+def _end_samples(
+    fs: FreeSpace, centres: np.ndarray, seed: int, round_: int, which: int
+) -> np.ndarray:
+    """END_NODES configurations within the joint limits, each about a centre drawn from
+    `centres` (the cut-off end's part of the graph): a Gaussian direction in the
+    lever-scaled joints (ρ_j·Δq_j), scaled to a metric distance log-uniform in the round's
+    radii (`numpy.random.default_rng((seed, 1, round_, which))`: deterministic, a stream of
+    its own beside the roadmap's)."""
+    rng = np.random.default_rng((seed, 1, round_, which))
+    low, high = (r * END_GROWTH**round_ for r in END_RADII)
+    about = centres[rng.integers(0, len(centres), size=END_NODES)]
+    direction = rng.standard_normal((END_NODES, centres.shape[1])) / fs.lever
+    direction /= (np.abs(direction) @ fs.lever)[:, None]
+    radius = np.exp(rng.uniform(np.log(low), np.log(high), size=END_NODES))
+    drawn = about + radius[:, None] * direction
+    return drawn[fs.within_limits(drawn)]
+
+
+class _Search:
+    """The lazy search of one plan over nodes q (0: start, 1: goal, 2 … 2 + samples − 1:
+    the shared roadmap's samples, then any drawn about the ends): the k-NN edges
+    (first < second, sorted), what is known of each (`state`: 1 free, 0 in collision,
+    −1 not checked, PASSED), and, nodes added, the same search on more of them."""
+
+    def __init__(self, fs: FreeSpace, roadmap: Roadmap, q: np.ndarray, delta: float) -> None:
+        self.fs, self.roadmap, self.delta = fs, roadmap, delta
+        self.shared = len(q)  # nodes below: start, goal and the roadmap's samples
+        self.q = q
+        first, second = _neighbour_edges(fs, q, roadmap.settings.neighbours)
+        # what is known of each edge (the shared roadmap's knowledge of edges between two
+        # samples, node i ≥ 2 being sample i − 2)
+        state = np.full(len(first), -1, dtype=np.int8)
+        if roadmap.known:
+            state[:] = [
+                roadmap.known.get((int(a) - 2, int(b) - 2), -1) if a >= 2 else -1
+                for a, b in zip(first, second)
+            ]
+        self._set_edges(first, second, state)
+        self.passed: dict[tuple[int, int], np.ndarray] = {}  # PASSED edges' first stride
+        self.dist = np.zeros((2, len(q)))
+
+    def _set_edges(self, first: np.ndarray, second: np.ndarray, state: np.ndarray) -> None:
+        self.first, self.second, self.state = first, second, state
+        self.weight = self.fs.distance(self.q[first], self.q[second])
+        # the graph both ways as CSR arrays, rows in order and columns sorted within each
+        # (the layout scipy gives the (row, column) form), of which each search keeps the
+        # live edges
+        rows, cols = np.r_[first, second], np.r_[second, first]
+        order = np.lexsort((cols, rows))
+        self.both_rows, self.both_cols = rows[order], cols[order]
+        self.both_weight = np.r_[self.weight, self.weight][order]
+        self.both_edge = np.r_[np.arange(len(first)), np.arange(len(first))][order]
+
+    def add(self, drawn: np.ndarray, toward: np.ndarray) -> None:
+        """Nodes added (after all others), each joined to its k nearest of all nodes and to
+        its BRIDGES nearest of the nodes `toward` (the other end's part of the graph: the
+        added nodes' nearest are mostly each other); the edges already there kept with what
+        is known of them."""
+        if not len(drawn):
+            return
+        from scipy.spatial import cKDTree
+
+        old = len(self.q)
+        self.q = np.concatenate([self.q, drawn])
+        n, k = len(self.q), min(self.roadmap.settings.neighbours + 1, len(self.q))
+        lever = self.fs.lever
+        _, nearest = cKDTree(self.q * lever).query(drawn * lever, k=k, p=1)
+        row_parts = [np.repeat(np.arange(old, n), k)]
+        col_parts = [np.asarray(nearest).reshape(len(drawn), k).ravel()]
+        if len(toward):
+            m = min(BRIDGES, len(toward))
+            _, across = cKDTree(self.q[toward] * lever).query(drawn * lever, k=m, p=1)
+            row_parts.append(np.repeat(np.arange(old, n), m))
+            col_parts.append(toward[np.asarray(across).reshape(len(drawn), m)].ravel())
+        rows, cols = np.concatenate(row_parts), np.concatenate(col_parts)
+        keep = cols != rows
+        a, b = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
+        key_old = self.first.astype(np.int64) * n + self.second
+        key = np.union1d(key_old, a.astype(np.int64) * n + b)
+        state = np.full(len(key), -1, dtype=np.int8)
+        state[np.searchsorted(key, key_old)] = self.state
+        self._set_edges(key // n, key % n, state)
+
+    def cut_off(self) -> list[int]:
+        """The ends (0: start, 1: goal) the last search found cut off from the other: the
+        one whose part of the graph (over the edges not known to collide) is the smaller,
+        both where they are as small."""
+        reach = np.isfinite(self.dist).sum(axis=1)
+        if np.isfinite(self.dist[0, 1]):
+            return []  # connected: the searches ran out, not the graph
+        return [end for end in (0, 1) if reach[end] <= reach[1 - end]]
+
+    def run(self) -> tuple[list[int] | None, int]:
+        """Lazy searches until a path's edges are all free (its nodes), none is left, or
+        SEARCHES ran out (None); and how many configurations the checks stood for."""
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import dijkstra
+
+        fs, q, delta, n = self.fs, self.q, self.delta, len(self.q)
+        first, second, state = self.first, self.second, self.state
+        checked = 0
+        for _ in range(SEARCHES):
+            live = state[self.both_edge] != 0
+            counts = np.bincount(self.both_rows[live], minlength=n)
+            graph = csr_matrix(
+                (self.both_weight[live], self.both_cols[live], np.r_[0, np.cumsum(counts)]),
+                shape=(n, n),
+            )
+            # both ways given: a directed search on it (an undirected one adds the transpose)
+            dist, pred = dijkstra(graph, directed=True, indices=[0, 1], return_predecessors=True)
+            self.dist = dist
+            if pred[0, 1] < 0:
+                return None, checked
+            path = [1]
+            while path[-1] != 0:
+                path.append(int(pred[0, path[-1]]))
+            path.reverse()
+            on_path = [_edge_index(first, second, a, b) for a, b in itertools.pairwise(path)]
+            if all(state[e] == 1 for e in on_path):
+                return path, checked
+            todo = [e for e in on_path if state[e] != 1]
+            near = [e for e in _corridor(state, first, second, self.weight, dist) if e not in todo]
+            looks = edge_looks(
+                fs,
+                [(q[first[e]], q[second[e]]) for e in todo + near],
+                delta,
+                [False] * len(todo) + [True] * len(near),
+                [self.passed.get((int(first[e]), int(second[e]))) for e in todo]
+                + [None] * len(near),
+            )
+            ok, checked = looks.free, checked + looks.count
+            for k, e in enumerate(near, start=len(todo)):
+                if (look := looks.first(k)) is not None:
+                    self.passed[(int(first[e]), int(second[e]))] = look
+            for e, good in zip(todo, ok):
+                state[e] = int(good)
+            for e, good in zip(near, ok[len(todo) :]):
+                state[e] = PASSED if good else 0
+            for e in todo + near:
+                if first[e] >= 2 and second[e] < self.shared and state[e] in (0, 1):
+                    self.roadmap.known[(int(first[e]) - 2, int(second[e]) - 2)] = bool(state[e])
+            if all(ok[: len(todo)]):
+                return path, checked
+        return None, checked
 
 
 def _edge_index(first: np.ndarray, second: np.ndarray, a: int, b: int) -> int:
