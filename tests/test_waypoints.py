@@ -263,3 +263,8 @@ def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, mon
     monkeypatch.setattr(roadmap, "END_ROUNDS", 0)
     uniform = roadmap.plan(fs, start, goal, t.roadmap)
     assert uniform.failure == "no path; goal enclosed"
+    assert uniform.nodes < found.nodes
+    monkeypatch.setattr(roadmap, "END_ROUNDS", 1)  # seed 0's path takes two rounds
+    short = roadmap.plan(fs, start, goal, t.roadmap)
+    assert short.failure.startswith("no path; goal enclosed (")
+    assert "free samples drawn about the cut-off ends found no way" in short.failure

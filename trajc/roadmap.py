@@ -337,6 +337,8 @@ def plan(
     search = _Search(fs, roadmap, np.concatenate([ends, samples]), delta)
     raw_index, count = search.run()
     checked += count
+    enclosed = search.enclosed()  # by the uniform roadmap's edges
+    drawn_about = 0
     for round_ in range(END_ROUNDS):
         if raw_index is not None or not (cut := search.cut_off()):
             break
@@ -344,18 +346,17 @@ def plan(
         for end in cut:
             centres = search.q[np.nonzero(parts[end])[0]]
             drawn = _end_samples(fs, centres, settings.seed, round_, end)
-            search.add(drawn[fs.free(drawn)], np.nonzero(parts[1 - end])[0])
+            free = drawn[fs.free(drawn)]
+            search.add(free, np.nonzero(parts[1 - end])[0])
             checked += len(drawn)
+            drawn_about += len(free)
         raw_index, count = search.run()
         checked += count
     n, n_edges = len(search.q), len(search.first)
     if raw_index is None:
-        enclosed = [
-            name
-            for name, node in (("start", 0), ("goal", 1))
-            if not (search.state[(search.first == node) | (search.second == node)] != 0).any()
-        ]
         why = "no path" + (f"; {' and '.join(enclosed)} enclosed" if enclosed else "")
+        if drawn_about:
+            why += f" ({drawn_about} free samples drawn about the cut-off ends found no way)"
         return Found(np.empty((0, len(start))), np.empty((0, len(start))), n, n_edges, checked, why)
     raw = search.q[raw_index]
     short, count = shortcut(fs, raw, delta, settings.seed)
@@ -457,6 +458,14 @@ class _Search:
         state = np.full(len(key), -1, dtype=np.int8)
         state[np.searchsorted(key, key_old)] = self.state
         self._set_edges(key // n, key % n, state)
+
+    def enclosed(self) -> list[str]:
+        """The ends every edge of which is known to collide."""
+        return [
+            name
+            for name, node in (("start", 0), ("goal", 1))
+            if not (self.state[(self.first == node) | (self.second == node)] != 0).any()
+        ]
 
     def cut_off(self) -> list[int]:
         """The ends (0: start, 1: goal) the last search found cut off from the other: the
