@@ -14,7 +14,16 @@ from conftest import sized
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trajc import avoidance, collision, compiler, edge_checks, link_pairs, roadmap, robot_body
+from trajc import (
+    avoidance,
+    collision,
+    compiler,
+    edge_checks,
+    link_pairs,
+    roadmap,
+    robot_body,
+    shortcut,
+)
 from trajc.exact import ExactDistance
 from trajc.sampling import grid
 
@@ -218,12 +227,12 @@ def test_shortcut_keeps_the_ends_shortens_and_checks_every_edge(wall_space):
     delta = roadmap.resolution(t.roadmap, fs.margin)
     found = roadmap.plan(fs, start, goal, t.roadmap)
     assert not found.failure and len(found.raw) > 2
-    short, _ = roadmap.shortcut(fs, found.raw, delta, seed=3)
+    short, _ = shortcut.shortcut(fs, found.raw, delta, seed=3)
     np.testing.assert_array_equal(short[[0, -1]], found.raw[[0, -1]])
     length = lambda p: float(fs.distance(p[1:], p[:-1]).sum())  # noqa: E731
     assert length(short) < length(found.raw)
     assert all(_every_point_free(fs, list(itertools.pairwise(short)), delta))
-    again, _ = roadmap.shortcut(fs, found.raw, delta, seed=3)
+    again, _ = shortcut.shortcut(fs, found.raw, delta, seed=3)
     np.testing.assert_array_equal(again, short)
 
 

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.edge_checks import edges_free
-from trajc.roadmap import FreeSpace, Settings, resolution, shortcut
+from trajc.roadmap import SEED, FreeSpace, Settings, resolution
+from trajc.shortcut import shortcut
 from trajc.sphere_gaps import DETAIL_BAND
 
 INFLUENCE_M = 0.05  # d₀: the distance at which an obstacle starts to push
@@ -102,7 +103,7 @@ def descend(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settin
             if ok[0]:
                 path.append(goal)
                 raw = np.array(path)
-                short, count = shortcut(fs, raw, delta)
+                short, count = shortcut(fs, raw, delta, SEED)
                 return Descent(short, raw, steps, checked + count)
         if remaining < best - delta:
             best, since = remaining, 0

@@ -36,13 +36,8 @@ nearest nodes and to the BRIDGES nearest of the other end's part, and the search
 END_ROUNDS rounds at most, the radii growing END_GROWTH times a round. A search that finds a
 path draws none: those roadmaps, paths and times are the uniform roadmap's.
 
-Shortening (`shortcut`, every edge checked like a roadmap edge): the path's vertices joined
-by the shortest chain of free edges between them; then rounds of random shortcuts between
-points anywhere along the path (the last round's half partial: one joint moved straight
-while the others keep to the path), seeded by the roadmap's seed, the free ones spliced in
-largest saving first; then the vertices again. Both choices are made lazily (`settle`):
-every candidate looked at coarsely in one batch, then in full only the candidates the
-choice would take, until those are all known free: the choice of checking every one.
+Shortening: trajc.shortcut (every edge checked like a roadmap edge), seeded by the
+roadmap's seed.
 
 Speed, with the same answers: the edge checks of trajc.edge_checks. The segments
 of a task that plan in one free space share one `Roadmap` (its free samples and the
@@ -57,11 +52,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.collision import Obstacle
-from trajc.edge_checks import edge_looks, settle
+from trajc.edge_checks import edge_looks
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
 from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
+from trajc.shortcut import shortcut
 from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
@@ -559,177 +555,3 @@ def _corridor(state, first, second, weight, dist) -> list[int]:
     near = np.nonzero((state == -1) & (through <= CORRIDOR * best))[0]
     near = near[np.argsort(through[near], kind="stable")]
     return [int(e) for e in near[:CORRIDOR_EDGES]]
-
-
-SHORTCUT_ROUNDS = 5  # rounds of random shortcuts
-SHORTCUT_TRIES = 32  # random shortcuts checked per round, in one batch
-PARTIAL_ROUNDS = 1  # the last rounds' tries are half partial shortcuts
-
-
-def shortcut(
-    fs: FreeSpace, path: np.ndarray, delta: float, seed: int = SEED
-) -> tuple[np.ndarray, int]:
-    """A path from the first configuration of `path` to its last, no longer in the metric,
-    every edge checked free: the fewest-vertex shortest subsequence of the path's
-    configurations joined by free edges (`_reduced`); then SHORTCUT_ROUNDS rounds of random
-    shortcuts between points anywhere along the path (`numpy.random.default_rng(seed)`: the
-    same path gives the same result), each round's SHORTCUT_TRIES checked in one batch and
-    the free ones spliced in, the largest saving first, without overlap; then `_reduced`
-    again. Returns the path and how many configurations its checks stood for."""
-    short, checked = _reduced(fs, path, delta)
-    rng = np.random.default_rng(seed)
-    for k in range(SHORTCUT_ROUNDS):
-        if len(short) <= 2:
-            break
-        short, count = _random_shortcuts(
-            fs, short, delta, rng, k >= SHORTCUT_ROUNDS - PARTIAL_ROUNDS
-        )
-        checked += count
-    short, count = _reduced(fs, short, delta)
-    return short, checked + count
-
-
-def _length(fs: FreeSpace, path: np.ndarray) -> float:
-    return float(fs.distance(path[1:], path[:-1]).sum())
-
-
-def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
-    """The shortest path (in the metric; the fewest vertices among equals) over the path's
-    own configurations in order, joined by the path's edges (free) or by a later one that a
-    checked edge reaches (`_later`). Lazily (`settle`): the shortest path treating the
-    edges not yet checked as free, its unchecked edges checked, until it is all free: the
-    path found is that of checking every such edge."""
-    n = len(path)
-    if n <= 2:
-        return path, 0
-    pairs = [(i, j) for i in range(n) for j in _later(i, n)]
-    length = {(i, j): float(fs.distance(path[i][None], path[j][None])[0]) for i, j in pairs}
-    length.update(
-        {(i, i + 1): float(fs.distance(path[i][None], path[i + 1][None])[0]) for i in range(n - 1)}
-    )
-
-    def shortest(state: np.ndarray) -> list[int]:
-        kept = _shortest_subsequence(n, pairs, state, length)
-        on = {(a, b) for a, b in itertools.pairwise(kept)}
-        return [k for k, e in enumerate(pairs) if e in on]
-
-    candidates = [[(path[i], path[j])] for i, j in pairs]
-    state, checked = settle(fs, candidates, delta, shortest)
-    kept = _shortest_subsequence(n, pairs, state, length)
-    return path[kept], checked
-
-
-def _shortest_subsequence(n: int, pairs, state: np.ndarray, length) -> list[int]:
-    """The vertices kept by the shortest path from vertex 0 to n − 1 over the path's edges
-    (i, i + 1) and the pairs whose state is not 0 (in collision) (the fewest vertices
-    among equal lengths, within 1e-12 m)."""
-    reach: dict[int, list[int]] = {i: [i + 1] for i in range(n - 1)}
-    for (i, j), st in zip(pairs, state):
-        if st != 0:
-            reach[i].append(j)
-    best = np.full(n, np.inf)  # from vertex i to the end: (length, vertices)
-    hops = np.zeros(n, dtype=np.int64)
-    step = np.full(n, -1, dtype=np.int64)
-    best[-1] = 0.0
-    for i in range(n - 2, -1, -1):
-        for j in reach[i]:
-            d = length[(i, j)] + best[j]
-            if d < best[i] - 1e-12 or (abs(d - best[i]) <= 1e-12 and hops[j] + 1 < hops[i]):
-                best[i], hops[i], step[i] = d, hops[j] + 1, j
-    kept = [0]
-    while kept[-1] != n - 1:
-        kept.append(int(step[kept[-1]]))
-    return kept
-
-
-REDUCE_ALL = 12  # paths of up to this many vertices try every later vertex from each
-
-
-def _later(i: int, n: int) -> list[int]:
-    """The later vertices `_reduced` tries from vertex i of n (beyond the next): every one
-    on a path of up to REDUCE_ALL vertices; on a longer one (a descent's many small steps)
-    those REDUCE_ALL − 2 ahead and then at doubling distances, and the last."""
-    if n <= REDUCE_ALL:
-        return list(range(i + 2, n))
-    ahead = set(range(i + 2, min(n, i + REDUCE_ALL)))
-    step = REDUCE_ALL
-    while i + step < n:
-        ahead.add(i + step)
-        step *= 2
-    if i + 2 < n:
-        ahead.add(n - 1)
-    return sorted(ahead)
-
-
-def _random_shortcuts(
-    fs: FreeSpace, path: np.ndarray, delta: float, rng, partial: bool
-) -> tuple[np.ndarray, int]:
-    """One round of random shortcuts (see `shortcut`): SHORTCUT_TRIES pairs of points drawn
-    uniformly along the path's length (in the metric) on different edges; for half of them
-    (drawn) the straight edge between the two, for the others a partial shortcut: one
-    joint (drawn) moved linearly in the path's length between the two points while the
-    others keep to the path (its vertices between them kept, that joint replaced). Every
-    edge of every try checked in one batch; the free tries spliced in, the largest saving
-    in the metric first, each only where it overlaps none already taken."""
-    along = np.r_[0.0, np.cumsum(fs.distance(path[1:], path[:-1]))]
-    total = along[-1]
-    u = np.sort(rng.uniform(0.0, total, size=(SHORTCUT_TRIES, 2)), axis=1)
-    joint = rng.integers(-len(path[0]), len(path[0]), size=SHORTCUT_TRIES)  # < 0: all joints
-    if not partial:
-        joint[:] = -1
-    edge = np.clip(np.searchsorted(along, u, side="right") - 1, 0, len(path) - 2)
-
-    # the points, all at once (each the float of path[e] + f·(path[e + 1] − path[e]))
-    f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
-    points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
-    tries, pieces = [], []
-    for k in range(SHORTCUT_TRIES):
-        if edge[k, 0] == edge[k, 1]:
-            continue
-        a, b = points[k, 0], points[k, 1]
-        if joint[k] < 0:
-            piece = np.stack([a, b])
-        else:
-            inner = path[edge[k, 0] + 1 : edge[k, 1] + 1].copy()
-            f = (along[edge[k, 0] + 1 : edge[k, 1] + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
-            inner[:, joint[k]] = a[joint[k]] + f * (b[joint[k]] - a[joint[k]])
-            piece = np.concatenate([a[None], inner, b[None]])
-        tries.append(k)
-        pieces.append(piece)
-    if not tries:
-        return path, 0
-    saving = [(u[k, 1] - u[k, 0]) - _length(fs, p) for k, p in zip(tries, pieces)]
-    order = sorted(range(len(tries)), key=lambda i: -saving[i])
-
-    def largest_first(state: np.ndarray) -> list[int]:
-        """The tries spliced in: the largest saving first, each only where it overlaps none
-        already taken (a try of state 0, in collision, left out)."""
-        taken: list[int] = []
-        for i in order:
-            k = tries[i]
-            if state[i] == 0 or saving[i] <= 1e-12:
-                continue
-            if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
-                taken.append(i)
-        return taken
-
-    candidates = [[(p[i], p[i + 1]) for i in range(len(p) - 1)] for p in pieces]
-    state, checked = settle(fs, candidates, delta, largest_first)
-    taken = largest_first(state)
-    if not taken:
-        return path, checked
-    taken.sort(key=lambda i: u[tries[i], 0])
-    out = [path[0]]
-    at = 0  # the path's vertices up to `at` are in `out`
-    for i in taken:
-        k = tries[i]
-        out.extend(path[at + 1 : edge[k, 0] + 1])
-        out.extend(pieces[i])
-        at = edge[k, 1]
-    out.extend(path[at + 1 :])
-    return _without_repeats(np.array(out)), checked
-
-
-def _without_repeats(path: np.ndarray) -> np.ndarray:
-    keep = np.r_[True, np.any(path[1:] != path[:-1], axis=1)]
-    return path[keep]
