@@ -21,7 +21,7 @@ goal is tried (checked like a roadmap edge): the repulsion of an obstacle near t
 not hold the descent off it. The descent ends at the goal, or in a
 local minimum: no progress toward the goal (the least distance to it not improved by Δ)
 over WINDOW steps, or the step shrunk to its least. The path found is shortened like the
-roadmap's (trajc.roadmap.shortcut, checked edges).
+roadmap's (trajc.shortcut, checked edges).
 """
 
 from __future__ import annotations
