@@ -283,6 +283,32 @@ def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeyp
     assert pos.max() <= 1e-12 and rot.max() <= 1e-12
 
 
+def test_a_small_step_from_outside_the_goal_is_judged_at_its_carried_pose(monkeypatch):
+    """Starts a few 1e-9 off (outside the goal, as a coarse sample's last step or a fine
+    sample beside a break) step at most CARRY_STEP: pk's Jacobian and pose are carried
+    there and the step judged by the error at the carried pose, no second pk evaluation;
+    the same answers, Jacobians and poses as with it, to rounding."""
+    solver, _, poses, seeds = panda_path(200)
+    answers = solver.newton(poses, solver.newton(poses, seeds, near=True)[0], near=True)[0]
+    rng = np.random.default_rng(1)
+    # every joint 3e-9 off: a step no longer than |dq| = 8e-9 (the least-norm step)
+    starts = answers + 3e-9 * rng.choice([-1.0, 1.0], answers.shape)
+    err = ik.residual(*solver.jacobian(starts), poses, "full")[0]
+    outside = np.linalg.norm(err, axis=1) > 0.5 * solver.options.position_tolerance
+    assert np.mean(outside) >= 0.9  # outside the goal, most of them
+    rows = counting(solver)
+    q, jac, pose = solver.newton(poses, starts, near=True)
+    assert sum(rows) == len(starts)  # pk at the starts only
+    rows.clear()
+    monkeypatch.setattr(ik, "CARRY_STEP", 0.0)  # every step evaluated by pk, as before
+    q_pk, jac_pk, pose_pk = solver.newton(poses, starts, near=True)
+    assert sum(rows) == 2 * len(starts)
+    assert np.max(np.abs(q - q_pk)) <= 1e-15
+    assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
+    pos, rot = solver.errors(q, poses)  # numpy FK verifies
+    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+
+
 @pytest.mark.parametrize("rows", [3, 6, 7])
 def test_rates_by_one_solve_are_the_pseudo_inverses(rows):
     """`tracking._rates` (one solve with the Gram matrix, no inverse): J⁺·V + (I − J⁺J)·fd

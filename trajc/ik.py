@@ -184,8 +184,8 @@ class Solver:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Levenberg–Marquardt on the pose error; each row independent of the others. Steps
         that do not reduce a row's error are rejected and its damping raised. Returns the joint
-        values, and the TCP Jacobians and TCP poses (pk's) there (from close starts already
-        inside the goal, carried over their one step: `carried`). `start`: the Jacobians and
+        values, and the TCP Jacobians and TCP poses (pk's) there (from close starts, carried
+        over a last step of at most CARRY_STEP: `carried`). `start`: the Jacobians and
         poses at q (inside the joint limits) where a previous call returned them, so they
         are not computed again."""
         options = self.options
@@ -238,19 +238,34 @@ class Solver:
             lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
             y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
             trial = np.clip(q[idx] + np.einsum("nji,nj->ni", j, y), lower, upper)
-            if near and k == 0 and self.kinematics.serial_columns:
-                # a row already inside the goal takes its one step (as above) without pk:
-                # so small a step needs no check that it lowers the error (numpy FK
-                # verifies the answer), and its Jacobian and pose are carried to it
+            carry = np.zeros(len(idx), dtype=bool)
+            if near and self.kinematics.serial_columns:
+                # from close starts a step of at most CARRY_STEP costs no pk row: pk's
+                # Jacobian and pose are carried to where it lands (`carried`, exact to
+                # rounding). A row already inside the goal takes its one step (as above)
+                # unchecked: so small a step needs no check that it lowers the error (numpy
+                # FK verifies the answer). Any other carried step is judged like an evaluated
+                # one, by the error at the carried pose: the fine samples of a tracked path
+                # whose predicted start is 1e-10 off, and the last step of a coarse sample
+                # (4e-5 → ~1e-9 in a step): on benchmarks/panda_cartesian_10s.yaml tracking's
+                # fine samples 9,481 → 8,917 pk rows, its coarse ones 3,469 → 3,231
                 step = trial - q[idx]
-                inside = (cost[idx] <= goal) & (np.max(np.abs(step), axis=1) <= CARRY_STEP)
+                carry = np.max(np.abs(step), axis=1) <= CARRY_STEP
+                inside = carry & (cost[idx] <= goal)
                 done = idx[inside]
                 jac[done], pose[done] = carried(jac[done], pose[done], step[inside])
                 q[done] = trial[inside]
-                idx, trial = idx[~inside], trial[~inside]
+                left = ~inside
+                idx, trial, step, carry = idx[left], trial[left], step[left], carry[left]
                 if not len(idx):
                     continue
-            tj, tpose = self.jacobian(trial)
+            if np.any(carry):
+                tj, tpose = np.empty_like(jac[idx]), np.empty_like(pose[idx])
+                tj[carry], tpose[carry] = carried(jac[idx[carry]], pose[idx[carry]], step[carry])
+                if not np.all(carry):
+                    tj[~carry], tpose[~carry] = self.jacobian(trial[~carry])
+            else:
+                tj, tpose = self.jacobian(trial)
             terr, trows = residual(tj, tpose, targets[idx], constraint)
             tcost = np.einsum("ni,ni->n", terr, terr)
             before = cost[idx]
