@@ -180,6 +180,19 @@ class ConfigurationGaps:
     pair: np.ndarray
 
 
+def _placed_bounds(scene: SceneArrays, q: np.ndarray):
+    """The links' frames at configurations q (rotations (L, N, 3, 3), positions (L, N, 3))
+    and their bounding spheres placed: centres (L, N, 3), radii (L, N)."""
+    body = scene.body
+    rot, pos = link_frames(scene, q)
+    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
+    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
+    centre += rot[..., 1] * bc[..., 1, None]
+    centre += rot[..., 2] * bc[..., 2, None]
+    radius = np.broadcast_to(body.bound_radii[:, None], (len(body.links), len(q)))
+    return rot, pos, centre, radius
+
+
 def configuration_gaps(
     scene: SceneArrays, q: np.ndarray, obstacle_below: float, pair_below: float = DETAIL_BAND
 ) -> ConfigurationGaps:
@@ -188,14 +201,8 @@ def configuration_gaps(
     `obstacle_below` (m; the trajectory check's: margin + DETAIL_BAND), a pair's where its
     bounding spheres' gap is below `pair_below` (DETAIL_BAND); elsewhere the bound's gap
     stands (a lower bound of the spheres')."""
-    body = scene.body
-    n, n_links = len(q), len(body.links)
-    rot, pos = link_frames(scene, q)
-    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
-    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
-    centre += rot[..., 1] * bc[..., 1, None]
-    centre += rot[..., 2] * bc[..., 2, None]
-    radius = np.broadcast_to(body.bound_radii[:, None], (n_links, n))
+    n, n_links = len(q), len(scene.body.links)
+    rot, pos, centre, radius = _placed_bounds(scene, q)
     bound = [
         sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)  # (L, N)
         for k, o in enumerate(scene.obstacles)
@@ -233,14 +240,8 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     pairs, each configuration's spheres looked at only while it is not yet known to
     collide (a least found below the threshold settles it). The same gaps where looked
     at (elementwise), so the same answer."""
-    body = scene.body
-    n, n_links = len(q), len(body.links)
-    rot, pos = link_frames(scene, q)
-    bc = body.bound_centres[:, None, :]  # (L, 1, 3)
-    centre = pos + rot[..., 0] * bc[..., 0, None]  # sphere_gaps.placement's order
-    centre += rot[..., 1] * bc[..., 1, None]
-    centre += rot[..., 2] * bc[..., 2, None]
-    radius = np.broadcast_to(body.bound_radii[:, None], (n_links, n))
+    n = len(q)
+    rot, pos, centre, radius = _placed_bounds(scene, q)
     free = np.ones(n, dtype=bool)
     for k, o in enumerate(scene.obstacles):
         bound = sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)
