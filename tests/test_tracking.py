@@ -261,6 +261,20 @@ def test_jacobian_and_pose_carried_over_a_small_step_are_pks_there():
         assert np.max(np.abs(got_pose - want_pose)) <= bound
 
 
+def _as_if_pk_evaluated_every_step(solver, poses, starts, carried, rows, monkeypatch):
+    """The carried answers, Jacobians and poses are pk's at every step, to rounding, which
+    costs two pk rows a start; numpy FK verifies them."""
+    q, jac, pose = carried
+    rows.clear()
+    monkeypatch.setattr(ik, "CARRY_STEP", 0.0)  # every step evaluated by pk, as before
+    q_pk, jac_pk, pose_pk = solver.newton(poses, starts, near=True)
+    assert sum(rows) == 2 * len(starts)
+    assert np.max(np.abs(q - q_pk)) <= 1e-15
+    assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
+    pos, rot = solver.errors(q, poses)  # numpy FK verifies
+    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+
+
 def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeypatch):
     """Samples whose starts are already inside the goal (the predictor's, ~1e-11 off) take
     the one step every close start takes; their Jacobian and pose are carried there, not
@@ -273,14 +287,7 @@ def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeyp
     q, jac, pose = solver.newton(poses, starts, near=True)
     assert sum(rows) == len(starts)  # pk at the starts only
     assert np.all(q != starts)  # every row stepped
-    rows.clear()
-    monkeypatch.setattr(ik, "CARRY_STEP", 0.0)  # every step evaluated by pk, as before
-    q_pk, jac_pk, pose_pk = solver.newton(poses, starts, near=True)
-    assert sum(rows) == 2 * len(starts)
-    assert np.max(np.abs(q - q_pk)) <= 1e-15
-    assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
-    pos, rot = solver.errors(q, poses)  # numpy FK verifies
-    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+    _as_if_pk_evaluated_every_step(solver, poses, starts, (q, jac, pose), rows, monkeypatch)
 
 
 def test_a_small_step_from_outside_the_goal_is_judged_at_its_carried_pose(monkeypatch):
@@ -299,14 +306,7 @@ def test_a_small_step_from_outside_the_goal_is_judged_at_its_carried_pose(monkey
     rows = counting(solver)
     q, jac, pose = solver.newton(poses, starts, near=True)
     assert sum(rows) == len(starts)  # pk at the starts only
-    rows.clear()
-    monkeypatch.setattr(ik, "CARRY_STEP", 0.0)  # every step evaluated by pk, as before
-    q_pk, jac_pk, pose_pk = solver.newton(poses, starts, near=True)
-    assert sum(rows) == 2 * len(starts)
-    assert np.max(np.abs(q - q_pk)) <= 1e-15
-    assert np.max(np.abs(jac - jac_pk)) <= 1e-14 and np.max(np.abs(pose - pose_pk)) <= 1e-14
-    pos, rot = solver.errors(q, poses)  # numpy FK verifies
-    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
+    _as_if_pk_evaluated_every_step(solver, poses, starts, (q, jac, pose), rows, monkeypatch)
 
 
 @pytest.mark.parametrize("rows", [3, 6, 7])
