@@ -37,10 +37,10 @@ import toppra.constraint
 from toppra.interpolator import AbstractGeometricPath
 
 from trajc import dynamics, timeopt
+from trajc.extremes import piece_extremes
 from trajc.limits import Limits
 from trajc.optimal import verified_jerk_profile, verified_profile
 from trajc.robot import load_robot
-from trajc.validate import piece_extremes
 
 URDF = Path(__file__).resolve().parent.parent / "robots" / "panda.urdf"
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from trajc import validate
+from trajc import extremes
 from trajc.cartesian import hermite
+from trajc.piecewise import derivative
 
 
 def hermite_coeffs(m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -36,9 +37,9 @@ def random_coeffs(m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.parametrize("seed", [0, 1])
 def test_pruned_extremes_are_bitwise_those_of_every_root(monkeypatch, make, seed):
     coeffs, durations = make(3000, seed)
-    pruned = [validate.piece_extremes(coeffs, durations, order) for order in range(3)]
-    monkeypatch.setattr(validate, "_may_vanish", lambda p, d: np.ones(len(p), dtype=bool))
-    full = [validate.piece_extremes(coeffs, durations, order) for order in range(3)]
+    pruned = [extremes.piece_extremes(coeffs, durations, order) for order in range(3)]
+    monkeypatch.setattr(extremes, "_may_vanish", lambda p, d: np.ones(len(p), dtype=bool))
+    full = [extremes.piece_extremes(coeffs, durations, order) for order in range(3)]
     for a, b in zip(pruned, full):
         for name in ("lo", "lo_t", "hi", "hi_t"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), name
@@ -54,10 +55,10 @@ def test_a_polynomial_with_a_root_on_its_piece_may_vanish():
     # (τ − r0)(τ − r1)(τ − r2) times a scale, ascending coefficients
     polys = np.array([np.polynomial.polynomial.polyfromroots(r) for r in roots])
     polys *= 10.0 ** rng.integers(-6, 6, (n, 1))
-    assert np.all(validate._may_vanish(polys, durations))
+    assert np.all(extremes._may_vanish(polys, durations))
     # and the most of those that keep well clear of their pieces are skipped
     clear = np.array([np.polynomial.polynomial.polyfromroots([-1.0, -2.0, 3.0])] * 10)
-    assert not np.any(validate._may_vanish(clear, np.full(10, 1.0)))
+    assert not np.any(extremes._may_vanish(clear, np.full(10, 1.0)))
 
 
 def candidate_extremes(coeffs, durations, order):
@@ -65,10 +66,10 @@ def candidate_extremes(coeffs, durations, order):
     of every (piece, joint) in one (m, n_joints, c) array, np.argmin / np.argmax over it."""
     used = np.nonzero(np.any(coeffs != 0, axis=(0, 1)))[0]
     coeffs = coeffs[:, :, : max(int(used[-1]) + 1 if len(used) else 1, order + 2)]
-    f = validate.derivative(coeffs, order)
-    df = validate.derivative(f, 1)
+    f = derivative(coeffs, order)
+    df = derivative(f, 1)
     m, nj, width = coeffs.shape
-    roots = validate._real_roots(df.reshape(m * nj, width)).reshape(m, nj, -1)
+    roots = extremes._real_roots(df.reshape(m * nj, width)).reshape(m, nj, -1)
     ends = np.broadcast_to(durations[:, None, None], (m, nj, 1))
     candidates = np.concatenate([np.zeros((m, nj, 1)), ends, roots], axis=-1)
     inside = ~np.isnan(candidates) & (candidates >= 0) & (candidates <= ends)
@@ -93,7 +94,7 @@ def test_extremes_by_blocks_and_running_minima_are_bitwise_those_of_one_candidat
     coeffs = coeffs.copy()
     coeffs[::11] = coeffs[::11].round(1)  # ties between candidates, and zero coefficients
     for order in range(4):
-        got = validate.piece_extremes(coeffs, durations, order)
+        got = extremes.piece_extremes(coeffs, durations, order)
         want = candidate_extremes(coeffs, durations, order)
         for name, w in zip(("lo", "lo_t", "hi", "hi_t"), want):
             assert np.array_equal(getattr(got, name), w), (order, name)

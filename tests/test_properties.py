@@ -7,9 +7,9 @@ import pytest
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
+from trajc.extremes import piece_extremes
 from trajc.piecewise import Piecewise
 from trajc.schemes import LOWERED, RunInput, Scheme, lower, lspb
-from trajc.validate import piece_extremes
 
 
 @st.composite

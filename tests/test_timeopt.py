@@ -295,7 +295,7 @@ def random_path(seed: int, vias: int) -> timeopt.ChordPath:
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_step_peaks_in_the_path_variable_are_the_extremes_of_the_lowered_pieces(seed):
     """`timeopt.peaks` (closed form in s) against the roots of the degree-6 pieces in t."""
-    from trajc.validate import piece_extremes
+    from trajc.extremes import piece_extremes
 
     path = random_path(seed, 3)
     v, a = np.array([1.0, 2.0, 1.5, 0.7]), np.array([3.0, 5.0, 2.0, 4.0])

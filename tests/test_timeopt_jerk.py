@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 from trajc import double_s, optimal, timeopt
 from trajc.compiler import compile_task
+from trajc.extremes import piece_extremes
 from trajc.limits import Limits
-from trajc.validate import piece_extremes
 
 ROBOTS = EXAMPLES.parent / "robots"
 NAMES = ("j1", "j2", "j3")

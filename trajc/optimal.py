@@ -346,7 +346,7 @@ def _local_shrink(points: np.ndarray, profile, found: _Check) -> list[np.ndarray
 def _jerk_check(path, profile: timeopt_jerk.JerkProfile, limits: Limits, model) -> _Check:
     """Exact peaks of the lowered quintic pieces (velocity, acceleration, jerk) and dense
     torque samples, as ratios to the limits per step (steps, n)."""
-    from trajc.validate import piece_extremes
+    from trajc.extremes import piece_extremes
 
     curve = profile.lower(path, 0.0)
     ratio = []

@@ -42,7 +42,7 @@ q(s(t)) exactly, since s(t) is cubic and q(s) linear).
 
 What is guaranteed: nothing here promises the limits between nodes, nor at them. The caller,
 `trajc.optimal.verified_jerk_profile`, lowers each answer and checks the emitted polynomials
-exactly (their extremes, `validate.piece_extremes`) and torque on dense samples, tightens
+exactly (their extremes, `trajc.extremes`) and torque on dense samples, tightens
 the limits of the steps that exceed and solves again, and removes what is left by a uniform
 stretch of time (velocity, acceleration, jerk scale by 1/k, 1/k², 1/k³); so what is emitted
 keeps every kinematic limit exactly, and torque as densely as `optimal` samples it.

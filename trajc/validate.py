@@ -12,12 +12,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from math import comb, perm
 from typing import Any
 
 import numpy as np
 
 from trajc.errors import Infeasibility, Span
+from trajc.extremes import Extremes, piece_extremes
 from trajc.limits import Limits
 from trajc.piecewise import Sampler, derivative
 from trajc.sampling import grid
@@ -128,18 +128,6 @@ class Report:
 
 
 @dataclass(frozen=True, slots=True)
-class Extremes:
-    """For each of m intervals (pieces, or single samples) and joint: the min and max of a
-    quantity and the absolute times where they occur; owner: the segment of each interval."""
-
-    lo: np.ndarray
-    lo_t: np.ndarray
-    hi: np.ndarray
-    hi_t: np.ndarray
-    owner: np.ndarray
-
-
-@dataclass(frozen=True, slots=True)
 class BreakValues:
     """Position, velocity and acceleration of a curve at its breaks, found once for the
     checks that look there: left[k] (m, n_joints) each piece's own polynomial at its end
@@ -155,164 +143,6 @@ def break_values(sampler: Sampler) -> BreakValues:
     return BreakValues(
         tuple(sampler.at_ends(k) for k in _STATE), tuple(sampler.at_starts(k) for k in _STATE)
     )
-
-
-def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Extremes:
-    """Exact extremes of derivative `order` on each piece: coeffs (m, n_joints, d+1).
-    Times are local (τ); owner is left empty (see `kinematic_extremes`).
-
-    The candidates of each (piece, joint) are τ = 0, τ = T and the real roots of the next
-    derivative inside [0, T], in that order; the first least (greatest) value wins. The
-    (piece, joint) rows are taken in blocks of _BLOCK, each held coefficient-major,
-    (d+1, rows), so that every step is one pass over a short contiguous row that stays in
-    cache; the rows are independent, so blocks give the numbers one pass would."""
-    # the pieces' common degree (a trajectory of cubics is stored in degree-6 slots)
-    m, nj = coeffs.shape[:2]
-    flat = coeffs.reshape(m * nj, -1)
-    used = np.nonzero(np.any(flat != 0, axis=0))[0]
-    width = min(max(int(used[-1]) + 1 if len(used) else 1, order + 2), flat.shape[1])
-    ends = np.repeat(durations, nj)
-    out = np.empty((4, m * nj))
-    for s in range(0, m * nj, _BLOCK):
-        rows = slice(s, s + _BLOCK)
-        f = _derivative_rows(flat[rows, :width].T, order)
-        out[:, rows] = _row_extremes(f, _derivative_rows(f, 1), ends[rows])
-    lo, lo_t, hi, hi_t = (a.reshape(m, nj) for a in out)
-    return Extremes(lo, lo_t, hi, hi_t, np.empty(0))
-
-
-_BLOCK = 4096  # (piece, joint) rows per block of `piece_extremes`
-
-
-def _row_extremes(f: np.ndarray, df: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, ...]:
-    """lo, lo_t, hi, hi_t (N,) of the polynomials f (d+1, N) on [0, ends], df their
-    derivatives, both coefficient-major."""
-    lo = _horner_rows(f, np.zeros(len(ends)))
-    lo_t = np.zeros(len(ends))
-    hi, hi_t = lo.copy(), lo_t.copy()
-    at_end = _horner_rows(f, ends)
-    _take_lower(lo, lo_t, at_end, ends)
-    _take_higher(hi, hi_t, at_end, ends)
-    # only a derivative that may vanish on its piece can place an extreme inside it: the
-    # others' roots (all outside, or complex) would not count, so they are not computed
-    # (at 1 kHz most Hermite pieces' accelerations keep one sign)
-    may = np.nonzero(_may_vanish(df.T, ends))[0]
-    if not len(may):
-        return lo, lo_t, hi, hi_t
-    roots = _real_roots(df[:, may].T)
-    f_may, ends_may = f[:, may], ends[may]
-    lo_m, lo_t_m, hi_m, hi_t_m = lo[may], lo_t[may], hi[may], hi_t[may]
-    for k in range(roots.shape[1]):
-        root = roots[:, k]
-        if np.all(np.isnan(root)):  # no row has this root (real and within its degree)
-            continue
-        inside = ~np.isnan(root) & (root >= 0) & (root <= ends_may)
-        tau = np.where(inside, root, 0.0)
-        value = _horner_rows(f_may, tau)
-        _take_lower(lo_m, lo_t_m, np.where(inside, value, np.inf), tau)
-        _take_higher(hi_m, hi_t_m, np.where(inside, value, -np.inf), tau)
-    lo[may], lo_t[may], hi[may], hi_t[may] = lo_m, lo_t_m, hi_m, hi_t_m
-    return lo, lo_t, hi, hi_t
-
-
-def _derivative_rows(rows: np.ndarray, order: int) -> np.ndarray:
-    """`piecewise.derivative` of coefficient-major rows (d+1, N): the same products."""
-    out = np.zeros(rows.shape)
-    for k in range(len(rows) - order):
-        out[k] = rows[k + order] * float(perm(k + order, order))
-    return out
-
-
-def _horner_rows(rows: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """Σ_k rows[k]·τ^k for coefficient-major rows (d+1, N) at τ (N,), by Horner's rule in
-    the order `piecewise.horner` takes (the same values)."""
-    value = np.zeros_like(tau)
-    for k in range(len(rows) - 1, -1, -1):
-        value = value * tau + rows[k]
-    return value
-
-
-def _take_lower(best: np.ndarray, best_t: np.ndarray, value: np.ndarray, t: np.ndarray) -> None:
-    """Where `value` is below `best` (or NaN where `best` is not: as `np.argmin` takes the
-    first NaN), take it and its time, in place: a running first minimum over candidates."""
-    take = (value < best) | (np.isnan(value) & ~np.isnan(best))
-    np.copyto(best, value, where=take)
-    np.copyto(best_t, t, where=take)
-
-
-def _take_higher(best: np.ndarray, best_t: np.ndarray, value: np.ndarray, t: np.ndarray) -> None:
-    """`_take_lower` for the first maximum."""
-    take = (value > best) | (np.isnan(value) & ~np.isnan(best))
-    np.copyto(best, value, where=take)
-    np.copyto(best_t, t, where=take)
-
-
-#: A polynomial is taken to keep its sign on [0, T] only where every Bernstein coefficient
-#: clears zero by this much relative to the sum of |c_k T^k|: far above the rounding of the
-#: coefficients, so the polynomial is then bounded away from zero there.
-SIGN_MARGIN = 1e-9
-
-
-def _may_vanish(polys: np.ndarray, durations: np.ndarray) -> np.ndarray:
-    """Whether each ascending polynomial (N, d+1) may have a root on [0, T] (durations (N,)):
-    False only where its Bernstein coefficients on [0, T] (whose convex hull holds the
-    polynomial) all have one sign with room to spare (SIGN_MARGIN). Coefficient-major, one
-    pass per coefficient."""
-    width = polys.shape[1]
-    d = width - 1
-    rows = polys.T
-    scaled = []  # a_k T^k: the polynomial in u = τ / T, on [0, 1]
-    power = np.ones_like(durations)
-    for k in range(width):
-        scaled.append(rows[k] * power)
-        power = power * durations
-    total = np.abs(scaled[0])
-    for k in range(1, width):
-        total = total + np.abs(scaled[k])
-    margin = SIGN_MARGIN * total
-    above = np.ones(len(durations), dtype=bool)
-    below = np.ones(len(durations), dtype=bool)
-    for i in range(width):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
-        b = scaled[0] * (comb(i, 0) / comb(d, 0))
-        for k in range(1, i + 1):
-            b = b + scaled[k] * (comb(i, k) / comb(d, k))
-        above &= b > margin
-        below &= b < -margin
-    return ~(above | below)
-
-
-def _real_roots(polys: np.ndarray) -> np.ndarray:
-    """Real roots of each ascending polynomial (N, d+1) → (N, d), NaN-padded (batched
-    companion-matrix eigenvalues, grouped by effective degree)."""
-    n, width = polys.shape
-    out = np.full((n, max(width - 1, 1)), np.nan)
-    nonzero = np.abs(polys) > 0
-    degree = np.where(nonzero.any(axis=1), width - 1 - np.argmax(nonzero[:, ::-1], axis=1), 0)
-    for d in range(1, width):
-        rows = np.nonzero(degree == d)[0]
-        if len(rows) == 0:
-            continue
-        p = polys[rows, : d + 1]
-        if d == 1:
-            out[rows, 0] = -p[:, 0] / p[:, 1]
-            continue
-        if d == 2:  # closed form, in the cancellation-free arrangement
-            c, b, a = p[:, 0], p[:, 1], p[:, 2]
-            disc = b * b - 4 * a * c
-            real = disc >= 0
-            q = -0.5 * (b + np.where(b >= 0, 1.0, -1.0) * np.sqrt(np.where(real, disc, 0.0)))
-            safe_q = np.where(q != 0, q, 1.0)
-            out[rows, 0] = np.where(real, q / a, np.nan)
-            out[rows, 1] = np.where(real & (q != 0), c / safe_q, np.where(real, 0.0, np.nan))
-            continue
-        companion = np.zeros((len(rows), d, d))
-        companion[:, 0, :] = -p[:, d - 1 :: -1] / p[:, d : d + 1]
-        if d > 1:
-            companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
-        eig = np.linalg.eigvals(companion)
-        real = np.abs(eig.imag) <= 1e-9 * np.maximum(1.0, np.abs(eig.real))
-        out[rows, :d] = np.where(real, eig.real, np.nan)
-    return out
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
