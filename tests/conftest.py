@@ -135,3 +135,17 @@ def example_outputs(tmp_path_factory):
         return written[task]
 
     return outputs
+
+
+def pk_rows(solver) -> list[int]:
+    """The rows of every pk Jacobian-and-pose call the IK solver makes from now on (the
+    IK's currency: tests count them)."""
+    rows: list[int] = []
+    jacobian = solver.kinematics.jacobian
+
+    def counted(q):
+        rows.append(len(q))
+        return jacobian(q)
+
+    object.__setattr__(solver.kinematics, "jacobian", counted)
+    return rows

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import compiled_example
+from conftest import compiled_example, pk_rows
 
 from trajc import rotations
 from trajc.robot import load, select_chain
@@ -226,19 +226,6 @@ def test_a_way_point_missed_by_a_hair_names_the_constraint_and_the_tolerance(tmp
     assert "orientation_tolerance: 1e-05 rad" in text
 
 
-def _counted_pk_calls(solver) -> list[int]:
-    """The rows of every pk Jacobian-and-pose call the solver makes from now on."""
-    calls: list[int] = []
-    jacobian = solver.kinematics.jacobian
-
-    def counted(q):
-        calls.append(len(q))
-        return jacobian(q)
-
-    object.__setattr__(solver.kinematics, "jacobian", counted)
-    return calls
-
-
 def test_newton_from_a_known_start_gives_the_same_answer_without_computing_it_again():
     """`start` (pk's Jacobian and pose at q, as a previous call returned them) saves the
     first pk call and changes nothing: the continuation relies on both."""
@@ -247,7 +234,7 @@ def test_newton_from_a_known_start_gives_the_same_answer_without_computing_it_ag
     q0 = random_q(robot, 4, 5)
     targets = solver.tcp(q0 + 0.01)
     plain = solver.newton(targets, q0, near=True)
-    calls = _counted_pk_calls(solver)
+    calls = pk_rows(solver)
     known = solver.jacobian(q0)
     calls.clear()
     again = solver.newton(targets, q0, near=True, start=known)
@@ -385,7 +372,7 @@ def test_the_coarse_continuation_takes_one_pk_call_a_sample_on_the_same_branch(n
     solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
     q0 = {"ur5e": [0.3, -1.4, 1.6, -1.8, -1.5, 0.4], "panda": [0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8]}
     poses, fractions = _line(solver, np.array(q0[name]), 0.3, 15)
-    calls = _counted_pk_calls(solver)
+    calls = pk_rows(solver)
     start = np.array(q0[name])
     plain = continuation.follow(solver, poses, start, fractions, "full", 1.0, coarse=False)
     plain_calls = len(calls)

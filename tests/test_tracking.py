@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import pk_rows
 
 from trajc import rotations
 from trajc.robot import load, select_chain
@@ -32,23 +33,11 @@ def panda_path(n: int):
     return solver, s, solver.tcp(path), seeds
 
 
-def counting(solver):
-    rows: list[int] = []
-    jacobian = solver.kinematics.jacobian
-
-    def counted(q):
-        rows.append(len(q))
-        return jacobian(q)
-
-    object.__setattr__(solver.kinematics, "jacobian", counted)
-    return rows
-
-
 def test_coarse_to_fine_meets_the_tolerances_with_fewer_pk_rows():
     solver, s, poses, seeds = panda_path(801)
     seed_pos, seed_rot = solver.errors(seeds, poses)
     assert np.median(np.maximum(seed_pos, seed_rot)) > 1e-6  # Newton alone needs several steps
-    rows = counting(solver)
+    rows = pk_rows(solver)
     plain = solver.newton(poses, seeds, near=True)
     plain_rows = sum(rows)
     rows.clear()
@@ -146,7 +135,7 @@ def test_the_pure_rate_needs_no_pk_call_where_the_columns_are_the_chain():
     for solver, calls in ((plain, 0), (mimic, 2)):
         q, qd = moving(solver, 4, 5)
         jac = solver.jacobian(q)[0]
-        rows = counting(solver)
+        rows = pk_rows(solver)
         solver.jacobian_rate(q, qd, jac)
         assert len(rows) == calls
 
@@ -283,7 +272,7 @@ def test_a_close_start_takes_its_one_step_without_a_second_pk_evaluation(monkeyp
     answers = solver.newton(poses, solver.newton(poses, seeds, near=True)[0], near=True)[0]
     rng = np.random.default_rng(0)
     starts = answers + 1e-12 * rng.standard_normal(answers.shape)  # inside the goal
-    rows = counting(solver)
+    rows = pk_rows(solver)
     q, jac, pose = solver.newton(poses, starts, near=True)
     assert sum(rows) == len(starts)  # pk at the starts only
     assert np.all(q != starts)  # every row stepped
@@ -303,7 +292,7 @@ def test_a_small_step_from_outside_the_goal_is_judged_at_its_carried_pose(monkey
     err = ik.residual(*solver.jacobian(starts), poses, "full")[0]
     outside = np.linalg.norm(err, axis=1) > 0.5 * solver.options.position_tolerance
     assert np.mean(outside) >= 0.9  # outside the goal, most of them
-    rows = counting(solver)
+    rows = pk_rows(solver)
     q, jac, pose = solver.newton(poses, starts, near=True)
     assert sum(rows) == len(starts)  # pk at the starts only
     _as_if_pk_evaluated_every_step(solver, poses, starts, (q, jac, pose), rows, monkeypatch)
