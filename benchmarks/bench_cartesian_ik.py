@@ -4,6 +4,10 @@ next to the Robotics Toolbox for Python's C++ LM solver on the same poses, in th
 
     python benchmarks/bench_cartesian_ik.py [--repeat 5]
 
+The Toolbox runs twice: at its default tolerance (its answers ~1e-3 m and rad off) and at
+EQUAL_ACCURACY_TOL, where they are within trajc's 1e-9; the second gives the ratios at equal
+accuracy.
+
 Needs the bench extra (`pip install -e '.[bench]'`: roboticstoolbox-python). Prints medians:
 trajc's whole `trajc compile` process, its import of torch and pytorch-kinematics (from
 `python -X importtime`, separate runs of the same command), its stages in process
@@ -37,6 +41,11 @@ from trajc.sampling import grid
 
 #: The issue's target for the in-process compile of this program (s).
 COMPILE_TARGET_S = 0.5
+#: ik_LM's `tol` (on E = ½·eᵀWe) at which the Toolbox's answers reach trajc's accuracy: the
+#: loosest of 1e-6 (its default: 1.3e-3 m off), 1e-12, 1e-16, 1e-18 (1.4e-9 m), 5e-19
+#: (9.8e-10 m, 1.0e-9 rad), 2e-19, 1e-19 that keeps every pose of this program within 1e-9 m
+#: and 1e-9 rad by trajc's numpy FK (measured 2026-12-16; the run prints the error it got).
+EQUAL_ACCURACY_TOL = 5e-19
 HERE = Path(__file__).resolve().parent
 TASK = HERE / "panda_cartesian_10s.yaml"
 URDF = HERE.parent / "robots" / "panda.urdf"
@@ -140,7 +149,9 @@ def main() -> None:
         out = Path(tmp)
         np.save(out / "poses.npy", targets @ rotations.inverse(offset))
         np.save(out / "q0.npy", compiled.plan.positions[0])
-        trajc_proc, trajc_imports, rtb_proc, rtb_loop, floor = [], [], [], [], []
+        trajc_proc, trajc_imports, floor = [], [], []
+        toolbox: list[tuple[float, float, int]] = []  # (whole process, solve loop, iterations)
+        toolbox_equal: list[tuple[float, float, int]] = []
         command = ["-m", "trajc", "compile", str(TASK), "-o", str(out / "t.csv")]
         for _ in range(args.repeat):
             start = time.perf_counter()
@@ -156,24 +167,28 @@ def main() -> None:
                 text=True,
             )
             trajc_imports.append(heavy_imports(traced.stderr))
-            start = time.perf_counter()
-            done = subprocess.run(
-                [
-                    sys.executable,
-                    str(HERE / "rtb_ik.py"),
-                    str(URDF),
-                    str(out / "poses.npy"),
-                    str(out / "q0.npy"),
-                    str(out / "rtb.npy"),
-                ],
-                check=True,
-                capture_output=True,
-                text=True,
-            )
-            rtb_proc.append(time.perf_counter() - start)
-            rtb_loop.append(float(done.stdout.strip().splitlines()[-1]))
-        rtb_q = np.load(out / "rtb.npy")
-    rtb_pos, rtb_rot = pose_errors(compiled.robot, rtb_q, targets, offset)
+            for tol, runs in ((None, toolbox), (EQUAL_ACCURACY_TOL, toolbox_equal)):
+                start = time.perf_counter()
+                done = subprocess.run(
+                    [
+                        sys.executable,
+                        str(HERE / "rtb_ik.py"),
+                        str(URDF),
+                        str(out / "poses.npy"),
+                        str(out / "q0.npy"),
+                        str(out / f"rtb{tol}.npy"),
+                        *([] if tol is None else [repr(tol)]),
+                    ],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                seconds, iterations = done.stdout.strip().splitlines()[-2:]
+                runs.append((time.perf_counter() - start, float(seconds), int(iterations)))
+        errors = {
+            tol: pose_errors(compiled.robot, np.load(out / f"rtb{tol}.npy"), targets, offset)
+            for tol in (None, EQUAL_ACCURACY_TOL)
+        }
 
     n = len(t)
     med = statistics.median
@@ -206,17 +221,29 @@ def main() -> None:
     for name in ("follow", "track", "rest"):
         r, c = pk_rows.get(name, [0, 0])
         print(f"    {name:34s}{r:8,d} in {c} calls")
-    print("Robotics Toolbox ik_LM (C++), seeded with the previous solution")
-    print(f"  whole process (import, load, solve)   {med(rtb_proc):8.3f} s")
-    print(
-        f"  solve loop                            {med(rtb_loop):8.3f} s  "
-        f"= {n / med(rtb_loop):,.0f} poses/s"
-    )
-    print(f"  max pose error (numpy FK)             {rtb_pos.max():.3g} m, {rtb_rot.max():.3g} rad")
     print(
         f"  floor: one pk Jacobian + pose per set-point {med(floor):8.3f} s "
         f"= {n / med(floor):,.0f} rows/s (the rates q̇ = J⁺·V need it)"
     )
+    rtb_proc = [whole for whole, _, _ in toolbox]
+    rtb_loop = [loop for _, loop, _ in toolbox]
+    for title, runs, tol in (
+        ("Robotics Toolbox ik_LM (C++), seeded with the previous solution", toolbox, None),
+        (
+            f"the same at tol={EQUAL_ACCURACY_TOL:g} (trajc's 1e-9 accuracy)",
+            toolbox_equal,
+            EQUAL_ACCURACY_TOL,
+        ),
+    ):
+        loop = med([s for _, s, _ in runs])
+        print(title)
+        print(f"  whole process (import, load, solve)   {med([w for w, _, _ in runs]):8.3f} s")
+        print(f"  solve loop                            {loop:8.3f} s  = {n / loop:,.0f} poses/s")
+        print(f"  LM iterations                         {med([i for _, _, i in runs]):8,.0f}")
+        pos, rot = errors[tol]
+        print(f"  max pose error (numpy FK)             {pos.max():.3g} m, {rot.max():.3g} rad")
+        if tol is not None and max(pos.max(), rot.max()) > 1e-9:
+            print("  (above 1e-9: EQUAL_ACCURACY_TOL no longer matches trajc's accuracy here)")
     print("ratios (issue 16 item 1: each ≤ 1)")
     print(f"  IK stage (follow + track) / solve loop {stage_time / med(rtb_loop):7.3f}")
     target = f"compile in process / {COMPILE_TARGET_S} s"
@@ -226,6 +253,11 @@ def main() -> None:
     print(f"  set-point IK (track) / solve loop     {ik_time / med(rtb_loop):8.3f}")
     print(f"  floor / solve loop                    {med(floor) / med(rtb_loop):8.3f}")
     print(f"  whole process trajc / toolbox         {med(trajc_proc) / med(rtb_proc):8.3f}")
+    equal_loop = med([s for _, s, _ in toolbox_equal])
+    equal_whole = med([w for w, _, _ in toolbox_equal])
+    print(f"against the Toolbox at trajc's accuracy (tol={EQUAL_ACCURACY_TOL:g})")
+    print(f"  IK stage (follow + track) / solve loop {stage_time / equal_loop:7.3f}")
+    print(f"  trajc's own share / toolbox whole     {own / equal_whole:8.3f}")
 
 
 if __name__ == "__main__":
