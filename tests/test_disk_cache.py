@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import ROBOTS
 
-from trajc import collision, disk_cache, link_pairs, spheres
+from trajc import collision, disk_cache, link_pairs, mesh_cover, spheres
 from trajc.geometry import Mesh
 
 
@@ -71,7 +71,7 @@ def test_a_mesh_cover_comes_back_from_the_disk_bit_for_bit(cache, monkeypatch):
     computed = spheres.cover(mesh)
     assert len(computed[0]) > 0
     monkeypatch.setattr(spheres, "_MESH_CACHE", {})  # a new process: only the disk has it
-    monkeypatch.setattr(spheres, "signed_distance", None)  # would fail if called
+    monkeypatch.setattr(mesh_cover, "cover", None)  # would fail if called
     kept = spheres.cover(mesh)
     assert all(np.array_equal(a, b) for a, b in zip(computed, kept, strict=True))
     assert len(list((cache / "mesh-cover").glob("*.npz"))) == 1

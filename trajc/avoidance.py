@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,6 +29,9 @@ from trajc.errors import Infeasibility, TaskError
 from trajc.grammar import Node, Quantity
 from trajc.robot import Robot
 from trajc.task import Task, Waypoint
+
+if TYPE_CHECKING:
+    from trajc import roadmap
 
 REFINEMENTS = 4  # subdivisions of the path tried when the smoothed motion collides: 2, 4, 8, 16
 
@@ -208,7 +212,7 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         found[i] = f
         if f.failure:
             start = "start" if i == 0 else t.waypoints[i - 1].name
-            message, hint = _failure(f, r, t)
+            message, hint = _failure(f, r, t, fs, (q0, q1))
             infeasible.append(
                 Infeasibility(
                     w.avoid_span or w.span, f"avoid '{start}'→'{w.name}': {message}", hint
@@ -234,14 +238,21 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     return compiled
 
 
-def _failure(f, r: Robot, t: Task) -> tuple[str, str]:
+def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, str]:
     """The message and hint of a search that found no path."""
     from trajc.potential import Descent
 
     if f.failure in ("start", "goal", "start and goal"):
+        blocked = [
+            (name, *why_not_free(fs, q))
+            for name, q in zip(("start", "goal"), ends, strict=True)
+            if name in f.failure
+        ]
         return (
-            f"the {f.failure} configuration is in collision (or within the margin)",
-            "move the way-point",
+            f"the {f.failure} configuration is not free ("
+            + "; ".join(f"{name}: {why}" for name, why, _ in blocked)
+            + ")",
+            "; ".join(dict.fromkeys(hint for _, _, hint in blocked)),
         )
     if isinstance(f, Descent) and f.stuck is not None:
         xyz = (r.fk(f.stuck[None]) @ t.tool_offset)[0, :3, 3]
@@ -256,6 +267,52 @@ def _failure(f, r: Robot, t: Task) -> tuple[str, str]:
         f"{f.failure} in a roadmap of {f.nodes} free configurations and {f.edges} edges",
         "move the way-point, add one by hand, or raise 'roadmap: {nodes: …}'",
     )
+
+
+def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
+    """What keeps configuration q (n_joints,) out of the free space, as the planner sees it,
+    and what to do: the joints outside their limits, else the sphere model's closest
+    obstacle and link within the margin, else the self-collision pair that overlaps (gaps
+    in mm, with the exact geometry's distance beside the sphere model's: a sphere cover is
+    looser than the shape it covers)."""
+    from trajc.exact import ExactDistance
+    from trajc.robot_body import link_poses
+
+    outside = [
+        f"'{name}' {value:.4g} rad outside [{lo:.4g}, {hi:.4g}]"
+        for name, value, lo, hi in zip(fs.robot.actuated, q, fs.lower, fs.upper, strict=True)
+        if not lo <= value <= hi
+    ]
+    if outside:
+        return ", ".join(outside), "move the way-point"
+    per_link, per_pair = fs.link_gaps(q[None])
+    links = fs.body.links
+    poses = link_poses(fs.robot, fs.body, q[None])[0]
+    if per_link.size and per_link.min() < fs.margin:
+        o, link = (int(i) for i in np.unravel_index(np.argmin(per_link[0]), per_link.shape[1:]))
+        obstacle = fs.obstacles[o]
+        exact = ExactDistance(fs.body).to_obstacle(link, poses[link], obstacle, fs.frames[o])
+        return (
+            f"the sphere model of '{links[link]}' is {per_link[0, o, link] * 1e3:.3g} mm from "
+            f"'{obstacle.name}' (the geometry {exact * 1e3:.3g} mm), inside the "
+            f"{fs.margin * 1e3:.3g} mm margin",
+            "move the way-point, or lower 'collision: {margin: …}'",
+        )
+    if per_pair.size and per_pair.min() < 0.0:
+        p = int(np.argmin(per_pair[0]))
+        a, b = fs.pairs.checked[p]
+        exact = ExactDistance(fs.body).between(a, poses[a], b, poses[b])
+        return (
+            f"the sphere models of '{links[a]}' and '{links[b]}' overlap by "
+            f"{-per_pair[0, p] * 1e3:.3g} mm (the geometry {exact * 1e3:.3g} mm apart)",
+            "move the way-point"
+            + (
+                f", or leave the pair out: 'collision: {{ignore: [[{links[a]}, {links[b]}]]}}'"
+                if exact > 0
+                else ""
+            ),
+        )
+    return "free by the sphere model", "move the way-point"
 
 
 def _search(f) -> tuple[tuple[str, int], ...]:

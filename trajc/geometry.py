@@ -129,7 +129,14 @@ def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
 def _mesh_signed_distance(mesh: Mesh, p: np.ndarray) -> np.ndarray:
     import trimesh
 
-    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    return trimesh_signed_distance(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False), p)
+
+
+def trimesh_signed_distance(tm, p: np.ndarray) -> np.ndarray:
+    """signed_distance for a trimesh.Trimesh built once (its search tree is kept between
+    calls: build one where many calls measure the same mesh)."""
+    import trimesh
+
     flat = p.reshape(-1, 3)
     _, distance, _ = trimesh.proximity.closest_point(tm, flat)
     if tm.is_watertight:

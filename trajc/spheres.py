@@ -7,13 +7,10 @@ provably contains it (the fast model of `trajc.collision`).
   points are the slab's rim corners).
 - A box is cut into cells along each edge (no cell edge longer than twice the shortest edge
   of the box, at most 6 per edge); each cell's circumscribed sphere contains it.
-- A mesh: its bounding box is cut into cubic cells (edge: the longest extent / 8); a cell is
-  kept when its centre lies inside the (closed) mesh or within the cell's half-diagonal of
-  its surface, and replaced by its circumscribed sphere. Every point x of the solid lies in
-  some cell; either that cell's centre is inside, or the segment from the centre to x crosses
-  the surface, so the surface is no farther than |x − centre| ≤ the half-diagonal: the cell
-  is kept and x covered. Covers of meshes are cached by the mesh's bytes, in memory and on
-  disk (`trajc.disk_cache`).
+- A mesh: split into pieces, each in one ball, where the cover lies farthest outside it
+  (`trajc.mesh_cover`: at most MESH_SPHERES balls, each containing the vertices of the
+  mesh's part in an axis-aligned box, centred where it bulges least). Covers of meshes are
+  cached by the mesh's bytes, in memory and on disk (`trajc.disk_cache`).
 
 The covering error of a link is the one-sided Hausdorff distance from the cover to the
 geometry: how far outside the geometry a point of the spheres can lie (measured on samples
@@ -49,7 +46,6 @@ from trajc.geometry import (
 
 SLAB_RATIO = 0.35  # a cylinder slab's half-height, relative to its radius
 BOX_CELLS_MAX = 6
-MESH_CELLS = 8  # cells along a mesh's longest extent
 ERROR_SAMPLES = 64  # points per sphere surface when measuring the covering error
 
 _MESH_CACHE: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -130,23 +126,18 @@ def _cells(
 
 
 def _mesh_cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """trajc.mesh_cover's cover, cached by the mesh's bytes and the rule's version."""
+    from trajc import mesh_cover
+
     key = hashlib.sha256(
-        mesh.vertices.tobytes() + mesh.faces.tobytes() + str(MESH_CELLS).encode()
+        mesh.vertices.tobytes() + mesh.faces.tobytes() + mesh_cover.VERSION.encode()
     ).hexdigest()
     if key not in _MESH_CACHE and (kept := disk_cache.load("mesh-cover", key)) is not None:
         _MESH_CACHE[key] = (kept["centres"], kept["radii"])
     if key not in _MESH_CACHE:
-        low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
-        edge = max(float((high - low).max()) / MESH_CELLS, 1e-9)
-        counts = np.maximum(np.ceil((high - low) / edge).astype(int), 1)
-        centre = (low + high) / 2
-        start = centre - counts * edge / 2
-        cell = np.full(3, edge)
-        centres, radii = _cells(start, cell, counts, np.ones(tuple(counts), dtype=bool))
-        distance = signed_distance(mesh, centres)
-        keep = distance <= radii * (1 + 1e-9)
-        _MESH_CACHE[key] = (centres[keep], radii[keep])
-        disk_cache.store("mesh-cover", key, centres=centres[keep], radii=radii[keep])
+        centres, radii = mesh_cover.cover(mesh)
+        _MESH_CACHE[key] = (centres, radii)
+        disk_cache.store("mesh-cover", key, centres=centres, radii=radii)
     centres, radii = _MESH_CACHE[key]
     return centres.copy(), radii.copy()
 
