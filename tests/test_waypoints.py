@@ -123,7 +123,28 @@ def test_start_in_collision_is_reported(session):
     text = text.replace("avoid: potential", "avoid: graph")
     compiled = compiler.compile_text(text, POST.parent, session=session)
     (problem,) = compiled.report.infeasible
-    assert "start configuration is in collision" in problem.message
+    # which end, which link, which obstacle, how near (the sphere model's gap and the
+    # geometry's), and what to change
+    assert "configuration is not free" in problem.message
+    assert "'post'" in problem.message and "inside the 10 mm margin" in problem.message
+    assert "the geometry" in problem.message and "margin" in problem.hint
+
+
+def test_why_not_free_names_the_joint_or_the_pair(wall_space):
+    _, fs, q0, _ = wall_space
+    outside = q0.copy()
+    outside[3] = fs.upper[3] + 0.1
+    why, hint = avoidance.why_not_free(fs, outside)
+    assert f"'{fs.robot.actuated[3]}'" in why and "outside" in why and hint == "move the way-point"
+    # a configuration whose checked pair's spheres overlap, clear of every obstacle
+    rng = np.random.default_rng(0)
+    q = rng.uniform(fs.lower, fs.upper, (4000, len(q0)))
+    per_link, per_pair = fs.link_gaps(q)
+    k = np.flatnonzero((per_pair.min(axis=1) < 0) & (per_link.min(axis=(1, 2)) > fs.margin))[0]
+    why, hint = avoidance.why_not_free(fs, q[k])
+    a, b = fs.pairs.checked[int(np.argmin(per_pair[k]))]
+    assert f"'{fs.body.links[a]}' and '{fs.body.links[b]}' overlap by" in why
+    assert f"{-per_pair[k].min() * 1e3:.3g} mm" in why
 
 
 def test_avoid_on_a_cartesian_segment_is_bad_input(session):
