@@ -126,8 +126,9 @@ def test_start_in_collision_is_reported(session):
     # which end, which link, which obstacle, how near (the sphere model's gap and the
     # geometry's), and what to change
     assert "configuration is not free" in problem.message
-    assert "'post'" in problem.message and "inside the 10 mm margin" in problem.message
-    assert "the geometry" in problem.message and "margin" in problem.hint
+    assert "'post'" in problem.message and "margin" not in problem.message
+    assert "reaches" in problem.message and "mm into 'post'" in problem.message
+    assert "the geometry reaches" in problem.message and problem.hint == "move the way-point"
 
 
 def test_why_not_free_names_the_joint_or_the_pair(wall_space):

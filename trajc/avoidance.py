@@ -269,6 +269,10 @@ def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, st
     )
 
 
+def _gap_words(gap: float) -> str:
+    return f"is {gap * 1e3:.3g} mm from" if gap >= 0 else f"reaches {-gap * 1e3:.3g} mm into"
+
+
 def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
     """What keeps configuration q (n_joints,) out of the free space, as the planner sees it,
     and what to do: the joints outside their limits, else the sphere model's closest
@@ -292,11 +296,12 @@ def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
         o, link = (int(i) for i in np.unravel_index(np.argmin(per_link[0]), per_link.shape[1:]))
         obstacle = fs.obstacles[o]
         exact = ExactDistance(fs.body).to_obstacle(link, poses[link], obstacle, fs.frames[o])
+        gap = float(per_link[0, o, link])
         return (
-            f"the sphere model of '{links[link]}' is {per_link[0, o, link] * 1e3:.3g} mm from "
-            f"'{obstacle.name}' (the geometry {exact * 1e3:.3g} mm), inside the "
-            f"{fs.margin * 1e3:.3g} mm margin",
-            "move the way-point, or lower 'collision: {margin: …}'",
+            f"the sphere model of '{links[link]}' {_gap_words(gap)} '{obstacle.name}' (the "
+            f"geometry {_gap_words(exact)} it)"
+            + (f", inside the {fs.margin * 1e3:.3g} mm margin" if gap >= 0 else ""),
+            "move the way-point" + (", or lower 'collision: {margin: …}'" if exact >= 0 else ""),
         )
     if per_pair.size and per_pair.min() < 0.0:
         p = int(np.argmin(per_pair[0]))
