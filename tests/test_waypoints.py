@@ -136,7 +136,7 @@ def test_why_not_free_names_the_joint_or_the_pair(wall_space):
     outside = q0.copy()
     outside[3] = fs.upper[3] + 0.1
     why, hint = avoidance.why_not_free(fs, outside)
-    assert f"'{fs.robot.actuated[3]}'" in why and "outside" in why and hint == "move the way-point"
+    assert f"'{fs.robot.actuated[3]}'" in why and "outside" in why and hint == ""
     # a configuration whose checked pair's spheres overlap, clear of every obstacle
     rng = np.random.default_rng(0)
     q = rng.uniform(fs.lower, fs.upper, (4000, len(q0)))

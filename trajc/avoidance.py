@@ -248,11 +248,12 @@ def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, st
             for name, q in zip(("start", "goal"), ends, strict=True)
             if name in f.failure
         ]
+        remedies = dict.fromkeys(r for _, _, r in blocked if r)
         return (
-            f"the {f.failure} configuration is not free ("
+            f"the {f.failure} configuration{'s are' if len(blocked) > 1 else ' is'} not free ("
             + "; ".join(f"{name}: {why}" for name, why, _ in blocked)
             + ")",
-            "; ".join(dict.fromkeys(hint for _, _, hint in blocked)),
+            ", or ".join(["move the way-point", *remedies]),
         )
     if isinstance(f, Descent) and f.stuck is not None:
         xyz = (r.fk(f.stuck[None]) @ t.tool_offset)[0, :3, 3]
@@ -275,10 +276,10 @@ def _gap_words(gap: float) -> str:
 
 def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
     """What keeps configuration q (n_joints,) out of the free space, as the planner sees it,
-    and what to do: the joints outside their limits, else the sphere model's closest
-    obstacle and link within the margin, else the self-collision pair that overlaps (gaps
-    in mm, with the exact geometry's distance beside the sphere model's: a sphere cover is
-    looser than the shape it covers)."""
+    and what else than moving it would free it ("" if nothing): the joints outside their
+    limits, else the sphere model's closest obstacle and link within the margin, else the
+    self-collision pair that overlaps (gaps in mm, with the exact geometry's distance beside
+    the sphere model's: a sphere cover is looser than the shape it covers)."""
     from trajc.exact import ExactDistance
     from trajc.robot_body import link_poses
 
@@ -288,7 +289,7 @@ def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
         if not lo <= value <= hi
     ]
     if outside:
-        return ", ".join(outside), "move the way-point"
+        return ", ".join(outside), ""
     per_link, per_pair = fs.link_gaps(q[None])
     links = fs.body.links
     poses = link_poses(fs.robot, fs.body, q[None])[0]
@@ -301,7 +302,7 @@ def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
             f"the sphere model of '{links[link]}' {_gap_words(gap)} '{obstacle.name}' (the "
             f"geometry {_gap_words(exact)} it)"
             + (f", inside the {fs.margin * 1e3:.3g} mm margin" if gap >= 0 else ""),
-            "move the way-point" + (", or lower 'collision: {margin: …}'" if exact >= 0 else ""),
+            "lower 'collision: {margin: …}'" if exact >= 0 else "",
         )
     if per_pair.size and per_pair.min() < 0.0:
         p = int(np.argmin(per_pair[0]))
@@ -310,14 +311,11 @@ def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
         return (
             f"the sphere models of '{links[a]}' and '{links[b]}' overlap by "
             f"{-per_pair[0, p] * 1e3:.3g} mm (the geometry {exact * 1e3:.3g} mm apart)",
-            "move the way-point"
-            + (
-                f", or leave the pair out: 'collision: {{ignore: [[{links[a]}, {links[b]}]]}}'"
-                if exact > 0
-                else ""
-            ),
+            f"leave the pair out: 'collision: {{ignore: [[{links[a]}, {links[b]}]]}}'"
+            if exact > 0
+            else "",
         )
-    return "free by the sphere model", "move the way-point"
+    return "free by the sphere model", ""
 
 
 def _search(f) -> tuple[tuple[str, int], ...]:
