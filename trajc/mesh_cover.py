@@ -49,6 +49,8 @@ GROW = 1e-9  # relative growth of a box before its points are found
 VERSION = f"split-1/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}"
 
 _CORNER_BITS = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], dtype=bool)
+#: 26 directions (axes, face and body diagonals) whose extreme points bound a radius below.
+_DIRECTIONS = np.array([d for d in np.ndindex(3, 3, 3) if d != (1, 1, 1)], dtype=np.float64) - 1.0
 #: B's 12 edges as pairs of corner indices (corners differing in one bit).
 _BOX_EDGES = np.array([(i, i | (1 << a)) for i in range(8) for a in range(3) if not i >> a & 1])
 
@@ -65,8 +67,11 @@ class _Pieces:
         edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
         edges = np.unique(edges, axis=0)
         self.edge_a, self.edge_b = v[edges[:, 0]], v[edges[:, 1]]
+        self.edge_low = np.minimum(self.edge_a, self.edge_b)
+        self.edge_high = np.maximum(self.edge_a, self.edge_b)
         tri = v[f]
         self.t0, self.e1, self.e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        self.tri_low, self.tri_high = tri.min(axis=1), tri.max(axis=1)
         self.trimesh = trimesh.Trimesh(v, f, process=False)
         self.closed = bool(self.trimesh.is_watertight)
         self.low, self.high = v.min(axis=0), v.max(axis=0)
@@ -88,7 +93,9 @@ class _Pieces:
         low, high = low - grow, high + grow
         v = self.vertices
         out = [v[np.all((v >= low) & (v <= high), axis=1)]]
-        a, b = self.edge_a, self.edge_b
+        # only edges and triangles whose boxes meet this one can cross its faces or edges
+        near = np.all((self.edge_high >= low) & (self.edge_low <= high), axis=1)
+        a, b = self.edge_a[near], self.edge_b[near]
         for axis in range(3):
             others = [k for k in range(3) if k != axis]
             for plane in (low[axis], high[axis]):
@@ -102,21 +109,22 @@ class _Pieces:
                 within = np.all((p[:, others] >= low[others]) & (p[:, others] <= high[others]), 1)
                 out.append(p[within])
         corners = np.where(_CORNER_BITS, high, low)
-        out.append(self._box_edges_through_triangles(corners))
+        near = np.all((self.tri_high >= low) & (self.tri_low <= high), axis=1)
+        out.append(self._box_edges_through_triangles(corners, near))
         if self.closed:  # (a corner on the surface: an edge through it crosses it there)
             out.append(corners[self.trimesh.contains(corners)])
         return np.concatenate(out)
 
-    def _box_edges_through_triangles(self, corners: np.ndarray) -> np.ndarray:
-        """Where the box's 12 edges cross the mesh's triangles (Möller–Trumbore, closed)."""
+    def _box_edges_through_triangles(self, corners: np.ndarray, near: np.ndarray) -> np.ndarray:
+        """Where the box's 12 edges cross the `near` triangles (Möller–Trumbore, closed)."""
         origin = corners[_BOX_EDGES[:, 0]][:, None]  # (12, 1, 3)
         direction = (corners[_BOX_EDGES[:, 1]] - corners[_BOX_EDGES[:, 0]])[:, None]
-        e1, e2 = self.e1[None], self.e2[None]
+        e1, e2, t0 = self.e1[near][None], self.e2[near][None], self.t0[near][None]
         h = np.cross(direction, e2)
         det = np.einsum("...i,...i", e1, h)
         ok = np.abs(det) > 1e-300
         inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        s = origin - self.t0[None]
+        s = origin - t0
         u = inv * np.einsum("...i,...i", s, h)
         qv = np.cross(s, e1)
         w = inv * np.einsum("...i,...i", direction, qv)
@@ -139,18 +147,37 @@ class _Pieces:
             centre = centre + (far - centre) / (step + 2)
         centres = np.concatenate([np.stack([middle, centre]), self.centres])
         depths = np.concatenate([np.zeros(2), self.depths])  # (their depth not measured)
-        # |p − c|² = |c|² − 2 c·p + |p|², a product: rounding shrinks it by ~1e-16 of the
-        # squares, so the chosen ball's radius is measured again directly
-        square = (
-            np.einsum("ci,ci->c", centres, centres)[:, None]
-            - 2.0 * centres @ points.T
-            + np.einsum("pi,pi->p", points, points)[None]
-        )
-        bound = np.sqrt(np.maximum(square.max(axis=1), 0.0)) - depths
-        best = int(np.argmin(bound))
+        # the farthest of a few extreme points bounds each centre's radius from below: the
+        # centres are measured against every point in the order of that bound, until it
+        # passes the best found
+        extreme = points[np.unique(np.argmax(points @ _DIRECTIONS.T, axis=0))]
+        low_bound = _farthest(centres, extreme) - depths
+        order = np.argsort(low_bound, kind="stable")
+        best, best_bound = -1, np.inf
+        slack = 1e-9 * self.extent
+        for start in range(0, len(order), 128):
+            chunk = order[start : start + 128]
+            if low_bound[chunk[0]] > best_bound + slack:
+                break
+            bound = _farthest(centres[chunk], points) - depths[chunk]
+            k = int(np.argmin(bound))
+            if bound[k] < best_bound:
+                best, best_bound = int(chunk[k]), float(bound[k])
         d = points - centres[best]
         radius = float(np.sqrt(np.einsum("pi,pi->p", d, d).max()))
         return centres[best], radius, max(0.0, radius - float(depths[best]))
+
+
+def _farthest(centres: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(c,) each centre's distance to the farthest point, by |p − c|² = |c|² − 2 c·p + |p|²
+    (a product: rounding moves it by ~1e-16 of the squares; the chosen ball's radius is
+    measured again directly)."""
+    square = (
+        np.einsum("ci,ci->c", centres, centres)[:, None]
+        - 2.0 * centres @ points.T
+        + np.einsum("pi,pi->p", points, points)[None]
+    )
+    return np.sqrt(np.maximum(square.max(axis=1), 0.0))
 
 
 def _hull_vertices(points: np.ndarray) -> np.ndarray:
