@@ -126,10 +126,23 @@ def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
     return _mesh_signed_distance(shape, p)
 
 
+#: Recent meshes' trimesh.Trimesh (its search tree is what a signed distance costs to build):
+#: {id(mesh): (mesh, trimesh)}, the mesh held so that its id is not reused while cached (a
+#: Mesh's arrays are read-only, so the Trimesh stays right).
+_TRIMESHES: dict[int, tuple[Mesh, object]] = {}
+TRIMESHES_KEPT = 64
+
+
 def _mesh_signed_distance(mesh: Mesh, p: np.ndarray) -> np.ndarray:
     import trimesh
 
-    return trimesh_signed_distance(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False), p)
+    kept = _TRIMESHES.get(id(mesh))
+    if kept is None or kept[0] is not mesh:
+        if len(_TRIMESHES) >= TRIMESHES_KEPT:
+            del _TRIMESHES[next(iter(_TRIMESHES))]
+        kept = (mesh, trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
+        _TRIMESHES[id(mesh)] = kept
+    return trimesh_signed_distance(kept[1], p)
 
 
 def trimesh_signed_distance(tm, p: np.ndarray) -> np.ndarray:

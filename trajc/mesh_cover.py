@@ -44,6 +44,7 @@ MESH_ERROR = 0.02  # stop when every ball lies within this fraction of the exten
 CENTRE_STEPS = 32  # Bădoiu–Clarkson steps toward the smallest enclosing ball
 CENTRE_GRID = 16  # grid nodes along each axis of the mesh's box: centres tried inside it
 GROW = 1e-9  # relative growth of a box before its points are found
+CANDIDATE_GROW = 1e-6  # and before the candidates of the pieces cut from it are kept
 
 #: A version of the rule above, for caches of covers.
 VERSION = f"split-1/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}"
@@ -87,15 +88,33 @@ class _Pieces:
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         return trimesh_signed_distance(self.trimesh, points)
 
-    def points(self, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-        """(k, 3): the candidate vertices of the mesh's part within the box [low, high]."""
+    def everything(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Indices of all vertices, edges and triangles: the first piece's candidates."""
+        return (
+            np.arange(len(self.vertices)),
+            np.arange(len(self.edge_a)),
+            np.arange(len(self.t0)),
+        )
+
+    def points(self, low: np.ndarray, high: np.ndarray, candidates) -> tuple[np.ndarray, tuple]:
+        """(k, 3): the candidate vertices of the mesh's part within the box [low, high], and
+        the vertices, edges and triangles (indices among `candidates`, the enclosing piece's)
+        that meet the box grown by CANDIDATE_GROW: the candidates of the pieces cut from it."""
+        vertex, edge, tri = candidates
+        wide = CANDIDATE_GROW * self.extent
+        v = self.vertices[vertex]
+        vertex = vertex[np.all((v >= low - wide) & (v <= high + wide), axis=1)]
+        meets = np.all(
+            (self.edge_high[edge] >= low - wide) & (self.edge_low[edge] <= high + wide), 1
+        )
+        edge = edge[meets]
+        meets = np.all((self.tri_high[tri] >= low - wide) & (self.tri_low[tri] <= high + wide), 1)
+        tri = tri[meets]
         grow = GROW * self.extent
         low, high = low - grow, high + grow
-        v = self.vertices
+        v = self.vertices[vertex]
         out = [v[np.all((v >= low) & (v <= high), axis=1)]]
-        # only edges and triangles whose boxes meet this one can cross its faces or edges
-        near = np.all((self.edge_high >= low) & (self.edge_low <= high), axis=1)
-        a, b = self.edge_a[near], self.edge_b[near]
+        a, b = self.edge_a[edge], self.edge_b[edge]
         for axis in range(3):
             others = [k for k in range(3) if k != axis]
             for plane in (low[axis], high[axis]):
@@ -109,14 +128,14 @@ class _Pieces:
                 within = np.all((p[:, others] >= low[others]) & (p[:, others] <= high[others]), 1)
                 out.append(p[within])
         corners = np.where(_CORNER_BITS, high, low)
-        near = np.all((self.tri_high >= low) & (self.tri_low <= high), axis=1)
-        out.append(self._box_edges_through_triangles(corners, near))
+        out.append(self._box_edges_through_triangles(corners, tri))
         if self.closed:  # (a corner on the surface: an edge through it crosses it there)
             out.append(corners[self.trimesh.contains(corners)])
-        return np.concatenate(out)
+        return np.concatenate(out), (vertex, edge, tri)
 
     def _box_edges_through_triangles(self, corners: np.ndarray, near: np.ndarray) -> np.ndarray:
-        """Where the box's 12 edges cross the `near` triangles (Möller–Trumbore, closed)."""
+        """Where the box's 12 edges cross the triangles `near` (indices; Möller–Trumbore,
+        closed)."""
         origin = corners[_BOX_EDGES[:, 0]][:, None]  # (12, 1, 3)
         direction = (corners[_BOX_EDGES[:, 1]] - corners[_BOX_EDGES[:, 0]])[:, None]
         e1, e2, t0 = self.e1[near][None], self.e2[near][None], self.t0[near][None]
@@ -197,29 +216,35 @@ def cover(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     the module docstring); deterministic."""
     pieces = _Pieces(mesh)
 
-    def piece(low: np.ndarray, high: np.ndarray) -> tuple | None:
-        """(bound, low, high, centre, radius) of the mesh's part in the box; None if empty."""
-        p = pieces.points(low, high)
+    def piece(low: np.ndarray, high: np.ndarray, candidates) -> tuple | None:
+        """(bound, low, high, centre, radius, candidates) of the mesh's part in the box;
+        None if empty."""
+        p, near = pieces.points(low, high, candidates)
         if not len(p):
             return None
         centre, radius, bound = pieces.ball(p)
-        return bound, p.min(axis=0), p.max(axis=0), centre, radius
+        return bound, p.min(axis=0), p.max(axis=0), centre, radius, near
 
-    def halves(low: np.ndarray, high: np.ndarray, axis: int) -> list[tuple]:
+    def halves(split: tuple) -> list[tuple]:
+        _, low, high, _, _, candidates = split
+        axis = int(np.argmax(high - low))
         middle = (low[axis] + high[axis]) / 2
         upper_low, lower_high = low.copy(), high.copy()
         upper_low[axis] = lower_high[axis] = middle
-        return [h for h in (piece(low, lower_high), piece(upper_low, high)) if h is not None]
+        return [
+            h
+            for h in (piece(low, lower_high, candidates), piece(upper_low, high, candidates))
+            if h is not None
+        ]
 
-    first = piece(pieces.low, pieces.high)
+    first = piece(pieces.low, pieces.high, pieces.everything())
     found = [first] if first is not None else []
     tolerance = MESH_ERROR * pieces.extent
     while found and len(found) < MESH_SPHERES:
         worst = max(range(len(found)), key=lambda k: found[k][0])
-        bound, low, high, _, _ = found[worst]
-        if bound <= tolerance:
+        if found[worst][0] <= tolerance:
             break
-        found[worst : worst + 1] = halves(low, high, int(np.argmax(high - low)))
-    centres = np.array([c for *_, c, _ in found]).reshape(-1, 3)
-    radii = np.array([r for *_, r in found], dtype=np.float64)
+        found[worst : worst + 1] = halves(found[worst])
+    centres = np.array([c for _, _, _, c, _, _ in found]).reshape(-1, 3)
+    radii = np.array([r for _, _, _, _, r, _ in found], dtype=np.float64)
     return centres, radii
