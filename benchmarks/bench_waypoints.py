@@ -25,7 +25,7 @@ set so that no sphere point moves more than trajc's Δ between checked states (�
 joint space), and, as OMPL users run it, at its default (1 % of the space's extent). OMPL's
 generator is seeded once per run (ompl.util.RNG.setSeed(1); it cannot be reseeded once
 sampling has begun), so each of its `--seeds` runs is a further draw of that stream; time
-limit `--limit` s. `--scenes` picks scenes by name.
+limit `--limit` s. `--scenes` picks scenes by name, `--methods` rows by name.
 
 And pyroboplan 1.3.1's RRT-Connect and PRM (`Pyroboplan`: the same pinocchio models and
 collision pairs, the obstacles grown by the margin; seeded per run; `--limit` s), each path
@@ -419,12 +419,31 @@ def pyroboplan_installed() -> bool:
     return True
 
 
+#: the rows, in the order they are run and printed (`--methods` picks some)
+METHODS = (
+    "graph",
+    "potential",
+    "ompl rrt-connect Δ",
+    "ompl rrt-connect",
+    "ompl prm Δ",
+    "pyroboplan rrt-connect",
+    "pyroboplan prm",
+)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--limit", type=float, default=10.0, help="OMPL's, pyroboplan's limit, s")
     parser.add_argument("--no-ompl", action="store_true", help="without OMPL and pyroboplan")
     parser.add_argument("--scenes", nargs="*", default=list(SCENES), choices=list(SCENES))
+    parser.add_argument(
+        "--methods",
+        nargs="*",
+        default=list(METHODS),
+        choices=list(METHODS),
+        help="the rows to run (default all)",
+    )
     args = parser.parse_args()
     references = not args.no_ompl
     with_pyroboplan = references and pyroboplan_installed()
@@ -455,17 +474,18 @@ def main() -> None:
         print(f"{name}: {ends} rad", flush=True)
         exact = ExactDistance(fs.body)
         methods = ["graph", "potential"]
+        methods = [m for m in methods if m in args.methods]
         checker = pyro = None
         fine = extent = 0.0
         if references:
             checker = PinocchioChecker(t, r, fs)
             assert checker.valid(start) and checker.valid(goal)
-            methods += ["ompl rrt-connect Δ", "ompl rrt-connect", "ompl prm Δ"]
+            methods += [m for m in METHODS[2:5] if m in args.methods]
             extent = float(np.linalg.norm(fs.upper - fs.lower))
             fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
         if with_pyroboplan:
             pyro = Pyroboplan(r, fs)
-            methods += ["pyroboplan rrt-connect", "pyroboplan prm"]
+            methods += [m for m in METHODS[5:] if m in args.methods]
         for method in methods:
             row = Row()
             for seed in range(1) if method == "potential" else range(args.seeds):
