@@ -33,7 +33,10 @@ samples do not reach), each end cut off from the other (the smaller part of the 
 edges not known to collide, both where equal) gets END_NODES samples drawn about the nodes of
 its part, at metric distances log-uniform from 5 cm to 1 m, each free one joined to its
 nearest nodes and to the BRIDGES nearest of the other end's part, and the search goes on;
-END_ROUNDS rounds at most, the radii growing END_GROWTH times a round. A search that finds a
+END_ROUNDS rounds at most, the radii growing END_GROWTH times a round. Before a round's
+search, the added edges longer than one first stride (the bridges, mostly) are looked at
+coarsely in one batch (`_Search.look_across`): most collide, and one search over them costs
+what a look at dozens does; the path found is the same. A search that finds a
 path draws none: those roadmaps, paths and times are the uniform roadmap's.
 
 Shortening: trajc.shortcut (every edge checked like a roadmap edge), seeded by the
@@ -52,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.collision import Obstacle
-from trajc.edge_checks import edge_looks
+from trajc.edge_checks import STRIDES, EdgeLooks, edge_looks
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
@@ -348,6 +351,7 @@ def plan(
             search.add(free, np.nonzero(parts[1 - end])[0])
             checked += len(drawn)
             drawn_about += len(free)
+        checked += search.look_across()
         raw_index, count = search.run()
         checked += count
     n, n_edges = len(search.q), len(search.first)
@@ -457,6 +461,33 @@ class _Search:
         state[np.searchsorted(key, key_old)] = self.state
         self._set_edges(key // n, key % n, state)
 
+    def look_across(self) -> int:
+        """The added nodes' unchecked edges longer than one first stride (STRIDES[0] steps:
+        mostly the bridges to the other end's part) looked at coarsely in one batch, before
+        the search: a collision found there removes the edge, PASSED the others (a shorter
+        edge's first stride is its ends, free samples: nothing to find). The search then
+        finds the same path with fewer rounds of its own. Returns how many configurations
+        the look stood for."""
+        long = self.weight > STRIDES[0] * self.delta
+        across = np.nonzero((self.state == -1) & (self.second >= self.shared) & long)[0]
+        looks = edge_looks(
+            self.fs,
+            [(self.q[self.first[e]], self.q[self.second[e]]) for e in across],
+            self.delta,
+            True,
+        )
+        self._note_coarse(across, looks, 0)
+        return looks.count
+
+    def _note_coarse(self, edges, looks: EdgeLooks, offset: int) -> None:
+        """What coarse looks (`looks`' entries from `offset` on) found of `edges`: PASSED,
+        their first stride kept for a full check later, or 0 (in collision)."""
+        for k, e in enumerate(edges, start=offset):
+            look = looks.first(k)
+            if look is not None:
+                self.passed[(int(self.first[e]), int(self.second[e]))] = look
+            self.state[e] = PASSED if look is not None else 0
+
     def enclosed(self) -> list[str]:
         """The ends every edge of which is known to collide."""
         return [
@@ -513,13 +544,9 @@ class _Search:
                 + [None] * len(near),
             )
             ok, checked = looks.free, checked + looks.count
-            for k, e in enumerate(near, start=len(todo)):
-                if (look := looks.first(k)) is not None:
-                    self.passed[(int(first[e]), int(second[e]))] = look
             for e, good in zip(todo, ok):
                 state[e] = int(good)
-            for e, good in zip(near, ok[len(todo) :]):
-                state[e] = PASSED if good else 0
+            self._note_coarse(near, looks, len(todo))
             for e in todo + near:
                 if first[e] >= 2 and second[e] < self.shared and state[e] in (0, 1):
                     self.roadmap.known[(int(first[e]) - 2, int(second[e]) - 2)] = bool(state[e])
