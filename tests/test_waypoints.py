@@ -249,6 +249,37 @@ def test_the_lazy_search_finds_the_shortest_free_roadmap_path_however_it_batches
     np.testing.assert_array_equal(alone.path, found.path)
 
 
+def test_the_roadmap_grows_from_the_first_draw_while_no_path_is_found(session, monkeypatch):
+    """A roadmap's first `drawn` samples are those of a draw of `drawn` (growing keeps the
+    free ones and their order); a first roadmap too small for a path (neither end
+    enclosed) is doubled until one is found: under the table, 32 samples do not join the
+    ends, 64 do."""
+    t, fs, start, goal = _space(session, EXAMPLES / "panda_under_table.yaml")
+    grown = roadmap.Roadmap(fs, t.roadmap)
+    small, checked = grown.samples(40)
+    assert checked == 40
+    larger, checked = grown.samples(100)
+    assert checked == 60
+    np.testing.assert_array_equal(larger[: len(small)], small)
+    np.testing.assert_array_equal(larger, roadmap.Roadmap(fs, t.roadmap).samples(100)[0])
+    assert grown.samples(100)[1] == 0  # drawn and checked once
+    monkeypatch.setattr(roadmap, "FIRST_NODES", 32)
+    sizes = []
+    search = roadmap._Search
+
+    def recorded(fs, shared, q, delta):
+        sizes.append(len(q))
+        return search(fs, shared, q, delta)
+
+    monkeypatch.setattr(roadmap, "_Search", recorded)
+    found = roadmap.plan(fs, start, goal, t.roadmap)
+    assert not found.failure
+    assert sizes == [2 + len(grown.samples(32)[0]), 2 + len(grown.samples(64)[0])]
+    assert found.nodes == sizes[-1]  # no samples drawn about the ends
+    again = roadmap.plan(fs, start, goal, t.roadmap)
+    np.testing.assert_array_equal(again.path, found.path)
+
+
 # benchmarks/bench_waypoints.py's shelf problem: from above the table left of the shelf to
 # the hand horizontal 11 cm inside the upper cubby (rad)
 SHELF_START = (-1.0435, 0.1529, 0.1375, -2.0856, -0.0266, 2.237, -0.1058)
@@ -273,7 +304,8 @@ def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, mon
     uniform = roadmap.plan(fs, start, goal, t.roadmap)
     assert uniform.failure == "no path; goal enclosed"
     assert uniform.nodes < found.nodes
-    monkeypatch.setattr(roadmap, "END_ROUNDS", 1)  # seed 0's path takes two rounds
+    monkeypatch.setattr(roadmap, "END_ROUNDS", 1)  # one round of 50 is too few for seed 0
+    monkeypatch.setattr(roadmap, "END_NODES", 50)
     short = roadmap.plan(fs, start, goal, t.roadmap)
     assert short.failure.startswith("no path; goal enclosed (")
     assert "free samples drawn about the cut-off ends found no way" in short.failure

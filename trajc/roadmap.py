@@ -16,12 +16,17 @@ at RESOLUTION_M, or RESOLUTION_M with no margin: a margin > 0 then guarantees no
 anywhere on an edge), and its self-collision gap at least −Δ. The compiled trajectory is then
 checked by the collision stage itself at the full margin on the exact geometry.
 
-Search (lazy PRM): `nodes` configurations drawn uniformly within the joint limits (a
-`numpy.random.default_rng(seed)` stream: the same task gives the same roadmap), the free ones
-kept with start and goal, each joined to its `neighbours` nearest in the metric (a k-d tree
-under the weighted L1 norm); Dijkstra finds the shortest path over the edges not yet known
-to collide, that path's unchecked edges are checked, colliding ones are removed and the
-search repeats until a path's edges are all free: the shortest free path of the roadmap.
+Search (lazy PRM): FIRST_NODES configurations (at most `nodes`) drawn uniformly within the
+joint limits (a `numpy.random.default_rng(seed)` stream: the same task gives the same
+roadmap), the free ones kept with start and goal, each joined to its `neighbours` nearest in
+the metric (a k-d tree under the weighted L1 norm); Dijkstra finds the shortest path over
+the edges not yet known to collide, that path's unchecked edges are checked, colliding ones
+are removed and the search repeats until a path's edges are all free: the shortest free path
+of the roadmap. Where it finds none and neither end is enclosed (every edge of it known to
+collide: the narrow ends' case, below), the roadmap is grown to twice the draws (the same
+stream's next ones: the first k draws of a larger roadmap are those of a roadmap of k), up
+to `nodes`, and searched again; a first roadmap of 300 finds the open scenes' paths at half
+the uniform samples' checks and k-NN of 600, paths as short after shortcutting.
 With each search's check, the first stride (below) of the unchecked edges of the paths
 nearly as short (`_corridor`: Dijkstra from both ends gives each edge's shortest path
 through it) is looked at in the same batch: a collision found there spares a search; the
@@ -65,7 +70,8 @@ from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
-NODES = 600  # roadmap samples (before the collision check)
+NODES = 600  # roadmap samples at most (before the collision check)
+FIRST_NODES = 300  # the first roadmap's samples, doubled while no path is found
 NEIGHBOURS = 12
 SEED = 0
 BATCH = 4096  # configurations per collision batch
@@ -227,7 +233,8 @@ def _per_actuated(robot: Robot, per_chain: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, slots=True)
 class Settings:
-    """`roadmap:` — samples, neighbours per node, the seed of the samples, Δ (m; 0: from the
+    """`roadmap:` — samples (at most: the first roadmap has FIRST_NODES, doubled while no
+    path is found), neighbours per node, the seed of the samples, Δ (m; 0: from the
     margin, see the module docstring)."""
 
     nodes: int = NODES
@@ -258,7 +265,8 @@ class Found:
 
 class Roadmap:
     """A task's roadmap, shared by the segments that plan in one free space with the same
-    settings: its free samples (drawn and checked once, on first use) and what is known of
+    settings: its samples (drawn and checked once, as many as a search asks for: a segment
+    that needs fewer takes the first ones' free ones, as a fresh roadmap) and what is known of
     the edges between two samples (checked once: free or not, keyed by the samples'
     indices). Start and goal, and their edges, belong to each search, and so do the samples
     drawn about narrow ends. Deterministic: the answers are those of a roadmap built
@@ -269,7 +277,9 @@ class Roadmap:
 
     def __init__(self, fs: FreeSpace, settings: Settings) -> None:
         self.fs, self.settings = fs, settings
-        self._samples: np.ndarray | None = None
+        self._rng = np.random.default_rng(settings.seed)
+        self._drawn = np.empty((0, len(fs.lower)))
+        self._free = np.zeros(0, dtype=bool)
         self.known: dict[tuple[int, int], bool] = {}
 
     def knows(self, edge: tuple[int, int]) -> bool:
@@ -277,16 +287,17 @@ class Roadmap:
         i − 2) joins two samples already checked."""
         return edge[0] >= 2 and (edge[0] - 2, edge[1] - 2) in self.known
 
-    def samples(self) -> tuple[np.ndarray, int]:
-        """The free samples (k, n_joints), and how many configurations that checked now
-        (the first time: `nodes`; then 0)."""
-        if self._samples is not None:
-            return self._samples, 0
-        fs, settings = self.fs, self.settings
-        rng = np.random.default_rng(settings.seed)
-        drawn = rng.uniform(fs.lower, fs.upper, size=(settings.nodes, len(fs.lower)))
-        self._samples = drawn[fs.free(drawn)]
-        return self._samples, settings.nodes
+    def samples(self, drawn: int) -> tuple[np.ndarray, int]:
+        """The free ones (k, n_joints), in order, of the first `drawn` samples of the seed's
+        stream (uniform within the joint limits: the first `drawn` of a larger draw are
+        those of a draw of `drawn`), and how many configurations that checked now (those
+        not drawn before)."""
+        fs, more = self.fs, drawn - len(self._drawn)
+        if more > 0:
+            new = self._rng.uniform(fs.lower, fs.upper, size=(more, len(fs.lower)))
+            self._drawn = np.concatenate([self._drawn, new])
+            self._free = np.concatenate([self._free, fs.free(new)])
+        return self._drawn[:drawn][self._free[:drawn]], max(more, 0)
 
 
 def _neighbour_edges(fs: FreeSpace, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -316,9 +327,10 @@ def plan(
 ) -> Found:
     """The shortest roadmap path from start to goal, shortened (see the module docstring);
     the straight segment when it is free (no vias). `roadmap`: one shared with the task's
-    other segments (Roadmap), else a fresh one. Where the search finds no path, an end cut
-    off from the other gets samples drawn about it (`_end_samples`) and the search goes on,
-    up to END_ROUNDS times."""
+    other segments (Roadmap), else a fresh one. Where the search finds no path, the roadmap
+    grows (FIRST_NODES doubled up to `settings.nodes`) while neither end is enclosed; then
+    an end cut off from the other gets samples drawn about it (`_end_samples`) and the
+    search goes on, up to END_ROUNDS times."""
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
     # the straight edge's check looks at its ends first (its first stride): whether they
@@ -333,12 +345,16 @@ def plan(
         return Found(ends, ends, 2, 1, checked)
     if roadmap is None:
         roadmap = Roadmap(fs, settings)
-    samples, count = roadmap.samples()
-    checked += count
-    search = _Search(fs, roadmap, np.concatenate([ends, samples]), delta)
-    raw_index, count = search.run()
-    checked += count
-    enclosed = search.enclosed()  # by the uniform roadmap's edges
+    size = min(settings.nodes, FIRST_NODES)  # uniform samples drawn
+    while True:
+        samples, count = roadmap.samples(size)
+        search = _Search(fs, roadmap, np.concatenate([ends, samples]), delta)
+        raw_index, more = search.run()
+        checked += count + more
+        enclosed = search.enclosed()  # by the uniform roadmap's edges
+        if raw_index is not None or enclosed or size >= settings.nodes:
+            break
+        size = min(2 * size, settings.nodes)
     drawn_about = 0
     for round_ in range(END_ROUNDS):
         if raw_index is not None or not (cut := search.cut_off()):
