@@ -260,6 +260,35 @@ def test_compose_is_the_derivative_of_the_composed_pose(tmp_path):
             assert np.abs(pose[0] - motion.poses(np.array([t]))[0] @ p).max() == 0
 
 
+def test_twists_alone_are_composes_bitwise_and_a_still_station_needs_no_positions(tmp_path):
+    """compose_twists gives compose's twists bit for bit; on a still station (the fixed one,
+    a zero-speed belt, a stopped turntable) without the path's positions too, zero signs
+    included for the fixed station; a moving station refuses to go without them."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 3.0, 9)
+    poses = np.stack([rotations.pose(rotations.exp(w), x) for w, x in rng.normal(size=(9, 2, 3))])
+    twists = rng.normal(size=(9, 6))
+    twists[::2, [1, 4]] = 0.0  # exact zeros (either sign after rotation) where R_S·v_P is 0
+    twists[1::2, [2, 5]] = -0.0
+    still = [
+        station.Fixed(POSE0),
+        station.Conveyor(POSE0, 1.0, np.zeros(3)),
+        station.Turntable(POSE0, 0.5, np.array([0.0, 0.6, 0.8]), np.array([0.5, 0.1, 0.0]), 0.0),
+    ]
+    for motion in motions(tmp_path) + still:
+        expected = station.compose(motion, t, poses, twists)[1]
+        alone = station.compose_twists(motion, t, poses[:, :3, 3], twists)
+        assert np.array_equal(alone.view(np.int64), expected.view(np.int64)), motion
+        if motion.moving:
+            with pytest.raises(ValueError):
+                station.compose_twists(motion, t, None, twists)
+            continue
+        without = station.compose_twists(motion, t, None, twists)
+        assert np.array_equal(without, expected), motion
+        if isinstance(motion, station.Fixed):
+            assert np.array_equal(without.view(np.int64), expected.view(np.int64))
+
+
 def test_profile_passes_its_samples_and_reproduces_a_constant_belt(tmp_path):
     times = np.linspace(0.0, 3.0, 7)
     velocity = np.array([0.0, 0.2, 0.01])

@@ -582,8 +582,10 @@ class OnStation:
 
     def twist(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=np.float64)
-        rel_poses, rel_twists = self.relative.poses(t), self.relative.twist(t)
-        twists = stations.compose(self.station, t, rel_poses, rel_twists)[1]
+        # the path's positions count only on a moving station (ω_S × R_S·p): on a still one
+        # its poses are not evaluated
+        positions = self.relative.poses(t)[:, :3, 3] if self.station.moving else None
+        twists = stations.compose_twists(self.station, t, positions, self.relative.twist(t))
         if self.relative.free_orientation:
             twists[:, 3:] = 0.0  # orientation left to IK: only the position is prescribed
         return twists

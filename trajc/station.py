@@ -221,17 +221,39 @@ def compose(
     """Base-frame poses (N, 4, 4) and twists (N, 6) of station-frame poses and twists at
     times t (N,): S(t)·P and the rigid-body composition of the module docstring."""
     frame = station.poses(t)
+    return frame @ poses, _twists(station, t, frame, poses[:, :3, 3], twists)
+
+
+def compose_twists(
+    station: Station, t: np.ndarray, positions: np.ndarray | None, twists: np.ndarray
+) -> np.ndarray:
+    """The twists of `compose` alone, (N, 6), from the path's positions (N, 3) in the
+    station frame: they enter only through ω_S × (R_S·p), so a station that does not move
+    needs none (positions None), and a caller need not evaluate the path's poses."""
+    return _twists(station, t, station.poses(t), positions, twists)
+
+
+def _twists(
+    station: Station,
+    t: np.ndarray,
+    frame: np.ndarray,
+    positions: np.ndarray | None,
+    twists: np.ndarray,
+) -> np.ndarray:
+    """v = v_S + ω_S × (R_S·p) + R_S·v_P, ω = ω_S + R_S·ω_P, summed left to right; the
+    middle term is left out where the station does not move (then ω_S = 0, and with the
+    fixed station's v_S = +0 the sums are bitwise those with the term)."""
+    if positions is None and station.moving:
+        raise ValueError("a moving station's twists need the path's positions")
     moving = station.twists(t)
     rotation = frame[:, :3, :3]
     out_twist = np.empty_like(twists)
-    arm = np.einsum("nij,nj->ni", rotation, poses[:, :3, 3])
-    out_twist[:, :3] = (
-        moving[:, :3]
-        + np.cross(moving[:, 3:], arm)
-        + np.einsum("nij,nj->ni", rotation, twists[:, :3])
-    )
+    linear = moving[:, :3]
+    if positions is not None:
+        linear = linear + np.cross(moving[:, 3:], np.einsum("nij,nj->ni", rotation, positions))
+    out_twist[:, :3] = linear + np.einsum("nij,nj->ni", rotation, twists[:, :3])
     out_twist[:, 3:] = moving[:, 3:] + np.einsum("nij,nj->ni", rotation, twists[:, 3:])
-    return frame @ poses, out_twist
+    return out_twist
 
 
 def read_profile(path: Path, span: Span, time: float, written: str = "") -> Profile:
