@@ -164,3 +164,68 @@ def test_the_passes_stop_at_the_last_link_that_carries_something(monkeypatch):
     whole = [dynamics.rnea(bare, q, qd, qdd, g, f) for g in (True, False) for f in (True, False)]
     for a, b in zip(short, whole):
         np.testing.assert_array_equal(a, b)
+
+
+def _same_bits_but_zero_signs(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal values, and equal bits wherever they are not zero."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64))
+    nonzero = a != 0
+    return np.array_equal(a, b) and np.array_equal(
+        a[nonzero].view(np.int64), b[nonzero].view(np.int64)
+    )
+
+
+def test_rotation_entries_and_products_leave_out_only_exact_zeros():
+    """RNEA's rotations are nine entries with the exact zeros of their constants left out:
+    each entry, Rᵀ·v, R·v and the cross products with (3, 1) constants carrying zeros are
+    the dense (3, 3, N) formulas' values bit for bit (the sign of a zero aside), for a
+    signed-permutation origin (the Panda's), a general one, and z and oblique axes."""
+    rng = np.random.default_rng(11)
+    n = 64
+    theta = rng.uniform(-3, 3, n)
+    theta[:4] = 0.0
+    v = rng.normal(size=(3, n))
+    v[1, :8] = 0.0
+    c, s = np.cos(0.7), np.sin(0.7)
+    origins = [
+        np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+        np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]),
+        np.linalg.qr(rng.normal(size=(3, 3)))[0],
+    ]
+    axes = [np.array([0.0, 0, 1]), np.array([0.0, 1, 0]), np.array([0.48, 0.6, 0.64])]
+
+    class Joint:
+        kind = "revolute"
+
+    for r0 in origins:
+        for axis in axes:
+            joint = Joint()
+            joint.axis, joint.origin = axis, np.eye(4)
+            joint.origin[:3, :3] = r0
+            x, y, z = axis
+            k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+            m1, m2 = r0 @ k, r0 @ k @ k
+            dense = m1[:, :, None] * np.sin(theta)
+            dense += r0[:, :, None]
+            dense += m2[:, :, None] * (1 - np.cos(theta))
+            entries, _ = dynamics._child_in_parent(joint, theta)
+            for i in range(3):
+                for j in range(3):
+                    e = entries[i][j]
+                    assert _same_bits_but_zero_signs(0.0 if e is None else e, dense[i, j])
+            rt = dense[0] * v[0]
+            rt += dense[1] * v[1]
+            rt += dense[2] * v[2]
+            assert _same_bits_but_zero_signs(dynamics._rt_apply(entries, v), rt)
+            ap = dense[:, 0] * v[0]
+            ap += dense[:, 1] * v[1]
+            ap += dense[:, 2] * v[2]
+            assert _same_bits_but_zero_signs(dynamics._apply(entries, v), ap)
+    for p in ([0.0, -0.316, 0.0], [0.0825, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, -0.2, 0.3]):
+        col = np.array(p)[:, None]
+        for a, b in ((v, col), (col, v)):
+            dense = np.stack(
+                [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+            )
+            assert _same_bits_but_zero_signs(dynamics._cross(a, b), dense)
+    assert _same_bits_but_zero_signs(dynamics._cross(v, v[::-1]), np.cross(v.T, v[::-1].T).T)

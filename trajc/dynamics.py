@@ -138,11 +138,14 @@ def rnea(
     """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m.
 
     Vectors are held component-major, (3, N), so that every step is a handful of contiguous
-    array operations; rotations (3, 3, N) are built from constant matrices (Rodrigues), and
-    what is constant along the samples (a revolute joint's origin, a fixed joint's rotation,
-    a body's COM) stays one (3, 1) column, broadcast. The links past the last one with mass
-    or inertia (a massless tool flange) carry nothing: the passes stop there, and those
-    joints' torques are the friction terms alone."""
+    array operations; rotations are nine entries built from constant matrices (Rodrigues,
+    `Rotation`), and what is constant along the samples (a revolute joint's origin, a fixed
+    joint's rotation, a body's COM) stays one (3, 1) column, broadcast. The terms that a
+    constant's exact zeros make zero (most entries of a joint's rotation, most components
+    of its origin and axis) are not computed: the sums of the others, in the same order,
+    are bitwise the dense ones' but for the sign of a zero. The links past the last one
+    with mass or inertia (a massless tool flange) carry nothing: the passes stop there, and
+    those joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
     values, rates, accels = robot.chain_values(q), chain_rates(robot, qd), chain_rates(robot, qdd)
@@ -162,11 +165,11 @@ def rnea(
         w, dw = _rt_apply(r, w), _rt_apply(r, dw)
         if joint.kind in ("revolute", "continuous"):
             dw += rates[:, i] * _cross(w, z)
-            dw += accels[:, i] * z
-            w += rates[:, i] * z
+            _add_along(dw, accels[:, i], z)
+            _add_along(w, rates[:, i], z)
         elif joint.kind == "prismatic":
             a += 2 * rates[:, i] * _cross(w, z)
-            a += accels[:, i] * z
+            _add_along(a, accels[:, i], z)
         body = m.bodies[i]
         c = body.com[:, None]
         force = a + _cross(dw, c)
@@ -200,47 +203,111 @@ def _carrying(m: Model) -> int:
     return carrying[-1] + 1 if carrying else 0
 
 
-def _child_in_parent(joint, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation (3, 3, N) and origin (3, N) of the child frame in the parent frame; either
-    is (3, 3, 1) or (3, 1) where it does not move with the joint."""
+#: a rotation (3, 3) along the samples as its nine entries, rows of columns: each a (N,) or
+#: constant (0-d) array, or None where it is exactly zero
+Rotation = tuple[tuple[np.ndarray | None, ...], ...]
+
+
+def _child_in_parent(joint, value: np.ndarray) -> tuple[Rotation, np.ndarray]:
+    """Rotation and origin (3, N) of the child frame in the parent frame; the origin is
+    (3, 1) where it does not move with the joint, and so are the entries of a rotation
+    that does not."""
     r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
     if joint.kind in ("revolute", "continuous"):
         x, y, zz = joint.axis
         k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
         m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
-        # r0 + m1·sin θ + m2·(1 − cos θ), summed in that order, in one (3, 3, N) array
-        r = m1[:, :, None] * np.sin(value)
-        r += r0[:, :, None]
-        r += m2[:, :, None] * (1 - np.cos(value))
-        return r, p0[:, None]
+        sin, versine = np.sin(value), 1 - np.cos(value)
+        rows = tuple(
+            tuple(_rodrigues_entry(m1[i, j], r0[i, j], m2[i, j], sin, versine) for j in range(3))
+            for i in range(3)
+        )
+        return rows, p0[:, None]
     if joint.kind == "prismatic":
-        return r0[:, :, None], p0[:, None] + (r0 @ joint.axis)[:, None] * value
-    return r0[:, :, None], p0[:, None]
+        return _constant(r0), p0[:, None] + (r0 @ joint.axis)[:, None] * value
+    return _constant(r0), p0[:, None]
+
+
+def _rodrigues_entry(
+    m1: float, r0: float, m2: float, sin: np.ndarray, versine: np.ndarray
+) -> np.ndarray | None:
+    """m1·sin θ + r0 + m2·(1 − cos θ), summed in that order, its terms with a zero constant
+    left out (None where all three are)."""
+    entry = m1 * sin if m1 != 0 else None
+    if r0 != 0:
+        entry = np.array(r0) if entry is None else entry + r0
+    if m2 != 0:
+        entry = m2 * versine if entry is None else entry + m2 * versine
+    return entry
+
+
+def _constant(r: np.ndarray) -> Rotation:
+    return tuple(tuple(np.array(e) if e != 0 else None for e in row) for row in r)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of (3, N) (or (3, 1)) component-major vectors."""
+    """Cross product of (3, N) (or (3, 1)) component-major vectors; a (3, 1) constant's zero
+    components leave out the products they make."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    zero_a, zero_b = _zeros(a), _zeros(b)
     for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        np.multiply(a[j], b[k], out=out[i])
-        out[i] -= a[k] * b[j]
+        first, second = not (zero_a[j] or zero_b[k]), not (zero_a[k] or zero_b[j])
+        if first:
+            np.multiply(a[j], b[k], out=out[i])
+            if second:
+                out[i] -= a[k] * b[j]
+        elif second:
+            np.multiply(a[k], b[j], out=out[i])
+            np.negative(out[i], out=out[i])
+        else:
+            out[i] = 0.0
     return out
 
 
-def _apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """R·v for rotations (3, 3, N) and vectors (3, N)."""
-    out = r[:, 0] * v[0]
-    out += r[:, 1] * v[1]
-    out += r[:, 2] * v[2]
+def _zeros(v: np.ndarray) -> tuple[bool, bool, bool]:
+    """Which components of a vector are known zeros: those of a (3, 1) constant."""
+    if v.shape[1] != 1:
+        return (False, False, False)
+    return (v[0, 0] == 0, v[1, 0] == 0, v[2, 0] == 0)
+
+
+def _add_along(v: np.ndarray, scale: np.ndarray, direction: np.ndarray) -> None:
+    """v += scale·direction for (3, N) v, (N,) scale and a constant (3, 1) direction,
+    component by component, its zero components left out."""
+    for c in range(3):
+        if direction[c, 0] != 0:
+            v[c] += scale * direction[c]
+
+
+def _apply(r: Rotation, v: np.ndarray) -> np.ndarray:
+    """R·v for (3, N) vectors: row i is Σ_j R[i][j]·v[j], summed in the order of j."""
+    out = np.empty(v.shape)
+    for i in range(3):
+        _dot_into(out[i], r[i], v)
     return out
 
 
-def _rt_apply(r: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rᵀ·v for rotations (3, 3, N) and vectors (3, N)."""
-    out = r[0] * v[0]
-    out += r[1] * v[1]
-    out += r[2] * v[2]
+def _rt_apply(r: Rotation, v: np.ndarray) -> np.ndarray:
+    """Rᵀ·v for (3, N) vectors: row i is Σ_j R[j][i]·v[j], summed in the order of j."""
+    out = np.empty(v.shape)
+    for i in range(3):
+        _dot_into(out[i], (r[0][i], r[1][i], r[2][i]), v)
     return out
+
+
+def _dot_into(out: np.ndarray, entries: tuple[np.ndarray | None, ...], v: np.ndarray) -> None:
+    """out = Σ_j entries[j]·v[j] left to right, the zero entries left out."""
+    started = False
+    for e, x in zip(entries, v):
+        if e is None:
+            continue
+        if started:
+            out += e * x
+        else:
+            np.multiply(e, x, out=out)
+            started = True
+    if not started:
+        out[...] = 0.0
 
 
 def _to_actuated(robot: Robot, tau_chain: np.ndarray, qd: np.ndarray | None) -> np.ndarray:
