@@ -38,7 +38,9 @@ def random_coeffs(m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 def test_pruned_extremes_are_bitwise_those_of_every_root(monkeypatch, make, seed):
     coeffs, durations = make(3000, seed)
     pruned = [extremes.piece_extremes(coeffs, durations, order) for order in range(3)]
-    monkeypatch.setattr(extremes, "_may_vanish", lambda p, d: np.ones(len(p), dtype=bool))
+    monkeypatch.setattr(
+        extremes, "_may_vanish", lambda p, d, degree=None: np.ones(len(p), dtype=bool)
+    )
     full = [extremes.piece_extremes(coeffs, durations, order) for order in range(3)]
     for a, b in zip(pruned, full):
         for name in ("lo", "lo_t", "hi", "hi_t"):
@@ -98,3 +100,21 @@ def test_extremes_by_blocks_and_running_minima_are_bitwise_those_of_one_candidat
         want = candidate_extremes(coeffs, durations, order)
         for name, w in zip(("lo", "lo_t", "hi", "hi_t"), want):
             assert np.array_equal(getattr(got, name), w), (order, name)
+
+
+def test_the_sign_test_of_a_trimmed_polynomial_is_that_of_its_zero_padded_form():
+    """piece_extremes drops a derivative's structurally zero top coefficients and asks
+    `_may_vanish` for the common degree's Bernstein form: the same decisions as the padded
+    coefficients (their terms were +0), on polynomials near and far from a root."""
+    rng = np.random.default_rng(8)
+    n = 4000
+    durations = rng.uniform(1e-4, 2.0, n)
+    for width in (1, 2, 3, 5):
+        polys = rng.normal(size=(n, width)) * 10.0 ** rng.integers(-6, 6, (n, 1))
+        polys[::3, 0] += 5 * np.abs(polys[::3]).sum(axis=1)  # some that keep their sign
+        for pad in (0, 1, 3):
+            padded = np.concatenate([polys, np.zeros((n, pad))], axis=1)
+            expected = extremes._may_vanish(padded, durations)
+            got = extremes._may_vanish(polys, durations, width - 1 + pad)
+            assert np.array_equal(got, expected), (width, pad)
+            assert 0 < expected.sum() < n or width == 1

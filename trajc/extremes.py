@@ -40,11 +40,16 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     used = np.nonzero(np.any(flat != 0, axis=0))[0]
     width = min(max(int(used[-1]) + 1 if len(used) else 1, order + 2), flat.shape[1])
     ends = np.repeat(durations, nj)
+    # the derivative's top `order` coefficients are zero by construction: Horner's rule and
+    # the roots start below them (the same values: those steps added +0 to +0), and the sign
+    # test keeps the common degree's Bernstein form, its zero terms left out
+    live = max(width - order, 1)
     out = np.empty((4, m * nj))
     for s in range(0, m * nj, _BLOCK):
         rows = slice(s, s + _BLOCK)
-        f = _derivative_rows(flat[rows, :width].T, order)
-        out[:, rows] = _row_extremes(f, _derivative_rows(f, 1), ends[rows])
+        f = _derivative_rows(flat[rows, :width].T, order)[:live]
+        df = _derivative_rows(f, 1)[: max(live - 1, 1)]
+        out[:, rows] = _row_extremes(f, df, ends[rows], width - 1)
     lo, lo_t, hi, hi_t = (a.reshape(m, nj) for a in out)
     return Extremes(lo, lo_t, hi, hi_t, np.empty(0))
 
@@ -52,9 +57,12 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
 _BLOCK = 4096  # (piece, joint) rows per block of `piece_extremes`
 
 
-def _row_extremes(f: np.ndarray, df: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, ...]:
+def _row_extremes(
+    f: np.ndarray, df: np.ndarray, ends: np.ndarray, degree: int
+) -> tuple[np.ndarray, ...]:
     """lo, lo_t, hi, hi_t (N,) of the polynomials f (d+1, N) on [0, ends], df their
-    derivatives, both coefficient-major."""
+    derivatives, both coefficient-major; degree: that of the Bernstein form in which
+    `_may_vanish` tests df's sign (at least df's)."""
     lo = _horner_rows(f, np.zeros(len(ends)))
     lo_t = np.zeros(len(ends))
     hi, hi_t = lo.copy(), lo_t.copy()
@@ -64,7 +72,7 @@ def _row_extremes(f: np.ndarray, df: np.ndarray, ends: np.ndarray) -> tuple[np.n
     # only a derivative that may vanish on its piece can place an extreme inside it: the
     # others' roots (all outside, or complex) would not count, so they are not computed
     # (at 1 kHz most Hermite pieces' accelerations keep one sign)
-    may = np.nonzero(_may_vanish(df.T, ends))[0]
+    may = np.nonzero(_may_vanish(df.T, ends, degree))[0]
     if not len(may):
         return lo, lo_t, hi, hi_t
     roots = _real_roots(df[:, may].T)
@@ -121,13 +129,14 @@ def _take_higher(best: np.ndarray, best_t: np.ndarray, value: np.ndarray, t: np.
 SIGN_MARGIN = 1e-9
 
 
-def _may_vanish(polys: np.ndarray, durations: np.ndarray) -> np.ndarray:
-    """Whether each ascending polynomial (N, d+1) may have a root on [0, T] (durations (N,)):
-    False only where its Bernstein coefficients on [0, T] (whose convex hull holds the
-    polynomial) all have one sign with room to spare (SIGN_MARGIN). Coefficient-major, one
-    pass per coefficient."""
+def _may_vanish(polys: np.ndarray, durations: np.ndarray, degree: int | None = None) -> np.ndarray:
+    """Whether each ascending polynomial (N, w) may have a root on [0, T] (durations (N,)):
+    False only where its Bernstein coefficients of degree d on [0, T] (whose convex hull
+    holds the polynomial) all have one sign with room to spare (SIGN_MARGIN); d = `degree`
+    (≥ w − 1: the coefficients past w are zeros, their terms left out), else w − 1.
+    Coefficient-major, one pass per coefficient."""
     width = polys.shape[1]
-    d = width - 1
+    d = width - 1 if degree is None else degree
     rows = polys.T
     scaled = []  # a_k T^k: the polynomial in u = τ / T, on [0, 1]
     power = np.ones_like(durations)
@@ -140,9 +149,9 @@ def _may_vanish(polys: np.ndarray, durations: np.ndarray) -> np.ndarray:
     margin = SIGN_MARGIN * total
     above = np.ones(len(durations), dtype=bool)
     below = np.ones(len(durations), dtype=bool)
-    for i in range(width):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
+    for i in range(d + 1):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
         b = scaled[0] * (comb(i, 0) / comb(d, 0))
-        for k in range(1, i + 1):
+        for k in range(1, min(i, width - 1) + 1):
             b = b + scaled[k] * (comb(i, k) / comb(d, k))
         above &= b > margin
         below &= b < -margin
