@@ -114,17 +114,7 @@ def _off_chain(robot: Robot, link: str, on_chain: set[str]) -> list[Body]:
 def chain_rates(robot: Robot, qd: np.ndarray) -> np.ndarray:
     """Velocities or accelerations (N, len(chain)) of every chain joint; mimic joints follow
     their leader's rate times the multiplier (the offset does not differentiate)."""
-    index = {name: i for i, name in enumerate(robot.actuated)}
-    columns = []
-    for name in robot.chain:
-        joint = robot.joint(name)
-        if joint.mimic is not None:
-            columns.append(joint.mimic.multiplier * qd[:, index[joint.mimic.leader]])
-        elif name in index:
-            columns.append(qd[:, index[name]])
-        else:
-            columns.append(np.zeros(len(qd)))
-    return np.stack(columns, axis=-1)
+    return np.stack(robot.chain_rows(qd, offsets=False), axis=-1)
 
 
 def rnea(
@@ -148,7 +138,11 @@ def rnea(
     those joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
-    values, rates, accels = robot.chain_values(q), chain_rates(robot, qd), chain_rates(robot, qdd)
+    # joint-major: each chain joint's samples one contiguous (N,) row
+    values, rates, accels = (
+        robot.chain_rows(np.ascontiguousarray(x.T), offsets, axis=0)
+        for x, offsets in ((q, True), (qd, False), (qdd, False))
+    )
     n, count = len(q), _carrying(m)
     w, dw = np.zeros((3, n)), np.zeros((3, n))
     base = -m.gravity if gravity else np.zeros(3)  # base acceleration stands in for gravity
@@ -157,19 +151,19 @@ def rnea(
     for i in range(count):  # outward: velocities and accelerations (6.45–6.50)
         joint = robot.joint(robot.chain[i])
         z = joint.axis[:, None]
-        r, p = _child_in_parent(joint, values[:, i])
+        r, p = _child_in_parent(joint, values[i])
         # sums are taken left to right, into the first term's fresh array where it has one
         a = a + _cross(dw, p)
         a += _cross(w, _cross(w, p))
         a = _rt_apply(r, a)
         w, dw = _rt_apply(r, w), _rt_apply(r, dw)
         if joint.kind in ("revolute", "continuous"):
-            dw += rates[:, i] * _cross(w, z)
-            _add_along(dw, accels[:, i], z)
-            _add_along(w, rates[:, i], z)
+            dw += rates[i] * _cross(w, z)
+            _add_along(dw, accels[i], z)
+            _add_along(w, rates[i], z)
         elif joint.kind == "prismatic":
-            a += 2 * rates[:, i] * _cross(w, z)
-            _add_along(a, accels[:, i], z)
+            a += 2 * rates[i] * _cross(w, z)
+            _add_along(a, accels[i], z)
         body = m.bodies[i]
         c = body.com[:, None]
         force = a + _cross(dw, c)
@@ -181,7 +175,7 @@ def rnea(
         moments.append(moment)
         rot.append(r)
         pos.append(p)
-    tau = np.zeros((n, len(robot.chain)))
+    tau = np.zeros((len(robot.chain), n))
     f, nm = np.zeros((3, n)), np.zeros((3, n))
     for i in range(count - 1, -1, -1):  # inward: forces and moments (6.51–6.53)
         if i + 1 < count:
@@ -192,7 +186,7 @@ def rnea(
         nm += _cross(m.bodies[i].com[:, None], forces[i])
         f += forces[i]
         joint = robot.joint(robot.chain[i])
-        tau[:, i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
+        tau[i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
     return _to_actuated(robot, tau, qd if friction else None)
 
 
@@ -311,19 +305,22 @@ def _dot_into(out: np.ndarray, entries: tuple[np.ndarray | None, ...], v: np.nda
 
 
 def _to_actuated(robot: Robot, tau_chain: np.ndarray, qd: np.ndarray | None) -> np.ndarray:
+    """Actuated joints' torques (N, n_joints) from the chain's, joint-major (len(chain), N):
+    a mimic joint's carried by its leader, then the friction terms where qd is given."""
     index = {name: i for i, name in enumerate(robot.actuated)}
-    out = np.zeros((len(tau_chain), robot.n_joints))
+    out = np.zeros((robot.n_joints, tau_chain.shape[1]))
     for i, name in enumerate(robot.chain):
         joint = robot.joint(name)
         if joint.mimic is not None:
-            out[:, index[joint.mimic.leader]] += joint.mimic.multiplier * tau_chain[:, i]
+            out[index[joint.mimic.leader]] += joint.mimic.multiplier * tau_chain[i]
         elif name in index:
-            out[:, index[name]] += tau_chain[:, i]
+            out[index[name]] += tau_chain[i]
     if qd is not None:
+        rates = np.ascontiguousarray(qd.T)
         for name, j in index.items():
             joint = robot.joint(name)
-            out[:, j] += joint.damping * qd[:, j] + joint.friction * np.sign(qd[:, j])
-    return out
+            out[j] += joint.damping * rates[j] + joint.friction * np.sign(rates[j])
+    return np.ascontiguousarray(out.T)
 
 
 @dataclass(frozen=True, slots=True)

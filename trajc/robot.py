@@ -124,19 +124,25 @@ class Robot:
 
     def chain_values(self, q: np.ndarray) -> np.ndarray:
         """Values (..., len(chain)) of every moving chain joint, mimic joints included."""
-        q = np.asarray(q, dtype=np.float64)
+        return np.stack(self.chain_rows(np.asarray(q, dtype=np.float64)), axis=-1)
+
+    def chain_rows(self, x: np.ndarray, offsets: bool = True, axis: int = -1) -> list[np.ndarray]:
+        """Per chain joint, its part of x, the actuated joints' values or rates along `axis`
+        (-1: (..., n_joints); 0: joint-major (n_joints, ...)): a mimic joint's is its
+        leader's times the multiplier, plus the offset where `offsets` (values; rates have
+        none), a fixed joint's zeros."""
         index = {name: i for i, name in enumerate(self.actuated)}
-        columns = []
+        rows = []
         for name in self.chain:
             joint = self.joint(name)
             if joint.mimic is not None:
-                lead = q[..., index[joint.mimic.leader]]
-                columns.append(joint.mimic.multiplier * lead + joint.mimic.offset)
+                lead = joint.mimic.multiplier * _part(x, index[joint.mimic.leader], axis)
+                rows.append(lead + joint.mimic.offset if offsets else lead)
             elif name in index:
-                columns.append(q[..., index[name]])
+                rows.append(_part(x, index[name], axis))
             else:
-                columns.append(np.zeros(q.shape[:-1]))
-        return np.stack(columns, axis=-1)
+                rows.append(np.zeros(x.shape[:-1] if axis == -1 else x.shape[1:]))
+        return rows
 
     def reach(self) -> tuple[np.ndarray, float]:
         """The first moving joint's origin (3,) in the base frame, and an upper bound of the
@@ -163,6 +169,10 @@ class Robot:
             joint = self.joint(name)
             pose = pose @ joint.origin @ joint_motion(joint, values[..., i])
         return pose
+
+
+def _part(x: np.ndarray, i: int, axis: int) -> np.ndarray:
+    return x[i] if axis == 0 else x[..., i]
 
 
 def joint_motion(joint: Joint, value: ArrayLike) -> np.ndarray:
