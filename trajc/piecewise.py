@@ -70,11 +70,14 @@ class Piecewise:
         return self.sampler((order,)).samples(t, (order,))[0]
 
     def sampler(self, orders: Sequence[int]) -> Sampler:
-        """The derivatives `orders` made ready to be sampled many times (`Sampler`)."""
+        """The derivatives `orders` made ready to be sampled many times (`Sampler`); a
+        derivative's top `order` powers, zero by construction, are left out (Horner's rule
+        added +0 to +0 there: the same values)."""
         columns = []
         for order in orders:
             coeffs = derivative(self.coeffs, order)
-            columns.append(tuple(coeffs[:, :, k] for k in range(coeffs.shape[2])))
+            live = max(coeffs.shape[2] - order, 1)
+            columns.append(tuple(coeffs[:, :, k] for k in range(live)))
         return Sampler(self.breaks, tuple(orders), tuple(columns))
 
     def at_ends(self, order: int = 0) -> np.ndarray:
