@@ -282,11 +282,6 @@ class Roadmap:
         self._free = np.zeros(0, dtype=bool)
         self.known: dict[tuple[int, int], bool] = {}
 
-    def knows(self, edge: tuple[int, int]) -> bool:
-        """Whether an edge of a search's graph (nodes 0, 1: start and goal; i ≥ 2: sample
-        i − 2) joins two samples already checked."""
-        return edge[0] >= 2 and (edge[0] - 2, edge[1] - 2) in self.known
-
     def samples(self, drawn: int) -> tuple[np.ndarray, int]:
         """The free ones (k, n_joints), in order, of the first `drawn` samples of the seed's
         stream (uniform within the joint limits: the first `drawn` of a larger draw are

@@ -319,7 +319,7 @@ TASK = Record(
         "collision": COLLISION,
         "roadmap": Record(
             {
-                "nodes": Number(minimum=1, doc="configurations sampled (default 600)"),
+                "nodes": Number(minimum=1, doc="uniform samples, at most (default 600)"),
                 "neighbours": Number(minimum=1, doc="edges per node to its nearest (default 12)"),
                 "seed": Number(minimum=0, doc="seed of the samples (default 0)"),
                 "resolution": Number(
