@@ -231,9 +231,25 @@ def test_the_columns_cross_product_is_numpys_bitwise():
     """`ik._cross` (the derivative's cross products without np.cross's axis moves) gives
     np.cross's bits, one row and many."""
     rng = np.random.default_rng(3)
-    for shape in ((1, 3, 7), (500, 3, 6)):
+    for shape in ((3, 7, 1), (3, 6, 500)):
         a, b = rng.normal(size=shape), rng.normal(size=shape)
-        assert np.array_equal(ik._cross(a, b), np.cross(a, b, axis=1))
+        assert np.array_equal(ik._cross(a, b, np.empty(shape)), np.cross(a, b, axis=0))
+
+
+def test_the_jacobian_derivative_is_the_column_formula_bitwise():
+    """`ik.jacobian_derivative` works joint by row (6, n, N) for speed; its bits are those
+    of the column formula written on (N, 6, n) with np.cross and cumulative sums."""
+    rng = np.random.default_rng(4)
+    for rows in (1, 300):
+        jac, dq = rng.normal(size=(rows, 6, 7)), 1e-3 * rng.normal(size=(rows, 7))
+        jv, jw = jac[:, :3], jac[:, 3:]
+        v_of, w_of = jv * dq[:, None, :], jw * dq[:, None, :]
+        w_before = np.cumsum(w_of, axis=2) - w_of
+        v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]
+        dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
+        want = np.concatenate([dv, np.cross(w_before, jw, axis=1)], axis=1)
+        got = ik.jacobian_derivative(jac, dq)
+        assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
 
 
 def test_jacobian_and_pose_carried_over_a_small_step_are_pks_there():

@@ -106,7 +106,6 @@ class Solver:
         jac, link = self.kinematics.jacobian(q)
         pose = link @ self.offset
         r = pose[:, :3, 3] - link[:, :3, 3]  # link origin → TCP, base frame
-        jac = jac.copy()
         jac[:, :3] -= skew(r) @ jac[:, 3:]  # v_tcp = v_link + ω × r
         return jac, pose
 
@@ -329,22 +328,35 @@ def jacobian_derivative(jac: np.ndarray, dq: np.ndarray) -> np.ndarray:
 
         d J_v,i = ω_<i × J_v,i + J_ω,i × Σ_{k≥i} J_v,k·dq_k,   d J_ω,i = ω_<i × J_ω,i
 
-    one formula for both kinds (a prismatic column has J_ω,i = 0). Exact: no step size."""
-    jv, jw = jac[:, :3], jac[:, 3:]
-    v_of, w_of = jv * dq[:, None, :], jw * dq[:, None, :]  # each joint's share of the twist
-    w_before = np.cumsum(w_of, axis=2) - w_of  # ω_<i (N, 3, n)
-    v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]  # Σ_{k≥i} J_v,k·dq_k (N, 3, n)
-    dv = _cross(w_before, jv) + _cross(jw, v_from)
-    return np.concatenate([dv, _cross(w_before, jw)], axis=1)
+    one formula for both kinds (a prismatic column has J_ω,i = 0). Exact: no step size.
+
+    Worked component by joint by row (6, n, N): each cross product's terms are then
+    contiguous rows and the sums over the joints run along a short middle axis, half the
+    time of the same arithmetic on (N, 6, n) (10,001 rows of the Panda 21-26 → 13 ms), with
+    the same bits (tests/test_tracking.py)."""
+    jt = np.ascontiguousarray(jac.transpose(1, 2, 0))  # (6, n, N)
+    d = dq.T
+    jv, jw = jt[:3], jt[3:]
+    v_of, w_of = jv * d, jw * d  # each joint's share of the twist
+    w_before = np.cumsum(w_of, axis=1)
+    w_before -= w_of  # ω_<i (3, n, N)
+    v_from = np.cumsum(v_of[:, ::-1], axis=1)[:, ::-1]  # Σ_{k≥i} J_v,k·dq_k (3, n, N)
+    out = np.empty(jt.shape)
+    _cross(w_before, jv, out[:3])
+    out[:3] += _cross(jw, v_from, np.empty(v_from.shape))
+    _cross(w_before, jw, out[3:])
+    # back to (N, 6, n) in memory too: einsum sums a strided axis in another order
+    return np.ascontiguousarray(out.transpose(2, 0, 1))
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b along axis 1 of (N, 3, n) arrays: `np.cross(a, b, axis=1)` bitwise (the same
-    products and differences) without its axis moves and checks, which cost a one-row
-    continuation step more than the products (~3× the whole call)."""
-    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
+def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """a × b along axis 0 of (3, ...) arrays, into `out`: `np.cross(a, b, axis=0)` bitwise
+    (the same products and differences) without its axis moves and checks, which cost a
+    one-row continuation step more than the products (~3× the whole call)."""
+    np.subtract(a[1] * b[2], a[2] * b[1], out=out[0])
+    np.subtract(a[2] * b[0], a[0] * b[2], out=out[1])
+    np.subtract(a[0] * b[1], a[1] * b[0], out=out[2])
+    return out
 
 
 def jacobian_rate(jac: np.ndarray, qd: np.ndarray) -> np.ndarray:

@@ -167,10 +167,15 @@ class Kinematics:
         return self._fold_mimic(jacs), poses
 
     def _fold_mimic(self, jac: np.ndarray) -> np.ndarray:
+        """pk's columns (one per moving joint of the chain) onto the actuated joints: a mimic
+        joint's, times its multiplier, onto its leader's. A new array, always."""
         robot = self.robot
-        index = {name: i for i, name in enumerate(robot.actuated)}
         moving = [n for n in robot.chain if robot.joint(n).kind != "fixed"]
-        out = np.zeros(jac.shape[:2] + (robot.n_joints,))
+        out = np.zeros(jac.shape[:2] + (robot.n_joints,))  # C order, whatever pk's strides
+        if tuple(moving) == tuple(robot.actuated):
+            out += jac  # every column its own joint's, in order: the loop's sums in one
+            return out
+        index = {name: i for i, name in enumerate(robot.actuated)}
         for column, name in enumerate(moving):
             mimic = robot.joint(name).mimic
             if mimic is not None:
