@@ -348,6 +348,38 @@ def test_crawling_starts_are_let_go_and_the_closest_answer_stays(monkeypatch):
     assert np.array_equal(closest(kept), closest(let_go))
 
 
+def test_starts_held_at_a_limit_and_crawlers_let_go_early_find_the_same_answers(monkeypatch):
+    """The benchmark's start pose: two of the Panda's random starts converge with joint 2 at
+    its limit, linearly while the limit clips their steps; held there (ik.HOLD_ERROR) they
+    converge in a few steps, and the crawlers checked every CRAWL_ITERATIONS after the
+    first STALL_ITERATIONS are let go at 35, not 50: far fewer pk calls, the same starts
+    meet the tolerances, at the same answers but for the held ones, which the 7-DoF arm's
+    self-motion may take a little way along (1.8e-5 rad)."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1034]), IkSettings())
+    target = rotations.pose(rotations.rpy_matrix([np.pi, 0, 0]), [0.45, -0.15, 0.35])[None]
+    seed = np.deg2rad([[[0, -45, 0, -135, 0, 90, 45]]])
+    calls = []
+    jacobian = solver.kinematics.jacobian
+
+    def counted(q):
+        calls.append(len(q))
+        return jacobian(q)
+
+    object.__setattr__(solver.kinematics, "jacobian", counted)
+    now = solver.solve(target, seed, "full", np.array([7]))
+    with_rules = len(calls)
+    calls.clear()
+    monkeypatch.setattr(ik, "HOLD_ERROR", 0.0)
+    monkeypatch.setattr(ik, "CRAWL_ITERATIONS", ik.STALL_ITERATIONS)
+    before = solver.solve(target, seed, "full", np.array([7]))
+    assert with_rules <= len(calls) - 15
+    assert np.count_nonzero(now.ok) >= 8
+    assert np.array_equal(now.ok, before.ok)
+    moved = np.max(np.abs(now.q - before.q), axis=2)[now.ok]
+    assert np.count_nonzero(moved) <= 2 and np.max(moved) <= 1e-4
+
+
 def _line(solver, q0, length, n):
     """TCP poses along a straight line of `length` m from FK of q0, orientation held, at n+1
     equally spaced fractions: (poses(s), fractions)."""

@@ -213,15 +213,18 @@ class Solver:
         eye = np.eye(rank if project else err.shape[1])
         # a start that has not cut its error by 1% in STALL_ITERATIONS iterations while still far
         # from the goal sits in a local minimum or against a joint limit: let it go; so does one
-        # that crawls, still CRAWL_ERROR off and its cost not cut tenfold in as many (a start
-        # in Newton's basin is within a few steps of the goal, not that far)
+        # that crawls, still CRAWL_ERROR off and its cost not cut tenfold in as many, and
+        # after them in every CRAWL_ITERATIONS (a start in Newton's basin is within a few
+        # steps of the goal, not that far)
         stuck = np.zeros(len(q), dtype=bool)
-        checkpoint = cost.copy()
+        checkpoint, crawl_checkpoint = cost.copy(), cost.copy()
         for k in range(options.iterations if iterations is None else iterations):
             if k and k % STALL_ITERATIONS == 0:
                 stuck |= (cost > 0.99 * checkpoint) & (cost > goal * 1e6)
-                stuck |= (cost > 0.1 * checkpoint) & (cost > CRAWL_ERROR**2)
                 checkpoint = cost.copy()
+            if k >= STALL_ITERATIONS and (k - STALL_ITERATIONS) % CRAWL_ITERATIONS == 0:
+                stuck |= (cost > 0.1 * crawl_checkpoint) & (cost > CRAWL_ERROR**2)
+                crawl_checkpoint = cost.copy()
             # from close starts every row takes one step, however close its start: a seed that
             # happened to fall inside the goal would otherwise keep its seed's error (up to half
             # the tolerance) beside neighbours converged far below it, a kink that the C² joint
@@ -233,10 +236,23 @@ class Solver:
             j, e = rows_j[idx], err[idx]
             if project:
                 j, e = _projected(j, e, rank, self.length_scale)
-            jjt = j @ np.swapaxes(j, 1, 2)
-            lam = (damping[idx] * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
-            y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
-            trial = np.clip(q[idx] + np.einsum("nji,nj->ni", j, y), lower, upper)
+            step = _damped_step(j, e, damping[idx], eye)
+            # close to an answer (within HOLD_ERROR), a joint at a limit that the step
+            # drives further out is held there, and the step taken again without it:
+            # clipped instead, the step loses that share of its correction every time, and
+            # the start converges linearly (two of the Panda's random starts at
+            # benchmarks/panda_cartesian_10s.yaml's start pose held joint 2 at its limit
+            # and cut their error by 0.6 an iteration: 1e-2 to 1e-10 in 32 iterations, the
+            # multi-start's last). Farther out the clipped steps are kept: they decide
+            # where a random start goes, and so which answers the multi-start finds
+            here = q[idx]
+            outward = ((here <= lower) & (step < 0)) | ((here >= upper) & (step > 0))
+            held = outward & (cost[idx] < HOLD_ERROR**2)[:, None]
+            again = np.nonzero(held.any(axis=1))[0]
+            if len(again):
+                free = j[again] * ~held[again][:, None, :]
+                step[again] = _damped_step(free, e[again], damping[idx[again]], eye)
+            trial = np.clip(here + step, lower, upper)
             carry = np.zeros(len(idx), dtype=bool)
             if near and self.kinematics.serial_columns:
                 # from close starts a step of at most CARRY_STEP costs no pk row: pk's
@@ -286,6 +302,15 @@ class Solver:
             if deficient:
                 stuck[worse[damping[worse] >= 1e6]] = True
         return q, jac, pose
+
+
+def _damped_step(j: np.ndarray, e: np.ndarray, damping: np.ndarray, eye: np.ndarray):
+    """The Levenberg–Marquardt step (N, n) of rows j (N, r, n) towards errors e (N, r):
+    Jᵀ·(J·Jᵀ + λ·I)⁻¹·e, λ the damping (N,) times 1 + trace(J·Jᵀ)."""
+    jjt = j @ np.swapaxes(j, 1, 2)
+    lam = (damping * (1 + np.trace(jjt, axis1=1, axis2=2)))[:, None, None]
+    y = np.linalg.solve(jjt + lam * eye, e[:, :, None])[:, :, 0]
+    return np.einsum("nji,nj->ni", j, y)
 
 
 def axis_basis(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -498,6 +523,16 @@ STALL_ITERATIONS = 25
 #: configurations are bitwise those without the rule (the report's count of starts that met
 #: the tolerances drops by them).
 CRAWL_ERROR = 1e-2
+#: After the first STALL_ITERATIONS, a start still CRAWL_ERROR off is let go unless it cuts
+#: its cost tenfold in every CRAWL_ITERATIONS: on the benchmark's start pose 8 of the 25
+#: random starts crept 0.2-0.6 off from iteration 25 to the check at 50, which kept the
+#: multi-start's loop (one pk call an iteration) going; now they are let go at 35 (58 → 36
+#: iterations, with HOLD_ERROR), the same 14 starts meet the tolerances, every example's
+#: configurations and output bytes are the same.
+CRAWL_ITERATIONS = 10
+#: Pose error (the norm of Newton's residual) below which a joint at a limit that the step
+#: drives further out is held there and the step taken without it (`Solver.newton`).
+HOLD_ERROR = 1e-2
 
 
 def sigma_min(rows: np.ndarray, length_scale: float, rank: int | None = None) -> np.ndarray:
