@@ -18,6 +18,7 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -139,10 +140,19 @@ class Kinematics:
             robot.joint(n).mimic is None for n in robot.chain if robot.joint(n).kind != "fixed"
         )
 
+    @cached_property
+    def _moving(self) -> tuple[list[int], bool]:
+        """The chain's moving joints by index in the chain (pk's degrees of freedom), and
+        whether they are the actuated joints in order (no mimic joint on the chain): once,
+        not at every call (a one-row call is ~1 ms; this was ~40 us of it)."""
+        robot = self.robot
+        moving = [i for i, n in enumerate(robot.chain) if robot.joint(n).kind != "fixed"]
+        own = tuple(robot.chain[i] for i in moving) == tuple(robot.actuated)
+        return moving, own
+
     def _chain_q(self, q: np.ndarray) -> torch.Tensor:
         values = self.robot.chain_values(q)
-        moving = [i for i, n in enumerate(self.robot.chain) if self.robot.joint(n).kind != "fixed"]
-        return torch.from_numpy(np.ascontiguousarray(values[:, moving]))
+        return torch.from_numpy(np.ascontiguousarray(values[:, self._moving[0]]))
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Tool link poses (N, 4, 4) in the base frame."""
@@ -170,12 +180,12 @@ class Kinematics:
         """pk's columns (one per moving joint of the chain) onto the actuated joints: a mimic
         joint's, times its multiplier, onto its leader's. A new array, always."""
         robot = self.robot
-        moving = [n for n in robot.chain if robot.joint(n).kind != "fixed"]
         out = np.zeros(jac.shape[:2] + (robot.n_joints,))  # C order, whatever pk's strides
-        if tuple(moving) == tuple(robot.actuated):
+        if self._moving[1]:
             out += jac  # every column its own joint's, in order: the loop's sums in one
             return out
         index = {name: i for i, name in enumerate(robot.actuated)}
+        moving = [robot.chain[i] for i in self._moving[0]]
         for column, name in enumerate(moving):
             mimic = robot.joint(name).mimic
             if mimic is not None:

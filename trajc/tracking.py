@@ -238,13 +238,13 @@ def track_accelerations(
     # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
     null_fd[[0, -1]] = 0.0
     after_b = constrained_twist_rate(twists, after, jac, pose, qd, jac_rate, constraint)
-    qdd_after = _rates(rows, after_b, null_fd, rank, length_scale)[0]
+    qdd_after = _rates_and_gram(rows, after_b, null_fd, rank, length_scale)[0]
     # before and after differ only where d/dt V was taken one-sided: the steps and the ends
     before_b = constrained_twist_rate(
         twists[k], before[k], jac[k], pose[k], qd[k], jac_rate[k], constraint
     )
     qdd_before = qdd_after.copy()
-    qdd_before[k] = _rates(rows[k], before_b, null_fd[k], rank, length_scale)[0]
+    qdd_before[k] = _rates_and_gram(rows[k], before_b, null_fd[k], rank, length_scale)[0]
     return qdd_before, qdd_after
 
 
@@ -257,21 +257,35 @@ def joint_rates(
     jac, pose = solver.jacobian(q)
     j = constrained_rows(jac, pose, constraint)
     twist = constrained_twist(twists, pose, constraint)
-    return _rates(j, twist, fd, solver.rank(constraint), solver.length_scale)[0]
+    return _rates_and_gram(j, twist, fd, solver.rank(constraint), solver.length_scale)[0]
 
 
 def _rates(
     j: np.ndarray, twist: np.ndarray, fd: np.ndarray, rank: int, length_scale: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r),
-    and the manipulability (N,), the product of the arm's `rank` singular values of J.
+    """Joint rates J⁺·V + (I − J⁺J)·fd for constrained rows j (N, r, n) and twists (N, r)
+    (`_rates_and_gram`), and the manipulability (N,), the product of the arm's `rank`
+    singular values of J: from the Gram matrix's determinant where the rates were solved
+    with it."""
+    qd, gram = _rates_and_gram(j, twist, fd, rank, length_scale)
+    if gram is None:
+        return qd, np.prod(np.linalg.svd(j, compute_uv=False)[:, :rank], axis=1)
+    return qd, np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
+
+
+def _rates_and_gram(
+    j: np.ndarray, twist: np.ndarray, fd: np.ndarray, rank: int, length_scale: float
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Joint rates J⁺·V + (I − J⁺J)·fd, and the Gram matrix they were solved with (None for
+    an arm of lower rank for these rows); no manipulability, which second-order IK and the
+    continuation's rates do without (its determinant: 8 ms of 10,001 Panda rows).
     Full rank: through the Gram matrix J·Jᵀ (or JᵀJ for tall J), regular away from
     singularities (which are refused before this matters), by one solve each, not its
     inverse: for wide J, q̇ = fd + Jᵀ·(J·Jᵀ)⁻¹·(V − J·fd) (fd only where J is redundant);
     an arm of lower rank for these rows (a 5-DoF arm keeping a tool axis): the
     pseudo-inverse truncated to that rank, of the reach-scaled rows."""
     if rank < min(j.shape[1:]):
-        return _truncated_rates(j, twist, fd, rank, length_scale)
+        return _truncated_rates(j, twist, fd, rank, length_scale), None
     jt = np.swapaxes(j, 1, 2)
     n = j.shape[2]
     wide = j.shape[1] <= n
@@ -284,7 +298,7 @@ def _rates(
             qd += fd
     else:
         qd = np.linalg.solve(gram, np.einsum("nij,nj->ni", jt, twist)[:, :, None])[:, :, 0]
-    return qd, np.sqrt(np.maximum(np.linalg.det(gram), 0.0))
+    return qd, gram
 
 
 def _truncated_rates(j, twist, fd, rank: int, length_scale: float):
@@ -294,8 +308,7 @@ def _truncated_rates(j, twist, fd, rank: int, length_scale: float):
     # J_s⁺ = V·Σ⁻¹·Uᵀ on the kept directions; J_s q̇ = S·V is what the rows ask for
     qd = np.einsum("nki,nk->ni", vt, np.einsum("nik,ni->nk", u, twist * scale) / sv)
     qd += fd - np.einsum("nki,nk->ni", vt, np.einsum("nki,ni->nk", vt, fd))
-    manip = np.prod(np.linalg.svd(j, compute_uv=False)[:, :rank], axis=1)
-    return qd, manip
+    return qd
 
 
 def interpolate(
