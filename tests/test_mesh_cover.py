@@ -8,7 +8,7 @@ import pytest
 import trimesh
 
 from trajc import mesh_cover, spheres
-from trajc.geometry import Mesh, Placed, surface_samples
+from trajc.geometry import Mesh, Placed, mesh_query, surface_samples
 
 
 def _mesh(m: trimesh.Trimesh, name: str) -> Mesh:
@@ -93,3 +93,39 @@ def test_the_cover_is_the_same_twice():
     first = mesh_cover.cover(_mesh(blob, "a"))
     second = mesh_cover.cover(_mesh(blob, "a"))
     assert all(a.tobytes() == b.tobytes() for a, b in zip(first, second, strict=True))
+
+
+def test_overlapping_shells_are_one_solid_and_a_zero_area_face_leaves_it_closed():
+    """Inside is by winding number (|w| ≥ ½): the region inside two overlapping shells is
+    inside (a ray-parity test calls it outside); a zero-area triangle bounds nothing, so the
+    solid stays closed and its inside covered."""
+    from trimesh import transformations
+
+    second = trimesh.creation.box(
+        [0.2] * 3, transform=transformations.translation_matrix([0.1] * 3)
+    )
+    union = trimesh.util.concatenate([trimesh.creation.box([0.2] * 3), second])
+    mesh = _mesh(union, "two shells")
+    overlap = np.random.default_rng(7).uniform(0.0, 0.1, (3000, 3))
+    assert mesh_query(mesh).inside(overlap).all()
+    assert _outside(overlap, *mesh_cover.cover(mesh)) <= 1e-12
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.1)
+    flawed = Mesh(np.asarray(ball.vertices), np.concatenate([ball.faces, [[0, 0, 1]]]), "flawed")
+    assert mesh_query(flawed).closed
+    rng = np.random.default_rng(8)
+    direction = rng.normal(size=(3000, 3))
+    inner = direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    inner *= 0.095 * rng.uniform(0, 1, (3000, 1))  # inside the icosphere's inscribed ball
+    assert _outside(inner, *mesh_cover.cover(flawed)) <= 1e-12
+
+
+def test_inside_by_winding_number_matches_the_box_it_is():
+    box = _mesh(trimesh.creation.box((0.3, 0.2, 0.1)), "box")
+    points = np.random.default_rng(9).uniform(-0.2, 0.2, (4000, 3))
+    truth = np.all(np.abs(points) <= np.array([0.15, 0.1, 0.05]), axis=1)
+    assert np.array_equal(mesh_query(box).inside(points), truth)
+    assert (
+        not mesh_query(_mesh(trimesh.creation.box((0.3, 0.2, 0.1)), "b"))
+        .inside(np.array([[0.0, 0.0, 0.2]]))
+        .any()
+    )

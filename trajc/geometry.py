@@ -108,7 +108,7 @@ def bounding_radius(placed: Placed) -> float:
 def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
     """Signed distance (...) m from points (..., 3), in the shape's frame, to the shape's
     surface: positive outside, negative inside (exact for the primitives; for a mesh the
-    distance to its triangles, negative inside a closed mesh, by trimesh)."""
+    distance to its triangles (trimesh), negative inside a closed mesh (MeshQuery))."""
     p = np.asarray(points, dtype=np.float64)
     if isinstance(shape, Sphere):
         x, y, z = p[..., 0], p[..., 1], p[..., 2]
@@ -126,35 +126,91 @@ def signed_distance(shape: Shape, points: np.ndarray) -> np.ndarray:
     return _mesh_signed_distance(shape, p)
 
 
-#: Recent meshes' trimesh.Trimesh (its search tree is what a signed distance costs to build):
-#: {id(mesh): (mesh, trimesh)}, the mesh held so that its id is not reused while cached (a
-#: Mesh's arrays are read-only, so the Trimesh stays right).
-_TRIMESHES: dict[int, tuple[Mesh, object]] = {}
-TRIMESHES_KEPT = 64
+#: Recent meshes' queries (a Trimesh's search tree is what a signed distance costs to
+#: build): {id(mesh): (mesh, query)}, the mesh held so that its id is not reused while cached
+#: (a Mesh's arrays are read-only, so the query stays right).
+_QUERIES: dict[int, tuple[Mesh, MeshQuery]] = {}
+QUERIES_KEPT = 16
 
 
 def _mesh_signed_distance(mesh: Mesh, p: np.ndarray) -> np.ndarray:
-    import trimesh
+    return mesh_query(mesh).signed_distance(p)
 
-    kept = _TRIMESHES.get(id(mesh))
+
+def mesh_query(mesh: Mesh) -> MeshQuery:
+    kept = _QUERIES.get(id(mesh))
     if kept is None or kept[0] is not mesh:
-        if len(_TRIMESHES) >= TRIMESHES_KEPT:
-            del _TRIMESHES[next(iter(_TRIMESHES))]
-        kept = (mesh, trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
-        _TRIMESHES[id(mesh)] = kept
-    return trimesh_signed_distance(kept[1], p)
+        if len(_QUERIES) >= QUERIES_KEPT:
+            del _QUERIES[next(iter(_QUERIES))]
+        kept = (mesh, MeshQuery(mesh))
+        _QUERIES[id(mesh)] = kept
+    return kept[1]
 
 
-def trimesh_signed_distance(tm, p: np.ndarray) -> np.ndarray:
-    """signed_distance for a trimesh.Trimesh built once (its search tree is kept between
-    calls: build one where many calls measure the same mesh)."""
-    import trimesh
+#: points × triangles per block of the winding number's sum
+WINDING_BLOCK = 1 << 21
 
-    flat = p.reshape(-1, 3)
-    _, distance, _ = trimesh.proximity.closest_point(tm, flat)
-    if tm.is_watertight:
-        distance = np.where(tm.contains(flat), -distance, distance)
-    return distance.reshape(p.shape[:-1])
+
+class MeshQuery:
+    """Distances to a mesh's triangles (trimesh's closest points) and, for a closed mesh, what
+    is inside: by the generalised winding number in float64 (the sum of the triangles' solid
+    angles over 4π; inside where |w| ≥ ½, so a region inside two overlapping shells is
+    inside). trimesh's own `contains` is not used: with embree it casts float32 rays, and on
+    example-robot-data's UR5 upper arm it called points 12 mm inside outside, differently
+    from call to call. `closed`: watertight once zero-area and repeated triangles are left
+    out (they bound nothing); an open mesh has no inside."""
+
+    def __init__(self, mesh: Mesh) -> None:
+        import trimesh
+
+        v, f = mesh.vertices, mesh.faces
+        self.trimesh = trimesh.Trimesh(v, f, process=False)
+        tri = v[f]
+        area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        keep = area2 > 0
+        _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+        unique = np.zeros(len(f), dtype=bool)
+        unique[first] = True
+        solid = f[keep & unique]
+        self.closed = bool(len(solid) and trimesh.Trimesh(v, solid, process=False).is_watertight)
+        self._triangles = v[solid] if self.closed else np.zeros((0, 3, 3))
+
+    def winding_numbers(self, points: np.ndarray) -> np.ndarray:
+        """(k,) the winding number of each point (k, 3) about the closed mesh."""
+        tri = self._triangles
+        out = np.zeros(len(points))
+        if not len(tri):
+            return out
+        rows = max(1, WINDING_BLOCK // len(tri))
+        for k in range(0, len(points), rows):
+            rel = tri[None] - points[k : k + rows, None, None]  # (r, F, 3, 3)
+            a, b, c = rel[..., 0, :], rel[..., 1, :], rel[..., 2, :]
+            la, lb, lc = (np.sqrt(np.einsum("...i,...i", x, x)) for x in (a, b, c))
+            det = np.einsum("...i,...i", a, np.cross(b, c))
+            dot = (
+                la * lb * lc
+                + np.einsum("...i,...i", a, b) * lc
+                + np.einsum("...i,...i", a, c) * lb
+                + np.einsum("...i,...i", b, c) * la
+            )
+            out[k : k + rows] = 2.0 * np.arctan2(det, dot).sum(axis=1) / (4.0 * np.pi)
+        return out
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """(k,) bool: within the closed mesh (on its surface counts); all False if open."""
+        if not self.closed:
+            return np.zeros(len(points), dtype=bool)
+        return np.abs(self.winding_numbers(points)) >= 0.5 - 1e-6
+
+    def signed_distance(self, p: np.ndarray) -> np.ndarray:
+        """signed_distance's answer for this mesh."""
+        import trimesh
+
+        flat = np.asarray(p, dtype=np.float64).reshape(-1, 3)
+        _, distance, _ = trimesh.proximity.closest_point(self.trimesh, flat)
+        if self.closed:
+            distance = np.where(self.inside(flat), -distance, distance)
+        return distance.reshape(p.shape[:-1])
 
 
 def surface_samples(shape: Shape, n: int, seed: int = 0) -> np.ndarray:

@@ -7,7 +7,8 @@ are among
 - the mesh vertices in B,
 - the points where mesh edges cross B's faces,
 - the points where B's edges cross mesh triangles,
-- B's corners in the solid (closed meshes; a corner on the surface counts),
+- B's corners in the solid (closed meshes, by `geometry.MeshQuery`'s float64 winding number;
+  a corner on the surface counts),
 and a polyhedron lies in the convex hull of its vertices, so the ball about those points
 (radius: the farthest one from its centre) contains the piece: the cover is provable, however
 the centre is chosen.
@@ -37,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajc.geometry import Mesh, trimesh_signed_distance
+from trajc.geometry import Mesh, mesh_query
 
 MESH_SPHERES = 64  # most spheres per mesh
 MESH_ERROR = 0.02  # stop when every ball lies within this fraction of the extent outside
@@ -47,7 +48,9 @@ GROW = 1e-9  # relative growth of a box before its points are found
 CANDIDATE_GROW = 1e-6  # and before the candidates of the pieces cut from it are kept
 
 #: A version of the rule above, for caches of covers.
-VERSION = f"split-1/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}"
+VERSION = (
+    f"split-2/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}/{CANDIDATE_GROW}"
+)
 
 _CORNER_BITS = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], dtype=bool)
 #: 26 directions (axes, face and body diagonals) whose extreme points bound a radius below.
@@ -60,7 +63,6 @@ class _Pieces:
     """The mesh, its edges, and the point set of any box (see the module docstring)."""
 
     def __init__(self, mesh: Mesh) -> None:
-        import trimesh
 
         self.mesh = mesh
         v, f = mesh.vertices, mesh.faces
@@ -73,8 +75,8 @@ class _Pieces:
         tri = v[f]
         self.t0, self.e1, self.e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
         self.tri_low, self.tri_high = tri.min(axis=1), tri.max(axis=1)
-        self.trimesh = trimesh.Trimesh(v, f, process=False)
-        self.closed = bool(self.trimesh.is_watertight)
+        self.query = mesh_query(mesh)
+        self.closed = self.query.closed
         self.low, self.high = v.min(axis=0), v.max(axis=0)
         self.extent = max(float((self.high - self.low).max()), 1e-9)
         # centres to try: grid nodes inside a closed mesh, with their depth (distance to the
@@ -86,7 +88,7 @@ class _Pieces:
         self.centres, self.depths = nodes[inside], depth[inside]
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        return trimesh_signed_distance(self.trimesh, points)
+        return self.query.signed_distance(points)
 
     def everything(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Indices of all vertices, edges and triangles: the first piece's candidates."""
@@ -130,7 +132,7 @@ class _Pieces:
         corners = np.where(_CORNER_BITS, high, low)
         out.append(self._box_edges_through_triangles(corners, tri))
         if self.closed:  # (a corner on the surface: an edge through it crosses it there)
-            out.append(corners[self.trimesh.contains(corners)])
+            out.append(corners[self.query.inside(corners)])
         return np.concatenate(out), (vertex, edge, tri)
 
     def _box_edges_through_triangles(self, corners: np.ndarray, near: np.ndarray) -> np.ndarray:
