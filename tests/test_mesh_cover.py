@@ -129,3 +129,19 @@ def test_inside_by_winding_number_matches_the_box_it_is():
         .inside(np.array([[0.0, 0.0, 0.2]]))
         .any()
     )
+
+
+def test_a_point_inside_one_shell_next_to_anothers_buried_face_is_inside():
+    """Its closest surface point is on the second box's face inside the first box, whose
+    normal points at it: a closest-point (pseudo-normal) sign would call it outside, and did
+    on example-robot-data's UR5 upper arm (86 of 4000 points, up to 47 mm deep)."""
+    from trimesh import transformations
+
+    second = trimesh.creation.box(
+        [0.2] * 3, transform=transformations.translation_matrix([0.15, 0, 0])
+    )
+    union = _mesh(trimesh.util.concatenate([trimesh.creation.box([0.2] * 3), second]), "u")
+    query = mesh_query(union)
+    point = np.array([[0.03, 0.0, 0.0]])
+    assert query.inside(point).all()
+    assert query.signed_distance(point)[0] == pytest.approx(-0.02)
