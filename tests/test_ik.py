@@ -314,28 +314,28 @@ def test_pk_in_chunks_of_rows_is_bitwise_one_call(monkeypatch):
     assert all(np.array_equal(a, b) for a, b in zip(whole, chunked))
 
 
+def _benchmark_start():
+    """bench_cartesian_ik's start pose on the Panda: the solver, the target (1, 4, 4) and
+    the seed (1, 1, 7)."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1034]), IkSettings())
+    target = rotations.pose(rotations.rpy_matrix([np.pi, 0, 0]), [0.45, -0.15, 0.35])[None]
+    return solver, target, np.deg2rad([[[0, -45, 0, -135, 0, 90, 45]]])
+
+
 def test_crawling_starts_are_let_go_and_the_closest_answer_stays(monkeypatch):
     """The benchmark's start pose: many of the Panda's 25 random starts creep along joint
     limits 0.1-1 off to the last of 200 Newton iterations. Let go (ik.CRAWL_ERROR), the
     multi-start takes a fraction of the iterations; a start that meets the tolerances with
     the rule meets them bitwise the same without it (each start iterates on its own); the
     few late escapes it loses are not the answer closest to the seed."""
-    robot = chain("panda")
-    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1034]), IkSettings())
-    target = rotations.pose(rotations.rpy_matrix([np.pi, 0, 0]), [0.45, -0.15, 0.35])[None]
-    seed = np.deg2rad([[[0, -45, 0, -135, 0, 90, 45]]])
-    calls = []
-    jacobian = solver.kinematics.jacobian
-
-    def counted(q):
-        calls.append(len(q))
-        return jacobian(q)
+    solver, target, seed = _benchmark_start()
+    calls = pk_rows(solver)
 
     def closest(found):
         ok = np.nonzero(found.ok[0])[0]
         return found.q[0, ok[np.argmin(np.linalg.norm(found.q[0, ok] - seed[0], axis=1))]]
 
-    object.__setattr__(solver.kinematics, "jacobian", counted)
     let_go = solver.solve(target, seed, "full", np.array([7]))
     with_rule = len(calls)
     calls.clear()
@@ -355,18 +355,9 @@ def test_starts_held_at_a_limit_and_crawlers_let_go_early_find_the_same_answers(
     first STALL_ITERATIONS are let go at 35, not 50: far fewer pk calls, the same starts
     meet the tolerances, at the same answers but for the held ones, which the 7-DoF arm's
     self-motion may take a little way along (1.8e-5 rad)."""
-    robot = chain("panda")
-    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1034]), IkSettings())
-    target = rotations.pose(rotations.rpy_matrix([np.pi, 0, 0]), [0.45, -0.15, 0.35])[None]
-    seed = np.deg2rad([[[0, -45, 0, -135, 0, 90, 45]]])
-    calls = []
-    jacobian = solver.kinematics.jacobian
+    solver, target, seed = _benchmark_start()
+    calls = pk_rows(solver)
 
-    def counted(q):
-        calls.append(len(q))
-        return jacobian(q)
-
-    object.__setattr__(solver.kinematics, "jacobian", counted)
     now = solver.solve(target, seed, "full", np.array([7]))
     with_rules = len(calls)
     calls.clear()
