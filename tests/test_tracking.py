@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import pk_rows
 
-from trajc import rotations
+from trajc import rotations, second_order
 from trajc.robot import load, select_chain
 from trajc.task import IkSettings
 
@@ -48,7 +48,7 @@ def test_coarse_to_fine_meets_the_tolerances_with_fewer_pk_rows():
     # the same branch and, for this redundant arm, the same null-space answer to ~1e-7 rad
     assert np.max(np.abs(q - plain[0])) <= 1e-6
     # pk's Jacobians and poses are those at the answers: evaluated there, or carried there
-    # from the start over a step of ≤ CARRY_STEP (`ik.carried`), to rounding
+    # from the start over a step of ≤ CARRY_STEP (`second_order.carried`), to rounding
     again = solver.jacobian(q)
     assert np.max(np.abs(jac - again[0])) <= 1e-14 and np.max(np.abs(pk_pose - again[1])) <= 1e-14
 
@@ -228,16 +228,16 @@ def test_second_order_ik_agrees_with_differences_along_the_motion(urdf, tool, co
 
 
 def test_the_columns_cross_product_is_numpys_bitwise():
-    """`ik._cross` (the derivative's cross products without np.cross's axis moves) gives
+    """`second_order._cross` (the derivative's cross products without np.cross's axis moves) gives
     np.cross's bits, one row and many."""
     rng = np.random.default_rng(3)
     for shape in ((3, 7, 1), (3, 6, 500)):
         a, b = rng.normal(size=shape), rng.normal(size=shape)
-        assert np.array_equal(ik._cross(a, b, np.empty(shape)), np.cross(a, b, axis=0))
+        assert np.array_equal(second_order._cross(a, b, np.empty(shape)), np.cross(a, b, axis=0))
 
 
 def test_the_jacobian_derivative_is_the_column_formula_bitwise():
-    """`ik.jacobian_derivative` works joint by row (6, n, N) for speed; its bits are those
+    """`second_order.jacobian_derivative` works joint by row (6, n, N) for speed; its bits are those
     of the column formula written on (N, 6, n) with np.cross and cumulative sums."""
     rng = np.random.default_rng(4)
     for rows in (1, 300):
@@ -248,7 +248,7 @@ def test_the_jacobian_derivative_is_the_column_formula_bitwise():
         v_from = np.cumsum(v_of[:, :, ::-1], axis=2)[:, :, ::-1]
         dv = np.cross(w_before, jv, axis=1) + np.cross(jw, v_from, axis=1)
         want = np.concatenate([dv, np.cross(w_before, jw, axis=1)], axis=1)
-        got = ik.jacobian_derivative(jac, dq)
+        got = second_order.jacobian_derivative(jac, dq)
         assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
 
 
@@ -258,7 +258,7 @@ def test_jacobian_and_pose_carried_over_a_small_step_are_pks_there():
     jac, pose = solver.jacobian(q)
     for size in (1e-8, 1e-5):
         dq = size * direction / np.abs(direction).max(axis=1, keepdims=True)
-        got_jac, got_pose = ik.carried(jac, pose, dq)
+        got_jac, got_pose = second_order.carried(jac, pose, dq)
         want_jac, want_pose = solver.jacobian(q + dq)
         # first order: the remainder is size² (times the reach), rounding at CARRY_STEP
         bound = 1e-14 + 2 * size**2

@@ -17,13 +17,13 @@ from trajc.ik import (
     Solver,
     constrained_rows,
     constrained_twist,
-    modelled,
     off_range,
     off_range_cause,
     residual,
     sigma_min,
 )
 from trajc.rotations import pose_error
+from trajc.second_order import modelled
 
 #: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
 #: before the step is halved: larger means the solver jumped to another IK branch.

@@ -37,7 +37,7 @@ class Tracked:
     manipulability: np.ndarray
     off_range: np.ndarray  # share of the path's twist the arm cannot make (`off_range`)
     # TCP Jacobians (N, 6, n) and poses (N, 4, 4) at q: pk's, or carried to q from pk's over
-    # a last step of ≤ ik.CARRY_STEP (to rounding); numpy FK verifies the poses
+    # a last step of ≤ second_order.CARRY_STEP (to rounding); numpy FK verifies the poses
     jacobian: np.ndarray | None = None
     pk_pose: np.ndarray | None = None
 
@@ -100,10 +100,10 @@ def solve_samples(
     COARSE_STRIDE): the predictor brings the fine samples' starts within ~1e-10 of their
     answers, so each takes the one Newton step every close start takes (the coarse ones one
     more), and that step is so small that pk's Jacobian and pose are carried to it
-    (`ik.carried`): pk evaluates a fine sample once, at its start. `breaks`: sample indices
-    where the path's derivatives may jump (its pieces' ends: a blend edge bends the path),
-    which no spline spans; a stretch between them too short for the predictor is solved
-    from the seeds.
+    (`second_order.carried`): pk evaluates a fine sample once, at its start. `breaks`:
+    sample indices where the path's derivatives may jump (its pieces' ends: a blend edge
+    bends the path), which no spline spans; a stretch between them too short for the
+    predictor is solved from the seeds.
     The null-space part of an answer is that of its start, as with Newton alone."""
     coarse, stretches = _coarse_samples(len(s), np.array([] if breaks is None else breaks))
     q, jac, pose = solver.newton(poses[coarse], seeds[coarse], constraint, near=True)
@@ -112,7 +112,7 @@ def solve_samples(
     # one more step, as every fine sample takes one from its close start: a coarse answer
     # left anywhere inside the goal (up to half the tolerance) beside exact neighbours is a
     # kink the quintic pieces turn into jerk (5e-10 rad over 1 ms knots: ~30 rad/s³); a step
-    # that small is carried (`ik.carried`), so it costs no pk row
+    # that small is carried (`second_order.carried`), so it costs no pk row
     q, jac, pose = solver.newton(poses[coarse], q, constraint, near=True, start=(jac, pose))
     out_q = np.empty_like(seeds)
     out_q[coarse] = q
