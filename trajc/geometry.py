@@ -148,7 +148,7 @@ def mesh_query(mesh: Mesh) -> MeshQuery:
 
 
 #: points × triangles per block of the winding number's sum
-WINDING_BLOCK = 1 << 21
+WINDING_BLOCK = 1 << 16
 
 
 class MeshQuery:
@@ -181,18 +181,23 @@ class MeshQuery:
         out = np.zeros(len(points))
         if not len(tri):
             return out
+        # per corner and coordinate one contiguous (F,) row: the products below run on (r, F)
+        # arrays, not on axes of length 3
+        corner = [[np.ascontiguousarray(tri[:, j, i]) for i in range(3)] for j in range(3)]
         rows = max(1, WINDING_BLOCK // len(tri))
         for k in range(0, len(points), rows):
-            rel = tri[None] - points[k : k + rows, None, None]  # (r, F, 3, 3)
-            a, b, c = rel[..., 0, :], rel[..., 1, :], rel[..., 2, :]
-            la, lb, lc = (np.sqrt(np.einsum("...i,...i", x, x)) for x in (a, b, c))
-            det = np.einsum("...i,...i", a, np.cross(b, c))
-            dot = (
-                la * lb * lc
-                + np.einsum("...i,...i", a, b) * lc
-                + np.einsum("...i,...i", a, c) * lb
-                + np.einsum("...i,...i", b, c) * la
+            p = points[k : k + rows]
+            a, b, c = ([x[None] - p[:, i, None] for i, x in enumerate(xyz)] for xyz in corner)
+            la, lb, lc = (np.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) for x in (a, b, c))
+            det = (
+                a[0] * (b[1] * c[2] - b[2] * c[1])
+                + a[1] * (b[2] * c[0] - b[0] * c[2])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
             )
+            ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+            ac = a[0] * c[0] + a[1] * c[1] + a[2] * c[2]
+            bc = b[0] * c[0] + b[1] * c[1] + b[2] * c[2]
+            dot = la * lb * lc + ab * lc + ac * lb + bc * la
             out[k : k + rows] = 2.0 * np.arctan2(det, dot).sum(axis=1) / (4.0 * np.pi)
         return out
 

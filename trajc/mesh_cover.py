@@ -49,7 +49,7 @@ CANDIDATE_GROW = 1e-6  # and before the candidates of the pieces cut from it are
 
 #: A version of the rule above, for caches of covers.
 VERSION = (
-    f"split-2/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}/{CANDIDATE_GROW}"
+    f"split-3/{MESH_SPHERES}/{MESH_ERROR}/{CENTRE_STEPS}/{CENTRE_GRID}/{GROW}/{CANDIDATE_GROW}"
 )
 
 _CORNER_BITS = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], dtype=bool)
