@@ -173,18 +173,19 @@ class MeshQuery:
         unique[first] = True
         solid = f[keep & unique]
         self.closed = bool(len(solid) and trimesh.Trimesh(v, solid, process=False).is_watertight)
-        self._triangles = v[solid] if self.closed else np.zeros((0, 3, 3))
+        # per corner and coordinate one contiguous (F,) row: the winding number's products
+        # then run on (points, F) arrays, not on axes of length 3
+        tri = v[solid] if self.closed else np.zeros((0, 3, 3))
+        self._corners = [[np.ascontiguousarray(tri[:, j, i]) for i in range(3)] for j in range(3)]
 
     def winding_numbers(self, points: np.ndarray) -> np.ndarray:
         """(k,) the winding number of each point (k, 3) about the closed mesh."""
-        tri = self._triangles
+        corner = self._corners
         out = np.zeros(len(points))
-        if not len(tri):
+        triangles = len(corner[0][0])
+        if not triangles:
             return out
-        # per corner and coordinate one contiguous (F,) row: the products below run on (r, F)
-        # arrays, not on axes of length 3
-        corner = [[np.ascontiguousarray(tri[:, j, i]) for i in range(3)] for j in range(3)]
-        rows = max(1, WINDING_BLOCK // len(tri))
+        rows = max(1, WINDING_BLOCK // triangles)
         for k in range(0, len(points), rows):
             p = points[k : k + rows]
             a, b, c = ([x[None] - p[:, i, None] for i, x in enumerate(xyz)] for xyz in corner)

@@ -63,8 +63,6 @@ class _Pieces:
     """The mesh, its edges, and the point set of any box (see the module docstring)."""
 
     def __init__(self, mesh: Mesh) -> None:
-
-        self.mesh = mesh
         v, f = mesh.vertices, mesh.faces
         self.vertices = v
         edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
@@ -83,12 +81,9 @@ class _Pieces:
         # surface); a ball about one of them lies at most (radius − depth) outside the solid
         axes = [np.linspace(self.low[k], self.high[k], CENTRE_GRID) for k in range(3)]
         nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-        depth = -self.signed_distance(nodes) if self.closed else np.zeros(len(nodes))
+        depth = -self.query.signed_distance(nodes) if self.closed else np.zeros(len(nodes))
         inside = depth > 0
         self.centres, self.depths = nodes[inside], depth[inside]
-
-    def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        return self.query.signed_distance(points)
 
     def everything(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Indices of all vertices, edges and triangles: the first piece's candidates."""
