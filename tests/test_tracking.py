@@ -329,3 +329,32 @@ def test_rates_by_one_solve_are_the_pseudo_inverses(rows):
     assert np.max(np.abs(got - want)) <= 1e-10 * np.abs(want).max()
     sv = np.linalg.svd(j, compute_uv=False)
     assert np.allclose(manip, np.prod(sv, axis=1), rtol=1e-10)
+
+
+@pytest.mark.parametrize("threshold", [1e-2, 0.15, 0.3])
+def test_path_sigma_min_is_sigma_min_wherever_a_window_or_the_threshold_reads_it(threshold):
+    """`ik.path_sigma_min` computes σ at a few samples and bounds the rest (Weyl): each
+    window's least, where it lies, and every comparison with the threshold are bitwise those
+    of `sigma_min` at every sample, and no bound exceeds the σ it stands for. Thresholds
+    below, inside and above the path's range of σ; windows that share their ends, as
+    segments do, one shorter than the stride, and the whole path."""
+    robot = select_chain(load(ROBOTS / "panda.urdf"), None, None)
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
+    s = np.linspace(0.0, 1.0, 1201)
+    q = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.8]) + np.outer(
+        np.sin(2 * np.pi * s), [0.5, 0.9, -0.4, 1.2, 0.6, -0.9, 0.7]
+    )
+    jac = solver.jacobian(q)[0]
+    scale = solver.length_scale
+    everywhere = ik.sigma_min(jac, scale, 6)
+    assert everywhere.min() < 0.15 < everywhere.max()
+    windows = [(0, 400), (400, 405), (405, 1000), (1000, 1200)]
+    for given in (windows, [(0, 1200)]):
+        got = ik.path_sigma_min(jac, scale, 6, given, threshold)
+        assert np.all(got <= everywhere)
+        assert np.array_equal(got < threshold, everywhere < threshold)
+        for a, b in given:
+            assert np.argmin(got[a : b + 1]) == np.argmin(everywhere[a : b + 1])
+            assert got[a : b + 1].min() == everywhere[a : b + 1].min()
+        if threshold < everywhere.min():  # below it every sample must be exact
+            assert np.count_nonzero(got == everywhere) < 0.6 * len(s)  # most spared

@@ -470,6 +470,63 @@ def sigma_min(rows: np.ndarray, length_scale: float, rank: int | None = None) ->
     return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[:, index], 0.0))
 
 
+#: Along a path, σ (`sigma_min`) is computed at every SIGMA_STRIDE-th sample (and the last);
+#: it bounds its neighbours' from below (`path_sigma_min`), and only samples whose bound does
+#: not clear their window's least nor the singularity threshold are computed too.
+SIGMA_STRIDE = 8
+
+
+def path_sigma_min(
+    rows: np.ndarray,
+    length_scale: float,
+    rank: int,
+    windows: list[tuple[int, int]],
+    threshold: float,
+) -> np.ndarray:
+    """σ (`sigma_min` of the arm's `rank`) (N,) at the samples of a path (constrained rows
+    (N, r, n)), exact wherever a caller can see it: at every sample that could be the least
+    of a window (first, last sample, inclusive; the windows cover the path, each a segment
+    whose least the report names) or lie below `threshold`. Every other sample holds a lower
+    bound of its σ that clears both, so the least of any window, where it lies and any
+    comparison with the threshold are those of σ computed everywhere (bitwise: the same
+    eigenvalues of the same rows). Weyl: σ_k(A) ≥ σ_k(B) − ‖A − B‖₂ ≥ σ_k(B) − ‖A − B‖_F,
+    from the computed samples either side (SIGMA_STRIDE), less a margin for the eigenvalues'
+    rounding (their square root: ~1e-7 of the rows' norm at most). Neighbouring set-points
+    1 ms apart differ by ~1e-4: on the 10,001 samples of benchmarks/panda_cartesian_10s.yaml
+    about 1 in 5 rows needs its eigenvalues."""
+    n = len(rows)
+    scaled = _scaled(rows, length_scale).reshape(n, -1)
+    computed = np.zeros(n, dtype=bool)
+    computed[::SIGMA_STRIDE] = True
+    computed[-1:] = True
+    out = np.zeros(n)
+    out[computed] = sigma_min(rows[computed], length_scale, rank)
+    anchors = np.nonzero(computed)[0]
+    after = np.minimum(np.searchsorted(anchors, np.arange(n)), len(anchors) - 1)
+    bound = np.full(n, -np.inf)
+    for side in (anchors[after], anchors[np.maximum(after - 1, 0)]):
+        near = out[side] - np.linalg.norm(scaled - scaled[side], axis=1)
+        np.maximum(bound, near, out=bound)
+    bound -= SIGMA_MARGIN * np.linalg.norm(scaled, axis=1).max(initial=0.0)
+    needed = ~computed & (bound < threshold)
+    for first, last in windows:
+        inside = slice(first, last + 1)
+        known = computed[inside]
+        least = out[inside][known].min() if np.any(known) else np.inf
+        needed[inside] |= ~known & (bound[inside] <= least)
+    if np.any(needed):
+        out[needed] = sigma_min(rows[needed], length_scale, rank)
+    rest = ~(computed | needed)
+    out[rest] = np.maximum(bound[rest], 0.0)
+    return out
+
+
+#: The margin (× the largest Frobenius norm of the reach-scaled rows) by which
+#: `path_sigma_min`'s bounds are lowered for the rounding of the σ they compare: σ is the
+#: square root of an eigenvalue good to ~100·ε·‖G‖, so off by up to ~1.5e-7·‖J‖.
+SIGMA_MARGIN = 1e-6
+
+
 def constrained_twist(twists: np.ndarray, pose: np.ndarray, constraint: str) -> np.ndarray:
     """The rows of TCP twists (N, 6) that a constraint holds (as `residual` orders them)."""
     if constraint == "full":

@@ -361,8 +361,17 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
         plan.length_scale,
         seeds=tracking.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
         breaks=np.searchsorted(times, curve.breaks[(curve.breaks > t0) & (curve.breaks < t1)]),
+        windows=_segment_windows(plan.times[run.first : run.last + 1], times),
     )
     return times, tracked
+
+
+def _segment_windows(times_run: np.ndarray, times: np.ndarray) -> list[tuple[int, int]]:
+    """The knots (first, last index) of each segment of a run, way-points included, whose
+    least σ `_segment_stats` reports (times ≥ its start and ≤ its end)."""
+    first = np.searchsorted(times, times_run[:-1], side="left")
+    last = np.searchsorted(times, times_run[1:], side="right") - 1
+    return [(int(a), int(b)) for a, b in zip(first, last, strict=True)]
 
 
 def _end_slopes(cart, speed: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:

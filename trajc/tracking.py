@@ -20,14 +20,16 @@ from trajc.ik import (
     constrained_twist,
     constrained_twist_rate,
     off_range,
-    sigma_min,
+    path_sigma_min,
 )
 
 
 @dataclass(frozen=True, slots=True)
 class Tracked:
     """IK along a timed path, per sample (N,): joint values and velocities (N, n), pose errors
-    by numpy FK, smallest singular value of the reach-scaled Jacobian and manipulability."""
+    by numpy FK, smallest singular value of the reach-scaled Jacobian (exact where it could
+    be a window's least or below the singularity threshold, else a lower bound clearing
+    both: `ik.path_sigma_min`) and manipulability."""
 
     q: np.ndarray
     qd: np.ndarray
@@ -56,6 +58,7 @@ def track(
     progress: tuple[np.ndarray, np.ndarray] | None = None,
     seeds: np.ndarray | None = None,
     breaks: np.ndarray | None = None,
+    windows: list[tuple[int, int]] | None = None,
 ) -> Tracked:
     """IK at every sample of a timed path in one batch, each seeded by interpolating the
     geometric continuation (`follow`) at its coordinate s, so every sample lands on the
@@ -63,7 +66,9 @@ def track(
     redundant arms the null-space motion the samples themselves make, differenced in
     `progress` (the path measure at the samples and its rate, `sample_rates`; default s
     and ṡ). `seeds` (N, n), where given, replace the interpolated ones; `breaks`: sample
-    indices where the path's derivatives may jump (`solve_samples`)."""
+    indices where the path's derivatives may jump (`solve_samples`); `windows`: the
+    stretches (first, last sample) whose least σ a caller reads (default: the whole path).
+    """
     if seeds is None:
         seeds = interpolate(s, followed_s, followed_q, followed_slopes)
     q, jac, pk_pose = solve_samples(solver, poses, seeds, s, constraint, breaks)
@@ -75,7 +80,9 @@ def track(
     rank = solver.rank(constraint)
     qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
     share = off_range(j, twist, rank, length_scale)
-    return Tracked(q, qd, pos, rot, sigma_min(j, length_scale, rank), manip, share, jac, pk_pose)
+    threshold = solver.options.singularity_threshold
+    sigma = path_sigma_min(j, length_scale, rank, windows or [(0, len(s) - 1)], threshold)
+    return Tracked(q, qd, pos, rot, sigma, manip, share, jac, pk_pose)
 
 
 #: Every COARSE_STRIDE-th sample of a long path is solved first; the rest start from the
