@@ -151,6 +151,11 @@ class Kinematics:
         return moving, own
 
     def _chain_q(self, q: np.ndarray) -> torch.Tensor:
+        """pk's joint values (N, dof): the actuated joints' own where they are the chain's
+        moving joints in order (no copy through `Robot.chain_values`, ~0.1 ms of a one-row
+        call), else every moving chain joint's, mimic joints included."""
+        if self._moving[1]:
+            return torch.from_numpy(np.ascontiguousarray(q, dtype=np.float64))
         values = self.robot.chain_values(q)
         return torch.from_numpy(np.ascontiguousarray(values[:, self._moving[0]]))
 
