@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajc import one_row
 from trajc.ik import (
     RANGE_TOLERANCE,
     Solver,
@@ -19,11 +20,9 @@ from trajc.ik import (
     constrained_twist,
     off_range,
     off_range_cause,
-    residual,
     sigma_min,
 )
 from trajc.rotations import pose_error
-from trajc.second_order import modelled
 
 #: Largest joint change (rad or m) between neighbouring geometric samples of a followed path
 #: before the step is halved: larger means the solver jumped to another IK branch.
@@ -145,16 +144,6 @@ def follow(
     return FollowResult(np.array(out_s), q)
 
 
-def _gauss_newton(solver: Solver, jac, pose, target, constraint: str) -> np.ndarray:
-    """The damped Gauss–Newton step (N, n) of close starts (`IkSettings.near_damping`) at
-    TCP Jacobians (N, 6, n) and poses (N, 4, 4) towards TCP targets (N, 4, 4)."""
-    err, rows = residual(jac, pose, target, constraint)
-    jjt = rows @ np.swapaxes(rows, 1, 2)
-    lam = solver.options.near_damping * (1 + np.trace(jjt, axis1=1, axis2=2))[:, None, None]
-    y = np.linalg.solve(jjt + lam * np.eye(jjt.shape[1]), err[:, :, None])[:, :, 0]
-    return np.einsum("nji,nj->ni", rows, y)
-
-
 #: Largest pose error (m, rad) a continuation sample's coarse step (`_coarse_step`) may
 #: leave for the batch refinement: far inside the basin of Newton from close starts, far
 #: below the distance between IK branches.
@@ -162,20 +151,25 @@ FOLLOW_COARSE = 1e-3
 
 
 def _coarse_step(solver: Solver, target, q0, known, constraint: str):
-    """One Gauss–Newton step from the previous sample's joint values q0 (n,), with pk's TCP
-    Jacobian and pose there `known` ((1, 6, n), (1, 4, 4)), towards the TCP target
-    (1, 4, 4): the joint values (1, n), pk's Jacobian and pose there, and whether its pose
-    error (pk's) is within FOLLOW_COARSE. A 2 cm, 5° step of the Panda leaves ~1e-4."""
+    """One damped Gauss–Newton step (`IkSettings.near_damping`) from the previous sample's
+    joint values q0 (n,), with pk's TCP Jacobian and pose there `known` ((1, 6, n),
+    (1, 4, 4)), towards the TCP target (1, 4, 4), plus the step's second-order error from
+    the model of that evaluation: the joint values (1, n), pk's Jacobian and pose there, and
+    whether its pose error (pk's) is within FOLLOW_COARSE. A 2 cm, 5° step of the Panda
+    leaves ~1e-4. On one row, in `trajc.one_row`'s forms (the batch forms' numpy cost as
+    much as pk's call)."""
     lower, upper = solver.robot.limit_array("lower"), solver.robot.limit_array("upper")
-    jac, pose = known
-    q = np.clip(q0[None] + _gauss_newton(solver, jac, pose, target, constraint), lower, upper)
+    damping, goal = solver.options.near_damping, target[0]
+    jac, pose = known[0][0], known[1][0]
+    err, rows = one_row.residual(jac, pose, goal, constraint)
+    q = np.clip(q0 + one_row.damped_step(rows, err, damping), lower, upper)
     # the step's second-order error, from the model of pk's evaluation at q0 (`modelled`)
-    jac, pose = modelled(known[0], known[1], q - q0[None])
-    q = np.clip(q + _gauss_newton(solver, jac, pose, target, constraint), lower, upper)
-    jac, pose = solver.jacobian(q)
-    miss = residual(jac, pose, target, constraint)[0][0]
+    err, rows = one_row.residual(*one_row.modelled(jac, pose, q - q0), goal, constraint)
+    q = np.clip(q + one_row.damped_step(rows, err, damping), lower, upper)
+    jac_q, pose_q = solver.jacobian(q[None])
+    miss = one_row.residual(jac_q[0], pose_q[0], goal, constraint)[0]
     near = bool(np.max(np.abs(miss)) <= FOLLOW_COARSE)
-    return q, jac, pose, near
+    return q[None], jac_q, pose_q, near
 
 
 def _follow_failure(solver, poses, s_last, q_last, s, constraint, length_scale, found):
