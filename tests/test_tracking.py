@@ -337,7 +337,8 @@ def test_path_sigma_min_is_sigma_min_wherever_a_window_or_the_threshold_reads_it
     window's least, where it lies, and every comparison with the threshold are bitwise those
     of `sigma_min` at every sample, and no bound exceeds the σ it stands for. Thresholds
     below, inside and above the path's range of σ; windows that share their ends, as
-    segments do, one shorter than the stride, and the whole path."""
+    segments do, one shorter than the stride, the whole path, and one that leaves most of
+    it to the path's own least."""
     robot = select_chain(load(ROBOTS / "panda.urdf"), None, None)
     solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
     s = np.linspace(0.0, 1.0, 1201)
@@ -349,9 +350,10 @@ def test_path_sigma_min_is_sigma_min_wherever_a_window_or_the_threshold_reads_it
     everywhere = ik.sigma_min(jac, scale, 6)
     assert everywhere.min() < 0.15 < everywhere.max()
     windows = [(0, 400), (400, 405), (405, 1000), (1000, 1200)]
-    for given in (windows, [(0, 1200)]):
+    for given in (windows, [(0, 1200)], [(100, 300)]):  # the last leaves most uncovered
         got = ik.path_sigma_min(jac, scale, 6, given, threshold)
         assert np.all(got <= everywhere)
+        assert np.argmin(got) == np.argmin(everywhere) and got.min() == everywhere.min()
         assert np.array_equal(got < threshold, everywhere < threshold)
         for a, b in given:
             assert np.argmin(got[a : b + 1]) == np.argmin(everywhere[a : b + 1])

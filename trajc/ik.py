@@ -485,15 +485,16 @@ def path_sigma_min(
 ) -> np.ndarray:
     """σ (`sigma_min` of the arm's `rank`) (N,) at the samples of a path (constrained rows
     (N, r, n)), exact wherever a caller can see it: at every sample that could be the least
-    of a window (first, last sample, inclusive; the windows cover the path, each a segment
-    whose least the report names) or lie below `threshold`. Every other sample holds a lower
-    bound of its σ that clears both, so the least of any window, where it lies and any
-    comparison with the threshold are those of σ computed everywhere (bitwise: the same
-    eigenvalues of the same rows). Weyl: σ_k(A) ≥ σ_k(B) − ‖A − B‖₂ ≥ σ_k(B) − ‖A − B‖_F,
-    from the computed samples either side (SIGMA_STRIDE), less a margin for the eigenvalues'
-    rounding (their square root: ~1e-7 of the rows' norm at most). Neighbouring set-points
-    1 ms apart differ by ~1e-4: on the 10,001 samples of benchmarks/panda_cartesian_10s.yaml
-    about 1 in 5 rows needs its eigenvalues."""
+    of a window (first, last sample, inclusive: each a segment whose least the report names)
+    or of the whole path, or lie below `threshold`. Every other sample holds a lower bound
+    of its σ that clears those, so the least of any window and of the path, where it lies,
+    and every comparison with the threshold are those of σ computed everywhere (bitwise: the
+    same eigenvalues of the same rows). Weyl: σ_k(A) ≥ σ_k(B) − ‖A − B‖₂ ≥ σ_k(B) −
+    ‖A − B‖_F, from the computed samples either side (SIGMA_STRIDE), less a margin for the
+    eigenvalues' rounding (SIGMA_MARGIN). Set-points 1 ms apart differ by ~5e-4 in the
+    Frobenius norm but ~2.5e-5 in σ, so a flat stretch needs most of its rows: on the
+    10,001 samples of benchmarks/panda_cartesian_10s.yaml 3,151 take eigenvalues (1,251 of
+    them every 8th), 43.8 → 27.2 ms."""
     n = len(rows)
     scaled = _scaled(rows, length_scale).reshape(n, -1)
     computed = np.zeros(n, dtype=bool)
@@ -509,7 +510,7 @@ def path_sigma_min(
         np.maximum(bound, near, out=bound)
     bound -= SIGMA_MARGIN * np.linalg.norm(scaled, axis=1).max(initial=0.0)
     needed = ~computed & (bound < threshold)
-    for first, last in windows:
+    for first, last in [*windows, (0, n - 1)]:
         inside = slice(first, last + 1)
         known = computed[inside]
         least = out[inside][known].min() if np.any(known) else np.inf
