@@ -11,10 +11,11 @@ accuracy.
 Needs the bench extra (`pip install -e '.[bench]'`: roboticstoolbox-python). Prints medians:
 trajc's whole `trajc compile` process, its import of torch and pytorch-kinematics (from
 `python -X importtime`, separate runs of the same command), its stages in process
-(geometric continuation, set-point IK, the rest), set-points per second of the IK stage, the
-largest pose error of the set-points by trajc's numpy FK; the Toolbox script's whole process
-and solve loop, its poses per second and its largest error; and the three ratios of issue 16
-item 1 (targets ≤ 1): IK stage (continuation + set-point IK) / the Toolbox's solve loop,
+(geometric continuation, set-point IK, the rest; the first two also in CPU time, the steadier
+figure on a shared machine), set-points per second of the IK stage, the largest pose error
+of the set-points by trajc's numpy FK; the Toolbox script's whole process and solve loop,
+its poses per second and its largest error; and the three ratios of issue 16 item 1
+(targets ≤ 1): IK stage (continuation + set-point IK) / the Toolbox's solve loop,
 compile in process / 0.5 s, trajc's own share of the whole process (the whole minus the torch
 and pytorch-kinematics imports) / the Toolbox script's whole process. Also the rows pk
 evaluates (Jacobian and pose) in one compile, per stage ("rest": the start-pose multi-start,
@@ -56,14 +57,18 @@ RUNNING = ["rest"]
 
 
 def timed(stage: dict[str, float], name: str, f):
+    """Wall time of a stage in stage[name], its CPU time (this process) in stage[name + " cpu"]:
+    on a shared machine the CPU time is the steadier figure to compare."""
+
     def wrapper(*args, **kwargs):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         RUNNING.append(name)
         try:
             return f(*args, **kwargs)
         finally:
             RUNNING.pop()
             stage[name] += time.perf_counter() - start
+            stage[name + " cpu"] += time.process_time() - start_cpu
 
     return wrapper
 
@@ -123,7 +128,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
 
-    stage = {"follow": 0.0, "track": 0.0}
+    stage = dict.fromkeys(("follow", "track", "follow cpu", "track cpu"), 0.0)
     continuation.follow = timed(stage, "follow", continuation.follow)
     tracking.track = timed(stage, "track", tracking.track)
     compiled = compile_task(TASK)  # warm: imports and first-call costs out of the figures
@@ -133,13 +138,15 @@ def main() -> None:
     compile_task(TASK)
     Kinematics.jacobian = evaluate  # type: ignore[method-assign]
     follows, tracks, totals = [], [], []
+    cpu: list[tuple[float, float]] = []  # (follow, track) CPU time
     for _ in range(args.repeat):
-        stage.update(follow=0.0, track=0.0)
+        stage.update(dict.fromkeys(stage, 0.0))
         start = time.perf_counter()
         compiled = compile_task(TASK)
         totals.append(time.perf_counter() - start)
         follows.append(stage["follow"])
         tracks.append(stage["track"])
+        cpu.append((stage["follow cpu"], stage["track cpu"]))
     t, targets = setpoint_targets(compiled)
     q = compiled.trajectory.sample(t)
     offset = compiled.task.tool_offset
@@ -208,6 +215,12 @@ def main() -> None:
     print(
         f"    set-point IK (track)                {ik_time:8.3f} s  "
         f"= {n / ik_time:,.0f} set-points/s"
+    )
+    cpu_follow, cpu_track = med([f for f, _ in cpu]), med([t for _, t in cpu])
+    cpu_stage = med([f + t for f, t in cpu])
+    print(
+        f"    CPU time: follow {cpu_follow:.3f} s, track {cpu_track:.3f} s, "
+        f"IK stage {cpu_stage:.3f} s"
     )
     rest = med(totals) - med(follows) - ik_time
     print(f"    rest (plan, Hermite, validation)    {rest:8.3f} s")
