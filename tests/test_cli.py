@@ -364,6 +364,22 @@ def test_help_starts_without_heavy_imports():
     assert "Exit codes: 0 compiled and valid" in out.stdout
 
 
+def test_a_cartesian_compile_does_not_import_scipy_interpolate():
+    """The set-point IK's seeds are trajc.cubic_spline's: a Cartesian program (position
+    way-points, IK and tracking) no longer pays scipy.interpolate's ~0.5 s import (its optimize, sparse
+    and special)."""
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from trajc.compiler import compile_task\n"
+        f"compile_task(Path({str(EXAMPLES / 'planar2r_position.yaml')!r}))\n"
+        "print(sorted(m for m in ('scipy.interpolate', 'scipy.optimize', 'scipy.special',"
+        " 'trajc.cubic_spline') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "['trajc.cubic_spline']"
+
+
 @pytest.mark.parametrize("module", ["trajc", "trajc.cli"])
 def test_python_dash_m_and_console_script_agree(module):
     out = subprocess.run(

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajc import cubic_spline
 from trajc.ik import (
     Solver,
     constrained_rows,
@@ -151,12 +152,10 @@ def _coarse_samples(n: int, breaks: np.ndarray) -> tuple[np.ndarray, list[tuple[
 def _through(xs: np.ndarray, ys: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The C² cubic spline (not-a-knot) through samples ys (k, n) at non-decreasing xs (k,),
     at x; samples of a hold (no progress) collapse to their first."""
-    from scipy.interpolate import CubicSpline
-
     keep = np.concatenate([[True], np.diff(xs) > 1e-12 * max(abs(xs[-1]), 1.0)])
     if np.count_nonzero(keep) < 4:
         return interpolate(x, xs[keep], ys[keep])
-    return CubicSpline(xs[keep], ys[keep], axis=0)(np.clip(x, xs[0], xs[-1]))
+    return cubic_spline.through(xs[keep], ys[keep], np.clip(x, xs[0], xs[-1]))
 
 
 def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
@@ -336,7 +335,7 @@ def smooth_seeds(
     end_slopes: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
 ) -> np.ndarray:
     """Seeds (N, n) at path measures m (N,) from the continuation's configurations at its
-    measures: a C² cubic spline in the path measure (scipy's, not-a-knot). Newton from
+    measures: a C² cubic spline in the path measure (`cubic_spline`, not-a-knot). Newton from
     these keeps their null-space part, so a redundant arm's null-space motion is C² in
     time (a Hermite seed with estimated slopes made it C¹: 8,000 rad/s³ jerk spikes at the
     Panda's continuation knots) and stands still where the tool does. Samples of a hold
@@ -347,13 +346,10 @@ def smooth_seeds(
     run's boundary rates and its neighbour's too; seeds with a free end slope put a
     null-space velocity there of their own (8 % of panda_joint1's rate at the turntable's
     hold → line junction), which the first Hermite piece then undid in 1 ms (34,000 rad/s³)."""
-    from scipy.interpolate import CubicSpline
-
     keep = np.concatenate([[True], np.diff(followed_m) > 1e-12 * max(followed_m[-1], 1.0)])
     xs, ys = followed_m[keep], followed_q[keep]
     if len(xs) < 2:
         return np.repeat(ys[:1], len(m), axis=0)
     if len(xs) < 3:
         return interpolate(m, xs, ys)
-    bc = tuple("not-a-knot" if d is None else (1, d) for d in end_slopes)
-    return CubicSpline(xs, ys, axis=0, bc_type=bc)(np.clip(m, xs[0], xs[-1]))
+    return cubic_spline.through(xs, ys, np.clip(m, xs[0], xs[-1]), *end_slopes)
