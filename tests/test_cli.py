@@ -352,9 +352,10 @@ def test_bad_ros2_goal_tolerances_name_their_units():
 
 def test_help_starts_without_heavy_imports():
     code = (
-        "import sys, runpy\n"
+        "import sys\n"
         "sys.argv = ['trajc', '--help']\n"
-        "try:\n    runpy.run_module('trajc', run_name='__main__')\n"
+        "from trajc.cli import app\n"  # what `python -m trajc` runs before its exit (`_exit`)
+        "try:\n    app()\n"
         "except SystemExit as e:\n    assert e.code in (0, None)\n"
         "heavy = ('torch', 'pytorch_kinematics', 'matplotlib', 'numpy', 'yourdfpy', 'rosbags')\n"
         "print(sorted(m for m in heavy if m in sys.modules))\n"
@@ -364,10 +365,28 @@ def test_help_starts_without_heavy_imports():
     assert "Exit codes: 0 compiled and valid" in out.stdout
 
 
+@pytest.mark.parametrize(("code", "status", "stderr"), [(3, 3, ""), (None, 0, ""), ("no", 1, "no")])
+def test_the_exit_keeps_the_code_the_atexit_handlers_and_buffered_output(code, status, stderr):
+    """`python -m trajc` ends by os._exit (no interpreter teardown: torch's takes ~0.5 s):
+    the exit status is what the app raised, atexit handlers run, buffered output arrives."""
+    script = (
+        "import atexit, sys\n"
+        "from trajc import cli\n"
+        "atexit.register(lambda: print('handler ran'))\n"
+        "sys.stdout.write('buffered, no newline')\n"
+        f"cli._exit({code!r})\n"
+        "print('not reached')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == status
+    assert done.stdout == "buffered, no newlinehandler ran\n"
+    assert done.stderr.strip() == stderr
+
+
 def test_a_cartesian_compile_does_not_import_scipy_interpolate():
     """The set-point IK's seeds are trajc.cubic_spline's: a Cartesian program (position
-    way-points, IK and tracking) no longer pays scipy.interpolate's ~0.5 s import (its optimize, sparse
-    and special)."""
+    way-points, IK and tracking) no longer pays scipy.interpolate's ~0.5 s import (its
+    optimize, sparse and special)."""
     code = (
         "import sys\n"
         "from pathlib import Path\n"

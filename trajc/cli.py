@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
@@ -502,7 +502,37 @@ def scene(
 
 
 def main() -> None:
-    app()
+    """The console script and `python -m trajc`: the typer app, then `_exit`."""
+    try:
+        app()
+    except SystemExit as done:
+        _exit(done.code)
+    _exit(0)
+
+
+def _exit(code: object) -> None:
+    """End the process with `code` once stdout and stderr are flushed, without the
+    interpreter's teardown: with torch loaded (every pose or Cartesian task), finalising its
+    modules takes ~0.5 s after the work is done (measured on the 10 s Panda program: 0.6 of
+    its 5 s). Every output is written and closed by then (`writers` replaces files
+    atomically); atexit handlers still run (temporary files, matplotlib's)."""
+    import atexit
+
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):  # sys.exit("message"): Python prints it, exit 1
+        print(code, file=sys.stderr)
+        code = 1
+    atexit._run_exitfuncs()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader stopped early (`| head`): its choice, not an error
+        _quiet_stdout()
+    except (OSError, ValueError):
+        pass
+    with suppress(OSError, ValueError):
+        sys.stderr.flush()
+    os._exit(code)
 
 
 if __name__ == "__main__":  # python -m trajc.cli, as python -m trajc
