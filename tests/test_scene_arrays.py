@@ -53,6 +53,79 @@ def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
     np.testing.assert_array_equal(few.pair, got.pair[:5])
 
 
+#: the wall cell's obstacles replaced by one of every kind, several of some, turned and
+#: interleaved: the gaps of a kind are computed for all its obstacles at once
+MIXED = (
+    "  - {name: table, box: {size: [0.6, 1.2, 0.04]}, pose: {xyz: [0.50, 0, -0.02], "
+    "rpy: [0, 0, 0]}}\n"
+    "  - {name: post, cylinder: {radius: 0.03, length: 0.5}, pose: {xyz: [0.45, 0.1, 0.25], "
+    "rpy: [0.2, -0.1, 0]}}\n"
+    "  - {name: crate, box: {size: [0.2, 0.1, 0.3]}, pose: {xyz: [0.55, -0.15, 0.15], "
+    "rpy: [0, 0, 0.7]}}\n"
+    "  - {name: ball, sphere: {radius: 0.08}, pose: {xyz: [0.4, 0.0, 0.45], rpy: [0, 0, 0]}}\n"
+    "  - {name: rod, mesh: rod.stl, pose: {xyz: [0.3, -0.3, 0.3], rpy: [0, 0.4, 0]}}\n"
+    "  - {name: bar, cylinder: {radius: 0.02, length: 0.4}, pose: {xyz: [0.6, 0.25, 0.2], "
+    "rpy: [1.2, 0, 0.3]}}\n"
+)
+
+
+def _mixed_space(folder) -> roadmap.FreeSpace:
+    import trimesh
+    from conftest import EXAMPLES
+
+    from trajc import collision, compiler
+
+    trimesh.creation.cylinder(radius=0.04, height=0.5).export(folder / "rod.stl")
+    text = (EXAMPLES / "panda_around_wall.yaml").read_text()
+    start, end = text.index("obstacles:\n") + len("obstacles:\n"), text.index("collision:")
+    text = text[:start] + MIXED + text[end:]
+    text = text.replace("robot: ../robots/", f"robot: {EXAMPLES.parent / 'robots'}/")
+    path = folder / "mixed.yaml"
+    path.write_text(text)
+    t = compiler.task.parse(text, path)
+    r = compiler.Session().robot_of(t)
+    b, obstacles = collision.task_scene(t, r)
+    pairs = link_pairs.self_pairs(r, b, t.collision)
+    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
+    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
+    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+
+
+def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float(tmp_path):
+    """Boxes, cylinders, a sphere and a mesh, interleaved: each kind's obstacles computed
+    together (scene_arrays' groups) give the trajectory check's per-obstacle numbers, and
+    the decision pass the full pass's answer."""
+    space = _mixed_space(tmp_path)
+    assert [g.kind for g in space.scene.groups] == ["box", "cylinder", "sphere", "mesh"]
+    q = _configurations(space, 300, 4)
+    n = len(q)
+    per, pair = sphere_gaps.sphere_gaps(
+        space.body,
+        robot_body.link_poses(space.robot, space.body, q),
+        np.zeros((n, len(space.robot.chain))),
+        space.obstacles,
+        [np.broadcast_to(f, (n, 4, 4)) for f in space.frames],
+        [np.zeros(n) for _ in space.obstacles],
+        space.pairs,
+        space.margin,
+    )
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    got = scene_arrays.configuration_gaps(space.scene, q, limit)
+    expected = np.stack(per, axis=1)
+    detailed = expected < limit  # the sphere-by-sphere pass is exercised for every obstacle
+    assert all(detailed[:, k].sum() > 10 for k in range(len(space.obstacles)))
+    np.testing.assert_array_equal(got.obstacle, expected)
+    np.testing.assert_array_equal(got.pair, pair)
+    for k in (0, 150, n - 1):
+        alone = scene_arrays.configuration_gaps(space.scene, q[k : k + 1], limit)
+        np.testing.assert_array_equal(alone.obstacle[0], got.obstacle[k])
+    obstacle, _, own = space.gaps(q)
+    full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
+    assert 30 < full.sum() < n - 30
+    np.testing.assert_array_equal(space.free(q), full)
+    np.testing.assert_array_equal(space.free(q[:20]), full[:20])
+
+
 def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):
     q = _configurations(space, 200, 5)
     limit = space.margin + sphere_gaps.DETAIL_BAND

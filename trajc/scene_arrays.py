@@ -10,7 +10,10 @@ each configuration looked at only until it is known to collide), for the planner
 The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
 bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
 link's spheres' gaps; per checked pair, the bounding spheres' gap, or below DETAIL_BAND
-the least over all sphere pairs of the two links. Every number is an elementwise function
+the least over all sphere pairs of the two links. The obstacles of one primitive kind
+(boxes, cylinders, spheres: `ObstacleGroup`) are looked at together, each pass over all of
+them (their points placed in each obstacle's frame by that obstacle's own product, the
+distances of the kind's closed form on all at once). Every number is an elementwise function
 of one configuration (the same arithmetic, in the same order, as the link-by-link passes;
 a least is exact whatever the grouping), so the planners' answers are those of the
 trajectory check's model. Each gap is a lower bound of the exact geometry's (the spheres
@@ -25,6 +28,7 @@ import numpy as np
 
 from trajc._frozen import readonly
 from trajc.collision import Obstacle, obstacle_poses
+from trajc.geometry import Box, Cylinder, Sphere
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
@@ -65,6 +69,71 @@ def _joint_step(joint) -> JointStep:
 
 
 @dataclass(frozen=True, slots=True)
+class ObstacleGroup:
+    """The scene's obstacles of one primitive kind ("box", "cylinder", "sphere"), their
+    gaps computed together (`_group_gaps`), or one mesh obstacle ("mesh": through
+    sphere_gaps.sphere_obstacle_gaps). `index` (G,): which of the scene's obstacles;
+    `rotation` (G, 3, 3), `translation` (G, 3): their frames in the base frame; `size` (G,
+    3) m: a box's half edge lengths, a cylinder's radius and half length (and 0), a sphere's
+    radius (and 0, 0)."""
+
+    kind: str
+    index: np.ndarray
+    rotation: np.ndarray
+    translation: np.ndarray
+    size: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("index", "rotation", "translation", "size"):
+            value = np.array(getattr(self, name), copy=True)
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+
+def _shape_kind(shape) -> str:
+    if isinstance(shape, Box):
+        return "box"
+    if isinstance(shape, Cylinder):
+        return "cylinder"
+    if isinstance(shape, Sphere):
+        return "sphere"
+    return "mesh"
+
+
+def _shape_size(shape) -> tuple[float, float, float]:
+    """`ObstacleGroup.size`'s row of a primitive (halves: exact in floating point)."""
+    if isinstance(shape, Box):
+        return (shape.size[0] / 2, shape.size[1] / 2, shape.size[2] / 2)
+    if isinstance(shape, Cylinder):
+        return (shape.radius, shape.length / 2, 0.0)
+    if isinstance(shape, Sphere):
+        return (shape.radius, 0.0, 0.0)
+    return (0.0, 0.0, 0.0)
+
+
+def _obstacle_groups(obstacles: tuple[Obstacle, ...], frames: np.ndarray):
+    """The obstacles by kind (primitives of a kind together, in kind order box, cylinder,
+    sphere; each mesh alone), each group's obstacles in scene order."""
+    kinds = [_shape_kind(o.shape) for o in obstacles]
+    groups = []
+    for kind in ("box", "cylinder", "sphere"):
+        index = [k for k, x in enumerate(kinds) if x == kind]
+        if index:
+            groups.append((kind, index))
+    groups += [("mesh", [k]) for k, x in enumerate(kinds) if x == "mesh"]
+    return tuple(
+        ObstacleGroup(
+            kind,
+            np.array(index, dtype=np.int64),
+            np.ascontiguousarray(frames[index, :3, :3]),
+            np.ascontiguousarray(frames[index, :3, 3]),
+            np.array([_shape_size(obstacles[k].shape) for k in index], dtype=np.float64),
+        )
+        for kind, index in groups
+    )
+
+
+@dataclass(frozen=True, slots=True)
 class SceneArrays:
     """A task's collision scene for static configurations. Spheres (S of them) come grouped
     by link in link order: link `link` (S,), `first` (L + 1,) where each link's spheres
@@ -72,7 +141,9 @@ class SceneArrays:
     obstacle in the base frame (a station-fixed one at the station's reference time);
     `moving` (O,): it moves with a moving station (its frame here is the reference one).
     Checked pairs (P): links `pair_a`, `pair_b` (P,); every sphere pair of each, grouped by
-    pair: spheres `sphere_a`, `sphere_b` (K,) (global indices), `pair_first` (P + 1,)."""
+    pair: spheres `sphere_a`, `sphere_b` (K,) (global indices), `pair_first` (P + 1,).
+    `groups`: the obstacles by kind (ObstacleGroup), `group_of` (O,): each obstacle's
+    group, `sizes` (O, 3): its `ObstacleGroup.size` row."""
 
     robot: Robot
     body: Body
@@ -94,9 +165,12 @@ class SceneArrays:
     chain_column: np.ndarray
     mimics: tuple[tuple[int, int, float, float], ...]
     frames_are_links: bool
+    groups: tuple[ObstacleGroup, ...]
+    group_of: np.ndarray
+    sizes: np.ndarray
 
     def __post_init__(self) -> None:
-        for name in ("frames", "centres", "radii"):
+        for name in ("frames", "centres", "radii", "sizes"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
         for name in (
             "moving",
@@ -107,6 +181,7 @@ class SceneArrays:
             "sphere_a",
             "sphere_b",
             "chain_column",
+            "group_of",
         ):
             index = np.array(getattr(self, name), copy=True)
             index.setflags(write=False)
@@ -146,12 +221,17 @@ def prepare(
         column.append(index[name] if mimic is None and name in index else -1)
         if mimic is not None:
             mimics.append((c, index[mimic.leader], mimic.multiplier, mimic.offset))
+    frames = frames.reshape(len(obstacles), 4, 4)
+    groups = _obstacle_groups(obstacles, frames)
+    group_of = np.zeros(len(obstacles), dtype=np.int64)
+    for g, group in enumerate(groups):
+        group_of[group.index] = g
     return SceneArrays(
         robot,
         body,
         obstacles,
         pairs,
-        frames.reshape(len(obstacles), 4, 4),
+        frames,
         moving,
         np.asarray(s.link, dtype=np.int64),
         first,
@@ -168,6 +248,9 @@ def prepare(
         tuple(mimics),
         np.array_equal(body.frame, np.arange(len(robot.chain) + 1))
         and all(off is None for off in offsets),
+        groups,
+        group_of,
+        np.array([_shape_size(o.shape) for o in obstacles], dtype=np.float64).reshape(-1, 3),
     )
 
 
@@ -200,59 +283,56 @@ def configuration_gaps(
     spheres are looked at where its bounding sphere's gap to an obstacle is below
     `obstacle_below` (m; the trajectory check's: margin + DETAIL_BAND), a pair's where its
     bounding spheres' gap is below `pair_below` (DETAIL_BAND); elsewhere the bound's gap
-    stands (a lower bound of the spheres')."""
-    n, n_links = len(q), len(scene.body.links)
+    stands (a lower bound of the spheres'). Every obstacle's bound gaps in one pass per
+    obstacle kind (`_bound_gaps`), and every obstacle's sphere gaps in one more
+    (`_least_obstacle_gaps`)."""
+    n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
-    bound = [
-        sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)  # (L, N)
-        for k, o in enumerate(scene.obstacles)
-    ]
-    near = [np.nonzero(g < obstacle_below) for g in bound]  # (links, rows) each
+    bound = _bound_gaps(scene, centre, radius)  # (O, L, N)
+    near = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
     pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
     near_pair = np.nonzero(pair < pair_below)
     # the (link, configuration) entries whose spheres are looked at, link by link
     p_near, row_near = near_pair
     entry = np.unique(
         np.concatenate(
-            [k * n + r for k, r in near]
-            + [scene.pair_a[p_near] * n + row_near, scene.pair_b[p_near] * n + row_near]
+            [
+                near[1] * n + near[2],
+                scene.pair_a[p_near] * n + row_near,
+                scene.pair_b[p_near] * n + row_near,
+            ]
         )
     )
     rows = np.unique(entry % n)
     placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
-    obstacle = np.empty((n, len(scene.obstacles), n_links))
-    for k, (o, g, (link, row)) in enumerate(zip(scene.obstacles, bound, near)):
-        if len(link):
-            at = np.searchsorted(rows, row)
-            g[link, row] = _least_sphere_gaps(scene, placed, o, scene.frames[k][None], link, at)
-        obstacle[:, k] = g.T
+    if len(near[0]):
+        o, link, row = near
+        bound[o, link, row] = _least_obstacle_gaps(
+            scene, placed, o, link, np.searchsorted(rows, row)
+        )
     if len(near_pair[0]):
         p, row = near_pair
         pair[p, row] = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
-    return ConfigurationGaps(obstacle, pair.T)
+    return ConfigurationGaps(bound.transpose(2, 0, 1), pair.T)
 
 
 def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.ndarray:
     """(N,) bool: whether the sphere model keeps `margin` (m) from every obstacle and no
     checked pair's spheres overlap at configurations q (N, n_joints) (joint limits not
     looked at): `configuration_gaps(scene, q, margin, 0.0)`'s answer (every obstacle gap
-    ≥ margin, every pair gap ≥ 0), found with less: obstacle by obstacle and then the
-    pairs, each configuration's spheres looked at only while it is not yet known to
-    collide (a least found below the threshold settles it). The same gaps where looked
-    at (elementwise), so the same answer."""
+    ≥ margin, every pair gap ≥ 0), found with less: the obstacles' sphere gaps (all
+    obstacles at once) and then the pairs', the pairs' only for the configurations not yet
+    known to collide. The same gaps where looked at (elementwise), so the same answer."""
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
     free = np.ones(n, dtype=bool)
-    for k, o in enumerate(scene.obstacles):
-        bound = sphere_obstacle_gaps(o.shape, scene.frames[k][None], centre, radius)
-        link, row = np.nonzero((bound < margin) & free)
-        if len(link):
-            order = np.lexsort((row, link))
-            link, row = link[order], row[order]
+    if len(scene.obstacles):
+        o, link, row = np.nonzero(_bound_gaps(scene, centre, radius) < margin)
+        if len(o):
+            entry = np.unique(link * n + row)
             rows = np.unique(row)
-            placed = _sphere_centres(scene, rot, pos, rows, link, row)
-            at = np.searchsorted(rows, row)
-            gap = _least_sphere_gaps(scene, placed, o, scene.frames[k][None], link, at)
+            placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
+            gap = _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
             free[row[gap < margin]] = False
     if len(scene.pair_a):
         pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
@@ -265,6 +345,81 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
             gap = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
             free[row[gap < 0.0]] = False
     return free
+
+
+def _primitive_distance(kind: str, size: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """geometry.signed_distance's numbers (the same operations in the same order) for
+    points `local` (..., 3) in their obstacle's frame, each obstacle's `ObstacleGroup.size`
+    row broadcast against them (`size` (..., 3))."""
+    x, y, z = local[..., 0], local[..., 1], local[..., 2]
+    if kind == "sphere":
+        return np.sqrt(x * x + y * y + z * z) - size[..., 0]
+    if kind == "box":
+        q = [np.abs(c) - size[..., i] for i, c in enumerate((x, y, z))]
+        o = [np.maximum(c, 0.0) for c in q]
+        outside = np.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2])
+        return outside + np.minimum(np.maximum(np.maximum(q[0], q[1]), q[2]), 0.0)
+    radial = np.hypot(x, y) - size[..., 0]
+    axial = np.abs(z) - size[..., 1]
+    outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+    return outside + np.minimum(np.maximum(radial, axial), 0.0)
+
+
+def _bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """(O, L, N): each link's bounding sphere's gap (centre (L, N, 3), radius (L, N)) to
+    each obstacle, sphere_gaps.sphere_obstacle_gaps' numbers: a primitive group's in one
+    pass (the points in every obstacle's frame by one stacked product, each slice the
+    single obstacle's product), a mesh's through its cover."""
+    out = np.empty((len(scene.obstacles),) + radius.shape)
+    flat = centre.reshape(1, -1, 3)
+    for group in scene.groups:
+        if group.kind == "mesh":
+            k = int(group.index[0])
+            frame = scene.frames[k][None]
+            out[k] = sphere_obstacle_gaps(scene.obstacles[k].shape, frame, centre, radius)
+            continue
+        local = (flat - group.translation[:, None, :]) @ group.rotation  # (G, L·N, 3)
+        gap = _primitive_distance(group.kind, group.size[:, None, :], local)
+        out[group.index] = gap.reshape((len(group.index),) + radius.shape) - radius
+    return out
+
+
+def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
+    """Per (obstacle, link, row) entry (sorted by obstacle; `at`: rows into `placed` (R, S,
+    3)), the least gap of the link's spheres to the obstacle (sphere_gaps'
+    sphere_obstacle_gaps numbers: each obstacle's points placed in its frame by its own
+    product, then each kind's distances in one pass)."""
+    entry, sphere = _expand(scene.first, link)
+    centres = placed[at[entry], sphere]  # (K, 3)
+    owner = o[entry]
+    bounds = np.searchsorted(owner, np.arange(len(scene.obstacles) + 1))
+    present = np.flatnonzero(bounds[1:] > bounds[:-1])
+    local = np.empty_like(centres)
+    gap = np.empty(len(entry))
+    for k in present:
+        lo, hi = bounds[k], bounds[k + 1]
+        group = scene.groups[scene.group_of[k]]
+        if group.kind == "mesh":  # its radii subtracted below, with the others' (x − 0 is x)
+            gap[lo:hi] = sphere_obstacle_gaps(
+                scene.obstacles[k].shape,
+                scene.frames[k][None],
+                centres[None, lo:hi],
+                np.zeros((1, hi - lo)),
+            )[0]
+        else:
+            local[lo:hi] = (centres[lo:hi] - scene.frames[k, :3, 3]) @ scene.frames[k, :3, :3]
+    kinds = np.unique(scene.group_of[present])
+    for g in kinds:
+        group = scene.groups[g]
+        if group.kind == "mesh":
+            continue
+        if len(kinds) == 1:
+            gap = _primitive_distance(group.kind, scene.sizes[owner], local)
+        else:
+            mine = np.nonzero(scene.group_of[owner] == g)[0]
+            gap[mine] = _primitive_distance(group.kind, scene.sizes[owner[mine]], local[mine])
+    gap -= scene.radii[sphere]
+    return _least_per_entry(gap, entry, len(link))
 
 
 def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
@@ -365,15 +520,6 @@ def _least_per_entry(values: np.ndarray, entry: np.ndarray, n_entries: int) -> n
     """The least of `values` (K,) per entry (entry (K,) sorted, every entry present)."""
     starts = np.searchsorted(entry, np.arange(n_entries))
     return np.minimum.reduceat(values, starts)
-
-
-def _least_sphere_gaps(scene: SceneArrays, placed, o: Obstacle, frame, link, at) -> np.ndarray:
-    """Per (link, row) entry (`at`: rows into `placed` (R, S, 3)), the least gap of the
-    link's spheres to obstacle o at frame (1, 4, 4)."""
-    entry, sphere = _expand(scene.first, link)
-    centres = placed[at[entry], sphere]
-    gap = sphere_obstacle_gaps(o.shape, frame, centres[None], scene.radii[sphere][None])[0]
-    return _least_per_entry(gap, entry, len(link))
 
 
 def _pair_bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
