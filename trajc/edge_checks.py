@@ -103,7 +103,7 @@ def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: 
     # row by row as fs.distance of one pair (a stacked product: the float of edge_points)
     d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
     steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
-    first = np.r_[0, np.cumsum(steps + 1)]
+    first = np.concatenate(([0], np.cumsum(steps + 1)))
     edge = np.repeat(np.arange(len(edges)), steps + 1)
     return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
 
@@ -179,7 +179,7 @@ def edge_looks(
     if not look.all():
         assert looked is not None
         reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
-    stride_first = np.r_[0, np.cumsum(np.bincount(owner, minlength=len(edges)))]
+    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
     looks = reach.copy()
     alive[owner[reach < 0]] = False
     # the rest only for the edges still alive and not coarse (a coarse batch's many edges
@@ -208,7 +208,7 @@ def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
     its end."""
     counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
     owner = np.repeat(np.arange(len(grid.steps)), counts)
-    local = np.arange(int(counts.sum())) - np.r_[0, np.cumsum(counts)[:-1]][owner]
+    local = np.arange(int(counts.sum())) - np.concatenate(([0], np.cumsum(counts)[:-1]))[owner]
     return grid.first[owner] + np.minimum(local * stride, grid.steps[owner])
 
 
@@ -241,7 +241,7 @@ def settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]],
     state = np.full(len(candidates), -1, dtype=np.int8)
     coarse = edge_looks(fs, flat, delta, coarse=True)
     state[owner[~np.array(coarse.free, dtype=bool)]] = 0
-    begin = np.r_[0, np.cumsum([len(c) for c in candidates])]
+    begin = np.concatenate(([0], np.cumsum([len(c) for c in candidates])))
     while True:
         todo = [int(k) for k in choose(state) if state[k] == -1]
         if not todo:

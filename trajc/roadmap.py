@@ -436,11 +436,11 @@ class _Search:
         # the graph both ways as CSR arrays, rows in order and columns sorted within each
         # (the layout scipy gives the (row, column) form), of which each search keeps the
         # live edges
-        rows, cols = np.r_[first, second], np.r_[second, first]
+        rows, cols = np.concatenate([first, second]), np.concatenate([second, first])
         order = np.lexsort((cols, rows))
         self.both_rows, self.both_cols = rows[order], cols[order]
-        self.both_weight = np.r_[self.weight, self.weight][order]
-        self.both_edge = np.r_[np.arange(len(first)), np.arange(len(first))][order]
+        self.both_weight = np.concatenate([self.weight, self.weight])[order]
+        self.both_edge = np.tile(np.arange(len(first)), 2)[order]
 
     def add(self, drawn: np.ndarray, toward: np.ndarray) -> None:
         """Nodes added (after all others), each joined to its k nearest of all nodes and to
@@ -529,7 +529,11 @@ class _Search:
             live = state[self.both_edge] != 0
             counts = np.bincount(self.both_rows[live], minlength=n)
             graph = csr_matrix(
-                (self.both_weight[live], self.both_cols[live], np.r_[0, np.cumsum(counts)]),
+                (
+                    self.both_weight[live],
+                    self.both_cols[live],
+                    np.concatenate(([0], np.cumsum(counts))),
+                ),
                 shape=(n, n),
             )
             # both ways given: a directed search on it (an undirected one adds the transpose)

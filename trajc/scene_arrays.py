@@ -294,16 +294,16 @@ def configuration_gaps(
     near_pair = np.nonzero(pair < pair_below)
     # the (link, configuration) entries whose spheres are looked at, link by link
     p_near, row_near = near_pair
-    entry = np.unique(
-        np.concatenate(
-            [
-                near[1] * n + near[2],
-                scene.pair_a[p_near] * n + row_near,
-                scene.pair_b[p_near] * n + row_near,
-            ]
+    n_links = len(scene.body.links)
+    entry = _present(near[1] * n + near[2], n_links * n)
+    if len(p_near):
+        entry = _present(
+            np.concatenate(
+                [entry, scene.pair_a[p_near] * n + row_near, scene.pair_b[p_near] * n + row_near]
+            ),
+            n_links * n,
         )
-    )
-    rows = np.unique(entry % n)
+    rows = _present(entry % n, n)
     placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
     if len(near[0]):
         o, link, row = near
@@ -329,8 +329,8 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     if len(scene.obstacles):
         o, link, row = np.nonzero(_bound_gaps(scene, centre, radius) < margin)
         if len(o):
-            entry = np.unique(link * n + row)
-            rows = np.unique(row)
+            entry = _present(link * n + row, len(scene.body.links) * n)
+            rows = _present(row, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
             gap = _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
             free[row[gap < margin]] = False
@@ -339,12 +339,20 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
         p, row = np.nonzero((pair < 0.0) & free)
         if len(p):
             link = np.concatenate([scene.pair_a[p], scene.pair_b[p]])
-            entry = np.unique(link * n + np.concatenate([row, row]))
-            rows = np.unique(row)
+            entry = _present(link * n + np.concatenate([row, row]), len(scene.body.links) * n)
+            rows = _present(row, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
             gap = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
             free[row[gap < 0.0]] = False
     return free
+
+
+def _present(keys: np.ndarray, size: int) -> np.ndarray:
+    """The distinct values of `keys` (integers in [0, size)), sorted (np.unique's answer,
+    by a mask: no sort)."""
+    mask = np.zeros(size, dtype=bool)
+    mask[keys] = True
+    return np.flatnonzero(mask)
 
 
 def _primitive_distance(kind: str, size: np.ndarray, local: np.ndarray) -> np.ndarray:
@@ -408,7 +416,7 @@ def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
             )[0]
         else:
             local[lo:hi] = (centres[lo:hi] - scene.frames[k, :3, 3]) @ scene.frames[k, :3, :3]
-    kinds = np.unique(scene.group_of[present])
+    kinds = sorted({int(g) for g in scene.group_of[present]})
     for g in kinds:
         group = scene.groups[g]
         if group.kind == "mesh":
@@ -432,6 +440,10 @@ def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
     return values
 
 
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
+
+
 def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
     at configurations q (N, n_joints): robot_body.link_transforms' numbers (the same
@@ -447,7 +459,7 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     n_frames = len(scene.joints) + 1
     rot = np.empty((n_frames, 3 * n, 3))  # frame f's rotations (N, 3, 3) as (3N, 3) rows
     position = np.empty((n_frames, n, 3))
-    rot[0].reshape(n, 3, 3)[...] = np.eye(3)
+    rot[0].reshape(n, 3, 3)[...] = _IDENTITY
     position[0] = 0.0
     term = np.empty((3 * n, 3))
     for i, j in enumerate(scene.joints):
@@ -476,8 +488,9 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 #: up to this many configurations, the spheres are placed all at once (one gather of every
-#: sphere's link frame); beyond, link by link (one gather per link, shared by its spheres)
-GATHER_ROWS = 32
+#: sphere's link frame); beyond, link by link (one gather per link, shared by its spheres);
+#: the two cost the same at ~100-150 rows with one to six links looked at per row
+GATHER_ROWS = 96
 
 
 def _sphere_centres(
@@ -495,8 +508,8 @@ def _sphere_centres(
         out += r[..., 2] * local[..., 2, None]
         return out.swapaxes(0, 1)
     out = np.empty((len(rows), len(scene.radii), 3))
-    starts = np.flatnonzero(np.r_[True, link[1:] != link[:-1]])
-    for lo, hi in zip(starts, np.r_[starts[1:], len(link)]):
+    starts = np.flatnonzero(np.concatenate(([True], link[1:] != link[:-1])))
+    for lo, hi in zip(starts, np.append(starts[1:], len(link))):
         k = link[lo]
         a, b = scene.first[k], scene.first[k + 1]
         if b > a:
@@ -511,7 +524,7 @@ def _expand(first: np.ndarray, group: np.ndarray) -> tuple[np.ndarray, np.ndarra
     every (entry, member) pair, entries in order: entry index (K,), member index (K,)."""
     count = first[group + 1] - first[group]
     entry = np.repeat(np.arange(len(group)), count)
-    offsets = np.r_[0, np.cumsum(count)[:-1]]
+    offsets = np.concatenate(([0], np.cumsum(count)[:-1]))
     member = first[group][entry] + np.arange(int(count.sum())) - offsets[entry]
     return entry, member
 

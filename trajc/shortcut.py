@@ -127,7 +127,7 @@ def _random_shortcuts(
     others keep to the path (its vertices between them kept, that joint replaced). Every
     edge of every try checked in one batch; the free tries spliced in, the largest saving
     in the metric first, each only where it overlaps none already taken."""
-    along = np.r_[0.0, np.cumsum(fs.distance(path[1:], path[:-1]))]
+    along = np.concatenate(([0.0], np.cumsum(fs.distance(path[1:], path[:-1]))))
     total = along[-1]
     u = np.sort(rng.uniform(0.0, total, size=(SHORTCUT_TRIES, 2)), axis=1)
     joint = rng.integers(-len(path[0]), len(path[0]), size=SHORTCUT_TRIES)  # < 0: all joints
@@ -187,5 +187,5 @@ def _random_shortcuts(
 
 
 def _without_repeats(path: np.ndarray) -> np.ndarray:
-    keep = np.r_[True, np.any(path[1:] != path[:-1], axis=1)]
+    keep = np.concatenate(([True], np.any(path[1:] != path[:-1], axis=1)))
     return path[keep]
