@@ -70,23 +70,30 @@ def certified_steps(
 
 @dataclass(frozen=True, slots=True)
 class EdgeGrid:
-    """The checked configurations of several edges, numbered edge after edge: configuration
-    t is `index[t]` of the `steps + 1` of edge `edge[t]` (`first` (E + 1,): where each edge's
-    begin); edge e runs from `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places
-    some of them (each edge's `edge_points`, float for float)."""
+    """The checked configurations of several edges, numbered edge after edge: edge e's
+    `steps[e] + 1` are t = first[e] … first[e + 1] − 1 (`first` (E + 1,)); edge e runs from
+    `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places some of them (each edge's
+    `edge_points`, float for float)."""
 
     start: np.ndarray
     span: np.ndarray
     end: np.ndarray
     steps: np.ndarray
     first: np.ndarray
-    edge: np.ndarray
-    index: np.ndarray
 
-    def at(self, t: np.ndarray) -> np.ndarray:
-        """Configurations t (K,) (numpy's linspace: k·(1/steps); a + s·(b − a); the end
-        exactly b)."""
-        e, k = self.edge[t], self.index[t]
+    @property
+    def count(self) -> int:
+        return int(self.first[-1])
+
+    def owner(self, t: np.ndarray) -> np.ndarray:
+        """The edge of each configuration t (K,)."""
+        return np.searchsorted(self.first, t, side="right") - 1
+
+    def at(self, t: np.ndarray, e: np.ndarray | None = None) -> np.ndarray:
+        """Configurations t (K,), of edges e (K,) (default: found) (numpy's linspace:
+        k·(1/steps); a + s·(b − a); the end exactly b)."""
+        e = self.owner(t) if e is None else e
+        k = t - self.first[e]
         s = k * (1.0 / self.steps[e]) + 0.0
         out = self.start[e] + s[:, None] * self.span[e]
         last = k == self.steps[e]
@@ -104,8 +111,7 @@ def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: 
     d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
     steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
     first = np.concatenate(([0], np.cumsum(steps + 1)))
-    edge = np.repeat(np.arange(len(edges)), steps + 1)
-    return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
+    return EdgeGrid(start, span, end, steps, first)
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,12 +175,14 @@ def edge_looks(
     alive = np.ones(len(edges), dtype=bool)
     known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
     at = _first_stride(grid, STRIDES[0])
-    owner = grid.edge[at]
+    owner = np.repeat(
+        np.arange(len(edges)), grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
+    )
     reach = np.empty(len(at))
     look = ~known[owner]
     if look.any():
         reach[look] = certified_steps(
-            fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
+            fs, grid.at(at[look], owner[look]), link_step[owner[look]], pair_step[owner[look]]
         )
     if not look.all():
         assert looked is not None
@@ -182,25 +190,36 @@ def edge_looks(
     stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
     looks = reach.copy()
     alive[owner[reach < 0]] = False
-    # the rest only for the edges still alive and not coarse (a coarse batch's many edges
-    # need no pass over all their configurations)
-    unsettled = (alive & ~only)[grid.edge]
-    if unsettled.any():
-        _certify(grid, unsettled, at, reach)
-    for stride in STRIDES[1:]:
-        at = np.nonzero(unsettled & (grid.index % stride == 0))[0]
-        if not len(at):
-            break
-        owner = grid.edge[at]
-        reach = certified_steps(fs, grid.at(at), link_step[owner], pair_step[owner])
-        alive[owner[reach < 0]] = False
-        unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
-        _certify(grid, unsettled, at, reach)
-    todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
-    if len(todo):
-        bad = grid.edge[todo[~fs.free(grid.at(todo))]]
-        alive[bad] = False
-    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), looks, stride_first)
+    # the rest only for the edges still alive and not coarse, on their configurations
+    # alone (a coarse batch's many edges need no pass over all their configurations)
+    full = np.flatnonzero(alive & ~only)
+    if len(full):
+        counts = grid.steps[full] + 1
+        t_owner = np.repeat(full, counts)  # the full edges' configurations, in order
+        t = grid.first[t_owner] + _local_index(counts)
+        index = t - grid.first[t_owner]
+        unsettled = np.ones(len(t), dtype=bool)
+        _certify(t, t_owner, unsettled, at, owner, reach)
+        for stride in STRIDES[1:]:
+            pick = np.flatnonzero(unsettled & (index % stride == 0))
+            if not len(pick):
+                break
+            at, owner = t[pick], t_owner[pick]
+            reach = certified_steps(fs, grid.at(at, owner), link_step[owner], pair_step[owner])
+            alive[owner[reach < 0]] = False
+            unsettled &= alive[t_owner]  # a dead edge needs no more looks
+            _certify(t, t_owner, unsettled, at, owner, reach)
+        todo = np.flatnonzero(unsettled)
+        if len(todo):
+            bad = t_owner[todo[~fs.free(grid.at(t[todo], t_owner[todo]))]]
+            alive[bad] = False
+    return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first)
+
+
+def _local_index(counts: np.ndarray) -> np.ndarray:
+    """0 … counts[k] − 1 for each k, one after the other."""
+    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    return np.arange(int(counts.sum())) - np.repeat(starts, counts)
 
 
 def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
@@ -208,23 +227,25 @@ def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
     its end."""
     counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
     owner = np.repeat(np.arange(len(grid.steps)), counts)
-    local = np.arange(int(counts.sum())) - np.concatenate(([0], np.cumsum(counts)[:-1]))[owner]
-    return grid.first[owner] + np.minimum(local * stride, grid.steps[owner])
+    return grid.first[owner] + np.minimum(_local_index(counts) * stride, grid.steps[owner])
 
 
-def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
-    """Settle the configurations looked at (`at`, flat indices in order) and those of their
-    edge within their reach (in steps) of the nearest looked-at one below or above."""
-    i = np.nonzero(unsettled)[0]
-    lo = np.searchsorted(at, i, side="right") - 1  # nearest looked-at at or below
+def _certify(t, t_owner, unsettled, at, at_owner, reach) -> None:
+    """Of configurations t (flat indices, in order, of edges t_owner), settle (`unsettled`
+    False) those looked at (`at`, flat indices in order, of edges at_owner) and those of
+    their edge within their reach (in steps) of the nearest looked-at one below or
+    above."""
+    i = np.flatnonzero(unsettled)
+    ti, ei = t[i], t_owner[i]
+    lo = np.searchsorted(at, ti, side="right") - 1  # nearest looked-at at or below
+    low = np.maximum(lo, 0)
+    below = (lo >= 0) & (at_owner[low] == ei) & (ti - at[low] <= reach[low])
     hi = lo + 1
-    has_lo = (lo >= 0) & (grid.edge[at[np.maximum(lo, 0)]] == grid.edge[i])
-    below = has_lo & (i - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
     top = np.minimum(hi, len(at) - 1)
-    has_hi = (hi < len(at)) & (grid.edge[at[top]] == grid.edge[i])
-    above = has_hi & (at[top] - i <= reach[top])
+    above = (hi < len(at)) & (at_owner[top] == ei) & (at[top] - ti <= reach[top])
     unsettled[i[below | above]] = False
-    unsettled[at] = False
+    where = np.minimum(np.searchsorted(t, at), len(t) - 1)
+    unsettled[where[t[where] == at]] = False
 
 
 def settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]], delta, choose):

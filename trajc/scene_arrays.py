@@ -39,14 +39,14 @@ from trajc.station import Station
 @dataclass(frozen=True, slots=True)
 class JointStep:
     """One chain joint of the forward kinematics: its origin's translation `offset` (3,)
-    and rotation R₀ (3, 3); for a revolute joint R₀·K and R₀·K² (`sine`, `versine`: the
-    terms of sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product matrix); `axis`
-    (3,) for a prismatic one (robot_body.chain_transforms)."""
+    and rotation R₀ (3, 3); for a revolute joint `terms` (3, 9): R₀, R₀·K and R₀·K² side
+    by side (the terms of 1, sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product
+    matrix), so that one product gives all three, each entry the sum a (3, 3) product
+    gives it; `axis` (3,) for a prismatic one (robot_body.chain_transforms)."""
 
     offset: np.ndarray
     rotation: np.ndarray
-    sine: np.ndarray
-    versine: np.ndarray
+    terms: np.ndarray
     axis: np.ndarray
     revolute: bool
     prismatic: bool
@@ -60,8 +60,7 @@ def _joint_step(joint) -> JointStep:
     return JointStep(
         np.ascontiguousarray(t0, dtype=np.float64),
         np.ascontiguousarray(r0, dtype=np.float64),
-        r0 @ k,
-        r0 @ k @ k,
+        np.ascontiguousarray(np.hstack([r0, r0 @ k, r0 @ k @ k]), dtype=np.float64),
         a,
         revolute,
         joint.kind == "prismatic",
@@ -462,18 +461,19 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     rot[0].reshape(n, 3, 3)[...] = _IDENTITY
     position[0] = 0.0
     term = np.empty((3 * n, 3))
+    terms = np.empty((3 * n, 9))  # R·A, R·B, R·C side by side
     for i, j in enumerate(scene.joints):
         flat, out = rot[i], rot[i + 1]
         np.add(position[i], (flat @ j.offset).reshape(n, 3), out=position[i + 1])
-        np.matmul(flat, j.rotation, out=out)
         if j.revolute:  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
-            np.matmul(flat, j.sine, out=term)
-            term *= sin9[i]
+            np.matmul(flat, j.terms, out=terms)
+            np.multiply(terms[:, 3:6], sin9[i], out=term)
+            np.add(terms[:, :3], term, out=out)
+            np.multiply(terms[:, 6:], versin9[i], out=term)
             out += term
-            np.matmul(flat, j.versine, out=term)
-            term *= versin9[i]
-            out += term
-        elif j.prismatic:
+        else:
+            np.matmul(flat, j.rotation, out=out)
+        if j.prismatic:
             position[i + 1] += values[:, i, None] * (out @ j.axis).reshape(n, 3)
     frames = rot.reshape(n_frames, n, 3, 3)
     if scene.frames_are_links:
