@@ -180,27 +180,46 @@ def edge_looks(
     )
     reach = np.empty(len(at))
     look = ~known[owner]
-    if look.any():
-        reach[look] = certified_steps(
-            fs, grid.at(at[look], owner[look]), link_step[owner[look]], pair_step[owner[look]]
-        )
     if not look.all():
         assert looked is not None
         reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
     stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
+    # where every edge checked in full has its first stride from an earlier look (a lazy
+    # search's path, its corridor coarse), their second stride goes with the others' first
+    together = bool(look.any() and (~only).any() and not (~only & ~known).any())
+    strides: tuple[int, ...] = STRIDES[1:]
+    if together:
+        full = np.flatnonzero(~only)
+        t, t_owner, index, unsettled = _full_configurations(grid, full)
+        _certify(t, t_owner, unsettled, at[~look], owner[~look], reach[~look])
+        pick = np.flatnonzero(unsettled & (index % STRIDES[1] == 0))
+        with_first = np.concatenate([owner[look], t_owner[pick]])
+        found = certified_steps(
+            fs,
+            grid.at(np.concatenate([at[look], t[pick]]), with_first),
+            link_step[with_first],
+            pair_step[with_first],
+        )
+        reach[look] = found[: look.sum()]
+        alive[with_first[found < 0]] = False
+        unsettled &= alive[t_owner]
+        _certify(t, t_owner, unsettled, t[pick], t_owner[pick], found[look.sum() :])
+        strides = STRIDES[2:]
+    elif look.any():
+        reach[look] = certified_steps(
+            fs, grid.at(at[look], owner[look]), link_step[owner[look]], pair_step[owner[look]]
+        )
     looks = reach.copy()
     alive[owner[reach < 0]] = False
     # the rest only for the edges still alive and not coarse, on their configurations
     # alone (a coarse batch's many edges need no pass over all their configurations)
-    full = np.flatnonzero(alive & ~only)
+    if not together:
+        full = np.flatnonzero(alive & ~only)
+        if len(full):
+            t, t_owner, index, unsettled = _full_configurations(grid, full)
+            _certify(t, t_owner, unsettled, at, owner, reach)
     if len(full):
-        counts = grid.steps[full] + 1
-        t_owner = np.repeat(full, counts)  # the full edges' configurations, in order
-        t = grid.first[t_owner] + _local_index(counts)
-        index = t - grid.first[t_owner]
-        unsettled = np.ones(len(t), dtype=bool)
-        _certify(t, t_owner, unsettled, at, owner, reach)
-        for stride in STRIDES[1:]:
+        for stride in strides:
             pick = np.flatnonzero(unsettled & (index % stride == 0))
             if not len(pick):
                 break
@@ -209,11 +228,20 @@ def edge_looks(
             alive[owner[reach < 0]] = False
             unsettled &= alive[t_owner]  # a dead edge needs no more looks
             _certify(t, t_owner, unsettled, at, owner, reach)
-        todo = np.flatnonzero(unsettled)
+        todo = np.flatnonzero(unsettled & alive[t_owner])
         if len(todo):
             bad = t_owner[todo[~fs.free(grid.at(t[todo], t_owner[todo]))]]
             alive[bad] = False
     return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first)
+
+
+def _full_configurations(grid: EdgeGrid, full: np.ndarray):
+    """The configurations of edges `full`, in order: flat indices t, their edges, their
+    index along their edge, and an all-unsettled mask."""
+    counts = grid.steps[full] + 1
+    t_owner = np.repeat(full, counts)
+    t = grid.first[t_owner] + _local_index(counts)
+    return t, t_owner, t - grid.first[t_owner], np.ones(len(t), dtype=bool)
 
 
 def _local_index(counts: np.ndarray) -> np.ndarray:
