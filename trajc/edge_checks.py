@@ -9,8 +9,10 @@ strides (STRIDES), each stride one pass; one in collision settles its edge; one 
 free certifies its neighbours on the edge within `certified_steps` (each link's gap less
 the margin over how far one step moves that link's spheres, each pair's gap over how far
 it moves them relative to each other: per-link and per-pair levers, tighter than the
-metric's), which then need no look; what is left is looked at in one pass.
-A choice among candidate edges is made lazily (`settle`): every candidate looked at
+metric's), which then need no look; what is left is looked at in one pass. A stride
+pass covers only the edges still to be checked in full; where those all have their first
+stride from an earlier look, their second stride shares the collision call of the others'
+first. A choice among candidate edges is made lazily (`settle`): every candidate looked at
 coarsely, then in full only those the choice would take.
 """
 
@@ -127,6 +129,7 @@ class EdgeLooks:
     count: int
     stride_reach: np.ndarray
     stride_first: np.ndarray
+    ahead: EdgeLooks | None = None  # the coarse look at `also`'s edges (see edge_looks)
 
     def first(self, e: int) -> np.ndarray | None:
         """Edge e's first stride's certified steps, in order; None where that stride found
@@ -153,6 +156,7 @@ def edge_looks(
     delta: float,
     coarse: bool | list[bool] = False,
     looked: list[np.ndarray | None] | None = None,
+    also=None,
 ) -> EdgeLooks:
     """Which edges are free: an edge is free when all of its configurations `edge_points`
     are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
@@ -165,7 +169,10 @@ def edge_looks(
     (for all edges or per edge): the first stride only, False where it finds a collision,
     True where it finds none (not yet a proof that the edge is free). `looked` (per edge,
     or None): the first stride's `certified_steps` from an earlier look at the same edge
-    (`EdgeLooks.first`, free there), used in place of looking again."""
+    (`EdgeLooks.first`, free there), used in place of looking again. `also()`: more edges,
+    asked for when only the last pass is left and no edge has been found in collision, whose
+    coarse look (`edge_looks(also(), coarse=True)`'s) is made in that pass's collision call
+    and returned as `ahead`."""
     if not edges:
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
@@ -229,10 +236,45 @@ def edge_looks(
             unsettled &= alive[t_owner]  # a dead edge needs no more looks
             _certify(t, t_owner, unsettled, at, owner, reach)
         todo = np.flatnonzero(unsettled & alive[t_owner])
+        more = also() if also is not None and len(todo) and alive.all() else []
+        if more:
+            q = grid.at(t[todo], t_owner[todo])
+            free, ahead = _last_pass_with_coarse(fs, q, more, delta)
+            alive[t_owner[todo[~free]]] = False
+            return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first, ahead)
         if len(todo):
             bad = t_owner[todo[~fs.free(grid.at(t[todo], t_owner[todo]))]]
             alive[bad] = False
     return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first)
+
+
+def _last_pass_with_coarse(fs: FreeSpace, q: np.ndarray, edges, delta: float):
+    """The last pass's answer at configurations q (`FreeSpace.free`'s), and the coarse look
+    at other edges (`edge_looks(edges, coarse=True)`'s), in one collision call (free where
+    the certified steps are ≥ 0 and within the joint limits)."""
+    grid = edge_grid(fs, edges, delta)
+    step = np.abs(grid.span) / grid.steps[:, None]
+    at = _first_stride(grid, STRIDES[0])
+    owner = np.repeat(np.arange(len(edges)), np.diff(_first_stride_bounds(grid)))
+    n = len(q)
+    found = certified_steps(
+        fs,
+        np.concatenate([q, grid.at(at, owner)]),
+        np.concatenate([np.zeros((n, fs.link_lever.shape[1])), (step @ fs.link_lever)[owner]]),
+        np.concatenate([np.zeros((n, fs.pair_lever.shape[1])), (step @ fs.pair_lever)[owner]]),
+    )
+    free = (found[:n] >= 0) & fs.within_limits(q)
+    reach = found[n:]
+    alive = np.ones(len(edges), dtype=bool)
+    alive[owner[reach < 0]] = False
+    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
+    return free, EdgeLooks(tuple(alive.tolist()), grid.count, reach, stride_first)
+
+
+def _first_stride_bounds(grid: EdgeGrid) -> np.ndarray:
+    """Where each edge's entries begin in `_first_stride(grid, STRIDES[0])`'s (E + 1,)."""
+    counts = grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
+    return np.concatenate(([0], np.cumsum(counts)))
 
 
 def _full_configurations(grid: EdgeGrid, full: np.ndarray):
@@ -276,30 +318,61 @@ def _certify(t, t_owner, unsettled, at, at_owner, reach) -> None:
     unsettled[where[t[where] == at]] = False
 
 
-def settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]], delta, choose):
+def settle(
+    fs: FreeSpace,
+    candidates: list[list[tuple[np.ndarray, np.ndarray]]],
+    delta,
+    choose,
+    coarse: EdgeLooks | None = None,
+    ahead=None,
+):
     """Which candidates (each a chain of edges) a choice needs to know free, checked
     lazily: all candidates' edges looked at coarsely in one batch (a collision found
     settles a candidate as not free), then, until the candidates `choose(state)` returns
     (state per candidate: 1 free, 0 not, −1 unknown, treated as free) are all known free,
     its unknown ones checked in full, one batch per round. A choice that depends only on
     which candidates are free (larger ones preferred) then equals the choice made knowing
-    every candidate. Returns the state and how many configurations the candidates' edges
-    stand for (⌈d/Δ⌉ + 1 each, all of them: edges_free's count)."""
+    every candidate. `coarse`: that coarse look, made earlier (an `ahead` look).
+    `ahead(state)`: the next stage (with its `candidates`; or None) as it is if the
+    candidates being checked are free (`state`); its edges are looked at coarsely in the
+    last pass of that check (`edge_looks`' `also`), and where the check finds them all
+    free, the next stage and that look are returned with the answer. Returns the state,
+    how many configurations the candidates' edges stand for (⌈d/Δ⌉ + 1 each, all of them:
+    edges_free's count), and the next stage and its coarse look (or None, None)."""
     flat = [e for c in candidates for e in c]
     owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
     state = np.full(len(candidates), -1, dtype=np.int8)
-    coarse = edge_looks(fs, flat, delta, coarse=True)
+    if coarse is None:
+        coarse = edge_looks(fs, flat, delta, coarse=True)
     state[owner[~np.array(coarse.free, dtype=bool)]] = 0
     begin = np.concatenate(([0], np.cumsum([len(c) for c in candidates])))
     while True:
         todo = [int(k) for k in choose(state) if state[k] == -1]
         if not todo:
-            return state, coarse.count
+            return state, coarse.count, None, None
         flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
-        ok = edge_looks(
-            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first(i) for i in flat_todo]
-        ).free
+        following: list = []  # the next stage `also` built
+
+        def also(todo=todo, following=following):
+            hoped = state.copy()
+            hoped[todo] = 1
+            stage = ahead(hoped)
+            following.append(stage)
+            return [e for c in stage.candidates for e in c] if stage is not None else []
+
+        looks = edge_looks(
+            fs,
+            [flat[i] for i in flat_todo],
+            delta,
+            looked=[coarse.first(i) for i in flat_todo],
+            also=also if ahead is not None else None,
+        )
+        ok = looks.free
         at = 0
         for k in todo:
             state[k] = int(all(ok[at : at + len(candidates[k])]))
             at += len(candidates[k])
+        if all(state[k] == 1 for k in todo):  # known free: the state `ahead` was given
+            if looks.ahead is None:
+                return state, coarse.count, None, None
+            return state, coarse.count, following[0], looks.ahead

@@ -5,11 +5,20 @@ straight while the others keep to the path), the free ones spliced in largest sa
 then the vertices again. Every edge is checked (trajc.edge_checks), lazily (`settle`): every
 candidate looked at coarsely in one batch, then in full only the candidates the choice would
 take, until those are all known free.
+
+The stages (the vertices, each round, the vertices again: `_Stage`) run one after the other,
+each on the path the last gave; the last full check of a stage takes, in the same collision
+calls, the coarse look at the next stage's candidates as they would be if every edge it
+checks is free (`settle`'s `ahead`: they mostly are). Where one is not, that look is dropped
+and made again on the path the stage gave; the answers, the paths and the counts are those
+of one stage after the other.
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,32 +41,74 @@ def shortcut(fs: FreeSpace, path: np.ndarray, delta: float, seed: int) -> tuple[
     same path gives the same result), each round's SHORTCUT_TRIES checked in one batch and
     the free ones spliced in, the largest saving first, without overlap; then `_reduced`
     again. Returns the path and how many configurations its checks stood for."""
-    short, checked = _reduced(fs, path, delta)
     rng = np.random.default_rng(seed)
-    for k in range(SHORTCUT_ROUNDS):
-        if len(short) <= 2:
-            break
-        short, count = _random_shortcuts(
-            fs, short, delta, rng, k >= SHORTCUT_ROUNDS - PARTIAL_ROUNDS
+    draws: list[tuple[np.ndarray, np.ndarray]] = []  # each round's, drawn in round order
+    last = SHORTCUT_ROUNDS + 1  # stages: 0 and last the vertices, 1 … SHORTCUT_ROUNDS rounds
+
+    def stage(k: int, path: np.ndarray) -> _Stage | None:
+        if k in (0, last):
+            return _reduced(fs, path)
+        if len(path) <= 2:  # no try joins two edges: the rounds are over
+            return None
+        while len(draws) < k:  # the stream's order: a round's uniforms, then its joints
+            uniforms = rng.random((SHORTCUT_TRIES, 2))
+            joints = rng.integers(-len(path[0]), len(path[0]), size=SHORTCUT_TRIES)
+            draws.append((uniforms, joints))
+        return _random_shortcuts(fs, path, draws[k - 1], k > SHORTCUT_ROUNDS - PARTIAL_ROUNDS)
+
+    checked, k = 0, 0
+    current, looks = stage(0, path), None
+    while k <= last:
+        if current is None:  # nothing to check: the path as it is
+            k += 1
+            current, looks = (stage(k, path) if k <= last else None), None
+            continue
+        this, following = current, k + 1
+        ahead = None
+        if following <= last:
+
+            def ahead(state: np.ndarray, this=this, following=following):
+                return stage(following, this.result(state))
+
+        state, count, next_stage, next_looks = settle(
+            fs, this.candidates, delta, this.choose, looks, ahead
         )
         checked += count
-    short, count = _reduced(fs, short, delta)
-    return short, checked + count
+        path = this.result(state)
+        k = following
+        if next_stage is not None:  # its coarse look came with this stage's last check
+            current, looks = next_stage, next_looks
+        else:
+            current, looks = (stage(k, path) if k <= last else None), None
+    return path, checked
+
+
+@dataclass(frozen=True, slots=True)
+class _Stage:
+    """One step of the shortening: its candidates (each a chain of edges), the choice among
+    them (`choose(state)`: the candidates taken, state per candidate 1 free, 0 not, −1
+    unknown (treated as free)) and the path it gives once the choice is known free
+    (`result(state)`)."""
+
+    candidates: list[list[tuple[np.ndarray, np.ndarray]]]
+    choose: Callable[[np.ndarray], list[int]]
+    result: Callable[[np.ndarray], np.ndarray]
 
 
 def _length(fs: FreeSpace, path: np.ndarray) -> float:
     return float(fs.distance(path[1:], path[:-1]).sum())
 
 
-def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray, int]:
+def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
     """The shortest path (in the metric; the fewest vertices among equals) over the path's
     own configurations in order, joined by the path's edges (free) or by a later one that a
-    checked edge reaches (`_later`). Lazily (`settle`): the shortest path treating the
-    edges not yet checked as free, its unchecked edges checked, until it is all free: the
-    path found is that of checking every such edge."""
+    checked edge reaches (`_later`), as a stage (None: a path of two vertices). Lazily
+    (`settle`): the shortest path treating the edges not yet checked as free, its unchecked
+    edges checked, until it is all free: the path found is that of checking every such
+    edge."""
     n = len(path)
     if n <= 2:
-        return path, 0
+        return None
     pairs = [(i, j) for i in range(n) for j in _later(i, n)]
     length = {(i, j): float(fs.distance(path[i][None], path[j][None])[0]) for i, j in pairs}
     length.update(
@@ -69,10 +120,10 @@ def _reduced(fs: FreeSpace, path: np.ndarray, delta: float) -> tuple[np.ndarray,
         on = {(a, b) for a, b in itertools.pairwise(kept)}
         return [k for k, e in enumerate(pairs) if e in on]
 
-    candidates = [[(path[i], path[j])] for i, j in pairs]
-    state, checked = settle(fs, candidates, delta, shortest)
-    kept = _shortest_subsequence(n, pairs, state, length)
-    return path[kept], checked
+    def result(state: np.ndarray) -> np.ndarray:
+        return path[_shortest_subsequence(n, pairs, state, length)]
+
+    return _Stage([[(path[i], path[j])] for i, j in pairs], shortest, result)
 
 
 def _shortest_subsequence(n: int, pairs, state: np.ndarray, length) -> list[int]:
@@ -118,19 +169,20 @@ def _later(i: int, n: int) -> list[int]:
 
 
 def _random_shortcuts(
-    fs: FreeSpace, path: np.ndarray, delta: float, rng, partial: bool
-) -> tuple[np.ndarray, int]:
-    """One round of random shortcuts (see `shortcut`): SHORTCUT_TRIES pairs of points drawn
-    uniformly along the path's length (in the metric) on different edges; for half of them
-    (drawn) the straight edge between the two, for the others a partial shortcut: one
-    joint (drawn) moved linearly in the path's length between the two points while the
-    others keep to the path (its vertices between them kept, that joint replaced). Every
-    edge of every try checked in one batch; the free tries spliced in, the largest saving
-    in the metric first, each only where it overlaps none already taken."""
+    fs: FreeSpace, path: np.ndarray, draws: tuple[np.ndarray, np.ndarray], partial: bool
+) -> _Stage | None:
+    """One round of random shortcuts (see `shortcut`), as a stage (None: no try): SHORTCUT_TRIES
+    pairs of points drawn uniformly along the path's length (in the metric) on different
+    edges (`draws`: the round's uniforms in [0, 1) (TRIES, 2), scaled by the length, and its
+    joints); for half of them (drawn) the straight edge between the two, for the others a
+    partial shortcut: one joint (drawn) moved linearly in the path's length between the two
+    points while the others keep to the path (its vertices between them kept, that joint
+    replaced). Every edge of every try checked in one batch; the free tries spliced in, the
+    largest saving in the metric first, each only where it overlaps none already taken."""
     along = np.concatenate(([0.0], np.cumsum(fs.distance(path[1:], path[:-1]))))
     total = along[-1]
-    u = np.sort(rng.uniform(0.0, total, size=(SHORTCUT_TRIES, 2)), axis=1)
-    joint = rng.integers(-len(path[0]), len(path[0]), size=SHORTCUT_TRIES)  # < 0: all joints
+    u = np.sort(total * draws[0], axis=1)  # numpy's uniform(0, total): the same floats
+    joint = draws[1].copy()  # < 0: all joints
     if not partial:
         joint[:] = -1
     edge = np.clip(np.searchsorted(along, u, side="right") - 1, 0, len(path) - 2)
@@ -153,7 +205,7 @@ def _random_shortcuts(
         tries.append(k)
         pieces.append(piece)
     if not tries:
-        return path, 0
+        return None
     saving = [(u[k, 1] - u[k, 0]) - _length(fs, p) for k, p in zip(tries, pieces)]
     order = sorted(range(len(tries)), key=lambda i: -saving[i])
 
@@ -169,21 +221,23 @@ def _random_shortcuts(
                 taken.append(i)
         return taken
 
+    def result(state: np.ndarray) -> np.ndarray:
+        taken = largest_first(state)
+        if not taken:
+            return path
+        taken.sort(key=lambda i: u[tries[i], 0])
+        out = [path[0]]
+        at = 0  # the path's vertices up to `at` are in `out`
+        for i in taken:
+            k = tries[i]
+            out.extend(path[at + 1 : edge[k, 0] + 1])
+            out.extend(pieces[i])
+            at = edge[k, 1]
+        out.extend(path[at + 1 :])
+        return _without_repeats(np.array(out))
+
     candidates = [[(p[i], p[i + 1]) for i in range(len(p) - 1)] for p in pieces]
-    state, checked = settle(fs, candidates, delta, largest_first)
-    taken = largest_first(state)
-    if not taken:
-        return path, checked
-    taken.sort(key=lambda i: u[tries[i], 0])
-    out = [path[0]]
-    at = 0  # the path's vertices up to `at` are in `out`
-    for i in taken:
-        k = tries[i]
-        out.extend(path[at + 1 : edge[k, 0] + 1])
-        out.extend(pieces[i])
-        at = edge[k, 1]
-    out.extend(path[at + 1 :])
-    return _without_repeats(np.array(out)), checked
+    return _Stage(candidates, largest_first, result)
 
 
 def _without_repeats(path: np.ndarray) -> np.ndarray:
