@@ -9,8 +9,10 @@ strides (STRIDES), each stride one pass; one in collision settles its edge; one 
 free certifies its neighbours on the edge within `certified_steps` (each link's gap less
 the margin over how far one step moves that link's spheres, each pair's gap over how far
 it moves them relative to each other: per-link and per-pair levers, tighter than the
-metric's), which then need no look; what is left is looked at in one pass.
-A choice among candidate edges is made lazily (`settle`): every candidate looked at
+metric's), which then need no look; what is left is looked at in one pass. A stride
+pass covers only the edges still to be checked in full; where those all have their first
+stride from an earlier look, their second stride shares the collision call of the others'
+first. A choice among candidate edges is made lazily (`settle`): every candidate looked at
 coarsely, then in full only those the choice would take.
 """
 
@@ -70,23 +72,30 @@ def certified_steps(
 
 @dataclass(frozen=True, slots=True)
 class EdgeGrid:
-    """The checked configurations of several edges, numbered edge after edge: configuration
-    t is `index[t]` of the `steps + 1` of edge `edge[t]` (`first` (E + 1,): where each edge's
-    begin); edge e runs from `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places
-    some of them (each edge's `edge_points`, float for float)."""
+    """The checked configurations of several edges, numbered edge after edge: edge e's
+    `steps[e] + 1` are t = first[e] … first[e + 1] − 1 (`first` (E + 1,)); edge e runs from
+    `start[e]` by `span[e]` to `end[e]` (n_joints,). `at` places some of them (each edge's
+    `edge_points`, float for float)."""
 
     start: np.ndarray
     span: np.ndarray
     end: np.ndarray
     steps: np.ndarray
     first: np.ndarray
-    edge: np.ndarray
-    index: np.ndarray
 
-    def at(self, t: np.ndarray) -> np.ndarray:
-        """Configurations t (K,) (numpy's linspace: k·(1/steps); a + s·(b − a); the end
-        exactly b)."""
-        e, k = self.edge[t], self.index[t]
+    @property
+    def count(self) -> int:
+        return int(self.first[-1])
+
+    def owner(self, t: np.ndarray) -> np.ndarray:
+        """The edge of each configuration t (K,)."""
+        return np.searchsorted(self.first, t, side="right") - 1
+
+    def at(self, t: np.ndarray, e: np.ndarray | None = None) -> np.ndarray:
+        """Configurations t (K,), of edges e (K,) (default: found) (numpy's linspace:
+        k·(1/steps); a + s·(b − a); the end exactly b)."""
+        e = self.owner(t) if e is None else e
+        k = t - self.first[e]
         s = k * (1.0 / self.steps[e]) + 0.0
         out = self.start[e] + s[:, None] * self.span[e]
         last = k == self.steps[e]
@@ -103,9 +112,8 @@ def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: 
     # row by row as fs.distance of one pair (a stacked product: the float of edge_points)
     d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
     steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
-    first = np.r_[0, np.cumsum(steps + 1)]
-    edge = np.repeat(np.arange(len(edges)), steps + 1)
-    return EdgeGrid(start, span, end, steps, first, edge, np.arange(first[-1]) - first[edge])
+    first = np.concatenate(([0], np.cumsum(steps + 1)))
+    return EdgeGrid(start, span, end, steps, first)
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +129,7 @@ class EdgeLooks:
     count: int
     stride_reach: np.ndarray
     stride_first: np.ndarray
+    ahead: EdgeLooks | None = None  # the coarse look at `also`'s edges (see edge_looks)
 
     def first(self, e: int) -> np.ndarray | None:
         """Edge e's first stride's certified steps, in order; None where that stride found
@@ -147,6 +156,7 @@ def edge_looks(
     delta: float,
     coarse: bool | list[bool] = False,
     looked: list[np.ndarray | None] | None = None,
+    also=None,
 ) -> EdgeLooks:
     """Which edges are free: an edge is free when all of its configurations `edge_points`
     are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
@@ -159,7 +169,10 @@ def edge_looks(
     (for all edges or per edge): the first stride only, False where it finds a collision,
     True where it finds none (not yet a proof that the edge is free). `looked` (per edge,
     or None): the first stride's `certified_steps` from an earlier look at the same edge
-    (`EdgeLooks.first`, free there), used in place of looking again."""
+    (`EdgeLooks.first`, free there), used in place of looking again. `also()`: more edges,
+    asked for when only the last pass is left and no edge has been found in collision, whose
+    coarse look (`edge_looks(also(), coarse=True)`'s) is made in that pass's collision call
+    and returned as `ahead`."""
     if not edges:
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
@@ -169,38 +182,114 @@ def edge_looks(
     alive = np.ones(len(edges), dtype=bool)
     known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
     at = _first_stride(grid, STRIDES[0])
-    owner = grid.edge[at]
+    owner = np.repeat(
+        np.arange(len(edges)), grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
+    )
     reach = np.empty(len(at))
     look = ~known[owner]
-    if look.any():
-        reach[look] = certified_steps(
-            fs, grid.at(at[look]), link_step[owner[look]], pair_step[owner[look]]
-        )
     if not look.all():
         assert looked is not None
         reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
-    stride_first = np.r_[0, np.cumsum(np.bincount(owner, minlength=len(edges)))]
+    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
+    # where every edge checked in full has its first stride from an earlier look (a lazy
+    # search's path, its corridor coarse), their second stride goes with the others' first
+    together = bool(look.any() and (~only).any() and not (~only & ~known).any())
+    strides: tuple[int, ...] = STRIDES[1:]
+    if together:
+        full = np.flatnonzero(~only)
+        t, t_owner, index, unsettled = _full_configurations(grid, full)
+        _certify(t, t_owner, unsettled, at[~look], owner[~look], reach[~look])
+        pick = np.flatnonzero(unsettled & (index % STRIDES[1] == 0))
+        with_first = np.concatenate([owner[look], t_owner[pick]])
+        found = certified_steps(
+            fs,
+            grid.at(np.concatenate([at[look], t[pick]]), with_first),
+            link_step[with_first],
+            pair_step[with_first],
+        )
+        reach[look] = found[: look.sum()]
+        alive[with_first[found < 0]] = False
+        unsettled &= alive[t_owner]
+        _certify(t, t_owner, unsettled, t[pick], t_owner[pick], found[look.sum() :])
+        strides = STRIDES[2:]
+    elif look.any():
+        reach[look] = certified_steps(
+            fs, grid.at(at[look], owner[look]), link_step[owner[look]], pair_step[owner[look]]
+        )
     looks = reach.copy()
     alive[owner[reach < 0]] = False
-    # the rest only for the edges still alive and not coarse (a coarse batch's many edges
-    # need no pass over all their configurations)
-    unsettled = (alive & ~only)[grid.edge]
-    if unsettled.any():
-        _certify(grid, unsettled, at, reach)
-    for stride in STRIDES[1:]:
-        at = np.nonzero(unsettled & (grid.index % stride == 0))[0]
-        if not len(at):
-            break
-        owner = grid.edge[at]
-        reach = certified_steps(fs, grid.at(at), link_step[owner], pair_step[owner])
-        alive[owner[reach < 0]] = False
-        unsettled[~alive[grid.edge]] = False  # a dead edge needs no more looks
-        _certify(grid, unsettled, at, reach)
-    todo = np.nonzero(unsettled & (alive & ~only)[grid.edge])[0]
-    if len(todo):
-        bad = grid.edge[todo[~fs.free(grid.at(todo))]]
-        alive[bad] = False
-    return EdgeLooks(tuple(bool(x) for x in alive), len(grid.edge), looks, stride_first)
+    # the rest only for the edges still alive and not coarse, on their configurations
+    # alone (a coarse batch's many edges need no pass over all their configurations)
+    if not together:
+        full = np.flatnonzero(alive & ~only)
+        if len(full):
+            t, t_owner, index, unsettled = _full_configurations(grid, full)
+            _certify(t, t_owner, unsettled, at, owner, reach)
+    if len(full):
+        for stride in strides:
+            pick = np.flatnonzero(unsettled & (index % stride == 0))
+            if not len(pick):
+                break
+            at, owner = t[pick], t_owner[pick]
+            reach = certified_steps(fs, grid.at(at, owner), link_step[owner], pair_step[owner])
+            alive[owner[reach < 0]] = False
+            unsettled &= alive[t_owner]  # a dead edge needs no more looks
+            _certify(t, t_owner, unsettled, at, owner, reach)
+        todo = np.flatnonzero(unsettled & alive[t_owner])
+        more = also() if also is not None and len(todo) and alive.all() else []
+        if more:
+            q = grid.at(t[todo], t_owner[todo])
+            free, ahead = _last_pass_with_coarse(fs, q, more, delta)
+            alive[t_owner[todo[~free]]] = False
+            return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first, ahead)
+        if len(todo):
+            bad = t_owner[todo[~fs.free(grid.at(t[todo], t_owner[todo]))]]
+            alive[bad] = False
+    return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first)
+
+
+def _last_pass_with_coarse(fs: FreeSpace, q: np.ndarray, edges, delta: float):
+    """The last pass's answer at configurations q (`FreeSpace.free`'s), and the coarse look
+    at other edges (`edge_looks(edges, coarse=True)`'s), in one collision call (free where
+    the certified steps are ≥ 0 and within the joint limits)."""
+    grid = edge_grid(fs, edges, delta)
+    step = np.abs(grid.span) / grid.steps[:, None]
+    at = _first_stride(grid, STRIDES[0])
+    owner = np.repeat(np.arange(len(edges)), np.diff(_first_stride_bounds(grid)))
+    n = len(q)
+    found = certified_steps(
+        fs,
+        np.concatenate([q, grid.at(at, owner)]),
+        np.concatenate([np.zeros((n, fs.link_lever.shape[1])), (step @ fs.link_lever)[owner]]),
+        np.concatenate([np.zeros((n, fs.pair_lever.shape[1])), (step @ fs.pair_lever)[owner]]),
+    )
+    free = (found[:n] >= 0) & fs.within_limits(q)
+    reach = found[n:]
+    alive = np.ones(len(edges), dtype=bool)
+    alive[owner[reach < 0]] = False
+    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
+    return free, EdgeLooks(tuple(alive.tolist()), grid.count, reach, stride_first)
+
+
+def _first_stride_bounds(grid: EdgeGrid) -> np.ndarray:
+    """Where each edge's entries begin in `_first_stride(grid, STRIDES[0])`'s (E + 1,)."""
+    counts = grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
+    return np.concatenate(([0], np.cumsum(counts)))
+
+
+def _full_configurations(grid: EdgeGrid, full: np.ndarray):
+    """The configurations of edges `full`, in order: flat indices t, their edges, their
+    index along their edge, and an all-unsettled mask."""
+    counts = grid.steps[full] + 1
+    t_owner = np.repeat(full, counts)
+    t = grid.first[t_owner] + _local_index(counts)
+    return t, t_owner, t - grid.first[t_owner], np.ones(len(t), dtype=bool)
+
+
+def _local_index(counts: np.ndarray) -> np.ndarray:
+    """0 … counts[k] − 1 for each k, one after the other."""
+    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    return np.arange(int(counts.sum())) - np.repeat(starts, counts)
 
 
 def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
@@ -208,49 +297,82 @@ def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
     its end."""
     counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
     owner = np.repeat(np.arange(len(grid.steps)), counts)
-    local = np.arange(int(counts.sum())) - np.r_[0, np.cumsum(counts)[:-1]][owner]
-    return grid.first[owner] + np.minimum(local * stride, grid.steps[owner])
+    return grid.first[owner] + np.minimum(_local_index(counts) * stride, grid.steps[owner])
 
 
-def _certify(grid: EdgeGrid, unsettled: np.ndarray, at: np.ndarray, reach: np.ndarray) -> None:
-    """Settle the configurations looked at (`at`, flat indices in order) and those of their
-    edge within their reach (in steps) of the nearest looked-at one below or above."""
-    i = np.nonzero(unsettled)[0]
-    lo = np.searchsorted(at, i, side="right") - 1  # nearest looked-at at or below
+def _certify(t, t_owner, unsettled, at, at_owner, reach) -> None:
+    """Of configurations t (flat indices, in order, of edges t_owner), settle (`unsettled`
+    False) those looked at (`at`, flat indices in order, of edges at_owner) and those of
+    their edge within their reach (in steps) of the nearest looked-at one below or
+    above."""
+    i = np.flatnonzero(unsettled)
+    ti, ei = t[i], t_owner[i]
+    lo = np.searchsorted(at, ti, side="right") - 1  # nearest looked-at at or below
+    low = np.maximum(lo, 0)
+    below = (lo >= 0) & (at_owner[low] == ei) & (ti - at[low] <= reach[low])
     hi = lo + 1
-    has_lo = (lo >= 0) & (grid.edge[at[np.maximum(lo, 0)]] == grid.edge[i])
-    below = has_lo & (i - at[np.maximum(lo, 0)] <= reach[np.maximum(lo, 0)])
     top = np.minimum(hi, len(at) - 1)
-    has_hi = (hi < len(at)) & (grid.edge[at[top]] == grid.edge[i])
-    above = has_hi & (at[top] - i <= reach[top])
+    above = (hi < len(at)) & (at_owner[top] == ei) & (at[top] - ti <= reach[top])
     unsettled[i[below | above]] = False
-    unsettled[at] = False
+    where = np.minimum(np.searchsorted(t, at), len(t) - 1)
+    unsettled[where[t[where] == at]] = False
 
 
-def settle(fs: FreeSpace, candidates: list[list[tuple[np.ndarray, np.ndarray]]], delta, choose):
+def settle(
+    fs: FreeSpace,
+    candidates: list[list[tuple[np.ndarray, np.ndarray]]],
+    delta,
+    choose,
+    coarse: EdgeLooks | None = None,
+    ahead=None,
+):
     """Which candidates (each a chain of edges) a choice needs to know free, checked
     lazily: all candidates' edges looked at coarsely in one batch (a collision found
     settles a candidate as not free), then, until the candidates `choose(state)` returns
     (state per candidate: 1 free, 0 not, −1 unknown, treated as free) are all known free,
     its unknown ones checked in full, one batch per round. A choice that depends only on
     which candidates are free (larger ones preferred) then equals the choice made knowing
-    every candidate. Returns the state and how many configurations the candidates' edges
-    stand for (⌈d/Δ⌉ + 1 each, all of them: edges_free's count)."""
+    every candidate. `coarse`: that coarse look, made earlier (an `ahead` look).
+    `ahead(state)`: the next stage (with its `candidates`; or None) as it is if the
+    candidates being checked are free (`state`); its edges are looked at coarsely in the
+    last pass of that check (`edge_looks`' `also`), and where the check finds them all
+    free, the next stage and that look are returned with the answer. Returns the state,
+    how many configurations the candidates' edges stand for (⌈d/Δ⌉ + 1 each, all of them:
+    edges_free's count), and the next stage and its coarse look (or None, None)."""
     flat = [e for c in candidates for e in c]
     owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
     state = np.full(len(candidates), -1, dtype=np.int8)
-    coarse = edge_looks(fs, flat, delta, coarse=True)
+    if coarse is None:
+        coarse = edge_looks(fs, flat, delta, coarse=True)
     state[owner[~np.array(coarse.free, dtype=bool)]] = 0
-    begin = np.r_[0, np.cumsum([len(c) for c in candidates])]
+    begin = np.concatenate(([0], np.cumsum([len(c) for c in candidates])))
     while True:
         todo = [int(k) for k in choose(state) if state[k] == -1]
         if not todo:
-            return state, coarse.count
+            return state, coarse.count, None, None
         flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
-        ok = edge_looks(
-            fs, [flat[i] for i in flat_todo], delta, looked=[coarse.first(i) for i in flat_todo]
-        ).free
+        following: list = []  # the next stage `also` built
+
+        def also(todo=todo, following=following):
+            hoped = state.copy()
+            hoped[todo] = 1
+            stage = ahead(hoped)
+            following.append(stage)
+            return [e for c in stage.candidates for e in c] if stage is not None else []
+
+        looks = edge_looks(
+            fs,
+            [flat[i] for i in flat_todo],
+            delta,
+            looked=[coarse.first(i) for i in flat_todo],
+            also=also if ahead is not None else None,
+        )
+        ok = looks.free
         at = 0
         for k in todo:
             state[k] = int(all(ok[at : at + len(candidates[k])]))
             at += len(candidates[k])
+        if all(state[k] == 1 for k in todo):  # known free: the state `ahead` was given
+            if looks.ahead is None:
+                return state, coarse.count, None, None
+            return state, coarse.count, following[0], looks.ahead
