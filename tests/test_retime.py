@@ -11,10 +11,11 @@ import pytest
 from conftest import ROBOTS as BUNDLED
 from typer.testing import CliRunner
 
+from trajc.cartesian import hermite
 from trajc.cli import ExitCode, app
 from trajc.compiler import compile_task
 from trajc.errors import TaskError
-from trajc.validate import LimitKind
+from trajc.validate import LimitKind, break_steps, break_values, left_limits
 
 FAST = """\
 robot: {robots}/planar2r.urdf
@@ -169,6 +170,41 @@ def test_acceleration_step_under_a_jerk_limit_is_reported(write_task):
     ends = [v for v in steps if v.value != np.inf]
     assert {v.time for v in ends} == {0.0, compiled.trajectory.duration}
     assert all(v.value > 1000 and "a nonzero acceleration" in v.hint for v in ends)
+
+
+def test_torque_is_seen_from_both_sides_of_the_cubic_via_where_the_acceleration_steps(
+    write_task,
+):
+    compiled = compile_task(task(write_task, VERTICAL))
+    traj = compiled.trajectory
+    t_left, state, owner = left_limits(traj)
+    assert list(t_left) == [1.0] and list(owner) == [0]  # via 'a' alone, seen from segment 1
+    ending = [traj.curve.at_ends(k)[0] for k in range(3)]  # the first cubic's own end
+    assert all(np.array_equal(s[0], e) for s, e in zip(state, ending))
+    assert np.abs(state[2][0] - traj.sample(np.array([1.0]), 2)[0]).min() > 1.0  # rad/s²
+    tau = compiled.inverse_dynamics(*state)[0]
+    assert np.all(np.array(compiled.report.segment_effort[0]) >= np.abs(tau))
+
+
+def test_a_quintic_hermite_knot_steps_only_beyond_the_rounding_of_its_pieces():
+    """Knots 1 ms apart at ~2 rad, the same acceleration on both sides: the pieces meet to
+    their coefficients' rounding (~eps·|q|/h², far above 1e-12 of the acceleration, which
+    marked most knots as steps), and a 1e-6 rad/s² step at one knot is found alone."""
+    times = np.arange(401) * 1e-3
+    phase = 3 * times[:, None] + np.array([0.0, 1.0, 2.0])  # smooth joint motions
+    q, qd, qdd = 2 + 0.5 * np.sin(phase), 1.5 * np.cos(phase), -4.5 * np.sin(phase)
+    curve = hermite(times, q, qd, qdd, qdd)
+    at_breaks = break_values(curve.sampler((0, 1, 2)))
+    right = at_breaks.right[2][1:]
+    rounding = np.abs(at_breaks.left[2][:-1] - right) > 1e-12 * (1 + np.abs(right))
+    assert rounding.mean() > 0.5  # the input does show the rounding
+    assert not np.any(break_steps(curve, at_breaks, 2).stepping)
+    before = qdd.copy()
+    before[200, 1] += 1e-6
+    stepped = hermite(times, q, qd, before, qdd)
+    steps = break_steps(stepped, break_values(stepped.sampler((0, 1, 2))), 2)
+    assert [tuple(x) for x in np.argwhere(steps.stepping)] == [(199, 1)]
+    assert steps.step[199, 1] == pytest.approx(1e-6, rel=1e-3)
 
 
 CARTESIAN_RETIME = """\

@@ -19,7 +19,7 @@ import numpy as np
 from trajc.errors import Infeasibility, Span
 from trajc.extremes import Extremes, piece_extremes
 from trajc.limits import Limits
-from trajc.piecewise import Sampler, derivative
+from trajc.piecewise import Piecewise, Sampler, derivative
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
@@ -177,10 +177,11 @@ def effort_times(
 def left_limits(
     traj: Trajectory, at_breaks: BreakValues | None = None
 ) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
-    """The motion just before every inner break where the acceleration steps (samples are
-    right-continuous, so torque there would otherwise be seen from one side only): times,
-    (q, q̇, q̈) of the ending piece's own polynomial, and the segment owning that piece.
-    at_breaks: the curve's `BreakValues`, where already found."""
+    """The motion just before every inner break where the acceleration steps (`break_steps`:
+    by more than the pieces' rounding) or a segment ends: samples are right-continuous, so
+    torque there would otherwise be seen from one side only, and a segment's end would count
+    for the next segment alone. Times, (q, q̇, q̈) of the ending piece's own polynomial, and
+    the segment owning that piece. at_breaks: the curve's `BreakValues`, where already found."""
     curve = traj.curve
     if len(curve.breaks) <= 2:
         empty = np.zeros((0, curve.n_joints))
@@ -188,10 +189,10 @@ def left_limits(
     inner = curve.breaks[1:-1]
     at_breaks = at_breaks or break_values(curve.sampler(_STATE))
     ends = [left[:-1] for left in at_breaks.left]
-    right = at_breaks.right[2][1:]
-    steps = np.any(np.abs(ends[2] - right) > 1e-12 * (1 + np.abs(right)), axis=1)
-    k = np.nonzero(steps)[0]
-    return inner[k], tuple(e[k] for e in ends), _owner(traj, curve.breaks[k])
+    owner = _owner(traj, curve.breaks[:-2])  # of the piece ending at each inner break
+    seen = np.any(break_steps(curve, at_breaks, 2).stepping, axis=1)
+    k = np.nonzero(seen | (owner != _owner(traj, inner)))[0]
+    return inner[k], tuple(e[k] for e in ends), owner[k]
 
 
 def torques(
@@ -389,15 +390,9 @@ def _steps(
     inner = curve.breaks[1:-1]
     if not len(inner) or not np.any(checked):
         return []
-    left = at_breaks.left[order][:-1]
-    right = at_breaks.right[order][1:]
-    step = np.abs(right - left)
-    # within 1e-9 of the larger side, or of the terms that evaluating the ending piece at its
-    # end adds up (a quintic's are far larger than its end value: rounding, not a step)
-    terms = _term_sizes(curve.coeffs[:-1], curve.durations[:-1], order)
-    scale = 1e-9 * (1 + np.maximum(np.maximum(np.abs(left), np.abs(right)), terms))
+    steps = break_steps(curve, at_breaks, order)
+    step, stepping = steps.step, steps.stepping & checked
     owner = _owner(traj, inner)
-    stepping = (step > scale) & checked
     out = []
     # one Violation per segment and joint, at its largest step, however many points step
     for seg in traj.segments:
@@ -426,6 +421,27 @@ def _steps(
                 )
             )
     return out
+
+
+@dataclass(frozen=True, slots=True)
+class BreakSteps:
+    """How derivative `order` changes across each inner break: step (m-1, n_joints) |right −
+    left|, and stepping, where that is more than the rounding of the pieces (`break_steps`)."""
+
+    step: np.ndarray
+    stepping: np.ndarray
+
+
+def break_steps(curve: Piecewise, at_breaks: BreakValues, order: int) -> BreakSteps:
+    """Where derivative `order` (0-2) steps at the inner breaks: by more than 1e-9 of the
+    larger side, or of the terms that evaluating the ending piece at its end adds up (a
+    quintic's are far larger than its end value: rounding, not a step). The one criterion of
+    a step, for the step violations and for the torques seen from both sides of a break."""
+    left, right = at_breaks.left[order][:-1], at_breaks.right[order][1:]
+    step = np.abs(right - left)
+    terms = _term_sizes(curve.coeffs[:-1], curve.durations[:-1], order)
+    scale = 1e-9 * (1 + np.maximum(np.maximum(np.abs(left), np.abs(right)), terms))
+    return BreakSteps(step, step > scale)
 
 
 def _term_sizes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> np.ndarray:
