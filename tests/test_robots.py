@@ -56,6 +56,23 @@ def test_fk_agrees_with_yourdfpy(name):
         assert np.abs(oracle.get_transform(robot.tool, robot.base) - ours[k]).max() < 1e-12
 
 
+@pytest.mark.parametrize(
+    "name, tool",
+    [("gripper", "finger_b"), ("tree_arm", "jaw"), ("tree_arm", None)],  # prismatic, mimic
+)
+def test_fk_of_prismatic_mimic_and_fixed_chains_agrees_with_yourdfpy(name, tool):
+    """fk folds fixed transforms into the next motion and composes entry by entry: a
+    prismatic lift, a continuous wrist, a mimic finger and a trailing fixed joint too."""
+    robot = load_robot(DATA / f"{name}.urdf", tool=tool)
+    oracle = yourdfpy.URDF.load(str(DATA / f"{name}.urdf"), load_meshes=False)
+    q = np.random.default_rng(3).uniform(-0.5, 0.5, (10, robot.n_joints))
+    ours = robot.fk(q)
+    assert robot.fk(q[0]) == pytest.approx(ours[0], abs=0)  # one configuration alone
+    for k in range(len(q)):
+        oracle.update_cfg(dict(zip(robot.actuated, q[k])))
+        assert np.abs(oracle.get_transform(robot.tool, robot.base) - ours[k]).max() < 1e-12
+
+
 @pytest.mark.parametrize("name", BUNDLED + VENDORED)
 def test_limits_agree_with_yourdfpy(name):
     robot = load_robot(ROBOTS / f"{name}.urdf")
