@@ -116,8 +116,23 @@ def exp(w: np.ndarray) -> np.ndarray:
     safe = np.where(small, 1.0, angle)
     a = np.where(small, 1 - angle**2 / 6, np.sin(angle) / safe)
     b = np.where(small, 0.5 - angle**2 / 24, (1 - np.cos(angle)) / safe**2)
-    k = skew(w)
-    return np.eye(3) + a[..., None, None] * k + b[..., None, None] * (k @ k)
+    # I + a·K + b·K², K² = wwᵀ − |w|²I, entry by entry on (...) arrays: no (..., 3, 3)
+    # broadcasts of a and b, no batched K @ K
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    ax, ay, az = a * x, a * y, a * z
+    bx, by, bz = b * x, b * y, b * z
+    bxy, bxz, byz = bx * y, bx * z, by * z
+    out = np.empty(w.shape[:-1] + (3, 3))
+    out[..., 0, 0] = 1 - (by * y + bz * z)
+    out[..., 0, 1] = bxy - az
+    out[..., 0, 2] = bxz + ay
+    out[..., 1, 0] = bxy + az
+    out[..., 1, 1] = 1 - (bx * x + bz * z)
+    out[..., 1, 2] = byz - ax
+    out[..., 2, 0] = bxz - ay
+    out[..., 2, 1] = byz + ax
+    out[..., 2, 2] = 1 - (bx * x + by * y)
+    return out
 
 
 def slerp(r0: np.ndarray, r1: np.ndarray, s: np.ndarray) -> np.ndarray:
