@@ -141,20 +141,28 @@ def path_speed(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
     """How fast (1/s) the tool moves along a Cartesian curve at times t: the norm of its
     twist in the base frame, the linear part divided by the arm's reach. Zero where the tool
     stands still (on a moving station it is carried: it moves), smooth wherever it moves."""
-    twist = curve.twist(np.asarray(t, dtype=np.float64))
+    return twist_speed(curve.twist(np.asarray(t, dtype=np.float64)), length_scale)
+
+
+def twist_speed(twists: np.ndarray, length_scale: float) -> np.ndarray:
+    """`path_speed` from the curve's twists (N, 6) at those times."""
     return np.hypot(
-        np.linalg.norm(twist[:, :3], axis=1) / length_scale, np.linalg.norm(twist[:, 3:], axis=1)
+        np.linalg.norm(twists[:, :3], axis=1) / length_scale,
+        np.linalg.norm(twists[:, 3:], axis=1),
     )
 
 
-def path_measure(curve, t: np.ndarray, length_scale: float) -> np.ndarray:
+def path_measure(
+    curve, t: np.ndarray, length_scale: float, speed: np.ndarray | None = None
+) -> np.ndarray:
     """The progress along a Cartesian curve (dimensionless, 0 at t[0]) at increasing times
     t: ∫ path_speed dt by Simpson's rule on each interval. A path coordinate, unlike time,
-    stands still while the tool does (trajc.tracking.sample_rates)."""
+    stands still while the tool does (trajc.tracking.sample_rates). speed: `path_speed` at
+    t, where already known."""
     t = np.asarray(t, dtype=np.float64)
     if len(t) < 2:
         return np.zeros(len(t))
-    speed = path_speed(curve, t, length_scale)
+    speed = path_speed(curve, t, length_scale) if speed is None else speed
     middle = path_speed(curve, (t[:-1] + t[1:]) / 2, length_scale)
     steps = np.diff(t) / 6 * (speed[:-1] + 4 * middle + speed[1:])
     return np.concatenate([[0.0], np.cumsum(steps)])

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from trajc import double_s, station_rules
-from trajc.cartesian import hermite, path_measure, path_speed
+from trajc._frozen import readonly
+from trajc.cartesian import hermite, path_measure, twist_speed
 from trajc.errors import Infeasibility, TaskError
 from trajc.piecewise import Piecewise, concat, split_at
 from trajc.plan import Plan
@@ -271,7 +272,8 @@ def _lower_cartesian(
     assert solver is not None  # a plan with Cartesian runs has one
     times_run = plan.times[run.first : run.last + 1]
     curve = cart.spec.curve(times_run, run.scale)
-    times, tracked = _track(plan, run, curve, solver)
+    knots, tracked = _track(plan, run, curve, solver)
+    times = knots.times
     q, qd = tracked.q.copy(), tracked.qd.copy()
     q[0], q[-1] = plan.positions[run.first], plan.positions[run.last]
     # the run starts and ends at rest relative to the station: the joint rates there are the
@@ -281,7 +283,7 @@ def _lower_cartesian(
     refused = _refusal(plan, run, times, tracked, q, solver)
     if refused is not None:
         infeasible.append(refused)
-    before, after = _accelerations(plan, run, curve, times, q, qd, solver, tracked)
+    before, after = _accelerations(plan, run, curve, knots, q, qd, solver, tracked)
     # where it meets a run lowered from the plan (joint space, time-optimal), the plan's
     # acceleration as that run starts or ends with it (stretched by its own scale); two
     # Cartesian runs meet with their own paths' (which step where their laws do), the
@@ -308,13 +310,33 @@ def _lower_cartesian(
     return joint_curve, stats
 
 
-def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver, tracked):
+@dataclass(frozen=True, slots=True)
+class Knots:
+    """A Cartesian run's knots, times (N,) s, and its curve's twists there (N, 6), base
+    frame, m/s and rad/s: evaluated once for IK's rates, the path measure and second-order
+    IK. Called with other times (second-order IK's differences), the curve's twists there."""
+
+    times: np.ndarray
+    twists: np.ndarray
+    curve: Any  # the run's curve (trajc.curves)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "times", readonly(self.times))
+        object.__setattr__(self, "twists", readonly(self.twists))
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        if t is self.times or np.array_equal(t, self.times):
+            return self.twists
+        return self.curve.twist(t)
+
+
+def _accelerations(plan: Plan, run: Run, curve, knots: Knots, q, qd, solver: Solver, tracked):
     """Second-order IK at the knots (trajc.tracking.track_accelerations), one-sided where the
     run's scheme steps the path's acceleration (an lspb blend edge, a cubic via). pk's
     Jacobians at q are IK's own (`tracked`), but at the run's ends, where q is the plan's."""
     from trajc import tracking
 
-    cart = plan.cartesian[run.first]
+    cart, times = plan.cartesian[run.first], knots.times
     steps = np.zeros(len(times), dtype=bool)
     own = getattr(curve, "acceleration_steps", None)  # a single line's law knows its own
     if own is not None:
@@ -328,7 +350,7 @@ def _accelerations(plan: Plan, run: Run, curve, times, q, qd, solver: Solver, tr
         jac[[0, -1]], pose[[0, -1]] = solver.jacobian(q[[0, -1]])
         at_q = (jac, pose)
     return tracking.track_accelerations(
-        solver, q, qd, times, curve.twist, cart.spec.constraint, plan.length_scale, steps, at_q
+        solver, q, qd, times, knots, cart.spec.constraint, plan.length_scale, steps, at_q
     )
 
 
@@ -345,14 +367,17 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     # integration, so the seeds at the run's ends are the continuation's own configurations
     followed_t = t0 + cart.followed_u * (t1 - t0)
     grid = np.unique(np.concatenate([times, followed_t]))
-    on_grid = path_measure(curve, grid, plan.length_scale)
-    measure = on_grid[np.searchsorted(grid, times)]
+    twists = curve.twist(grid)  # the path's twists at the knots, from these, once
+    speed_grid = twist_speed(twists, plan.length_scale)
+    on_grid = path_measure(curve, grid, plan.length_scale, speed_grid)
+    at_knots = np.searchsorted(grid, times)
+    knots = Knots(times, twists[at_knots], curve)
+    measure, speed = on_grid[at_knots], speed_grid[at_knots]
     followed_m = on_grid[np.searchsorted(grid, followed_t)]
-    speed = path_speed(curve, times, plan.length_scale)
     tracked = tracking.track(
         solver,
         curve.poses(times),
-        curve.twist(times),
+        knots.twists,
         measure,
         speed,
         followed_m,
@@ -362,7 +387,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
         seeds=tracking.smooth_seeds(measure, followed_m, cart.followed_q, _end_slopes(cart, speed)),
         breaks=np.searchsorted(times, curve.breaks[(curve.breaks > t0) & (curve.breaks < t1)]),
     )
-    return times, tracked
+    return knots, tracked
 
 
 def _end_slopes(cart, speed: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
