@@ -198,11 +198,11 @@ def test_a_quintic_hermite_knot_steps_only_beyond_the_rounding_of_its_pieces():
     right = at_breaks.right[2][1:]
     rounding = np.abs(at_breaks.left[2][:-1] - right) > 1e-12 * (1 + np.abs(right))
     assert rounding.mean() > 0.5  # the input does show the rounding
-    assert not np.any(break_steps(curve, at_breaks, 2).stepping)
+    assert not np.any(break_steps(at_breaks, 2).stepping)
     before = qdd.copy()
     before[200, 1] += 1e-6
     stepped = hermite(times, q, qd, before, qdd)
-    steps = break_steps(stepped, break_values(stepped.sampler((0, 1, 2))), 2)
+    steps = break_steps(break_values(stepped.sampler((0, 1, 2))), 2)
     assert [tuple(x) for x in np.argwhere(steps.stepping)] == [(199, 1)]
     assert steps.step[199, 1] == pytest.approx(1e-6, rel=1e-3)
 

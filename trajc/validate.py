@@ -19,7 +19,7 @@ import numpy as np
 from trajc.errors import Infeasibility, Span
 from trajc.extremes import Extremes, piece_extremes
 from trajc.limits import Limits
-from trajc.piecewise import Piecewise, Sampler, derivative
+from trajc.piecewise import Sampler
 from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
@@ -132,16 +132,22 @@ class BreakValues:
     """Position, velocity and acceleration of a curve at its breaks, found once for the
     checks that look there: left[k] (m, n_joints) each piece's own polynomial at its end
     (the left limits, `Piecewise.at_ends(k)`), right[k] (m, n_joints) each piece at its
-    start (right-continuous: `Piecewise.sample(breaks[:-1], k)`), for k = 0, 1, 2."""
+    start (right-continuous: `Piecewise.sample(breaks[:-1], k)`), for k = 0, 1, 2; terms[k]
+    (m, n_joints) Σ |terms| that evaluating each piece's derivative k at its end adds up (the
+    scale of its rounding, `break_steps`)."""
 
     left: tuple[np.ndarray, ...]
     right: tuple[np.ndarray, ...]
+    terms: tuple[np.ndarray, ...]
 
 
 def break_values(sampler: Sampler) -> BreakValues:
     """`BreakValues` from a curve's sampler of (at least) orders 0, 1 and 2."""
+    durations = np.diff(sampler.breaks)
     return BreakValues(
-        tuple(sampler.at_ends(k) for k in _STATE), tuple(sampler.at_starts(k) for k in _STATE)
+        tuple(sampler.at_ends(k) for k in _STATE),
+        tuple(sampler.at_starts(k) for k in _STATE),
+        tuple(_term_sizes(sampler.columns[sampler.orders.index(k)], durations) for k in _STATE),
     )
 
 
@@ -190,7 +196,7 @@ def left_limits(
     at_breaks = at_breaks or break_values(curve.sampler(_STATE))
     ends = [left[:-1] for left in at_breaks.left]
     owner = _owner(traj, curve.breaks[:-2])  # of the piece ending at each inner break
-    seen = np.any(break_steps(curve, at_breaks, 2).stepping, axis=1)
+    seen = np.any(break_steps(at_breaks, 2).stepping, axis=1)
     k = np.nonzero(seen | (owner != _owner(traj, inner)))[0]
     return inner[k], tuple(e[k] for e in ends), owner[k]
 
@@ -390,7 +396,7 @@ def _steps(
     inner = curve.breaks[1:-1]
     if not len(inner) or not np.any(checked):
         return []
-    steps = break_steps(curve, at_breaks, order)
+    steps = break_steps(at_breaks, order)
     step, stepping = steps.step, steps.stepping & checked
     owner = _owner(traj, inner)
     out = []
@@ -432,23 +438,28 @@ class BreakSteps:
     stepping: np.ndarray
 
 
-def break_steps(curve: Piecewise, at_breaks: BreakValues, order: int) -> BreakSteps:
+def break_steps(at_breaks: BreakValues, order: int) -> BreakSteps:
     """Where derivative `order` (0-2) steps at the inner breaks: by more than 1e-9 of the
     larger side, or of the terms that evaluating the ending piece at its end adds up (a
     quintic's are far larger than its end value: rounding, not a step). The one criterion of
     a step, for the step violations and for the torques seen from both sides of a break."""
     left, right = at_breaks.left[order][:-1], at_breaks.right[order][1:]
     step = np.abs(right - left)
-    terms = _term_sizes(curve.coeffs[:-1], curve.durations[:-1], order)
+    terms = at_breaks.terms[order][:-1]
     scale = 1e-9 * (1 + np.maximum(np.maximum(np.abs(left), np.abs(right)), terms))
     return BreakSteps(step, step > scale)
 
 
-def _term_sizes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> np.ndarray:
-    """Σ |terms| of derivative `order` of each piece (m, n_joints, d+1) at its end."""
-    f = np.abs(derivative(coeffs, order))
-    powers = durations[:, None] ** np.arange(f.shape[2])[None, :]
-    return np.einsum("mjk,mk->mj", f, powers)
+def _term_sizes(columns: tuple[np.ndarray, ...], durations: np.ndarray) -> np.ndarray:
+    """Σ_k |c_k|·T^k (m, n_joints) of polynomials held per power (`Sampler.columns`) at the
+    ends T (m,) of their pieces."""
+    total = np.abs(columns[0])
+    power = durations[:, None]
+    for k, column in enumerate(columns[1:], start=1):
+        total = total + np.abs(column) * power
+        if k + 1 < len(columns):
+            power = power * durations[:, None]
+    return total
 
 
 def _segment_peaks(
