@@ -11,6 +11,7 @@ from conftest import ROBOTS
 
 from trajc import dynamics
 from trajc.robot import load_robot
+from trajc.rotations import axis_angle_matrix
 
 BUNDLED = ["planar2r", "ur5e", "panda"]
 TOL = 1e-9  # N·m
@@ -179,7 +180,8 @@ def test_rotation_entries_and_products_leave_out_only_exact_zeros():
     """RNEA's rotations are nine entries with the exact zeros of their constants left out:
     each entry, Rᵀ·v, R·v and the cross products with (3, 1) constants carrying zeros are
     the dense (3, 3, N) formulas' values bit for bit (the sign of a zero aside), for a
-    signed-permutation origin (the Panda's), a general one, and z and oblique axes."""
+    signed-permutation origin (the Panda's), a general one, and z and oblique axes; and
+    the entries are the rotation R0·Rot(axis, θ) to rounding."""
     rng = np.random.default_rng(11)
     n = 64
     theta = rng.uniform(-3, 3, n)
@@ -202,17 +204,20 @@ def test_rotation_entries_and_products_leave_out_only_exact_zeros():
             joint = Joint()
             joint.axis, joint.origin = axis, np.eye(4)
             joint.origin[:3, :3] = r0
-            x, y, z = axis
+            a = axis / np.linalg.norm(axis)
+            x, y, z = a
             k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-            m1, m2 = r0 @ k, r0 @ k @ k
-            dense = m1[:, :, None] * np.sin(theta)
-            dense += r0[:, :, None]
-            dense += m2[:, :, None] * (1 - np.cos(theta))
+            along = np.outer(r0 @ a, a)  # cos θ·R0(I − aaᵀ) + sin θ·R0K + R0aaᵀ
+            dense = (r0 - along)[:, :, None] * np.cos(theta)
+            dense += (r0 @ k)[:, :, None] * np.sin(theta)
+            dense += along[:, :, None]
             entries, _ = dynamics._child_in_parent(joint, theta)
             for i in range(3):
                 for j in range(3):
                     e = entries[i][j]
                     assert _same_bits_but_zero_signs(0.0 if e is None else e, dense[i, j])
+            exact = r0 @ axis_angle_matrix(axis, theta)  # (n, 3, 3)
+            assert np.abs(np.moveaxis(dense, 2, 0) - exact).max() < 1e-15
             rt = dense[0] * v[0]
             rt += dense[1] * v[1]
             rt += dense[2] * v[2]

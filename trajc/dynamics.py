@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.robot import Inertial, Robot, joint_motion
+from trajc.robot import Entry, Inertial, Robot, joint_motion, motion_entries
 
 STANDARD_GRAVITY = np.array([0.0, 0.0, -9.81])  # m/s², base frame
 
@@ -128,13 +128,14 @@ def rnea(
     """Joint forces/torques (N, n_joints) N·m or N for states (N, n_joints) rad(/s, /s²) or m.
 
     Vectors are held component-major, (3, N), so that every step is a handful of contiguous
-    array operations; rotations are nine entries built from constant matrices (Rodrigues,
-    `Rotation`), and what is constant along the samples (a revolute joint's origin, a fixed
-    joint's rotation, a body's COM) stays one (3, 1) column, broadcast. The terms that a
-    constant's exact zeros make zero (most entries of a joint's rotation, most components
-    of its origin and axis) are not computed: the sums of the others, in the same order,
-    are bitwise the dense ones' but for the sign of a zero. The links past the last one
-    with mass or inertia (a massless tool flange) carry nothing: the passes stop there, and
+    array operations; rotations are nine entries, cos θ and sin θ times constant matrices
+    plus a constant (`Rotation`), and what is constant along the samples (a revolute
+    joint's origin, a fixed joint's rotation, a body's COM) stays one (3, 1) column,
+    broadcast. The terms that a constant's exact zeros make zero (most entries of a
+    joint's rotation, most components of its origin and axis) are not computed, nor the
+    products by a constant ±1: the sums of the others, in the same order, are bitwise the
+    dense ones' but for the sign of a zero. The links past the last one with mass or
+    inertia (a massless tool flange) carry nothing: the passes stop there, and
     those joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
@@ -197,46 +198,27 @@ def _carrying(m: Model) -> int:
     return carrying[-1] + 1 if carrying else 0
 
 
-#: a rotation (3, 3) along the samples as its nine entries, rows of columns: each a (N,) or
-#: constant (0-d) array, or None where it is exactly zero
-Rotation = tuple[tuple[np.ndarray | None, ...], ...]
+#: a rotation (3, 3) along the samples as its nine entries, rows of columns: each a (N,)
+#: array, a constant, or None where it is exactly zero (`trajc.robot.Entries`)
+Rotation = tuple[tuple[Entry, ...], ...]
 
 
 def _child_in_parent(joint, value: np.ndarray) -> tuple[Rotation, np.ndarray]:
     """Rotation and origin (3, N) of the child frame in the parent frame; the origin is
-    (3, 1) where it does not move with the joint, and so are the entries of a rotation
-    that does not."""
+    (3, 1) where it does not move with the joint, and the entries of a rotation that does
+    not are constants. A revolute joint's are those of `trajc.robot.motion_entries`:
+    cos θ·R0(I − aaᵀ) + sin θ·R0[a]× + R0aaᵀ, its zero terms left out (±cos θ, ±sin θ and
+    a constant for an axis along a coordinate axis of a right-angle origin)."""
     r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
     if joint.kind in ("revolute", "continuous"):
-        x, y, zz = joint.axis
-        k = np.array([[0, -zz, y], [zz, 0, -x], [-y, x, 0]])
-        m1, m2 = r0 @ k, r0 @ k @ k  # R0·Rot(axis, θ) = R0 + sin θ·R0K + (1 − cos θ)·R0K²
-        sin, versine = np.sin(value), 1 - np.cos(value)
-        rows = tuple(
-            tuple(_rodrigues_entry(m1[i, j], r0[i, j], m2[i, j], sin, versine) for j in range(3))
-            for i in range(3)
-        )
-        return rows, p0[:, None]
+        return motion_entries(joint.origin, joint, value)[0], p0[:, None]
     if joint.kind == "prismatic":
         return _constant(r0), p0[:, None] + (r0 @ joint.axis)[:, None] * value
     return _constant(r0), p0[:, None]
 
 
-def _rodrigues_entry(
-    m1: float, r0: float, m2: float, sin: np.ndarray, versine: np.ndarray
-) -> np.ndarray | None:
-    """m1·sin θ + r0 + m2·(1 − cos θ), summed in that order, its terms with a zero constant
-    left out (None where all three are)."""
-    entry = m1 * sin if m1 != 0 else None
-    if r0 != 0:
-        entry = np.array(r0) if entry is None else entry + r0
-    if m2 != 0:
-        entry = m2 * versine if entry is None else entry + m2 * versine
-    return entry
-
-
 def _constant(r: np.ndarray) -> Rotation:
-    return tuple(tuple(np.array(e) if e != 0 else None for e in row) for row in r)
+    return tuple(tuple(float(e) if e != 0 else None for e in row) for row in r)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -289,16 +271,24 @@ def _rt_apply(r: Rotation, v: np.ndarray) -> np.ndarray:
     return out
 
 
-def _dot_into(out: np.ndarray, entries: tuple[np.ndarray | None, ...], v: np.ndarray) -> None:
-    """out = Σ_j entries[j]·v[j] left to right, the zero entries left out."""
+def _dot_into(out: np.ndarray, entries: tuple[Entry, ...], v: np.ndarray) -> None:
+    """out = Σ_j entries[j]·v[j] left to right, the zero entries left out and the constant
+    ±1 entries added or subtracted without a product."""
     started = False
     for e, x in zip(entries, v):
         if e is None:
             continue
+        unit = isinstance(e, float) and abs(e) == 1.0
         if started:
-            out += e * x
+            if unit:
+                (np.add if e > 0 else np.subtract)(out, x, out=out)
+            else:
+                out += e * x
         else:
-            np.multiply(e, x, out=out)
+            if unit:
+                (np.copyto(out, x) if e > 0 else np.negative(x, out=out))
+            else:
+                np.multiply(e, x, out=out)
             started = True
     if not started:
         out[...] = 0.0
