@@ -51,15 +51,14 @@ def log(r: np.ndarray) -> np.ndarray:
     trace = np.trace(r, axis1=-2, axis2=-1)
     cos = np.clip((trace - 1) / 2, -1.0, 1.0)
     angle = np.arccos(cos)
-    vee = np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
-        axis=-1,
-    )
     sin = np.sin(angle)
     small = sin < 1e-6
     # away from π: ω = θ / (2 sin θ) · vee(R − Rᵀ); near 0 the ratio tends to 1/2
     scale = np.where(small, 0.5 + angle**2 / 12, angle / (2 * np.where(small, 1.0, sin)))
-    out = scale[..., None] * vee
+    out = np.empty(r.shape[:-1])  # entry by entry: no stacked vee, no (..., 3) broadcast
+    out[..., 0] = scale * (r[..., 2, 1] - r[..., 1, 2])
+    out[..., 1] = scale * (r[..., 0, 2] - r[..., 2, 0])
+    out[..., 2] = scale * (r[..., 1, 0] - r[..., 0, 1])
     near_pi = small & (cos < 0)
     if np.any(near_pi):
         out[near_pi] = _log_near_pi(r[near_pi], angle[near_pi])
