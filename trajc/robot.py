@@ -176,7 +176,7 @@ class Robot:
             fixed = fixed @ joint.origin
             if joint.kind != "fixed":
                 pose, fixed = _compose(pose, motion_entries(fixed, joint, rows[i])), np.eye(4)
-        pose = _compose(pose, motion_entries(fixed, None, np.float64(0.0)))
+        pose = _compose(pose, motion_entries(fixed, None, np.zeros(())))
         return _matrix(pose, np.shape(q)[:-1])
 
 
