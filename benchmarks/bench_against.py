@@ -4,17 +4,21 @@
     python benchmarks/bench_against.py REF_ROOT [TASK] [--repeat 9]
 
 REF_ROOT is the other checkout's root (e.g. a `git worktree` or `git archive` of main); its
-trajc/dynamics.py, trajc/extremes.py and trajc/piecewise.py are loaded beside this
-checkout's, under other names (the rest of trajc is this checkout's). TASK defaults to
-benchmarks/panda_cartesian_10s.yaml. First it checks that both give the same numbers, bit
-for bit: the torques at the check's effort times (`validate.effort_times`), the exact
-extremes of orders 0-3 and the samples of q, q̇, q̈ there; then it prints CPU-time medians,
-alternating reference and this checkout run by run (the machine is shared), and the ratio
-this / reference of each kernel:
+trajc/dynamics.py, trajc/extremes.py, trajc/piecewise.py, trajc/robot.py and
+trajc/rotations.py are loaded beside this checkout's, under other names (the rest of trajc
+is this checkout's). TASK defaults to benchmarks/panda_cartesian_10s.yaml. First it checks
+whether both give the same numbers, bit for bit, and where not, how far apart they are:
+the torques at the check's effort times (`validate.effort_times`), the exact extremes of
+orders 0-3, the samples of q, q̇, q̈ there, the verifying FK's poses at the set-points and
+the rotation maps of their orientations; then it prints CPU-time medians, alternating
+reference and this checkout run by run (the machine is shared), and the ratio this /
+reference of each kernel:
 
 - the torques at the effort times (`validate.torques`, RNEA in batches),
 - the extremes of orders 0-3 (`extremes.piece_extremes`),
-- the check's sampler, its effort-time samples and break values (`Piecewise.sampler`).
+- the check's sampler, its effort-time samples and break values (`Piecewise.sampler`),
+- the verifying FK at the set-points (`Robot.fk`, what `ik.tcp` checks IK with),
+- `rotations.log` of the set-points' orientations and `rotations.exp` of those vectors.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ from types import ModuleType
 
 import numpy as np
 
-from trajc import dynamics, extremes, validate
+from trajc import dynamics, extremes, rotations, validate
+from trajc import robot as robot_module
 from trajc.compiler import compile_task
+from trajc.sampling import grid
 
 HERE = Path(__file__).resolve().parent
 TASK = HERE / "panda_cartesian_10s.yaml"
@@ -52,6 +58,15 @@ def reference_module(root: Path, name: str) -> ModuleType:
 
 def bitwise(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and np.array_equal(a.view(np.int64), b.view(np.int64))
+
+
+def apart(a: np.ndarray, b: np.ndarray) -> str:
+    """How far two results are: 'bitwise', or the largest difference, absolute and relative
+    to the reference's largest magnitude."""
+    if bitwise(a, b):
+        return "bitwise"
+    d = float(np.abs(a - b).max())
+    return f"{d:.2e} ({d / max(float(np.abs(a).max()), 1e-300):.1e} of its largest)"
 
 
 def alternating(pairs: dict[str, tuple[Callable[[], object], Callable[[], object]]], repeat: int):
@@ -75,6 +90,8 @@ def main() -> None:
     ref_dynamics = reference_module(args.reference, "dynamics")
     ref_extremes = reference_module(args.reference, "extremes")
     ref_piecewise = reference_module(args.reference, "piecewise")
+    ref_robot = reference_module(args.reference, "robot")
+    ref_rotations = reference_module(args.reference, "rotations")
     compiled = compile_task(args.task)
     traj, plan = compiled.trajectory, compiled.plan
     assert traj is not None, "the task is infeasible: nothing to check"
@@ -102,7 +119,15 @@ def main() -> None:
         out = [sampler.samples(t[s : s + CHUNK], STATE) for s in range(0, len(t), CHUNK)]
         return out, [sampler.at_ends(k) for k in STATE], [sampler.at_starts(k) for k in STATE]
 
-    same = bitwise(torques(ref_dynamics.rnea, ref_model), torques(dynamics.rnea, model))
+    q = traj.sample(grid(traj.duration, plan.rate), 0)  # the set-points
+
+    def fk(module):  # the reference's fk on this checkout's robot (the same URDF data)
+        return module.Robot.fk(compiled.robot, q)
+
+    orientations = fk(robot_module)[:, :3, :3]
+    vectors = rotations.log(orientations)
+
+    same = True
     for a, b in zip(orders(ref_extremes), orders(extremes)):
         same &= all(bitwise(getattr(a, n), getattr(b, n)) for n in ("lo", "lo_t", "hi", "hi_t"))
     (ref_s, ref_ends, ref_starts), (new_s, new_ends, new_starts) = (
@@ -113,8 +138,13 @@ def main() -> None:
         same &= all(bitwise(a, b) for a, b in zip(x, y))
     same &= all(bitwise(a, b) for a, b in zip(ref_ends + ref_starts, new_ends + new_starts))
     print(
-        f"{args.task.name}: {curve.coeffs.shape[0]:,} pieces, {len(t):,} effort times; "
-        f"reference {args.reference}; the same numbers bit for bit: {same}"
+        f"{args.task.name}: {curve.coeffs.shape[0]:,} pieces, {len(t):,} effort times, "
+        f"{len(q):,} set-points; reference {args.reference}\n"
+        f"  extremes, samples, break values bit for bit: {same}\n"
+        f"  torques: {apart(torques(ref_dynamics.rnea, ref_model), torques(dynamics.rnea, model))}"
+        f"\n  fk poses: {apart(fk(ref_robot), fk(robot_module))}\n"
+        f"  log: {apart(ref_rotations.log(orientations), vectors)}; "
+        f"exp: {apart(ref_rotations.exp(vectors), rotations.exp(vectors))}"
     )
     medians = alternating(
         {
@@ -126,6 +156,14 @@ def main() -> None:
             "sampler, effort-time samples, break values": (
                 lambda: sampled(ref_sampler),
                 lambda: sampled(new_sampler),
+            ),
+            f"verifying FK at the {len(q):,} set-points": (
+                lambda: fk(ref_robot),
+                lambda: fk(robot_module),
+            ),
+            "rotations.log, exp of the set-points": (
+                lambda: ref_rotations.exp(ref_rotations.log(orientations)),
+                lambda: rotations.exp(rotations.log(orientations)),
             ),
         },
         args.repeat,
