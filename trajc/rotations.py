@@ -51,15 +51,14 @@ def log(r: np.ndarray) -> np.ndarray:
     trace = np.trace(r, axis1=-2, axis2=-1)
     cos = np.clip((trace - 1) / 2, -1.0, 1.0)
     angle = np.arccos(cos)
-    vee = np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
-        axis=-1,
-    )
     sin = np.sin(angle)
     small = sin < 1e-6
     # away from π: ω = θ / (2 sin θ) · vee(R − Rᵀ); near 0 the ratio tends to 1/2
     scale = np.where(small, 0.5 + angle**2 / 12, angle / (2 * np.where(small, 1.0, sin)))
-    out = scale[..., None] * vee
+    out = np.empty(r.shape[:-1])  # entry by entry: no stacked vee, no (..., 3) broadcast
+    out[..., 0] = scale * (r[..., 2, 1] - r[..., 1, 2])
+    out[..., 1] = scale * (r[..., 0, 2] - r[..., 2, 0])
+    out[..., 2] = scale * (r[..., 1, 0] - r[..., 0, 1])
     near_pi = small & (cos < 0)
     if np.any(near_pi):
         out[near_pi] = _log_near_pi(r[near_pi], angle[near_pi])
@@ -116,8 +115,23 @@ def exp(w: np.ndarray) -> np.ndarray:
     safe = np.where(small, 1.0, angle)
     a = np.where(small, 1 - angle**2 / 6, np.sin(angle) / safe)
     b = np.where(small, 0.5 - angle**2 / 24, (1 - np.cos(angle)) / safe**2)
-    k = skew(w)
-    return np.eye(3) + a[..., None, None] * k + b[..., None, None] * (k @ k)
+    # I + a·K + b·K², K² = wwᵀ − |w|²I, entry by entry on (...) arrays: no (..., 3, 3)
+    # broadcasts of a and b, no batched K @ K
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    ax, ay, az = a * x, a * y, a * z
+    bx, by, bz = b * x, b * y, b * z
+    bxy, bxz, byz = bx * y, bx * z, by * z
+    out = np.empty(w.shape[:-1] + (3, 3))
+    out[..., 0, 0] = 1 - (by * y + bz * z)
+    out[..., 0, 1] = bxy - az
+    out[..., 0, 2] = bxz + ay
+    out[..., 1, 0] = bxy + az
+    out[..., 1, 1] = 1 - (bx * x + bz * z)
+    out[..., 1, 2] = byz - ax
+    out[..., 2, 0] = bxz - ay
+    out[..., 2, 1] = byz + ax
+    out[..., 2, 2] = 1 - (bx * x + by * y)
+    return out
 
 
 def slerp(r0: np.ndarray, r1: np.ndarray, s: np.ndarray) -> np.ndarray:
