@@ -112,20 +112,21 @@ def _solve(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, b: np.ndarray
     """x of the tridiagonal system (sub-diagonal lower (n−1,), diagonal (n,), super-diagonal
     upper (n−1,)) · x = b (n, k), by LAPACK dgtsv's algorithm: Gaussian elimination with
     partial pivoting between adjacent rows, then back substitution through the (up to two)
-    super-diagonals it leaves. Row operations act on all k columns at once; each column sees
-    the scalar arithmetic dgtsv does, in its order."""
+    super-diagonals it leaves. Each column sees the scalar arithmetic dgtsv does, in its
+    order, on Python floats (IEEE doubles, as Fortran's): a row operation on a short list is
+    ~10x cheaper than on a numpy row."""
     dl = [float(v) for v in lower]
     d = [float(v) for v in diag]
     du = [float(v) for v in upper]
     n = len(d)
-    b = np.array(b, dtype=np.float64)
+    rows = np.asarray(b, dtype=np.float64).tolist()
     for i in range(n - 1):
         if abs(d[i]) >= abs(dl[i]):  # no row interchange
             if d[i] == 0.0:
                 raise np.linalg.LinAlgError("singular tridiagonal system")
             fact = dl[i] / d[i]
             d[i + 1] = d[i + 1] - fact * du[i]
-            b[i + 1] = b[i + 1] - fact * b[i]
+            rows[i + 1] = [v - fact * u for v, u in zip(rows[i + 1], rows[i])]
             dl[i] = 0.0
         else:  # interchange rows i and i+1
             fact = d[i] / dl[i]
@@ -136,17 +137,19 @@ def _solve(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, b: np.ndarray
                 dl[i] = du[i + 1]
                 du[i + 1] = -fact * dl[i]
             du[i] = temp
-            row = b[i].copy()
-            b[i] = b[i + 1]
-            b[i + 1] = row - fact * b[i + 1]
+            row = rows[i]
+            rows[i] = rows[i + 1]
+            rows[i + 1] = [t - fact * u for t, u in zip(row, rows[i])]
     if d[n - 1] == 0.0:
         raise np.linalg.LinAlgError("singular tridiagonal system")
-    b[n - 1] = b[n - 1] / d[n - 1]
+    rows[n - 1] = [v / d[n - 1] for v in rows[n - 1]]
     if n > 1:
-        b[n - 2] = (b[n - 2] - du[n - 2] * b[n - 1]) / d[n - 2]
+        rows[n - 2] = [(v - du[n - 2] * w) / d[n - 2] for v, w in zip(rows[n - 2], rows[n - 1])]
     for i in range(n - 3, -1, -1):
-        b[i] = (b[i] - du[i] * b[i + 1] - dl[i] * b[i + 2]) / d[i]
-    return b
+        rows[i] = [
+            (v - du[i] * w - dl[i] * z) / d[i] for v, w, z in zip(rows[i], rows[i + 1], rows[i + 2])
+        ]
+    return np.array(rows, dtype=np.float64).reshape(np.shape(b))
 
 
 def _evaluate(xs: np.ndarray, ys: np.ndarray, slopes: np.ndarray, x: np.ndarray) -> np.ndarray:
