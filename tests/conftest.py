@@ -83,21 +83,27 @@ def compiled_example(name: str):
     return compile_task(EXAMPLES / name)
 
 
-@cache
-def wall_free_space():
-    """The free joint space of examples/panda_around_wall.yaml as the planner sees it
-    (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits), once per test
-    process."""
+def free_space_of(text: str, path: Path):
+    """The free joint space of the task `text` (read as if from `path`) as the planner sees
+    it (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits)."""
     from trajc import collision, compiler, link_pairs, roadmap
 
-    path = EXAMPLES / "panda_around_wall.yaml"
-    t = compiler.task.parse(path.read_text(), path)
+    t = compiler.task.parse(text, path)
     r = compiler.Session().robot_of(t)
     b, obstacles = collision.task_scene(t, r)
     pairs = link_pairs.self_pairs(r, b, t.collision)
     lower = np.array([r.joint(j).limits.lower for j in r.actuated])
     upper = np.array([r.joint(j).limits.upper for j in r.actuated])
     return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+
+
+@cache
+def wall_free_space():
+    """The free joint space of examples/panda_around_wall.yaml as the planner sees it
+    (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits), once per test
+    process."""
+    path = EXAMPLES / "panda_around_wall.yaml"
+    return free_space_of(path.read_text(), path)
 
 
 @pytest.fixture(scope="session")

@@ -71,9 +71,7 @@ MIXED = (
 
 def _mixed_space(folder) -> roadmap.FreeSpace:
     import trimesh
-    from conftest import EXAMPLES
-
-    from trajc import collision, compiler
+    from conftest import EXAMPLES, free_space_of
 
     trimesh.creation.cylinder(radius=0.04, height=0.5).export(folder / "rod.stl")
     text = (EXAMPLES / "panda_around_wall.yaml").read_text()
@@ -82,13 +80,7 @@ def _mixed_space(folder) -> roadmap.FreeSpace:
     text = text.replace("robot: ../robots/", f"robot: {EXAMPLES.parent / 'robots'}/")
     path = folder / "mixed.yaml"
     path.write_text(text)
-    t = compiler.task.parse(text, path)
-    r = compiler.Session().robot_of(t)
-    b, obstacles = collision.task_scene(t, r)
-    pairs = link_pairs.self_pairs(r, b, t.collision)
-    lower = np.array([r.joint(j).limits.lower for j in r.actuated])
-    upper = np.array([r.joint(j).limits.upper for j in r.actuated])
-    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+    return free_space_of(text, path)
 
 
 def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float(tmp_path):
