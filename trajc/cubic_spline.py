@@ -11,9 +11,9 @@ m_i the chord slopes, h_i the knot spacings. This is scipy's `CubicSpline`, floa
 the system is built with its expressions, solved by LAPACK dgtsv's elimination (row
 interchanges where a sub-diagonal entry outweighs the pivot) that its `solve_banded` calls,
 and the pieces are evaluated as its `PPoly` does (the power sum c₃ + c₂·s + c₁·s² + c₀·s³ in
-that order). It replaces scipy here because `import scipy.interpolate` costs ~0.5 s
-(scipy.optimize, sparse and special come with it) on every Cartesian compile, about a quarter
-of trajc's own start-up; tests/test_cubic_spline.py compares the two bit for bit.
+that order). It replaces scipy here because `import scipy.interpolate` cost 0.3–0.5 s CPU
+(scipy.optimize, sparse and special come with it) in every Cartesian compile's process, about
+a sixth of trajc's own share of it; tests/test_cubic_spline.py compares the two bit for bit.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def knot_slopes(
     if n == 2:
         start = slope[0] if start_slope is None else start_slope
         end = slope[0] if end_slope is None else end_slope
-        return _solve(*_clamped_pair(dx, slope, start, end))
+        return _solve(*_clamped_pair(slope, start, end))
     if n == 3 and start_slope is None and end_slope is None:
         return _parabola(dx, dxr, slope)
     upper = np.zeros(n)  # the banded rows of scipy's system: A[0, 1:], A[1], A[2, :-1]
@@ -84,7 +84,7 @@ def knot_slopes(
     return _solve(lower[:-1], diag, upper[1:], b)
 
 
-def _clamped_pair(dx, slope, start, end):
+def _clamped_pair(slope: np.ndarray, start: np.ndarray, end: np.ndarray):
     """scipy's two-knot system: both ends clamped (a free end takes the chord's slope)."""
     b = np.empty((2, slope.shape[1]))
     b[0], b[1] = start, end
