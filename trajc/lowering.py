@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -314,20 +314,14 @@ def _lower_cartesian(
 class Knots:
     """A Cartesian run's knots, times (N,) s, and its curve's twists there (N, 6), base
     frame, m/s and rad/s: evaluated once for IK's rates, the path measure and second-order
-    IK. Called with other times (second-order IK's differences), the curve's twists there."""
+    IK (which evaluates the curve's twists itself only at the times beside them)."""
 
     times: np.ndarray
     twists: np.ndarray
-    curve: Any  # the run's curve (trajc.curves)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "times", readonly(self.times))
         object.__setattr__(self, "twists", readonly(self.twists))
-
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        if t is self.times or np.array_equal(t, self.times):
-            return self.twists
-        return self.curve.twist(t)
 
 
 def _accelerations(plan: Plan, run: Run, curve, knots: Knots, q, qd, solver: Solver, tracked):
@@ -350,7 +344,16 @@ def _accelerations(plan: Plan, run: Run, curve, knots: Knots, q, qd, solver: Sol
         jac[[0, -1]], pose[[0, -1]] = solver.jacobian(q[[0, -1]])
         at_q = (jac, pose)
     return tracking.track_accelerations(
-        solver, q, qd, times, knots, cart.spec.constraint, plan.length_scale, steps, at_q
+        solver,
+        q,
+        qd,
+        times,
+        curve.twist,
+        cart.spec.constraint,
+        plan.length_scale,
+        steps,
+        at_q,
+        twists=knots.twists,
     )
 
 
@@ -371,7 +374,7 @@ def _track(plan: Plan, run: Run, curve, solver: Solver):
     speed_grid = twist_speed(twists, plan.length_scale)
     on_grid = path_measure(curve, grid, plan.length_scale, speed_grid)
     at_knots = np.searchsorted(grid, times)
-    knots = Knots(times, twists[at_knots], curve)
+    knots = Knots(times, twists[at_knots])
     measure, speed = on_grid[at_knots], speed_grid[at_knots]
     followed_m = on_grid[np.searchsorted(grid, followed_t)]
     tracked = tracking.track(

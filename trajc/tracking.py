@@ -197,6 +197,7 @@ def track_accelerations(
     length_scale: float,
     steps: np.ndarray,
     at_q: tuple[np.ndarray, np.ndarray] | None = None,
+    twists: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Joint accelerations at the knots of a tracked path, just before and just after each
     ((N, n) twice), by second-order IK: differentiating J·q̇ = V along the motion gives
@@ -214,7 +215,8 @@ def track_accelerations(
     edge, a cubic via): there, and at the ends, one-sided differences give d/dt V on each
     side, and before ≠ after (J̇·q̇ depends on q and q̇ alone, the same on both sides).
     q̈_fd is zero at the ends. `at_q`: pk's TCP Jacobians and poses at q where already known
-    (`Tracked`), else computed here."""
+    (`Tracked`), else computed here; `twists`: the path's twists at `times` where already
+    evaluated, else `twists_at(times)`."""
     n = len(times)
     h = np.full(n, ACCELERATION_STEP_S)
     if n > 1:
@@ -222,7 +224,7 @@ def track_accelerations(
         h[:-1] = np.minimum(h[:-1], quarter)
         h[1:] = np.minimum(h[1:], quarter)
     h = (times + h) - times  # the step the times can represent
-    twists = twists_at(times)
+    twists = twists_at(times) if twists is None else twists
     central = (twists_at(times + h) - twists_at(times - h)) / (2 * h[:, None])
     after, before = central.copy(), central.copy()
     everywhere = np.arange(n)
