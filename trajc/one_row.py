@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from trajc import rotations
+from trajc.ik import axis_basis
 from trajc.second_order import jacobian_derivative
 
 
@@ -78,10 +79,8 @@ def residual(
     sin = float(np.linalg.norm(cross))
     angle = math.atan2(sin, float(z @ zt))
     rotation = cross * (angle / sin if sin > 1e-12 else 1.0)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(z, helper)
-    e1 /= np.linalg.norm(e1)
-    basis = np.stack([e1, np.cross(z, e1)])  # `ik.axis_basis`, (2, 3)
+    e1, e2 = axis_basis(z[None])
+    basis = np.concatenate([e1, e2])  # (2, 3)
     rows = np.concatenate([jac[:3], basis @ jac[3:]])
     return np.concatenate([e[:3], basis @ rotation]), rows
 
