@@ -365,6 +365,24 @@ def test_help_starts_without_heavy_imports():
     assert "Exit codes: 0 compiled and valid" in out.stdout
 
 
+def test_a_compile_does_not_import_pydantic(tmp_path):
+    """typer < 0.29 (pyproject.toml): 0.29 builds a pydantic TypeAdapter for every parameter
+    of the command it runs, ~0.3 s CPU of every `trajc compile` (of 0.8 s for a small joint
+    program)."""
+    code = (
+        "import sys\n"
+        f"sys.argv = ['trajc', 'compile', {str(EXAMPLES / 'craig_7_1.yaml')!r}, '-q',"
+        f" '-o', {str(tmp_path / 'out.csv')!r}]\n"
+        "from trajc.cli import app\n"
+        "try:\n    app()\n"
+        "except SystemExit as e:\n    assert e.code in (0, None), e.code\n"
+        "print(sorted(m for m in ('pydantic', 'pydantic_core') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "out.csv").read_text().count("\n") == 302  # header and 301 set-points
+
+
 @pytest.mark.parametrize(("code", "status", "stderr"), [(3, 3, ""), (None, 0, ""), ("no", 1, "no")])
 def test_the_exit_keeps_the_code_the_atexit_handlers_and_buffered_output(code, status, stderr):
     """`python -m trajc` ends by os._exit (no interpreter teardown: torch's takes ~0.5 s):
