@@ -32,7 +32,7 @@ import coal
 import numpy as np
 from threadpoolctl import threadpool_info
 
-from trajc import collision, compiler, exact, link_pairs, robot_body, sphere_gaps
+from trajc import cell, collision, compiler, exact, link_pairs, robot_body, sphere_gaps
 from trajc.errors import Span
 from trajc.geometry import Box, Cylinder, Mesh, Sphere, link_geometry
 
@@ -85,10 +85,8 @@ def main() -> None:
     task.write_text(TASK.format(robot=ROOT / "robots" / "panda.urdf"))
     compiled = compiler.compile_task(task)
     traj, robot, station = compiled.trajectory, compiled.robot, compiled.plan.station
-    obstacles = tuple(
-        collision.Obstacle(n, s, p, "base", False, Span("bench")) for n, s, p in OBSTACLES
-    )
-    settings = collision.Settings(margin=args.margin)
+    obstacles = tuple(cell.Obstacle(n, s, p, "base", False, Span("bench")) for n, s, p in OBSTACLES)
+    settings = cell.CollisionSettings(margin=args.margin)
     body = collision.load_body(robot)
     t0 = time.perf_counter()
     pairs = link_pairs.self_pairs(robot, body, settings)

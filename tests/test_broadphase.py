@@ -14,6 +14,7 @@ from conftest import wall_free_space
 
 from trajc import (
     broadphase,
+    cell,
     collision,
     compiler,
     edge_checks,
@@ -124,7 +125,7 @@ def _edges(space: roadmap.FreeSpace, count: int, seed: int):
 
 def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuration(space):
     edges = _edges(space, 12, 1)
-    delta = roadmap.resolution(roadmap.Settings(), space.margin)
+    delta = roadmap.resolution(cell.RoadmapSettings(), space.margin)
     points = [edge_checks.edge_points(space, a, b, delta) for a, b in edges]
     every = [bool(space.free(p).all()) for p in points]
     ok, count = edge_checks.edges_free(space, edges, delta)
@@ -138,7 +139,7 @@ def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
     assert space.free(np.stack([left, right])).all()
-    settings = roadmap.Settings(nodes=300)
+    settings = cell.RoadmapSettings(nodes=300)
     shared = roadmap.Roadmap(space, settings)
     there = roadmap.plan(space, left, right, settings, shared)
     back = roadmap.plan(space, right, left, settings, shared)
@@ -157,9 +158,9 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
 
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
-    delta = roadmap.resolution(roadmap.Settings(), space.margin)
+    delta = roadmap.resolution(cell.RoadmapSettings(), space.margin)
     raws = [
-        roadmap.plan(space, left, right, roadmap.Settings(nodes=300, seed=seed)).raw
+        roadmap.plan(space, left, right, cell.RoadmapSettings(nodes=300, seed=seed)).raw
         for seed in range(2)
     ]
     edge_looks, asked = edge_checks.edge_looks, []

@@ -383,6 +383,21 @@ def test_a_compile_does_not_import_pydantic(tmp_path):
     assert (tmp_path / "out.csv").read_text().count("\n") == 302  # header and 301 set-points
 
 
+def test_a_task_without_obstacles_loads_no_collision_or_planning_code():
+    """The task's cell data lives in trajc.cell: a task without obstacles imports none of
+    the sphere model, scene arrays, edge checks or roadmap (~50–90 ms of a process)."""
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from trajc.compiler import compile_task\n"
+        f"compile_task(Path({str(EXAMPLES / 'pick_place_ur5e.yaml')!r}))\n"
+        "print(sorted(m for m in ('trajc.collision', 'trajc.roadmap', 'trajc.scene_arrays',"
+        " 'trajc.link_pairs', 'trajc.cell') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "['trajc.cell']"
+
+
 @pytest.mark.parametrize(("code", "status", "stderr"), [(3, 3, ""), (None, 0, ""), ("no", 1, "no")])
 def test_the_exit_keeps_the_code_the_atexit_handlers_and_buffered_output(code, status, stderr):
     """`python -m trajc` ends by os._exit (no interpreter teardown: torch's takes ~0.5 s):

@@ -16,7 +16,16 @@ import trimesh
 from conftest import compiled_example
 from typer.testing import CliRunner
 
-from trajc import collision, compiler, geometry, link_pairs, robot_body, sphere_gaps, spheres
+from trajc import (
+    cell,
+    collision,
+    compiler,
+    geometry,
+    link_pairs,
+    robot_body,
+    sphere_gaps,
+    spheres,
+)
 from trajc.cli import app
 from trajc.errors import RobotError, Span, TrajcError
 from trajc.exact import ExactDistance, coal_shape
@@ -245,8 +254,8 @@ def test_swept_check_catches_a_thin_obstacle_between_set_points(tmp_path):
 def test_self_collision_pairs_are_deterministic_and_skip_adjacent_links():
     robot = load_robot(ROBOTS / "panda.urdf")
     body = collision.load_body(robot)
-    first = link_pairs.self_pairs(robot, body, collision.Settings(seed=3))
-    again = link_pairs.self_pairs(robot, body, collision.Settings(seed=3))
+    first = link_pairs.self_pairs(robot, body, cell.CollisionSettings(seed=3))
+    again = link_pairs.self_pairs(robot, body, cell.CollisionSettings(seed=3))
     assert first == again and first.checked
     index = {link: k for k, link in enumerate(body.links)}
     for k in range(1, 8):
@@ -255,7 +264,7 @@ def test_self_collision_pairs_are_deterministic_and_skip_adjacent_links():
     forced = link_pairs.self_pairs(
         robot,
         body,
-        collision.Settings(
+        cell.CollisionSettings(
             ignore=(("panda_link1", "panda_link3"),), check=(("panda_link2", "panda_link4"),)
         ),
     )
@@ -323,7 +332,7 @@ def test_exact_confirmation_dismisses_what_only_spheres_see():
     # a thin plate just above the base's cylinder top (z 0.09), below its cover's top
     pose = np.eye(4)
     pose[:3, 3] = [0.0, 0.0, (0.09 + top) / 2]
-    plate = collision.Obstacle("plate", Box((0.05, 0.05, 0.002)), pose, "base", False, Span("t"))
+    plate = cell.Obstacle("plate", Box((0.05, 0.05, 0.002)), pose, "base", False, Span("t"))
     exact = ExactDistance(body).to_obstacle(base, poses[0, base], plate, pose)
     assert exact > 0.01
     radii = body.spheres.radii[body.spheres.link == base]

@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_info, threadpool_limits
 from typer.testing import CliRunner
 
 from trajc import (
+    cell,
     collision,
     compiler,
     exact,
@@ -69,7 +70,7 @@ def test_self_pair_sampling_runs_on_one_blas_thread(monkeypatch):
     body = collision.load_body(robot)
     monkeypatch.setattr(link_pairs, "link_poses", spy)
     with threadpool_limits(2, user_api="blas"):
-        link_pairs.self_pairs(robot, body, collision.Settings(samples=50))
+        link_pairs.self_pairs(robot, body, cell.CollisionSettings(samples=50))
     assert seen == [{1}]
 
 
@@ -300,9 +301,7 @@ def test_a_mesh_hull_stands_in_only_where_it_clears_what_the_decision_needs(tmp_
     measure = exact.ExactDistance(body)
     assert exact._measured(body.geometry["ell"][0].shape)[1] is not None  # qhull: a hull
     for xyz, inside_hull in (((0.08, 0.08, 0.0), True), ((0.5, 0.4, 0.0), False)):
-        ball = collision.Obstacle(
-            "ball", geometry.Sphere(0.01), np.eye(4), "base", False, Span("t")
-        )
+        ball = cell.Obstacle("ball", geometry.Sphere(0.01), np.eye(4), "base", False, Span("t"))
         frame = np.eye(4)
         frame[:3, 3] = xyz
         full = measure.to_obstacle(link, np.eye(4), ball, frame)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import ROBOTS
 
-from trajc import collision, disk_cache, link_pairs, mesh_cover, spheres
+from trajc import cell, collision, disk_cache, link_pairs, mesh_cover, spheres
 from trajc.geometry import Mesh
 
 
@@ -30,7 +30,7 @@ def _panda():
 
 def test_self_pairs_come_back_from_the_cache_as_computed(cache, monkeypatch):
     robot, b = _panda()
-    settings = collision.Settings()
+    settings = cell.CollisionSettings()
     computed = link_pairs.self_pairs(robot, b, settings)
     assert len(list((cache / "self-pairs").glob("*.npz"))) == 1
 
@@ -41,15 +41,15 @@ def test_self_pairs_come_back_from_the_cache_as_computed(cache, monkeypatch):
     assert link_pairs.self_pairs(robot, b, settings) == computed
     # another seed samples other configurations: a new entry, not the old one
     with pytest.raises(AssertionError, match="not used"):
-        link_pairs.self_pairs(robot, b, collision.Settings(seed=1))
+        link_pairs.self_pairs(robot, b, cell.CollisionSettings(seed=1))
 
 
 def test_a_truncated_entry_is_computed_again(cache):
     robot, b = _panda()
-    computed = link_pairs.self_pairs(robot, b, collision.Settings())
+    computed = link_pairs.self_pairs(robot, b, cell.CollisionSettings())
     (entry,) = (cache / "self-pairs").glob("*.npz")
     entry.write_bytes(entry.read_bytes()[:100])
-    assert link_pairs.self_pairs(robot, b, collision.Settings()) == computed
+    assert link_pairs.self_pairs(robot, b, cell.CollisionSettings()) == computed
     assert len(entry.read_bytes()) > 100  # and written anew
 
 
@@ -58,10 +58,10 @@ def test_an_unwritable_or_disabled_cache_is_no_error(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
     monkeypatch.setenv(disk_cache.CACHE_ENV, str(blocker / "cache"))
-    computed = link_pairs.self_pairs(robot, b, collision.Settings())
+    computed = link_pairs.self_pairs(robot, b, cell.CollisionSettings())
     monkeypatch.setenv(disk_cache.CACHE_ENV, "")
     assert disk_cache.directory() is None
-    assert link_pairs.self_pairs(robot, b, collision.Settings()) == computed
+    assert link_pairs.self_pairs(robot, b, cell.CollisionSettings()) == computed
 
 
 def test_a_mesh_cover_comes_back_from_the_disk_bit_for_bit(cache, monkeypatch):

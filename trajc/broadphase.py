@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import Obstacle
+from trajc.cell import Obstacle
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body, link_poses

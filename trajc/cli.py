@@ -389,11 +389,12 @@ def info(
         chosen = tool or (found.default if found else None)
         robot = select_chain(model, base, chosen) if chosen else None
         if collision and robot is not None:
-            from trajc.collision import Settings, load_body
+            from trajc.cell import CollisionSettings
+            from trajc.collision import load_body
             from trajc.link_pairs import self_pairs
 
             body = load_body(robot, tuple(package_path or ()))
-            pairs = self_pairs(robot, body, Settings())
+            pairs = self_pairs(robot, body, CollisionSettings())
         if fmt is InfoFormat.json:
             document = robot_document(model, found, robot)
             if collision and robot is not None:

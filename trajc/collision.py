@@ -30,10 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc._frozen import readonly
 from trajc.blas import one_blas_thread
+from trajc.cell import CollisionSettings, Obstacle
 from trajc.errors import Span
-from trajc.geometry import Placed, Shape, bounding_radius
+from trajc.geometry import Placed, bounding_radius
 from trajc.link_pairs import Pairs, self_pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body, body, link_transforms
@@ -48,40 +48,7 @@ from trajc.sphere_gaps import (
 from trajc.station import Station
 from trajc.trajectory import Trajectory
 
-SELF_SAMPLES = 2000
 CHUNK = 20_000  # set-points per batch
-
-
-@dataclass(frozen=True, slots=True)
-class Obstacle:
-    """A solid in the cell: `shape` at `pose` (4, 4) in the station frame (frame "station",
-    at the station's reference time) or the base frame ("base"); `attached`: it moves with
-    the station."""
-
-    name: str
-    shape: Shape
-    pose: np.ndarray
-    frame: str
-    attached: bool
-    span: Span
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "pose", readonly(self.pose))
-
-
-@dataclass(frozen=True, slots=True)
-class Settings:
-    """`collision:` — margin m (obstacles); self: check self-collision; ignore / check: link
-    pairs to leave out / to check whatever the sampling says; seed and samples of the
-    sampling rule."""
-
-    margin: float = 0.0
-    self_check: bool = True
-    ignore: tuple[tuple[str, str], ...] = ()
-    check: tuple[tuple[str, str], ...] = ()
-    seed: int = 0
-    samples: int = SELF_SAMPLES
-    span: Span | None = None
 
 
 # --- the check ---------------------------------------------------------------------------
@@ -229,7 +196,7 @@ def check(
     robot: Robot,
     b: Body,
     obstacles: tuple[Obstacle, ...],
-    settings: Settings,
+    settings: CollisionSettings,
     station: Station,
     pairs: Pairs | None = None,
     exact: bool = True,

@@ -20,9 +20,9 @@ import math
 
 import numpy as np
 
+from trajc.cell import Obstacle
 from trajc.collision import (
     Contact,
-    Obstacle,
     obstacle_inflation,
     obstacle_poses,
     peak_acceleration,

@@ -20,7 +20,7 @@ from trajc.robot_body import Body, link_poses
 from trajc.sphere_gaps import distance, sphere_centres
 
 if TYPE_CHECKING:
-    from trajc.collision import Settings
+    from trajc.cell import CollisionSettings
 
 ALWAYS = 0.95  # fraction of random configurations in contact: "always in contact"
 
@@ -35,7 +35,7 @@ class Pairs:
 
 
 @one_blas_thread()
-def self_pairs(robot: Robot, b: Body, settings: Settings) -> Pairs:
+def self_pairs(robot: Robot, b: Body, settings: CollisionSettings) -> Pairs:
     """The sampling rule (see the module docstring): deterministic for a seed."""
     links = b.links
     n = len(links)

@@ -30,8 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajc.cell import SEED, RoadmapSettings
 from trajc.edge_checks import edges_free
-from trajc.roadmap import SEED, FreeSpace, Settings, resolution
+from trajc.roadmap import FreeSpace, resolution
 from trajc.shortcut import shortcut
 from trajc.sphere_gaps import DETAIL_BAND
 
@@ -76,7 +77,9 @@ def potential(fs: FreeSpace, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
     return attract + ETA * repel
 
 
-def descend(fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: Settings) -> Descent:
+def descend(
+    fs: FreeSpace, start: np.ndarray, goal: np.ndarray, settings: RoadmapSettings
+) -> Descent:
     """The descent from start to goal (see the module docstring)."""
     delta = resolution(settings, fs.margin)
     n = len(start)

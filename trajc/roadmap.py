@@ -59,7 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc.collision import Obstacle
+from trajc.cell import Obstacle, RoadmapSettings
 from trajc.edge_checks import STRIDES, EdgeLooks, edge_looks
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
@@ -70,10 +70,7 @@ from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
-NODES = 600  # roadmap samples at most (before the collision check)
 FIRST_NODES = 300  # the first roadmap's samples, doubled while no path is found
-NEIGHBOURS = 12
-SEED = 0
 BATCH = 4096  # configurations per collision batch
 SEARCHES = 200  # lazy re-searches before giving up
 
@@ -231,19 +228,7 @@ def _per_actuated(robot: Robot, per_chain: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class Settings:
-    """`roadmap:` — samples (at most: the first roadmap has FIRST_NODES, doubled while no
-    path is found), neighbours per node, the seed of the samples, Δ (m; 0: from the
-    margin, see the module docstring)."""
-
-    nodes: int = NODES
-    neighbours: int = NEIGHBOURS
-    seed: int = SEED
-    resolution: float = 0.0
-
-
-def resolution(settings: Settings, margin: float) -> float:
+def resolution(settings: RoadmapSettings, margin: float) -> float:
     if settings.resolution > 0:
         return settings.resolution
     return min(margin, RESOLUTION_M) if margin > 0 else RESOLUTION_M
@@ -275,7 +260,7 @@ class Roadmap:
     collide, so a segment's vias can depend on the segments planned before it (the same
     task still gives the same vias)."""
 
-    def __init__(self, fs: FreeSpace, settings: Settings) -> None:
+    def __init__(self, fs: FreeSpace, settings: RoadmapSettings) -> None:
         self.fs, self.settings = fs, settings
         self._rng = np.random.default_rng(settings.seed)
         self._drawn = np.empty((0, len(fs.lower)))
@@ -317,7 +302,7 @@ def plan(
     fs: FreeSpace,
     start: np.ndarray,
     goal: np.ndarray,
-    settings: Settings,
+    settings: RoadmapSettings,
     roadmap: Roadmap | None = None,
 ) -> Found:
     """The shortest roadmap path from start to goal, shortened (see the module docstring);

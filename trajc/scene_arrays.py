@@ -27,7 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.collision import Obstacle, obstacle_poses
+from trajc.cell import Obstacle
+from trajc.collision import obstacle_poses
 from trajc.geometry import Box, Cylinder, Sphere
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot

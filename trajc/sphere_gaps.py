@@ -18,7 +18,7 @@ from trajc.geometry import Mesh, Shape, signed_distance
 from trajc.spheres import cover
 
 if TYPE_CHECKING:
-    from trajc.collision import Obstacle
+    from trajc.cell import Obstacle
     from trajc.link_pairs import Pairs
     from trajc.robot_body import Body
 

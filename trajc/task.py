@@ -13,13 +13,11 @@ from typing import Any
 import numpy as np
 
 from trajc import rotations
-from trajc.collision import Obstacle
-from trajc.collision import Settings as CollisionSettings
+from trajc.cell import CollisionSettings, Obstacle, RoadmapSettings
 from trajc.errors import Span, TaskError
 from trajc.geometry import Box, Cylinder, MeshFile, Placed, Sphere
 from trajc.grammar import Node, compose
 from trajc.modes import Constraint, Orientation, Space
-from trajc.roadmap import Settings as RoadmapSettings
 from trajc.sampling import MAX_SETPOINTS
 from trajc.schemes import Scheme, rules
 from trajc.station import Conveyor, Fixed, Station, Turntable, read_profile
