@@ -80,13 +80,14 @@ def test_bundled_link_models_contain_their_geometry(name):
     body = collision.load_body(robot)
     assert set(body.links) == set(geometry.link_geometry(ROBOTS / f"{name}.urdf"))
     s = body.spheres
+    errors = spheres.covering_errors(s, body.geometry)
     for k, link in enumerate(body.links):
         mine = s.link == k
         for placed in body.geometry[link]:
             local = geometry.surface_samples(placed.shape, 1500, seed=k)
             points = local @ placed.pose[:3, :3].T + placed.pose[:3, 3]
             assert _inside(points, s.centres[mine], s.radii[mine]).max() <= 1e-12, link
-        assert 0 <= s.error[k] < 0.06, link
+        assert 0 <= errors[k] < 0.06, link
 
 
 def test_signed_distance_closed_forms():
@@ -291,6 +292,27 @@ def test_missing_mesh_names_the_link_and_file(tmp_path):
     assert len(shapes["forearm"][0].shape.faces) == 12
 
 
+def test_a_mesh_links_covering_error_is_measured_only_where_reported(tmp_path, monkeypatch):
+    """A mesh link's covering error takes seconds of closest-point and winding-number
+    queries (example-robot-data's xArm7: ~8 s of CPU, twice per compile with `avoid:`), and
+    only `trajc info --collision` reports it: loading the body measures none."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="arm"><link name="base"/><link name="forearm"><collision><geometry>'
+        '<mesh filename="forearm.stl"/></geometry></collision></link>'
+        '<joint name="j" type="revolute"><parent link="base"/><child link="forearm"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    trimesh.creation.box((0.1, 0.1, 0.3)).export(tmp_path / "forearm.stl")
+    measured = []
+    real = spheres.covering_error
+    monkeypatch.setattr(spheres, "covering_error", lambda *a: measured.append(1) or real(*a))
+    body = collision.load_body(load_robot(urdf))
+    assert body.links == ("forearm",) and measured == []
+    (error,) = spheres.covering_errors(body.spheres, body.geometry)
+    assert measured == [1] and 0 < error < 0.05
+
+
 def test_obstacle_grammar_errors_point_at_the_task(tmp_path):
     path = tmp_path / "t.yaml"
     path.write_text(
@@ -372,7 +394,7 @@ def test_sidecar_spheres_are_used_only_if_they_contain_the_geometry(tmp_path):
     body = collision.load_body(load_robot(urdf))
     k = body.links.index("panda_link2")
     assert body.spheres.counts[k] == 1 and body.spheres.radii[body.spheres.link == k][0] == 0.2
-    assert body.spheres.error[k] > 0.05  # a loose cover, reported as such
+    assert spheres.covering_errors(body.spheres, body.geometry)[k] > 0.05  # loose, and reported
     sidecar.write_text("panda_link2: [[0, 0, 0, 0.1]]\n")  # misses the capsule's ends
     with pytest.raises(RobotError, match=r"panda_link2.*uncovered by"):
         collision.load_body(load_robot(urdf))

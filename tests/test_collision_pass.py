@@ -129,10 +129,11 @@ def test_covering_error_skips_only_spheres_that_cannot_be_the_farthest():
     assert found == _exhaustive_covering_error(placed, centres, radii) > 0
     body = collision.load_body(load_robot(ROOT / "robots" / "ur5e.urdf"))
     s = body.spheres
+    errors = spheres.covering_errors(s, body.geometry)
     for k, link in enumerate(s.links):
         mine = s.link == k
         shapes = body.geometry[link]
-        assert s.error[k] == _exhaustive_covering_error(shapes, s.centres[mine], s.radii[mine])
+        assert errors[k] == _exhaustive_covering_error(shapes, s.centres[mine], s.radii[mine])
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5e"])
@@ -246,7 +247,9 @@ def test_info_collision_json_gives_the_spheres_in_the_sidecar_form(tmp_path):
     assert result.exit_code == 0, result.output
     document = json.loads(result.output)["collision"]
     body = collision.load_body(load_robot(ROOT / "robots" / "ur5e.urdf"))
-    assert document["covering_error"] == dict(zip(body.links, body.spheres.error))
+    assert document["covering_error"] == dict(
+        zip(body.links, spheres.covering_errors(body.spheres, body.geometry))
+    )
     assert ["elbow_link", "wrist_3_link"] in document["self_pairs"]
     assert {"links": ["base_link", "shoulder_pan_link"], "why": "adjacent"} in document["left_out"]
     urdf = tmp_path / "ur5e.urdf"

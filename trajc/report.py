@@ -84,8 +84,10 @@ def collision_table(body, pairs) -> str:
     covering error: how far outside the geometry the spheres reach) and the self-collision
     pairs the sampling rule keeps."""
     from trajc.geometry import describe
+    from trajc.spheres import covering_errors
 
     s = body.spheres
+    errors = covering_errors(s, body.geometry)
     rows = [["link", "shapes", "spheres", "covering error [mm]"]]
     for k, link in enumerate(body.links):
         kinds: dict[str, int] = {}
@@ -93,7 +95,7 @@ def collision_table(body, pairs) -> str:
             kind = describe(placed.shape).split(" ")[0]
             kinds[kind] = kinds.get(kind, 0) + 1
         shapes = ", ".join(f"{n} {k}{'s' if n > 1 else ''}" for k, n in kinds.items())
-        rows.append([link, shapes, str(s.counts[k]), f"{s.error[k] * 1e3:.3g}"])
+        rows.append([link, shapes, str(s.counts[k]), f"{errors[k] * 1e3:.3g}"])
     checked = ", ".join(f"{body.links[a]}–{body.links[c]}" for a, c in pairs.checked)
     reasons: dict[str, int] = {}
     for why in pairs.excluded.values():
@@ -115,13 +117,15 @@ def collision_document(body, pairs) -> dict:
     form ({link: [[x, y, z, r], ...]}, m, link frame: a `<urdf stem>.spheres.yaml` to start
     tuning from), each link's covering error (m), the self-collision pairs checked and why
     each other pair is left out."""
+    from trajc.spheres import covering_errors
+
     s = body.spheres
     return {
         "spheres": {
             link: [[*map(float, c), float(r)] for c, r in zip(s.centres[mine], s.radii[mine])]
             for link, mine in ((link, s.link == k) for k, link in enumerate(body.links))
         },
-        "covering_error": dict(zip(body.links, map(float, s.error))),
+        "covering_error": dict(zip(body.links, covering_errors(s, body.geometry))),
         "self_pairs": [[body.links[a], body.links[c]] for a, c in pairs.checked],
         "left_out": [
             {"links": [body.links[a], body.links[c]], "why": why}

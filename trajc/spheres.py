@@ -54,14 +54,13 @@ _MESH_CACHE: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 @dataclass(frozen=True, slots=True)
 class SphereModel:
     """links: the links that have geometry; per sphere: `link` (index into links), `centres`
-    (n, 3) m in that link's frame, `radii` (n,) m. Per link: `error` the covering error (m)
-    and `counts` its number of spheres."""
+    (n, 3) m in that link's frame, `radii` (n,) m. Per link: `counts` its number of spheres
+    (its covering error: `covering_errors`, measured where it is reported)."""
 
     links: tuple[str, ...]
     link: np.ndarray
     centres: np.ndarray
     radii: np.ndarray
-    error: tuple[float, ...]
 
     def __post_init__(self) -> None:
         index = np.array(self.link, dtype=np.int64, copy=True)
@@ -171,6 +170,19 @@ def union_distance(shapes: tuple[Placed, ...], points: np.ndarray) -> np.ndarray
 ERROR_BATCH = 16
 
 
+def covering_errors(
+    spheres: SphereModel, geometry: dict[str, tuple[Placed, ...]]
+) -> tuple[float, ...]:
+    """Each link's covering error (`covering_error`, m), in `spheres.links`' order, measured
+    on demand: a mesh link's closest-point and winding-number queries take seconds (~8 s of
+    CPU for example-robot-data's xArm7), and only `trajc info --collision` reports them, so
+    a compile does not measure them."""
+    return tuple(
+        covering_error(geometry[link], spheres.centres[mine], spheres.radii[mine])
+        for link, mine in ((link, spheres.link == k) for k, link in enumerate(spheres.links))
+    )
+
+
 def covering_error(shapes: tuple[Placed, ...], centres: np.ndarray, radii: np.ndarray) -> float:
     """How far outside the shapes a point of the spheres lies, at most (sampled on the sphere
     surfaces, Fibonacci points), m; 0 when the spheres hug the geometry exactly.
@@ -260,7 +272,7 @@ def model(
     from trajc.errors import RobotError
 
     kept = tuple(link for link in links if link in geometry)
-    index, centres, radii, error = [], [], [], []
+    index, centres, radii = [], [], []
     for k, link in enumerate(kept):
         if given and link in given:
             c, r = given[link]
@@ -279,9 +291,6 @@ def model(
         index.append(np.full(len(r), k))
         centres.append(c)
         radii.append(r)
-        error.append(covering_error(geometry[link], c, r))
     if not kept:
-        return SphereModel((), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), ())
-    return SphereModel(
-        kept, np.concatenate(index), np.vstack(centres), np.concatenate(radii), tuple(error)
-    )
+        return SphereModel((), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0))
+    return SphereModel(kept, np.concatenate(index), np.vstack(centres), np.concatenate(radii))
