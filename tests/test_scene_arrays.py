@@ -128,7 +128,11 @@ def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):
     np.testing.assert_array_equal(by_pair.pair, at_once.pair)
 
 
-def test_the_decision_pass_tells_free_as_the_full_pass(space):
+@pytest.mark.parametrize("chunk", [7, scene_arrays.PAIR_CHUNK])
+def test_the_decision_pass_tells_free_as_the_full_pass(space, monkeypatch, chunk):
+    """Its self-collision pass looks only at the spheres near the other link's bounding
+    sphere (`_pairs_touch`), PAIR_CHUNK entries at a time: the full pass's answers."""
+    monkeypatch.setattr(scene_arrays, "PAIR_CHUNK", chunk)
     q = _configurations(space, 600, 11)
     obstacle, _, own = space.gaps(q)
     full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
@@ -136,6 +140,8 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space):
     np.testing.assert_array_equal(space.free(q), full)
     for k in (0, 299, 599):  # a few configurations at a time: the spheres placed all at once
         np.testing.assert_array_equal(space.free(q[k : k + 20]), full[k : k + 20])
+    self_free = own >= 0.0
+    assert 50 < self_free.sum() < len(q) - 50  # the pairs' pass decides some
     quick, _, quick_own = space.gaps(q, decide=True)
     assert np.all(quick <= obstacle) and np.all(quick_own <= own)  # bounds stand in: lower
 

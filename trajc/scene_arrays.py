@@ -322,7 +322,9 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     looked at): `configuration_gaps(scene, q, margin, 0.0)`'s answer (every obstacle gap
     ≥ margin, every pair gap ≥ 0), found with less: the obstacles' sphere gaps (all
     obstacles at once) and then the pairs', the pairs' only for the configurations not yet
-    known to collide. The same gaps where looked at (elementwise), so the same answer."""
+    known to collide, and of a pair's sphere pairs only those of the spheres near the other
+    link's bounding sphere (`_pairs_touch`: the others cannot touch). The same gaps where
+    looked at (elementwise), so the same answer."""
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
     free = np.ones(n, dtype=bool)
@@ -342,9 +344,62 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
             entry = _present(link * n + np.concatenate([row, row]), len(scene.body.links) * n)
             rows = _present(row, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
-            gap = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
-            free[row[gap < 0.0]] = False
+            at = np.searchsorted(rows, row)
+            free[row[_pairs_touch(scene, placed, centre, radius, p, row, at)]] = False
     return free
+
+
+#: a sphere whose gap to the other link's bounding sphere is at least this (m) touches none
+#: of that link's spheres (its gap to each is larger but for rounding, ~1e-16 m)
+PAIR_FILTER_SLACK = 1e-9
+PAIR_CHUNK = 2048  # (pair, configuration) entries looked at in one pass by `_pairs_touch`
+
+
+def _pairs_touch(scene: SceneArrays, placed, centre, radius, p, row, at) -> np.ndarray:
+    """Per (pair p, configuration row) entry (placed spheres' row `at`; the links' bounding
+    spheres centre (L, N, 3), radius (L, N)): whether some sphere pair's gap is below 0
+    (`_least_sphere_pair_gaps`' numbers, so its answer), the sphere pairs looked at only
+    between the spheres of either link that come within PAIR_FILTER_SLACK of the other
+    link's bounding sphere (it holds all that link's spheres: a sphere farther from it has a
+    positive gap to every one of them). PAIR_CHUNK entries at a time."""
+    out = np.zeros(len(p), dtype=bool)
+    for lo in range(0, len(p), PAIR_CHUNK):
+        part = slice(lo, lo + PAIR_CHUNK)
+        out[part] = _pairs_touch_chunk(scene, placed, centre, radius, p[part], row[part], at[part])
+    return out
+
+
+def _pairs_touch_chunk(scene: SceneArrays, placed, centre, radius, p, row, at) -> np.ndarray:
+    """`_pairs_touch` of some entries: each link's spheres near the other's bound, per
+    entry, then every pair of one near sphere of each (a checked pair's sphere pairs are
+    all of its two links' spheres: scene.sphere_a, sphere_b's grid). Rows gathered by one
+    flat index (np.take: the same floats as indexing by two)."""
+    n_spheres, n = placed.shape[1], centre.shape[1]
+    spheres, bounds = placed.reshape(-1, 3), centre.reshape(-1, 3)
+    bound_radius = np.ascontiguousarray(radius).reshape(-1)
+    kept = []
+    for mine, other in ((scene.pair_a[p], scene.pair_b[p]), (scene.pair_b[p], scene.pair_a[p])):
+        entry, sphere = _expand(scene.first, mine)
+        bound = other[entry] * n + row[entry]
+        to_bound = distance(
+            np.take(spheres, at[entry] * n_spheres + sphere, axis=0),
+            np.take(bounds, bound, axis=0),
+        )
+        near = to_bound - scene.radii[sphere] - bound_radius[bound] < PAIR_FILTER_SLACK
+        entry, sphere = entry[near], sphere[near]  # in entry order
+        count = np.bincount(entry, minlength=len(p))
+        kept.append((sphere, np.cumsum(count) - count, count))
+    (ia, sa, na), (ib, sb, nb) = kept
+    pairs = na * nb  # per entry, the near spheres' pairs
+    entry = np.repeat(np.arange(len(p)), pairs)
+    local = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    i = ia[sa[entry] + local // nb[entry]]
+    j = ib[sb[entry] + local % nb[entry]]
+    base = at[entry] * n_spheres
+    gap = distance(np.take(spheres, base + i, axis=0), np.take(spheres, base + j, axis=0))
+    out = np.zeros(len(p), dtype=bool)
+    out[entry[gap - scene.radii[i] - scene.radii[j] < 0.0]] = True
+    return out
 
 
 def _present(keys: np.ndarray, size: int) -> np.ndarray:
