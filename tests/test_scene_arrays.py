@@ -187,3 +187,47 @@ def test_link_frames_are_the_checks_float_for_float(urdf, tool):
         alone = scene_arrays.link_frames(scene, q[k : k + 1])
         np.testing.assert_array_equal(alone[0][:, 0], rot[:, k])
         np.testing.assert_array_equal(alone[1][:, 0], pos[:, k])
+
+
+@pytest.mark.parametrize("size", [2, 4])
+def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size):
+    """A checked pair of many spheres (a mesh cover's, up to 64 a link) finds its least gap
+    through clusters of its links' spheres (`SphereClusters`): the bounding spheres' gaps
+    bound their members', the best cluster pair's least bounds the pair's, and only the
+    cluster pairs that could hold it are computed: the same floats as the whole grid (here
+    the bundled Panda's spheres in clusters of `size`, every pair through them), with fewer
+    cluster pairs computed than there are."""
+    from dataclasses import replace
+
+    monkeypatch.setattr(scene_arrays, "CLUSTER_SIZE", size)
+    clusters = scene_arrays._clusters(space.scene.first, space.scene.centres, space.scene.radii)
+    scene = replace(space.scene, clusters=clusters)
+    for k in range(len(clusters.radius)):  # every member inside its cluster's bound
+        members = scene.centres[clusters.members[k]]
+        reach = (
+            np.linalg.norm(members - clusters.centre[k], axis=1) + scene.radii[clusters.members[k]]
+        )
+        assert reach.max() <= clusters.radius[k]
+    assert clusters.largest > 2
+    q = _configurations(space, 200, 11)
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    monkeypatch.setattr(scene_arrays, "CLUSTER_GRID", 10**9)  # every pair by its grid
+    grid = scene_arrays.configuration_gaps(scene, q, limit)
+    blocks = []
+    real = scene_arrays._cluster_grid_least
+
+    def counted(scene_, placed, at, cluster_a, cluster_b):
+        blocks.append((cluster_a, cluster_b))
+        return real(scene_, placed, at, cluster_a, cluster_b)
+
+    monkeypatch.setattr(scene_arrays, "_cluster_grid_least", counted)
+    monkeypatch.setattr(scene_arrays, "PAIR_CHUNK", 64)  # several passes
+    monkeypatch.setattr(scene_arrays, "CLUSTER_GRID", 0)  # every pair through its clusters
+    clustered = scene_arrays.configuration_gaps(scene, q, limit)
+    np.testing.assert_array_equal(clustered.pair, grid.pair)
+    assert len(blocks) > 2  # the passes: each the best cluster pairs, then those kept
+    per_link = np.diff(clusters.first)
+    link_of = np.searchsorted(clusters.first, np.arange(len(clusters.radius)), side="right") - 1
+    there = sum(int((per_link[link_of[a]] * per_link[link_of[b]]).sum()) for a, b in blocks[0::2])
+    computed = sum(len(a) for a, _ in blocks[1::2])
+    assert 0 < computed < there / 2

@@ -22,6 +22,7 @@ contain the links): a configuration the model calls free is free.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -134,6 +135,71 @@ def _obstacle_groups(obstacles: tuple[Obstacle, ...], frames: np.ndarray):
 
 
 @dataclass(frozen=True, slots=True)
+class SphereClusters:
+    """Each link's spheres in clusters of at most CLUSTER_SIZE, neighbours in space (split
+    along the longest extent of their centres until small enough), each in a bounding
+    sphere: `members` (C, CLUSTER_SIZE) global sphere indices (a short cluster repeats its
+    first member: the same gaps again), `centre` (C, 3) m in the link frame, `radius` (C,)
+    m (every member inside: |c_i − centre| + r_i ≤ radius), `first` (L + 1,) where each
+    link's clusters begin; `largest` the most clusters of any link."""
+
+    members: np.ndarray
+    centre: np.ndarray
+    radius: np.ndarray
+    first: np.ndarray
+    largest: int
+
+    def __post_init__(self) -> None:
+        for name in ("centre", "radius"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
+        for name in ("members", "first"):
+            index = np.array(getattr(self, name), dtype=np.int64, copy=True)
+            index.setflags(write=False)
+            object.__setattr__(self, name, index)
+
+
+#: spheres per cluster (`SphereClusters`): a mesh link's cover has up to 64
+CLUSTER_SIZE = 8
+#: a checked pair of more sphere pairs than this has its least gap found through the
+#: clusters (`_least_cluster_pair_gaps`); below, the plain grid costs less (the bundled
+#: Panda's largest pair, 16 × 11 spheres: 14 ms against 25 ms per 400 configurations;
+#: example-robot-data's, 64 × 64 at most: 258 against 152 ms; xArm7's 151 against 87)
+CLUSTER_GRID = 512
+
+
+def _clusters(first: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> SphereClusters:
+    members, centre, radius, starts = [], [], [], [0]
+    for lo, hi in itertools.pairwise(first):
+        parts = _split(np.arange(lo, hi), centres) if hi > lo else []
+        for part in parts:
+            c = centres[part]
+            middle = (c.min(axis=0) + c.max(axis=0)) / 2
+            members.append(np.concatenate([part, np.full(CLUSTER_SIZE - len(part), part[0])]))
+            centre.append(middle)
+            radius.append(float((np.linalg.norm(c - middle, axis=1) + radii[part]).max()))
+        starts.append(starts[-1] + len(parts))
+    counts = np.diff(starts)
+    return SphereClusters(
+        np.array(members, dtype=np.int64).reshape(-1, CLUSTER_SIZE),
+        np.array(centre, dtype=np.float64).reshape(-1, 3),
+        np.array(radius, dtype=np.float64),
+        np.array(starts, dtype=np.int64),
+        int(counts.max()) if len(counts) else 0,
+    )
+
+
+def _split(index: np.ndarray, centres: np.ndarray) -> list[np.ndarray]:
+    """Spheres `index` in groups of at most CLUSTER_SIZE, halved along the longest extent."""
+    if len(index) <= CLUSTER_SIZE:
+        return [index]
+    c = centres[index]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    order = index[np.argsort(c[:, axis], kind="stable")]
+    half = len(order) // 2
+    return _split(order[:half], centres) + _split(order[half:], centres)
+
+
+@dataclass(frozen=True, slots=True)
 class SceneArrays:
     """A task's collision scene for static configurations. Spheres (S of them) come grouped
     by link in link order: link `link` (S,), `first` (L + 1,) where each link's spheres
@@ -168,6 +234,7 @@ class SceneArrays:
     groups: tuple[ObstacleGroup, ...]
     group_of: np.ndarray
     sizes: np.ndarray
+    clusters: SphereClusters
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -251,6 +318,7 @@ def prepare(
         groups,
         group_of,
         np.array([_shape_size(o.shape) for o in obstacles], dtype=np.float64).reshape(-1, 3),
+        _clusters(first, s.centres, s.radii),
     )
 
 
@@ -312,7 +380,14 @@ def configuration_gaps(
         )
     if len(near_pair[0]):
         p, row = near_pair
-        pair[p, row] = _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
+        at = np.searchsorted(rows, row)
+        big = np.diff(scene.pair_first)[p] > CLUSTER_GRID
+        small = ~big
+        pair[p[small], row[small]] = _least_sphere_pair_gaps(scene, placed, p[small], at[small])
+        if big.any():
+            pair[p[big], row[big]] = _least_cluster_pair_gaps(
+                scene, placed, rot, pos, p[big], row[big], at[big]
+            )
     return ConfigurationGaps(bound.transpose(2, 0, 1), pair.T)
 
 
@@ -612,6 +687,69 @@ def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
     row = at[entry]
     gap = distance(placed[row, i], placed[row, j]) - scene.radii[i] - scene.radii[j]
     return _least_per_entry(gap, entry, len(p))
+
+
+def _least_cluster_pair_gaps(scene: SceneArrays, placed, rot, pos, p, row, at) -> np.ndarray:
+    """`_least_sphere_pair_gaps`' answer (the same floats) from fewer sphere pairs, for links
+    of many spheres (mesh covers): per (pair p, configuration row) entry, the gap between two
+    clusters' bounding spheres (`SphereClusters`) is a lower bound of their members' pair
+    gaps (|c_i − c_j| ≥ |C_a − C_b| − (R_a − r_i) − (R_b − r_j)); the least gap of the
+    cluster pair with the least bound is an upper bound U of the entry's least, so only the
+    cluster pairs whose bound is within U (+ PAIR_FILTER_SLACK for rounding) can hold it,
+    and only their members' grids are computed. `rot`, `pos` (L, N, 3, 3), (L, N, 3): the
+    links' frames; `placed`: the spheres at the rows `at`. PAIR_CHUNK entries a pass."""
+    out = np.empty(len(p))
+    for lo in range(0, len(p), PAIR_CHUNK):
+        part = slice(lo, lo + PAIR_CHUNK)
+        out[part] = _least_cluster_pair_gaps_chunk(
+            scene, placed, rot, pos, p[part], row[part], at[part]
+        )
+    return out
+
+
+def _least_cluster_pair_gaps_chunk(scene: SceneArrays, placed, rot, pos, p, row, at):
+    cl = scene.clusters
+    n = len(p)
+    sides = []
+    for link in (scene.pair_a[p], scene.pair_b[p]):
+        entry, cluster = _expand(cl.first, link)
+        r = rot[link[entry], row[entry]]  # (K, 3, 3)
+        local = cl.centre[cluster]
+        world = pos[link[entry], row[entry]] + r[:, :, 0] * local[:, 0, None]
+        world += r[:, :, 1] * local[:, 1, None]
+        world += r[:, :, 2] * local[:, 2, None]
+        count = np.bincount(entry, minlength=n)
+        sides.append((cluster, world, np.cumsum(count) - count, count))
+    (ca, wa, sa, na), (cb, wb, sb, nb) = sides
+    pairs = na * nb  # per entry, its cluster pairs
+    entry = np.repeat(np.arange(n), pairs)
+    local_index = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    ia = sa[entry] + local_index // nb[entry]
+    ib = sb[entry] + local_index % nb[entry]
+    bound = distance(wa[ia], wb[ib]) - cl.radius[ca[ia]] - cl.radius[cb[ib]]
+    best = _first_least(entry, bound, n)
+    upper = _cluster_grid_least(scene, placed, at, ca[ia[best]], cb[ib[best]])
+    kept = np.flatnonzero(bound <= upper[entry] + PAIR_FILTER_SLACK)
+    least = _cluster_grid_least(scene, placed, at[entry[kept]], ca[ia[kept]], cb[ib[kept]])
+    return _least_per_entry(least, entry[kept], n)
+
+
+def _cluster_grid_least(scene: SceneArrays, placed, at, cluster_a, cluster_b) -> np.ndarray:
+    """Per (row `at`, cluster a, cluster b): the least gap of the two clusters' member grids,
+    computed as `_least_sphere_pair_gaps_by_pair` computes each sphere pair's."""
+    ma, mb = scene.clusters.members[cluster_a], scene.clusters.members[cluster_b]  # (K, M)
+    pa, pb = placed[at[:, None], ma], placed[at[:, None], mb]  # (K, M, 3)
+    gap = distance(pa[:, :, None], pb[:, None]) - scene.radii[ma][:, :, None]
+    gap -= scene.radii[mb][:, None, :]
+    return gap.min(axis=(1, 2))
+
+
+def _first_least(entry: np.ndarray, values: np.ndarray, n_entries: int) -> np.ndarray:
+    """Per entry (entry (K,) sorted, every entry present), the index of its first least."""
+    starts = np.searchsorted(entry, np.arange(n_entries))
+    least = np.minimum.reduceat(values, starts)
+    index = np.where(values == least[entry], np.arange(len(values)), len(values))
+    return np.minimum.reduceat(index, starts)
 
 
 def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.ndarray:
