@@ -7,7 +7,7 @@ down between a box and a bottle on the table), shelf (horizontal into a cubby) a
 Method I (`avoid: graph`, trajc.roadmap) over several roadmap seeds and Method II
 (`avoid: potential`, trajc.potential, deterministic), the same start and goal.
 
-    python benchmarks/bench_waypoints.py [--seeds 10]
+    python benchmarks/bench_waypoints.py [--seeds 10] [--urdf PANDA.urdf --package-path DIR]
 
 Prints per scene and method: success rate, median planning time (the search alone: the
 endpoints' IK and the compile are not timed; wall-clock, and the process's CPU time, which
@@ -157,8 +157,14 @@ SCENES = {
 }
 
 
-def scene(name: str, session: compiler.Session):
+def scene(name: str, session: compiler.Session, urdf: Path | None = None):
+    """A scene's task, robot, free space, start and goal; `urdf`: another description of
+    the Panda (same joints and links, e.g. example-robot-data's, its collision meshes) in
+    place of the bundled one."""
     text = WALL.read_text()
+    if urdf is not None:
+        assert "robot: ../robots/panda.urdf\n" in text
+        text = text.replace("robot: ../robots/panda.urdf\n", f"robot: {urdf.resolve()}\n")
     cell = TABLE_LINE + WALL_LINE
     assert cell in text
     problem = SCENES[name]
@@ -196,7 +202,7 @@ def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, fl
     return joint, tcp_length, least
 
 
-def pinocchio_models(r, fs, grown: float):
+def pinocchio_models(r, fs, grown: float, package_dirs: tuple[Path, ...] = ()):
     """pinocchio's model and collision model of the URDF (coal on its primitives and
     meshes) plus the payload and the scene's obstacles (each grown by `grown` m on every
     side, see `grown_shape`), the collision pairs trajc checks: every robot link with every
@@ -207,7 +213,9 @@ def pinocchio_models(r, fs, grown: float):
     from trajc.exact import coal_shape
     from trajc.robot_body import PAYLOAD
 
-    model, geoms, _ = pin.buildModelsFromUrdf(str(r.urdf.path))
+    model, geoms, _ = pin.buildModelsFromUrdf(
+        str(r.urdf.path), package_dirs=[str(d) for d in package_dirs]
+    )
     by_link: dict[str, list[int]] = {}
     for i, g in enumerate(geoms.geometryObjects):
         by_link.setdefault(model.frames[g.parentFrame].name, []).append(i)
@@ -262,11 +270,11 @@ class PinocchioChecker:
     `pinocchio_models` without growth, in collision where a robot shape comes within the
     margin of an obstacle (each such pair's security margin) or a self pair touches."""
 
-    def __init__(self, t, r, fs) -> None:
+    def __init__(self, t, r, fs, package_dirs: tuple[Path, ...] = ()) -> None:
         import pinocchio as pin
 
         self.pin = pin
-        model, geoms, to_obstacles, self.order = pinocchio_models(r, fs, 0.0)
+        model, geoms, to_obstacles, self.order = pinocchio_models(r, fs, 0.0, package_dirs)
         self.model, self.geoms = model, geoms
         self.data, self.gdata = model.createData(), pin.GeometryData(geoms)
         for k, request in enumerate(self.gdata.collisionRequests):
@@ -346,8 +354,8 @@ class Pyroboplan:
     on the box scene: the Panda's nearest samples are ~2 rad apart), then A* (its time is
     the roadmap's plus the query's); each path then through its `shortcut_path`."""
 
-    def __init__(self, r, fs) -> None:
-        self.model, self.geoms, _, self.order = pinocchio_models(r, fs, fs.margin)
+    def __init__(self, r, fs, package_dirs: tuple[Path, ...] = ()) -> None:
+        self.model, self.geoms, _, self.order = pinocchio_models(r, fs, fs.margin, package_dirs)
 
     def solve(self, planner: str, start, goal, seed: int, limit: float) -> PyroboplanSolve:
         import contextlib
@@ -436,6 +444,15 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--limit", type=float, default=10.0, help="OMPL's, pyroboplan's limit, s")
     parser.add_argument("--no-ompl", action="store_true", help="without OMPL and pyroboplan")
+    parser.add_argument(
+        "--urdf",
+        type=Path,
+        help="another description of the Panda in place of robots/panda.urdf (same joints and "
+        "links: example-robot-data's panda_description/urdf/panda.urdf, collision meshes)",
+    )
+    parser.add_argument(
+        "--package-path", action="append", type=Path, default=[], help="where package:// is"
+    )
     parser.add_argument("--scenes", nargs="*", default=list(SCENES), choices=list(SCENES))
     parser.add_argument(
         "--methods",
@@ -457,7 +474,8 @@ def main() -> None:
                 "pyroboplan is not installed: its rows are left out "
                 "(pip install --no-deps pyroboplan==1.3.1)"
             )
-    session = compiler.Session()
+    package_dirs = tuple(args.package_path)
+    session = compiler.Session(package_dirs)
     import scipy.sparse.csgraph
     import scipy.spatial  # noqa: F401  imported before the clock runs
 
@@ -466,7 +484,7 @@ def main() -> None:
         f"{'joint rad':>10} {'TCP m':>7} {'least exact mm':>15}"
     )
     for name in args.scenes:
-        t, r, fs, start, goal = scene(name, session)
+        t, r, fs, start, goal = scene(name, session, args.urdf)
         ends = "  ".join(
             f"{what} [{', '.join(f'{v:.4f}' for v in q)}]"
             for what, q in (("start", start), ("goal", goal))
@@ -478,13 +496,13 @@ def main() -> None:
         checker = pyro = None
         fine = extent = 0.0
         if references:
-            checker = PinocchioChecker(t, r, fs)
+            checker = PinocchioChecker(t, r, fs, package_dirs)
             assert checker.valid(start) and checker.valid(goal)
             methods += [m for m in METHODS[2:5] if m in args.methods]
             extent = float(np.linalg.norm(fs.upper - fs.lower))
             fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
         if with_pyroboplan:
-            pyro = Pyroboplan(r, fs)
+            pyro = Pyroboplan(r, fs, package_dirs)
             methods += [m for m in METHODS[5:] if m in args.methods]
         for method in methods:
             row = Row()
