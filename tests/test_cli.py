@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import json
 import math
@@ -350,52 +351,57 @@ def test_bad_ros2_goal_tolerances_name_their_units():
     )
 
 
-def test_help_starts_without_heavy_imports():
-    code = (
-        "import sys\n"
-        "sys.argv = ['trajc', '--help']\n"
-        "from trajc.cli import app\n"  # what `python -m trajc` runs before its exit (`_exit`)
-        "try:\n    app()\n"
-        "except SystemExit as e:\n    assert e.code in (0, None)\n"
-        "heavy = ('torch', 'pytorch_kinematics', 'matplotlib', 'numpy', 'yourdfpy', 'rosbags')\n"
-        "print(sorted(m for m in heavy if m in sys.modules))\n"
+def _loaded_after(script: str, modules: tuple[str, ...]) -> tuple[list[str], str]:
+    """Which of `modules` a fresh interpreter has imported after running `script`, and what
+    the script printed."""
+    probe = f"\nimport sys\nprint(sorted(m for m in {modules!r} if m in sys.modules))\n"
+    out = subprocess.run(
+        [sys.executable, "-c", script + probe], capture_output=True, text=True, check=True
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "[]"
-    assert "Exit codes: 0 compiled and valid" in out.stdout
+    *printed, loaded = out.stdout.strip().splitlines()
+    return ast.literal_eval(loaded), "\n".join(printed)
+
+
+def _cli_run(*args: str) -> str:
+    """A script that runs the CLI as `python -m trajc` does before its exit (`_exit`)."""
+    return (
+        f"import sys\nsys.argv = ['trajc', *{list(args)!r}]\nfrom trajc.cli import app\n"
+        "try:\n    app()\nexcept SystemExit as e:\n    assert e.code in (0, None), e.code\n"
+    )
+
+
+def test_help_starts_without_heavy_imports():
+    heavy = ("torch", "pytorch_kinematics", "matplotlib", "numpy", "yourdfpy", "rosbags")
+    loaded, printed = _loaded_after(_cli_run("--help"), heavy)
+    assert loaded == []
+    assert "Exit codes: 0 compiled and valid" in printed
 
 
 def test_a_compile_does_not_import_pydantic(tmp_path):
     """typer < 0.29 (pyproject.toml): 0.29 builds a pydantic TypeAdapter for every parameter
     of the command it runs, ~0.3 s CPU of every `trajc compile` (of 0.8 s for a small joint
     program)."""
-    code = (
-        "import sys\n"
-        f"sys.argv = ['trajc', 'compile', {str(EXAMPLES / 'craig_7_1.yaml')!r}, '-q',"
-        f" '-o', {str(tmp_path / 'out.csv')!r}]\n"
-        "from trajc.cli import app\n"
-        "try:\n    app()\n"
-        "except SystemExit as e:\n    assert e.code in (0, None), e.code\n"
-        "print(sorted(m for m in ('pydantic', 'pydantic_core') if m in sys.modules))\n"
+    run = _cli_run("compile", str(EXAMPLES / "craig_7_1.yaml"), "-q", "-o", str(tmp_path / "o.csv"))
+    assert _loaded_after(run, ("pydantic", "pydantic_core"))[0] == []
+    assert (tmp_path / "o.csv").read_text().count("\n") == 302  # header and 301 set-points
+
+
+def _compile_run(task: Path) -> str:
+    """A script that compiles `task` in process."""
+    return (
+        "from pathlib import Path\nfrom trajc.compiler import compile_task\n"
+        f"compile_task(Path({str(task)!r}))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "[]"
-    assert (tmp_path / "out.csv").read_text().count("\n") == 302  # header and 301 set-points
 
 
 def test_a_task_without_obstacles_loads_no_collision_or_planning_code():
     """The task's cell data lives in trajc.cell: a task without obstacles imports none of
     the sphere model, scene arrays, edge checks or roadmap (~50–90 ms of a process)."""
-    code = (
-        "import sys\n"
-        "from pathlib import Path\n"
-        "from trajc.compiler import compile_task\n"
-        f"compile_task(Path({str(EXAMPLES / 'pick_place_ur5e.yaml')!r}))\n"
-        "print(sorted(m for m in ('trajc.collision', 'trajc.roadmap', 'trajc.scene_arrays',"
-        " 'trajc.link_pairs', 'trajc.cell') if m in sys.modules))\n"
+    planning = ("trajc.collision", "trajc.roadmap", "trajc.scene_arrays", "trajc.link_pairs")
+    loaded, _ = _loaded_after(
+        _compile_run(EXAMPLES / "pick_place_ur5e.yaml"), (*planning, "trajc.cell")
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "['trajc.cell']"
+    assert loaded == ["trajc.cell"]
 
 
 @pytest.mark.parametrize(("code", "status", "stderr"), [(3, 3, ""), (None, 0, ""), ("no", 1, "no")])
@@ -420,16 +426,9 @@ def test_a_cartesian_compile_does_not_import_scipy_interpolate():
     """The set-point IK's seeds are trajc.cubic_spline's: a Cartesian program (position
     way-points, IK and tracking) no longer pays scipy.interpolate's ~0.5 s import (its
     optimize, sparse and special)."""
-    code = (
-        "import sys\n"
-        "from pathlib import Path\n"
-        "from trajc.compiler import compile_task\n"
-        f"compile_task(Path({str(EXAMPLES / 'planar2r_position.yaml')!r}))\n"
-        "print(sorted(m for m in ('scipy.interpolate', 'scipy.optimize', 'scipy.special',"
-        " 'trajc.cubic_spline') if m in sys.modules))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip().splitlines()[-1] == "['trajc.cubic_spline']"
+    modules = ("scipy.interpolate", "scipy.optimize", "scipy.special", "trajc.cubic_spline")
+    loaded, _ = _loaded_after(_compile_run(EXAMPLES / "planar2r_position.yaml"), modules)
+    assert loaded == ["trajc.cubic_spline"]
 
 
 @pytest.mark.parametrize("module", ["trajc", "trajc.cli"])
