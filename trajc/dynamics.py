@@ -134,9 +134,10 @@ def rnea(
     broadcast. The terms that a constant's exact zeros make zero (most entries of a
     joint's rotation, most components of its origin and axis) are not computed, nor the
     products by a constant ±1: the sums of the others, in the same order, are bitwise the
-    dense ones' but for the sign of a zero. The links past the last one with mass or
-    inertia (a massless tool flange) carry nothing: the passes stop there, and
-    those joints' torques are the friction terms alone."""
+    dense ones' but for the sign of a zero. The base is at rest: its rates are known
+    zeros, and the terms they would make are left out until a joint turns. The links past
+    the last one with mass or inertia (a massless tool flange) carry nothing: the passes
+    stop there, and those joints' torques are the friction terms alone."""
     robot = m.robot
     q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (q, qd, qdd))
     # joint-major: each chain joint's samples one contiguous (N,) row
@@ -145,34 +146,36 @@ def rnea(
         for x, offsets in ((q, True), (qd, False), (qdd, False))
     )
     n, count = len(q), _carrying(m)
-    w, dw = np.zeros((3, n)), np.zeros((3, n))
+    w: np.ndarray | None = None  # the base is at rest: its rates are known zeros (None)
+    dw: np.ndarray | None = None
     base = -m.gravity if gravity else np.zeros(3)  # base acceleration stands in for gravity
-    a = np.repeat(base[:, None], n, axis=1)
+    a = base[:, None]
     rot, pos, forces, moments = [], [], [], []
     for i in range(count):  # outward: velocities and accelerations (6.45–6.50)
         joint = robot.joint(robot.chain[i])
         z = joint.axis[:, None]
         r, p = _child_in_parent(joint, values[i])
-        # sums are taken left to right, into the first term's fresh array where it has one
-        a = a + _cross(dw, p)
-        a += _cross(w, _cross(w, p))
-        a = _rt_apply(r, a)
-        w, dw = _rt_apply(r, w), _rt_apply(r, dw)
+        # sums are taken left to right, into the first term's fresh array where it has one;
+        # the terms of a known-zero rate (None) would add zeros: they are left out
+        if w is not None and dw is not None:  # (both are, once a joint has turned)
+            a = a + _cross(dw, p)
+            a += _cross(w, _cross(w, p))
+        a = _rt_apply(r, a, n)
+        if w is not None and dw is not None:
+            w, dw = _rt_apply(r, w, n), _rt_apply(r, dw, n)
         if joint.kind in ("revolute", "continuous"):
-            dw += rates[i] * _cross(w, z)
+            if w is None or dw is None:
+                w, dw = np.zeros((3, n)), np.zeros((3, n))
+            else:
+                _add_rate_cross(dw, rates[i], w, z)
             _add_along(dw, accels[i], z)
             _add_along(w, rates[i], z)
         elif joint.kind == "prismatic":
-            a += 2 * rates[i] * _cross(w, z)
+            if w is not None:
+                a += 2 * rates[i] * _cross(w, z)
             _add_along(a, accels[i], z)
-        body = m.bodies[i]
-        c = body.com[:, None]
-        force = a + _cross(dw, c)
-        force += _cross(w, _cross(w, c))
-        force *= body.mass
+        force, moment = _body_terms(m.bodies[i], a, w, dw)
         forces.append(force)
-        moment = body.inertia @ dw
-        moment += _cross(w, body.inertia @ w)
         moments.append(moment)
         rot.append(r)
         pos.append(p)
@@ -189,6 +192,37 @@ def rnea(
         joint = robot.joint(robot.chain[i])
         tau[i] = joint.axis @ (f if joint.kind == "prismatic" else nm)
     return _to_actuated(robot, tau, qd if friction else None)
+
+
+def _body_terms(
+    body: Body, a: np.ndarray, w: np.ndarray | None, dw: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A link's inertial force m(a + ω̇×c + ω×(ω×c)) and moment Iω̇ + ω×Iω (6.46-6.50, at
+    the COM c) for its frame's acceleration a and rates ω, ω̇ (None: known zeros)."""
+    c = body.com[:, None]
+    if w is None or dw is None:
+        force, moment = a.copy(), np.zeros(a.shape)
+    else:
+        force = a + _cross(dw, c)
+        force += _cross(w, _cross(w, c))
+        moment = body.inertia @ dw
+        moment += _cross(w, body.inertia @ w)
+    force *= body.mass
+    return force, moment
+
+
+def _add_rate_cross(dw: np.ndarray, rate: np.ndarray, w: np.ndarray, z: np.ndarray) -> None:
+    """dω += q̇·(ω × z) for a constant (3, 1) axis z, component by component: those the
+    axis' zeros make zero are left out, and so are the products by a unit component."""
+    axis = _components(z)
+    for i, j, k in _CYCLIC:  # ω_j z_k − ω_k z_j
+        first, second = axis[k], axis[j]
+        if first is not None and second is not None:
+            dw[i] += rate * (w[j] * first - w[k] * second)
+        elif first is not None:
+            dw[i] += rate * (w[j] if first == 1 else w[j] * first)
+        elif second is not None:
+            dw[i] -= rate * (w[k] if second == 1 else w[k] * second)
 
 
 def _carrying(m: Model) -> int:
@@ -223,36 +257,50 @@ def _constant(r: np.ndarray) -> Rotation:
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product of (3, N) (or (3, 1)) component-major vectors; a (3, 1) constant's zero
-    components leave out the products they make."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    zero_a, zero_b = _zeros(a), _zeros(b)
-    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        first, second = not (zero_a[j] or zero_b[k]), not (zero_a[k] or zero_b[j])
-        if first:
-            np.multiply(a[j], b[k], out=out[i])
-            if second:
-                out[i] -= a[k] * b[j]
-        elif second:
-            np.multiply(a[k], b[j], out=out[i])
-            np.negative(out[i], out=out[i])
+    components leave out the products they make, and its others multiply as floats."""
+    out = np.empty((3, max(a.shape[1], b.shape[1])))
+    ra, rb = _components(a), _components(b)
+    for i, j, k in _CYCLIC:  # a_j b_k − a_k b_j
+        aj, bk, ak, bj = ra[j], rb[k], ra[k], rb[j]
+        if aj is not None and bk is not None:
+            np.multiply(aj, bk, out=out[i])
+            if ak is not None and bj is not None:
+                out[i] -= ak * bj
+        elif ak is not None and bj is not None:  # −(a_k b_j): a constant's sign flipped
+            if isinstance(bj, float):
+                np.multiply(ak, -bj, out=out[i])
+            elif isinstance(ak, float):
+                np.multiply(-ak, bj, out=out[i])
+            else:
+                np.multiply(ak, bj, out=out[i])
+                np.negative(out[i], out=out[i])
         else:
             out[i] = 0.0
     return out
 
 
-def _zeros(v: np.ndarray) -> tuple[bool, bool, bool]:
-    """Which components of a vector are known zeros: those of a (3, 1) constant."""
+_CYCLIC = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+
+
+def _components(v: np.ndarray) -> tuple[Entry, Entry, Entry]:
+    """A vector's components: rows (N,) of a (3, N) one; a (3, 1) constant's as floats,
+    None where exactly zero."""
     if v.shape[1] != 1:
-        return (False, False, False)
-    return (v[0, 0] == 0, v[1, 0] == 0, v[2, 0] == 0)
+        return (v[0], v[1], v[2])
+    x, y, z = (float(c) if c != 0 else None for c in v[:, 0].tolist())
+    return (x, y, z)
 
 
 def _add_along(v: np.ndarray, scale: np.ndarray, direction: np.ndarray) -> None:
     """v += scale·direction for (3, N) v, (N,) scale and a constant (3, 1) direction,
-    component by component, its zero components left out."""
-    for c in range(3):
-        if direction[c, 0] != 0:
-            v[c] += scale * direction[c]
+    component by component, its zero components left out and its unit ones not multiplied."""
+    for c, d in enumerate(_components(direction)):
+        if d == 1:
+            v[c] += scale
+        elif d == -1:
+            v[c] -= scale
+        elif d is not None:
+            v[c] += scale * d
 
 
 def _apply(r: Rotation, v: np.ndarray) -> np.ndarray:
@@ -263,9 +311,10 @@ def _apply(r: Rotation, v: np.ndarray) -> np.ndarray:
     return out
 
 
-def _rt_apply(r: Rotation, v: np.ndarray) -> np.ndarray:
-    """Rᵀ·v for (3, N) vectors: row i is Σ_j R[j][i]·v[j], summed in the order of j."""
-    out = np.empty(v.shape)
+def _rt_apply(r: Rotation, v: np.ndarray, n: int | None = None) -> np.ndarray:
+    """Rᵀ·v for (3, N) vectors (or a (3, 1) constant, to (3, n)): row i is Σ_j R[j][i]·v[j],
+    summed in the order of j."""
+    out = np.empty((3, v.shape[1] if n is None else n))
     for i in range(3):
         _dot_into(out[i], (r[0][i], r[1][i], r[2][i]), v)
     return out

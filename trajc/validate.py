@@ -24,7 +24,10 @@ from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
-_CHUNK = 10_000  # samples per inverse-dynamics batch
+#: samples per inverse-dynamics batch: 4096 keeps RNEA's (3, N) arrays (96 kB) under glibc's mmap
+#: threshold and most of its working set in cache; 10,000 cost 25-30% more CPU (page
+#: faults on every fresh array; the panda_cartesian_10s check's torques, median of 7)
+_CHUNK = 4096
 _STATE = (0, 1, 2)  # the derivatives inverse dynamics takes (q, q̇, q̈), and BreakValues holds
 
 #: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
