@@ -118,3 +118,36 @@ def test_the_sign_test_of_a_trimmed_polynomial_is_that_of_its_zero_padded_form()
             got = extremes._may_vanish(polys, durations, width - 1 + pad)
             assert np.array_equal(got, expected), (width, pad)
             assert 0 < expected.sum() < n or width == 1
+
+
+def test_the_value_at_zero_is_horners_sign_of_zero_included():
+    """`_at_zero` takes the constant coefficients, and Horner's rule where one is a zero:
+    bit for bit `_horner_rows(f, 0)`, whose zero takes its sign from the terms above it."""
+    rng = np.random.default_rng(12)
+    f = rng.normal(size=(6, 400))
+    f[0, ::2] = 0.0
+    f[0, 1::4] = -0.0
+    f[1:, ::3] = -f[1:, ::3] * (rng.uniform(size=(5, 134)) < 0.5)
+    f[1:, ::5] = 0.0
+    f[1:, 1::7] = -0.0
+    got = extremes._at_zero(f)
+    want = extremes._horner_rows(f, np.zeros(f.shape[1]))
+    assert np.array_equal(got.view(np.int64), want.view(np.int64))
+    assert np.any(np.signbit(want[f[0] == 0])) and not np.all(np.signbit(want[f[0] == 0]))
+
+
+@pytest.mark.parametrize("width", [2, 3, 4, 5])
+def test_roots_of_full_degree_rows_at_once_are_those_grouped_by_degree(width):
+    """Where every row has the full degree `_real_roots` takes them at once: the roots of
+    each row are bitwise those it finds with rows of lower degree among them."""
+    rng = np.random.default_rng(width)
+    polys = rng.normal(size=(3000, width)) * 10.0 ** rng.integers(-4, 4, (3000, 1))
+    mixed = polys.copy()
+    mixed[::4, -1] = 0.0
+    alone = extremes._real_roots(polys)
+    among = extremes._real_roots(mixed)
+    keep = np.ones(len(polys), dtype=bool)
+    keep[::4] = False
+    assert np.array_equal(alone[keep], among[keep], equal_nan=True)
+    assert extremes._by_degree(polys) == [(width - 1, slice(None))]
+    assert all(isinstance(rows, np.ndarray) for _, rows in extremes._by_degree(mixed))

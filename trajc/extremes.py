@@ -33,7 +33,9 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     derivative inside [0, T], in that order; the first least (greatest) value wins. The
     (piece, joint) rows are taken in blocks of _BLOCK, each held coefficient-major,
     (d+1, rows), so that every step is one pass over a short contiguous row that stays in
-    cache; the rows are independent, so blocks give the numbers one pass would."""
+    cache: first every row's ends, then the rows whose derivative may vanish (gathered from
+    all blocks, in blocks of their own) their roots; the rows are independent, so blocks
+    give the numbers one pass would."""
     # the pieces' common degree (a trajectory of cubics is stored in degree-6 slots)
     m, nj = coeffs.shape[:2]
     flat = coeffs.reshape(m * nj, -1)
@@ -45,11 +47,21 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
     # test keeps the common degree's Bernstein form, its zero terms left out
     live = max(width - order, 1)
     out = np.empty((4, m * nj))
+    may = []
     for s in range(0, m * nj, _BLOCK):
         rows = slice(s, s + _BLOCK)
-        f = _derivative_rows(flat[rows, :width].T, order)[:live]
-        df = _derivative_rows(f, 1)[: max(live - 1, 1)]
-        out[:, rows] = _row_extremes(f, df, ends[rows], width - 1)
+        f, df = _rows_and_derivative(flat[rows, :width], order, live)
+        out[:, rows] = _end_extremes(f, ends[rows])
+        may.append(s + np.nonzero(_may_vanish(df.T, ends[rows], width - 1))[0])
+    # only a derivative that may vanish on its piece can place an extreme inside it: the
+    # others' roots (all outside, or complex) would not count, so they are not computed (at
+    # 1 kHz most Hermite pieces' velocities keep one sign); those rows of every block are
+    # taken together, in blocks of their own
+    inner = np.concatenate(may)
+    for s in range(0, len(inner), _BLOCK):
+        may_rows = inner[s : s + _BLOCK]
+        f, df = _rows_and_derivative(flat[may_rows, :width], order, live)
+        out[:, may_rows] = _with_inner_extremes(f, df, ends[may_rows], out[:, may_rows])
     lo, lo_t, hi, hi_t = (a.reshape(m, nj) for a in out)
     return Extremes(lo, lo_t, hi, hi_t, np.empty(0))
 
@@ -57,45 +69,72 @@ def piece_extremes(coeffs: np.ndarray, durations: np.ndarray, order: int) -> Ext
 _BLOCK = 4096  # (piece, joint) rows per block of `piece_extremes`
 
 
-def _row_extremes(
-    f: np.ndarray, df: np.ndarray, ends: np.ndarray, degree: int
-) -> tuple[np.ndarray, ...]:
-    """lo, lo_t, hi, hi_t (N,) of the polynomials f (d+1, N) on [0, ends], df their
-    derivatives, both coefficient-major; degree: that of the Bernstein form in which
-    `_may_vanish` tests df's sign (at least df's)."""
-    lo = _horner_rows(f, np.zeros(len(ends)))
-    lo_t = np.zeros(len(ends))
-    hi, hi_t = lo.copy(), lo_t.copy()
+def _rows_and_derivative(
+    coeffs: np.ndarray, order: int, live: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Derivative `order` of polynomials (N, d+1), coefficient-major (live, N) (its top
+    coefficients, zero by construction, left out), and that derivative's own derivative."""
+    f = _derivative_rows(coeffs.T, order, live)
+    return f, _derivative_rows(f, 1, max(live - 1, 1))
+
+
+def _end_extremes(f: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """lo, lo_t, hi, hi_t (4, N) of the polynomials f (d+1, N), coefficient-major, over
+    their two ends τ = 0 and τ = T (ends (N,)), in that order: the first least (greatest)
+    value wins."""
+    out = np.empty((4, len(ends)))
+    lo, lo_t, hi, hi_t = out
+    lo[:] = _at_zero(f)
+    lo_t[:] = 0.0
+    hi[:], hi_t[:] = lo, lo_t
     at_end = _horner_rows(f, ends)
     _take_lower(lo, lo_t, at_end, ends)
     _take_higher(hi, hi_t, at_end, ends)
-    # only a derivative that may vanish on its piece can place an extreme inside it: the
-    # others' roots (all outside, or complex) would not count, so they are not computed
-    # (at 1 kHz most Hermite pieces' accelerations keep one sign)
-    may = np.nonzero(_may_vanish(df.T, ends, degree))[0]
-    if not len(may):
-        return lo, lo_t, hi, hi_t
-    roots = _real_roots(df[:, may].T)
-    f_may, ends_may = f[:, may], ends[may]
-    lo_m, lo_t_m, hi_m, hi_t_m = lo[may], lo_t[may], hi[may], hi_t[may]
+    return out
+
+
+def _with_inner_extremes(
+    f: np.ndarray, df: np.ndarray, ends: np.ndarray, found: np.ndarray
+) -> np.ndarray:
+    """The extremes `found` (4, N) (lo, lo_t, hi, hi_t, of the ends) with the candidates
+    inside each piece taken after them: the real roots of df, f's derivative, on [0, ends],
+    in their order (`_real_roots`)."""
+    out = found.copy()
+    lo, lo_t, hi, hi_t = out
+    roots = _real_roots(df.T)
     for k in range(roots.shape[1]):
         root = roots[:, k]
         if np.all(np.isnan(root)):  # no row has this root (real and within its degree)
             continue
-        inside = ~np.isnan(root) & (root >= 0) & (root <= ends_may)
+        inside = ~np.isnan(root) & (root >= 0) & (root <= ends)
         tau = np.where(inside, root, 0.0)
-        value = _horner_rows(f_may, tau)
-        _take_lower(lo_m, lo_t_m, np.where(inside, value, np.inf), tau)
-        _take_higher(hi_m, hi_t_m, np.where(inside, value, -np.inf), tau)
-    lo[may], lo_t[may], hi[may], hi_t[may] = lo_m, lo_t_m, hi_m, hi_t_m
-    return lo, lo_t, hi, hi_t
+        value = _horner_rows(f, tau)
+        _take_lower(lo, lo_t, np.where(inside, value, np.inf), tau)
+        _take_higher(hi, hi_t, np.where(inside, value, -np.inf), tau)
+    return out
 
 
-def _derivative_rows(rows: np.ndarray, order: int) -> np.ndarray:
-    """`piecewise.derivative` of coefficient-major rows (d+1, N): the same products."""
-    out = np.zeros(rows.shape)
-    for k in range(len(rows) - order):
-        out[k] = rows[k + order] * float(perm(k + order, order))
+def _at_zero(f: np.ndarray) -> np.ndarray:
+    """`_horner_rows(f, 0)`: the constant coefficients, but for the sign of a zero one, which
+    Horner's rule takes from the terms above it (those rows are evaluated)."""
+    out = f[0].copy()
+    zero = np.nonzero(out == 0)[0]
+    if len(zero):
+        out[zero] = _horner_rows(f[:, zero], np.zeros(len(zero)))
+    return out
+
+
+def _derivative_rows(rows: np.ndarray, order: int, count: int | None = None) -> np.ndarray:
+    """`piecewise.derivative` of coefficient-major rows (d+1, N): the same products, those
+    by 1 left out; its first `count` rows (all where None)."""
+    count = len(rows) if count is None else count
+    out = np.zeros((count, rows.shape[1]))
+    for k in range(min(count, len(rows) - order)):
+        factor = float(perm(k + order, order))
+        if factor == 1:
+            out[k] = rows[k + order]
+        else:
+            np.multiply(rows[k + order], factor, out=out[k])
     return out
 
 
@@ -138,23 +177,26 @@ def _may_vanish(polys: np.ndarray, durations: np.ndarray, degree: int | None = N
     width = polys.shape[1]
     d = width - 1 if degree is None else degree
     rows = polys.T
-    scaled = []  # a_k T^k: the polynomial in u = τ / T, on [0, 1]
-    power = np.ones_like(durations)
-    for k in range(width):
+    scaled = [rows[0]]  # a_k T^k: the polynomial in u = τ / T, on [0, 1]
+    power = durations
+    for k in range(1, width):
         scaled.append(rows[k] * power)
-        power = power * durations
+        if k + 1 < width:
+            power = power * durations
     total = np.abs(scaled[0])
     for k in range(1, width):
         total = total + np.abs(scaled[k])
     margin = SIGN_MARGIN * total
+    below_margin = -margin
     above = np.ones(len(durations), dtype=bool)
     below = np.ones(len(durations), dtype=bool)
-    for i in range(d + 1):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k
-        b = scaled[0] * (comb(i, 0) / comb(d, 0))
+    for i in range(d + 1):  # b_i = Σ_{k ≤ i} C(i, k) / C(d, k) · a_k (the products by 1 left out)
+        b = scaled[0]
         for k in range(1, min(i, width - 1) + 1):
-            b = b + scaled[k] * (comb(i, k) / comb(d, k))
+            weight = comb(i, k) / comb(d, k)
+            b = b + (scaled[k] if weight == 1 else scaled[k] * weight)
         above &= b > margin
-        below &= b < -margin
+        below &= b < below_margin
     return ~(above | below)
 
 
@@ -163,12 +205,7 @@ def _real_roots(polys: np.ndarray) -> np.ndarray:
     companion-matrix eigenvalues, grouped by effective degree)."""
     n, width = polys.shape
     out = np.full((n, max(width - 1, 1)), np.nan)
-    nonzero = np.abs(polys) > 0
-    degree = np.where(nonzero.any(axis=1), width - 1 - np.argmax(nonzero[:, ::-1], axis=1), 0)
-    for d in range(1, width):
-        rows = np.nonzero(degree == d)[0]
-        if len(rows) == 0:
-            continue
+    for d, rows in _by_degree(polys):
         p = polys[rows, : d + 1]
         if d == 1:
             out[rows, 0] = -p[:, 0] / p[:, 1]
@@ -182,11 +219,27 @@ def _real_roots(polys: np.ndarray) -> np.ndarray:
             out[rows, 0] = np.where(real, q / a, np.nan)
             out[rows, 1] = np.where(real & (q != 0), c / safe_q, np.where(real, 0.0, np.nan))
             continue
-        companion = np.zeros((len(rows), d, d))
+        companion = np.zeros((len(p), d, d))
         companion[:, 0, :] = -p[:, d - 1 :: -1] / p[:, d : d + 1]
         if d > 1:
             companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
         eig = np.linalg.eigvals(companion)
         real = np.abs(eig.imag) <= 1e-9 * np.maximum(1.0, np.abs(eig.real))
         out[rows, :d] = np.where(real, eig.real, np.nan)
+    return out
+
+
+def _by_degree(polys: np.ndarray) -> list[tuple[int, np.ndarray | slice]]:
+    """The rows of polynomials (N, w) of each effective degree d ≥ 1, (d, rows); all rows
+    at once (a slice) where every one has the full degree w − 1, the common case."""
+    width = polys.shape[1]
+    if width > 1 and np.all(np.abs(polys[:, -1]) > 0):  # (the test below, on one column)
+        return [(width - 1, slice(None))]
+    nonzero = np.abs(polys) > 0
+    degree = np.where(nonzero.any(axis=1), width - 1 - np.argmax(nonzero[:, ::-1], axis=1), 0)
+    out: list[tuple[int, np.ndarray | slice]] = []
+    for d in range(1, width):
+        rows = np.nonzero(degree == d)[0]
+        if len(rows):
+            out.append((d, rows))
     return out
