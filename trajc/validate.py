@@ -24,10 +24,11 @@ from trajc.sampling import grid
 from trajc.trajectory import Trajectory
 
 _REL, _ABS = 1e-9, 1e-12  # a value this close to its limit is within it (rounding)
-#: samples per inverse-dynamics batch: 4096 keeps RNEA's (3, N) arrays (96 kB) under glibc's mmap
-#: threshold and most of its working set in cache; 10,000 cost 25-30% more CPU (page
-#: faults on every fresh array; the panda_cartesian_10s check's torques, median of 7)
-_CHUNK = 4096
+#: samples per inverse-dynamics batch. In the compile's own process (panda_cartesian_10s, CPU,
+#: median of 7): 10,000 0.22-0.29 s, 4096 0.31-0.36 s (RNEA costs ~4 ms a call whatever its
+#: size), 16,384 0.35 s (~13k faults on fresh pages a check). In a bare process (torch not
+#: imported) 10,000 faulted too (~20k a check) and 4096 was the faster.
+_CHUNK = 10_000
 _STATE = (0, 1, 2)  # the derivatives inverse dynamics takes (q, q̇, q̈), and BreakValues holds
 
 #: (q, q̇, q̈) each (N, n_joints) → joint torques (N, n_joints), N·m or N
