@@ -137,23 +137,24 @@ class Sampler:
         """Derivative `order` (one of `self.orders`) at the start of every piece (m,
         n_joints): `samples(breaks[:-1], (order,))[0]`, right-continuous at the breaks."""
         columns = self.columns[self.orders.index(order)]
-        return _horner_gathered(columns, np.arange(len(columns[0])), np.zeros(len(columns[0])))
+        return _horner_gathered(columns, None, np.zeros(len(columns[0])))
 
     def at_ends(self, order: int) -> np.ndarray:
         """Derivative `order` at the end of every piece by its own polynomial (m, n_joints):
         `Piecewise.at_ends(order)`, the left limits at the breaks."""
         columns = self.columns[self.orders.index(order)]
-        return _horner_gathered(columns, np.arange(len(columns[0])), np.diff(self.breaks))
+        return _horner_gathered(columns, None, np.diff(self.breaks))
 
 
-def _horner_gathered(columns: tuple[np.ndarray, ...], idx: np.ndarray, tau: np.ndarray):
+def _horner_gathered(columns: tuple[np.ndarray, ...], idx: np.ndarray | None, tau: np.ndarray):
     """`horner(coeffs[idx], tau)` → (n, n_joints), gathering one power's coefficients
-    (m, n_joints) at a time: elementwise the same operations."""
+    (m, n_joints) at a time: elementwise the same operations; idx None: every piece at its
+    own τ (m,), nothing gathered."""
     out = np.zeros((len(tau), columns[0].shape[1]))
     tau = tau[:, None]
     for k in range(len(columns) - 1, -1, -1):
         out *= tau
-        out += columns[k].take(idx, axis=0)
+        out += columns[k] if idx is None else columns[k].take(idx, axis=0)
     return out
 
 
