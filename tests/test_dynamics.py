@@ -234,3 +234,26 @@ def test_rotation_entries_and_products_leave_out_only_exact_zeros():
             )
             assert _same_bits_but_zero_signs(dynamics._cross(a, b), dense)
     assert _same_bits_but_zero_signs(dynamics._cross(v, v[::-1]), np.cross(v.T, v[::-1].T).T)
+
+
+def test_rate_and_axis_terms_leave_out_only_zero_components_and_unit_products():
+    """q̇·(ω × z) and scale·z added component by component, an axis' zero components and
+    its products by ±1 left out: bitwise the dense (3, N) formulas (the sign of a zero
+    aside), for coordinate, negative and oblique axes."""
+    rng = np.random.default_rng(13)
+    n = 64
+    w, dw, v = rng.normal(size=(3, 3, n))
+    w[0, :8] = 0.0
+    rate = rng.normal(size=n)
+    rate[:4] = 0.0
+    for axis in ([0.0, 0, 1], [0.0, -1, 0], [1.0, 0, 0], [0.48, 0.6, 0.64], [0.0, 0.6, -0.8]):
+        z = np.array(axis)[:, None]
+        cross = np.stack(
+            [w[1] * z[2] - w[2] * z[1], w[2] * z[0] - w[0] * z[2], w[0] * z[1] - w[1] * z[0]]
+        )
+        got = dw.copy()
+        dynamics._add_rate_cross(got, rate, w, z)
+        assert _same_bits_but_zero_signs(got, dw + rate * cross)
+        got = v.copy()
+        dynamics._add_along(got, rate, z)
+        assert _same_bits_but_zero_signs(got, v + rate * z)
