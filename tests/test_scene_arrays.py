@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import wall_free_space
 
-from trajc import link_pairs, roadmap, robot_body, scene_arrays, sphere_gaps
+from trajc import link_pairs, pair_gaps, roadmap, robot_body, scene_arrays, sphere_gaps
 
 
 @pytest.fixture(scope="module")
@@ -121,18 +121,18 @@ def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float
 def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):
     q = _configurations(space, 200, 5)
     limit = space.margin + sphere_gaps.DETAIL_BAND
-    monkeypatch.setattr(scene_arrays, "PAIR_BY_PAIR", 0)
+    monkeypatch.setattr(pair_gaps, "PAIR_BY_PAIR", 0)
     by_pair = scene_arrays.configuration_gaps(space.scene, q, limit)
-    monkeypatch.setattr(scene_arrays, "PAIR_BY_PAIR", 10**9)
+    monkeypatch.setattr(pair_gaps, "PAIR_BY_PAIR", 10**9)
     at_once = scene_arrays.configuration_gaps(space.scene, q, limit)
     np.testing.assert_array_equal(by_pair.pair, at_once.pair)
 
 
-@pytest.mark.parametrize("chunk", [7, scene_arrays.PAIR_CHUNK])
+@pytest.mark.parametrize("chunk", [7, pair_gaps.PAIR_CHUNK])
 def test_the_decision_pass_tells_free_as_the_full_pass(space, monkeypatch, chunk):
     """Its self-collision pass looks only at the spheres near the other link's bounding
     sphere (`_pairs_touch`), PAIR_CHUNK entries at a time: the full pass's answers."""
-    monkeypatch.setattr(scene_arrays, "PAIR_CHUNK", chunk)
+    monkeypatch.setattr(pair_gaps, "PAIR_CHUNK", chunk)
     q = _configurations(space, 600, 11)
     obstacle, _, own = space.gaps(q)
     full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
@@ -199,8 +199,8 @@ def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size
     cluster pairs computed than there are."""
     from dataclasses import replace
 
-    monkeypatch.setattr(scene_arrays, "CLUSTER_SIZE", size)
-    clusters = scene_arrays._clusters(space.scene.first, space.scene.centres, space.scene.radii)
+    monkeypatch.setattr(pair_gaps, "CLUSTER_SIZE", size)
+    clusters = pair_gaps.clusters(space.scene.first, space.scene.centres, space.scene.radii)
     scene = replace(space.scene, clusters=clusters)
     for k in range(len(clusters.radius)):  # every member inside its cluster's bound
         members = scene.centres[clusters.members[k]]
@@ -211,18 +211,18 @@ def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size
     assert clusters.largest > 2
     q = _configurations(space, 200, 11)
     limit = space.margin + sphere_gaps.DETAIL_BAND
-    monkeypatch.setattr(scene_arrays, "CLUSTER_GRID", 10**9)  # every pair by its grid
+    monkeypatch.setattr(pair_gaps, "CLUSTER_GRID", 10**9)  # every pair by its grid
     grid = scene_arrays.configuration_gaps(scene, q, limit)
     blocks = []
-    real = scene_arrays._cluster_grid_least
+    real = pair_gaps._cluster_grid_least
 
     def counted(scene_, placed, at, cluster_a, cluster_b):
         blocks.append((cluster_a, cluster_b))
         return real(scene_, placed, at, cluster_a, cluster_b)
 
-    monkeypatch.setattr(scene_arrays, "_cluster_grid_least", counted)
-    monkeypatch.setattr(scene_arrays, "PAIR_CHUNK", 64)  # several passes
-    monkeypatch.setattr(scene_arrays, "CLUSTER_GRID", 0)  # every pair through its clusters
+    monkeypatch.setattr(pair_gaps, "_cluster_grid_least", counted)
+    monkeypatch.setattr(pair_gaps, "PAIR_CHUNK", 64)  # several passes
+    monkeypatch.setattr(pair_gaps, "CLUSTER_GRID", 0)  # every pair through its clusters
     clustered = scene_arrays.configuration_gaps(scene, q, limit)
     np.testing.assert_array_equal(clustered.pair, grid.pair)
     assert len(blocks) > 2  # the passes: each the best cluster pairs, then those kept

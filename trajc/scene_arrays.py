@@ -9,32 +9,33 @@ each configuration looked at only until it is known to collide), for the planner
 
 The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
 bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
-link's spheres' gaps; per checked pair, the bounding spheres' gap, or below DETAIL_BAND
-the least over all sphere pairs of the two links. The obstacles of one primitive kind
-(boxes, cylinders, spheres: `ObstacleGroup`) are looked at together, each pass over all of
-them (their points placed in each obstacle's frame by that obstacle's own product, the
-distances of the kind's closed form on all at once). Every number is an elementwise function
-of one configuration (the same arithmetic, in the same order, as the link-by-link passes;
-a least is exact whatever the grouping), so the planners' answers are those of the
-trajectory check's model. Each gap is a lower bound of the exact geometry's (the spheres
-contain the links): a configuration the model calls free is free.
+link's spheres' gaps; per checked pair, the bounding spheres' gap, or below DETAIL_BAND the
+least over all sphere pairs of the two links (trajc.pair_gaps). The obstacles of one
+primitive kind (boxes, cylinders, spheres: `ObstacleGroup`) are looked at together, each
+pass over all of them (their points placed in each obstacle's frame by that obstacle's own
+product, the distances of the kind's closed form on all at once). Every number is an
+elementwise function of one configuration (the same arithmetic, in the same order, as the
+link-by-link passes; a least is exact whatever the grouping), so the planners' answers are
+those of the trajectory check's model. Each gap is a lower bound of the exact geometry's
+(the spheres contain the links): a configuration the model calls free is free.
 """
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
+from trajc import pair_gaps
 from trajc._frozen import readonly
 from trajc.cell import Obstacle
 from trajc.collision import obstacle_poses
+from trajc.entries import expand, least_per_entry
 from trajc.geometry import Box, Cylinder, Sphere
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
-from trajc.sphere_gaps import DETAIL_BAND, _apply, distance, sphere_obstacle_gaps
+from trajc.sphere_gaps import DETAIL_BAND, _apply, sphere_obstacle_gaps
 from trajc.station import Station
 
 
@@ -135,71 +136,6 @@ def _obstacle_groups(obstacles: tuple[Obstacle, ...], frames: np.ndarray):
 
 
 @dataclass(frozen=True, slots=True)
-class SphereClusters:
-    """Each link's spheres in clusters of at most CLUSTER_SIZE, neighbours in space (split
-    along the longest extent of their centres until small enough), each in a bounding
-    sphere: `members` (C, CLUSTER_SIZE) global sphere indices (a short cluster repeats its
-    first member: the same gaps again), `centre` (C, 3) m in the link frame, `radius` (C,)
-    m (every member inside: |c_i − centre| + r_i ≤ radius), `first` (L + 1,) where each
-    link's clusters begin; `largest` the most clusters of any link."""
-
-    members: np.ndarray
-    centre: np.ndarray
-    radius: np.ndarray
-    first: np.ndarray
-    largest: int
-
-    def __post_init__(self) -> None:
-        for name in ("centre", "radius"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
-        for name in ("members", "first"):
-            index = np.array(getattr(self, name), dtype=np.int64, copy=True)
-            index.setflags(write=False)
-            object.__setattr__(self, name, index)
-
-
-#: spheres per cluster (`SphereClusters`): a mesh link's cover has up to 64
-CLUSTER_SIZE = 8
-#: a checked pair of more sphere pairs than this has its least gap found through the
-#: clusters (`_least_cluster_pair_gaps`); below, the plain grid costs less (the bundled
-#: Panda's largest pair, 16 × 11 spheres: 14 ms against 25 ms per 400 configurations;
-#: example-robot-data's, 64 × 64 at most: 258 against 152 ms; xArm7's 151 against 87)
-CLUSTER_GRID = 512
-
-
-def _clusters(first: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> SphereClusters:
-    members, centre, radius, starts = [], [], [], [0]
-    for lo, hi in itertools.pairwise(first):
-        parts = _split(np.arange(lo, hi), centres) if hi > lo else []
-        for part in parts:
-            c = centres[part]
-            middle = (c.min(axis=0) + c.max(axis=0)) / 2
-            members.append(np.concatenate([part, np.full(CLUSTER_SIZE - len(part), part[0])]))
-            centre.append(middle)
-            radius.append(float((np.linalg.norm(c - middle, axis=1) + radii[part]).max()))
-        starts.append(starts[-1] + len(parts))
-    counts = np.diff(starts)
-    return SphereClusters(
-        np.array(members, dtype=np.int64).reshape(-1, CLUSTER_SIZE),
-        np.array(centre, dtype=np.float64).reshape(-1, 3),
-        np.array(radius, dtype=np.float64),
-        np.array(starts, dtype=np.int64),
-        int(counts.max()) if len(counts) else 0,
-    )
-
-
-def _split(index: np.ndarray, centres: np.ndarray) -> list[np.ndarray]:
-    """Spheres `index` in groups of at most CLUSTER_SIZE, halved along the longest extent."""
-    if len(index) <= CLUSTER_SIZE:
-        return [index]
-    c = centres[index]
-    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
-    order = index[np.argsort(c[:, axis], kind="stable")]
-    half = len(order) // 2
-    return _split(order[:half], centres) + _split(order[half:], centres)
-
-
-@dataclass(frozen=True, slots=True)
 class SceneArrays:
     """A task's collision scene for static configurations. Spheres (S of them) come grouped
     by link in link order: link `link` (S,), `first` (L + 1,) where each link's spheres
@@ -234,7 +170,7 @@ class SceneArrays:
     groups: tuple[ObstacleGroup, ...]
     group_of: np.ndarray
     sizes: np.ndarray
-    clusters: SphereClusters
+    clusters: pair_gaps.SphereClusters
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -318,7 +254,7 @@ def prepare(
         groups,
         group_of,
         np.array([_shape_size(o.shape) for o in obstacles], dtype=np.float64).reshape(-1, 3),
-        _clusters(first, s.centres, s.radii),
+        pair_gaps.clusters(first, s.centres, s.radii),
     )
 
 
@@ -358,7 +294,7 @@ def configuration_gaps(
     rot, pos, centre, radius = _placed_bounds(scene, q)
     bound = _bound_gaps(scene, centre, radius)  # (O, L, N)
     near = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
-    pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
+    pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
     near_pair = np.nonzero(pair < pair_below)
     # the (link, configuration) entries whose spheres are looked at, link by link
     p_near, row_near = near_pair
@@ -381,13 +317,7 @@ def configuration_gaps(
     if len(near_pair[0]):
         p, row = near_pair
         at = np.searchsorted(rows, row)
-        big = np.diff(scene.pair_first)[p] > CLUSTER_GRID
-        small = ~big
-        pair[p[small], row[small]] = _least_sphere_pair_gaps(scene, placed, p[small], at[small])
-        if big.any():
-            pair[p[big], row[big]] = _least_cluster_pair_gaps(
-                scene, placed, rot, pos, p[big], row[big], at[big]
-            )
+        pair[p, row] = pair_gaps.least_pair_gaps(scene, placed, rot, pos, p, row, at)
     return ConfigurationGaps(bound.transpose(2, 0, 1), pair.T)
 
 
@@ -398,7 +328,7 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     ≥ margin, every pair gap ≥ 0), found with less: the obstacles' sphere gaps (all
     obstacles at once) and then the pairs', the pairs' only for the configurations not yet
     known to collide, and of a pair's sphere pairs only those of the spheres near the other
-    link's bounding sphere (`_pairs_touch`: the others cannot touch). The same gaps where
+    link's bounding sphere (`pair_gaps.pairs_touch`: the others cannot touch). The same gaps where
     looked at (elementwise), so the same answer."""
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
@@ -412,7 +342,7 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
             gap = _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
             free[row[gap < margin]] = False
     if len(scene.pair_a):
-        pair = _pair_bound_gaps(scene, centre, radius)  # (P, N)
+        pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
         p, row = np.nonzero((pair < 0.0) & free)
         if len(p):
             link = np.concatenate([scene.pair_a[p], scene.pair_b[p]])
@@ -420,61 +350,8 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
             rows = _present(row, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
             at = np.searchsorted(rows, row)
-            free[row[_pairs_touch(scene, placed, centre, radius, p, row, at)]] = False
+            free[row[pair_gaps.pairs_touch(scene, placed, centre, radius, p, row, at)]] = False
     return free
-
-
-#: a sphere whose gap to the other link's bounding sphere is at least this (m) touches none
-#: of that link's spheres (its gap to each is larger but for rounding, ~1e-16 m)
-PAIR_FILTER_SLACK = 1e-9
-PAIR_CHUNK = 2048  # (pair, configuration) entries looked at in one pass by `_pairs_touch`
-
-
-def _pairs_touch(scene: SceneArrays, placed, centre, radius, p, row, at) -> np.ndarray:
-    """Per (pair p, configuration row) entry (placed spheres' row `at`; the links' bounding
-    spheres centre (L, N, 3), radius (L, N)): whether some sphere pair's gap is below 0
-    (`_least_sphere_pair_gaps`' numbers, so its answer), the sphere pairs looked at only
-    between the spheres of either link that come within PAIR_FILTER_SLACK of the other
-    link's bounding sphere (it holds all that link's spheres: a sphere farther from it has a
-    positive gap to every one of them). PAIR_CHUNK entries at a time."""
-    out = np.zeros(len(p), dtype=bool)
-    for lo in range(0, len(p), PAIR_CHUNK):
-        part = slice(lo, lo + PAIR_CHUNK)
-        out[part] = _pairs_touch_chunk(scene, placed, centre, radius, p[part], row[part], at[part])
-    return out
-
-
-def _pairs_touch_chunk(scene: SceneArrays, placed, centre, radius, p, row, at) -> np.ndarray:
-    """`_pairs_touch` of some entries: each link's spheres near the other's bound, per
-    entry, then every pair of one near sphere of each (a checked pair's sphere pairs are
-    all of its two links' spheres: scene.sphere_a, sphere_b's grid). Rows gathered by one
-    flat index (np.take: the same floats as indexing by two)."""
-    n_spheres, n = placed.shape[1], centre.shape[1]
-    spheres, bounds = placed.reshape(-1, 3), centre.reshape(-1, 3)
-    bound_radius = np.ascontiguousarray(radius).reshape(-1)
-    kept = []
-    for mine, other in ((scene.pair_a[p], scene.pair_b[p]), (scene.pair_b[p], scene.pair_a[p])):
-        entry, sphere = _expand(scene.first, mine)
-        bound = other[entry] * n + row[entry]
-        to_bound = distance(
-            np.take(spheres, at[entry] * n_spheres + sphere, axis=0),
-            np.take(bounds, bound, axis=0),
-        )
-        near = to_bound - scene.radii[sphere] - bound_radius[bound] < PAIR_FILTER_SLACK
-        entry, sphere = entry[near], sphere[near]  # in entry order
-        count = np.bincount(entry, minlength=len(p))
-        kept.append((sphere, np.cumsum(count) - count, count))
-    (ia, sa, na), (ib, sb, nb) = kept
-    pairs = na * nb  # per entry, the near spheres' pairs
-    entry = np.repeat(np.arange(len(p)), pairs)
-    local = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
-    i = ia[sa[entry] + local // nb[entry]]
-    j = ib[sb[entry] + local % nb[entry]]
-    base = at[entry] * n_spheres
-    gap = distance(np.take(spheres, base + i, axis=0), np.take(spheres, base + j, axis=0))
-    out = np.zeros(len(p), dtype=bool)
-    out[entry[gap - scene.radii[i] - scene.radii[j] < 0.0]] = True
-    return out
 
 
 def _present(keys: np.ndarray, size: int) -> np.ndarray:
@@ -527,7 +404,7 @@ def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
     3)), the least gap of the link's spheres to the obstacle (sphere_gaps'
     sphere_obstacle_gaps numbers: each obstacle's points placed in its frame by its own
     product, then each kind's distances in one pass)."""
-    entry, sphere = _expand(scene.first, link)
+    entry, sphere = expand(scene.first, link)
     centres = placed[at[entry], sphere]  # (K, 3)
     owner = o[entry]
     bounds = np.searchsorted(owner, np.arange(len(scene.obstacles) + 1))
@@ -557,7 +434,7 @@ def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
             mine = np.nonzero(scene.group_of[owner] == g)[0]
             gap[mine] = _primitive_distance(group.kind, scene.sizes[owner[mine]], local[mine])
     gap -= scene.radii[sphere]
-    return _least_per_entry(gap, entry, len(link))
+    return least_per_entry(gap, entry, len(link))
 
 
 def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
@@ -647,120 +524,4 @@ def _sphere_centres(
             mine = row[lo:hi]
             at = np.searchsorted(rows, mine)
             out[at, a:b] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b])
-    return out
-
-
-def _expand(first: np.ndarray, group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For entries each of one group (group (E,), group g's members first[g]:first[g + 1]):
-    every (entry, member) pair, entries in order: entry index (K,), member index (K,)."""
-    count = first[group + 1] - first[group]
-    entry = np.repeat(np.arange(len(group)), count)
-    offsets = np.concatenate(([0], np.cumsum(count)[:-1]))
-    member = first[group][entry] + np.arange(int(count.sum())) - offsets[entry]
-    return entry, member
-
-
-def _least_per_entry(values: np.ndarray, entry: np.ndarray, n_entries: int) -> np.ndarray:
-    """The least of `values` (K,) per entry (entry (K,) sorted, every entry present)."""
-    starts = np.searchsorted(entry, np.arange(n_entries))
-    return np.minimum.reduceat(values, starts)
-
-
-def _pair_bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
-    """(P, N): the checked pairs' bounding spheres' gaps (sphere_gaps.pair_gaps' order)."""
-    a, b = scene.pair_a, scene.pair_b
-    return distance(centre[a], centre[b]) - radius[a] - radius[b]
-
-
-#: beyond this many entries (pair, configuration), a pair's sphere gaps are computed pair by
-#: pair as a grid of its two links' spheres (no gather per sphere pair)
-PAIR_BY_PAIR = 512
-
-
-def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
-    """Per (pair, row) entry, the least gap over the pair's sphere pairs (|c_i − c_j| −
-    r_i − r_j, sphere_gaps.pair_gaps' numbers)."""
-    if len(p) > PAIR_BY_PAIR:
-        return _least_sphere_pair_gaps_by_pair(scene, placed, p, at)
-    entry, k = _expand(scene.pair_first, p)
-    i, j = scene.sphere_a[k], scene.sphere_b[k]
-    row = at[entry]
-    gap = distance(placed[row, i], placed[row, j]) - scene.radii[i] - scene.radii[j]
-    return _least_per_entry(gap, entry, len(p))
-
-
-def _least_cluster_pair_gaps(scene: SceneArrays, placed, rot, pos, p, row, at) -> np.ndarray:
-    """`_least_sphere_pair_gaps`' answer (the same floats) from fewer sphere pairs, for links
-    of many spheres (mesh covers): per (pair p, configuration row) entry, the gap between two
-    clusters' bounding spheres (`SphereClusters`) is a lower bound of their members' pair
-    gaps (|c_i − c_j| ≥ |C_a − C_b| − (R_a − r_i) − (R_b − r_j)); the least gap of the
-    cluster pair with the least bound is an upper bound U of the entry's least, so only the
-    cluster pairs whose bound is within U (+ PAIR_FILTER_SLACK for rounding) can hold it,
-    and only their members' grids are computed. `rot`, `pos` (L, N, 3, 3), (L, N, 3): the
-    links' frames; `placed`: the spheres at the rows `at`. PAIR_CHUNK entries a pass."""
-    out = np.empty(len(p))
-    for lo in range(0, len(p), PAIR_CHUNK):
-        part = slice(lo, lo + PAIR_CHUNK)
-        out[part] = _least_cluster_pair_gaps_chunk(
-            scene, placed, rot, pos, p[part], row[part], at[part]
-        )
-    return out
-
-
-def _least_cluster_pair_gaps_chunk(scene: SceneArrays, placed, rot, pos, p, row, at):
-    cl = scene.clusters
-    n = len(p)
-    sides = []
-    for link in (scene.pair_a[p], scene.pair_b[p]):
-        entry, cluster = _expand(cl.first, link)
-        r = rot[link[entry], row[entry]]  # (K, 3, 3)
-        local = cl.centre[cluster]
-        world = pos[link[entry], row[entry]] + r[:, :, 0] * local[:, 0, None]
-        world += r[:, :, 1] * local[:, 1, None]
-        world += r[:, :, 2] * local[:, 2, None]
-        count = np.bincount(entry, minlength=n)
-        sides.append((cluster, world, np.cumsum(count) - count, count))
-    (ca, wa, sa, na), (cb, wb, sb, nb) = sides
-    pairs = na * nb  # per entry, its cluster pairs
-    entry = np.repeat(np.arange(n), pairs)
-    local_index = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
-    ia = sa[entry] + local_index // nb[entry]
-    ib = sb[entry] + local_index % nb[entry]
-    bound = distance(wa[ia], wb[ib]) - cl.radius[ca[ia]] - cl.radius[cb[ib]]
-    best = _first_least(entry, bound, n)
-    upper = _cluster_grid_least(scene, placed, at, ca[ia[best]], cb[ib[best]])
-    kept = np.flatnonzero(bound <= upper[entry] + PAIR_FILTER_SLACK)
-    least = _cluster_grid_least(scene, placed, at[entry[kept]], ca[ia[kept]], cb[ib[kept]])
-    return _least_per_entry(least, entry[kept], n)
-
-
-def _cluster_grid_least(scene: SceneArrays, placed, at, cluster_a, cluster_b) -> np.ndarray:
-    """Per (row `at`, cluster a, cluster b): the least gap of the two clusters' member grids,
-    computed as `_least_sphere_pair_gaps_by_pair` computes each sphere pair's."""
-    ma, mb = scene.clusters.members[cluster_a], scene.clusters.members[cluster_b]  # (K, M)
-    pa, pb = placed[at[:, None], ma], placed[at[:, None], mb]  # (K, M, 3)
-    gap = distance(pa[:, :, None], pb[:, None]) - scene.radii[ma][:, :, None]
-    gap -= scene.radii[mb][:, None, :]
-    return gap.min(axis=(1, 2))
-
-
-def _first_least(entry: np.ndarray, values: np.ndarray, n_entries: int) -> np.ndarray:
-    """Per entry (entry (K,) sorted, every entry present), the index of its first least."""
-    starts = np.searchsorted(entry, np.arange(n_entries))
-    least = np.minimum.reduceat(values, starts)
-    index = np.where(values == least[entry], np.arange(len(values)), len(values))
-    return np.minimum.reduceat(index, starts)
-
-
-def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.ndarray:
-    """`_least_sphere_pair_gaps`, one checked pair at a time."""
-    out = np.empty(len(p))
-    for pair in np.unique(p):
-        mine = np.nonzero(p == pair)[0]
-        a, b = scene.pair_a[pair], scene.pair_b[pair]
-        sa = slice(scene.first[a], scene.first[a + 1])
-        sb = slice(scene.first[b], scene.first[b + 1])
-        ca, cb = placed[at[mine], sa], placed[at[mine], sb]  # (K, m_a, 3), (K, m_b, 3)
-        gap = distance(ca[:, :, None], cb[:, None]) - scene.radii[sa, None] - scene.radii[sb]
-        out[mine] = gap.min(axis=(1, 2))
     return out
