@@ -208,7 +208,7 @@ def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size
             np.linalg.norm(members - clusters.centre[k], axis=1) + scene.radii[clusters.members[k]]
         )
         assert reach.max() <= clusters.radius[k]
-    assert clusters.largest > 2
+    assert np.diff(clusters.first).max() > 2  # links of several clusters
     q = _configurations(space, 200, 11)
     limit = space.margin + sphere_gaps.DETAIL_BAND
     monkeypatch.setattr(pair_gaps, "CLUSTER_GRID", 10**9)  # every pair by its grid

@@ -28,13 +28,12 @@ class SphereClusters:
     sphere: `members` (C, CLUSTER_SIZE) global sphere indices (a short cluster repeats its
     first member: the same gaps again), `centre` (C, 3) m in the link frame, `radius` (C,)
     m (every member inside: |c_i − centre| + r_i ≤ radius), `first` (L + 1,) where each
-    link's clusters begin; `largest` the most clusters of any link."""
+    link's clusters begin."""
 
     members: np.ndarray
     centre: np.ndarray
     radius: np.ndarray
     first: np.ndarray
-    largest: int
 
     def __post_init__(self) -> None:
         for name in ("centre", "radius"):
@@ -55,6 +54,8 @@ CLUSTER_GRID = 512
 
 
 def clusters(first: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> SphereClusters:
+    """The clusters (SphereClusters) of spheres grouped by link (`first` (L + 1,), centres
+    (S, 3) m in their link frames, radii (S,) m)."""
     members, centre, radius, starts = [], [], [], [0]
     for lo, hi in itertools.pairwise(first):
         parts = _split(np.arange(lo, hi), centres) if hi > lo else []
@@ -65,13 +66,11 @@ def clusters(first: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> Spher
             centre.append(middle)
             radius.append(float((np.linalg.norm(c - middle, axis=1) + radii[part]).max()))
         starts.append(starts[-1] + len(parts))
-    counts = np.diff(starts)
     return SphereClusters(
         np.array(members, dtype=np.int64).reshape(-1, CLUSTER_SIZE),
         np.array(centre, dtype=np.float64).reshape(-1, 3),
         np.array(radius, dtype=np.float64),
         np.array(starts, dtype=np.int64),
-        int(counts.max()) if len(counts) else 0,
     )
 
 
