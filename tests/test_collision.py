@@ -370,6 +370,16 @@ def test_scene_draws_the_closest_approach(tmp_path):
     assert result.exit_code == 0, result.output
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "wrote" in result.output
+    # a task on stdin as every other command reads it; its robot path from the cwd
+    again = tmp_path / "stdin.png"
+    piped = CliRunner().invoke(app, ["scene", "-", "-o", str(again)], input=path.read_bytes())
+    assert piped.exit_code == 0, piped.output
+    assert again.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "wrote" in piped.output and "(t = 1 s)" in result.output and "(t = 1 s)" in piped.output
+    free = (EXAMPLES / "craig_7_1.yaml").read_text()
+    free = free.replace("../robots/", f"{ROBOTS}/")  # relative paths on stdin: from the cwd
+    none = CliRunner().invoke(app, ["scene", "-", "-o", str(again)], input=free)
+    assert none.exit_code == 2 and "<stdin>: the task checks no collisions" in none.output
 
 
 def test_no_collision_libraries_without_meshes_or_contacts():

@@ -48,3 +48,50 @@ def test_every_scheme_has_a_shade():
     from trajc.schemes import Scheme
 
     assert {s.value for s in Scheme} <= set(SCHEME_COLOURS)
+
+
+def test_plot_finds_package_meshes_through_package_path(tmp_path):
+    """A robot whose links are package:// meshes (every ROS description package) plots a
+    task with obstacles only when its meshes are found: `plot` takes --package-path as
+    `compile`, `check` and `scene` do, and without it says which file it missed (exit 2)."""
+    import trimesh
+
+    meshes = tmp_path / "ws" / "arm_description" / "meshes"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box((0.05, 0.05, 0.3)).export(meshes / "forearm.stl")
+    (tmp_path / "arm.urdf").write_text(
+        '<robot name="arm"><link name="base"/><link name="forearm"><inertial><mass value="1"/>'
+        '<origin xyz="0 0 0.15"/><inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0"'
+        ' iyz="0"/></inertial><collision><origin xyz="0 0 0.15"/><geometry>'
+        '<mesh filename="package://arm_description/meshes/forearm.stl"/></geometry>'
+        '</collision></link><joint name="j" type="revolute"><parent link="base"/>'
+        '<child link="forearm"/><axis xyz="1 0 0"/>'
+        '<limit lower="-2" upper="2" velocity="2" effort="50"/></joint></robot>'
+    )
+    task = tmp_path / "t.yaml"
+    task.write_text(
+        "robot: arm.urdf\ntool: {link: forearm}\nstart: {joints: [0]}\n"
+        "obstacles:\n  - {name: post, box: {size: [0.1, 0.1, 0.1]},"
+        " pose: {xyz: [0, 0.5, 0], rpy: [0, 0, 0]}}\n"
+        "waypoints:\n  - {name: a, joints: [1.0], duration: 2}\n"
+    )
+    out = tmp_path / "figure.png"
+    found = CliRunner().invoke(
+        app, ["plot", str(task), "-o", str(out), "--package-path", str(tmp_path / "ws")]
+    )
+    assert found.exit_code == 0, found.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    out.unlink()
+    missed = CliRunner().invoke(app, ["plot", str(task), "-o", str(out)])
+    assert missed.exit_code == 2 and "forearm.stl" in missed.output, missed.output
+    assert "--package-path" in missed.output and not out.exists()
+
+
+def test_every_command_that_compiles_a_task_takes_package_path():
+    """compile, check, plot and scene all read the task's robot, meshes included."""
+    import typer.main
+
+    group = typer.main.get_command(app)
+    for name in ("compile", "check", "plot", "scene"):
+        options = {o for p in group.commands[name].params for o in getattr(p, "opts", ())}
+        assert "--package-path" in options, name

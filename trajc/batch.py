@@ -154,7 +154,8 @@ def _compile_one(task: Path, request: Request, session, debug: bool, rules: list
         if not compiled.feasible:
             return ExitCode.INVALID  # no motion to write, whatever is allowed
         if not ok and not request.allow_violations:
-            error(f"{_name(task)}: error: nothing written; fix the task or pass --allow-violations")
+            name = task_name(task)
+            error(f"{name}: error: nothing written; fix the task or pass --allow-violations")
             return ExitCode.INVALID
         targets = _targets(task, request)
         for target, fmt in zip(targets, request.formats):
@@ -227,7 +228,7 @@ def _progress(tasks: list[Path], request: Request) -> Iterator[Callable]:
 
         @contextmanager
         def step(task: Path) -> Iterator[None]:
-            bar.update(job, description=f"compiling {Path(_name(task)).name}")
+            bar.update(job, description=f"compiling {Path(task_name(task)).name}")
             bar.refresh()  # named now, not at the next tick: a short task is named too
             try:
                 yield
@@ -255,7 +256,8 @@ def _write_depfile(depfile: Path, rules: list[str]) -> None:
         raise TrajcError(f"cannot write {depfile}: {exc.strerror}") from None
 
 
-def _name(task: Path) -> str:
+def task_name(task: Path) -> str:
+    """How messages name a task: its path, or <stdin> for '-'."""
     return "<stdin>" if task == STDIN else str(task)
 
 

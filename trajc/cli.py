@@ -25,6 +25,7 @@ from trajc.batch import (
     error,
     internal_error,
     report,
+    task_name,
 )
 from trajc.errors import ExitCode
 
@@ -448,6 +449,7 @@ def plot(
     effort: Annotated[bool, typer.Option("--effort", help="add the joint torque panel")] = False,
     jerk: Annotated[bool, typer.Option("--jerk", help="add the jerk panel")] = False,
     retime: RetimeOpt = False,
+    package_path: PackagePathOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Plot position, velocity and acceleration (and jerk, torque) of every joint against
@@ -460,7 +462,7 @@ def plot(
     with _guard(debug):
         from trajc.plot import plot_trajectory
 
-        compiled = compile_source(task, robot, rate, retime)
+        compiled = compile_source(task, robot, rate, retime, package_paths=package_path)
         report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
@@ -485,18 +487,18 @@ def scene(
     Example: trajc scene examples/table_pick_panda.yaml -o scene.png
     """
     with _guard(debug):
-        from trajc.compiler import compile_task
         from trajc.errors import TrajcError
         from trajc.scene import plot_scene
 
         paths = tuple(package_path or ())
-        compiled = compile_task(task, robot, rate, False, paths)
+        compiled = compile_source(task, robot, rate, False, package_paths=paths)
         report(compiled, allow=True)
         if not compiled.feasible:
             raise typer.Exit(ExitCode.INVALID)
         if compiled.report.collision is None:
             raise TrajcError(
-                f"{task}: the task checks no collisions", "add 'obstacles:' or 'collision:'"
+                f"{task_name(task)}: the task checks no collisions",
+                "add 'obstacles:' or 'collision:'",
             )
         shown = plot_scene(compiled, output, time, paths)
         print(f"wrote {output} (t = {shown:.6g} s)")
