@@ -382,6 +382,29 @@ def test_scene_draws_the_closest_approach(tmp_path):
     assert none.exit_code == 2 and "<stdin>: the task checks no collisions" in none.output
 
 
+def test_the_scene_view_holds_an_obstacle_beside_the_arm():
+    """The drawn cube reached only the arm's spheres and TCP path: a post 0.3 m beside the
+    arm (examples' UR5e post, moved) was drawn half out of the picture."""
+    from trajc.scene import obstacle_centre, view
+
+    arm = np.array([[0.0, 0.0, 0.0], [0.4, 0.3, 0.6]])
+    post = obstacle_centre(Cylinder(0.04, 0.5), _pose([-0.3, -0.12, 0.25]))
+    limits = view(arm, post[None])
+    assert np.all(limits[:, 0] <= post - 0.1 + 1e-12) and np.all(post + 0.1 - 1e-12 <= limits[:, 1])
+    assert np.all(limits[:, 0] <= arm.min(axis=0)) and np.all(arm.max(axis=0) <= limits[:, 1])
+    assert np.ptp(limits, axis=1) == pytest.approx(np.full(3, 0.7 + 0.2))  # a cube: x spans most
+    floor = view(arm, np.array([[0.0, 0.0, -5.0]]))
+    assert floor[2, 0] == -0.2  # a floor's centre far below is cut off at z = -0.2 m
+    mesh = Mesh(np.array([[1.0, 0, 0], [3.0, 0, 0], [2.0, 1.0, 0]]), np.array([[0, 1, 2]]), "tri")
+    assert obstacle_centre(mesh, _pose([0, 0, 1.0])) == pytest.approx([2.0, 1 / 3, 1.0])
+
+
+def _pose(xyz) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, 3] = xyz
+    return pose
+
+
 def test_no_collision_libraries_without_meshes_or_contacts():
     """A task without obstacles imports neither trimesh nor coal; primitive obstacles that
     stay clear need neither either."""

@@ -63,15 +63,39 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     ax.set_title(f"{task.path.name}: t = {at:.6g} s (base frame)")
-    everything = np.vstack([centres, tcp[:, :3, 3]])
-    mid, half = everything.mean(axis=0), np.ptp(everything, axis=0).max() / 2 + 0.1
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
-    ax.set_zlim(max(mid[2] - half, -0.2), mid[2] + half)
+    (x0, x1), (y0, y1), (z0, z1) = view(
+        np.vstack([centres, tcp[:, :3, 3]]),
+        np.array([obstacle_centre(o.shape, frames[o.name]) for o in obstacles]).reshape(-1, 3),
+    )
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_zlim(z0, z1)
     ax.legend(loc="upper left")
     fig.savefig(output, dpi=120)
     plt.close(fig)
     return at
+
+
+def view(robot_points: np.ndarray, obstacle_centres: np.ndarray) -> np.ndarray:
+    """The drawn cube's (3, 2) limits, m: about the robot's spheres and TCP path
+    (`robot_points` (n, 3)) and the obstacles' centres (m, 3), so that an obstacle beside
+    the arm is in view (its centre at least: a floor or a wall runs off the edges), with
+    0.1 m to spare; no lower than z = −0.2 m (a floor's centre below the base is cut
+    off there)."""
+    points = np.vstack([robot_points, obstacle_centres])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    mid, half = (lo + hi) / 2, (hi - lo).max() / 2 + 0.1
+    limits = np.column_stack([mid - half, mid + half])
+    limits[2, 0] = max(limits[2, 0], -0.2)
+    return limits
+
+
+def obstacle_centre(shape, frame: np.ndarray) -> np.ndarray:
+    """Where an obstacle is, m (base frame): its frame's origin, a mesh's vertices'
+    mean (a mesh's own origin can lie anywhere)."""
+    if isinstance(shape, Mesh):
+        return (shape.vertices @ frame[:3, :3].T + frame[:3, 3]).mean(axis=0)
+    return frame[:3, 3]
 
 
 def closest_spheres(
