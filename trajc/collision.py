@@ -272,10 +272,7 @@ def check(
     )
     notes: tuple[str, ...] = ()
     if b.left_out:
-        notes = (
-            "collision geometry of links not rigidly on the chain is not checked: "
-            + ", ".join(b.left_out),
-        )
+        notes = (left_out_note(b),)
     return Report(
         contacts,
         tuple(clearances),
@@ -285,6 +282,17 @@ def check(
         dismissed,
         notes,
     )
+
+
+def left_out_note(b: Body) -> str:
+    """What a report says of the links the body leaves out, and how to place them."""
+    text = "collision geometry of links off the chain is not checked: " + ", ".join(b.left_out)
+    if not b.left_out_behind:
+        return text
+    joints = b.left_out_behind
+    values = ", ".join(f"{name}: …" for name in joints)
+    what = "its value" if len(joints) == 1 else "their values"
+    return f"{text} (behind {', '.join(joints)}); give {what}: 'off_chain: {{{values}}}'"
 
 
 def _owner(traj: Trajectory, t: np.ndarray) -> np.ndarray:
@@ -313,17 +321,22 @@ def _clearances(traj, t, owner, b, per_obstacle, per_link, obstacles) -> list[Cl
 
 
 def load_body(
-    robot: Robot, package_paths: tuple[Path, ...] = (), payload: Placed | None = None
+    robot: Robot,
+    package_paths: tuple[Path, ...] = (),
+    payload: Placed | None = None,
+    held: dict[str, float] | None = None,
 ) -> Body:
     """The robot's collision body from its URDF's `<collision>` elements (and a payload),
-    with the spheres of a `<stem>.spheres.yaml` beside the URDF where there is one."""
+    with the spheres of a `<stem>.spheres.yaml` beside the URDF where there is one; `held`:
+    the values of joints off the chain (`joint_values.off_chain_values`)."""
     from trajc.geometry import link_geometry
     from trajc.spheres import read_sidecar, sidecar_path
 
     urdf = Path(robot.urdf.path)
     sidecar = sidecar_path(urdf)
     given = read_sidecar(sidecar) if sidecar.is_file() else None
-    return body(robot, link_geometry(urdf, package_paths), payload, given, str(sidecar))
+    geometry = link_geometry(urdf, package_paths)
+    return body(robot, geometry, payload, given, str(sidecar), held)
 
 
 def check_task(task, robot: Robot, traj: Trajectory, station: Station, package_paths=()) -> Report:
@@ -340,8 +353,10 @@ def task_scene(task, robot: Robot, package_paths=()) -> tuple[Body, tuple[Obstac
     from trajc.geometry import MeshFile, load_mesh
 
     settings = task.collision
+    from trajc.joint_values import off_chain_values
+
     payload = task.payload.shape if task.payload is not None else None
-    b = load_body(robot, tuple(package_paths), payload)
+    b = load_body(robot, tuple(package_paths), payload, off_chain_values(task.off_chain, robot))
     obstacles = []
     for o in task.obstacles:
         if isinstance(o.shape, MeshFile):

@@ -19,6 +19,7 @@ import numpy as np
 from trajc import dynamics, inputs, limits, lowering, plan, retime, robot, task, validate
 from trajc._frozen import readonly
 from trajc.errors import Span, TaskError, TrajcError
+from trajc.joint_values import off_chain_values
 from trajc.sampling import TIME_TOLERANCE_S, grid, hold_time
 
 if TYPE_CHECKING:
@@ -276,7 +277,7 @@ def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
         inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         payload = dynamics.Body(t.payload.mass, np.array(t.payload.com), inertia)
     gravity = None if t.gravity is None else np.array(t.gravity)
-    return dynamics.model(r, payload, gravity)
+    return dynamics.model(r, payload, gravity, off_chain_values(t.off_chain, r))
 
 
 def _stages(t: task.Task, session: Session) -> Compiled:

@@ -80,13 +80,19 @@ class Model:
         object.__setattr__(self, "gravity", readonly(self.gravity))
 
 
-def model(robot: Robot, payload: Body | None = None, gravity: np.ndarray | None = None) -> Model:
-    """The dynamic model of a chain; payload in the tool link frame; gravity in the base frame."""
+def model(
+    robot: Robot,
+    payload: Body | None = None,
+    gravity: np.ndarray | None = None,
+    held: dict[str, float] | None = None,
+) -> Model:
+    """The dynamic model of a chain; payload in the tool link frame; gravity in the base frame;
+    `held`: values of joints off the chain, SI by name (the task's `off_chain:`)."""
     on_chain = {robot.base} | {robot.joint(n).child for n in robot.chain}
     bodies = []
     for name in robot.chain:
         link = robot.joint(name).child
-        parts = [body_of(robot.urdf.inertials[link])] + _off_chain(robot, link, on_chain)
+        parts = [body_of(robot.urdf.inertials[link])] + _off_chain(robot, link, on_chain, held)
         if link == robot.tool and payload is not None:
             parts.append(payload)
         bodies.append(combined(parts))
@@ -94,9 +100,12 @@ def model(robot: Robot, payload: Body | None = None, gravity: np.ndarray | None 
     return Model(robot, tuple(bodies), g)
 
 
-def _off_chain(robot: Robot, link: str, on_chain: set[str]) -> list[Body]:
+def _off_chain(
+    robot: Robot, link: str, on_chain: set[str], held: dict[str, float] | None = None
+) -> list[Body]:
     """Bodies of every link hanging off `link` but not on the chain, in `link`'s frame, with
-    their joints at zero (mimic joints at their offset)."""
+    their joints at the `held` values, else at zero (mimic joints at their offset)."""
+    held = held or {}
     out = []
     stack = [(link, np.eye(4))]
     while stack:
@@ -104,7 +113,7 @@ def _off_chain(robot: Robot, link: str, on_chain: set[str]) -> list[Body]:
         for joint in robot.urdf.joints.values():
             if joint.parent != parent or joint.child in on_chain:
                 continue
-            value = joint.mimic.offset if joint.mimic else 0.0
+            value = held.get(joint.name, joint.mimic.offset if joint.mimic else 0.0)
             child_pose = pose @ joint.origin @ joint_motion(joint, np.float64(value))
             out.append(transformed(body_of(robot.urdf.inertials[joint.child]), child_pose))
             stack.append((joint.child, child_pose))

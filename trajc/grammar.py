@@ -236,6 +236,30 @@ class ListOf(Decl):
 
 
 @dataclass(frozen=True)
+class MapOf(Decl):
+    """A map from names (checked where they are known, e.g. against the robot's joints) to
+    values of one declaration. Loads to Node(dict[str, Node])."""
+
+    item: Decl
+    doc: str = ""
+
+    def load(self, node: yaml.Node, file: str, key: str = "") -> Node:
+        span = span_of(node, file)
+        if not isinstance(node, yaml.MappingNode):
+            raise TaskError(span, _named(key, f"expected a map by name, got {_kind(node)}"))
+        out: dict[str, Node] = {}
+        for key_node, value_node in node.value:
+            name = str(key_node.value)
+            if name in out:
+                raise TaskError(span_of(key_node, file), f"duplicate key {name!r}")
+            out[name] = self.item.load(value_node, file, name)
+        return Node(out, span)
+
+    def schema(self) -> dict[str, Any]:
+        return self._describe({"type": "object", "additionalProperties": self.item.schema()})
+
+
+@dataclass(frozen=True)
 class Record(Decl):
     """A mapping with a fixed set of keys; unknown keys are errors naming the nearest key."""
 

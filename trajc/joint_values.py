@@ -124,3 +124,49 @@ def waypoint_times(
             t = times[-1] + 1.0
         times.append(t)
     return np.array(times)
+
+
+def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
+    """The task's `off_chain:` map → the value, SI, of every moving joint off the chain that
+    it fixes: the joints it names (each moving, off the chain, no mimic, within its limits,
+    of its unit family) and the mimic joints that follow one of them (multiplier · leader +
+    offset). {} without the map."""
+    if node is None:
+        return {}
+    on_chain = set(robot.chain)
+    joints = robot.urdf.joints
+    free = [n for n, j in joints.items() if n not in on_chain and j.kind != "fixed"]
+    hint = "joints off the chain: " + (", ".join(free) or "none")
+    out: dict[str, float] = {}
+    for name, item in node.value.items():
+        if name not in joints:
+            raise TaskError(item.span, f"off_chain: unknown joint {name!r}", hint)
+        joint = joints[name]
+        if name in on_chain:
+            raise TaskError(
+                item.span, f"off_chain: joint {name!r} is on the chain: the motion moves it", hint
+            )
+        if joint.kind == "fixed":
+            raise TaskError(item.span, f"off_chain: joint {name!r} is fixed", hint)
+        if joint.mimic is not None:
+            raise TaskError(
+                item.span,
+                f"off_chain: joint {name!r} follows {joint.mimic.leader!r}",
+                f"give {joint.mimic.leader!r} instead",
+            )
+        q: Quantity = item.value
+        family = _FAMILY[joint.is_angular][Order.POSITION]
+        if q.family is not None and q.family != family:
+            what = "revolute" if joint.is_angular else "prismatic"
+            raise TaskError(item.span, f"joint '{name}' is {what}; a {q.family} does not fit it")
+        lower, upper = joint.limits.lower, joint.limits.upper
+        if not lower <= q.value <= upper:
+            raise TaskError(
+                item.span,
+                f"off_chain: {name} = {q.value:g} is outside its limits [{lower:g}, {upper:g}]",
+            )
+        out[name] = q.value
+    for name, joint in joints.items():
+        if joint.mimic is not None and joint.mimic.leader in out and name not in on_chain:
+            out[name] = joint.mimic.multiplier * out[joint.mimic.leader] + joint.mimic.offset
+    return out

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.geometry import Placed
-from trajc.robot import Robot
+from trajc.robot import Robot, joint_motion
 from trajc.spheres import SphereModel, model
 
 
@@ -35,6 +35,9 @@ class Body:
     bound_centres: np.ndarray  # (L, 3) per link, a ball containing its spheres: centre, link frame
     bound_radii: np.ndarray  # (L,) its radius, m
     bound_reach: np.ndarray  # (n_chain, L): ρ of each bound's centre (`_axis_lever`), m
+    # the moving joints off the chain, with no value given, that leave links out (leaders:
+    # a mimic joint named by the joint it follows)
+    left_out_behind: tuple[str, ...] = ()
 
 
 PAYLOAD = "payload"  # the name of the tool's carried solid in reports
@@ -46,11 +49,15 @@ def body(
     payload: Placed | None = None,
     given: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
     given_path: str = "",
+    held: dict[str, float] | None = None,
 ) -> Body:
-    """Place every link rigidly attached to the base or to a chain link (through fixed
-    joints); links on other moving branches (a gripper's fingers) are left out. `payload`:
-    a solid in the tool link's frame, checked as one more link named 'payload'."""
+    """Place every link rigidly attached to the base or to a chain link: through fixed
+    joints, and through moving joints off the chain that `held` gives a value (SI, by joint
+    name: the task's `off_chain:`, mimic joints included), placed there. Links behind other
+    moving joints off the chain (a gripper's fingers with no value given) are left out.
+    `payload`: a solid in the tool link's frame, checked as one more link named 'payload'."""
     urdf = robot.urdf
+    held = held or {}
     owner: dict[str, tuple[int, np.ndarray]] = {robot.base: (0, np.eye(4))}
     for i, name in enumerate(robot.chain):
         owner[robot.joint(name).child] = (i + 1, np.eye(4))
@@ -61,10 +68,17 @@ def body(
     while stack:
         link = stack.pop()
         for joint in children.get(link, []):
-            if joint.kind == "fixed" and joint.child not in owner:
-                index, fixed = owner[link]
+            if joint.child in owner:
+                continue
+            index, fixed = owner[link]
+            if joint.kind == "fixed":
                 owner[joint.child] = (index, fixed @ joint.origin)
-                stack.append(joint.child)
+            elif joint.name in held:
+                motion = joint_motion(joint, np.float64(held[joint.name]))
+                owner[joint.child] = (index, fixed @ joint.origin @ motion)
+            else:
+                continue
+            stack.append(joint.child)
     links = tuple(link for link in urdf.inertials if link in geometry and link in owner)
     if payload is not None:
         geometry = {**geometry, PAYLOAD: (payload,)}
@@ -75,6 +89,7 @@ def body(
     offset = np.array([owner[link][1] for link in spheres.links]).reshape(-1, 4, 4)
     reach = _reach(robot, frames, offset, spheres)
     left_out = tuple(link for link in geometry if link not in owner)
+    behind = _unplaced_joints(robot, left_out, owner)
     centres = np.zeros((len(spheres.links), 3))
     radii = np.zeros(len(spheres.links))
     for k in range(len(spheres.links)):
@@ -96,7 +111,23 @@ def body(
         centres,
         radii,
         bound_reach,
+        behind,
     )
+
+
+def _unplaced_joints(robot: Robot, left_out: tuple[str, ...], owner: dict) -> tuple[str, ...]:
+    """The moving joints between each left-out link and the placed links above it (by the
+    joint a mimic follows), in URDF order: what a task gives values to place them."""
+    joints = robot.urdf.joints
+    parent_joint = {j.child: j for j in joints.values()}
+    named: set[str] = set()
+    for link in left_out:
+        while link not in owner and link in parent_joint:
+            joint = parent_joint[link]
+            if joint.kind != "fixed":
+                named.add(joint.mimic.leader if joint.mimic is not None else joint.name)
+            link = joint.parent
+    return tuple(n for n in joints if n in named)
 
 
 def _reach(robot: Robot, frame: np.ndarray, offset: np.ndarray, s: SphereModel) -> np.ndarray:

@@ -127,6 +127,7 @@ class Task:
     obstacles: tuple[Obstacle, ...] = ()
     collision: CollisionSettings | None = None  # None: no collision check (no obstacles either)
     roadmap: RoadmapSettings = field(default_factory=RoadmapSettings)  # `avoid: graph`
+    off_chain: Node | None = None  # values of joints off the chain: a MapOf node, SI Quantities
 
 
 def schema() -> dict[str, Any]:
@@ -188,6 +189,7 @@ def parse(text: str, path: Path, base: Path | None = None) -> Task:
         obstacles=_obstacles(doc["obstacles"].value, path) if "obstacles" in doc else (),
         collision=_collision(doc),
         roadmap=_roadmap(doc["roadmap"].value) if "roadmap" in doc else RoadmapSettings(),
+        off_chain=doc.get("off_chain"),
     )
     check_setpoints(task)
     return task

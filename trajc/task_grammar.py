@@ -7,7 +7,7 @@ from __future__ import annotations
 from itertools import combinations
 from typing import Any
 
-from trajc.grammar import ListOf, Number, PerJoint, Record, Switch, Text
+from trajc.grammar import ListOf, MapOf, Number, PerJoint, Record, Switch, Text
 from trajc.modes import Orientation, Space
 from trajc.schemes import Scheme
 
@@ -317,6 +317,13 @@ TASK = Record(
         ),
         "obstacles": ListOf(OBSTACLE, doc="solids in the cell, checked against the robot"),
         "collision": COLLISION,
+        "off_chain": MapOf(
+            JOINT_POSITION,
+            doc="values of moving joints off the chain (a gripper's fingers: "
+            "'{panda_finger_joint1: 40mm}'), held through the motion: the links behind them "
+            "are checked for collisions there (without a value they are not checked) and "
+            "their masses carried there (default: at zero); mimic joints follow their leader",
+        ),
         "roadmap": Record(
             {
                 "nodes": Number(minimum=1, doc="uniform samples, at most (default 600)"),

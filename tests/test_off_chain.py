@@ -1,0 +1,143 @@
+"""Joints off the chain held at the task's values (`off_chain:`): a gripper's fingers are
+placed there for the collision check and their masses carried there; without a value their
+links are left out, and the report says which joint to give."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trajc import collision, dynamics
+from trajc.compiler import compile_text
+from trajc.errors import TaskError
+from trajc.joint_values import off_chain_values
+from trajc.robot import load_robot
+
+# a one-joint arm whose hand carries two fingers on prismatic joints off the chain, the second
+# a mimic of the first (as Franka's and most parallel grippers' URDFs have them)
+ARM = """<robot name="gripper_arm">
+  <link name="base"/>
+  <link name="hand">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision><geometry><sphere radius="0.03"/></geometry></collision>
+  </link>
+  <link name="left">
+    <inertial><mass value="2"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision>
+  </link>
+  <link name="right">
+    <inertial><mass value="2"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision>
+  </link>
+  <joint name="swing" type="revolute">
+    <parent link="base"/><child link="hand"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="100"/>
+  </joint>
+  <joint name="finger" type="prismatic">
+    <parent link="hand"/><child link="left"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.05" velocity="0.1" effort="20"/>
+  </joint>
+  <joint name="finger_mimic" type="prismatic">
+    <parent link="hand"/><child link="right"/><origin xyz="0.3 0 0"/><axis xyz="0 -1 0"/>
+    <limit lower="0" upper="0.05" velocity="0.1" effort="20"/><mimic joint="finger"/>
+  </joint>
+</robot>
+"""
+
+# the left finger open (y 0.04 … 0.06 m) reaches 5 mm into the block (y 0.055 … 0.075); closed
+# (−0.01 … 0.01) it is 45 mm clear, and the hand's own sphere farther
+TASK = """robot: arm.urdf
+tool: {{link: hand}}
+start: {{joints: [0]}}
+obstacles:
+  - name: block
+    box: {{size: [0.04, 0.02, 0.04]}}
+    pose: {{xyz: [0.3, 0.065, 0.5], rpy: [0, 0, 0]}}
+collision: {{margin: 0, self: off}}
+controller: {{rate: 100}}
+waypoints:
+  - {{name: a, joints: [0.001], duration: 1}}
+{extra}"""
+
+
+@pytest.fixture
+def arm(tmp_path):
+    (tmp_path / "arm.urdf").write_text(ARM)
+    return tmp_path
+
+
+def _compile(folder, extra: str = ""):
+    return compile_text(TASK.format(extra=extra), folder, "t.yaml")
+
+
+def test_a_held_finger_is_checked_where_it_is_held(arm):
+    open_ = _compile(arm, "off_chain: {finger: 50mm}\n").report.collision
+    assert {c.link for c in open_.contacts} == {"left"}  # the mimic finger moves away
+    assert all(c.other == "block" for c in open_.contacts)
+    # 5 mm deep, less the swept inflation of the swing between set-points (a fraction of a mm)
+    assert min(c.clearance for c in open_.contacts) == pytest.approx(-0.005, abs=5e-4)
+    assert open_.notes == ()
+    closed = _compile(arm, "off_chain: {finger: 0}\n").report.collision
+    assert closed.contacts == ()
+    least = min(c.value for c in closed.clearances if c.other == "block")
+    assert 0.03 < least <= 0.045  # the closed finger: 45 mm from the block (its spheres: less)
+
+
+def test_an_unheld_finger_is_left_out_and_the_report_says_what_to_give(arm):
+    report = _compile(arm).report.collision
+    assert report.contacts == ()
+    (note,) = report.notes
+    assert "not checked: left, right" in note
+    # the mimic joint is named by the joint it follows
+    assert "(behind finger)" in note and "'off_chain: {finger: …}'" in note
+
+
+def test_the_held_values_place_the_links_of_the_body(arm):
+    robot = load_robot(arm / "arm.urdf", tool="hand")
+    held = {"finger": 0.04, "finger_mimic": 0.04}
+    body = collision.load_body(robot, held=held)
+    assert body.links == ("hand", "left", "right") and body.left_out == ()
+    left, right = body.offset[1], body.offset[2]
+    assert left[:3, 3] == pytest.approx([0.3, 0.04, 0.0])
+    assert right[:3, 3] == pytest.approx([0.3, -0.04, 0.0])
+    assert set(body.frame) == {1}  # all three in the hand's frame: one rigid body
+    bare = collision.load_body(robot)
+    assert bare.links == ("hand",) and bare.left_out == ("left", "right")
+    assert bare.left_out_behind == ("finger",)
+
+
+def test_the_fingers_masses_are_carried_where_they_are_held(arm):
+    """Two 2 kg fingers 0.3 m out: gravity loads no revolute joint about z, so the check is
+    the swing joint's torque of accelerating them: (Σ m r²) q̈, r² = 0.3² + y²."""
+    robot = load_robot(arm / "arm.urdf", tool="hand")
+    q, qd, qdd = np.zeros((1, 1)), np.zeros((1, 1)), np.ones((1, 1))
+    at_zero = dynamics.rnea(dynamics.model(robot), q, qd, qdd)[0, 0]
+    held = dynamics.model(robot, held={"finger": 0.05, "finger_mimic": 0.05})
+    opened = dynamics.rnea(held, q, qd, qdd)[0, 0]
+    assert opened - at_zero == pytest.approx(2 * 2 * 0.05**2, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        ("{fingr: 0.01}", r"t.yaml:\d+:\d+: .*unknown joint 'fingr'.*joints off the chain: finger"),
+        ("{swing: 0.1}", r"joint 'swing' is on the chain"),
+        ("{finger_mimic: 0.01}", r"joint 'finger_mimic' follows 'finger'.*give 'finger'"),
+        ("{finger: 0.2}", r"finger = 0.2 is outside its limits \[0, 0.05\]"),
+        ("{finger: 10deg}", r"joint 'finger' is prismatic; a angle does not fit it"),
+        ("[0.01]", r"off_chain: expected a map by name, got a list"),
+    ],
+)
+def test_bad_off_chain_values_point_at_the_task(arm, value, message):
+    with pytest.raises(TaskError) as raised:
+        _compile(arm, f"off_chain: {value}\n")
+    assert raised.value.span.line == 12
+    assert __import__("re").search(message, str(raised.value)), str(raised.value)
+
+
+def test_no_map_holds_nothing(arm):
+    robot = load_robot(arm / "arm.urdf", tool="hand")
+    assert off_chain_values(None, robot) == {}
