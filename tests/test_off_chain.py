@@ -141,3 +141,24 @@ def test_bad_off_chain_values_point_at_the_task(arm, value, message):
 def test_no_map_holds_nothing(arm):
     robot = load_robot(arm / "arm.urdf", tool="hand")
     assert off_chain_values(None, robot) == {}
+
+
+def test_info_names_the_joint_that_places_the_left_out_links(arm):
+    import json
+
+    from typer.testing import CliRunner
+
+    from trajc.cli import app
+
+    urdf = str(arm / "arm.urdf")
+    text = CliRunner().invoke(app, ["info", urdf, "--tool", "hand", "--collision"])
+    assert text.exit_code == 0, text.output
+    assert "not on the chain (not checked): left, right (behind finger: a task's 'off_chain:'" in (
+        text.output
+    )
+    doc = CliRunner().invoke(
+        app, ["info", urdf, "--tool", "hand", "--collision", "--format", "json"]
+    )
+    collision_part = json.loads(doc.output)["collision"]
+    assert collision_part["not_on_chain"] == ["left", "right"]
+    assert collision_part["not_on_chain_behind"] == ["finger"]

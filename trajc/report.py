@@ -108,7 +108,12 @@ def collision_table(body, pairs) -> str:
         f"pairs left out: {left or 'none'} (sampling rule: random configurations, seed 0)",
     ]
     if body.left_out:
-        lines.append("not on the chain (not checked): " + ", ".join(body.left_out))
+        behind = f" (behind {', '.join(body.left_out_behind)}: a task's 'off_chain:' places them)"
+        lines.append(
+            "not on the chain (not checked): "
+            + ", ".join(body.left_out)
+            + (behind if body.left_out_behind else "")
+        )
     return "\n".join(lines)
 
 
@@ -132,6 +137,7 @@ def collision_document(body, pairs) -> dict:
             for (a, c), why in sorted(pairs.excluded.items())
         ],
         "not_on_chain": list(body.left_out),
+        "not_on_chain_behind": list(body.left_out_behind),
     }
 
 
