@@ -38,10 +38,44 @@ def test_self_pairs_come_back_from_the_cache_as_computed(cache, monkeypatch):
         raise AssertionError("the cached shares were not used")
 
     monkeypatch.setattr(link_pairs, "_in_contact", must_not_run)
+    # the entry's name is that of the inputs: no sphere is placed to find it
+    monkeypatch.setattr(link_pairs, "link_poses", must_not_run)
+    monkeypatch.setattr(link_pairs, "sphere_centres", must_not_run)
     assert link_pairs.self_pairs(robot, b, settings) == computed
     # another seed samples other configurations: a new entry, not the old one
     with pytest.raises(AssertionError, match="not used"):
         link_pairs.self_pairs(robot, b, cell.CollisionSettings(seed=1))
+
+
+def test_self_pairs_of_other_geometry_are_not_the_cached_ones(cache, monkeypatch):
+    """What the sampled spheres are placed from (a joint's origin, a sphere's centre) names
+    the entry: another robot or body is computed, not read."""
+    from dataclasses import replace
+
+    robot, b = _panda()
+    settings = cell.CollisionSettings()
+    link_pairs.self_pairs(robot, b, settings)
+    real = link_pairs._in_contact
+    calls = []
+
+    def counted(*args):
+        calls.append(1)
+        return real(*args)
+
+    monkeypatch.setattr(link_pairs, "_in_contact", counted)
+    moved = np.array(b.spheres.centres, copy=True)
+    moved[0, 2] += 1e-6
+    link_pairs.self_pairs(robot, replace(b, spheres=replace(b.spheres, centres=moved)), settings)
+    assert calls
+    calls.clear()
+    name = robot.chain[2]
+    origin = np.array(robot.joint(name).origin, copy=True)
+    origin[0, 3] += 1e-6
+    joints = dict(robot.urdf.joints)
+    joints[name] = replace(robot.joint(name), origin=origin)
+    link_pairs.self_pairs(replace(robot, urdf=replace(robot.urdf, joints=joints)), b, settings)
+    assert calls
+    assert len(list((cache / "self-pairs").glob("*.npz"))) == 3
 
 
 def test_a_truncated_entry_is_computed_again(cache):

@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 from conftest import wall_free_space
 
-from trajc import link_pairs, pair_gaps, roadmap, robot_body, scene_arrays, sphere_gaps
+from trajc import (
+    link_pairs,
+    pair_gaps,
+    roadmap,
+    robot_body,
+    scene_arrays,
+    sphere_clusters,
+    sphere_gaps,
+)
 
 
 @pytest.fixture(scope="module")
@@ -189,19 +197,13 @@ def test_link_frames_are_the_checks_float_for_float(urdf, tool):
         np.testing.assert_array_equal(alone[1][:, 0], pos[:, k])
 
 
-@pytest.mark.parametrize("size", [2, 4])
-def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size):
-    """A checked pair of many spheres (a mesh cover's, up to 64 a link) finds its least gap
-    through clusters of its links' spheres (`SphereClusters`): the bounding spheres' gaps
-    bound their members', the best cluster pair's least bounds the pair's, and only the
-    cluster pairs that could hold it are computed: the same floats as the whole grid (here
-    the bundled Panda's spheres in clusters of `size`, every pair through them), with fewer
-    cluster pairs computed than there are."""
+def _clustered(scene: scene_arrays.SceneArrays, monkeypatch, size: int):
+    """The scene with its spheres in clusters of `size` and every link looked at through
+    them (as a mesh cover's links of up to 64 spheres are)."""
     from dataclasses import replace
 
-    monkeypatch.setattr(pair_gaps, "CLUSTER_SIZE", size)
-    clusters = pair_gaps.clusters(space.scene.first, space.scene.centres, space.scene.radii)
-    scene = replace(space.scene, clusters=clusters)
+    monkeypatch.setattr(sphere_clusters, "CLUSTER_SIZE", size)
+    clusters = sphere_clusters.clusters(scene.first, scene.centres, scene.radii)
     for k in range(len(clusters.radius)):  # every member inside its cluster's bound
         members = scene.centres[clusters.members[k]]
         reach = (
@@ -209,25 +211,102 @@ def test_least_pair_gaps_through_clusters_are_the_grids(space, monkeypatch, size
         )
         assert reach.max() <= clusters.radius[k]
     assert np.diff(clusters.first).max() > 2  # links of several clusters
+    return replace(scene, clusters=clusters, link_clustered=np.ones(len(scene.first) - 1, bool))
+
+
+class _Placed:
+    """Counts the cluster members the passes place (sphere_clusters.PlacedMembers)."""
+
+    def __init__(self, monkeypatch):
+        self.passes: list[sphere_clusters.PlacedMembers] = []
+        real = sphere_clusters.PlacedMembers.at
+
+        def counted(members, cluster, row):
+            if not any(members is seen for seen in self.passes):
+                self.passes.append(members)
+            return real(members, cluster, row)
+
+        monkeypatch.setattr(sphere_clusters.PlacedMembers, "at", counted)
+
+    @property
+    def spheres(self) -> int:
+        return sum(m.count for m in self.passes) * sphere_clusters.CLUSTER_SIZE
+
+
+def _check_gaps(space, q):
+    """The trajectory check's sphere gaps (sphere_gaps.sphere_gaps) at configurations q."""
+    n = len(q)
+    return sphere_gaps.sphere_gaps(
+        space.body,
+        robot_body.link_poses(space.robot, space.body, q),
+        np.zeros((n, len(space.robot.chain))),
+        space.obstacles,
+        [np.broadcast_to(f, (n, 4, 4)) for f in space.frames],
+        [np.zeros(n) for _ in space.obstacles],
+        space.pairs,
+        space.margin,
+    )
+
+
+@pytest.mark.parametrize("size", [2, 4])
+def test_gaps_through_clusters_are_the_sphere_gap_passes_float_for_float(space, monkeypatch, size):
+    """Links of many spheres (a mesh cover's, up to 64 a link) find their least gaps, to each
+    obstacle and in each checked pair, through clusters of their spheres
+    (trajc.sphere_clusters): a cluster's bound gap bounds its members', the best cluster's
+    least bounds the link's, and only the clusters (pairs: the cluster pairs, then the
+    members near the other cluster's bound) that could hold it are placed and computed: the
+    trajectory check's floats (here the bundled Panda's spheres in clusters of `size`, every
+    link through them), with fewer spheres placed than the links looked at have."""
+    from dataclasses import replace
+
+    scene = _clustered(space.scene, monkeypatch, size)
+    clustered = replace(space, scene=scene)
     q = _configurations(space, 200, 11)
+    per, pair = _check_gaps(space, q)
     limit = space.margin + sphere_gaps.DETAIL_BAND
-    monkeypatch.setattr(pair_gaps, "CLUSTER_GRID", 10**9)  # every pair by its grid
-    grid = scene_arrays.configuration_gaps(scene, q, limit)
-    blocks = []
-    real = pair_gaps._cluster_grid_least
-
-    def counted(scene_, placed, at, cluster_a, cluster_b):
-        blocks.append((cluster_a, cluster_b))
-        return real(scene_, placed, at, cluster_a, cluster_b)
-
-    monkeypatch.setattr(pair_gaps, "_cluster_grid_least", counted)
+    placed = _Placed(monkeypatch)
     monkeypatch.setattr(pair_gaps, "PAIR_CHUNK", 64)  # several passes
-    monkeypatch.setattr(pair_gaps, "CLUSTER_GRID", 0)  # every pair through its clusters
-    clustered = scene_arrays.configuration_gaps(scene, q, limit)
-    np.testing.assert_array_equal(clustered.pair, grid.pair)
-    assert len(blocks) > 2  # the passes: each the best cluster pairs, then those kept
-    per_link = np.diff(clusters.first)
-    link_of = np.searchsorted(clusters.first, np.arange(len(clusters.radius)), side="right") - 1
-    there = sum(int((per_link[link_of[a]] * per_link[link_of[b]]).sum()) for a, b in blocks[0::2])
-    computed = sum(len(a) for a, _ in blocks[1::2])
-    assert 0 < computed < there / 2
+    got = scene_arrays.configuration_gaps(scene, q, limit)
+    expected = np.stack(per, axis=1)
+    assert (expected < limit).sum() > 100 and (pair < sphere_gaps.DETAIL_BAND).sum() > 50
+    np.testing.assert_array_equal(got.obstacle, expected)
+    np.testing.assert_array_equal(got.pair, pair)
+    # the spheres the links looked at have, at each configuration they are looked at in
+    _, _, centre, radius = scene_arrays._placed_bounds(scene, q)
+    near = scene_arrays._bound_gaps(scene, centre, radius).min(axis=0) < limit  # (L, N)
+    p, row = np.nonzero(pair_gaps.bound_gaps(scene, centre, radius) < sphere_gaps.DETAIL_BAND)
+    near[scene.pair_a[p], row] = True
+    near[scene.pair_b[p], row] = True
+    looked_at = int((np.diff(scene.first)[:, None] * near).sum())
+    assert 0 < placed.spheres < looked_at
+    for k in (0, 7, len(q) - 1):  # a row alone
+        alone = scene_arrays.configuration_gaps(scene, q[k : k + 1], limit)
+        np.testing.assert_array_equal(alone.obstacle[0], got.obstacle[k])
+        np.testing.assert_array_equal(alone.pair[0], got.pair[k])
+    # and the decision pass (clusters below 0 only) tells free as the full pass
+    obstacle, _, own = space.gaps(q)
+    full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
+    assert 30 < full.sum() < len(q) - 30 and 30 < (own >= 0.0).sum() < len(q) - 30
+    np.testing.assert_array_equal(clustered.free(q), full)
+
+
+def test_clustered_obstacle_gaps_of_every_kind_are_the_sphere_gap_passes(tmp_path, monkeypatch):
+    """Through clusters, against boxes, cylinders, a sphere and a mesh (a point's signed
+    distance to each, or to a mesh's cover, moves by at most how far the point does: the
+    bound the clusters rest on): the trajectory check's numbers, and the decisions."""
+    from dataclasses import replace
+
+    space = _mixed_space(tmp_path)
+    scene = _clustered(space.scene, monkeypatch, 4)
+    q = _configurations(space, 300, 4)
+    per, pair = _check_gaps(space, q)
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    got = scene_arrays.configuration_gaps(scene, q, limit)
+    expected = np.stack(per, axis=1)
+    assert all((expected[:, k] < limit).sum() > 10 for k in range(len(space.obstacles)))
+    np.testing.assert_array_equal(got.obstacle, expected)
+    np.testing.assert_array_equal(got.pair, pair)
+    obstacle, _, own = space.gaps(q)
+    full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
+    assert 30 < full.sum() < len(q) - 30
+    np.testing.assert_array_equal(replace(space, scene=scene).free(q), full)

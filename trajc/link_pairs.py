@@ -60,10 +60,7 @@ def self_pairs(robot: Robot, b: Body, settings: CollisionSettings) -> Pairs:
     lower = np.where(np.isfinite(lower), lower, -math.pi)
     upper = np.where(np.isfinite(upper), upper, math.pi)
     q = rng.uniform(lower, upper, size=(settings.samples, robot.n_joints))
-    poses = link_poses(robot, b, q)
-    centres = sphere_centres(b, poses)
-    bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], b.bound_centres) + poses[..., :3, 3]
-    for (a, c), hits in zip(candidates, _contact_shares(b, centres, bounds, candidates)):
+    for (a, c), hits in zip(candidates, _contact_shares(robot, b, q, candidates)):
         if hits == 0.0:
             excluded[(a, c)] = "never"
         elif hits >= ALWAYS:
@@ -80,21 +77,41 @@ def self_pairs(robot: Robot, b: Body, settings: CollisionSettings) -> Pairs:
 
 
 def _contact_shares(
-    b: Body, centres: np.ndarray, bounds: np.ndarray, candidates: list[tuple[int, int]]
+    robot: Robot, b: Body, q: np.ndarray, candidates: list[tuple[int, int]]
 ) -> np.ndarray:
-    """The share of the sampled configurations in which each candidate pair is in contact
-    (len(candidates),): a mesh robot's sampling costs seconds, so the shares are kept on
-    disk (`trajc.disk_cache`) under the digest of everything `_in_contact` reads."""
+    """The share of the sampled configurations q (S, n_joints) in which each candidate pair
+    is in contact (len(candidates),): a mesh robot's sampling costs seconds, so the shares
+    are kept on disk (`trajc.disk_cache`) under the digest of everything they are computed
+    from: the chain's joint values at the samples (mimics applied), each chain joint's
+    origin, axis and kind, the body's frames, offsets and spheres, the candidates; the
+    spheres are placed (`link_poses`, `sphere_centres`) only where there is no entry."""
     from trajc import disk_cache
 
     pairs = np.array(candidates, dtype=np.int64).reshape(-1, 2)
     s = b.spheres
+    joints = [robot.joint(name) for name in robot.chain]
     name = disk_cache.digest(
-        "self-pairs", s.link, s.radii, b.bound_radii, centres, bounds, pairs, CONTACT_BATCH
+        "self-pairs",
+        robot.chain_values(q),
+        np.array([j.origin for j in joints], dtype=np.float64).reshape(-1, 4, 4),
+        np.array([j.axis for j in joints], dtype=np.float64).reshape(-1, 3),
+        " ".join(j.kind for j in joints),
+        np.asarray(b.frame),
+        np.asarray(b.offset, dtype=np.float64),
+        s.link,
+        s.centres,
+        s.radii,
+        b.bound_centres,
+        b.bound_radii,
+        pairs,
+        CONTACT_BATCH,
     )
     kept = disk_cache.load("self-pairs", name)
     if kept is not None and kept["shares"].shape == (len(pairs),):
         return kept["shares"]
+    poses = link_poses(robot, b, q)
+    centres = sphere_centres(b, poses)
+    bounds = np.einsum("nlij,lj->nli", poses[..., :3, :3], b.bound_centres) + poses[..., :3, 3]
     shares = np.array([np.mean(_in_contact(b, centres, bounds, a, c)) for a, c in candidates])
     disk_cache.store("self-pairs", name, shares=shares)
     return shares

@@ -1,88 +1,22 @@
 """The checked self-collision pairs' sphere gaps at static configurations, for the prepared
 scene (trajc.scene_arrays): each pair's bounding spheres' gap (`bound_gaps`), the least over
 its sphere pairs (`least_pair_gaps`: the whole grid, or for pairs of many spheres, as mesh
-covers give, through clusters of them, `SphereClusters`), and whether any sphere pair
+covers give, through clusters of them, trajc.sphere_clusters), and whether any sphere pair
 touches (`pairs_touch`, for the decision-only pass). The least and the touch are those of
 every sphere pair, float for float: sphere_gaps.pair_gaps' numbers."""
 
 from __future__ import annotations
 
-import itertools
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc._frozen import readonly
-from trajc.entries import expand, first_least, least_per_entry
+from trajc.entries import expand, least_per_entry
+from trajc.sphere_clusters import CLUSTER_SLACK, PlacedMembers, place_link_clusters
 from trajc.sphere_gaps import distance
 
 if TYPE_CHECKING:
     from trajc.scene_arrays import SceneArrays
-
-
-@dataclass(frozen=True, slots=True)
-class SphereClusters:
-    """Each link's spheres in clusters of at most CLUSTER_SIZE, neighbours in space (split
-    along the longest extent of their centres until small enough), each in a bounding
-    sphere: `members` (C, CLUSTER_SIZE) global sphere indices (a short cluster repeats its
-    first member: the same gaps again), `centre` (C, 3) m in the link frame, `radius` (C,)
-    m (every member inside: |c_i − centre| + r_i ≤ radius), `first` (L + 1,) where each
-    link's clusters begin."""
-
-    members: np.ndarray
-    centre: np.ndarray
-    radius: np.ndarray
-    first: np.ndarray
-
-    def __post_init__(self) -> None:
-        for name in ("centre", "radius"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
-        for name in ("members", "first"):
-            index = np.array(getattr(self, name), dtype=np.int64, copy=True)
-            index.setflags(write=False)
-            object.__setattr__(self, name, index)
-
-
-#: spheres per cluster (`SphereClusters`): a mesh link's cover has up to 64
-CLUSTER_SIZE = 8
-#: a checked pair of more sphere pairs than this has its least gap found through the
-#: clusters (`_least_cluster_pair_gaps`); below, the plain grid costs less (the bundled
-#: Panda's largest pair, 16 × 11 spheres: 14 ms against 25 ms per 400 configurations;
-#: example-robot-data's, 64 × 64 at most: 258 against 152 ms; xArm7's 151 against 87)
-CLUSTER_GRID = 512
-
-
-def clusters(first: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> SphereClusters:
-    """The clusters (SphereClusters) of spheres grouped by link (`first` (L + 1,), centres
-    (S, 3) m in their link frames, radii (S,) m)."""
-    members, centre, radius, starts = [], [], [], [0]
-    for lo, hi in itertools.pairwise(first):
-        parts = _split(np.arange(lo, hi), centres) if hi > lo else []
-        for part in parts:
-            c = centres[part]
-            middle = (c.min(axis=0) + c.max(axis=0)) / 2
-            members.append(np.concatenate([part, np.full(CLUSTER_SIZE - len(part), part[0])]))
-            centre.append(middle)
-            radius.append(float((np.linalg.norm(c - middle, axis=1) + radii[part]).max()))
-        starts.append(starts[-1] + len(parts))
-    return SphereClusters(
-        np.array(members, dtype=np.int64).reshape(-1, CLUSTER_SIZE),
-        np.array(centre, dtype=np.float64).reshape(-1, 3),
-        np.array(radius, dtype=np.float64),
-        np.array(starts, dtype=np.int64),
-    )
-
-
-def _split(index: np.ndarray, centres: np.ndarray) -> list[np.ndarray]:
-    """Spheres `index` in groups of at most CLUSTER_SIZE, halved along the longest extent."""
-    if len(index) <= CLUSTER_SIZE:
-        return [index]
-    c = centres[index]
-    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
-    order = index[np.argsort(c[:, axis], kind="stable")]
-    half = len(order) // 2
-    return _split(order[:half], centres) + _split(order[half:], centres)
 
 
 #: a sphere whose gap to the other link's bounding sphere is at least this (m) touches none
@@ -91,17 +25,28 @@ PAIR_FILTER_SLACK = 1e-9
 PAIR_CHUNK = 2048  # (pair, configuration) entries looked at in one pass by `pairs_touch`
 
 
-def pairs_touch(scene: SceneArrays, placed, centre, radius, p, row, at) -> np.ndarray:
-    """Per (pair p, configuration row) entry (placed spheres' row `at`; the links' bounding
-    spheres centre (L, N, 3), radius (L, N)): whether some sphere pair's gap is below 0
-    (`_least_sphere_pair_gaps`' numbers, so its answer), the sphere pairs looked at only
-    between the spheres of either link that come within PAIR_FILTER_SLACK of the other
-    link's bounding sphere (it holds all that link's spheres: a sphere farther from it has a
-    positive gap to every one of them). PAIR_CHUNK entries at a time."""
+def pairs_touch(scene: SceneArrays, placed, rows, members, centre, radius, p, row) -> np.ndarray:
+    """Per (pair p, configuration row) entry: whether some sphere pair's gap is below 0
+        (`least_pair_gaps`' numbers, so its answer). A `clustered` pair through its clusters
+        (`_cluster_pairs_touch`); the others from `placed` (R, S, 3), the spheres at
+        configurations `rows` (R,) (sorted), set for their links, the sphere pairs looked at
+        only between the spheres of either link that come within PAIR_FILTER_SLACK of the
+        other link's bounding sphere (it holds all that link's spheres: a sphere farther from it
+        has a positive gap to every one of them; the links' bounding spheres centre (L, N, 3),
+        radius (L, N)). `members` (sphere_clusters.PlacedMembers): the clusters' members, placed
+    as asked for. PAIR_CHUNK entries at a time."""
     out = np.zeros(len(p), dtype=bool)
-    for lo in range(0, len(p), PAIR_CHUNK):
-        part = slice(lo, lo + PAIR_CHUNK)
-        out[part] = _pairs_touch_chunk(scene, placed, centre, radius, p[part], row[part], at[part])
+    big = clustered(scene, p)
+    for mine in (np.flatnonzero(~big), np.flatnonzero(big)):
+        for lo in range(0, len(mine), PAIR_CHUNK):
+            part = mine[lo : lo + PAIR_CHUNK]
+            if big[part[0]]:
+                out[part] = _cluster_pairs_touch(scene, members, p[part], row[part])
+            else:
+                at = np.searchsorted(rows, row[part])
+                out[part] = _pairs_touch_chunk(
+                    scene, placed, centre, radius, p[part], row[part], at
+                )
     return out
 
 
@@ -161,59 +106,160 @@ def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
     return least_per_entry(gap, entry, len(p))
 
 
-def _least_cluster_pair_gaps(scene: SceneArrays, placed, rot, pos, p, row, at) -> np.ndarray:
+def _least_cluster_pair_gaps(scene: SceneArrays, members: PlacedMembers, p, row) -> np.ndarray:
     """`_least_sphere_pair_gaps`' answer (the same floats) from fewer sphere pairs, for links
     of many spheres (mesh covers): per (pair p, configuration row) entry, the gap between two
-    clusters' bounding spheres (`SphereClusters`) is a lower bound of their members' pair
-    gaps (|c_i − c_j| ≥ |C_a − C_b| − (R_a − r_i) − (R_b − r_j)); the least gap of the
-    cluster pair with the least bound is an upper bound U of the entry's least, so only the
-    cluster pairs whose bound is within U (+ PAIR_FILTER_SLACK for rounding) can hold it,
-    and only their members' grids are computed. `rot`, `pos` (L, N, 3, 3), (L, N, 3): the
-    links' frames; `placed`: the spheres at the rows `at`. PAIR_CHUNK entries a pass."""
+    clusters' bounding spheres (trajc.sphere_clusters, `_cluster_bounds`) is a lower bound
+    of their members' pair gaps (|c_i − c_j| ≥ |C_a − C_b| − (R_a − r_i) − (R_b − r_j)); the
+    least gap of the cluster pair with the least bound is an upper bound U of the entry's
+    least, so only the cluster pairs whose bound is within U (+ CLUSTER_SLACK for rounding)
+    can hold it, and of those only the member pairs near enough to the other cluster's
+    bound (`_near_member_gaps`) are computed, their spheres placed where needed, none of
+    the two links' others (`members`: placed as asked for). PAIR_CHUNK entries a pass."""
     out = np.empty(len(p))
     for lo in range(0, len(p), PAIR_CHUNK):
         part = slice(lo, lo + PAIR_CHUNK)
-        out[part] = _least_cluster_pair_gaps_chunk(
-            scene, placed, rot, pos, p[part], row[part], at[part]
-        )
+        out[part] = _least_cluster_pair_gaps_chunk(scene, members, p[part], row[part])
     return out
 
 
-def _least_cluster_pair_gaps_chunk(scene: SceneArrays, placed, rot, pos, p, row, at):
+def _cluster_bounds(scene: SceneArrays, members: PlacedMembers, link_a, link_b, row):
+    """Per entry (links a, b (E,), configuration row (E,)): the gaps (E, W, W) m between
+    every cluster of link a and every cluster of link b (`SphereClusters.table`'s places;
+    +∞ at unused ones), and each side's clusters' centres placed, by coordinate ((E, W)
+    each)."""
+    cl = scene.clusters
+    a = place_link_clusters(cl, members.rot, members.pos, link_a, row)
+    b = place_link_clusters(cl, members.rot, members.pos, link_b, row)
+    bound = a[0][:, :, None] - b[0][:, None, :]
+    bound *= bound
+    for c in (1, 2):
+        d = a[c][:, :, None] - b[c][:, None, :]
+        d *= d
+        bound += d
+    np.sqrt(bound, out=bound)
+    bound -= cl.table_radius[link_a][:, :, None]
+    bound -= cl.table_radius[link_b][:, None, :]
+    return bound, a, b
+
+
+def _least_cluster_pair_gaps_chunk(scene: SceneArrays, members: PlacedMembers, p, row):
     cl = scene.clusters
     n = len(p)
-    sides = []
-    for link in (scene.pair_a[p], scene.pair_b[p]):
-        entry, cluster = expand(cl.first, link)
-        r = rot[link[entry], row[entry]]  # (K, 3, 3)
-        local = cl.centre[cluster]
-        world = pos[link[entry], row[entry]] + r[:, :, 0] * local[:, 0, None]
-        world += r[:, :, 1] * local[:, 1, None]
-        world += r[:, :, 2] * local[:, 2, None]
-        count = np.bincount(entry, minlength=n)
-        sides.append((cluster, world, np.cumsum(count) - count, count))
-    (ca, wa, sa, na), (cb, wb, sb, nb) = sides
-    pairs = na * nb  # per entry, its cluster pairs
-    entry = np.repeat(np.arange(n), pairs)
-    local_index = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
-    ia = sa[entry] + local_index // nb[entry]
-    ib = sb[entry] + local_index % nb[entry]
-    bound = distance(wa[ia], wb[ib]) - cl.radius[ca[ia]] - cl.radius[cb[ib]]
-    best = first_least(entry, bound, n)
-    upper = _cluster_grid_least(scene, placed, at, ca[ia[best]], cb[ib[best]])
-    kept = np.flatnonzero(bound <= upper[entry] + PAIR_FILTER_SLACK)
-    least = _cluster_grid_least(scene, placed, at[entry[kept]], ca[ia[kept]], cb[ib[kept]])
-    return least_per_entry(least, entry[kept], n)
+    la, lb = scene.pair_a[p], scene.pair_b[p]
+    bound, ca, cb = _cluster_bounds(scene, members, la, lb, row)
+    width = bound.shape[2]
+    flat = bound.reshape(n, -1)
+    best = flat.argmin(axis=1)  # the first least
+    least = _cluster_grid_least(  # U, per entry
+        scene, members, row, cl.table[la, best // width], cl.table[lb, best % width]
+    )
+    keep = flat <= least[:, None] + CLUSTER_SLACK
+    keep[np.arange(n), best] = False  # the best's grid is U's
+    entry, k = np.nonzero(keep)
+    if len(entry):
+        i, j = k // width, k % width
+        gap, at = _near_member_gaps(
+            scene,
+            members,
+            row[entry],
+            (cl.table[la[entry], i], cl.table[lb[entry], j]),
+            (tuple(c[entry, i] for c in ca), tuple(c[entry, j] for c in cb)),
+            least[entry],
+        )
+        np.minimum.at(least, entry[at], gap)
+    return least
 
 
-def _cluster_grid_least(scene: SceneArrays, placed, at, cluster_a, cluster_b) -> np.ndarray:
-    """Per (row `at`, cluster a, cluster b): the least gap of the two clusters' member grids,
-    computed as `_least_sphere_pair_gaps_by_pair` computes each sphere pair's."""
-    ma, mb = scene.clusters.members[cluster_a], scene.clusters.members[cluster_b]  # (K, M)
-    pa, pb = placed[at[:, None], ma], placed[at[:, None], mb]  # (K, M, 3)
-    gap = distance(pa[:, :, None], pb[:, None]) - scene.radii[ma][:, :, None]
-    gap -= scene.radii[mb][:, None, :]
-    return gap.min(axis=(1, 2))
+def _cluster_pairs_touch(scene: SceneArrays, members: PlacedMembers, p, row) -> np.ndarray:
+    """`pairs_touch` of `clustered` pairs: only the cluster pairs whose bound
+    (`_cluster_bounds`) is below CLUSTER_SLACK can hold a sphere pair of negative gap, and of
+    those only the member pairs near the other's bound (`_near_member_gaps`, within 0)."""
+    cl = scene.clusters
+    la, lb = scene.pair_a[p], scene.pair_b[p]
+    bound, ca, cb = _cluster_bounds(scene, members, la, lb, row)
+    entry, i, j = np.nonzero(bound < CLUSTER_SLACK)
+    out = np.zeros(len(p), dtype=bool)
+    if len(entry):
+        gap, at = _near_member_gaps(
+            scene,
+            members,
+            row[entry],
+            (cl.table[la[entry], i], cl.table[lb[entry], j]),
+            (tuple(c[entry, i] for c in ca), tuple(c[entry, j] for c in cb)),
+            np.zeros(len(entry)),
+        )
+        out[entry[at[gap < 0.0]]] = True
+    return out
+
+
+def _near_member_gaps(scene: SceneArrays, members: PlacedMembers, row, clusters, centres, upper):
+    """For cluster pairs (K,) (`clusters`: cluster a's and b's indices (K,), each) at
+    configurations `row` (K,), their bounding spheres' centres `centres` (a's and b's, by
+    coordinate, (K,) each): the gaps of the member pairs that can be below `upper` (K,),
+    and which cluster pair each is of. A member's gap to the other cluster's bounding sphere
+    is a lower bound of its gaps to that cluster's members (|c_i − c_j| ≥ |c_i − C_b| −
+    (R_b − r_j)), so only the pairs of members within `upper` (+ CLUSTER_SLACK) of the
+    other's bound on both sides are computed, each the float of the grid
+    (`_cluster_grid_least`: √((x·x + y·y) + z·z) − r_i − r_j)."""
+    cl = scene.clusters
+    m = cl.members.shape[1]
+    cluster_a, cluster_b = clusters
+    sides, near = [], []
+    for mine, other, centre in (
+        (cluster_a, cluster_b, centres[1]),
+        (cluster_b, cluster_a, centres[0]),
+    ):
+        w = members.at(mine, row)
+        xyz = [members.coords[c][w] for c in range(3)]  # (K, M) each
+        radius = cl.member_radii[mine]
+        d = xyz[0] - centre[0][:, None]
+        d *= d
+        for c in (1, 2):
+            e = xyz[c] - centre[c][:, None]
+            e *= e
+            d += e
+        np.sqrt(d, out=d)
+        d -= radius
+        d -= cl.radius[other][:, None]
+        near.append(d <= upper[:, None] + CLUSTER_SLACK)  # (K, M)
+        sides.append(([x.reshape(-1) for x in xyz], radius.reshape(-1)))
+    # the member pairs near on both sides: (cluster pair, i, j) as one flat index
+    flat = np.flatnonzero(near[0][:, :, None] & near[1][:, None, :])
+    pair = flat // (m * m)
+    ia = pair * m + (flat // m) % m  # into side a's (K·M,) rows
+    ib = pair * m + flat % m
+    (xa, ra), (xb, rb) = sides
+    gap = xa[0][ia] - xb[0][ib]
+    gap *= gap
+    for c in (1, 2):
+        e = xa[c][ia] - xb[c][ib]
+        e *= e
+        gap += e
+    np.sqrt(gap, out=gap)
+    gap -= ra[ia]
+    gap -= rb[ib]
+    return gap, pair
+
+
+def _cluster_grid_least(scene: SceneArrays, members: PlacedMembers, row, cluster_a, cluster_b):
+    """Per (configuration row, cluster a, cluster b): the least gap of the two clusters'
+    member grids, each sphere pair's float as `_least_sphere_pair_gaps_by_pair` computes it
+    (√((x·x + y·y) + z·z) − r_i − r_j; the members placed by `members`: the floats of the
+    spheres placed link by link), coordinate by coordinate."""
+    cl = scene.clusters
+    wa, wb = members.at(cluster_a, row), members.at(cluster_b, row)
+    coords = members.coords
+    gap = coords[0][wa][:, :, None] - coords[0][wb][:, None, :]  # (K, M, M)
+    gap *= gap
+    for c in (1, 2):
+        d = coords[c][wa][:, :, None] - coords[c][wb][:, None, :]
+        d *= d
+        gap += d
+    np.sqrt(gap, out=gap)
+    gap -= cl.member_radii[cluster_a][:, :, None]
+    gap -= cl.member_radii[cluster_b][:, None, :]
+    return gap.reshape(len(row), -1).min(axis=1)
 
 
 def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.ndarray:
@@ -230,15 +276,27 @@ def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.nda
     return out
 
 
-def least_pair_gaps(scene: SceneArrays, placed, rot, pos, p, row, at) -> np.ndarray:
+def clustered(scene: SceneArrays, p: np.ndarray) -> np.ndarray:
+    """(K,) bool: which of the checked pairs p (K,) are looked at through their links'
+    clusters (either link of more than sphere_clusters.CLUSTERED_SPHERES spheres:
+    `SceneArrays.link_clustered`); the others by their grids, from spheres placed link by
+    link."""
+    return scene.link_clustered[scene.pair_a[p]] | scene.link_clustered[scene.pair_b[p]]
+
+
+def least_pair_gaps(scene: SceneArrays, placed, rows, members, p, row) -> np.ndarray:
     """Per (pair p, configuration row) entry, the least gap over the pair's sphere pairs
-    (|c_i − c_j| − r_i − r_j); `placed`: the spheres at rows `at`, `rot`, `pos`: the links'
-    frames (L, N, 3, 3), (L, N, 3). A pair of more than CLUSTER_GRID sphere pairs through
-    its clusters, the others by their grids: the same floats either way."""
+    (|c_i − c_j| − r_i − r_j); `placed` (R, S, 3): the spheres at configurations `rows`
+    (R,) (sorted), set for the links of the pairs not `clustered`; `members`
+    (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for. A
+    `clustered` pair through its clusters, the others by their grids: the same floats
+    either way."""
     out = np.empty(len(p))
-    big = np.diff(scene.pair_first)[p] > CLUSTER_GRID
+    big = clustered(scene, p)
     small = ~big
-    out[small] = _least_sphere_pair_gaps(scene, placed, p[small], at[small])
+    if small.any():
+        at = np.searchsorted(rows, row[small])
+        out[small] = _least_sphere_pair_gaps(scene, placed, p[small], at)
     if big.any():
-        out[big] = _least_cluster_pair_gaps(scene, placed, rot, pos, p[big], row[big], at[big])
+        out[big] = _least_cluster_pair_gaps(scene, members, p[big], row[big])
     return out

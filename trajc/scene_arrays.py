@@ -10,7 +10,14 @@ each configuration looked at only until it is known to collide), for the planner
 The gaps are those of trajc.sphere_gaps, float for float: per link and obstacle, the
 bounding sphere's gap, or where that comes within `detail` + DETAIL_BAND, the least of the
 link's spheres' gaps; per checked pair, the bounding spheres' gap, or below DETAIL_BAND the
-least over all sphere pairs of the two links (trajc.pair_gaps). The obstacles of one
+least over all sphere pairs of the two links (trajc.pair_gaps). A link of many spheres
+(more than sphere_clusters.CLUSTERED_SPHERES: mesh covers, up to 64 a link) finds those
+leasts through clusters of its spheres (trajc.sphere_clusters): a cluster's bounding sphere
+bounds its members' gaps from below, so only the clusters (for a pair, the cluster pairs,
+then their members near the other cluster) that can hold the least are placed and computed,
+each member placed once per batch (`PlacedMembers`); the least is the same float (a least
+is exact whatever subset holds it). The other links' spheres are placed link by link, only
+for the (link, configuration) entries looked at. The obstacles of one
 primitive kind (boxes, cylinders, spheres: `ObstacleGroup`) are looked at together, each
 pass over all of them (their points placed in each obstacle's frame by that obstacle's own
 product, the distances of the kind's closed form on all at once). Every number is an
@@ -26,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajc import pair_gaps
+from trajc import pair_gaps, sphere_clusters
 from trajc._frozen import readonly
 from trajc.cell import Obstacle
 from trajc.collision import obstacle_poses
@@ -35,6 +42,7 @@ from trajc.geometry import Box, Cylinder, Sphere
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
+from trajc.sphere_clusters import CLUSTER_SLACK, PlacedMembers, place_link_clusters
 from trajc.sphere_gaps import DETAIL_BAND, _apply, sphere_obstacle_gaps
 from trajc.station import Station
 
@@ -145,7 +153,9 @@ class SceneArrays:
     Checked pairs (P): links `pair_a`, `pair_b` (P,); every sphere pair of each, grouped by
     pair: spheres `sphere_a`, `sphere_b` (K,) (global indices), `pair_first` (P + 1,).
     `groups`: the obstacles by kind (ObstacleGroup), `group_of` (O,): each obstacle's
-    group, `sizes` (O, 3): its `ObstacleGroup.size` row."""
+    group, `sizes` (O, 3): its `ObstacleGroup.size` row. `clusters`: each link's spheres in
+    clusters (trajc.sphere_clusters), `link_clustered` (L,): the links of more than
+    sphere_clusters.CLUSTERED_SPHERES, whose gaps (to obstacles, in pairs) go through them."""
 
     robot: Robot
     body: Body
@@ -170,7 +180,8 @@ class SceneArrays:
     groups: tuple[ObstacleGroup, ...]
     group_of: np.ndarray
     sizes: np.ndarray
-    clusters: pair_gaps.SphereClusters
+    clusters: sphere_clusters.SphereClusters
+    link_clustered: np.ndarray
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -185,6 +196,7 @@ class SceneArrays:
             "sphere_b",
             "chain_column",
             "group_of",
+            "link_clustered",
         ):
             index = np.array(getattr(self, name), copy=True)
             index.setflags(write=False)
@@ -254,7 +266,8 @@ def prepare(
         groups,
         group_of,
         np.array([_shape_size(o.shape) for o in obstacles], dtype=np.float64).reshape(-1, 3),
-        pair_gaps.clusters(first, s.centres, s.radii),
+        sphere_clusters.clusters(first, s.centres, s.radii),
+        counts > sphere_clusters.CLUSTERED_SPHERES,
     )
 
 
@@ -289,35 +302,30 @@ def configuration_gaps(
     bounding spheres' gap is below `pair_below` (DETAIL_BAND); elsewhere the bound's gap
     stands (a lower bound of the spheres'). Every obstacle's bound gaps in one pass per
     obstacle kind (`_bound_gaps`), and every obstacle's sphere gaps in one more
-    (`_least_obstacle_gaps`)."""
+    (`_least_obstacle_gaps`). Spheres are placed only where looked at: a link of many
+    spheres (mesh covers) through its clusters, only the clusters that can hold its least
+    (trajc.sphere_clusters); the others link by link, for the (link, configuration)
+    entries looked at."""
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
     bound = _bound_gaps(scene, centre, radius)  # (O, L, N)
-    near = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
+    o, link, row = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
     pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
-    near_pair = np.nonzero(pair < pair_below)
-    # the (link, configuration) entries whose spheres are looked at, link by link
-    p_near, row_near = near_pair
-    n_links = len(scene.body.links)
-    entry = _present(near[1] * n + near[2], n_links * n)
-    if len(p_near):
-        entry = _present(
-            np.concatenate(
-                [entry, scene.pair_a[p_near] * n + row_near, scene.pair_b[p_near] * n + row_near]
-            ),
-            n_links * n,
-        )
+    p, prow = np.nonzero(pair < pair_below)
+    many = scene.link_clustered[link]
+    small = ~pair_gaps.clustered(scene, p)
+    # the (link, configuration) entries whose spheres are placed link by link
+    keys = [link[~many] * n + row[~many]]
+    if small.any():
+        keys += [scene.pair_a[p[small]] * n + prow[small], scene.pair_b[p[small]] * n + prow[small]]
+    entry = _present(np.concatenate(keys), len(scene.body.links) * n)
     rows = _present(entry % n, n)
     placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
-    if len(near[0]):
-        o, link, row = near
-        bound[o, link, row] = _least_obstacle_gaps(
-            scene, placed, o, link, np.searchsorted(rows, row)
-        )
-    if len(near_pair[0]):
-        p, row = near_pair
-        at = np.searchsorted(rows, row)
-        pair[p, row] = pair_gaps.least_pair_gaps(scene, placed, rot, pos, p, row, at)
+    members = PlacedMembers(scene.clusters, rot, pos)  # the clustered links', as asked for
+    if len(o):
+        bound[o, link, row] = _obstacle_least(scene, members, placed, rows, o, link, row, many)
+    if len(p):
+        pair[p, prow] = pair_gaps.least_pair_gaps(scene, placed, rows, members, p, prow)
     return ConfigurationGaps(bound.transpose(2, 0, 1), pair.T)
 
 
@@ -333,24 +341,28 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
     free = np.ones(n, dtype=bool)
+    members = PlacedMembers(scene.clusters, rot, pos)  # the clustered links', as asked for
     if len(scene.obstacles):
         o, link, row = np.nonzero(_bound_gaps(scene, centre, radius) < margin)
         if len(o):
-            entry = _present(link * n + row, len(scene.body.links) * n)
-            rows = _present(row, n)
+            many = scene.link_clustered[link]
+            entry = _present(link[~many] * n + row[~many], len(scene.body.links) * n)
+            rows = _present(entry % n, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
-            gap = _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
+            gap = _obstacle_least(scene, members, placed, rows, o, link, row, many)
             free[row[gap < margin]] = False
     if len(scene.pair_a):
         pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
         p, row = np.nonzero((pair < 0.0) & free)
         if len(p):
-            link = np.concatenate([scene.pair_a[p], scene.pair_b[p]])
-            entry = _present(link * n + np.concatenate([row, row]), len(scene.body.links) * n)
-            rows = _present(row, n)
+            small = ~pair_gaps.clustered(scene, p)
+            ps, rs = p[small], row[small]
+            link = np.concatenate([scene.pair_a[ps], scene.pair_b[ps]])
+            entry = _present(link * n + np.concatenate([rs, rs]), len(scene.body.links) * n)
+            rows = _present(rs, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
-            at = np.searchsorted(rows, row)
-            free[row[pair_gaps.pairs_touch(scene, placed, centre, radius, p, row, at)]] = False
+            touch = pair_gaps.pairs_touch(scene, placed, rows, members, centre, radius, p, row)
+            free[row[touch]] = False
     return free
 
 
@@ -399,30 +411,43 @@ def _bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> n
     return out
 
 
-def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
-    """Per (obstacle, link, row) entry (sorted by obstacle; `at`: rows into `placed` (R, S,
-    3)), the least gap of the link's spheres to the obstacle (sphere_gaps'
-    sphere_obstacle_gaps numbers: each obstacle's points placed in its frame by its own
-    product, then each kind's distances in one pass)."""
-    entry, sphere = expand(scene.first, link)
-    centres = placed[at[entry], sphere]  # (K, 3)
-    owner = o[entry]
+def _obstacle_least(scene: SceneArrays, members, placed, rows, o, link, row, many):
+    """Per (obstacle o, link, configuration row) entry (sorted by obstacle), the least gap
+    of the link's spheres to the obstacle: a link of many spheres (`many`, per entry:
+    `SceneArrays.link_clustered`) through its clusters (`_least_cluster_obstacle_gaps`), the
+    others from `placed` (R, S, 3), the spheres at configurations `rows` (R,); `members`
+    (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for."""
+    out = np.empty(len(o))
+    plain = ~many
+    if plain.any():
+        at = np.searchsorted(rows, row[plain])
+        out[plain] = _least_obstacle_gaps(scene, placed, o[plain], link[plain], at)
+    if many.any():
+        out[many] = _least_cluster_obstacle_gaps(scene, members, o[many], link[many], row[many])
+    return out
+
+
+def _obstacle_distances(scene: SceneArrays, points: np.ndarray, owner: np.ndarray) -> np.ndarray:
+    """(K,): the signed distances of points (K, 3) m, base frame, each to its obstacle
+    `owner` (K,) (sorted): sphere_gaps.sphere_obstacle_gaps' numbers for a zero radius (each
+    obstacle's points placed in its frame by its own product, then each kind's distances in
+    one pass; a mesh's through its cover)."""
     bounds = np.searchsorted(owner, np.arange(len(scene.obstacles) + 1))
     present = np.flatnonzero(bounds[1:] > bounds[:-1])
-    local = np.empty_like(centres)
-    gap = np.empty(len(entry))
+    local = np.empty_like(points)
+    gap = np.empty(len(points))
     for k in present:
         lo, hi = bounds[k], bounds[k + 1]
         group = scene.groups[scene.group_of[k]]
-        if group.kind == "mesh":  # its radii subtracted below, with the others' (x − 0 is x)
+        if group.kind == "mesh":  # its radii subtracted by the caller (x − 0 is x)
             gap[lo:hi] = sphere_obstacle_gaps(
                 scene.obstacles[k].shape,
                 scene.frames[k][None],
-                centres[None, lo:hi],
+                points[None, lo:hi],
                 np.zeros((1, hi - lo)),
             )[0]
         else:
-            local[lo:hi] = (centres[lo:hi] - scene.frames[k, :3, 3]) @ scene.frames[k, :3, :3]
+            local[lo:hi] = (points[lo:hi] - scene.frames[k, :3, 3]) @ scene.frames[k, :3, :3]
     kinds = sorted({int(g) for g in scene.group_of[present]})
     for g in kinds:
         group = scene.groups[g]
@@ -433,8 +458,57 @@ def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
         else:
             mine = np.nonzero(scene.group_of[owner] == g)[0]
             gap[mine] = _primitive_distance(group.kind, scene.sizes[owner[mine]], local[mine])
+    return gap
+
+
+def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
+    """Per (obstacle, link, row) entry (sorted by obstacle; `at`: rows into `placed` (R, S,
+    3)), the least gap of the link's spheres to the obstacle (sphere_gaps'
+    sphere_obstacle_gaps numbers: `_obstacle_distances` less the radii)."""
+    entry, sphere = expand(scene.first, link)
+    gap = _obstacle_distances(scene, placed[at[entry], sphere], o[entry])
     gap -= scene.radii[sphere]
     return least_per_entry(gap, entry, len(link))
+
+
+def _least_cluster_obstacle_gaps(scene: SceneArrays, members, o, link, row) -> np.ndarray:
+    """`_least_obstacle_gaps`' answer (the same floats) from fewer spheres, for links of
+    many spheres (mesh covers): per (obstacle o, link, configuration row) entry (sorted by
+    obstacle), a cluster's bounding sphere's gap (trajc.sphere_clusters) is a lower bound of
+    its members' (a point's signed distance to a primitive, or to a mesh's cover, changes
+    by at most how far it moves: d(c_i) − r_i ≥ d(C) − |c_i − C| − r_i ≥ d(C) − R); the
+    least of the cluster with the least bound is an upper bound U of the entry's least, so
+    only the clusters whose bound is within U (+ CLUSTER_SLACK for rounding) can hold it,
+    and only their members are placed and computed."""
+    cl = scene.clusters
+    n = len(o)
+    width = cl.table.shape[1]
+    world = np.stack(place_link_clusters(cl, members.rot, members.pos, link, row), axis=-1)
+    distances = _obstacle_distances(scene, world.reshape(-1, 3), np.repeat(o, width))
+    bound = distances.reshape(n, width) - cl.table_radius[link]  # +inf at unused places
+    best = bound.argmin(axis=1)  # the first least
+    least = _cluster_obstacle_least(scene, members, o, row, cl.table[link, best])  # U
+    keep = bound <= least[:, None] + CLUSTER_SLACK
+    keep[np.arange(n), best] = False  # the best's members are U's
+    entry, k = np.nonzero(keep)
+    if len(entry):
+        gap = _cluster_obstacle_least(
+            scene, members, o[entry], row[entry], cl.table[link[entry], k]
+        )
+        np.minimum.at(least, entry, gap)
+    return least
+
+
+def _cluster_obstacle_least(scene: SceneArrays, members: PlacedMembers, o, row, cluster):
+    """Per (obstacle o, configuration row, cluster) (sorted by obstacle), the least gap of
+    the cluster's members to the obstacle, each `_least_obstacle_gaps`' float."""
+    cl = scene.clusters
+    key = members.at(cluster, row)
+    m = cl.members.shape[1]
+    points = np.stack([members.coords[c][key] for c in range(3)], axis=-1).reshape(-1, 3)
+    gap = _obstacle_distances(scene, points, np.repeat(o, m))
+    gap -= cl.member_radii[cluster].reshape(-1)
+    return gap.reshape(-1, m).min(axis=1)
 
 
 def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
@@ -495,10 +569,13 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return out_rot, out_pos
 
 
-#: up to this many configurations, the spheres are placed all at once (one gather of every
-#: sphere's link frame); beyond, link by link (one gather per link, shared by its spheres);
-#: the two cost the same at ~100-150 rows with one to six links looked at per row
+#: up to this many configurations, the spheres of a model of up to GATHER_SPHERES are placed
+#: all at once (one gather of every sphere's link frame); beyond, or for more spheres (mesh
+#: covers), link by link (one gather per link, shared by its spheres, only the entries
+#: looked at); the two cost the same at ~100-150 rows with one to six links looked at per
+#: row on the bundled Panda (62 spheres)
 GATHER_ROWS = 96
+GATHER_SPHERES = 256
 
 
 def _sphere_centres(
@@ -508,7 +585,7 @@ def _sphere_centres(
     (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the numbers of
     sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by link, then
     row), the others left unset (or set, for a few rows: all at once)."""
-    if len(rows) <= GATHER_ROWS:
+    if len(rows) <= GATHER_ROWS and len(scene.radii) <= GATHER_SPHERES:
         which, local = scene.link[:, None], scene.centres[:, None, :]
         r = rot[which, rows[None, :]]  # (S, R, 3, 3)
         out = pos[which, rows[None, :]] + r[..., 0] * local[..., 0, None]
@@ -516,6 +593,8 @@ def _sphere_centres(
         out += r[..., 2] * local[..., 2, None]
         return out.swapaxes(0, 1)
     out = np.empty((len(rows), len(scene.radii), 3))
+    if not len(link):
+        return out
     starts = np.flatnonzero(np.concatenate(([True], link[1:] != link[:-1])))
     for lo, hi in zip(starts, np.append(starts[1:], len(link))):
         k = link[lo]

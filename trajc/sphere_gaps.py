@@ -43,9 +43,17 @@ def sphere_centres(b: Body, poses: np.ndarray) -> np.ndarray:
 
 
 def distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a − b| over the last axis (of length 3), with broadcasting."""
-    x, y, z = (a[..., i] - b[..., i] for i in range(3))
-    return np.sqrt(x * x + y * y + z * z)
+    """|a − b| over the last axis (of length 3), with broadcasting: √((x·x + y·y) + z·z),
+    x, y, z the differences, computed in place (three temporaries, not nine)."""
+    x = a[..., 0] - b[..., 0]
+    x *= x
+    y = a[..., 1] - b[..., 1]
+    y *= y
+    x += y
+    z = a[..., 2] - b[..., 2]
+    z *= z
+    x += z
+    return np.sqrt(x, out=x) if isinstance(x, np.ndarray) else np.sqrt(x)
 
 
 def sphere_obstacle_gaps(
