@@ -291,8 +291,10 @@ def least_pair_gaps(scene: SceneArrays, placed, rows, members, p, row) -> np.nda
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for. A
     `clustered` pair through its clusters, the others by their grids: the same floats
     either way."""
-    out = np.empty(len(p))
     big = clustered(scene, p)
+    if not big.any():
+        return _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
+    out = np.empty(len(p))
     small = ~big
     if small.any():
         at = np.searchsorted(rows, row[small])

@@ -315,8 +315,10 @@ def configuration_gaps(
     many = scene.link_clustered[link]
     small = ~pair_gaps.clustered(scene, p)
     # the (link, configuration) entries whose spheres are placed link by link
-    keys = [link[~many] * n + row[~many]]
-    if small.any():
+    keys = [link[~many] * n + row[~many] if many.any() else link * n + row]
+    if small.all():
+        keys += [scene.pair_a[p] * n + prow, scene.pair_b[p] * n + prow]
+    elif small.any():
         keys += [scene.pair_a[p[small]] * n + prow[small], scene.pair_b[p[small]] * n + prow[small]]
     entry = _present(np.concatenate(keys), len(scene.body.links) * n)
     rows = _present(entry % n, n)
@@ -381,11 +383,21 @@ def _primitive_distance(kind: str, size: np.ndarray, local: np.ndarray) -> np.nd
     x, y, z = local[..., 0], local[..., 1], local[..., 2]
     if kind == "sphere":
         return np.sqrt(x * x + y * y + z * z) - size[..., 0]
-    if kind == "box":
+    if kind == "box":  # in place: outside = √((o₀² + o₁²) + o₂²), + min(max(q₀, q₁, q₂), 0)
         q = [np.abs(c) - size[..., i] for i, c in enumerate((x, y, z))]
-        o = [np.maximum(c, 0.0) for c in q]
-        outside = np.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2])
-        return outside + np.minimum(np.maximum(np.maximum(q[0], q[1]), q[2]), 0.0)
+        outside = np.maximum(q[0], 0.0)
+        outside *= outside
+        o = np.empty_like(outside)
+        for c in q[1:]:
+            np.maximum(c, 0.0, out=o)
+            o *= o
+            outside += o
+        np.sqrt(outside, out=outside)
+        inside = np.maximum(q[0], q[1], out=q[0])
+        np.maximum(inside, q[2], out=inside)
+        np.minimum(inside, 0.0, out=inside)
+        outside += inside
+        return outside
     radial = np.hypot(x, y) - size[..., 0]
     axial = np.abs(z) - size[..., 1]
     outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
@@ -417,6 +429,8 @@ def _obstacle_least(scene: SceneArrays, members, placed, rows, o, link, row, man
     `SceneArrays.link_clustered`) through its clusters (`_least_cluster_obstacle_gaps`), the
     others from `placed` (R, S, 3), the spheres at configurations `rows` (R,); `members`
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for."""
+    if not many.any():
+        return _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
     out = np.empty(len(o))
     plain = ~many
     if plain.any():

@@ -172,12 +172,13 @@ class PlacedMembers:
         r, t = self.rot[link, at], self.pos[link, at]  # (U, 3, 3), (U, 3)
         local = self._cl.local
         x, y, z = local[0][c], local[1][c], local[2][c]  # (U, M)
-        for k in range(3):
+        term = np.empty_like(x)
+        for k in range(3):  # (r₀·x + t), + r₁·y, + r₂·z: _apply's sums (t + r₀·x is r₀·x + t)
             out = self.coords[k, lo:hi]
             np.multiply(r[:, k, 0, None], x, out=out)
             out += t[:, k, None]
-            out += r[:, k, 1, None] * y
-            out += r[:, k, 2, None] * z
+            out += np.multiply(r[:, k, 1, None], y, out=term)
+            out += np.multiply(r[:, k, 2, None], z, out=term)
         self._slot[new] = np.arange(lo, hi)
         self.count = hi
         return self._slot[key]
