@@ -27,14 +27,14 @@ PAIR_CHUNK = 2048  # (pair, configuration) entries looked at in one pass by `pai
 
 def pairs_touch(scene: SceneArrays, placed, rows, members, centre, radius, p, row) -> np.ndarray:
     """Per (pair p, configuration row) entry: whether some sphere pair's gap is below 0
-        (`least_pair_gaps`' numbers, so its answer). A `clustered` pair through its clusters
-        (`_cluster_pairs_touch`); the others from `placed` (R, S, 3), the spheres at
-        configurations `rows` (R,) (sorted), set for their links, the sphere pairs looked at
-        only between the spheres of either link that come within PAIR_FILTER_SLACK of the
-        other link's bounding sphere (it holds all that link's spheres: a sphere farther from it
-        has a positive gap to every one of them; the links' bounding spheres centre (L, N, 3),
-        radius (L, N)). `members` (sphere_clusters.PlacedMembers): the clusters' members, placed
-    as asked for. PAIR_CHUNK entries at a time."""
+    (`least_pair_gaps`' numbers, so its answer). A `clustered` pair through its clusters
+    (`_cluster_pairs_touch`); the others from `placed` (R, S, 3), the spheres at
+    configurations `rows` (R,) (sorted), set for their links, the sphere pairs looked at
+    only between the spheres of either link that come within PAIR_FILTER_SLACK of the other
+    link's bounding sphere (it holds all that link's spheres: a sphere farther from it has a
+    positive gap to every one of them; the links' bounding spheres centre (L, N, 3), radius
+    (L, N)). `members` (sphere_clusters.PlacedMembers): the clusters' members, placed as
+    asked for. PAIR_CHUNK entries at a time."""
     out = np.zeros(len(p), dtype=bool)
     big = clustered(scene, p)
     for mine in (np.flatnonzero(~big), np.flatnonzero(big)):
