@@ -202,11 +202,7 @@ def _obstacles(nodes: list[Node], path: Path) -> tuple[Obstacle, ...]:
         name = f["name"].value
         if any(o.name == name for o in out):
             raise TaskError(f["name"].span, f"obstacle name {name!r} is used twice")
-        pose = _pose(f["pose"])
-        if pose.constraint is not Constraint.FULL:
-            raise TaskError(
-                pose.span, "an obstacle pose needs an orientation", "give 'rpy: [0, 0, 0]'"
-            )
+        pose = _pose(f["pose"])  # FRAME_POSE: always a full rotation
         frame = f["frame"].value if "frame" in f else "station"
         attached = "attached" in f and f["attached"].value == "station"
         if attached and frame == "base":
@@ -317,10 +313,7 @@ def _tool_offset(doc: dict[str, Node]) -> np.ndarray:
     tool = doc["tool"].value if "tool" in doc else {}
     if "offset" not in tool:
         return np.eye(4)
-    offset = _pose(tool["offset"])
-    if offset.constraint is not Constraint.FULL:
-        raise TaskError(offset.span, "a tool offset needs an orientation", "give 'rpy: [0, 0, 0]'")
-    return offset.matrix
+    return _pose(tool["offset"]).matrix  # FRAME_POSE: always a full rotation
 
 
 def _ik(fields: dict[str, Node]) -> IkSettings:
@@ -374,9 +367,7 @@ def _station(node: Node, folder: Path) -> Station:
         return read_profile(
             folder / f["profile"].value, f["profile"].span, time, f["profile"].value
         )
-    pose = _pose(f["pose"])
-    if pose.constraint is not Constraint.FULL:
-        raise TaskError(pose.span, "the station pose needs an orientation", "give 'rpy: [0, 0, 0]'")
+    pose = _pose(f["pose"])  # FRAME_POSE: always a full rotation
 
     def direction(key: str, record: Node) -> np.ndarray:
         v = np.array([n.value.value for n in record.value[key].value])

@@ -96,6 +96,17 @@ POSE = Record(
     one_of=(("rpy", "quaternion", "axis_angle", "orientation", "tool_axis"),),
     doc="a pose: position and one orientation form",
 )
+#: The orientation forms that fix a rotation, and a frame placed by one of them: a tool offset,
+#: a station, an obstacle (the orientation a task leaves free, or fixes only about the tool
+#: axis, is IK's, so it has no meaning there).
+ROTATIONS = ("rpy", "quaternion", "axis_angle")
+FRAME_POSE = Record(
+    {key: POSE.fields[key] for key in ("xyz", *ROTATIONS)},
+    required=("xyz",),
+    exclusive=tuple(combinations(ROTATIONS, 2)),
+    one_of=(ROTATIONS,),
+    doc="a frame: position and one rotation form (rpy: [0, 0, 0] for none)",
+)
 
 DIRECTION = ListOf(Number(), 3, 3, doc="a direction in the base frame (need not be unit)")
 
@@ -121,7 +132,7 @@ OBSTACLE = Record(
     {
         "name": Text(doc="obstacle name used in reports"),
         **SHAPE_FIELDS,
-        "pose": POSE,
+        "pose": FRAME_POSE,
         "frame": Text(
             ("station", "base"),
             doc="the pose is in the station frame (default; a moving station's at its "
@@ -167,7 +178,7 @@ COLLISION = Record(
 )
 STATION = Record(
     {
-        "pose": POSE,
+        "pose": FRAME_POSE,
         "time": Number(
             ("time",),
             doc="program time at which a moving station is at 'pose' (a profile: "
@@ -280,7 +291,7 @@ TASK = Record(
         "robot": Text(doc="URDF path, relative to the task file", path=True),
         "base": Text(doc="base link of the chain (default: the URDF root)"),
         "tool": Record(
-            {"link": Text(doc="tool link"), "offset": POSE},
+            {"link": Text(doc="tool link"), "offset": FRAME_POSE},
             doc="tool link (default: the deepest leaf) and the TCP as an offset from it",
         ),
         "station": STATION,
