@@ -141,3 +141,21 @@ def test_bad_off_chain_values_point_at_the_task(arm, value, message):
 def test_no_map_holds_nothing(arm):
     robot = load_robot(arm / "arm.urdf", tool="hand")
     assert off_chain_values(None, robot) == {}
+
+
+def test_a_joint_above_the_base_is_refused_not_ignored(arm):
+    """With the hand as the base, 'swing' lies above it: the collision model and the dynamics
+    place only links below the base, so a value for it would be accepted and hold nothing."""
+    text = (
+        "robot: arm.urdf\nbase: hand\ntool: {link: left}\nstart: {joints: [0]}\n"
+        "off_chain: {swing: 0.5}\n"
+        "waypoints:\n  - {name: a, joints: [0.01], duration: 1}\n"
+    )
+    with pytest.raises(TaskError) as raised:
+        compile_text(text, arm, "t.yaml")
+    assert raised.value.span.line == 5
+    assert "joint 'swing' is not below the base 'hand'" in str(raised.value)
+    # nor is it offered among the joints a value can be given to
+    with pytest.raises(TaskError) as raised:
+        compile_text(text.replace("swing", "fingr"), arm, "t.yaml")
+    assert str(raised.value).endswith("joints off the chain: finger_mimic")
