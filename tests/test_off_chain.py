@@ -127,7 +127,7 @@ def test_the_fingers_masses_are_carried_where_they_are_held(arm):
         ("{swing: 0.1}", r"joint 'swing' is on the chain"),
         ("{finger_mimic: 0.01}", r"joint 'finger_mimic' follows 'finger'.*give 'finger'"),
         ("{finger: 0.2}", r"finger = 0.2 is outside its limits \[0, 0.05\]"),
-        ("{finger: 10deg}", r"joint 'finger' is prismatic; a angle does not fit it"),
+        ("{finger: 10deg}", r"is prismatic; an angle does not fit it; give a length"),
         ("[0.01]", r"off_chain: expected a map by name, got a list"),
     ],
 )

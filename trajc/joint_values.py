@@ -85,8 +85,7 @@ def _si(item: Node, robot: Robot, joint: str, order: Order) -> float:
     q: Quantity = item.value
     angular = robot.joint(joint).is_angular
     if q.family is not None and q.family != _FAMILY[angular][order]:
-        what = "revolute" if angular else "prismatic"
-        raise TaskError(item.span, f"joint '{joint}' is {what}; a {q.family} does not fit it")
+        raise _misfit(item, joint, angular, q.family, _FAMILY[angular][order])
     return q.value
 
 
@@ -170,8 +169,7 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         q: Quantity = item.value
         family = _FAMILY[joint.is_angular][Order.POSITION]
         if q.family is not None and q.family != family:
-            what = "revolute" if joint.is_angular else "prismatic"
-            raise TaskError(item.span, f"joint '{name}' is {what}; a {q.family} does not fit it")
+            raise _misfit(item, name, joint.is_angular, q.family, family)
         lower, upper = joint.limits.lower, joint.limits.upper
         if not lower <= q.value <= upper:
             raise TaskError(
@@ -183,6 +181,20 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         if joint.mimic is not None and joint.mimic.leader in out and name not in on_chain:
             out[name] = joint.mimic.multiplier * out[joint.mimic.leader] + joint.mimic.offset
     return out
+
+
+def _misfit(item: Node, joint: str, angular: bool, given: str, family: str) -> TaskError:
+    """A value of the wrong unit family for its joint (a length for a revolute joint)."""
+    what = "revolute" if angular else "prismatic"
+    return TaskError(
+        item.span, f"joint '{joint}' is {what}; {_a(given)} does not fit it", f"give {_a(family)}"
+    )
+
+
+def _a(family: str) -> str:
+    """A unit family's name with its indefinite article: 'a length', 'an angular velocity'."""
+    noun = family.replace("_", " ")
+    return f"{'an' if noun[0] in 'aeiou' else 'a'} {noun}"
 
 
 def _below(robot: Robot) -> set[str]:
