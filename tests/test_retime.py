@@ -121,6 +121,15 @@ def test_cli_retime_flag(write_task):
     assert "(bound by joint1 velocity)" in result.stderr
 
 
+def test_a_retimed_run_of_one_segment_is_named_as_one(write_task):
+    one = FAST.format(robots=ROBOTS, extra="").replace("1.0, scheme: cubic", "1.0, scheme: quintic")
+    result = CliRunner().invoke(
+        app, ["compile", str(write_task(one, "one.yaml")), "-o", "-", "--retime"]
+    )
+    assert result.exit_code == 0, result.stderr
+    assert "note: retimed segment 1 'start'→'a' from 1 s to " in result.stderr
+
+
 def test_static_torque_above_the_limit_is_infeasible_at_any_speed(write_task):
     heavy = VERTICAL + "\npayload: {mass: 10, com: [0, 0, 0]}\nretime: on"
     result = CliRunner().invoke(app, ["compile", str(task(write_task, heavy)), "-o", "-"])

@@ -67,8 +67,9 @@ def report(compiled, allow: bool, most: int | None = MAX_VIOLATION_LINES) -> boo
         error(f"{compiled.task.path}: note: {note}")
     for r in compiled.report.retimed:
         first, last = r.segments[0] + 1, r.segments[-1] + 1
+        which = f"segment {first}" if first == last else f"segments {first}–{last}"
         error(
-            f"{compiled.task.path}: note: retimed segments {first}–{last} "
+            f"{compiled.task.path}: note: retimed {which} "
             f"'{r.start}'→'{r.end}' from {r.before:.6g} s to {r.after:.6g} s "
             f"(bound by {r.joint} {r.kind.value})"
         )
