@@ -250,3 +250,25 @@ def test_a_cartesian_run_is_stretched_again_until_its_limits_hold(write_task, mo
     assert short.kind is record.kind  # the limit the second round stretched for
     assert once.report.retimed[0].after < record.after
     assert "retime: on did not reach it in 1 rounds" in short.hint
+
+
+def test_each_torque_violation_lies_in_its_own_segment(write_task):
+    """The torques at a segment's end seen from the left (appended after the set-points) once
+    fell into the last segment's slice: 'b'→'c' was charged with the torque of t = 1 s."""
+    text = (
+        f"robot: {ROBOTS}/planar2r.urdf\n{VERTICAL}\nlimits: {{effort: 1}}\n"
+        "controller: {rate: 100}\nstart: {joints: [1.5, 0]}\nwaypoints:\n"
+        "  - {name: a, joints: [0, 0], duration: 1.0, scheme: quintic}\n"
+        "  - {name: b, joints: [1.5, 0], duration: 1.0, scheme: quintic}\n"
+        "  - {name: c, joints: [1.4, 0], duration: 1.0, scheme: quintic}\n"
+    )
+    compiled = compile_task(write_task(text, "owners.yaml"))
+    segments = compiled.trajectory.segments
+    efforts = [v for v in compiled.report.violations if v.kind is LimitKind.EFFORT]
+    assert {v.segment for v in efforts} == {0, 1, 2}
+    for v in efforts:
+        seg = segments[v.segment]
+        assert seg.t0 <= v.time <= seg.t1, (v.segment, v.time)
+    # the last segment's worst torque is its own, near the vertical pose (q1 ≈ 1.4 … 1.5)
+    (last,) = [v for v in efforts if v.segment == 2]
+    assert last.joint == "joint1" and abs(last.value) < 3

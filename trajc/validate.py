@@ -256,6 +256,10 @@ def check(
         if len(t_left):
             tau = np.vstack([tau, _batched(inverse_dynamics, *state)])
             t, owner = np.concatenate([t, t_left]), np.concatenate([owner, owner_left])
+            # `_violations` slices by segment: the left limits join their own segment's
+            # samples (after them, the order within a segment kept)
+            by_segment = np.argsort(owner, kind="stable")
+            tau, t, owner = tau[by_segment], t[by_segment], owner[by_segment]
         times = np.broadcast_to(t[:, None], tau.shape)
         extremes[LimitKind.EFFORT] = Extremes(tau, times, tau, times, owner)
         segment_effort = _segment_peaks(traj, owner, tau)
