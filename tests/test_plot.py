@@ -95,3 +95,26 @@ def test_every_command_that_compiles_a_task_takes_package_path():
     for name in ("compile", "check", "plot", "scene"):
         options = {o for p in group.commands[name].params for o in getattr(p, "opts", ())}
         assert "--package-path" in options, name
+
+
+def test_the_text_says_when_the_worst_joints_own_limit_is_out_of_view():
+    """UR10-like torques: the shoulder's -110 N·m against its ±330 N·m, drawn in a view that
+    holds the wrists' ±54 N·m lines; the curve crosses those, so the text must say that the
+    shoulder's own line is not drawn. Where every limit is out of view, it says that once."""
+    from trajc.plot import ratio_text
+    from trajc.validate import LimitKind, Peak
+
+    effort = LimitKind.EFFORT
+    peaks = [
+        Peak(effort, "shoulder", -110.0, 8.8, 330.0, 110 / 330),
+        Peak(effort, "wrist", 5.0, 1.0, 54.0, 5 / 54),
+    ]
+    text, alarm = ratio_text(peaks, effort, (-150.0, 60.0))
+    assert text == "peak/limit 0.33 (shoulder, t=8.8 s); its limit -330 beyond the view"
+    assert not alarm
+    shown, _ = ratio_text(peaks, effort, (-400.0, 60.0))
+    assert shown == "peak/limit 0.33 (shoulder, t=8.8 s)"
+    none, _ = ratio_text(peaks, effort, (-20.0, 20.0))
+    assert none.endswith("; limits beyond the view") and "its limit" not in none
+    over, alarm = ratio_text([Peak(effort, "wrist", 60.0, 1.0, 54.0, 60 / 54)], effort, (0, 70))
+    assert alarm and over == "peak/limit 1.11 (wrist, t=1 s)"

@@ -126,25 +126,36 @@ def _widen(view: tuple[float, float], limit: float, values: np.ndarray) -> tuple
 
 
 def _ratio_text(ax, peaks, kind: LimitKind, view: tuple[float, float]) -> None:
-    """The largest peak/limit ratio among the panel's joints, and where that limit lies."""
-    known = [p for p in peaks if p.kind is kind and math.isfinite(p.limit)]
-    if not known:
-        text = "no limit known"
-    else:
-        worst = max(known, key=lambda p: p.ratio)
-        what = "range used" if kind is LimitKind.POSITION else "peak/limit"
-        text = f"{what} {worst.ratio:.2f} ({worst.joint}, t={worst.time:.3g} s)"
-        if kind is LimitKind.POSITION:
-            hidden = [p for p in known if p.ratio < 0.5]  # far from either end of the range
-        else:
-            hidden = [p for p in known if not view[0] <= p.limit <= view[1]]
-        if len(hidden) == len(known):
-            text += "; limits beyond the view"
-    colour = "tab:red" if known and max(p.ratio for p in known) > 1 + 1e-9 else "0.15"
+    text, alarm = ratio_text(peaks, kind, view)
     ax.text(
         0.005, 0.97, text, transform=ax.transAxes, va="top", ha="left", fontsize=8,
-        color=colour, bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1.5},
+        color="tab:red" if alarm else "0.15",
+        bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1.5},
     )  # fmt: skip
+
+
+def ratio_text(peaks, kind: LimitKind, view: tuple[float, float]) -> tuple[str, bool]:
+    """A panel's text: the largest peak/limit ratio among its joints, and where that limit
+    lies: beyond the view for every joint, or for the joint with that ratio (its dashed line
+    not drawn, so another joint's line the curve crosses is not its limit); and whether a
+    limit is exceeded (the text in red)."""
+    known = [p for p in peaks if p.kind is kind and math.isfinite(p.limit)]
+    if not known:
+        return "no limit known", False
+    worst = max(known, key=lambda p: p.ratio)
+    what = "range used" if kind is LimitKind.POSITION else "peak/limit"
+    text = f"{what} {worst.ratio:.2f} ({worst.joint}, t={worst.time:.3g} s)"
+    if kind is LimitKind.POSITION:
+        hidden = [p for p in known if p.ratio < 0.5]  # far from either end of the range
+    else:
+        hidden = [p for p in known if not view[0] <= p.limit <= view[1]]
+    if len(hidden) == len(known):
+        text += "; limits beyond the view"
+    elif kind is not LimitKind.POSITION:
+        bound = math.copysign(worst.limit, worst.value)  # the line its peak runs towards
+        if not view[0] <= bound <= view[1]:
+            text += f"; its limit {bound:.4g} beyond the view"
+    return text, max(p.ratio for p in known) > 1 + 1e-9
 
 
 def _shade_segments(ax, traj) -> None:
