@@ -284,3 +284,21 @@ def test_stop_on_ends_a_joint_space_run_and_velocity_zero_keeps_its_joint_meanin
     segments, runs = _runs(joint.replace("STOP", "stop: on"))
     assert len(runs) == 2 and segments[0].stop == "stop: on"
     assert len(_runs(joint.replace("STOP", "velocity: 0"))[1]) == 1  # a via velocity there
+
+
+def test_a_joint_lspb_run_after_a_quintic_move_starts_with_its_own_blend_acceleration():
+    """The first blend of an lspb run belongs to its first segment, wherever the run starts:
+    after a quintic move it ran at the acceleration limit (10), not the 'blend: 1' given."""
+    text = (
+        f"robot: {ROBOTS}/planar2r.urdf\nlimits: {{acceleration: 10}}\nstart: {{joints: [0, 0]}}\n"
+        "waypoints:\n"
+        "  - {name: a, joints: [0.5, 0.2], duration: 1, scheme: quintic}\n"
+        "  - {name: b, joints: [1.5, 1.0], duration: 2.5, scheme: lspb, blend: {acceleration: 1}}\n"
+        "  - {name: c, joints: [2.5, 0.5], duration: 2.5, scheme: lspb, blend: {acceleration: 1}}\n"
+    )
+    compiled = compile_text(text, ROBOTS, "t.yaml")
+    assert compiled.report.ok
+    t = np.linspace(1.0, compiled.trajectory.duration, 20001)
+    accel = compiled.trajectory.sample(t, 2)
+    assert np.abs(accel).max() <= 1 + 1e-9
+    assert np.abs(accel[t < 1.6]).max() > 0.99  # the start blend runs at the one given

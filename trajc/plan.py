@@ -32,7 +32,7 @@ from trajc.optimal import TimeOptimalRun
 from trajc.robot import Robot
 from trajc.runs import PlannedSegment, Run
 from trajc.sampling import TIME_TOLERANCE_S
-from trajc.schemes import RunInput
+from trajc.schemes import RunInput, rules
 from trajc.task import Task
 
 if TYPE_CHECKING:  # torch: imported only where IK runs
@@ -127,6 +127,7 @@ def resolve(
     times = waypoint_times(wps)
     segments = run_rules.segments_of(wps)
     runs = run_rules.group(segments, wps)
+    blend = _run_start_blends(blend, runs, segments)
     for run in runs:
         run_rules.check(run, wps, velocities, blend)
     if task.station.moving:
@@ -222,6 +223,25 @@ def _blend_accelerations(task: Task, robot: Robot, task_limits: Limits) -> np.nd
     )
     blend = np.where(np.isnan(blend), task_limits.acceleration, blend)
     return np.vstack([blend[:1], blend])
+
+
+def _run_start_blends(
+    blend: np.ndarray, runs: tuple[Run, ...], segments: tuple[PlannedSegment, ...]
+) -> np.ndarray:
+    """A joint-space blending run that starts after a segment that does not blend (a quintic
+    move, a Cartesian line) starts with its first segment's blend acceleration, as a run at
+    the program's start does: the point's own row is the segment's that ends there, which
+    blends nothing (its `blend:` unset, so the acceleration limit took its place)."""
+    out = blend.copy()
+    for run in runs:
+        if run.first == 0 or not rules(run.scheme).blends:
+            continue
+        first, before = segments[run.first], segments[run.first - 1]
+        if first.space is Space.JOINT and not (
+            rules(before.scheme).blends and before.space is Space.JOINT
+        ):
+            out[run.first] = blend[run.first + 1]
+    return out
 
 
 def _computed_durations(timed: dict[int, TimeOptimalRun]) -> dict[int, float]:
