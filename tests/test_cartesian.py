@@ -145,6 +145,27 @@ def test_unreachable_way_point_is_exit_1_naming_it(tmp_path):
     assert not (tmp_path / "out.csv").exists()
 
 
+def test_a_way_point_in_plain_millimetres_is_told_so(tmp_path):
+    """xyz: [450, 100, 300] is 450 m away; read as millimetres it is within reach, in the
+    station's frame as written: the hint says so. A target 3 m away (a few reaches) is not
+    taken for millimetres (3 mm lies within reach too)."""
+    task = tmp_path / "mm.yaml"
+    task.write_text(
+        f"robot: {EXAMPLES.parent / 'robots' / 'ur5e.urdf'}\n"
+        "station: {pose: {xyz: [0.1, 0, 0], rpy: [0, 0, 90deg]}}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\n"
+        "waypoints:\n"
+        "  - {name: mm, pose: {xyz: [450, 100, 300], rpy: [180deg, 0, 0]}, duration: 2}\n"
+        "  - {name: moon, pose: {xyz: [3.0, 0, 0.3], rpy: [180deg, 0, 0]}, duration: 2}\n"
+    )
+    result = run_cli("check", str(task))
+    assert result.exit_code == 1, result.output
+    mm, moon = [line for line in result.stderr.splitlines() if "unreachable" in line]
+    assert "way-point 'mm'" in mm
+    assert mm.endswith("did you mean millimetres, 'xyz: [450mm, 100mm, 300mm]'?")
+    assert "way-point 'moon'" in moon and "millimetres" not in moon
+
+
 def test_check_lists_every_unreachable_way_point_not_only_the_first(tmp_path):
     """Infeasibility is data: the walk goes on past an unreachable pose (from IK's best
     answer), so check reports each one, and writes no table of a motion that does not exist."""

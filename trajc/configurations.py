@@ -29,6 +29,10 @@ from trajc.robot import Robot
 from trajc.runs import Run
 from trajc.task import Task
 
+#: A target farther than this many reaches is no slip of a few centimetres: where its xyz read
+#: as millimetres is within reach, the unreachable way-point's hint says so.
+MM_SLIP = 10.0
+
 
 @dataclass(frozen=True, slots=True)
 class IkCandidates:
@@ -264,6 +268,8 @@ class _Walk:
             f"{reach:.4g} m, so the orientation or the joint limits exclude it"
         )
         hint = "move the way-point (or the station), change its orientation, or give a 'seed'"
+        if distance > MM_SLIP * reach:
+            hint = self.millimetres(target, point, origin, reach) or hint
         advice = self.solver.tolerance_advice(pos, rot, constraint)
         if advice[0]:  # missed by a hair: say which constraint, and what tolerance passes
             where, hint = advice
@@ -278,6 +284,20 @@ class _Walk:
             f"from {found.q.shape[1]} starts; {where}",
             hint,
         )
+
+    def millimetres(
+        self, target: np.ndarray, point: int, origin: np.ndarray, reach: float
+    ) -> str | None:
+        """A way-point written in millimetres as plain numbers (SI: metres, 1000× too far):
+        where its position in the station frame, read as millimetres, is within reach, the
+        hint that says so; else None."""
+        station = stations.at(self.task.station, float(self.times[point]))
+        written = (rotations.inverse(station) @ target)[:3, 3]
+        meant = station[:3, :3] @ (written / 1000) + station[:3, 3]
+        if np.linalg.norm(meant - origin) > reach:
+            return None
+        xyz = ", ".join(f"{x:.6g}mm" for x in written)  # the numbers as written
+        return f"plain numbers are metres: did you mean millimetres, 'xyz: [{xyz}]'?"
 
     def earlier(self, target: np.ndarray, t: float, constraint: Constraint, name: str) -> str:
         """On a moving station: the latest time before t (of 32 tried from 0) at which the
