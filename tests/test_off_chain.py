@@ -127,7 +127,7 @@ def test_the_fingers_masses_are_carried_where_they_are_held(arm):
         ("{swing: 0.1}", r"joint 'swing' is on the chain"),
         ("{finger_mimic: 0.01}", r"joint 'finger_mimic' follows 'finger'.*give 'finger'"),
         ("{finger: 0.2}", r"finger = 0.2 is outside its limits \[0, 0.05\]"),
-        ("{finger: 10deg}", r"joint 'finger' is prismatic; a angle does not fit it"),
+        ("{finger: 10deg}", r"is prismatic; an angle does not fit it; give a length"),
         ("[0.01]", r"off_chain: expected a map by name, got a list"),
     ],
 )
@@ -162,3 +162,21 @@ def test_info_names_the_joint_that_places_the_left_out_links(arm):
     collision_part = json.loads(doc.output)["collision"]
     assert collision_part["not_on_chain"] == ["left", "right"]
     assert collision_part["not_on_chain_behind"] == ["finger"]
+
+
+def test_a_joint_above_the_base_is_refused_not_ignored(arm):
+    """With the hand as the base, 'swing' lies above it: the collision model and the dynamics
+    place only links below the base, so a value for it would be accepted and hold nothing."""
+    text = (
+        "robot: arm.urdf\nbase: hand\ntool: {link: left}\nstart: {joints: [0]}\n"
+        "off_chain: {swing: 0.5}\n"
+        "waypoints:\n  - {name: a, joints: [0.01], duration: 1}\n"
+    )
+    with pytest.raises(TaskError) as raised:
+        compile_text(text, arm, "t.yaml")
+    assert raised.value.span.line == 5
+    assert "joint 'swing' is not below the base 'hand'" in str(raised.value)
+    # nor is it offered among the joints a value can be given to
+    with pytest.raises(TaskError) as raised:
+        compile_text(text.replace("swing", "fingr"), arm, "t.yaml")
+    assert str(raised.value).endswith("joints off the chain: finger_mimic")
