@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from trajc import collision, dynamics
+from trajc import cell, collision, dynamics, link_pairs, rotations
 from trajc.compiler import compile_text
 from trajc.errors import TaskError
 from trajc.joint_values import off_chain_values
@@ -164,19 +164,79 @@ def test_info_names_the_joint_that_places_the_left_out_links(arm):
     assert collision_part["not_on_chain_behind"] == ["finger"]
 
 
-def test_a_joint_above_the_base_is_refused_not_ignored(arm):
-    """With the hand as the base, 'swing' lies above it: the collision model and the dynamics
-    place only links below the base, so a value for it would be accepted and hold nothing."""
+# a robot whose arm is mounted on a torso: the pedestal lifts the torso (prismatic), the
+# torso carries the arm's mount (fixed) and a head (revolute); the arm's task takes the mount
+# as its base, so pedestal, torso and head all lie above it
+TORSO = """<robot name="torso_arm">
+  <link name="pedestal"><collision><origin xyz="0 0 0.2"/><geometry><box size="0.4 0.4 0.4"/>
+    </geometry></collision></link>
+  <link name="torso"><collision><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.2 0.2"/>
+    </geometry></collision></link>
+  <link name="head"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="mount"/>
+  <link name="arm"><inertial><mass value="1"/><origin xyz="0.2 0 0"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0.3 0 0"/><geometry><box size="0.2 0.04 0.04"/></geometry>
+    </collision></link>
+  <joint name="lift" type="prismatic"><parent link="pedestal"/><child link="torso"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 0 1"/><limit lower="0" upper="0.3" velocity="0.1"
+    effort="100"/></joint>
+  <joint name="head_pan" type="revolute"><parent link="torso"/><child link="head"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"
+    effort="10"/></joint>
+  <joint name="mount_joint" type="fixed"><parent link="torso"/><child link="mount"/>
+    <origin xyz="0.15 0 0.1" rpy="0 0 0.5"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="mount"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-3.1" upper="3.1" velocity="1" effort="50"/></joint>
+</robot>
+"""
+
+
+def _torso_body(folder, held=None):
+    (folder / "torso.urdf").write_text(TORSO)
+    robot = load_robot(folder / "torso.urdf", base="mount", tool="arm")
+    return robot, collision.load_body(robot, held=held)
+
+
+def test_links_above_the_base_are_placed_in_the_base_frame(tmp_path):
+    """The arm's mount as the base: the torso (fixed above it) is placed, the pedestal and
+    the head only where their joints are held; each pose is the URDF's tree read upwards."""
+    _, bare = _torso_body(tmp_path)
+    assert bare.links == ("torso", "arm") and bare.left_out == ("pedestal", "head")
+    assert bare.left_out_behind == ("lift", "head_pan")  # URDF order
+    torso = bare.offset[0]
+    mount_in_torso = np.eye(4)
+    mount_in_torso[:3, :3] = rotations.rpy_matrix(np.array([0.0, 0.0, 0.5]))
+    mount_in_torso[:3, 3] = [0.15, 0, 0.1]
+    assert bare.frame[0] == 0 and torso == pytest.approx(rotations.inverse(mount_in_torso))
+    _, held = _torso_body(tmp_path, {"lift": 0.1, "head_pan": 0.3})
+    assert held.links == ("pedestal", "torso", "head", "arm") and held.left_out == ()
+    pedestal = held.offset[0]
+    lift = np.eye(4)
+    lift[2, 3] = 0.4 + 0.1
+    assert pedestal == pytest.approx(torso @ rotations.inverse(lift))
+    head = np.eye(4)
+    head[:3, :3] = rotations.rpy_matrix(np.array([0.0, 0.0, 0.3]))
+    head[2, 3] = 0.3
+    assert held.offset[2] == pytest.approx(torso @ head)
+    assert list(held.frame) == [0, 0, 0, 1]  # all but the arm in the base's frame
+
+
+def test_the_arm_swinging_into_its_own_torso_is_a_contact(tmp_path):
+    """Links above the base had been left out of the model: an arm swung round into the
+    torso it is mounted on (pointing back at 0.5 + 2.64 rad ≈ π) passed the check."""
+    robot, body = _torso_body(tmp_path)
+    pairs = link_pairs.self_pairs(robot, body, cell.CollisionSettings())
+    index = {link: k for k, link in enumerate(body.links)}
+    assert (index["torso"], index["arm"]) in pairs.checked
     text = (
-        "robot: arm.urdf\nbase: hand\ntool: {link: left}\nstart: {joints: [0]}\n"
-        "off_chain: {swing: 0.5}\n"
-        "waypoints:\n  - {name: a, joints: [0.01], duration: 1}\n"
+        "robot: torso.urdf\nbase: mount\ntool: {link: arm}\nstart: {joints: [0]}\n"
+        "collision: {margin: 0, self: on}\ncontroller: {rate: 100}\n"
+        "waypoints:\n  - {name: round, joints: [2.64], duration: 2}\n"
     )
-    with pytest.raises(TaskError) as raised:
-        compile_text(text, arm, "t.yaml")
-    assert raised.value.span.line == 5
-    assert "joint 'swing' is not below the base 'hand'" in str(raised.value)
-    # nor is it offered among the joints a value can be given to
-    with pytest.raises(TaskError) as raised:
-        compile_text(text.replace("swing", "fingr"), arm, "t.yaml")
-    assert str(raised.value).endswith("joints off the chain: finger_mimic")
+    report = compile_text(text, tmp_path, "t.yaml").report.collision
+    assert {(c.link, c.other) for c in report.contacts} == {("torso", "arm")}
+    (note,) = report.notes
+    assert "not checked: pedestal, head (behind lift, head_pan)" in note
+    held = text + "off_chain: {lift: 0.1, head_pan: 0}\n"
+    assert compile_text(held, tmp_path, "t.yaml").report.collision.notes == ()

@@ -134,12 +134,7 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         return {}
     on_chain = set(robot.chain)
     joints = robot.urdf.joints
-    below = _below(robot)
-    free = [
-        n
-        for n, j in joints.items()
-        if n not in on_chain and j.kind != "fixed" and j.parent in below
-    ]
+    free = [n for n, j in joints.items() if n not in on_chain and j.kind != "fixed"]
     hint = "joints off the chain: " + (", ".join(free) or "none")
     out: dict[str, float] = {}
     for name, item in node.value.items():
@@ -152,14 +147,6 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
             )
         if joint.kind == "fixed":
             raise TaskError(item.span, f"off_chain: joint {name!r} is fixed", hint)
-        if joint.parent not in below:
-            raise TaskError(
-                item.span,
-                f"off_chain: joint {name!r} is not below the base {robot.base!r}: only links "
-                "below the base are placed, so its value would hold nothing",
-                "to check the links above the base, take a link above them as 'base:' "
-                "(the URDF root) and keep the joint at one value in the way-points",
-            )
         if joint.mimic is not None:
             raise TaskError(
                 item.span,
@@ -196,17 +183,3 @@ def _a(family: str) -> str:
     noun = family.replace("_", " ")
     return f"{'an' if noun[0] in 'aeiou' else 'a'} {noun}"
 
-
-def _below(robot: Robot) -> set[str]:
-    """The base and every link below it: the links the collision model and the dynamics
-    place (`robot_body.body` walks from the base and the chain down)."""
-    children: dict[str, list[str]] = {}
-    for joint in robot.urdf.joints.values():
-        children.setdefault(joint.parent, []).append(joint.child)
-    out, stack = {robot.base}, [robot.base]
-    while stack:
-        for child in children.get(stack.pop(), []):
-            if child not in out:
-                out.add(child)
-                stack.append(child)
-    return out

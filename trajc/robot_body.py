@@ -15,6 +15,7 @@ import numpy as np
 
 from trajc.geometry import Placed
 from trajc.robot import Robot, joint_motion
+from trajc.rotations import inverse
 from trajc.spheres import SphereModel, model
 
 
@@ -53,9 +54,11 @@ def body(
 ) -> Body:
     """Place every link rigidly attached to the base or to a chain link: through fixed
     joints, and through moving joints off the chain that `held` gives a value (SI, by joint
-    name: the task's `off_chain:`, mimic joints included), placed there. Links behind other
-    moving joints off the chain (a gripper's fingers with no value given) are left out.
-    `payload`: a solid in the tool link's frame, checked as one more link named 'payload'."""
+    name: the task's `off_chain:`, mimic joints included), placed there; above the base as
+    well as below it (an arm's torso and pedestal when the arm's mount is the base, in the
+    base's frame). Links behind other moving joints off the chain (a gripper's fingers with
+    no value given, the other arm) are left out. `payload`: a solid in the tool link's
+    frame, checked as one more link named 'payload'."""
     urdf = robot.urdf
     held = held or {}
     owner: dict[str, tuple[int, np.ndarray]] = {robot.base: (0, np.eye(4))}
@@ -64,21 +67,23 @@ def body(
     children: dict[str, list] = {}
     for joint in urdf.joints.values():
         children.setdefault(joint.parent, []).append(joint)
+    parent_joint = {joint.child: joint for joint in urdf.joints.values()}
     stack = list(owner)
     while stack:
         link = stack.pop()
+        index, pose = owner[link]
         for joint in children.get(link, []):
-            if joint.child in owner:
-                continue
-            index, fixed = owner[link]
-            if joint.kind == "fixed":
-                owner[joint.child] = (index, fixed @ joint.origin)
-            elif joint.name in held:
-                motion = joint_motion(joint, np.float64(held[joint.name]))
-                owner[joint.child] = (index, fixed @ joint.origin @ motion)
-            else:
-                continue
-            stack.append(joint.child)
+            placed = _held_origin(joint, held)
+            if joint.child not in owner and placed is not None:
+                owner[joint.child] = (index, pose @ placed)
+                stack.append(joint.child)
+        # up: only above the base is a placed link's parent not placed before it
+        above = parent_joint.get(link)
+        if above is not None and above.parent not in owner:
+            placed = _held_origin(above, held)
+            if placed is not None:
+                owner[above.parent] = (index, pose @ inverse(placed))
+                stack.append(above.parent)
     links = tuple(link for link in urdf.inertials if link in geometry and link in owner)
     if payload is not None:
         geometry = {**geometry, PAYLOAD: (payload,)}
@@ -89,7 +94,7 @@ def body(
     offset = np.array([owner[link][1] for link in spheres.links]).reshape(-1, 4, 4)
     reach = _reach(robot, frames, offset, spheres)
     left_out = tuple(link for link in geometry if link not in owner)
-    behind = _unplaced_joints(robot, left_out, owner)
+    behind = _unplaced_joints(robot, left_out, held)
     centres = np.zeros((len(spheres.links), 3))
     radii = np.zeros(len(spheres.links))
     for k in range(len(spheres.links)):
@@ -115,18 +120,43 @@ def body(
     )
 
 
-def _unplaced_joints(robot: Robot, left_out: tuple[str, ...], owner: dict) -> tuple[str, ...]:
-    """The moving joints between each left-out link and the placed links above it (by the
-    joint a mimic follows), in URDF order: what a task gives values to place them."""
+def _held_origin(joint, held: dict[str, float]) -> np.ndarray | None:
+    """The child's pose in the parent's frame where it is constant: a fixed joint's origin,
+    a held joint's origin times its motion by the held value; None for a moving joint."""
+    if joint.kind == "fixed":
+        return joint.origin
+    if joint.name in held:
+        return joint.origin @ joint_motion(joint, np.float64(held[joint.name]))
+    return None
+
+
+def _unplaced_joints(
+    robot: Robot, left_out: tuple[str, ...], held: dict[str, float]
+) -> tuple[str, ...]:
+    """The moving joints off the chain with no held value on the tree's path between each
+    left-out link and the base (by the joint a mimic follows), in URDF order: what a task
+    gives values to place those links."""
     joints = robot.urdf.joints
     parent_joint = {j.child: j for j in joints.values()}
+
+    def up(link: str) -> list:
+        out = []
+        while link in parent_joint:
+            out.append(parent_joint[link])
+            link = out[-1].parent
+        return out
+
+    from_base = up(robot.base)
+    chain, base_side = set(robot.chain), {j.name for j in from_base}
     named: set[str] = set()
     for link in left_out:
-        while link not in owner and link in parent_joint:
-            joint = parent_joint[link]
-            if joint.kind != "fixed":
+        mine = up(link)
+        own = {j.name for j in mine}
+        path = [j for j in mine if j.name not in base_side]
+        path += [j for j in from_base if j.name not in own]
+        for joint in path:
+            if joint.kind != "fixed" and joint.name not in chain and joint.name not in held:
                 named.add(joint.mimic.leader if joint.mimic is not None else joint.name)
-            link = joint.parent
     return tuple(n for n in joints if n in named)
 
 
