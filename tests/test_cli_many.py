@@ -6,7 +6,7 @@ from __future__ import annotations
 import shutil
 
 import pytest
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, ROBOTS, ROOT
 from typer.testing import CliRunner
 
 from trajc.cli import ExitCode, app
@@ -169,3 +169,34 @@ def test_a_progress_bar_only_on_a_terminal(tree):
     assert b"compiling craig_7_1.yaml" in seen and b"compiling via_spline.yaml" in seen
     assert b"2/2" in seen and b"\x1b[" in seen  # the bar, drawn, counting the tasks
     assert b"wrote " in seen  # messages print above it, unwrapped
+
+
+def test_a_robot_named_by_package_is_found_as_meshes_are(tmp_path):
+    """`robot: package://pkg/urdf/arm.urdf` (as ROS launch files write it) had been read as
+    a path relative to the task ('package:/pkg/…' not found)."""
+    package = tmp_path / "ws" / "arm_description"
+    (package / "urdf").mkdir(parents=True)
+    (package / "urdf" / "arm.urdf").write_text((ROBOTS / "planar2r.urdf").read_text())
+    limits = (ROBOTS / "planar2r.joint_limits.yaml").read_text()
+    (package / "urdf" / "arm.joint_limits.yaml").write_text(limits)  # read beside the URDF
+    task = tmp_path / "t.yaml"
+    task.write_text(
+        "robot: package://arm_description/urdf/arm.urdf\nstart: {joints: [0, 0]}\n"
+        "waypoints:\n  - {name: a, joints: [0.5, 0.5], duration: 1}\n"
+    )
+    out = tmp_path / "t.csv"
+    found = cli("compile", task, "-o", out, "--package-path", tmp_path / "ws")
+    assert found.exit_code == 0, found.output
+    reference = cli("compile", task, "-o", tmp_path / "r.csv", "--robot", ROBOTS / "planar2r.urdf")
+    assert reference.exit_code == 0 and out.read_bytes() == (tmp_path / "r.csv").read_bytes()
+    missed = cli("compile", task, "-o", out)
+    assert missed.exit_code == 2
+    assert "t.yaml:1:8: error: robot package://arm_description/urdf/arm.urdf: package " in (
+        missed.output
+    )
+    assert "--package-path" in missed.output
+    # a task inside the package finds it above itself, as a URDF's meshes are
+    inside = package / "tasks" / "t.yaml"
+    inside.parent.mkdir()
+    inside.write_text(task.read_text())
+    assert cli("compile", inside, "-o", out).exit_code == 0

@@ -280,8 +280,27 @@ def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
     return dynamics.model(r, payload, gravity, off_chain_values(t.off_chain, r))
 
 
+def located(t: task.Task, package_paths: tuple[Path, ...]) -> task.Task:
+    """The task with its `robot: package://…` found as a mesh's would be (`--package-path`,
+    ROS_PACKAGE_PATH, a folder of the package's name above the task file)."""
+    if t.robot_package is None:
+        return t
+    from trajc.geometry import resolve_mesh
+
+    found = resolve_mesh(t.robot_package, t.path, package_paths)
+    if found is None:
+        package = t.robot_package[len("package://") :].partition("/")[0]
+        raise TaskError(
+            t.robot_span,
+            f"robot {t.robot_package}: package '{package}' not found",
+            "pass --package-path DIR (the folder that holds it) or set ROS_PACKAGE_PATH",
+        )
+    return replace(t, robot=found, robot_package=None)
+
+
 def _stages(t: task.Task, session: Session) -> Compiled:
     """Run every stage after parsing: chain, dynamics, plan, lowering, retiming, checks."""
+    t = located(t, session.package_paths)
     r = session.robot_of(t)
     model = dynamic_model(t, r)
     if any(w.avoid for w in t.waypoints):  # way-points around obstacles first

@@ -182,4 +182,3 @@ def _a(family: str) -> str:
     """A unit family's name with its indefinite article: 'a length', 'an angular velocity'."""
     noun = family.replace("_", " ")
     return f"{'an' if noun[0] in 'aeiou' else 'a'} {noun}"
-

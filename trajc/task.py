@@ -128,6 +128,9 @@ class Task:
     collision: CollisionSettings | None = None  # None: no collision check (no obstacles either)
     roadmap: RoadmapSettings = field(default_factory=RoadmapSettings)  # `avoid: graph`
     off_chain: Node | None = None  # values of joints off the chain: a MapOf node, SI Quantities
+    # `robot: package://pkg/path.urdf` as written: found where meshes are (the session's
+    # package paths, ROS_PACKAGE_PATH, a folder of that name above the task), `robot` None
+    robot_package: str | None = None
 
 
 def schema() -> dict[str, Any]:
@@ -158,7 +161,8 @@ def parse(text: str, path: Path, base: Path | None = None) -> Task:
     _seed_needs_pose(doc["start"].value)
     task = Task(
         path=path,
-        robot=(folder / robot.value) if robot else None,
+        robot=(folder / robot.value) if robot and not _is_package(robot.value) else None,
+        robot_package=robot.value if robot and _is_package(robot.value) else None,
         robot_span=robot.span if robot else Span(file, 1, 1),
         base=doc.get("base"),
         tool_link=doc["tool"].value["link"] if "tool" in doc else None,
@@ -287,13 +291,17 @@ def with_overrides(
     if retime:
         task = replace(task, waypoints=tuple(replace(w, retime=True) for w in task.waypoints))
     if robot is not None:
-        task = replace(task, robot=robot, robot_span=Span(str(robot)))
+        task = replace(task, robot=robot, robot_span=Span(str(robot)), robot_package=None)
     if rate is not None:
         if not rate > 0:
             raise TaskError(Span("--rate"), f"rate must be > 0 Hz, got {rate}")
         task = replace(task, rate=float(rate))
         check_setpoints(task)
     return task
+
+
+def _is_package(path: str) -> bool:
+    return path.startswith("package://")
 
 
 def _get(doc: dict[str, Node], record: str, key: str, default: float) -> float:
