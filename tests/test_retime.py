@@ -272,3 +272,29 @@ def test_each_torque_violation_lies_in_its_own_segment(write_task):
     # the last segment's worst torque is its own, near the vertical pose (q1 ≈ 1.4 … 1.5)
     (last,) = [v for v in efforts if v.segment == 2]
     assert last.joint == "joint1" and abs(last.value) < 3
+
+
+def test_a_static_torque_hint_names_a_point_of_its_own_segment_and_joint(tmp_path):
+    """Every segment of this run holds the arm against gravity above a 1 N·m limit. The hint
+    named the run's worst static point (joint1 at t=0 s) under every violation, those of
+    joint2 and of the segments 2–4 s included."""
+    from trajc.compiler import compile_text
+
+    task = (
+        f"robot: {BUNDLED / 'planar2r.urdf'}\ngravity: [0, -9.81, 0]\nlimits: {{effort: 1}}\n"
+        "controller: {rate: 100}\nstart: {joints: [0, 0]}\nwaypoints:\n"
+        "  - {name: a, joints: [1.5, 0.2], duration: 1.0, scheme: quintic}\n"
+        "  - {name: b, joints: [0.2, -0.2], duration: 1.0, scheme: quintic}\n"
+        "  - {name: c, joints: [-1.5, 0.3], duration: 1.0, scheme: quintic}\n"
+        "  - {name: d, joints: [0.0, 0.0], duration: 1.0, scheme: quintic}\n"
+    )
+    compiled = compile_text(task, tmp_path, "t.yaml")
+    torque = [v for v in compiled.report.violations if v.kind.value == "effort"]
+    assert {(v.segment, v.joint) for v in torque} == {
+        (s, j) for s in range(4) for j in ("joint1", "joint2")
+    }
+    for v in torque:
+        said = v.hint.split("static (gravity and friction) torque of ")[1]
+        joint, at = said.split(" at t=")[0], float(said.split(" at t=")[1].split(" s")[0])
+        assert joint == v.joint
+        assert v.segment <= at <= v.segment + 1  # segment k runs from k to k + 1 s

@@ -373,6 +373,26 @@ _TIMED = (
 )
 
 
+def _static_point(
+    s: retime.Stretch, v: validate.Violation, p: plan.Plan, joints: tuple[str, ...]
+) -> tuple[str, float]:
+    """Where a run's static torque exceeds its limit, for the hint of violation v: the worst
+    such point of v's own joint in v's own segment, else of any joint there, else the run's
+    worst (a velocity violation beside it, or a torque one the static part alone does not
+    explain)."""
+    assert s.static_infeasible is not None
+    if s.static_excess is None:
+        return s.static_infeasible
+    t, joint, ratio = s.static_excess
+    t0, t1 = float(p.times[v.segment]), float(p.times[v.segment + 1])
+    here = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    for mine in (here & (joint == joints.index(v.joint)), here):
+        if np.any(mine):
+            k = np.flatnonzero(mine)[int(np.argmax(ratio[mine]))]
+            return joints[int(joint[k])], float(t[k])
+    return s.static_infeasible
+
+
 def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
     """Say what to do: the least duration of the violating run that would satisfy its limits,
     or that no timing can (static torque above the limit)."""
@@ -396,7 +416,7 @@ def _with_hints(report: validate.Report, p: plan.Plan, traj, model) -> tuple:
         run = p.runs[index]
         first, last = p.segments[run.first], p.segments[run.last - 1]
         if s.static_infeasible is not None:
-            joint, time = s.static_infeasible
+            joint, time = _static_point(s, v, p, traj.joints)
             hint = (
                 f"the static (gravity and friction) torque of {joint} at t={time:.6g} s alone "
                 "exceeds its limit: no timing can satisfy it; reduce the payload or change the path"

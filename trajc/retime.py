@@ -37,12 +37,15 @@ _DENSITY = 4  # torque samples per controller period when computing a stretch
 @dataclass(frozen=True, slots=True)
 class Stretch:
     """factor ≥ 1 and the limit that requires it; static_infeasible: (joint, time) where the
-    static torque alone exceeds the effort limit, so that no timing can satisfy it."""
+    static torque alone exceeds the effort limit the most, so that no timing can satisfy
+    it; static_excess: every sample where it does, (times (K,), joint indices (K,), static
+    torque / limit (K,)), for a hint to name the one in a violation's own segment."""
 
     factor: float
     kind: LimitKind
     joint: str
     static_infeasible: tuple[str, float] | None = None
+    static_excess: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
 def run_stretch(traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | None) -> Stretch:
@@ -102,7 +105,10 @@ def _torque_stretch(
     static = np.abs(terms.static) / limits.effort
     if np.any(static > 1):
         i, j = np.unravel_index(int(np.argmax(static)), static.shape)
-        return Stretch(np.inf, LimitKind.EFFORT, traj.joints[j], (traj.joints[j], float(t[i])))
+        rows, cols = np.nonzero(static > 1)
+        excess = (t[rows], cols, static[rows, cols])
+        worst = (traj.joints[j], float(t[i]))
+        return Stretch(np.inf, LimitKind.EFFORT, traj.joints[j], worst, excess)
     hi = terms.least_stretch(limits.effort * (1 - _TORQUE_MARGIN))
     if hi == 1.0:
         return Stretch(1.0, LimitKind.EFFORT, traj.joints[0])
