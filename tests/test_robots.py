@@ -202,7 +202,10 @@ def test_tree_lists_leaves_candidates_and_a_flange_default():
     assert set(leaves) == {"camera", "ee_link", "tool0", "jaw", "fingertip"}
     assert leaves["jaw"].actuated == 4 and leaves["jaw"].arm_end == "l3"
     assert leaves["tool0"].chain == ("j1", "j2", "j3", "tool0_joint")
-    assert found.candidates == ("ee_link", "fingertip", "tool0", "camera")
+    # the camera is fixed to the base: no joint moves it, so it is no tool (nor was UR's
+    # 'base' frame, a candidate beside ee_link and tool0 of example-robot-data's ur5)
+    assert leaves["camera"].actuated == 0
+    assert found.candidates == ("ee_link", "fingertip", "tool0")
     # three frames equally deep on the same last link: the flange-like name wins
     assert found.default == "tool0"
     assert tree(load(DATA / "two_tips.urdf")).default is None

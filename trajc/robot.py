@@ -505,9 +505,10 @@ class Leaf:
 
 @dataclass(frozen=True, slots=True)
 class Tree:
-    """Every leaf below `base` (URDF order) and the candidate tool links: the arm ends that
-    are no ancestor of another arm end, deepest first; `default` is the tool link taken when
-    none is named (the unique deepest candidate), None when that is ambiguous."""
+    """Every leaf below `base` (URDF order) and the candidate tool links: the arm ends (of
+    leaves that some joint moves) that are no ancestor of another arm end, deepest first;
+    `default` is the tool link taken when none is named (the unique deepest candidate),
+    None when that is ambiguous."""
 
     base: str
     leaves: tuple[Leaf, ...]
@@ -533,7 +534,9 @@ def tree(urdf: Urdf, base: str | None = None) -> Tree:
             stack.append((joint.child, (*path, joint.name)))
         if not below:
             leaves.append(_leaf(urdf, link, path))
-    ends = {leaf.arm_end for leaf in leaves}
+    # a leaf that no joint moves (a UR's 'base' frame beside the arm) is no tool
+    moved = [leaf for leaf in leaves if leaf.actuated > 0] or leaves
+    ends = {leaf.arm_end for leaf in moved}
     ancestors = {link for end in ends for link in _ancestors(urdf, end, base)}
     candidates = sorted(ends - ancestors, key=lambda link: (-depth[link], link))
     return Tree(base, tuple(leaves), tuple(candidates), _default(urdf, base, candidates, depth))
