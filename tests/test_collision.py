@@ -292,6 +292,30 @@ def test_missing_mesh_names_the_link_and_file(tmp_path):
     assert len(shapes["forearm"][0].shape.faces) == 12
 
 
+def test_a_mesh_is_read_once_per_process_while_it_stays_as_it_was(tmp_path, monkeypatch):
+    """A compile with `avoid:` builds its scene twice: a large mesh was read twice (the
+    Unitree Z1's: 1.75 s a read). Each use still counts as an input of the compile."""
+    from trajc import inputs
+
+    path = tmp_path / "part.stl"
+    trimesh.creation.box((0.1, 0.2, 0.3)).export(path)
+    reads = []
+    real = trimesh.load
+    monkeypatch.setattr(trimesh, "load", lambda *a, **k: reads.append(1) or real(*a, **k))
+    with inputs.recording() as read:
+        first = geometry.load_mesh(path, np.ones(3), "t", "part")
+        again = geometry.load_mesh(path, np.ones(3), "t", "part")
+    assert again is first and len(reads) == 1 and read == [path]  # recorded (once listed)
+    assert geometry.load_mesh(path, np.full(3, 2.0), "t", "part").vertices.max() == (
+        pytest.approx(0.3)  # another scale: read again, scaled
+    )
+    trimesh.creation.box((0.1, 0.2, 0.5)).export(path)  # changed: read again
+    assert geometry.load_mesh(path, np.ones(3), "t", "part").vertices[:, 2].max() == (
+        pytest.approx(0.25)
+    )
+    assert len(reads) == 3
+
+
 def test_a_mesh_links_covering_error_is_measured_only_where_reported(tmp_path, monkeypatch):
     """A mesh link's covering error takes seconds of closest-point and winding-number
     queries (example-robot-data's xArm7: ~8 s of CPU, twice per compile with `avoid:`), and

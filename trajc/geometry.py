@@ -355,14 +355,35 @@ def resolve_mesh(filename: str, urdf_path: Path, package_paths: tuple[Path, ...]
     return None
 
 
-def load_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
-    """A mesh file (STL, DAE, OBJ, ... as trimesh reads them) as one triangle mesh; a file
-    the compile reads (`trajc.inputs`: the depfile names it)."""
-    import trimesh
+#: meshes read in this process, by (resolved path, mtime, size, scale): a compile with
+#: `avoid:` builds the scene twice (planning, then the check), and a large DAE or STL takes
+#: seconds to read (example-robot-data's Unitree Z1: 1.75 s a read, 4 reads a compile)
+_READ: dict[tuple, Mesh] = {}
 
+
+def load_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
+    """A mesh file (STL, DAE, OBJ, ... as trimesh reads them) as one triangle mesh, read
+    once per process while the file stays as it was; a file the compile reads
+    (`trajc.inputs`: the depfile names it, every time)."""
     from trajc import inputs
 
     inputs.record(path)
+    try:
+        st = path.stat()
+        key = (str(path.resolve()), st.st_mtime_ns, st.st_size, np.asarray(scale).tobytes())
+    except OSError:
+        key = None
+    if key in _READ:
+        return _READ[key]
+    mesh = _read_mesh(path, scale, where, link)
+    if key is not None:
+        _READ[key] = mesh
+    return mesh
+
+
+def _read_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
+    import trimesh
+
     try:
         loaded = trimesh.load(str(path), force="mesh")
     except Exception as exc:  # trimesh raises many kinds for unreadable files
