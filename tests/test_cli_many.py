@@ -200,3 +200,8 @@ def test_a_robot_named_by_package_is_found_as_meshes_are(tmp_path):
     inside.parent.mkdir()
     inside.write_text(task.read_text())
     assert cli("compile", inside, "-o", out).exit_code == 0
+    # the text's own base folder (compile_text), not the current directory, is looked above
+    from trajc.compiler import compile_text
+
+    compiled = compile_text(task.read_text(), inside.parent, "t.yaml")
+    assert compiled.task.robot == package / "urdf" / "arm.urdf"

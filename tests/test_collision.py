@@ -419,6 +419,9 @@ def test_the_scene_view_holds_an_obstacle_beside_the_arm():
     assert np.ptp(limits, axis=1) == pytest.approx(np.full(3, 0.7 + 0.2))  # a cube: x spans most
     floor = view(arm, np.array([[0.0, 0.0, -5.0]]))
     assert floor[2, 0] == -0.2  # a floor's centre far below is cut off at z = -0.2 m
+    low = np.array([[0.0, 0.0, -0.8], [0.3, 0.2, -0.5]])  # an arm reaching below its base
+    below = view(low, np.array([[0.0, 0.0, -5.0]]))
+    assert below[2, 0] <= -0.8 < -0.5 <= below[2, 1]  # the arm is never cut off
     mesh = Mesh(np.array([[1.0, 0, 0], [3.0, 0, 0], [2.0, 1.0, 0]]), np.array([[0, 1, 2]]), "tri")
     assert obstacle_centre(mesh, _pose([0, 0, 1.0])) == pytest.approx([2.0, 1 / 3, 1.0])
 

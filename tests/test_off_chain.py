@@ -240,3 +240,58 @@ def test_the_arm_swinging_into_its_own_torso_is_a_contact(tmp_path):
     assert "not checked: pedestal, head (behind lift, head_pan)" in note
     held = text + "off_chain: {lift: 0.1, head_pan: 0}\n"
     assert compile_text(held, tmp_path, "t.yaml").report.collision.notes == ()
+
+
+def test_a_task_s_off_chain_values_reach_the_dynamics(arm):
+    """Through the compile, not a hand-made map: the fingers' masses are carried where the
+    task holds them (2 × 2 kg at y = ±0.05 m: (Σ m y²) more on the swing's inertia)."""
+    q, qd, qdd = np.zeros((1, 1)), np.zeros((1, 1)), np.ones((1, 1))
+    torque = {}
+    for opening in ("0", "50mm"):
+        compiled = _compile(arm, f"off_chain: {{finger: {opening}}}\n")
+        torque[opening] = dynamics.rnea(compiled.model, q, qd, qdd)[0, 0]
+    assert torque["50mm"] - torque["0"] == pytest.approx(2 * 2 * 0.05**2, rel=1e-9)
+
+
+MIMIC = ARM.replace(
+    '<limit lower="0" upper="0.05" velocity="0.1" effort="20"/><mimic joint="finger"/>',
+    '<limit lower="-0.05" upper="0.05" velocity="0.1" effort="20"/>'
+    '<mimic joint="finger" multiplier="-0.5" offset="0.01"/>',
+)
+
+
+def test_a_mimic_follows_its_leader_by_its_multiplier_and_offset(tmp_path):
+    (tmp_path / "arm.urdf").write_text(MIMIC)
+    compiled = _compile(tmp_path, "off_chain: {finger: 40mm}\n")
+    held = off_chain_values(compiled.task.off_chain, compiled.robot)
+    assert held == {"finger": 0.04, "finger_mimic": pytest.approx(-0.5 * 0.04 + 0.01)}
+    body = collision.load_body(compiled.robot, held=held)
+    right = body.offset[body.links.index("right")]
+    assert right[:3, 3] == pytest.approx([0.3, 0.01, 0.0])  # axis −y times the value −0.01 m
+
+
+# a passive link that mimics a chain joint, and a floating body: neither can be held
+ODD = ARM.replace(
+    "</robot>",
+    """  <link name="linkage"><collision><geometry><sphere radius="0.01"/></geometry></collision>
+  </link>
+  <joint name="passive" type="revolute"><parent link="hand"/><child link="linkage"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+    <mimic joint="swing"/></joint>
+  <link name="loose"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <joint name="drift" type="floating"><parent link="base"/><child link="loose"/></joint>
+</robot>""",
+)
+
+
+def test_joints_that_cannot_be_held_are_neither_offered_nor_taken(tmp_path):
+    """A mimic of a chain joint moves with the arm and a floating joint has no one value:
+    the note had named the chain joint (which off_chain: then refused) and a floating
+    joint's value was taken and ignored (its link placed at the joint's origin)."""
+    (tmp_path / "arm.urdf").write_text(ODD)
+    report = _compile(tmp_path).report.collision
+    (note,) = report.notes
+    assert "not checked: left, right, linkage, loose (behind finger);" in note
+    with pytest.raises(TaskError, match=r"joint 'drift' is floating: only revolute") as raised:
+        _compile(tmp_path, "off_chain: {drift: 17}\n")
+    assert raised.value.hint == "joints off the chain: finger"

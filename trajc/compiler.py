@@ -287,12 +287,13 @@ def located(t: task.Task, package_paths: tuple[Path, ...]) -> task.Task:
         return t
     from trajc.geometry import resolve_mesh
 
-    found = resolve_mesh(t.robot_package, t.path, package_paths)
+    uri, folder = t.robot_package
+    found = resolve_mesh(uri, folder / "task", package_paths)  # a file in the task's folder
     if found is None:
-        package = t.robot_package[len("package://") :].partition("/")[0]
+        package = uri[len("package://") :].partition("/")[0]
         raise TaskError(
             t.robot_span,
-            f"robot {t.robot_package}: package '{package}' not found",
+            f"robot {uri}: package '{package}' not found",
             "pass --package-path DIR (the folder that holds it) or set ROS_PACKAGE_PATH",
         )
     return replace(t, robot=found, robot_package=None)

@@ -355,10 +355,12 @@ def resolve_mesh(filename: str, urdf_path: Path, package_paths: tuple[Path, ...]
     return None
 
 
-#: meshes read in this process, by (resolved path, mtime, size, scale): a compile with
-#: `avoid:` builds the scene twice (planning, then the check), and a large DAE or STL takes
-#: seconds to read (example-robot-data's Unitree Z1: 1.75 s a read, 4 reads a compile)
-_READ: dict[tuple, Mesh] = {}
+#: meshes read in this process, by (resolved path, scale), each with the file's (mtime, size)
+#: when read: a compile with `avoid:` builds the scene twice (planning, then the check), and
+#: a large DAE or STL takes seconds to read (example-robot-data's Unitree Z1: 1.75 s a read,
+#: 4 reads a compile); a changed file replaces its entry; at most MESHES_KEPT kept
+_READ: dict[tuple[str, bytes], tuple[tuple[int, int], Mesh]] = {}
+MESHES_KEPT = 256
 
 
 def load_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
@@ -370,14 +372,17 @@ def load_mesh(path: Path, scale: np.ndarray, where: str, link: str) -> Mesh:
     inputs.record(path)
     try:
         st = path.stat()
-        key = (str(path.resolve()), st.st_mtime_ns, st.st_size, np.asarray(scale).tobytes())
-    except OSError:
-        key = None
-    if key in _READ:
-        return _READ[key]
+    except OSError:  # trimesh says what is wrong with it
+        return _read_mesh(path, scale, where, link)
+    key, stamp = (str(path.resolve()), np.asarray(scale).tobytes()), (st.st_mtime_ns, st.st_size)
+    kept = _READ.get(key)
+    if kept is not None and kept[0] == stamp:
+        return kept[1]
     mesh = _read_mesh(path, scale, where, link)
-    if key is not None:
-        _READ[key] = mesh
+    _READ.pop(key, None)
+    if len(_READ) >= MESHES_KEPT:
+        del _READ[next(iter(_READ))]
+    _READ[key] = (stamp, mesh)
     return mesh
 
 

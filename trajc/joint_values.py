@@ -20,7 +20,7 @@ import numpy as np
 from trajc import slips
 from trajc.errors import TaskError
 from trajc.grammar import Node, Quantity
-from trajc.robot import Robot
+from trajc.robot import ACTUATED, Robot
 from trajc.task import Waypoint
 
 
@@ -134,7 +134,7 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         return {}
     on_chain = set(robot.chain)
     joints = robot.urdf.joints
-    free = [n for n, j in joints.items() if n not in on_chain and j.kind != "fixed"]
+    free = [n for n, j in joints.items() if n not in on_chain and _holdable(j)]
     hint = "joints off the chain: " + (", ".join(free) or "none")
     out: dict[str, float] = {}
     for name, item in node.value.items():
@@ -145,8 +145,13 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
             raise TaskError(
                 item.span, f"off_chain: joint {name!r} is on the chain: the motion moves it", hint
             )
-        if joint.kind == "fixed":
-            raise TaskError(item.span, f"off_chain: joint {name!r} is fixed", hint)
+        if joint.kind not in ACTUATED:
+            raise TaskError(
+                item.span,
+                f"off_chain: joint {name!r} is {joint.kind}: only revolute, continuous and "
+                "prismatic joints take a value",
+                hint,
+            )
         if joint.mimic is not None:
             raise TaskError(
                 item.span,
@@ -168,6 +173,11 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         if joint.mimic is not None and joint.mimic.leader in out and name not in on_chain:
             out[name] = joint.mimic.multiplier * out[joint.mimic.leader] + joint.mimic.offset
     return out
+
+
+def _holdable(joint) -> bool:
+    """A joint `off_chain:` can hold: one of one moving coordinate, no mimic."""
+    return joint.kind in ACTUATED and joint.mimic is None
 
 
 def _misfit(item: Node, joint: str, angular: bool, given: str, family: str) -> TaskError:

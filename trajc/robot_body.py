@@ -1,5 +1,6 @@
 """The robot's collision body: the links that carry geometry, how the chain places them
-(each link rigidly in one chain frame, through fixed joints), their sphere model
+(each link rigidly in one chain frame, through fixed joints and the joints off the chain that
+a task holds at a value, `off_chain:`), their sphere model
 (trajc.spheres), and the levers ρ that bound how far a joint's motion moves a sphere's points
 (what the checks' swept inflation and the planners' edge certification multiply); and the
 links' poses for N configurations from the chain's joint values (base frame, numpy: the same
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc.geometry import Placed
-from trajc.robot import Robot, joint_motion
+from trajc.robot import ACTUATED, Robot, joint_motion
 from trajc.rotations import inverse
 from trajc.spheres import SphereModel, model
 
@@ -135,7 +136,7 @@ def _unplaced_joints(
 ) -> tuple[str, ...]:
     """The moving joints off the chain with no held value on the tree's path between each
     left-out link and the base (by the joint a mimic follows), in URDF order: what a task
-    gives values to place those links."""
+    gives values to place those links (`off_chain:`; only joints it can hold)."""
     joints = robot.urdf.joints
     parent_joint = {j.child: j for j in joints.values()}
 
@@ -155,8 +156,13 @@ def _unplaced_joints(
         path = [j for j in mine if j.name not in base_side]
         path += [j for j in from_base if j.name not in own]
         for joint in path:
-            if joint.kind != "fixed" and joint.name not in chain and joint.name not in held:
-                named.add(joint.mimic.leader if joint.mimic is not None else joint.name)
+            if joint.kind == "fixed" or joint.name in chain or joint.name in held:
+                continue
+            leader = joint.mimic.leader if joint.mimic is not None else joint.name
+            # a mimic of a chain joint moves with the arm, and a floating or planar joint has
+            # no one value: no value given places those links
+            if leader not in chain and joints[leader].kind in ACTUATED:
+                named.add(leader)
     return tuple(n for n in joints if n in named)
 
 

@@ -80,13 +80,14 @@ def view(robot_points: np.ndarray, obstacle_centres: np.ndarray) -> np.ndarray:
     """The drawn cube's (3, 2) limits, m: about the robot's spheres and TCP path
     (`robot_points` (n, 3)) and the obstacles' centres (m, 3), so that an obstacle beside
     the arm is in view (its centre at least: a floor or a wall runs off the edges), with
-    0.1 m to spare; no lower than z = −0.2 m (a floor's centre below the base is cut
-    off there)."""
+    0.1 m to spare; no lower than z = −0.2 m unless the arm itself reaches lower (a
+    floor's centre below the base is cut off there)."""
     points = np.vstack([robot_points, obstacle_centres])
     lo, hi = points.min(axis=0), points.max(axis=0)
     mid, half = (lo + hi) / 2, (hi - lo).max() / 2 + 0.1
     limits = np.column_stack([mid - half, mid + half])
-    limits[2, 0] = max(limits[2, 0], -0.2)
+    # an obstacle's centre far below (a floor's) is cut off, never the arm
+    limits[2, 0] = max(limits[2, 0], min(-0.2, robot_points[:, 2].min() - 0.1))
     return limits
 
 

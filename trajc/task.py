@@ -128,9 +128,10 @@ class Task:
     collision: CollisionSettings | None = None  # None: no collision check (no obstacles either)
     roadmap: RoadmapSettings = field(default_factory=RoadmapSettings)  # `avoid: graph`
     off_chain: Node | None = None  # values of joints off the chain: a MapOf node, SI Quantities
-    # `robot: package://pkg/path.urdf` as written: found where meshes are (the session's
-    # package paths, ROS_PACKAGE_PATH, a folder of that name above the task), `robot` None
-    robot_package: str | None = None
+    # `robot: package://pkg/path.urdf` as written, and the task's folder: found where meshes
+    # are (the session's package paths, ROS_PACKAGE_PATH, a folder of that name above the
+    # task's folder); `robot` None until then
+    robot_package: tuple[str, Path] | None = None
 
 
 def schema() -> dict[str, Any]:
@@ -162,7 +163,7 @@ def parse(text: str, path: Path, base: Path | None = None) -> Task:
     task = Task(
         path=path,
         robot=(folder / robot.value) if robot and not _is_package(robot.value) else None,
-        robot_package=robot.value if robot and _is_package(robot.value) else None,
+        robot_package=(robot.value, folder) if robot and _is_package(robot.value) else None,
         robot_span=robot.span if robot else Span(file, 1, 1),
         base=doc.get("base"),
         tool_link=doc["tool"].value["link"] if "tool" in doc else None,

@@ -288,7 +288,12 @@ WAYPOINT = Record(
 
 TASK = Record(
     {
-        "robot": Text(doc="URDF path, relative to the task file", path=True),
+        "robot": Text(
+            doc="URDF path, relative to the task file, or package://pkg/path.urdf (found as "
+            "package:// meshes are: --package-path, ROS_PACKAGE_PATH, a folder of that name "
+            "above the task)",
+            path=True,
+        ),
         "base": Text(doc="base link of the chain (default: the URDF root)"),
         "tool": Record(
             {"link": Text(doc="tool link"), "offset": FRAME_POSE},
