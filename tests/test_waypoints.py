@@ -331,3 +331,58 @@ def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, mon
     short = roadmap.plan(fs, start, goal, t.roadmap)
     assert short.failure.startswith("no path; goal enclosed (")
     assert "free samples drawn about the cut-off ends found no way" in short.failure
+
+
+# two cylinders stacked 3 mm apart, end to end: their sphere covers bulge past the flat ends
+# and overlap, whatever the turn about their common axis; the tilt brings them into contact
+STACK = """<robot name="stack">
+  <link name="a"><collision><origin xyz="0 0 0.1"/><geometry>
+    <cylinder radius="0.05" length="0.2"/></geometry></collision></link>
+  <link name="b"/>
+  <link name="c"><inertial><mass value="1"/><origin xyz="0 0 0.1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.05" length="0.2"/>
+    </geometry></collision></link>
+  <joint name="turn" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 {height}"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" velocity="1" effort="50"/></joint>
+  <joint name="tilt" type="revolute"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
+    <limit lower="-0.2" upper="0.2" velocity="1" effort="50"/></joint>
+</robot>
+"""
+STACK_TASK = """robot: stack.urdf
+start: {joints: [0, 0]}
+obstacles:
+  - {name: far, sphere: {radius: 0.05}, pose: {xyz: [1, 1, 1], rpy: [0, 0, 0]}}
+collision: {margin: 0, self: on, check: [[a, c]]}
+controller: {rate: 100}
+waypoints:
+  - {name: turned, joints: [1.0, 0], duration: 2, avoid: graph}
+"""
+
+
+def test_a_pair_whose_spheres_overlap_at_an_end_but_not_its_geometry_is_planned_without(
+    tmp_path,
+):
+    """The planner refused such a start and goal ('not free'), though they are clear; it now
+    plans without that pair, says so, and the trajectory check checks the pair exactly."""
+    from trajc.compiler import compile_text
+
+    (tmp_path / "stack.urdf").write_text(STACK.format(height=0.203))
+    compiled = compile_text(STACK_TASK, tmp_path, "t.yaml")
+    assert compiled.report.ok and compiled.report.infeasible == ()
+    (avoided,) = compiled.avoided
+    assert avoided.names == ()  # the turn alone, straight
+    (why,) = avoided.planned_without
+    assert why.startswith("the pair a–c (its spheres overlap by ") and "3 mm apart" in why
+    assert f"planned without {why}" in avoided.lines()[0]
+    assert avoided.document()["planned_without"] == [why]
+    # the check still looks at the pair: its spheres flag every set-point, the exact
+    # geometry clears each
+    collision = compiled.report.collision
+    assert ("a", "c") in collision.pairs and collision.dismissed == 201
+    # geometry that really overlaps (the cylinders 7 mm into each other) is refused as before
+    (tmp_path / "stack.urdf").write_text(STACK.format(height=0.193))
+    refused = compile_text(STACK_TASK, tmp_path, "t.yaml")
+    (infeasible,) = refused.report.infeasible
+    assert "the start and goal configurations are not free" in infeasible.message

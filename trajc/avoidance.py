@@ -50,6 +50,7 @@ class Avoided:
     path: np.ndarray
     search: tuple[tuple[str, int], ...]  # (what, how many): roadmap nodes, edges, … checked
     subdivision: int
+    planned_without: tuple[str, ...] = ()  # self-collision pairs the planner did not check
 
     def document(self) -> dict:
         """The JSON form (the curves document's "vias")."""
@@ -58,6 +59,7 @@ class Avoided:
             "method": self.method,
             "search": dict(self.search),
             "subdivision": self.subdivision,
+            **({"planned_without": list(self.planned_without)} if self.planned_without else {}),
             "vias": [
                 {
                     "name": name,
@@ -78,6 +80,7 @@ class Avoided:
             f"{len(self.path)} configurations; "
             + ", ".join(f"{v} {k}" for k, v in self.search)
             + (f"; path subdivided ×{self.subdivision}" if self.subdivision > 1 else "")
+            + "".join(f"; planned without {why}" for why in self.planned_without)
         )
         out = [head]
         for name, q, pose in zip(self.names, self.joints, self.tcp):
@@ -197,6 +200,10 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     lower = np.where(np.isfinite(p0.limits.lower), p0.limits.lower, -np.pi)
     upper = np.where(np.isfinite(p0.limits.upper), p0.limits.upper, np.pi)
     fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
+    ends = [p0.positions[k] for i, w in enumerate(t.waypoints) if w.avoid for k in (i, i + 1)]
+    kept, left = planning_pairs(fs, np.array(ends))
+    if left:
+        fs = roadmap.free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper)
     found: dict[int, roadmap.Found | potential.Descent] = {}
     shared = roadmap.Roadmap(fs, t.roadmap)  # one roadmap for every graph segment
     infeasible = []
@@ -228,7 +235,11 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         planned, names = with_vias(bare, r, p0.times, paths, fs.lever)
         compiled = stages(planned, session)
         avoided = tuple(
-            _avoided(t, r, i, names.get(i, ()), paths[i], found[i], parts) for i in sorted(found)
+            replace(
+                _avoided(t, r, i, names.get(i, ()), paths[i], found[i], parts),
+                planned_without=left,
+            )
+            for i in sorted(found)
         )
         compiled = replace(compiled, avoided=avoided)
         generated = _generated_segments(planned, names)
@@ -236,6 +247,46 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         if collision is None or not any(c.segment in generated for c in collision.contacts):
             break
     return compiled
+
+
+def planning_pairs(fs: roadmap.FreeSpace, ends: np.ndarray):
+    """The self-collision pairs the planners check, and a phrase for each left out: those
+    whose sphere models overlap at an `avoid` segment's start or goal (`ends` (k, n_joints))
+    while the exact geometry has them apart. A sphere cover is looser than the shape it
+    covers (a cylinder's flat end, a mesh's face), and the search would refuse such an end
+    though it is clear; the trajectory check still checks the pair, on the exact geometry
+    wherever its spheres come close."""
+    from trajc.exact import ExactDistance
+    from trajc.link_pairs import Pairs
+    from trajc.robot_body import link_poses
+
+    pairs = fs.pairs
+    if not pairs.checked or not len(ends):
+        return pairs, ()
+    _, per_pair = fs.link_gaps(ends)
+    overlapping = np.flatnonzero((per_pair < 0.0).any(axis=0))
+    if not len(overlapping):
+        return pairs, ()
+    poses = link_poses(fs.robot, fs.body, ends)
+    exact = ExactDistance(fs.body)
+    links = fs.body.links
+    left: dict[int, str] = {}
+    for p in overlapping:
+        a, c = pairs.checked[int(p)]
+        rows = np.flatnonzero(per_pair[:, p] < 0.0)
+        apart = [exact.between(a, poses[k, a], c, poses[k, c]) for k in rows]
+        if min(apart) > 0.0:
+            k = int(np.argmin(per_pair[rows, p]))
+            left[int(p)] = (
+                f"the pair {links[a]}–{links[c]} (its spheres overlap by "
+                f"{-per_pair[rows[k], p] * 1e3:.3g} mm at a start or goal where the geometry is "
+                f"{min(apart) * 1e3:.3g} mm apart; the trajectory check checks it exactly)"
+            )
+    if not left:
+        return pairs, ()
+    checked = tuple(pair for p, pair in enumerate(pairs.checked) if p not in left)
+    excluded = {**pairs.excluded, **{pairs.checked[p]: "planned without" for p in left}}
+    return Pairs(checked, excluded), tuple(left[p] for p in sorted(left))
 
 
 def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, str]:
