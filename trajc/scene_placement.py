@@ -1,0 +1,112 @@
+"""The collision scene's body placed at N configurations (trajc.scene_arrays' first pass):
+the chain's values from the columns found once, every link's frame in the base frame (the
+products of robot_body.link_transforms, in their order), and the spheres' centres where a
+pass looks at them (sphere_gaps._apply's arithmetic), so that every gap the planners read is
+the trajectory check's number.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from trajc.sphere_gaps import _apply
+
+if TYPE_CHECKING:
+    from trajc.scene_arrays import SceneArrays
+
+
+def chain_values(scene: SceneArrays, q: np.ndarray) -> np.ndarray:
+    """Robot.chain_values' numbers (N, n_chain) from the columns found once (`prepare`):
+    an actuated joint's column of q, a mimic joint's multiplier·leader + offset, 0 else."""
+    values = q[:, np.maximum(scene.chain_column, 0)]
+    values[:, scene.chain_column < 0] = 0.0
+    for c, leader, multiplier, offset in scene.mimics:
+        values[:, c] = multiplier * q[:, leader] + offset
+    return values
+
+
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
+
+
+def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotations (L, N, 3, 3) and positions (L, N, 3) of the body's links in the base frame
+    at configurations q (N, n_joints): robot_body.link_transforms' numbers (the same
+    products, sums and their order), every frame's product written in place into one
+    array (no per-joint or per-link allocation), the chain's values from columns found
+    once (`chain_values`)."""
+    n = len(q)
+    values = chain_values(scene, q)
+    # per joint and configuration, repeated for the 9 entries of its rotation (one
+    # contiguous pass per product, as the (N, 3, 3) products' broadcasts give)
+    sin9 = np.repeat(np.sin(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    versin9 = np.repeat(1.0 - np.cos(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    n_frames = len(scene.joints) + 1
+    rot = np.empty((n_frames, 3 * n, 3))  # frame f's rotations (N, 3, 3) as (3N, 3) rows
+    position = np.empty((n_frames, n, 3))
+    rot[0].reshape(n, 3, 3)[...] = _IDENTITY
+    position[0] = 0.0
+    term = np.empty((3 * n, 3))
+    terms = np.empty((3 * n, 9))  # R·A, R·B, R·C side by side
+    for i, j in enumerate(scene.joints):
+        flat, out = rot[i], rot[i + 1]
+        np.add(position[i], (flat @ j.offset).reshape(n, 3), out=position[i + 1])
+        if j.revolute:  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
+            np.matmul(flat, j.terms, out=terms)
+            np.multiply(terms[:, 3:6], sin9[i], out=term)
+            np.add(terms[:, :3], term, out=out)
+            np.multiply(terms[:, 6:], versin9[i], out=term)
+            out += term
+        else:
+            np.matmul(flat, j.rotation, out=out)
+        if j.prismatic:
+            position[i + 1] += values[:, i, None] * (out @ j.axis).reshape(n, 3)
+    frames = rot.reshape(n_frames, n, 3, 3)
+    if scene.frames_are_links:
+        return frames, position
+    out_rot, out_pos = frames[scene.body.frame], position[scene.body.frame]
+    for link, off in enumerate(scene.link_offset):
+        if off is not None:
+            flat = out_rot[link].reshape(-1, 3)
+            out_pos[link] = out_pos[link] + (flat @ off[:3, 3]).reshape(n, 3)
+            out_rot[link] = (flat @ off[:3, :3]).reshape(n, 3, 3)
+    return out_rot, out_pos
+
+
+#: up to this many configurations, the spheres of a model of up to GATHER_SPHERES are placed
+#: all at once (one gather of every sphere's link frame); beyond, or for more spheres (mesh
+#: covers), link by link (one gather per link, shared by its spheres, only the entries
+#: looked at); the two cost the same at ~100-150 rows with one to six links looked at per
+#: row on the bundled Panda (62 spheres)
+GATHER_ROWS = 96
+GATHER_SPHERES = 256
+
+
+def _sphere_centres(
+    scene: SceneArrays, rot, pos, rows: np.ndarray, link: np.ndarray, row: np.ndarray
+) -> np.ndarray:
+    """The centres (R, S, 3) of the spheres at configurations `rows` (R,), base frame
+    (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the numbers of
+    sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by link, then
+    row), the others left unset (or set, for a few rows: all at once)."""
+    if len(rows) <= GATHER_ROWS and len(scene.radii) <= GATHER_SPHERES:
+        which, local = scene.link[:, None], scene.centres[:, None, :]
+        r = rot[which, rows[None, :]]  # (S, R, 3, 3)
+        out = pos[which, rows[None, :]] + r[..., 0] * local[..., 0, None]
+        out += r[..., 1] * local[..., 1, None]
+        out += r[..., 2] * local[..., 2, None]
+        return out.swapaxes(0, 1)
+    out = np.empty((len(rows), len(scene.radii), 3))
+    if not len(link):
+        return out
+    starts = np.flatnonzero(np.concatenate(([True], link[1:] != link[:-1])))
+    for lo, hi in zip(starts, np.append(starts[1:], len(link))):
+        k = link[lo]
+        a, b = scene.first[k], scene.first[k + 1]
+        if b > a:
+            mine = row[lo:hi]
+            at = np.searchsorted(rows, mine)
+            out[at, a:b] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b])
+    return out
