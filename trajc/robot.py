@@ -95,6 +95,18 @@ class Urdf:
         children = {j.child for j in self.joints.values()}
         return next(link for link in self.inertials if link not in children)
 
+    def parent_joints(self) -> dict[str, Joint]:
+        """Each link's parent joint, by the child link (the root has none)."""
+        return {j.child: j for j in self.joints.values()}
+
+    def joints_above(self, link: str) -> list[Joint]:
+        """The joints from `link` up to the root, the nearest first."""
+        parent_joint, out = self.parent_joints(), []
+        while link in parent_joint:
+            out.append(parent_joint[link])
+            link = out[-1].parent
+        return out
+
 
 @dataclass(frozen=True, slots=True)
 class Robot:
@@ -454,7 +466,7 @@ def select_chain(urdf: Urdf, base: str | None = None, tool: str | None = None) -
     base = base or urdf.root
     if base not in urdf.inertials:
         raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf.inertials))
-    parent_joint = {j.child: j for j in urdf.joints.values()}
+    parent_joint = urdf.parent_joints()
     tool = tool or _deepest_leaf(urdf, base)
     if tool not in urdf.inertials:
         raise RobotError(urdf.path, "", f"no link '{tool}'", _candidates(urdf.inertials))
@@ -568,7 +580,7 @@ def _default(urdf: Urdf, base: str, candidates: list[str], depth: dict[str, int]
 
 def _moving_body(urdf: Urdf, link: str, base: str) -> str:
     """The link a link is rigidly fixed to: the child of the last moving joint above it."""
-    parent_joint = {j.child: j for j in urdf.joints.values()}
+    parent_joint = urdf.parent_joints()
     while link != base and parent_joint[link].kind == "fixed":
         link = parent_joint[link].parent
     return link
@@ -587,10 +599,11 @@ def _is_effector(joint: Joint) -> bool:
 
 
 def _ancestors(urdf: Urdf, link: str, base: str) -> list[str]:
-    parent_joint = {j.child: j for j in urdf.joints.values()}
     out = []
-    while link != base and link in parent_joint:
-        link = parent_joint[link].parent
+    for joint in urdf.joints_above(link):
+        if link == base:
+            break
+        link = joint.parent
         out.append(link)
     return out
 

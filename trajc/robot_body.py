@@ -68,7 +68,7 @@ def body(
     children: dict[str, list] = {}
     for joint in urdf.joints.values():
         children.setdefault(joint.parent, []).append(joint)
-    parent_joint = {joint.child: joint for joint in urdf.joints.values()}
+    parent_joint = urdf.parent_joints()
     stack = list(owner)
     while stack:
         link = stack.pop()
@@ -137,16 +137,8 @@ def _unplaced_joints(
     """The moving joints off the chain with no held value on the tree's path between each
     left-out link and the base (by the joint a mimic follows), in URDF order: what a task
     gives values to place those links (`off_chain:`; only joints it can hold)."""
-    joints = robot.urdf.joints
-    parent_joint = {j.child: j for j in joints.values()}
-
-    def up(link: str) -> list:
-        out = []
-        while link in parent_joint:
-            out.append(parent_joint[link])
-            link = out[-1].parent
-        return out
-
+    urdf = robot.urdf
+    joints, up = urdf.joints, urdf.joints_above
     from_base = up(robot.base)
     chain, base_side = set(robot.chain), {j.name for j in from_base}
     named: set[str] = set()
