@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import ast
-import hashlib
 import json
 import math
 import os
@@ -76,16 +75,69 @@ def test_craig_lspb_golden_value_through_the_cli(tmp_path):
     assert row[1] == pytest.approx(math.radians(21.602540378443864), abs=1e-12)
 
 
+sys.path.insert(0, str(ROOT / "tests" / "golden"))
+import digest  # noqa: E402
+
 GOLDEN = json.loads((ROOT / "tests" / "golden" / "outputs.json").read_text())
 
 
 @pytest.mark.parametrize("task", EXAMPLE_TASKS, ids=lambda p: p.stem)
-def test_examples_compile_to_the_recorded_bytes(task, example_outputs):
-    """Every example's CSV (all fields) and JSON are byte-identical to the recorded ones
-    (tests/golden/outputs.json): a refactoring keeps outputs, and a run repeats the last. A
-    change that alters outputs on purpose regenerates the record and says why."""
+def test_examples_compile_to_the_recorded_outputs(task, example_outputs):
+    """Every example's CSV (all fields) and JSON hold the recorded numbers
+    (tests/golden/outputs.json, tests/golden/digest.py): the same structure, strings and
+    integers, every recorded number within 1e-6 (absolute and relative) — a refactoring keeps
+    outputs. Not their bytes: across machines the last bits differ (numpy's and OpenBLAS's
+    kernels are chosen per CPU; DESIGN.md), and the record was taken on another machine than
+    the one CI runs on. A change that alters outputs on purpose regenerates the record and
+    says why; `test_a_compile_repeats_its_bytes_in_a_new_process` checks the bytes."""
     for fmt, path in zip(("csv", "json"), example_outputs(task)):
-        assert hashlib.sha256(path.read_bytes()).hexdigest() == GOLDEN[task.name][fmt], fmt
+        record = {"csv": digest.csv_record, "json": digest.json_record}[fmt](path.read_bytes())
+        off = digest.differences(GOLDEN[f"{task.name}/{fmt}"], record, f"{task.stem}.{fmt}")
+        assert not off, "\n".join(off)
+
+
+def test_the_record_catches_what_moves_more_than_its_tolerance():
+    """The comparison is not vacuous: a CSV stretch of ten rows between the sampled ones moved
+    by 1e-4 is caught through its column's mean, a spike of 1e-3 in one row through its
+    extremes; a JSON coefficient moved by 1e-5 through its kind's numbers, a piece more
+    through the skeleton."""
+    values = [math.sin(k / 10) for k in range(101)]
+
+    def table(offsets):
+        return (
+            "time,j\n"
+            + "".join(f"{k / 100},{v + offsets.get(k, 0.0)}\n" for k, v in enumerate(values))
+        ).encode()
+
+    recorded = digest.csv_record(table({}))
+    assert digest.differences(recorded, digest.csv_record(table({}))) == []
+    assert digest.differences(recorded, digest.csv_record(table({k: 1e-4 for k in range(1, 11)})))
+    peak = max(range(101), key=values.__getitem__)
+    assert digest.differences(recorded, digest.csv_record(table({peak: 1e-3})))
+    doc = {"segments": [{"pieces": [{"t0": 0.0, "dt": 0.5, "coefficients": [[1.0, 2.0]]}]}]}
+    more = json.loads(json.dumps(doc))
+    more["segments"][0]["pieces"].append(more["segments"][0]["pieces"][0])
+    shifted = json.loads(json.dumps(doc))
+    shifted["segments"][0]["pieces"][0]["coefficients"][0][1] += 1e-5
+    again = digest.json_record(json.dumps(doc).encode())
+    assert digest.differences(again, digest.json_record(json.dumps(doc).encode())) == []
+    assert digest.differences(again, digest.json_record(json.dumps(more).encode()))
+    assert digest.differences(again, digest.json_record(json.dumps(shifted).encode()))
+
+
+@pytest.mark.parametrize("name", ["pick_place_panda", "ur5e_weld_seam", "panda_around_wall"])
+def test_a_compile_repeats_its_bytes_in_a_new_process(tmp_path, example_outputs, name):
+    """Same input, same machine: the same bytes, in a process of its own (no state carried in
+    memory; a planner's disk cache then warm) as in the suite's: a joint-space program, a
+    Cartesian one (IK) and one planned around an obstacle."""
+    task = EXAMPLES / f"{name}.yaml"
+    csv, doc = tmp_path / "a.csv", tmp_path / "a.json"
+    command = [sys.executable, "-m", "trajc.cli", "compile", str(task), "--format", "csv,json"]
+    command += ["-o", str(csv), "-o", str(doc), "--fields", "position,velocity,acceleration,effort"]
+    subprocess.run(command, check=True, capture_output=True)
+    here = example_outputs(task)
+    assert csv.read_bytes() == here[0].read_bytes()
+    assert doc.read_bytes() == here[1].read_bytes()
 
 
 @pytest.mark.parametrize("name", ["pick_place_panda", "ur5e_weld_seam"])  # joint, Cartesian
