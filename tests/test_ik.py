@@ -386,11 +386,11 @@ def _line(solver, q0, length, n):
 
 
 @pytest.mark.parametrize("name", ["ur5e", "panda"])
-def test_the_coarse_continuation_takes_one_pk_call_a_sample_on_the_same_branch(name):
+def test_the_coarse_continuation_takes_one_pk_call_a_block_on_the_same_branch(name):
     """Coarse steps then one batch refinement (`follow` with coarse on) against plain Newton
     at every sample: the same branch (a 6-DoF arm's unique answer to 1e-9; the Panda's null
     space drifts differently by a little), every answer within the tolerances by numpy FK,
-    and ~1 pk call per sample where plain Newton takes ~3."""
+    and ~1 pk call per FOLLOW_BLOCK samples where plain Newton takes ~3 per sample."""
     robot = chain(name)
     solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
     q0 = {"ur5e": [0.3, -1.4, 1.6, -1.8, -1.5, 0.4], "panda": [0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8]}
@@ -406,7 +406,47 @@ def test_the_coarse_continuation_takes_one_pk_call_a_sample_on_the_same_branch(n
     pos, rot = solver.errors(found.q[1:], poses(found.s[1:]))
     assert pos.max() <= 1e-12 and rot.max() <= 1e-12
     assert np.max(np.abs(found.q - plain.q)) <= (1e-9 if name == "ur5e" else 1e-2)
-    assert len(calls) <= len(fractions) + 4 < plain_calls / 2
+    blocks = -(-(len(fractions) - 1) // continuation.FOLLOW_BLOCK)
+    assert len(calls) <= blocks + 4 and len(calls) < plain_calls / 5, len(calls)
+
+
+def test_a_block_is_taken_up_to_its_first_miss_and_the_next_starts_there(monkeypatch):
+    """A coarse block whose third sample misses (its pose error said above FOLLOW_COARSE): the
+    two before it are taken, the next block starts at the missed one (from pk's evaluation
+    at the second's answer), no sample needs plain Newton, and every answer is within the
+    tolerances."""
+    robot = chain("panda")
+    solver = ik.Solver.of(robot, rotations.pose(np.eye(3), [0, 0, 0.1]), IkSettings())
+    q0 = np.array([0.1, -0.5, 0.2, -2.2, 0.1, 1.8, 0.8])
+    poses, fractions = _line(solver, q0, 0.3, 15)
+    block = continuation._coarse_block
+    firsts: list[float] = []  # each block's first target (its x)
+    missed: list[float] = []
+
+    def third_misses(solver_, targets, q, known, constraint):
+        out = block(solver_, targets, q, known, constraint)
+        firsts.append(float(targets[0][0, 3]))
+        if len(targets) > 2:
+            out[3][2] = False
+            missed.append(float(targets[2][0, 3]))
+        return out
+
+    plain_rows: list[float] = []
+    newton = ik.Solver.newton
+
+    def watched(self, targets, q, constraint="full", iterations=None, near=False, start=None):
+        if iterations == 60:  # the plain step's
+            plain_rows.extend(float(t[0, 3]) for t in targets)
+        return newton(self, targets, q, constraint, iterations, near, start)
+
+    monkeypatch.setattr(continuation, "_coarse_block", third_misses)
+    monkeypatch.setattr(ik.Solver, "newton", watched)
+    found = continuation.follow(solver, poses, q0, fractions, "full", 1.0)
+    assert found.failure is None and np.array_equal(found.s, fractions)
+    assert len(missed) >= 3 and plain_rows == []
+    assert set(missed) <= set(firsts[1:])
+    pos, rot = solver.errors(found.q[1:], poses(found.s[1:]))
+    assert pos.max() <= 1e-12 and rot.max() <= 1e-12
 
 
 def test_a_coarse_step_that_misses_is_plain_newtons_and_a_failure_is_plain_newtons_own(

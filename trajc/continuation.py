@@ -72,12 +72,15 @@ def follow(
     the result says why.
 
     Where the arm has full rank for the constraint (`coarse`: force on or off), the branch
-    is fixed first by one Newton step per sample from its neighbour's pk evaluation
-    (`_coarse_step`: one pk call per sample, a few 1e-4 off), and the samples are then
-    refined in one batch (`Solver.refine`): plain Newton takes three pk calls per sample,
-    one sequential row each. A sample the coarse step does not bring within FOLLOW_COARSE
-    is solved by plain Newton there; a path where a step fails, or where the refined answers
-    jump or miss, is followed again by plain Newton alone."""
+    is fixed first by damped Newton steps per sample from its neighbour's answer
+    (`_coarse_block`: FOLLOW_BLOCK samples ahead predicted in turn, then one pk call at
+    them all; a few 1e-4 off), and the samples are then refined in one batch
+    (`Solver.refine`): plain Newton takes three pk calls per sample, one sequential row
+    each. The samples of a block are taken up to the first the coarse step does not bring
+    within FOLLOW_COARSE (or that jumps), where the next block starts, from pk's evaluation
+    at the last taken; a block's first that misses is solved by plain Newton there. A path
+    where a step fails, or where the refined answers jump or miss, is followed again by
+    plain Newton alone."""
     if coarse is None:
         coarse = solver.full_rank(constraint)
     out_s, out_q = [float(fractions[0])], [np.asarray(q_start, dtype=np.float64)]
@@ -93,13 +96,24 @@ def follow(
         if coarse:
             if known is None:
                 known = solver.jacobian(out_q[-1][None])
-            q, jac, pose, near = _coarse_step(solver, target, out_q[-1], known, constraint)
-            if near and np.max(np.abs(q[0] - out_q[-1])) <= FOLLOW_JUMP:
-                rough.append((len(out_q), target[0]))
-                out_s.append(s)
-                out_q.append(q[0])
-                known = (jac, pose)
+            block = [s]  # the samples ahead, in order, whose targets are at hand
+            while len(block) < FOLLOW_BLOCK and len(pending) > len(block):
+                if (ahead_s := pending[-1 - len(block)]) not in planned:
+                    break
+                block.append(ahead_s)
+            targets = np.concatenate([target] + [planned[b][None] for b in block[1:]])
+            q, jac, pose, near = _coarse_block(solver, targets, out_q[-1], known, constraint)
+            taken = 0
+            for k in range(len(block)):
+                if not (near[k] and np.max(np.abs(q[k] - out_q[-1])) <= FOLLOW_JUMP):
+                    break
+                rough.append((len(out_q), targets[k]))
+                out_s.append(block[k])
+                out_q.append(q[k])
                 pending.pop()
+                taken += 1
+            if taken:
+                known = (jac[taken - 1 : taken], pose[taken - 1 : taken])
                 continue
         q, jac, pose = solver.newton(
             target, out_q[-1][None], constraint, iterations=60, near=True, start=known
@@ -144,32 +158,50 @@ def follow(
     return FollowResult(np.array(out_s), q)
 
 
-#: Largest pose error (m, rad) a continuation sample's coarse step (`_coarse_step`) may
+#: Largest pose error (m, rad) a continuation sample's coarse step (`_coarse_block`) may
 #: leave for the batch refinement: far inside the basin of Newton from close starts, far
 #: below the distance between IK branches.
 FOLLOW_COARSE = 1e-3
 
 
-def _coarse_step(solver: Solver, target, q0, known, constraint: str):
-    """One damped Gauss–Newton step (`IkSettings.near_damping`) from the previous sample's
-    joint values q0 (n,), with pk's TCP Jacobian and pose there `known` ((1, 6, n),
-    (1, 4, 4)), towards the TCP target (1, 4, 4), plus the step's second-order error from
-    the model of that evaluation: the joint values (1, n), pk's Jacobian and pose there, and
-    whether its pose error (pk's) is within FOLLOW_COARSE. A 2 cm, 5° step of the Panda
-    leaves ~1e-4. On one row, in `trajc.one_row`'s forms (the batch forms' numpy cost as
-    much as pk's call)."""
+#: Samples a continuation's coarse step predicts at once (`_coarse_block`): one pk call
+#: evaluates them together, where one sample a call cost a ~1 ms call each (pk's fixed cost:
+#: 1 and 4 rows cost about the same).
+FOLLOW_BLOCK = 4
+
+
+def _coarse_block(solver: Solver, targets, q0, known, constraint: str):
+    """Damped Gauss–Newton steps (`IkSettings.near_damping`) towards each TCP target
+    (m, 4, 4) in turn, the first from the previous sample's joint values q0 (n,) with pk's
+    TCP Jacobian and pose there `known` ((1, 6, n), (1, 4, 4)), each next from the last
+    one's answer with the model of the evaluation carried there (`one_row.modelled`); each
+    sample two steps, the second on the model carried over the first (its second-order
+    error). Then one pk call at all m answers: the joint values (m, n), pk's Jacobians and
+    poses there, and whether each one's pose error (pk's) is within FOLLOW_COARSE. A 2 cm,
+    5° step of the Panda leaves ~1e-4. On one row at a time, in `trajc.one_row`'s forms
+    (the batch forms' numpy cost as much as pk's call)."""
     lower, upper = solver.robot.limit_array("lower"), solver.robot.limit_array("upper")
-    damping, goal = solver.options.near_damping, target[0]
+    damping = solver.options.near_damping
     jac, pose = known[0][0], known[1][0]
-    err, rows = one_row.residual(jac, pose, goal, constraint)
-    q = np.clip(q0 + one_row.damped_step(rows, err, damping), lower, upper)
-    # the step's second-order error, from the model of pk's evaluation at q0 (`modelled`)
-    err, rows = one_row.residual(*one_row.modelled(jac, pose, q - q0), goal, constraint)
-    q = np.clip(q + one_row.damped_step(rows, err, damping), lower, upper)
-    jac_q, pose_q = solver.jacobian(q[None])
-    miss = one_row.residual(jac_q[0], pose_q[0], goal, constraint)[0]
-    near = bool(np.max(np.abs(miss)) <= FOLLOW_COARSE)
-    return q[None], jac_q, pose_q, near
+    q = np.array(q0, dtype=np.float64)
+    out = np.empty((len(targets), len(q)))
+    for k, goal in enumerate(targets):
+        if k:  # the model carried from the last sample's answer to this one's start
+            jac, pose = one_row.modelled(jac, pose, out[k - 1] - q)
+            q = out[k - 1]
+        err, rows = one_row.residual(jac, pose, goal, constraint)
+        step = np.clip(q + one_row.damped_step(rows, err, damping), lower, upper)
+        # the step's second-order error, from the model carried over it (`modelled`)
+        err, rows = one_row.residual(*one_row.modelled(jac, pose, step - q), goal, constraint)
+        out[k] = np.clip(step + one_row.damped_step(rows, err, damping), lower, upper)
+    jac_q, pose_q = solver.jacobian(out)
+    near = np.array(
+        [
+            np.max(np.abs(one_row.residual(j, p, g, constraint)[0])) <= FOLLOW_COARSE
+            for j, p, g in zip(jac_q, pose_q, targets)
+        ]
+    )
+    return out, jac_q, pose_q, near
 
 
 def _follow_failure(solver, poses, s_last, q_last, s, constraint, length_scale, found):

@@ -1,4 +1,4 @@
-"""One-row forms of the continuation's step (`trajc.continuation._coarse_step`): the pose
+"""One-row forms of the continuation's step (`trajc.continuation._coarse_block`): the pose
 error, the rotation vector and its exponential, the constrained residual, the damped
 Gauss–Newton step and the second-order model of pk's evaluation, each for a single
 configuration.
