@@ -386,3 +386,54 @@ def test_a_pair_whose_spheres_overlap_at_an_end_but_not_its_geometry_is_planned_
     refused = compile_text(STACK_TASK, tmp_path, "t.yaml")
     (infeasible,) = refused.report.infeasible
     assert "the start and goal configurations are not free" in infeasible.message
+
+
+TURNER = """<robot name="turner">
+  <link name="a"/>
+  <link name="b"/>
+  <link name="arm"><inertial><mass value="1"/><origin xyz="0.25 0 0"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0.25 0 0"/><geometry><box size="0.4 0.04 0.04"/></geometry>
+    </collision></link>
+  <joint name="turn" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit velocity="1" effort="50"/></joint>
+  <joint name="tilt" type="revolute"><parent link="b"/><child link="arm"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-1.2" upper="0.3" velocity="1" effort="50"/></joint>
+</robot>
+"""
+# the arm turns from 4.2 to 5.5 rad past a post at 4.85 rad (azimuth −1.433), which it clears
+# only lifted (tilt < 0)
+TURNER_TASK = """robot: turner.urdf
+start: {joints: [4.2, 0]}
+obstacles:
+  - name: post
+    cylinder: {radius: 0.03, length: 0.16}
+    pose: {xyz: [0.0412, -0.297, 0.1], rpy: [0, 0, 0]}
+collision: {margin: 10mm, self: on}
+controller: {rate: 100}
+waypoints:
+  - {name: past, joints: [5.5, 0], duration: 4, avoid: graph}
+"""
+
+
+def test_a_continuous_joint_plans_from_beyond_half_a_turn(tmp_path):
+    """A continuous joint has no limits: the planners keep it within half a turn beyond its
+    values at the segment's ends (`avoidance.planning_range`), where a fixed [−π, π] refused
+    a start at 4.2 rad as outside its limits. The arm lifts over the post, and the
+    trajectory is clear."""
+    from trajc.compiler import compile_text
+
+    (tmp_path / "turner.urdf").write_text(TURNER)
+    straight = compile_text(TURNER_TASK.replace(", avoid: graph", ""), tmp_path, "t.yaml")
+    assert straight.report.collision.contacts  # through the post
+    compiled = compile_text(TURNER_TASK, tmp_path, "t.yaml")
+    assert compiled.report.ok and compiled.report.infeasible == ()
+    (avoided,) = compiled.avoided
+    vias = avoided.path[1:-1]
+    assert len(vias) and np.all(vias[:, 1] < 0)  # lifted
+    assert np.all((vias[:, 0] > 4.2 - np.pi) & (vias[:, 0] < 5.5 + np.pi))
+    low, high = avoidance.planning_range(
+        np.array([-np.inf, -1.2]), np.array([np.inf, 0.3]), np.array([[4.2, 0.0], [5.5, 0.0]])
+    )
+    assert np.allclose(low, [4.2 - np.pi, -1.2]) and np.allclose(high, [5.5 + np.pi, 0.3])

@@ -197,11 +197,12 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     settings = t.collision
     b, obstacles = task_scene(t, r, session.package_paths)
     pairs = self_pairs(r, b, settings) if settings.self_check else Pairs((), {})
-    lower = np.where(np.isfinite(p0.limits.lower), p0.limits.lower, -np.pi)
-    upper = np.where(np.isfinite(p0.limits.upper), p0.limits.upper, np.pi)
+    ends = np.array(
+        [p0.positions[k] for i, w in enumerate(t.waypoints) if w.avoid for k in (i, i + 1)]
+    )
+    lower, upper = planning_range(p0.limits.lower, p0.limits.upper, ends)
     fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
-    ends = [p0.positions[k] for i, w in enumerate(t.waypoints) if w.avoid for k in (i, i + 1)]
-    kept, left = planning_pairs(fs, np.array(ends))
+    kept, left = planning_pairs(fs, ends)
     if left:
         fs = roadmap.free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper)
     found: dict[int, roadmap.Found | potential.Descent] = {}
@@ -247,6 +248,19 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         if collision is None or not any(c.segment in generated for c in collision.contacts):
             break
     return compiled
+
+
+def planning_range(
+    lower: np.ndarray, upper: np.ndarray, ends: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint range (n_joints,) × 2 the planners sample and keep to: the limits, and for a
+    joint without them (a continuous joint) half a turn either way beyond the values it takes
+    at the `avoid` segments' starts and goals (`ends` (k, n_joints)): [least − π, greatest + π].
+    A fixed [−π, π] refused a continuous joint's start at 4.2 rad as outside its limits
+    (example-robot-data's Kinova Jaco, whose joints 1, 4 and 6 are continuous)."""
+    low = np.where(np.isfinite(lower), lower, ends.min(axis=0) - np.pi)
+    high = np.where(np.isfinite(upper), upper, ends.max(axis=0) + np.pi)
+    return low, high
 
 
 def planning_pairs(fs: roadmap.FreeSpace, ends: np.ndarray):
