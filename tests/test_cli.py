@@ -86,10 +86,11 @@ def test_examples_compile_to_the_recorded_outputs(task, example_outputs):
     """Every example's CSV (all fields) and JSON hold the recorded numbers
     (tests/golden/outputs.json, tests/golden/digest.py): the same structure, strings and
     integers, every recorded number within 1e-6 (absolute and relative) — a refactoring keeps
-    outputs. Not their bytes: across machines the last bits differ (numpy's and OpenBLAS's
-    kernels are chosen per CPU; DESIGN.md), and the record was taken on another machine than
-    the one CI runs on. A change that alters outputs on purpose regenerates the record and
-    says why; `test_a_compile_repeats_its_bytes_in_a_new_process` checks the bytes."""
+    outputs. Not their bytes: across machines the last bits differ (OpenBLAS's and torch's
+    kernels are chosen per CPU; DESIGN.md), and the record may be taken on another machine
+    than the one CI runs on; a planner's search counts within 1e-3. A change that alters
+    outputs on purpose regenerates the record and says why;
+    `test_a_compile_repeats_its_bytes_in_a_new_process` checks the bytes."""
     for fmt, path in zip(("csv", "json"), example_outputs(task)):
         record = {"csv": digest.csv_record, "json": digest.json_record}[fmt](path.read_bytes())
         off = digest.differences(GOLDEN[f"{task.name}/{fmt}"], record, f"{task.stem}.{fmt}")
@@ -123,6 +124,13 @@ def test_the_record_catches_what_moves_more_than_its_tolerance():
     assert digest.differences(again, digest.json_record(json.dumps(doc).encode())) == []
     assert digest.differences(again, digest.json_record(json.dumps(more).encode()))
     assert digest.differences(again, digest.json_record(json.dumps(shifted).encode()))
+    # a planner's count of configurations checked may move with the last bit, within 1e-3
+    searched = {"vias": [{"search": {"configurations checked": 130516}}]}
+    counted = digest.json_record(json.dumps(searched).encode())
+    for now, off in ((130533, False), (131000, True)):
+        searched["vias"][0]["search"]["configurations checked"] = now
+        found = digest.differences(counted, digest.json_record(json.dumps(searched).encode()))
+        assert bool(found) is off
 
 
 @pytest.mark.parametrize("name", ["pick_place_panda", "ur5e_weld_seam", "panda_around_wall"])

@@ -1,18 +1,20 @@
 """A compact record of an output's numbers, compared with a tolerance (DESIGN.md, "Set-point
 CSV": the same input on the same machine and install gives the same bytes, but across machines
-the last bits may differ — numpy's SIMD kernels and OpenBLAS's pick per CPU, and torch's
-too — so golden files compare numbers, and byte identity is tested by compiling twice).
+the last bits may differ — OpenBLAS and torch pick their kernels per CPU — so golden files
+compare numbers, and byte identity is tested by compiling twice).
 
-Measured (2026-12-17): compiling every example with numpy's AVX2/FMA kernels off, OpenBLAS's
-Sandybridge kernel and torch's default capability, against this machine's defaults (AMD EPYC,
-AVX2): 3 of 26 examples the same bytes; the others differ by at most 5.4e-8 (CSV,
-ur5e_time_optimal_line's accelerations) and 2.4e-7 (JSON knots, ur5e_weld_seam), in their
-units; a quintic's t⁵ coefficient of a 1 ms piece by up to 1.5, which moves the curve by
-1.5·dt⁵ ≈ 1e-15 rad — coefficients are therefore recorded as their contribution c_k·dtᵏ.
+Measured (2026-12-17), every example compiled on one machine (AMD EPYC, AVX2) with its default
+kernels and again with OpenBLAS's Sandybridge or Prescott kernel and torch's default capability
+(numpy's AVX2/FMA kernels off changed nothing): 3 of 26 examples the same bytes; the others'
+CSV values differ by at most 4.8e-8 (relative, or absolute below 1; ur5e_time_optimal_line's
+accelerations), their JSON knots by 1.7e-10; a quintic's t⁵ coefficient of a 1 ms piece by up
+to 1.5, which moves the curve by 1.5·dt⁵ ≈ 1e-15 rad — coefficients are therefore recorded as
+their contribution c_k·dtᵏ.
 
 A record: for the CSV its header, row count and, per column, the least, greatest and mean
 value and the values at SAMPLES evenly spaced rows; for the JSON its skeleton (every float
-replaced by 0: keys, strings, integers, list lengths, compared exactly) and, per kind of number
+replaced by 0: keys, strings, integers but the search counts, list lengths, compared exactly)
+and, per kind of number
 (its path with the list indices left out), their count, least, greatest, mean and SAMPLES of
 them in document order.
 """
@@ -30,6 +32,12 @@ import numpy as np
 SAMPLES = 9
 ATOL = 1e-6  # in the output's own units (rad, m, s, rad/s, N·m …)
 RTOL = 1e-6
+#: The planners' search figures (`vias[].search`: configurations checked, roadmap nodes, …)
+#: are counts, not motion: an edge stands for ⌈d/Δ⌉ + 1 configurations, and d/Δ at a whole
+#: number flips with the last bit (measured: ur5e_around_post's 130,516 against 130,533 with
+#: OpenBLAS's Prescott kernel and torch's default capability, its motion the same to 1.7e-12).
+#: They are recorded as numbers and compared within this share.
+COUNT_RTOL = 1e-3
 
 
 def csv_record(data: bytes) -> dict[str, Any]:
@@ -82,8 +90,8 @@ def _walk(node: Any, path: str, numbers: dict[str, list[float]]) -> Any:
         return out
     if isinstance(node, list):
         return [_walk(value, f"{path}[]", numbers) for value in node]
-    if isinstance(node, float):
-        numbers.setdefault(path, []).append(node)
+    if isinstance(node, float) or (isinstance(node, int) and "/search/" in path):
+        numbers.setdefault(path, []).append(float(node))
         return 0.0
     return node
 
@@ -116,7 +124,8 @@ def _compare(a: Any, b: Any, where: str, out: list[str]) -> None:
         for k, (x, y) in enumerate(zip(a, b)):
             _compare(x, y, f"{where}[{k}]", out)
     elif isinstance(a, float) and isinstance(b, float | int):
-        if not (abs(a - b) <= ATOL + RTOL * abs(a) or (math.isinf(a) and a == b)):
+        rtol = COUNT_RTOL if "/search/" in where else RTOL
+        if not (abs(a - b) <= ATOL + rtol * abs(a) or (math.isinf(a) and a == b)):
             out.append(f"{where}: recorded {a!r}, now {b!r}")
     elif a != b:
         out.append(f"{where}: recorded {a!r}, now {b!r}")
