@@ -191,6 +191,25 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
         assert space.distance(path[1:], path[:-1]).sum() < space.distance(raw[1:], raw[:-1]).sum()
 
 
+def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
+    """certified_steps computes a configuration a batch holds more than once a single time:
+    the answers are those of each row alone."""
+    q = _walk(space, 30, 6)
+    batch = np.concatenate([q, q[::3], q[5:9]])
+    steps = np.random.default_rng(6).uniform(1e-4, 2e-3, size=(len(batch), len(q[0])))
+    link_step, pair_step = steps @ space.link_lever, steps @ space.pair_lever
+    reach = edge_checks.certified_steps(space, batch, link_step, pair_step)
+    alone = [
+        edge_checks.certified_steps(
+            space, batch[k : k + 1], link_step[k : k + 1], pair_step[k : k + 1]
+        )[0]
+        for k in range(len(batch))
+    ]
+    np.testing.assert_array_equal(reach, alone)
+    _, group = edge_checks._repeats(batch)
+    assert group is not None and group[-1] + 1 == len(q)  # every repeat found
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_sphere_pairs_keep_every_pairs_least(space, seed):
     """The sphere pairs that broadphase.sphere_pairs keeps give each checked pair the least

@@ -13,7 +13,8 @@ metric's), which then need no look; what is left is looked at in one pass. A str
 pass covers only the edges still to be checked in full; where those all have their first
 stride from an earlier look, their second stride shares the collision call of the others'
 first. A choice among candidate edges is made lazily (`settle`): every candidate looked at
-coarsely, then in full only those the choice would take.
+coarsely, then in full only those the choice would take. A configuration that a batch holds
+more than once (the ends its edges share) is computed once.
 """
 
 from __future__ import annotations
@@ -56,8 +57,7 @@ def certified_steps(
     most its motion, a pair's by at most their relative motion: the least over links of
     (gap − margin − CERTIFY_SLACK) / link_step and over pairs of (gap − CERTIFY_SLACK) /
     pair_step (the gaps are the model's lower bounds: those of free())."""
-    per_link, pair = fs._gaps(q, fs.margin, 0.0)
-    link_gap = per_link.min(axis=1, initial=np.inf)  # (N, L): the nearest obstacle's
+    link_gap, pair = _least_gaps(fs, q)
     ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
         pair.min(axis=1, initial=np.inf) >= 0.0
     )
@@ -68,6 +68,40 @@ def certified_steps(
         by_pair = np.where(pair_step > 0, (pair - CERTIFY_SLACK) / pair_step, np.inf)
     steps = np.minimum(by_link.min(axis=1, initial=np.inf), by_pair.min(axis=1, initial=np.inf))
     return np.where(ok, np.floor(np.maximum(steps, 0.0)), -1.0)
+
+
+def _least_gaps(fs: FreeSpace, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each configuration's least gap per link to the obstacles (N, L) and per checked pair
+    (N, P) (`FreeSpace._gaps` at the margin: a configuration's gaps are its own, whatever
+    else is in the batch), a configuration repeated in q computed once: a batch's edges
+    share their ends (a search's path and corridor share nodes, a partial shortcut's
+    edges their inner vertices; up to a quarter of a batch's rows)."""
+    order, group = _repeats(q)
+    if group is None:  # no row repeated: the rows as they are
+        per_link, pair = fs._gaps(q, fs.margin, 0.0)
+        return per_link.min(axis=1, initial=np.inf), pair
+    first = order[np.concatenate(([True], group[1:] != group[:-1]))]
+    per_link, pair = fs._gaps(q[first], fs.margin, 0.0)
+    inverse = np.empty(len(q), dtype=np.int64)
+    inverse[order] = group
+    return per_link.min(axis=1, initial=np.inf)[inverse], pair[inverse]
+
+
+def _repeats(q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """Rows q (N, n) in an order that puts equal rows side by side (sorted by one linear
+    key, stable), and the group of each row in that order (0, 1, …: a row equal, float for
+    float, to the one before it is in its group); None where every row is its own group.
+    Rows of one key that differ may part equal ones: those are then computed twice, never
+    merged wrongly."""
+    if len(q) < 2:
+        return np.arange(len(q)), None
+    key = q @ np.arange(1.0, q.shape[1] + 1.0)
+    order = np.argsort(key, kind="stable")
+    sorted_q = q[order]
+    same = (key[order][1:] == key[order][:-1]) & np.all(sorted_q[1:] == sorted_q[:-1], axis=1)
+    if not same.any():
+        return order, None
+    return order, np.concatenate(([0], np.cumsum(~same)))
 
 
 @dataclass(frozen=True, slots=True)
