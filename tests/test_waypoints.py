@@ -258,6 +258,32 @@ def test_shortcut_keeps_the_ends_shortens_and_checks_every_edge(wall_space):
     np.testing.assert_array_equal(again, short)
 
 
+def test_the_shortening_checks_no_try_it_would_never_take(wall_space):
+    """A round's candidates are only the tries that save length (one saving nothing is never
+    spliced in), and the vertex stages never try the ends' own straight edge (the planners
+    shorten only where it is not free): a path of three vertices has no vertex stage."""
+    t, fs, start, goal = wall_space
+    found = roadmap.plan(fs, start, goal, t.roadmap)
+    rng = np.random.default_rng(0)
+    draws = (rng.random((shortcut.SHORTCUT_TRIES, 2)), rng.integers(-7, 7, shortcut.SHORTCUT_TRIES))
+    path = found.path
+    for partial in (False, True):
+        stage = shortcut._random_shortcuts(fs, path, draws, partial)
+        assert stage is not None and len(stage.candidates) > 5
+        for i in range(len(stage.candidates)):  # each one the choice takes, alone free
+            alone = np.zeros(len(stage.candidates), dtype=np.int8)
+            alone[i] = 1
+            assert stage.choose(alone) == [i]
+            assert shortcut._length(fs, stage.result(alone)) < shortcut._length(fs, path)
+    assert shortcut._reduced(fs, np.stack([start, (start + goal) / 2, goal])) is None
+    stage = shortcut._reduced(fs, found.raw if len(found.raw) > 3 else path)
+    if stage is not None:
+        assert not any(
+            (a is path[0] or np.array_equal(a, start)) and np.array_equal(b, goal)
+            for [(a, b)] in stage.candidates
+        )
+
+
 def test_the_lazy_search_finds_the_shortest_free_roadmap_path_however_it_batches(
     wall_space, monkeypatch
 ):

@@ -4,7 +4,9 @@ shortcuts between points anywhere along it (the last round's half partial: one j
 straight while the others keep to the path), the free ones spliced in largest saving first,
 then the vertices again. Every edge is checked (trajc.edge_checks), lazily (`settle`): every
 candidate looked at coarsely in one batch, then in full only the candidates the choice would
-take, until those are all known free.
+take, until those are all known free. A try that saves no length is never taken, so never
+looked at; nor is the ends' own straight edge (the planners shorten only where it is not
+free).
 
 The stages (the vertices, each round, the vertices again: `_Stage`) run one after the other,
 each on the path the last gave; the last full check of a stage takes, in the same collision
@@ -40,7 +42,10 @@ def shortcut(fs: FreeSpace, path: np.ndarray, delta: float, seed: int) -> tuple[
     shortcuts between points anywhere along the path (`numpy.random.default_rng(seed)`: the
     same path gives the same result), each round's SHORTCUT_TRIES checked in one batch and
     the free ones spliced in, the largest saving first, without overlap; then `_reduced`
-    again. Returns the path and how many configurations its checks stood for."""
+    again. Returns the path and how many configurations its checks stood for.
+
+    The planners shorten only a path whose ends the straight edge does not join (they check
+    it first): that edge is not tried again."""
     rng = np.random.default_rng(seed)
     draws: list[tuple[np.ndarray, np.ndarray]] = []  # each round's, drawn in round order
     last = SHORTCUT_ROUNDS + 1  # stages: 0 and last the vertices, 1 … SHORTCUT_ROUNDS rounds
@@ -99,6 +104,12 @@ def _length(fs: FreeSpace, path: np.ndarray) -> float:
     return float(fs.distance(path[1:], path[:-1]).sum())
 
 
+def _each_distance(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The metric between rows a[k] and b[k] (K,), each the float of fs.distance of that one
+    pair (a stacked product, as edge_checks.edge_grid's)."""
+    return (np.abs(a - b)[:, None, :] @ fs.lever)[:, 0]
+
+
 def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
     """The shortest path (in the metric; the fewest vertices among equals) over the path's
     own configurations in order, joined by the path's edges (free) or by a later one that a
@@ -107,12 +118,14 @@ def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
     edges checked, until it is all free: the path found is that of checking every such
     edge."""
     n = len(path)
-    if n <= 2:
+    # the ends' own edge is not free (see `shortcut`): a path of three has nothing to try
+    pairs = [(i, j) for i in range(n) for j in _later(i, n) if (i, j) != (0, n - 1)]
+    if not pairs:
         return None
-    pairs = [(i, j) for i in range(n) for j in _later(i, n)]
-    length = {(i, j): float(fs.distance(path[i][None], path[j][None])[0]) for i, j in pairs}
-    length.update(
-        {(i, i + 1): float(fs.distance(path[i][None], path[i + 1][None])[0]) for i in range(n - 1)}
+    steps = [(i, i + 1) for i in range(n - 1)]
+    ends = np.array(pairs + steps)
+    length = dict(
+        zip(pairs + steps, _each_distance(fs, path[ends[:, 0]], path[ends[:, 1]]).tolist())
     )
 
     def shortest(state: np.ndarray) -> list[int]:
@@ -177,8 +190,9 @@ def _random_shortcuts(
     joints); for half of them (drawn) the straight edge between the two, for the others a
     partial shortcut: one joint (drawn) moved linearly in the path's length between the two
     points while the others keep to the path (its vertices between them kept, that joint
-    replaced). Every edge of every try checked in one batch; the free tries spliced in, the
-    largest saving in the metric first, each only where it overlaps none already taken."""
+    replaced). Every edge of every try that saves length checked in one batch; the free
+    tries spliced in, the largest saving in the metric first, each only where it overlaps
+    none already taken."""
     along = np.concatenate(([0.0], np.cumsum(fs.distance(path[1:], path[:-1]))))
     total = along[-1]
     u = np.sort(total * draws[0], axis=1)  # numpy's uniform(0, total): the same floats
@@ -190,23 +204,27 @@ def _random_shortcuts(
     # the points, all at once (each the float of path[e] + f·(path[e + 1] − path[e]))
     f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
     points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
-    tries, pieces = [], []
+    # a straight try's saving, all at once (each the float of _length of its two points)
+    straight = (u[:, 1] - u[:, 0]) - _each_distance(fs, points[:, 0], points[:, 1])
+    tries, pieces, saving = [], [], []
     for k in range(SHORTCUT_TRIES):
         if edge[k, 0] == edge[k, 1]:
             continue
         a, b = points[k, 0], points[k, 1]
         if joint[k] < 0:
-            piece = np.stack([a, b])
+            piece, saves = points[k], straight[k]
         else:
             inner = path[edge[k, 0] + 1 : edge[k, 1] + 1].copy()
             f = (along[edge[k, 0] + 1 : edge[k, 1] + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
             inner[:, joint[k]] = a[joint[k]] + f * (b[joint[k]] - a[joint[k]])
             piece = np.concatenate([a[None], inner, b[None]])
-        tries.append(k)
-        pieces.append(piece)
+            saves = (u[k, 1] - u[k, 0]) - _length(fs, piece)
+        if saves > 1e-12:  # a try that saves nothing is never taken: not checked
+            tries.append(k)
+            pieces.append(piece)
+            saving.append(float(saves))
     if not tries:
         return None
-    saving = [(u[k, 1] - u[k, 0]) - _length(fs, p) for k, p in zip(tries, pieces)]
     order = sorted(range(len(tries)), key=lambda i: -saving[i])
 
     def largest_first(state: np.ndarray) -> list[int]:
@@ -215,7 +233,7 @@ def _random_shortcuts(
         taken: list[int] = []
         for i in order:
             k = tries[i]
-            if state[i] == 0 or saving[i] <= 1e-12:
+            if state[i] == 0:
                 continue
             if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
                 taken.append(i)
