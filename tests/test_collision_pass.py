@@ -315,3 +315,34 @@ def test_a_mesh_hull_stands_in_only_where_it_clears_what_the_decision_needs(tmp_
             else:
                 assert enough <= found <= full
         assert full > 0.02  # clear of the triangles, in the notch too
+
+
+def test_a_package_uri_naming_no_package_is_found_below_the_search_folders(tmp_path):
+    """`package:///example-robot-data/robots/...` (example-robot-data's Talos v2 URDFs)
+    names no package: split as `package://PKG/rest`, the empty name matched the filesystem
+    root and the mesh was looked for at `/example-robot-data/...` whatever --package-path
+    said. As pinocchio reads it, the path is below a search folder, or a folder above the
+    URDF."""
+    share = tmp_path / "share"
+    meshes = share / "robot-data" / "arm" / "meshes"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box((0.1, 0.1, 0.3)).export(meshes / "forearm.stl")
+    text = (
+        '<robot name="arm"><link name="base"/><link name="forearm"><collision><geometry>'
+        '<mesh filename="package:///robot-data/arm/meshes/forearm.stl"/></geometry>'
+        '</collision></link><joint name="j" type="revolute"><parent link="base"/>'
+        '<child link="forearm"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    beside = share / "robot-data" / "arm" / "urdf" / "arm.urdf"  # below share: found above it
+    beside.parent.mkdir()
+    beside.write_text(text)
+    elsewhere = tmp_path / "elsewhere" / "arm.urdf"  # found only through a search folder
+    elsewhere.parent.mkdir()
+    elsewhere.write_text(text)
+    for urdf, paths in ((beside, ()), (elsewhere, (share,))):
+        shapes = geometry.link_geometry(urdf, paths)
+        assert isinstance(shapes["forearm"][0].shape, Mesh)
+        assert len(shapes["forearm"][0].shape.faces) == 12
+    with pytest.raises(RobotError, match=r"link 'forearm'.*forearm\.stl") as raised:
+        geometry.link_geometry(elsewhere, (tmp_path,))
+    assert "looked for /" not in raised.value.message

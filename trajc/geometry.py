@@ -6,8 +6,9 @@ origin, a `Cylinder` along z centred at the origin, a `Sphere` at the origin, a 
 triangles. `Placed` puts a shape at a pose (4, 4) in a link (or obstacle) frame. Meshes are
 loaded with trimesh, imported only here and only when a mesh is met; their paths resolve as
 ROS resolves them: `package://PKG/rest` through `--package-path` directories, then
-`ROS_PACKAGE_PATH`, then a folder named PKG above the URDF; `file://` and plain paths relative
-to the URDF.
+`ROS_PACKAGE_PATH`, then a folder named PKG above the URDF (`package:///rest`, naming no
+package, as pinocchio reads it: `rest` below those folders, then below a folder above the
+URDF); `file://` and plain paths relative to the URDF.
 """
 
 from __future__ import annotations
@@ -339,6 +340,8 @@ def resolve_mesh(filename: str, urdf_path: Path, package_paths: tuple[Path, ...]
     package, _, rest = filename[len("package://") :].partition("/")
     roots = [*package_paths]
     roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    if not package:  # `package:///dir/mesh.stl`: no package named; the path is under a root
+        return _unnamed_package(rest.lstrip("/"), roots, urdf_path)
     for root in roots:
         for candidate in (root / package, root):
             if candidate.name == package and (candidate / rest).is_file():
@@ -352,6 +355,18 @@ def resolve_mesh(filename: str, urdf_path: Path, package_paths: tuple[Path, ...]
     for parent in urdf_path.resolve().parents:
         if parent.name == package:
             return parent / rest
+    return None
+
+
+def _unnamed_package(rest: str, roots: list[Path], urdf_path: Path) -> Path | None:
+    """`package:///rest` names no package (example-robot-data's Talos v2 URDFs write
+    `package:///example-robot-data/robots/...`): `rest` is looked for below each search
+    folder, as pinocchio reads it, then below each folder above the URDF. Split as
+    `package://PKG/rest`, the empty name matched the filesystem root, and the mesh was looked
+    for at `/example-robot-data/...` whatever --package-path said."""
+    for root in [*roots, *urdf_path.resolve().parents]:
+        if (root / rest).is_file():
+            return root / rest
     return None
 
 
