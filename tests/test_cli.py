@@ -591,3 +591,30 @@ def test_version_and_flags_in_help():
     from trajc.writers import FIELDS
 
     assert ",".join(FIELDS) == FIELD_NAMES and FIELD_NAMES in " ".join(text.split())
+
+
+@pytest.mark.parametrize(
+    "chain, waypoint",
+    [
+        ("base: hand\ntool: {link: hand}", "joints: []"),  # base and tool the same link
+        ("tool: {link: mount}", "pose: {xyz: [0, 0, 0.1], rpy: [0, 0, 0]}"),  # a fixed joint
+    ],
+)
+def test_a_chain_that_moves_no_joint_is_bad_input(tmp_path, chain, waypoint):
+    """A base and tool with only fixed joints between them (example-robot-data's PR2 from
+    base_footprint to base_link, or base = tool) crashed a later stage: exit 3 'cannot
+    reshape array of size 0' or 'zero-size array to reduction operation maximum'."""
+    (tmp_path / "arm.urdf").write_text(
+        '<robot name="arm"><link name="base"/><link name="mount"/><link name="hand"/>'
+        '<joint name="fix" type="fixed"><parent link="base"/><child link="mount"/></joint>'
+        '<joint name="j" type="revolute"><parent link="mount"/><child link="hand"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/></joint></robot>'
+    )
+    task = tmp_path / "t.yaml"
+    task.write_text(
+        f"robot: arm.urdf\n{chain}\nstart: {{joints: []}}\n"
+        f"waypoints:\n  - {{name: a, {waypoint}, duration: 1}}\n"
+    )
+    result = cli("compile", task, "-o", tmp_path / "t.csv")
+    assert result.exit_code == 2, result.output
+    assert "moves no joint" in result.stderr and "t.yaml:" in result.stderr

@@ -258,7 +258,7 @@ def load_robot(t: task.Task) -> robot.Robot:
     base = t.base.value if t.base else None
     tool = t.tool_link.value if t.tool_link else None
     try:
-        return robot.select_chain(urdf, base, tool)
+        chain = robot.select_chain(urdf, base, tool)
     except TrajcError as exc:
         # point at the task line that chose the link the message is about
         named = [
@@ -267,6 +267,14 @@ def load_robot(t: task.Task) -> robot.Robot:
         if not named:
             raise
         raise TaskError(named[0].span, exc.message, exc.hint) from None
+    if not chain.actuated:  # nothing to move: every stage after this assumes a joint
+        chosen = t.tool_link or t.base
+        raise TaskError(
+            chosen.span if chosen is not None else Span(str(t.path), 1, 1),
+            f"the chain {chain.base} → {chain.tool} moves no joint",
+            f"choose a base and tool with joints between them (trajc info {t.robot})",
+        )
+    return chain
 
 
 def dynamic_model(t: task.Task, r: robot.Robot) -> dynamics.Model:
