@@ -295,3 +295,44 @@ def test_joints_that_cannot_be_held_are_neither_offered_nor_taken(tmp_path):
     with pytest.raises(TaskError, match=r"joint 'drift' is floating: only revolute") as raised:
         _compile(tmp_path, "off_chain: {drift: 17}\n")
     assert raised.value.hint == "joints off the chain: finger"
+
+
+# the arm with a wrist camera on a continuous joint and a flap on a revolute one, off the chain
+TURRET = ARM.replace(
+    "</robot>",
+    """  <link name="camera"/><link name="flap"/>
+  <joint name="camera_roll" type="continuous">
+    <parent link="hand"/><child link="camera"/><axis xyz="1 0 0"/>
+  </joint>
+  <joint name="flap_hinge" type="revolute">
+    <parent link="hand"/><child link="flap"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" velocity="1" effort="1"/>
+  </joint>
+</robot>""",
+)
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        ("{camera_roll: 90}", r"off_chain: joint 'camera_roll': 90 rad is more than a turn"),
+        ("{flap_hinge: 90}", r"off_chain: joint 'flap_hinge': 90 rad is outside its range"),
+    ],
+)
+def test_a_plain_off_chain_angle_that_reads_as_degrees_is_a_slip(tmp_path, value, message):
+    """A way-point's plain 90 on a continuous joint is the slip 'did you mean 90deg?'; the
+    same value held off the chain was taken as 90 rad, the camera placed 90 rad round (and
+    a revolute joint's told only that 90 is outside its limits)."""
+    (tmp_path / "arm.urdf").write_text(TURRET)
+    with pytest.raises(TaskError) as raised:
+        _compile(tmp_path, f"off_chain: {value}\n")
+    assert raised.value.span.line == 12
+    assert __import__("re").search(message, str(raised.value)), str(raised.value)
+    assert raised.value.hint == "did you mean 90deg?"
+    # a unit written out is taken as meant
+    robot = load_robot(tmp_path / "arm.urdf", tool="hand")
+    held = off_chain_values(
+        _compile(tmp_path, "off_chain: {camera_roll: 7rad, flap_hinge: 90deg}\n").task.off_chain,
+        robot,
+    )
+    assert held == {"camera_roll": 7.0, "flap_hinge": pytest.approx(np.pi / 2)}

@@ -162,6 +162,7 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
         family = _FAMILY[joint.is_angular][Order.POSITION]
         if q.family is not None and q.family != family:
             raise _misfit(item, name, joint.is_angular, q.family, family)
+        slips.check_position(item, name, joint, "off_chain: ")  # a plain 90 meant 90deg
         lower, upper = joint.limits.lower, joint.limits.upper
         if not lower <= q.value <= upper:
             raise TaskError(

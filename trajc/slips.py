@@ -16,7 +16,7 @@ from trajc.errors import Span, TaskError
 
 if TYPE_CHECKING:
     from trajc.grammar import Node
-    from trajc.robot import Robot
+    from trajc.robot import Joint, Robot
 
 TURN_RAD = 2 * math.pi
 
@@ -38,16 +38,21 @@ def check_positions(items: Sequence[Node], robot: Robot, kind: int) -> None:
     if kind != 0:
         return
     for item, name in zip(items, robot.actuated):
-        joint = robot.joint(name)
-        if item.value.family is not None or not joint.is_angular:
-            continue
-        value, lower, upper = item.value.value, joint.limits.lower, joint.limits.upper
-        if not math.isfinite(lower) or not math.isfinite(upper):
-            check_turn(value, item.span, f"joint '{name}'")
-        elif not lower <= value <= upper and lower <= math.radians(value) <= upper:
-            raise TaskError(
-                item.span,
-                f"joint '{name}': {value:g} rad is outside its range "
-                f"[{lower:.4g}, {upper:.4g}] rad",
-                f"did you mean {value:g}deg?",
-            )
+        check_position(item, name, robot.joint(name))
+
+
+def check_position(item: Node, name: str, joint: Joint, key: str = "") -> None:
+    """One joint position (a Node of a `Quantity`) of joint `name`, by the rule of
+    `check_positions`; `key` prefixes the message (`off_chain: `)."""
+    if item.value.family is not None or not joint.is_angular:
+        return
+    value, lower, upper = item.value.value, joint.limits.lower, joint.limits.upper
+    if not math.isfinite(lower) or not math.isfinite(upper):
+        check_turn(value, item.span, f"{key}joint '{name}'")
+    elif not lower <= value <= upper and lower <= math.radians(value) <= upper:
+        raise TaskError(
+            item.span,
+            f"{key}joint '{name}': {value:g} rad is outside its range "
+            f"[{lower:.4g}, {upper:.4g}] rad",
+            f"did you mean {value:g}deg?",
+        )
