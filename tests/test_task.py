@@ -167,6 +167,32 @@ def test_a_joint_value_beyond_its_range_even_in_degrees_is_a_limit_violation(wri
     assert "did you mean" not in result.stderr
 
 
+LIFT = """<robot name="lift"><link name="base"/><link name="carriage"/>
+<joint name="lift" type="prismatic"><parent link="base"/><child link="carriage"/>
+<axis xyz="0 0 1"/><limit lower="0" upper="0.31" velocity="0.1" effort="100"/></joint></robot>
+"""
+
+
+@pytest.mark.parametrize(
+    ("value", "code"), [("50", 2), ("500", 1), ("50mm", 0), ("0.05", 0), ("3", 1)], ids=str
+)
+def test_a_plain_prismatic_value_that_reads_as_millimetres_is_a_slip(tmp_path, value, code):
+    """PR2's torso (0 to 0.31 m) at a plain 50, meant as 50 mm, was 50 m: exit 1 with a
+    dozen violations of a 50 m travel. As a pose's xyz in millimetres, it is now bad input
+    with the fix; a value beyond the range in millimetres too, or within ten times its
+    farthest limit (3 m: no clear slip), is left to the limit check."""
+    (tmp_path / "lift.urdf").write_text(LIFT)
+    (tmp_path / "t.yaml").write_text(
+        "robot: lift.urdf\nstart: {joints: [0.1]}\n"
+        f"waypoints:\n  - {{joints: [{value}], duration: 1}}\n"
+    )
+    result = run_cli("compile", str(tmp_path / "t.yaml"), "-o", os.devnull)
+    assert result.exit_code == code, result.output
+    slip = f"t.yaml:4:15: error: joint 'lift': {value} m is outside its range [0, 0.31] m; "
+    assert (slip in result.stderr) == (code == 2), result.stderr
+    assert ("did you mean 50mm?" in result.stderr) == (code == 2)
+
+
 def test_a_rate_override_past_the_setpoint_ceiling_names_the_way_point():
     result = run_cli("compile", str(EXAMPLES / "craig_7_1.yaml"), "--rate", "1e7", "-o", "-")
     assert result.exit_code == 2 and result.stdout == ""

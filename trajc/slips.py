@@ -2,7 +2,8 @@
 
 Plain numbers are SI, so `rpy: [180, 0, 0]` reads as 180 rad and compiles to a pose no one
 meant. Two checks turn such a slip into bad input with the likely fix: an angle beyond a turn,
-and a joint value beyond its range whose value in degrees would fit. A unit written out
+and a joint value beyond its range whose value in degrees would fit (a prismatic joint's: in
+millimetres). A unit written out
 (`180deg`, or `7rad` for a joint that really turns that far) is always taken as written.
 """
 
@@ -34,7 +35,9 @@ def check_positions(items: Sequence[Node], robot: Robot, kind: int) -> None:
     """Joint positions (kind 0; other kinds have no range to compare with), one Node of a
     `Quantity` per actuated joint in chain order: a plain value on a revolute joint beyond
     its range whose value in degrees fits, or beyond a turn on a joint without a range, is
-    a slip for degrees. Other values beyond the range are left to the limit check."""
+    a slip for degrees; on a prismatic joint, more than ten times its farthest limit where
+    its value in millimetres fits, a slip for millimetres (PR2's torso at 50 for 50 mm).
+    Other values beyond the range are left to the limit check."""
     if kind != 0:
         return
     for item, name in zip(items, robot.actuated):
@@ -44,9 +47,19 @@ def check_positions(items: Sequence[Node], robot: Robot, kind: int) -> None:
 def check_position(item: Node, name: str, joint: Joint, key: str = "") -> None:
     """One joint position (a Node of a `Quantity`) of joint `name`, by the rule of
     `check_positions`; `key` prefixes the message (`off_chain: `)."""
-    if item.value.family is not None or not joint.is_angular:
+    if item.value.family is not None:
         return
     value, lower, upper = item.value.value, joint.limits.lower, joint.limits.upper
+    if not joint.is_angular:  # a prismatic joint: millimetres, as a pose's xyz slip
+        reach = max(abs(lower), abs(upper))  # ten reaches away, as a pose's: 0.2 is no slip
+        if abs(value) > 10 * reach and lower <= value / 1000 <= upper:
+            raise TaskError(
+                item.span,
+                f"{key}joint '{name}': {value:g} m is outside its range "
+                f"[{lower:.4g}, {upper:.4g}] m",
+                f"plain numbers are metres: did you mean {value:g}mm?",
+            )
+        return
     if not math.isfinite(lower) or not math.isfinite(upper):
         check_turn(value, item.span, f"{key}joint '{name}'")
     elif not lower <= value <= upper and lower <= math.radians(value) <= upper:
