@@ -346,3 +346,39 @@ def test_a_package_uri_naming_no_package_is_found_below_the_search_folders(tmp_p
     with pytest.raises(RobotError, match=r"link 'forearm'.*forearm\.stl") as raised:
         geometry.link_geometry(elsewhere, (tmp_path,))
     assert "looked for /" not in raised.value.message
+
+
+# a one-joint arm whose link is a mesh box 0.2 m on a side, centred 0.3 m out along x
+BLOCK_ARM = """<robot name="block_arm"><link name="base"/>
+<link name="block"><collision><origin xyz="0.3 0 0"/><geometry><mesh filename="block.stl"/>
+</geometry></collision></link>
+<joint name="j" type="revolute"><parent link="base"/><child link="block"/>
+<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="10"/></joint></robot>
+"""
+
+
+@pytest.mark.parametrize("obstacle", ["mesh: crate.stl", "box: {size: [0.2, 0.2, 0.2]}"])
+def test_a_mesh_in_contact_is_measured_by_its_depth_even_held_still(tmp_path, obstacle):
+    """coal's distance to a mesh (a BVH of triangles) stops at about 0 once the triangles
+    meet another shape: two of the PR2's forearms held 82 mm into each other were cleared
+    ('result: ok', exit 0), swept inflation being 0 where nothing moves; moving, each
+    contact's depth was that inflation (0.2 mm). A mesh in contact is measured by its
+    convex hull's depth: here the block is 50 mm into the crate, held still."""
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "block.stl")
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "crate.stl")
+    (tmp_path / "block_arm.urdf").write_text(BLOCK_ARM)
+    task = f"""robot: block_arm.urdf
+controller: {{rate: 100}}
+obstacles:
+  - {{name: crate, {obstacle}, pose: {{xyz: [0.45, 0, 0], rpy: [0, 0, 0]}}, frame: base}}
+collision: {{margin: 0, self: off}}
+start: {{joints: [0]}}
+waypoints:
+  - {{name: hold, joints: [0], duration: 1, scheme: quintic}}
+"""
+    (tmp_path / "t.yaml").write_text(task)
+    report = compiler.compile_task(tmp_path / "t.yaml").report
+    contacts = report.collision.contacts
+    assert not report.ok and len(contacts) == 1, report.collision
+    assert contacts[0].link == "block" and contacts[0].other == "crate"
+    assert contacts[0].clearance == pytest.approx(-0.05, abs=1e-6)

@@ -130,14 +130,21 @@ class ExactDistance:
 
     def _pair(self, a: tuple, t1: np.ndarray, c: tuple, t2: np.ndarray, enough: float) -> float:
         """Between two (shape, hull or None) at poses t1, t2: the hulls' distance where a
-        hull stands in and clears `enough`, else the shapes'."""
+        hull stands in and clears `enough`, else the shapes'. Where a mesh's triangles meet
+        the other shape, the hulls' penetration depth: coal's distance to a BVH stops at
+        about 0 once they intersect (two of example-robot-data's PR2 forearms 82 mm into
+        each other measured 0.0, a mesh and a box -1e-11 m), so a contact's depth was the
+        swept inflation alone, and a robot held still in contact (no inflation) was
+        cleared. The hulls contain the meshes: their depth bounds the meshes' from above."""
+        hull = math.inf
         if a[1] is not None or c[1] is not None:
             first = a[1] if a[1] is not None else a[0]
             second = c[1] if c[1] is not None else c[0]
             hull = self._distance(first, t1, second, t2)
             if hull >= enough + HULL_SLACK:
                 return hull
-        return self._distance(a[0], t1, c[0], t2)
+        found = self._distance(a[0], t1, c[0], t2)
+        return min(found, hull) if found <= 0.0 else found
 
     def to_obstacle(
         self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray, enough=math.inf
