@@ -382,3 +382,38 @@ waypoints:
     assert not report.ok and len(contacts) == 1, report.collision
     assert contacts[0].link == "block" and contacts[0].other == "crate"
     assert contacts[0].clearance == pytest.approx(-0.05, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "xyz", "depth"),
+    [
+        ("sphere: {radius: 0.02}", "[0.3, 0, 0]", 0.12),  # inside the block's solid
+        ("mesh: pin.stl", "[0.32, 0, 0]", 0.09),  # a mesh, 90 mm from the nearest face
+        ("sphere: {radius: 0.02}", "[0.45, 0, 0]", None),  # outside it, clear
+    ],
+)
+def test_a_shape_enclosed_by_a_mesh_link_is_a_contact(tmp_path, obstacle, xyz, depth):
+    """A shape inside a link's closed mesh meets none of its triangles, and coal's distance
+    to them cleared it ('result: ok' with a ball inside the link, the sphere model's gap
+    -0.12 m 'cleared on the exact geometry'). It is a contact, as deep as the hulls are."""
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "block.stl")
+    trimesh.creation.box((0.02, 0.02, 0.02)).export(tmp_path / "pin.stl")
+    (tmp_path / "block_arm.urdf").write_text(BLOCK_ARM)
+    (tmp_path / "t.yaml").write_text(
+        f"""robot: block_arm.urdf
+controller: {{rate: 100}}
+obstacles:
+  - {{name: bead, {obstacle}, pose: {{xyz: {xyz}, rpy: [0, 0, 0]}}, frame: base}}
+collision: {{margin: 0, self: off}}
+start: {{joints: [0]}}
+waypoints:
+  - {{name: hold, joints: [0], duration: 1, scheme: quintic}}
+"""
+    )
+    report = compiler.compile_task(tmp_path / "t.yaml").report
+    contacts = report.collision.contacts
+    if depth is None:
+        assert report.ok and not contacts
+        return
+    assert not report.ok and len(contacts) == 1, report.collision
+    assert contacts[0].clearance == pytest.approx(-depth, abs=1e-6)

@@ -28,7 +28,7 @@ from trajc.collision import (
     peak_acceleration,
     swept_steps,
 )
-from trajc.geometry import Shape
+from trajc.geometry import MeshQuery, Shape
 from trajc.robot_body import Body, link_poses
 
 
@@ -116,10 +116,11 @@ class ExactDistance:
 
         self._coal = coal
         self._links = [
-            [_measured(p.shape) + (p.pose,) for p in b.geometry[link]] for link in b.links
+            [_measured(p.shape) + (p.shape, p.pose) for p in b.geometry[link]] for link in b.links
         ]
-        self._obstacles: dict[int, tuple[object, object | None]] = {}
+        self._obstacles: dict[int, tuple[object, object | None, Shape]] = {}
         self._request = coal.DistanceRequest()
+        self._inside: dict[int, MeshQuery] = {}  # closed meshes' winding numbers, by id(Mesh)
 
     def _distance(self, g1, t1: np.ndarray, g2, t2: np.ndarray) -> float:
         coal = self._coal
@@ -129,13 +130,16 @@ class ExactDistance:
         return float(coal.distance(g1, a, g2, c, self._request, result))
 
     def _pair(self, a: tuple, t1: np.ndarray, c: tuple, t2: np.ndarray, enough: float) -> float:
-        """Between two (shape, hull or None) at poses t1, t2: the hulls' distance where a
-        hull stands in and clears `enough`, else the shapes'. Where a mesh's triangles meet
-        the other shape, the hulls' penetration depth: coal's distance to a BVH stops at
-        about 0 once they intersect (two of example-robot-data's PR2 forearms 82 mm into
-        each other measured 0.0, a mesh and a box -1e-11 m), so a contact's depth was the
-        swept inflation alone, and a robot held still in contact (no inflation) was
-        cleared. The hulls contain the meshes: their depth bounds the meshes' from above."""
+        """Between two (coal geometry, its hull or None, Shape) at poses t1, t2: the hulls'
+        distance where a hull stands in and clears `enough`, else the shapes'. Where a
+        mesh's triangles meet the other shape, the hulls' penetration depth: coal's distance
+        to a BVH stops at about 0 once they intersect (two of example-robot-data's PR2
+        forearms 82 mm into each other measured 0.0, a mesh and a box -1e-11 m), so a
+        contact's depth was the swept inflation alone, and a robot held still in contact
+        (no inflation) was cleared. The hulls contain the meshes: their depth bounds the
+        meshes' from above. So too where the triangles are clear of the other shape, the
+        hulls are not, and the other shape lies inside a closed mesh (a ball inside a
+        link's solid): the distance to the triangles had cleared a shape they enclose."""
         hull = math.inf
         if a[1] is not None or c[1] is not None:
             first = a[1] if a[1] is not None else a[0]
@@ -144,27 +148,49 @@ class ExactDistance:
             if hull >= enough + HULL_SLACK:
                 return hull
         found = self._distance(a[0], t1, c[0], t2)
-        return min(found, hull) if found <= 0.0 else found
+        if found <= 0.0:
+            return min(found, hull)
+        if hull < 0.0 and (
+            self._encloses(a[2], t1, c[2], t2) or self._encloses(c[2], t2, a[2], t1)
+        ):
+            return hull
+        return found
+
+    def _encloses(self, shape: Shape, pose: np.ndarray, other: Shape, other_pose: np.ndarray):
+        """Whether `other` (whose surface does not meet `shape`'s) lies inside `shape`, a
+        closed mesh: one point of it (a primitive's centre, a mesh's first vertex) does."""
+        from trajc.geometry import Mesh
+
+        if not isinstance(shape, Mesh):
+            return False
+        query = self._inside.get(id(shape))
+        if query is None:
+            query = self._inside[id(shape)] = MeshQuery(shape)
+        if not query.closed:  # an open mesh has no inside
+            return False
+        point = other.vertices[0] if isinstance(other, Mesh) else np.zeros(3)
+        local = np.linalg.solve(pose, other_pose @ np.append(point, 1.0))[:3]
+        return bool(abs(query.winding_numbers(local[None])[0]) >= 0.5)
 
     def to_obstacle(
         self, link: int, pose: np.ndarray, o: Obstacle, frame: np.ndarray, enough=math.inf
     ) -> float:
         key = id(o)
         if key not in self._obstacles:
-            self._obstacles[key] = _measured(o.shape)
+            self._obstacles[key] = _measured(o.shape) + (o.shape,)
         geom = self._obstacles[key]
         return min(
-            self._pair((g, h), pose @ local, geom, frame, enough)
-            for g, h, local in self._links[link]
+            self._pair((g, h, shape), pose @ local, geom, frame, enough)
+            for g, h, shape, local in self._links[link]
         )
 
     def between(
         self, a: int, pose_a: np.ndarray, c: int, pose_c: np.ndarray, enough=math.inf
     ) -> float:
         return min(
-            self._pair((g, h), pose_a @ la, (gc, hc), pose_c @ lc, enough)
-            for g, h, la in self._links[a]
-            for gc, hc, lc in self._links[c]
+            self._pair((g, h, sa), pose_a @ la, (gc, hc, sc), pose_c @ lc, enough)
+            for g, h, sa, la in self._links[a]
+            for gc, hc, sc, lc in self._links[c]
         )
 
 
