@@ -437,3 +437,23 @@ def test_a_continuous_joint_plans_from_beyond_half_a_turn(tmp_path):
         np.array([-np.inf, -1.2]), np.array([np.inf, 0.3]), np.array([[4.2, 0.0], [5.5, 0.0]])
     )
     assert np.allclose(low, [4.2 - np.pi, -1.2]) and np.allclose(high, [5.5 + np.pi, 0.3])
+
+
+def test_an_scurve_piece_of_an_avoid_segment_too_short_names_the_written_duration(tmp_path):
+    """The vias of `avoid:` share the way-point's duration by path length; a piece whose
+    share no double-S fits was told "give 'duration' ≥ 0.886 s" of a duration no one wrote
+    (example-robot-data's Kinova, 4 s shared among three pieces). The hint names the
+    way-point whose duration it is; without one each piece takes its least."""
+    from trajc.compiler import compile_text
+
+    (tmp_path / "turner.urdf").write_text(TURNER)
+    task = TURNER_TASK.replace("controller:", "limits: {acceleration: 2, jerk: 20}\ncontroller:")
+    short = compile_text(
+        task.replace("4, avoid: graph", "2.4, avoid: graph, scheme: scurve"), tmp_path
+    )
+    assert short.avoided and short.report.infeasible, short.report
+    hint = short.report.infeasible[0].hint
+    assert "the 'duration' of 'past' is shared among the pieces its 'avoid' vias" in hint
+    assert "give 'duration' ≥" not in hint
+    free = task.replace("duration: 4, avoid: graph", "avoid: graph, scheme: scurve")
+    assert compile_text(free, tmp_path).report.ok

@@ -139,11 +139,19 @@ def _infeasible(task: Task, robot: Robot, index: int, w, exc: double_s.Infeasibl
     joint = f" ({robot.actuated[exc.axis]})" if exc.axis >= 0 else ""
     if math.isfinite(exc.least) and w.duration is not None:
         given = w.duration.value.value
+        hint = f"give 'duration' ≥ {exc.least:.6g} s, or none (the least duration)"
+        if w.avoid_span is not None and w.duration.span == w.avoid_span:
+            # a piece of an `avoid:` segment: its duration is a share of the one written
+            owner = w.name.partition(".via")[0]
+            hint = (
+                f"the 'duration' of '{owner}' is shared among the pieces its 'avoid' vias "
+                "make, by path length: give it longer, or none (each piece its least)"
+            )
         return Infeasibility(
             w.duration.span,
             f"{label}: no double-S within the velocity, acceleration and jerk limits takes "
             f"{given:.6g} s; the least is {exc.least:.6g} s{joint}",
-            f"give 'duration' ≥ {exc.least:.6g} s, or none (the least duration)",
+            hint,
         )
     return Infeasibility(
         w.span,
