@@ -134,6 +134,13 @@ def test_ambiguous_tool_lists_candidates():
     assert load_robot(DATA / "two_tips.urdf", tool="left").actuated == ("j1", "jl")
 
 
+def test_a_urdf_path_may_be_a_string():
+    """`trajc.robot.load_robot("arm.urdf")` raised AttributeError: 'str' object has no
+    attribute 'read_bytes' (the FK of a third-party robot, from a Python prompt)."""
+    assert load_robot(str(DATA / "two_tips.urdf"), tool="left").actuated == ("j1", "jl")
+    assert load(str(DATA / "two_tips.urdf")).path == str(DATA / "two_tips.urdf")
+
+
 def test_tool_not_below_base():
     urdf = load(DATA / "two_tips.urdf")
     with pytest.raises(RobotError, match="not below base"):

@@ -300,8 +300,11 @@ def _matrix(t: Entries, shape: tuple[int, ...]) -> np.ndarray:
     return out
 
 
-def load(path: Path) -> Urdf:
-    """Read a URDF file. Raises RobotError naming the file and element on bad input."""
+def load(path: Path | str) -> Urdf:
+    """Read a URDF file (a Path or a str: `load_robot("arm.urdf")` had raised AttributeError
+    'str' object has no attribute 'read_bytes'). Raises RobotError naming the file and
+    element on bad input."""
+    path = Path(path)
     where = str(path)
     try:
         root = ET.fromstring(path.read_bytes())
@@ -627,6 +630,6 @@ def _candidates(links: dict[str, Inertial | None]) -> str:
     return "links: " + ", ".join(links)
 
 
-def load_robot(path: Path, base: str | None = None, tool: str | None = None) -> Robot:
+def load_robot(path: Path | str, base: str | None = None, tool: str | None = None) -> Robot:
     """Read a URDF and select its chain."""
     return select_chain(load(path), base, tool)
