@@ -315,3 +315,105 @@ def test_a_mesh_hull_stands_in_only_where_it_clears_what_the_decision_needs(tmp_
             else:
                 assert enough <= found <= full
         assert full > 0.02  # clear of the triangles, in the notch too
+
+
+def test_a_package_uri_naming_no_package_is_found_below_the_search_folders(tmp_path):
+    """`package:///example-robot-data/robots/...` (example-robot-data's Talos v2 URDFs)
+    names no package: split as `package://PKG/rest`, the empty name matched the filesystem
+    root and the mesh was looked for at `/example-robot-data/...` whatever --package-path
+    said. As pinocchio reads it, the path is below a search folder, or a folder above the
+    URDF."""
+    share = tmp_path / "share"
+    meshes = share / "robot-data" / "arm" / "meshes"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box((0.1, 0.1, 0.3)).export(meshes / "forearm.stl")
+    text = (
+        '<robot name="arm"><link name="base"/><link name="forearm"><collision><geometry>'
+        '<mesh filename="package:///robot-data/arm/meshes/forearm.stl"/></geometry>'
+        '</collision></link><joint name="j" type="revolute"><parent link="base"/>'
+        '<child link="forearm"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint></robot>'
+    )
+    beside = share / "robot-data" / "arm" / "urdf" / "arm.urdf"  # below share: found above it
+    beside.parent.mkdir()
+    beside.write_text(text)
+    elsewhere = tmp_path / "elsewhere" / "arm.urdf"  # found only through a search folder
+    elsewhere.parent.mkdir()
+    elsewhere.write_text(text)
+    for urdf, paths in ((beside, ()), (elsewhere, (share,))):
+        shapes = geometry.link_geometry(urdf, paths)
+        assert isinstance(shapes["forearm"][0].shape, Mesh)
+        assert len(shapes["forearm"][0].shape.faces) == 12
+    with pytest.raises(RobotError, match=r"link 'forearm'.*forearm\.stl") as raised:
+        geometry.link_geometry(elsewhere, (tmp_path,))
+    assert "looked for /" not in raised.value.message
+
+
+# a one-joint arm whose link is a mesh box 0.2 m on a side, centred 0.3 m out along x
+BLOCK_ARM = """<robot name="block_arm"><link name="base"/>
+<link name="block"><collision><origin xyz="0.3 0 0"/><geometry><mesh filename="block.stl"/>
+</geometry></collision></link>
+<joint name="j" type="revolute"><parent link="base"/><child link="block"/>
+<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="10"/></joint></robot>
+"""
+
+
+@pytest.mark.parametrize("obstacle", ["mesh: crate.stl", "box: {size: [0.2, 0.2, 0.2]}"])
+def test_a_mesh_in_contact_is_measured_by_its_depth_even_held_still(tmp_path, obstacle):
+    """coal's distance to a mesh (a BVH of triangles) stops at about 0 once the triangles
+    meet another shape: two of the PR2's forearms held 82 mm into each other were cleared
+    ('result: ok', exit 0), swept inflation being 0 where nothing moves; moving, each
+    contact's depth was that inflation (0.2 mm). A mesh in contact is measured by its
+    convex hull's depth: here the block is 50 mm into the crate, held still."""
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "block.stl")
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "crate.stl")
+    (tmp_path / "block_arm.urdf").write_text(BLOCK_ARM)
+    task = f"""robot: block_arm.urdf
+controller: {{rate: 100}}
+obstacles:
+  - {{name: crate, {obstacle}, pose: {{xyz: [0.45, 0, 0], rpy: [0, 0, 0]}}, frame: base}}
+collision: {{margin: 0, self: off}}
+start: {{joints: [0]}}
+waypoints:
+  - {{name: hold, joints: [0], duration: 1, scheme: quintic}}
+"""
+    (tmp_path / "t.yaml").write_text(task)
+    report = compiler.compile_task(tmp_path / "t.yaml").report
+    contacts = report.collision.contacts
+    assert not report.ok and len(contacts) == 1, report.collision
+    assert contacts[0].link == "block" and contacts[0].other == "crate"
+    assert contacts[0].clearance == pytest.approx(-0.05, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "xyz", "depth"),
+    [
+        ("sphere: {radius: 0.02}", "[0.3, 0, 0]", 0.12),  # inside the block's solid
+        ("mesh: pin.stl", "[0.32, 0, 0]", 0.09),  # a mesh, 90 mm from the nearest face
+        ("sphere: {radius: 0.02}", "[0.45, 0, 0]", None),  # outside it, clear
+    ],
+)
+def test_a_shape_enclosed_by_a_mesh_link_is_a_contact(tmp_path, obstacle, xyz, depth):
+    """A shape inside a link's closed mesh meets none of its triangles, and coal's distance
+    to them cleared it ('result: ok' with a ball inside the link, the sphere model's gap
+    -0.12 m 'cleared on the exact geometry'). It is a contact, as deep as the hulls are."""
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(tmp_path / "block.stl")
+    trimesh.creation.box((0.02, 0.02, 0.02)).export(tmp_path / "pin.stl")
+    (tmp_path / "block_arm.urdf").write_text(BLOCK_ARM)
+    (tmp_path / "t.yaml").write_text(
+        f"""robot: block_arm.urdf
+controller: {{rate: 100}}
+obstacles:
+  - {{name: bead, {obstacle}, pose: {{xyz: {xyz}, rpy: [0, 0, 0]}}, frame: base}}
+collision: {{margin: 0, self: off}}
+start: {{joints: [0]}}
+waypoints:
+  - {{name: hold, joints: [0], duration: 1, scheme: quintic}}
+"""
+    )
+    report = compiler.compile_task(tmp_path / "t.yaml").report
+    contacts = report.collision.contacts
+    if depth is None:
+        assert report.ok and not contacts
+        return
+    assert not report.ok and len(contacts) == 1, report.collision
+    assert contacts[0].clearance == pytest.approx(-depth, abs=1e-6)
