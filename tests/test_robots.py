@@ -238,3 +238,29 @@ def test_a_urdf_without_links_says_so(tmp_path: Path):
     path.write_text('<robot name="r"></robot>')
     with pytest.raises(RobotError, match="defines no links"):
         load(path)
+
+
+def test_a_missing_link_names_the_nearest_and_lists_a_long_tree_shortly(tmp_path):
+    """'no link' on a URDF of many links (example-robot-data's Talos has 82) listed every one
+    and no suggestion; now the nearest name, the first LISTED_LINKS links and how to see all."""
+    links = "".join(f'<link name="segment_{k}"/>' for k in range(30))
+    joints = "".join(
+        f'<joint name="j{k}" type="revolute"><parent link="segment_{k}"/>'
+        f'<child link="segment_{k + 1}"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        for k in range(29)
+    )
+    path = tmp_path / "long.urdf"
+    path.write_text(f'<robot name="long">{links}{joints}</robot>')
+    with pytest.raises(RobotError) as error:
+        load_robot(path, tool="segmnt_29")
+    hint = str(error.value)
+    assert "did you mean 'segment_29'?" in hint
+    assert "segment_11, …" in hint and "segment_12" not in hint
+    assert f"18 more: 'trajc info {path}' lists them" in hint
+    with pytest.raises(RobotError) as error:
+        load_robot(path, base="elbow")
+    assert "did you mean" not in str(error.value)
+    with pytest.raises(RobotError) as error:  # a short list in full
+        load_robot(DATA / "two_tips.urdf", tool="lefty")
+    assert "did you mean 'left'?" in str(error.value) and "more:" not in str(error.value)

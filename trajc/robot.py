@@ -468,11 +468,11 @@ def select_chain(urdf: Urdf, base: str | None = None, tool: str | None = None) -
     deepest leaf below the base). Raises RobotError listing the candidates when ambiguous."""
     base = base or urdf.root
     if base not in urdf.inertials:
-        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf.inertials))
+        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf, base))
     parent_joint = urdf.parent_joints()
     tool = tool or _deepest_leaf(urdf, base)
     if tool not in urdf.inertials:
-        raise RobotError(urdf.path, "", f"no link '{tool}'", _candidates(urdf.inertials))
+        raise RobotError(urdf.path, "", f"no link '{tool}'", _candidates(urdf, tool))
     chain: list[str] = []
     link = tool
     while link != base:
@@ -535,7 +535,7 @@ def tree(urdf: Urdf, base: str | None = None) -> Tree:
     """The kinematic tree below `base` (default: the URDF root)."""
     base = base or urdf.root
     if base not in urdf.inertials:
-        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf.inertials))
+        raise RobotError(urdf.path, "", f"no link '{base}'", _candidates(urdf, base))
     children: dict[str, list[Joint]] = {}
     for joint in urdf.joints.values():
         children.setdefault(joint.parent, []).append(joint)
@@ -626,8 +626,24 @@ def _deepest_leaf(urdf: Urdf, base: str) -> str:
     return found.default
 
 
-def _candidates(links: dict[str, Inertial | None]) -> str:
-    return "links: " + ", ".join(links)
+#: a "no link" error lists the first LISTED_LINKS of more than twice as many (Talos has 82;
+#: `trajc info` lists them all), all of fewer
+LISTED_LINKS = 12
+
+
+def _candidates(urdf: Urdf, wanted: str) -> str:
+    """The remedy of a "no link" error: the nearest name (difflib), and the links, the first
+    LISTED_LINKS of a long list (see LISTED_LINKS)."""
+    import difflib
+
+    names = list(urdf.inertials)
+    near = difflib.get_close_matches(wanted, names, n=1, cutoff=0.6)
+    if len(names) <= 2 * LISTED_LINKS:
+        listed = ", ".join(names)
+    else:
+        listed = ", ".join(names[:LISTED_LINKS])
+        listed += f", … ({len(names) - LISTED_LINKS} more: 'trajc info {urdf.path}' lists them)"
+    return (f"did you mean '{near[0]}'? " if near else "") + "links: " + listed
 
 
 def load_robot(path: Path | str, base: str | None = None, tool: str | None = None) -> Robot:
