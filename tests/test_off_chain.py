@@ -336,3 +336,29 @@ def test_a_plain_off_chain_angle_that_reads_as_degrees_is_a_slip(tmp_path, value
         robot,
     )
     assert held == {"camera_roll": 7.0, "flap_hinge": pytest.approx(np.pi / 2)}
+
+
+def test_a_value_that_places_nothing_is_refused_at_its_line(tmp_path):
+    """A wheel hanging from the pedestal, below the lift: with the arm's mount as the base
+    and the lift not held, the wheel's value placed no link and was taken and ignored
+    (example-robot-data's TIAGo); now it is bad input naming the joint to give too."""
+    wheel = (
+        '<link name="wheel"><collision><geometry><sphere radius="0.05"/></geometry>'
+        '</collision></link><joint name="wheel_joint" type="continuous"><parent link='
+        '"pedestal"/><child link="wheel"/><origin xyz="0.2 0 0.05"/><axis xyz="0 1 0"/>'
+        '<limit velocity="1" effort="10"/></joint></robot>'
+    )
+    (tmp_path / "torso.urdf").write_text(TORSO.replace("</robot>", wheel))
+    text = (
+        "robot: torso.urdf\nbase: mount\ntool: {link: arm}\nstart: {joints: [0]}\n"
+        "collision: {margin: 0, self: on}\ncontroller: {rate: 100}\n"
+        "waypoints:\n  - {name: turn, joints: [0.5], duration: 2}\n"
+    )
+    with pytest.raises(TaskError) as error:
+        compile_text(text + "off_chain: {wheel_joint: 0.2}\n", tmp_path, "t.yaml")
+    assert error.value.span.line == 9
+    assert "'wheel_joint' places nothing: its links hang behind 'lift'" in str(error.value)
+    assert "give 'lift' a value too" in str(error.value)
+    held = compile_text(text + "off_chain: {lift: 0.1, wheel_joint: 0.2}\n", tmp_path, "t.yaml")
+    (note,) = held.report.collision.notes  # the head alone is left out now
+    assert "not checked: head (behind head_pan)" in note

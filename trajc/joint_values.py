@@ -173,6 +173,21 @@ def off_chain_values(node: Node | None, robot: Robot) -> dict[str, float]:
     for name, joint in joints.items():
         if joint.mimic is not None and joint.mimic.leader in out and name not in on_chain:
             out[name] = joint.mimic.multiplier * out[joint.mimic.leader] + joint.mimic.offset
+    from trajc.robot_body import unplaced_joints  # the tree's own rule, as the body places
+
+    for name, item in node.value.items():
+        # a value that places nothing would be taken and ignored: its links hang behind a
+        # joint that moves and has none (TIAGo's wheel with the torso not held)
+        missing = unplaced_joints(robot, (joints[name].child,), out)
+        if missing:
+            these = ", ".join(repr(m) for m in missing)
+            verb = "moves and has" if len(missing) == 1 else "move and have"
+            raise TaskError(
+                item.span,
+                f"off_chain: joint {name!r} places nothing: its links hang behind {these}, "
+                f"which {verb} no value",
+                f"give {missing[0]!r} a value too, or leave {name!r} out",
+            )
     return out
 
 

@@ -95,7 +95,7 @@ def body(
     offset = np.array([owner[link][1] for link in spheres.links]).reshape(-1, 4, 4)
     reach = _reach(robot, frames, offset, spheres)
     left_out = tuple(link for link in geometry if link not in owner)
-    behind = _unplaced_joints(robot, left_out, held)
+    behind = unplaced_joints(robot, left_out, held)
     centres = np.zeros((len(spheres.links), 3))
     radii = np.zeros(len(spheres.links))
     for k in range(len(spheres.links)):
@@ -131,7 +131,7 @@ def _held_origin(joint, held: dict[str, float]) -> np.ndarray | None:
     return None
 
 
-def _unplaced_joints(
+def unplaced_joints(
     robot: Robot, left_out: tuple[str, ...], held: dict[str, float]
 ) -> tuple[str, ...]:
     """The moving joints off the chain with no held value on the tree's path between each
