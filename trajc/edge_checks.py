@@ -137,14 +137,20 @@ class EdgeGrid:
         return out
 
 
+def each_distance(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The metric between rows a[k] and b[k] (K,), each the float of `fs.distance` of that one
+    pair (a stacked product: a (K, n) @ (n,) product is not, in the last bit), so the float
+    of `edge_points`' steps."""
+    return (np.abs(a - b)[:, None, :] @ fs.lever)[:, 0]
+
+
 def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
     """Every edge's `edge_points` (the same steps: ⌈d/Δ⌉, at least 1), numbered in one
     sequence, placed only where looked at (`EdgeGrid.at`)."""
     start = np.array([a for a, _ in edges])
     end = np.array([b for _, b in edges])
     span = end - start
-    # row by row as fs.distance of one pair (a stacked product: the float of edge_points)
-    d = (np.abs(start - end)[:, None, :] @ fs.lever)[:, 0]
+    d = each_distance(fs, start, end)
     steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
     first = np.concatenate(([0], np.cumsum(steps + 1)))
     return EdgeGrid(start, span, end, steps, first)

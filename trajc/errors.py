@@ -3,6 +3,7 @@ of every outcome."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -81,3 +82,12 @@ class Infeasibility:
     def __str__(self) -> str:
         text = f"{self.span}: error: {self.message}"
         return f"{text}; {self.hint}" if self.hint else text
+
+
+def did_you_mean(word: str, choices: Sequence[str]) -> str:
+    """The remedy "did you mean 'x'?" for the choice nearest `word` (difflib), "" where none is near
+    (an unknown name: a task's key or joint, a URDF's link)."""
+    import difflib
+
+    near = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f"did you mean {near[0]!r}?" if near else ""

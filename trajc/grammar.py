@@ -7,18 +7,17 @@ point at the line that caused a problem. Leaves are `Quantity` (SI float + unit 
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
 
 from trajc import slips
-from trajc.errors import Span, TaskError
+from trajc.errors import Span, TaskError, did_you_mean
 
 #: unit families → {unit: factor to SI}. A plain number is SI in every family.
 UNITS: Mapping[str, Mapping[str, float]] = {
@@ -177,7 +176,7 @@ class Text(Decl):
         if self.path and "\0" in node.value:
             raise TaskError(span, _named(key, "a file path cannot hold a NUL byte (\\0)"))
         if self.choices and node.value not in self.choices:
-            near = _nearest(node.value, self.choices)
+            near = did_you_mean(node.value, self.choices)
             choices = ", ".join(self.choices)
             raise TaskError(span, _named(key, f"{node.value!r} is not one of {choices}"), near)
         return Node(node.value, span)
@@ -278,7 +277,7 @@ class Record(Decl):
             key_span = span_of(key_node, file)
             name = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
             if not isinstance(name, str) or name not in self.fields:
-                near = _nearest(str(name), tuple(self.fields))
+                near = did_you_mean(str(name), tuple(self.fields))
                 raise TaskError(key_span, f"unknown key {name!r}", near or self._valid())
             if name in out:
                 raise TaskError(key_span, f"duplicate key {name!r}")
@@ -442,8 +441,3 @@ def _kind(node: yaml.Node) -> str:
     if isinstance(node, yaml.SequenceNode):
         return "a list"
     return repr(node.value)
-
-
-def _nearest(word: str, choices: Sequence[str]) -> str:
-    near = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
-    return f"did you mean {near[0]!r}?" if near else ""

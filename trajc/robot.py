@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from trajc._frozen import readonly
-from trajc.errors import RobotError
+from trajc.errors import RobotError, did_you_mean
 from trajc.rotations import axis_angle_matrix, rpy_matrix
 
 ACTUATED = ("revolute", "continuous", "prismatic")
@@ -634,16 +634,14 @@ LISTED_LINKS = 12
 def _candidates(urdf: Urdf, wanted: str) -> str:
     """The remedy of a "no link" error: the nearest name (difflib), and the links, the first
     LISTED_LINKS of a long list (see LISTED_LINKS)."""
-    import difflib
-
     names = list(urdf.inertials)
-    near = difflib.get_close_matches(wanted, names, n=1, cutoff=0.6)
     if len(names) <= 2 * LISTED_LINKS:
         listed = ", ".join(names)
     else:
         listed = ", ".join(names[:LISTED_LINKS])
         listed += f", … ({len(names) - LISTED_LINKS} more: 'trajc info {urdf.path}' lists them)"
-    return (f"did you mean '{near[0]}'? " if near else "") + "links: " + listed
+    near = did_you_mean(wanted, names)
+    return (f"{near} " if near else "") + "links: " + listed
 
 
 def load_robot(path: Path | str, base: str | None = None, tool: str | None = None) -> Robot:

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc.edge_checks import settle
+from trajc.edge_checks import each_distance, settle
 
 if TYPE_CHECKING:
     from trajc.roadmap import FreeSpace
@@ -104,12 +104,6 @@ def _length(fs: FreeSpace, path: np.ndarray) -> float:
     return float(fs.distance(path[1:], path[:-1]).sum())
 
 
-def _each_distance(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The metric between rows a[k] and b[k] (K,), each the float of fs.distance of that one
-    pair (a stacked product, as edge_checks.edge_grid's)."""
-    return (np.abs(a - b)[:, None, :] @ fs.lever)[:, 0]
-
-
 def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
     """The shortest path (in the metric; the fewest vertices among equals) over the path's
     own configurations in order, joined by the path's edges (free) or by a later one that a
@@ -125,7 +119,7 @@ def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
     steps = [(i, i + 1) for i in range(n - 1)]
     ends = np.array(pairs + steps)
     length = dict(
-        zip(pairs + steps, _each_distance(fs, path[ends[:, 0]], path[ends[:, 1]]).tolist())
+        zip(pairs + steps, each_distance(fs, path[ends[:, 0]], path[ends[:, 1]]).tolist())
     )
 
     def shortest(state: np.ndarray) -> list[int]:
@@ -205,7 +199,7 @@ def _random_shortcuts(
     f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
     points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
     # a straight try's saving, all at once (each the float of _length of its two points)
-    straight = (u[:, 1] - u[:, 0]) - _each_distance(fs, points[:, 0], points[:, 1])
+    straight = (u[:, 1] - u[:, 0]) - each_distance(fs, points[:, 0], points[:, 1])
     tries, pieces, saving = [], [], []
     for k in range(SHORTCUT_TRIES):
         if edge[k, 0] == edge[k, 1]:

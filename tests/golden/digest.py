@@ -53,28 +53,22 @@ def json_record(data: bytes) -> dict[str, Any]:
     skeleton = _walk(document, "", numbers)
     text = json.dumps(skeleton, sort_keys=True, separators=(",", ":"))
     kinds = {
-        path: _summary(np.array(values)[:, None], SAMPLES, per_column=False)
+        path: {**_summary(np.array(values), SAMPLES), "count": len(values)}
         for path, values in sorted(numbers.items())
     }
     return {"skeleton": hashlib.sha256(text.encode()).hexdigest(), "numbers": kinds}
 
 
-def _summary(values: np.ndarray, samples: int, per_column: bool = True) -> dict[str, Any]:
-    """Least, greatest, mean (per column) and the values at `samples` evenly spaced rows."""
+def _summary(values: np.ndarray, samples: int) -> dict[str, Any]:
+    """Least, greatest, mean (per column of a 2-D array) and the values at `samples` evenly
+    spaced rows."""
     at = np.unique(np.linspace(0, len(values) - 1, samples).round().astype(int))
-    out: dict[str, Any] = {
+    return {
         "min": values.min(axis=0).tolist(),
         "max": values.max(axis=0).tolist(),
         "mean": values.mean(axis=0).tolist(),
         "sample": values[at].tolist(),
     }
-    if not per_column:
-        out = {
-            key: [v[0] for v in value] if key == "sample" else value[0]
-            for key, value in out.items()
-        }
-        out["count"] = len(values)
-    return out
 
 
 def _walk(node: Any, path: str, numbers: dict[str, list[float]]) -> Any:
