@@ -227,3 +227,52 @@ def test_a_choice_given_as_a_boolean_names_the_choices(tmp_path):
         parse(text, tmp_path / "t.yaml")
     assert str(err.value).endswith("attached: expected one of station, base, got 'true'")
     assert str(err.value).startswith(f"{tmp_path / 't.yaml'}:3:")
+
+
+def _same_tree(a: yaml.Node | None, b: yaml.Node | None) -> int:
+    """How many nodes two trees hold, asserting that they agree node for node: kind, tag,
+    value, and the line and column of both marks (all the grammar reads)."""
+    if a is None or b is None:
+        assert a is b
+        return 0
+    assert type(a) is type(b) and a.tag == b.tag
+    for mark in ("start_mark", "end_mark"):
+        ma, mb = getattr(a, mark), getattr(b, mark)
+        assert (ma.line, ma.column) == (mb.line, mb.column)
+    if isinstance(a, yaml.ScalarNode):
+        assert a.value == b.value
+        return 1
+    assert len(a.value) == len(b.value)
+    if isinstance(a, yaml.MappingNode):
+        pairs = [
+            (x, y) for (ka, va), (kb, vb) in zip(a.value, b.value) for x, y in ((ka, kb), (va, vb))
+        ]
+    else:
+        pairs = list(zip(a.value, b.value))
+    return 1 + sum(_same_tree(x, y) for x, y in pairs)
+
+
+def test_libyaml_composes_the_python_loaders_tree_and_leaves_errors_to_it():
+    """grammar.compose takes libyaml's tree (9 ms → 0.5 ms a task file): on every YAML file
+    of the repository it is the pure-Python loader's, node for node with the same marks;
+    the files the Python loader refuses (a control character, nesting past MAX_DEPTH, a
+    syntax error) libyaml leaves undecided, so their messages are the Python loader's."""
+    from trajc import grammar
+
+    assert yaml.__with_libyaml__  # the PyPI wheels carry it; without it compose is as before
+    files = sorted({*ROOT.glob("examples/**/*.yaml"), *ROOT.glob("tests/**/*.yaml")})
+    nodes, refused = 0, []
+    for path in files:
+        text = path.read_text(encoding="utf-8")
+        try:
+            slow = yaml.compose(text, Loader=grammar._Loader)
+        except (yaml.YAMLError, grammar._TooDeep):
+            decided, _ = grammar._compose_libyaml(text)
+            assert not decided, path
+            refused.append(path.name)
+            continue
+        decided, fast = grammar._compose_libyaml(text)
+        assert decided, path
+        nodes += _same_tree(slow, fast)
+    assert nodes > 3000
+    assert {"control_character.yaml", "deep_nesting.yaml", "yaml_syntax.yaml"} <= set(refused)

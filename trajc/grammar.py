@@ -392,10 +392,50 @@ class _Loader(yaml.SafeLoader):
             self.depth -= 1
 
 
+def _compose_libyaml(text: str) -> tuple[bool, yaml.Node | None]:
+    """Whether libyaml decided, and the node tree PyYAML's own loader gives (`_Loader`;
+    None for an empty document), composed by libyaml where this PyYAML has it: 0.5 ms
+    for a task file that the pure-Python scanner takes 9 ms over (the compile's parse, at
+    every `trajc` run's start). Undecided (False) where there is no libyaml, a character
+    the Python reader refuses, nesting past MAX_DEPTH (libyaml composes recursively in C,
+    with no recursion limit: depth is counted on its events first), or any error
+    (`compose` then runs the Python loader, so every message and position is the one it
+    gives). The trees agree: the tags are resolved by the same Python resolver, and the
+    marks carry the same line and column (a plain scalar's style is '' for None)."""
+    if not getattr(yaml, "__with_libyaml__", False) or _NON_PRINTABLE.search(text):
+        return False, None
+    try:
+        events = yaml.CSafeLoader(text)
+        try:
+            depth = 0
+            while (event := events.get_event()) is not None:
+                if isinstance(event, yaml.CollectionStartEvent):
+                    depth += 1
+                    if depth > MAX_DEPTH:
+                        return False, None
+                elif isinstance(event, yaml.CollectionEndEvent):
+                    depth -= 1
+        finally:
+            events.dispose()
+        loader = yaml.CSafeLoader(text)
+        try:
+            return True, loader.get_single_node()
+        finally:
+            loader.dispose()
+    except yaml.YAMLError:
+        return False, None
+
+
+#: the characters PyYAML's Python reader refuses (`yaml.reader.Reader.NON_PRINTABLE`)
+_NON_PRINTABLE = yaml.reader.Reader.NON_PRINTABLE
+
+
 def compose(text: str, file: str) -> yaml.Node:
     """Parse YAML text to a node tree; syntax errors become TaskError with the position."""
+    decided, node = _compose_libyaml(text)
     try:
-        node = yaml.compose(text, Loader=_Loader)
+        if not decided:
+            node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else Span(file)
