@@ -293,6 +293,34 @@ def test_pk_calls_run_in_inference_mode_with_the_same_answers(monkeypatch):
     assert np.array_equal(jac, plain_jac.numpy()) and np.array_equal(pose, plain_pose.numpy())
 
 
+def test_the_chain_of_own_frames_is_pks_deep_copied_one():
+    """build_chain's frames copy shallowly where pk's SerialChain deep-copies them
+    (kinematics._OwnFrame): the chain has the same frames, joints and offsets, and its FK
+    and Jacobians are the same bits as a chain of pk's own deep-copied frames; the robot's
+    chain built twice shares no frame."""
+    import torch
+
+    for name in ("panda", "ur5e"):
+        robot = chain(name)
+        own = kinematics.build_chain(robot)
+        deep = kinematics.build_chain(robot, kinematics.pk_frame.Frame)
+        assert all(type(f) is kinematics._OwnFrame for f in own._serial_frames)
+        assert own.get_joint_parameter_names() == deep.get_joint_parameter_names()
+        assert [f.name for f in own._serial_frames] == [f.name for f in deep._serial_frames]
+        q = torch.from_numpy(random_q(robot, 64, 9))
+        with torch.inference_mode():
+            for a, b in zip(
+                own.jacobian(q, ret_eef_pose=True), deep.jacobian(q, ret_eef_pose=True)
+            ):
+                assert torch.equal(a, b)
+            fk_own = own.forward_kinematics(q, end_only=False)
+            fk_deep = deep.forward_kinematics(q, end_only=False)
+        assert fk_own.keys() == fk_deep.keys()
+        assert all(torch.equal(fk_own[k].get_matrix(), fk_deep[k].get_matrix()) for k in fk_own)
+        again = kinematics.build_chain(robot)
+        assert not {id(f) for f in own._serial_frames} & {id(f) for f in again._serial_frames}
+
+
 def test_pk_in_chunks_of_rows_is_bitwise_one_call(monkeypatch):
     """Long batches go to pk PK_ROWS rows at a time (cache-sized tensors); every row's
     Jacobian and pose are the same bits as from one call over all rows."""

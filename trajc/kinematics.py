@@ -13,6 +13,7 @@ the chain, and `chain_jacobian` folds mimic columns onto their leaders.
 
 from __future__ import annotations
 
+import copy
 import importlib.util
 import sys
 from collections.abc import Iterator
@@ -97,15 +98,34 @@ def _transform(matrix: np.ndarray) -> Any:  # pytorch_kinematics Transform3d
     return _pk_transforms.Transform3d(matrix=torch.tensor(matrix[None], dtype=DTYPE), dtype=DTYPE)
 
 
-def build_chain(robot: Robot) -> Any:  # pytorch_kinematics SerialChain
-    """A pk serial chain base → tool with exact float64 origins and axes from our parse."""
-    root = pk_frame.Frame(robot.base)
+_PkFrame: Any = pk_frame.Frame
+
+
+class _OwnFrame(_PkFrame):
+    """A frame of `build_chain`'s own linear chain. pk's SerialChain takes its frames with
+    `copy.deepcopy`, one ancestor at a time, each with its whole subtree (tensors
+    included), and then replaces every copy's children: for the Panda's 10 frames, 55
+    frames and ~90 tensors cloned, 74 % of building the chain (~10 ms of every compile that
+    needs IK). These frames belong to no one else and the temporary Chain they are first
+    built into is dropped, so the copy need not be deep: the same frame's joint and link
+    (pk reassigns the copies' children and only the root's link offset, None already).
+    tests/test_ik.py::test_the_chain_of_own_frames_is_pks_deep_copied_one checks that the
+    FK and Jacobians are bitwise those of deep-copied frames."""
+
+    def __deepcopy__(self, memo: dict) -> _OwnFrame:
+        return copy.copy(self)
+
+
+def build_chain(robot: Robot, frame: type = _OwnFrame) -> Any:  # pytorch_kinematics SerialChain
+    """A pk serial chain base → tool with exact float64 origins and axes from our parse.
+    `frame`: the class of its frames (pk's own Frame deep-copies, for the test)."""
+    root = frame(robot.base)
     root.joint = pk_frame.Joint(dtype=DTYPE)
     root.link = pk_frame.Link(robot.base)
     parent = root
     for name in robot.chain:
         joint = robot.joint(name)
-        child = pk_frame.Frame(joint.child)
+        child = frame(joint.child)
         child.joint = pk_frame.Joint(
             name,
             offset=_transform(joint.origin),
