@@ -186,8 +186,10 @@ def test_two_posts_stop_the_potential_between_them_and_the_graph_solves_it(sessi
     stuck = compiler.compile_task(TWO_POSTS, session=session)
     (problem,) = stuck.report.infeasible
     assert "local minimum" in problem.message and "TCP at [" in problem.message
-    nearest = problem.message.split("nearest obstacles ")[1]
+    nearest = problem.message.split("nearest obstacles ")[1].split("; ")[0]
     assert nearest.count("mm") == 2
+    # the elbow and the payload push each other too (self repulsion within DETAIL_BAND)
+    assert "; links elbow_link and payload " in problem.message
     assert {"'inner_post'", "'outer_post'"} <= set(nearest.replace(",", " ").split())
     assert "avoid: graph" in problem.hint
     text = TWO_POSTS.read_text().replace("avoid: potential", "avoid: graph")

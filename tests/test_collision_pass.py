@@ -169,6 +169,28 @@ def test_json_clearances_name_their_segment_as_the_document_does():
         assert t0 <= c["time"] <= t1, c
 
 
+def test_a_spheres_bound_below_the_margin_says_the_exact_geometry_kept_it():
+    """`trajc check`'s clearance lines are the spheres' lower bounds; one below the margin
+    where no contact was confirmed ("from 'table': ≥ -2.321 mm", which read as a contact)
+    says the exact geometry keeps the margin there; the obstacle a contact was confirmed
+    against in that segment, and a bound above the margin, say nothing of the kind."""
+    from trajc.report import collision_lines
+
+    compiled = compiler.compile_task(EXAMPLES / "failing" / "table_pick_ur5e_forearm.yaml")
+    c = compiled.report.collision
+    lines = collision_lines(compiled)[1:]
+    assert len(lines) == len(c.clearances)
+    said = "; the spheres' bound: the exact geometry keeps the margin"
+    hit = {(x.segment, "self" if x.self_collision else x.other) for x in c.contacts}
+    assert hit == {(3, "fixture"), (4, "fixture")}
+    kinds = set()
+    for k, line in zip(c.clearances, lines):
+        kept = k.value < c.margin and (k.segment, k.other) not in hit
+        assert line.endswith(said) == kept, line
+        kinds.add((kept, k.value < c.margin))
+    assert kinds == {(True, True), (False, True), (False, False)}
+
+
 SHEET_TASK = """
 robot: {robot}
 controller: {{rate: 1}}

@@ -483,3 +483,37 @@ def test_an_scurve_piece_of_an_avoid_segment_too_short_names_the_written_duratio
     assert "give 'duration' ≥" not in hint
     free = task.replace("duration: 4, avoid: graph", "avoid: graph, scheme: scurve")
     assert compile_text(free, tmp_path).report.ok
+
+
+def test_a_local_minimum_names_the_joint_limit_and_the_self_pair_that_hold_it():
+    """The potential's repulsion has three sources: where the descent stops, the report
+    names besides the nearest obstacles the joints at a limit and the self pair within the
+    repulsion's reach (PR2's message named only 'post' 154 mm away); a configuration clear
+    of both names neither."""
+    from conftest import wall_free_space
+
+    from trajc import avoidance, potential
+    from trajc.sphere_gaps import DETAIL_BAND
+
+    fs = wall_free_space()
+    path = EXAMPLES / "panda_around_wall.yaml"
+    t = compiler.task.parse(path.read_text(), path)
+    r = compiler.Session().robot_of(t)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(fs.lower, fs.upper, size=(4000, len(fs.lower)))
+    q[:, 3] = fs.upper[3]
+    _, pairs = fs.link_gaps(q)
+    held = q[fs.free(q) & (pairs.min(axis=1) < DETAIL_BAND)][0]
+    stuck = potential._stuck(fs, held[None], held, 0.5, 70, 100)
+    assert stuck.at_limit == (3,)
+    a, b, gap = stuck.own_pair
+    assert 0 < gap < DETAIL_BAND and (a, b) in fs.pairs.checked
+    message, _ = avoidance._failure(stuck, r, t, fs, (held, held))
+    links = fs.body.links
+    assert f"at a limit: {r.actuated[3]}" in message
+    assert f"links {links[a]} and {links[b]} {gap * 1e3:.4g} mm apart" in message
+    middle = (fs.lower + fs.upper) / 2
+    clear = potential._stuck(fs, middle[None], middle, 0.5, 70, 100)
+    assert clear.at_limit == () and clear.own_pair is None
+    message, _ = avoidance._failure(clear, r, t, fs, (middle, middle))
+    assert "at a limit" not in message and "apart" not in message

@@ -323,10 +323,21 @@ def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, st
     if isinstance(f, Descent) and f.stuck is not None:
         xyz = (r.fk(f.stuck[None]) @ t.tool_offset)[0, :3, 3]
         near = ", ".join(f"'{name}' {gap * 1e3:.4g} mm" for name, gap in f.nearest)
+        held = ""
+        if f.at_limit:  # a continuous joint's is the planner's range (`planning_range`)
+            held += "; at a limit: " + ", ".join(
+                r.actuated[j]
+                + (" (planning range)" if r.joint(r.actuated[j]).kind == "continuous" else "")
+                for j in f.at_limit
+            )
+        if f.own_pair is not None:
+            a, b, gap = f.own_pair
+            links = fs.body.links
+            held += f"; links {links[a]} and {links[b]} {gap * 1e3:.4g} mm apart"
         return (
             f"the potential field's descent stopped in a local minimum after {f.steps} steps, "
             f"{f.remaining:.4g} m (joint metric) from the goal, TCP at "
-            f"[{', '.join(f'{v:.4f}' for v in xyz)}] m, nearest obstacles {near}",
+            f"[{', '.join(f'{v:.4f}' for v in xyz)}] m, nearest obstacles {near}{held}",
             "add a way-point that leads around them, or use 'avoid: graph'",
         )
     return (

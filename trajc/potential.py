@@ -48,8 +48,10 @@ CONNECT_EVERY = 10  # steps between tries of the straight edge to the goal
 class Descent:
     """path (k, n_joints) from start to goal, shortened (empty where it stopped); raw: the
     descent's configurations; steps taken, configurations checked; where it stopped:
-    `stuck` (n_joints,) a local minimum, its distance to the goal (metric, m) and the
-    obstacles nearest there (name, sphere gap m), closest first."""
+    `stuck` (n_joints,) a local minimum, its distance to the goal (metric, m), the
+    obstacles nearest there (name, sphere gap m), closest first, and what else pushes or
+    holds it there: the joints at a limit (indices), and the self-collision pair nearest
+    within the repulsion's reach (DETAIL_BAND: its links' indices into Body.links, gap m)."""
 
     path: np.ndarray
     raw: np.ndarray
@@ -59,6 +61,8 @@ class Descent:
     remaining: float = 0.0
     nearest: tuple[tuple[str, float], ...] = ()
     failure: str = ""
+    at_limit: tuple[int, ...] = ()
+    own_pair: tuple[int, int, float] | None = None
 
 
 def _repulsion(d: np.ndarray, reach: float) -> np.ndarray:
@@ -139,9 +143,21 @@ def descend(
 
 
 def _stuck(fs: FreeSpace, raw, q, remaining: float, steps: int, checked: int) -> Descent:
-    per_link, _ = fs.link_gaps(q[None])
+    """The local minimum at q, with what stands around it (see `Descent`): the repulsion
+    has three sources, and the obstacles are not always the one that holds it (PR2's arms
+    stopped against each other and a joint limit, its message named only 'post' 154 mm
+    away)."""
+    per_link, pair_gaps = fs.link_gaps(q[None])
     least = per_link[0].min(axis=1) if per_link.shape[2] else np.full(len(fs.obstacles), np.inf)
     order = np.argsort(least, kind="stable")[:2]
     nearest = tuple((fs.obstacles[k].name, float(least[k])) for k in order)
+    at_limit = tuple(int(j) for j in np.nonzero((q <= fs.lower) | (q >= fs.upper))[0])
+    own_pair = None
+    if pair_gaps.shape[1] and pair_gaps[0].min() < DETAIL_BAND:
+        k = int(np.argmin(pair_gaps[0]))
+        a, b = fs.pairs.checked[k]
+        own_pair = (a, b, float(pair_gaps[0, k]))
     empty = np.empty((0, len(q)))
-    return Descent(empty, raw, steps, checked, q, remaining, nearest, "local minimum")
+    return Descent(
+        empty, raw, steps, checked, q, remaining, nearest, "local minimum", at_limit, own_pair
+    )

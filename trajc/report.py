@@ -72,11 +72,26 @@ def collision_lines(compiled) -> list[str]:
         seg = traj.segments[k.segment]
         where = f"{k.link}–{k.link_b}" if k.other == "self" else k.link
         against = "itself" if k.other == "self" else f"'{k.other}'"
-        out.append(
+        line = (
             f"clearance: {seg.label} from {against}: ≥ {k.value * 1e3:.4g} mm at "
             f"t={k.time:.6g} s ({where})"
         )
+        if k.value < c.margin and not _found_contact(c.contacts, k):
+            # the spheres' bound below the margin (−9.5 mm "from itself" read as a contact,
+            # newcomer11's PR2): every set-point they flagged was measured exactly and kept it
+            line += "; the spheres' bound: the exact geometry keeps the margin"
+        out.append(line)
     return out
+
+
+def _found_contact(contacts, k) -> bool:
+    """Whether a contact was confirmed in clearance k's segment against its obstacle (or
+    between links, for "self")."""
+    return any(
+        x.segment == k.segment
+        and (x.self_collision if k.other == "self" else not x.self_collision and x.other == k.other)
+        for x in contacts
+    )
 
 
 def collision_table(body, pairs) -> str:
