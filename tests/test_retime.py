@@ -252,6 +252,31 @@ def test_a_cartesian_run_is_stretched_again_until_its_limits_hold(write_task, mo
     assert "retime: on did not reach it in 1 rounds" in short.hint
 
 
+def test_a_cartesian_run_retimed_alone_starts_with_its_own_stretched_acceleration(write_task):
+    """A cubic line's path acceleration at its start, which resolve gives the way-point for
+    its neighbours to meet, was divided by the neighbouring joint run's stretch (1) when the
+    line alone was retimed: the line's first knot kept its unstretched 51 rad/s² and fell
+    to its own within one period, and every round of retime: on stretched the 0.3 s line
+    again (to 87 s), still exceeding the limit there (found on example-robot-data's UR10)."""
+    folder = Path(tempfile.mkdtemp(prefix="trajc-bare-ur5e-"))
+    shutil.copy(BUNDLED / "ur5e.urdf", folder / "ur5e.urdf")  # no jerk figures beside it
+    text = (
+        f"robot: {folder}/ur5e.urdf\nlimits: {{acceleration: 3}}\n"
+        "start: {joints: [0, -90deg, 90deg, -90deg, -90deg, 0]}\nwaypoints:\n"
+        "  - {name: above, pose: {xyz: [0.4, 0.1, 0.3], rpy: [180deg, 0, 0]}, duration: 3,"
+        " scheme: cubic}\n"
+        "  - {name: line, pose: {xyz: [0.4, -0.2, 0.3], rpy: [180deg, 0, 0]}, duration: 0.3,"
+        " space: cartesian, scheme: cubic, retime: on}\n"
+    )
+    compiled = compile_task(write_task(text, "junction.yaml"))
+    assert compiled.report.ok, compiled.report.violations
+    (record,) = compiled.report.retimed
+    assert record.before == pytest.approx(0.3) and 1.0 < record.after < 1.5
+    t0 = compiled.plan.times[1]
+    first, after = compiled.trajectory.curve.sample(np.array([t0, t0 + 1e-4]), 2)
+    np.testing.assert_allclose(first, after, atol=2e-3)  # the line's own, from its start
+
+
 def test_each_torque_violation_lies_in_its_own_segment(write_task):
     """The torques at a segment's end seen from the left (appended after the set-points) once
     fell into the last segment's slice: 'b'→'c' was charged with the torque of t = 1 s."""

@@ -285,7 +285,8 @@ def _lower_cartesian(
         infeasible.append(refused)
     before, after = _accelerations(plan, run, curve, knots, q, qd, solver, tracked)
     # where it meets a run lowered from the plan (joint space, time-optimal), the plan's
-    # acceleration as that run starts or ends with it (stretched by its own scale); two
+    # acceleration as that run starts or ends with it (this run's path acceleration,
+    # stretched with this run: Plan.boundary_scale); two
     # Cartesian runs meet with their own paths' (which step where their laws do), the
     # plan's where both agree with it to the differences' accuracy
     accuracy = 1e-6 * (1 + np.max(np.abs(after), axis=0))  # of the differences, per joint
@@ -296,7 +297,7 @@ def _lower_cartesian(
         (before, -1, run.last, following),
     ):
         meets = other is not None and other.first in plan.cartesian
-        shared = plan.accelerations[point] / (run if other is None else other).scale ** 2
+        shared = plan.accelerations[point] / plan.boundary_scale(point, run) ** 2
         if not meets or np.all(np.abs(side[end] - shared) <= accuracy):
             side[end] = shared
     joint_curve = hermite(times, q, qd, before, after)

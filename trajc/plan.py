@@ -73,15 +73,30 @@ class Plan:
     def run_input(self, run: Run) -> RunInput:
         s = slice(run.first, run.last + 1)
         k = run.scale
+        accelerations = self.accelerations[s] / k**2
+        for end, point in ((0, run.first), (-1, run.last)):
+            accelerations[end] = self.accelerations[point] / self.boundary_scale(point, run) ** 2
         return RunInput(
             self.times[s],
             self.positions[s],
             self.velocities[s] / k,
-            self.accelerations[s] / k**2,
+            accelerations,
             self.blend[s] / k**2,
             (self.limits.velocity, self.limits.acceleration, self.limits.jerk),
             self.limits.jerk / k**3,  # blends stretched with the run, like its accelerations
         )
+
+    def boundary_scale(self, point: int, run: Run) -> float:
+        """The stretch that divides the acceleration at way-point `point` where `run` meets
+        it: at a Cartesian run's end it is that run's path acceleration (resolve sets it from
+        `boundary_accelerations`, for its neighbours to meet), so it stretches with that run,
+        the one starting there where two meet; elsewhere it is `run`'s own. Divided by the
+        neighbour's stretch instead, a Cartesian run retimed alone kept its unstretched
+        acceleration at its first and last knot, a spike within one period that no stretch
+        shrank."""
+        ends = [r for r in self.runs if r.first in self.cartesian and point in (r.first, r.last)]
+        owner = next((r for r in ends if r.first == point), ends[0] if ends else run)
+        return owner.scale
 
     def run_of(self, segment: int) -> Run:
         return next(r for r in self.runs if r.first <= segment < r.last)
