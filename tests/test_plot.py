@@ -97,6 +97,25 @@ def test_every_command_that_compiles_a_task_takes_package_path():
         assert "--package-path" in options, name
 
 
+def test_position_limits_drawn_in_view_are_not_said_to_be_beyond_it():
+    """example-robot-data's Panda, every joint within half its range from the middle: its
+    position panel drew the limits (near the data, brought into view) and said "limits
+    beyond the view", the rule for positions having been the share of the range (< 0.5),
+    not the view. The view decides, as for the other panels."""
+    from trajc.plot import ratio_text
+    from trajc.validate import LimitKind, Peak
+
+    position = LimitKind.POSITION
+    peaks = [
+        Peak(position, "panda_joint7", 1.3718, 2.5, 2.8973, 0.47),
+        Peak(position, "panda_joint4", -2.2, 0.0, -3.0718, 0.42),
+    ]
+    text, _ = ratio_text(peaks, position, (-3.3, 4.0))
+    assert text == "range used 0.47 (panda_joint7, t=2.5 s)"
+    far, _ = ratio_text(peaks, position, (-2.5, 1.5))
+    assert far.endswith("; limits beyond the view")
+
+
 def test_the_text_says_when_the_worst_joints_own_limit_is_out_of_view():
     """UR10-like torques: the shoulder's -110 N·m against its ±330 N·m, drawn in a view that
     holds the wrists' ±54 N·m lines; the curve crosses those, so the text must say that the

@@ -145,10 +145,8 @@ def ratio_text(peaks, kind: LimitKind, view: tuple[float, float]) -> tuple[str, 
     worst = max(known, key=lambda p: p.ratio)
     what = "range used" if kind is LimitKind.POSITION else "peak/limit"
     text = f"{what} {worst.ratio:.2f} ({worst.joint}, t={worst.time:.3g} s)"
-    if kind is LimitKind.POSITION:
-        hidden = [p for p in known if p.ratio < 0.5]  # far from either end of the range
-    else:
-        hidden = [p for p in known if not view[0] <= p.limit <= view[1]]
+    # a position peak's limit is the end of the range it comes nearer
+    hidden = [p for p in known if not view[0] <= p.limit <= view[1]]
     if len(hidden) == len(known):
         text += "; limits beyond the view"
     elif kind is not LimitKind.POSITION:
