@@ -338,6 +338,20 @@ def test_a_plain_off_chain_angle_that_reads_as_degrees_is_a_slip(tmp_path, value
     assert held == {"camera_roll": 7.0, "flap_hinge": pytest.approx(np.pi / 2)}
 
 
+def test_a_plain_angle_within_a_turn_outside_the_range_is_not_read_as_degrees(tmp_path):
+    """-3 on a hinge of [-2, 2] rad is a value in radians on the wrong side (a mirrored
+    arm's sign: example-robot-data's TIAGo Pro left arm at -1.5 on [-0.52, 4.71]); it had
+    been answered "did you mean -3deg?", which compiles a pose no one meant. Held off the
+    chain it is outside its limits; a way-point's is the limit check's."""
+    (tmp_path / "arm.urdf").write_text(TURRET)
+    with pytest.raises(TaskError) as raised:
+        _compile(tmp_path, "off_chain: {flap_hinge: -3}\n")
+    assert "flap_hinge = -3 is outside its limits [-2, 2]" in str(raised.value)
+    assert "deg" not in str(raised.value) + (raised.value.hint or "")
+    with pytest.raises(TaskError, match="did you mean 100deg"):  # beyond a turn: a slip
+        _compile(tmp_path, "off_chain: {flap_hinge: 100}\n")
+
+
 def test_a_value_that_places_nothing_is_refused_at_its_line(tmp_path):
     """A wheel hanging from the pedestal, below the lift: with the arm's mount as the base
     and the lift not held, the wheel's value placed no link and was taken and ignored
