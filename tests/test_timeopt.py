@@ -214,6 +214,40 @@ def test_a_static_torque_above_the_limit_is_reported_with_position_time_and_join
     assert "static torque (gravity and friction) of panda_joint2" in message
 
 
+STICKY = """<robot name="sticky">
+  <link name="base"/>
+  <link name="arm"><inertial><mass value="0.05"/><origin xyz="0.02 0 0"/>
+    <inertia ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="hinge" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="7" effort="15"/>
+    <dynamics damping="10" friction="12"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("jerk", ["", ", jerk: 1000"])
+def test_viscous_friction_slows_the_run_where_tightening_would_reach_the_static_torque(
+    tmp_path, jerk
+):
+    """A hinge with Coulomb 12 N·m and damping 10 N·m·s/rad under a 15 N·m limit (example-
+    robot-data's Allegro finger joints): it moves at up to 0.3 rad/s. The solver's rows leave
+    viscous friction out, the check between grid points finds it and tightens the torque
+    limit there by the overshoot: onto the static 12 N·m and below it, and the run was
+    refused, 'no timing can pass this point'. Now the headroom above the static torque is
+    what shrinks, and what is left goes by the stretch."""
+    (tmp_path / "sticky.urdf").write_text(STICKY)
+    text = (
+        f"robot: sticky.urdf\nlimits: {{acceleration: 30{jerk}}}\nstart: {{joints: [0]}}\n"
+        "waypoints:\n  - {name: turn, joints: [1], scheme: time-optimal}\n"
+    )
+    (tmp_path / "t.yaml").write_text(text)
+    compiled = compile_task(tmp_path / "t.yaml")
+    assert compiled.report.ok, compiled.report.infeasible or compiled.report.violations
+    t = np.linspace(0, compiled.trajectory.duration, 20001)
+    assert np.max(np.abs(compiled.torques(t))) <= 15 * (1 + 1e-6)
+    assert 0.29 < np.max(np.abs(compiled.trajectory.sample(t, 1))) <= 0.3
+
+
 def test_with_torque_never_slower_than_a_feasible_user_timing(tmp_path):
     """A short move: torque, not velocity, sets the retimed quintic's duration."""
     text = (

@@ -311,7 +311,7 @@ def verified_profile(
             v, a, f = v / k, a / k**2, f / k**2
             continue
         shrink = _local_shrink(points, profile, found)
-        v, a, f = v / shrink[0], a / shrink[1], f / shrink[2]
+        v, a, f = v / shrink[0], a / shrink[1], _shrunk_torque(f, shrink[2], base)
     else:
         if moving:
             raise timeopt.ToppInfeasible(
@@ -326,6 +326,23 @@ def verified_profile(
     if model is not None:
         shrinks.append((limits.effort * _TORQUE_AIM / f).max())
     return profile, float(max(shrinks))
+
+
+def _shrunk_torque(f: np.ndarray, shrink: np.ndarray, base) -> np.ndarray:
+    """The torque limits (grid points, n) shrunk by `shrink`, but never onto the static
+    torque (gravity and Coulomb friction, `base.static`) below them: where f/shrink would
+    leave no headroom above it, the headroom f − |static| is shrunk instead. An overshoot
+    between grid points comes from the motion's terms (inertia, and viscous friction, which
+    the solver's rows leave out), which a slower motion lowers; shrunk onto the static
+    torque the limit refused the path as 'no timing can pass' (example-robot-data's Allegro
+    finger, Coulomb 12 N·m and damping 10 N·m·s/rad under a 15 N·m limit: tightened to
+    11.98 N·m below its 12 N·m, where moving slower than 0.3 rad/s passes)."""
+    shrunk = f / shrink
+    if base is None:
+        return shrunk
+    static = np.abs(base.static)
+    onto = (shrunk <= static) & (f > static)
+    return np.where(onto, static + (f - static) / shrink, shrunk)
 
 
 def _local_shrink(points: np.ndarray, profile, found: _Check) -> list[np.ndarray]:
@@ -397,7 +414,8 @@ def verified_jerk_profile(
             v, a, j, f = v / k, a / k**2, j / k**3, f / k**2
             continue
         shrink = [_widened(x) for x in _local_shrink(points, profile, found)]
-        v, a, f, j = v / shrink[0], a / shrink[1], f / shrink[2], j / shrink[3]
+        v, a, j = v / shrink[0], a / shrink[1], j / shrink[3]
+        f = _shrunk_torque(f, shrink[2], torque)
     else:
         if moving:
             raise timeopt.ToppInfeasible(
