@@ -485,3 +485,48 @@ def test_a_joint_too_fast_for_its_velocity_limit_is_named_with_units(write_task)
         "change or a singularity); slow the segment, add a way-point, or use 'space: joint' "
         "for this move"
     )
+
+
+JUNCTION = """\
+robot: {robots}/panda.urdf
+tool: {{link: panda_link8, offset: {{xyz: [0, 0, 0.1034], rpy: [0, 0, -45deg]}}}}
+start: {{joints: [0, -0.3, 0, -2.2, 0, 1.9, 0.785]}}
+waypoints:
+  - {{name: a, pose: {{xyz: [0.45, 0.1, 0.35], rpy: [180deg, 0, 0]}}, duration: 2, scheme: quintic}}
+  - name: b
+    pose: {{xyz: [0.45, -0.1, 0.35], rpy: [180deg, 0, 0]}}
+    duration: 1.5
+    space: cartesian
+    scheme: quintic
+"""
+
+
+def test_a_gap_between_the_plans_and_the_tracked_ends_is_not_put_into_one_period(
+    tmp_path, monkeypatch
+):
+    """The plan's configuration at a Cartesian run's ends (the way-point IK's, which the
+    neighbouring runs meet) and the tracking's there agree only to the IK tolerance: on
+    example-robot-data's Romeo arm (7 joints) by 1.4e-9 rad along the null space. Written
+    over the first knot, that gap made the first piece (one period) jerk at 84 rad/s³ (1.5
+    along the line) against a 50 rad/s³ limit, and stretching the line did not lower it.
+    Here the tracking is shifted by 1e-9 rad: the jerk stays that of the line."""
+    from dataclasses import replace
+
+    from trajc import lowering
+
+    track = lowering._track
+
+    def shifted(plan, run, curve, solver):
+        knots, tracked = track(plan, run, curve, solver)
+        return knots, replace(tracked, q=tracked.q + 1e-9)
+
+    monkeypatch.setattr(lowering, "_track", shifted)
+    path = tmp_path / "junction.yaml"
+    path.write_text(JUNCTION.format(robots=EXAMPLES.parent / "robots"))
+    compiled = compile_task(path)
+    assert compiled.report.ok, compiled.report.violations
+    curve, (t0, t1) = compiled.trajectory.curve, compiled.plan.times[1:3]
+    along = np.abs(curve.sample(np.linspace(t0 + 0.01, t1 - 0.01, 500), 3)).max()
+    ends = np.abs(curve.sample(np.array([t0, t0 + 2e-4, t1 - 2e-4]), 3)).max()
+    assert ends <= 1.1 * along
+    np.testing.assert_array_equal(curve.sample(np.array([t0]))[0], compiled.plan.positions[1])

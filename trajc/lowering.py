@@ -300,6 +300,7 @@ def _lower_cartesian(
         shared = plan.accelerations[point] / plan.boundary_scale(point, run) ** 2
         if not meets or np.all(np.abs(side[end] - shared) <= accuracy):
             side[end] = shared
+    _fade_ends(times, tracked.q, q, qd, before, after)
     joint_curve = hermite(times, q, qd, before, after)
     mid = (times[:-1] + times[1:]) / 2
     deviation = solver.errors(joint_curve.sample(mid), curve.poses(mid), cart.spec.constraint)
@@ -309,6 +310,27 @@ def _lower_cartesian(
         for k in range(run.last - run.first)
     }
     return joint_curve, stats
+
+
+def _fade_ends(times, tracked_q, q, qd, before, after) -> None:
+    """Carry the gap between the plan's configurations at the run's ends (q[0], q[-1], the
+    neighbouring runs' own) and what IK tracked there across the run, in place: the interior
+    knots move by δ₀·(1 − h) + δ₁·h, h the quintic smoothstep of the run's time, whose rate
+    and acceleration vanish at both ends (so the ends keep theirs). The gap is within the
+    way-point IK's tolerance (a redundant arm: ~1e-9 rad along its null space), but left in
+    the first or last piece, one controller period long, it was a jerk of ~60·δ/period³
+    that no stretch lowered: 84 rad/s³ on example-robot-data's Romeo arm at a 50 rad/s³
+    limit, against 1.5 rad/s³ along the line ("stretch ×1.19" did nothing)."""
+    delta0, delta1 = q[0] - tracked_q[0], q[-1] - tracked_q[-1]
+    span = times[-1] - times[0]
+    u = ((times - times[0]) / span)[1:-1, None]
+    h = u**3 * (10 - 15 * u + 6 * u**2)
+    dh = 30 * u**2 * (1 - u) ** 2 / span
+    ddh = 60 * u * (1 - u) * (1 - 2 * u) / span**2
+    q[1:-1] = tracked_q[1:-1] + delta0 + (delta1 - delta0) * h
+    qd[1:-1] += (delta1 - delta0) * dh
+    before[1:-1] += (delta1 - delta0) * ddh
+    after[1:-1] += (delta1 - delta0) * ddh
 
 
 @dataclass(frozen=True, slots=True)
