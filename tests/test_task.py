@@ -227,3 +227,19 @@ def test_a_choice_given_as_a_boolean_names_the_choices(tmp_path):
         parse(text, tmp_path / "t.yaml")
     assert str(err.value).endswith("attached: expected one of station, base, got 'true'")
     assert str(err.value).startswith(f"{tmp_path / 't.yaml'}:3:")
+
+
+def test_a_csv_given_as_the_task_is_quoted_short(tmp_path):
+    """A set-point CSV passed where the task goes (`trajc check task.csv`) is one YAML
+    scalar: the message quoted all of it, 2.3 MB on one line for an 18 s program."""
+    from trajc.compiler import compile_task
+    from trajc.errors import TaskError
+
+    rows = "\n".join(f"{k / 1000},{k * 1e-4},{-k * 1e-4}" for k in range(20000))
+    path = tmp_path / "task.csv"
+    path.write_text("time,joint1,joint2\n" + rows + "\n")
+    with pytest.raises(TaskError) as raised:
+        compile_task(path)
+    message = str(raised.value)
+    assert message.startswith(f"{path}:1:1: error: expected a mapping, got 'time,joint1,")
+    assert message.endswith("…'") and len(message) < 200 + len(str(path))

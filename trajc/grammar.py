@@ -131,7 +131,7 @@ class Number(Decl):
                 factor = UNITS[family].get(_canonical_unit(match.group(2)))
                 if factor is not None:
                     return Quantity(float(match.group(1)) * factor, family)
-        raise TaskError(span, _named(key, f"expected {self._expected()}, got {node.value!r}"))
+        raise TaskError(span, _named(key, f"expected {self._expected()}, got {_kind(node)}"))
 
     def _expected(self) -> str:
         units = [u for f in self.families for u in UNITS[f]]
@@ -436,8 +436,10 @@ def _named(key: str, message: str) -> str:
 
 
 def _kind(node: yaml.Node) -> str:
+    """What a node is, for a message: a scalar quoted, cut short (a CSV given as the task,
+    `trajc check task.csv`, is one scalar: all 2.3 MB of it had been quoted on one line)."""
     if isinstance(node, yaml.MappingNode):
         return "a mapping"
     if isinstance(node, yaml.SequenceNode):
         return "a list"
-    return repr(node.value)
+    return repr(_short(node.value, 60))
