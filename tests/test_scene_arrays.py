@@ -4,6 +4,8 @@ looked at only below the thresholds) tells free from not free as the full pass d
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import wall_free_space
@@ -124,6 +126,28 @@ def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float
     assert 30 < full.sum() < n - 30
     np.testing.assert_array_equal(space.free(q), full)
     np.testing.assert_array_equal(space.free(q[:20]), full[:20])
+
+
+def test_aligned_obstacles_give_the_rotation_products_floats(tmp_path):
+    """An obstacle whose rotation is exactly the identity (`ObstacleGroup.aligned`: the
+    wall cell's boxes, the mixed scene's table and ball) is placed by the subtraction
+    alone: the same gaps, bound and sphere by sphere, as the product by its rotation."""
+    for space in (wall_free_space(), _mixed_space(tmp_path)):
+        scene = space.scene
+        assert any(g.aligned for g in scene.groups)
+        general = replace(
+            scene, groups=tuple(replace(g, aligned=False) for g in scene.groups), plain=False
+        )
+        q = _configurations(space, 150, 6)
+        for below in (space.margin, space.margin + sphere_gaps.DETAIL_BAND, 10.0):
+            got = scene_arrays.configuration_gaps(scene, q, below)
+            want = scene_arrays.configuration_gaps(general, q, below)
+            np.testing.assert_array_equal(got.obstacle, want.obstacle)
+            np.testing.assert_array_equal(got.pair, want.pair)
+        np.testing.assert_array_equal(
+            scene_arrays.configurations_free(scene, q, space.margin),
+            scene_arrays.configurations_free(general, q, space.margin),
+        )
 
 
 def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):

@@ -52,10 +52,10 @@ from trajc.station import Station
 @dataclass(frozen=True, slots=True)
 class JointStep:
     """One chain joint of the forward kinematics: its origin's translation `offset` (3,)
-    and rotation R₀ (3, 3); for a revolute joint `terms` (3, 9): R₀, R₀·K and R₀·K² side
-    by side (the terms of 1, sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product
-    matrix), so that one product gives all three, each entry the sum a (3, 3) product
-    gives it; `axis` (3,) for a prismatic one (robot_body.chain_transforms)."""
+    and rotation R₀ (3, 3); for a revolute joint `terms` (3, 3, 3): R₀, R₀·K and R₀·K²
+    (the terms of 1, sin θ and 1 − cos θ, Rodrigues; K the axis' cross-product matrix),
+    so that one stacked product gives all three, each the (3, 3) product
+    robot_body.chain_transforms takes; `axis` (3,) for a prismatic one."""
 
     offset: np.ndarray
     rotation: np.ndarray
@@ -73,7 +73,7 @@ def _joint_step(joint) -> JointStep:
     return JointStep(
         np.ascontiguousarray(t0, dtype=np.float64),
         np.ascontiguousarray(r0, dtype=np.float64),
-        np.ascontiguousarray(np.hstack([r0, r0 @ k, r0 @ k @ k]), dtype=np.float64),
+        np.ascontiguousarray(np.stack([r0, r0 @ k, r0 @ k @ k]), dtype=np.float64),
         a,
         revolute,
         joint.kind == "prismatic",
@@ -87,13 +87,16 @@ class ObstacleGroup:
     sphere_gaps.sphere_obstacle_gaps). `index` (G,): which of the scene's obstacles;
     `rotation` (G, 3, 3), `translation` (G, 3): their frames in the base frame; `size` (G,
     3) m: a box's half edge lengths, a cylinder's radius and half length (and 0), a sphere's
-    radius (and 0, 0)."""
+    radius (and 0, 0). `aligned`: a primitive group whose every rotation is exactly the
+    identity (an axis-aligned box, an upright cylinder: the scenes' usual obstacles), whose
+    product by it is left out (`_aligned`)."""
 
     kind: str
     index: np.ndarray
     rotation: np.ndarray
     translation: np.ndarray
     size: np.ndarray
+    aligned: bool
 
     def __post_init__(self) -> None:
         for name in ("index", "rotation", "translation", "size"):
@@ -140,9 +143,18 @@ def _obstacle_groups(obstacles: tuple[Obstacle, ...], frames: np.ndarray):
             np.ascontiguousarray(frames[index, :3, :3]),
             np.ascontiguousarray(frames[index, :3, 3]),
             np.array([_shape_size(obstacles[k].shape) for k in index], dtype=np.float64),
+            kind != "mesh" and all(_aligned(frames[k]) for k in index),
         )
         for kind, index in groups
     )
+
+
+def _aligned(frame: np.ndarray) -> bool:
+    """Whether an obstacle's frame (4, 4) rotates by exactly the identity: then a point's
+    coordinates in it are its base-frame ones less the translation, the floats of the
+    product by the rotation (each a sum of one product by 1 and two by 0: exact) but for a
+    zero's sign, which no primitive's distance reads (|x|, x·x, hypot)."""
+    return bool(np.array_equal(frame[:3, :3], np.eye(3)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,7 +169,8 @@ class SceneArrays:
     `groups`: the obstacles by kind (ObstacleGroup), `group_of` (O,): each obstacle's
     group, `sizes` (O, 3): its `ObstacleGroup.size` row. `clusters`: each link's spheres in
     clusters (trajc.sphere_clusters), `link_clustered` (L,): the links of more than
-    sphere_clusters.CLUSTERED_SPHERES, whose gaps (to obstacles, in pairs) go through them."""
+    sphere_clusters.CLUSTERED_SPHERES, whose gaps (to obstacles, in pairs) go through them.
+    `plain`: every obstacle an `ObstacleGroup.aligned` primitive."""
 
     robot: Robot
     body: Body
@@ -184,6 +197,7 @@ class SceneArrays:
     sizes: np.ndarray
     clusters: sphere_clusters.SphereClusters
     link_clustered: np.ndarray
+    plain: bool
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -270,6 +284,7 @@ def prepare(
         np.array([_shape_size(o.shape) for o in obstacles], dtype=np.float64).reshape(-1, 3),
         sphere_clusters.clusters(first, s.centres, s.radii),
         counts > sphere_clusters.CLUSTERED_SPHERES,
+        all(group.aligned for group in groups),
     )
 
 
@@ -378,15 +393,16 @@ def _present(keys: np.ndarray, size: int) -> np.ndarray:
     return np.flatnonzero(mask)
 
 
-def _primitive_distance(kind: str, size: np.ndarray, local: np.ndarray) -> np.ndarray:
+def _primitive_distance(kind: str, size: np.ndarray, x, y, z) -> np.ndarray:
     """geometry.signed_distance's numbers (the same operations in the same order) for
-    points `local` (..., 3) in their obstacle's frame, each obstacle's `ObstacleGroup.size`
-    row broadcast against them (`size` (..., 3))."""
-    x, y, z = local[..., 0], local[..., 1], local[..., 2]
+    points of coordinates x, y, z (arrays of one shape) in their obstacle's frame, each
+    obstacle's `ObstacleGroup.size` row broadcast against them (`size` (..., 3))."""
     if kind == "sphere":
         return np.sqrt(x * x + y * y + z * z) - size[..., 0]
     if kind == "box":  # in place: outside = √((o₀² + o₁²) + o₂²), + min(max(q₀, q₁, q₂), 0)
-        q = [np.abs(c) - size[..., i] for i, c in enumerate((x, y, z))]
+        q = [np.abs(c) for c in (x, y, z)]
+        for i, c in enumerate(q):
+            c -= size[..., i]
         outside = np.maximum(q[0], 0.0)
         outside *= outside
         o = np.empty_like(outside)
@@ -410,17 +426,25 @@ def _bound_gaps(scene: SceneArrays, centre: np.ndarray, radius: np.ndarray) -> n
     """(O, L, N): each link's bounding sphere's gap (centre (L, N, 3), radius (L, N)) to
     each obstacle, sphere_gaps.sphere_obstacle_gaps' numbers: a primitive group's in one
     pass (the points in every obstacle's frame by one stacked product, each slice the
-    single obstacle's product), a mesh's through its cover."""
+    single obstacle's product; an `aligned` group's by the subtraction alone, coordinate
+    by coordinate on contiguous rows), a mesh's through its cover."""
     out = np.empty((len(scene.obstacles),) + radius.shape)
     flat = centre.reshape(1, -1, 3)
+    coords = None
     for group in scene.groups:
         if group.kind == "mesh":
             k = int(group.index[0])
             frame = scene.frames[k][None]
             out[k] = sphere_obstacle_gaps(scene.obstacles[k].shape, frame, centre, radius)
             continue
-        local = (flat - group.translation[:, None, :]) @ group.rotation  # (G, L·N, 3)
-        gap = _primitive_distance(group.kind, group.size[:, None, :], local)
+        if group.aligned:
+            if coords is None:
+                coords = centre.transpose(2, 0, 1).reshape(3, 1, -1)  # (3, 1, L·N)
+            x, y, z = (coords[c] - group.translation[:, c, None] for c in range(3))
+        else:
+            local = (flat - group.translation[:, None, :]) @ group.rotation  # (G, L·N, 3)
+            x, y, z = local[..., 0], local[..., 1], local[..., 2]
+        gap = _primitive_distance(group.kind, group.size[:, None, :], x, y, z)
         out[group.index] = gap.reshape((len(group.index),) + radius.shape) - radius
     return out
 
@@ -446,35 +470,50 @@ def _obstacle_least(scene: SceneArrays, members, placed, rows, o, link, row, man
 def _obstacle_distances(scene: SceneArrays, points: np.ndarray, owner: np.ndarray) -> np.ndarray:
     """(K,): the signed distances of points (K, 3) m, base frame, each to its obstacle
     `owner` (K,) (sorted): sphere_gaps.sphere_obstacle_gaps' numbers for a zero radius (each
-    obstacle's points placed in its frame by its own product, then each kind's distances in
-    one pass; a mesh's through its cover)."""
+    obstacle's points placed in its frame by its own product, an `aligned` one's by the
+    subtraction alone, then each kind's distances in one pass; a mesh's through its
+    cover). Coordinates by row (3, K): contiguous passes."""
+    local = np.subtract(points.T, scene.frames[owner, :3, 3].T, out=np.empty((3, len(points))))
+    if scene.plain:  # every obstacle an aligned primitive: nothing more to place
+        groups, meshes = list(range(len(scene.groups))), False
+    else:
+        groups, meshes = _place_others(scene, points, owner, local)
+    if len(groups) == 1 and not meshes:
+        return _primitive_distance(scene.groups[groups[0]].kind, scene.sizes[owner], *local)
+    gap = local[0].copy()  # a mesh's gaps, written there; the primitives' below
+    which = scene.group_of[owner]
+    for g in groups:
+        mine = np.flatnonzero(which == g)
+        if len(mine):
+            gap[mine] = _primitive_distance(
+                scene.groups[g].kind, scene.sizes[owner[mine]], *local[:, mine]
+            )
+    return gap
+
+
+def _place_others(scene: SceneArrays, points, owner, local) -> tuple[list[int], bool]:
+    """`_obstacle_distances`' obstacles not aligned primitives: a rotated primitive's
+    points placed in its frame by its own product (into `local` (3, K)), a mesh's gaps
+    through its cover (into `local[0]`); the primitive groups of the points, in order, and
+    whether a mesh is among their obstacles."""
     bounds = np.searchsorted(owner, np.arange(len(scene.obstacles) + 1))
     present = np.flatnonzero(bounds[1:] > bounds[:-1])
-    local = np.empty_like(points)
-    gap = np.empty(len(points))
+    found = sorted({int(g) for g in scene.group_of[present]})
     for k in present:
         lo, hi = bounds[k], bounds[k + 1]
         group = scene.groups[scene.group_of[k]]
         if group.kind == "mesh":  # its radii subtracted by the caller (x − 0 is x)
-            gap[lo:hi] = sphere_obstacle_gaps(
+            local[0, lo:hi] = sphere_obstacle_gaps(
                 scene.obstacles[k].shape,
                 scene.frames[k][None],
                 points[None, lo:hi],
                 np.zeros((1, hi - lo)),
             )[0]
-        else:
-            local[lo:hi] = (points[lo:hi] - scene.frames[k, :3, 3]) @ scene.frames[k, :3, :3]
-    kinds = sorted({int(g) for g in scene.group_of[present]})
-    for g in kinds:
-        group = scene.groups[g]
-        if group.kind == "mesh":
-            continue
-        if len(kinds) == 1:
-            gap = _primitive_distance(group.kind, scene.sizes[owner], local)
-        else:
-            mine = np.nonzero(scene.group_of[owner] == g)[0]
-            gap[mine] = _primitive_distance(group.kind, scene.sizes[owner[mine]], local[mine])
-    return gap
+        elif not group.aligned:
+            shifted = np.ascontiguousarray(local[:, lo:hi].T)  # points − t, as (K, 3) rows
+            local[:, lo:hi] = (shifted @ scene.frames[k, :3, :3]).T
+    primitive = [g for g in found if scene.groups[g].kind != "mesh"]
+    return primitive, len(primitive) < len(found)
 
 
 def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:

@@ -36,29 +36,37 @@ def link_frames(scene: SceneArrays, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     at configurations q (N, n_joints): robot_body.link_transforms' numbers (the same
     products, sums and their order), every frame's product written in place into one
     array (no per-joint or per-link allocation), the chain's values from columns found
-    once (`chain_values`)."""
+    once (`chain_values`). A revolute joint's R·A, R·B, R·C come from one stacked product
+    as three contiguous (3N, 3) blocks (the elementwise passes on them run contiguous: on
+    columns of a (3N, 9) product they ran ~4× slower), and sin θ, 1 − cos θ only for the
+    revolute joints."""
     n = len(q)
     values = chain_values(scene, q)
-    # per joint and configuration, repeated for the 9 entries of its rotation (one
-    # contiguous pass per product, as the (N, 3, 3) products' broadcasts give)
-    sin9 = np.repeat(np.sin(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
-    versin9 = np.repeat(1.0 - np.cos(values.T), 9, axis=1).reshape(-1, 3 * n, 3)
+    turning = [i for i, j in enumerate(scene.joints) if j.revolute]
+    # per revolute joint and configuration, sin θ and 1 − cos θ repeated for the 9 entries
+    # of its rotation (one contiguous pass per product, as the (N, 3, 3) products'
+    # broadcasts give)
+    angle = values.T[turning]  # (T, N)
+    factors = np.empty((len(turning), 2, n, 9))
+    factors[:, 0] = np.sin(angle)[..., None]
+    np.subtract(1.0, np.cos(angle)[..., None], out=factors[:, 1])
+    factor = factors.reshape(len(turning), 2, 3 * n, 3)
     n_frames = len(scene.joints) + 1
     rot = np.empty((n_frames, 3 * n, 3))  # frame f's rotations (N, 3, 3) as (3N, 3) rows
     position = np.empty((n_frames, n, 3))
     rot[0].reshape(n, 3, 3)[...] = _IDENTITY
     position[0] = 0.0
-    term = np.empty((3 * n, 3))
-    terms = np.empty((3 * n, 9))  # R·A, R·B, R·C side by side
+    terms = np.empty((3, 3 * n, 3))  # R·A, R·B, R·C
+    t = 0
     for i, j in enumerate(scene.joints):
         flat, out = rot[i], rot[i + 1]
         np.add(position[i], (flat @ j.offset).reshape(n, 3), out=position[i + 1])
         if j.revolute:  # A + sin θ·B, then + (1 − cos θ)·C: the sum's order
             np.matmul(flat, j.terms, out=terms)
-            np.multiply(terms[:, 3:6], sin9[i], out=term)
-            np.add(terms[:, :3], term, out=out)
-            np.multiply(terms[:, 6:], versin9[i], out=term)
-            out += term
+            np.multiply(terms[1:], factor[t], out=terms[1:])
+            np.add(terms[0], terms[1], out=out)
+            out += terms[2]
+            t += 1
         else:
             np.matmul(flat, j.rotation, out=out)
         if j.prismatic:
