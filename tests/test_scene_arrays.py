@@ -16,6 +16,7 @@ from trajc import (
     roadmap,
     robot_body,
     scene_arrays,
+    scene_placement,
     sphere_clusters,
     sphere_gaps,
 )
@@ -128,11 +129,18 @@ def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float
     np.testing.assert_array_equal(space.free(q[:20]), full[:20])
 
 
-def test_aligned_obstacles_give_the_rotation_products_floats(tmp_path):
+def test_aligned_obstacles_give_the_rotation_products_floats(tmp_path, monkeypatch):
     """An obstacle whose rotation is exactly the identity (`ObstacleGroup.aligned`: the
     wall cell's boxes, the mixed scene's table and ball) is placed by the subtraction
-    alone: the same gaps, bound and sphere by sphere, as the product by its rotation."""
-    for space in (wall_free_space(), _mixed_space(tmp_path)):
+    alone: the same gaps, bound and sphere by sphere, as the product by its rotation; and
+    so an obstacle at a time (BOUND_CHUNK)."""
+    for space, chunk in (
+        (wall_free_space(), None),
+        (wall_free_space(), 1),
+        (_mixed_space(tmp_path), None),
+    ):
+        if chunk is not None:
+            monkeypatch.setattr(scene_arrays, "BOUND_CHUNK", chunk)
         scene = space.scene
         assert any(g.aligned for g in scene.groups)
         general = replace(
@@ -185,10 +193,11 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space, monkeypatch, chunk
         ("tests/data/gripper.urdf", "tcp"),  # mimic, continuous and prismatic joints
     ],
 )
-def test_link_frames_are_the_checks_float_for_float(urdf, tool):
+def test_link_frames_are_the_checks_float_for_float(urdf, tool, monkeypatch):
     """The planners' link frames (one array, each joint's products written in place) are
     the numbers of the trajectory check's robot_body.link_transforms on other chains than
-    the Panda's: mimic, prismatic and continuous joints, a link offset from its frame."""
+    the Panda's: mimic, prismatic and continuous joints, a link offset from its frame; and
+    so in passes of FRAME_ROWS configurations."""
     from dataclasses import replace
     from pathlib import Path
 
@@ -219,6 +228,10 @@ def test_link_frames_are_the_checks_float_for_float(urdf, tool):
         alone = scene_arrays.link_frames(scene, q[k : k + 1])
         np.testing.assert_array_equal(alone[0][:, 0], rot[:, k])
         np.testing.assert_array_equal(alone[1][:, 0], pos[:, k])
+    monkeypatch.setattr(scene_placement, "FRAME_ROWS", 10)
+    passes = scene_arrays.link_frames(scene, q)
+    np.testing.assert_array_equal(passes[0], rot)
+    np.testing.assert_array_equal(passes[1], pos)
 
 
 def _clustered(scene: scene_arrays.SceneArrays, monkeypatch, size: int):
