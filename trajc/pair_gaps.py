@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from trajc.entries import expand, least_per_entry
+from trajc.scene_placement import spheres_at
 from trajc.sphere_clusters import CLUSTER_SLACK, PlacedMembers, place_link_clusters
 from trajc.sphere_gaps import distance
 
@@ -28,7 +29,7 @@ PAIR_CHUNK = 2048  # (pair, configuration) entries looked at in one pass by `pai
 def pairs_touch(scene: SceneArrays, placed, rows, members, centre, radius, p, row) -> np.ndarray:
     """Per (pair p, configuration row) entry: whether some sphere pair's gap is below 0
     (`least_pair_gaps`' numbers, so its answer). A `clustered` pair through its clusters
-    (`_cluster_pairs_touch`); the others from `placed` (R, S, 3), the spheres at
+    (`_cluster_pairs_touch`); the others from `placed` (S, R, 3), the spheres at
     configurations `rows` (R,) (sorted), set for their links, the sphere pairs looked at
     only between the spheres of either link that come within PAIR_FILTER_SLACK of the other
     link's bounding sphere (it holds all that link's spheres: a sphere farther from it has a
@@ -55,7 +56,7 @@ def _pairs_touch_chunk(scene: SceneArrays, placed, centre, radius, p, row, at) -
     entry, then every pair of one near sphere of each (a checked pair's sphere pairs are
     all of its two links' spheres: scene.sphere_a, sphere_b's grid). Rows gathered by one
     flat index (np.take: the same floats as indexing by two)."""
-    n_spheres, n = placed.shape[1], centre.shape[1]
+    n_rows, n = placed.shape[1], centre.shape[1]
     spheres, bounds = placed.reshape(-1, 3), centre.reshape(-1, 3)
     bound_radius = np.ascontiguousarray(radius).reshape(-1)
     kept = []
@@ -63,7 +64,7 @@ def _pairs_touch_chunk(scene: SceneArrays, placed, centre, radius, p, row, at) -
         entry, sphere = expand(scene.first, mine)
         bound = other[entry] * n + row[entry]
         to_bound = distance(
-            np.take(spheres, at[entry] * n_spheres + sphere, axis=0),
+            np.take(spheres, sphere * n_rows + at[entry], axis=0),
             np.take(bounds, bound, axis=0),
         )
         near = to_bound - scene.radii[sphere] - bound_radius[bound] < PAIR_FILTER_SLACK
@@ -76,8 +77,10 @@ def _pairs_touch_chunk(scene: SceneArrays, placed, centre, radius, p, row, at) -
     local = np.arange(len(entry)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
     i = ia[sa[entry] + local // nb[entry]]
     j = ib[sb[entry] + local % nb[entry]]
-    base = at[entry] * n_spheres
-    gap = distance(np.take(spheres, base + i, axis=0), np.take(spheres, base + j, axis=0))
+    base = at[entry]
+    gap = distance(
+        np.take(spheres, i * n_rows + base, axis=0), np.take(spheres, j * n_rows + base, axis=0)
+    )
     out = np.zeros(len(p), dtype=bool)
     out[entry[gap - scene.radii[i] - scene.radii[j] < 0.0]] = True
     return out
@@ -102,7 +105,9 @@ def _least_sphere_pair_gaps(scene: SceneArrays, placed, p, at) -> np.ndarray:
     entry, k = expand(scene.pair_first, p)
     i, j = scene.sphere_a[k], scene.sphere_b[k]
     row = at[entry]
-    gap = distance(placed[row, i], placed[row, j]) - scene.radii[i] - scene.radii[j]
+    gap = distance(spheres_at(placed, i, row), spheres_at(placed, j, row))
+    gap -= scene.radii[i]
+    gap -= scene.radii[j]
     return least_per_entry(gap, entry, len(p))
 
 
@@ -270,7 +275,8 @@ def _least_sphere_pair_gaps_by_pair(scene: SceneArrays, placed, p, at) -> np.nda
         a, b = scene.pair_a[pair], scene.pair_b[pair]
         sa = slice(scene.first[a], scene.first[a + 1])
         sb = slice(scene.first[b], scene.first[b + 1])
-        ca, cb = placed[at[mine], sa], placed[at[mine], sb]  # (K, m_a, 3), (K, m_b, 3)
+        ca = placed[sa, at[mine]].swapaxes(0, 1)  # (K, m_a, 3)
+        cb = placed[sb, at[mine]].swapaxes(0, 1)  # (K, m_b, 3)
         gap = distance(ca[:, :, None], cb[:, None]) - scene.radii[sa, None] - scene.radii[sb]
         out[mine] = gap.min(axis=(1, 2))
     return out
@@ -286,7 +292,7 @@ def clustered(scene: SceneArrays, p: np.ndarray) -> np.ndarray:
 
 def least_pair_gaps(scene: SceneArrays, placed, rows, members, p, row) -> np.ndarray:
     """Per (pair p, configuration row) entry, the least gap over the pair's sphere pairs
-    (|c_i − c_j| − r_i − r_j); `placed` (R, S, 3): the spheres at configurations `rows`
+    (|c_i − c_j| − r_i − r_j); `placed` (S, R, 3): the spheres at configurations `rows`
     (R,) (sorted), set for the links of the pairs not `clustered`; `members`
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for. A
     `clustered` pair through its clusters, the others by their grids: the same floats

@@ -43,7 +43,7 @@ from trajc.geometry import Box, Cylinder, Sphere
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
-from trajc.scene_placement import _sphere_centres, link_frames
+from trajc.scene_placement import _sphere_centres, link_frames, spheres_at
 from trajc.sphere_clusters import CLUSTER_SLACK, PlacedMembers, place_link_clusters
 from trajc.sphere_gaps import DETAIL_BAND, sphere_obstacle_gaps
 from trajc.station import Station
@@ -339,7 +339,7 @@ def configuration_gaps(
         keys += [scene.pair_a[p[small]] * n + prow[small], scene.pair_b[p[small]] * n + prow[small]]
     entry = _present(np.concatenate(keys), len(scene.body.links) * n)
     rows = _present(entry % n, n)
-    placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (R, S, 3)
+    placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (S, R, 3)
     members = PlacedMembers(scene.clusters, rot, pos)  # the clustered links', as asked for
     if len(o):
         bound[o, link, row] = _obstacle_least(scene, members, placed, rows, o, link, row, many)
@@ -464,7 +464,7 @@ def _obstacle_least(scene: SceneArrays, members, placed, rows, o, link, row, man
     """Per (obstacle o, link, configuration row) entry (sorted by obstacle), the least gap
     of the link's spheres to the obstacle: a link of many spheres (`many`, per entry:
     `SceneArrays.link_clustered`) through its clusters (`_least_cluster_obstacle_gaps`), the
-    others from `placed` (R, S, 3), the spheres at configurations `rows` (R,); `members`
+    others from `placed` (S, R, 3), the spheres at configurations `rows` (R,); `members`
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for."""
     if not many.any():
         return _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
@@ -528,11 +528,11 @@ def _place_others(scene: SceneArrays, points, owner, local) -> tuple[list[int], 
 
 
 def _least_obstacle_gaps(scene: SceneArrays, placed, o, link, at) -> np.ndarray:
-    """Per (obstacle, link, row) entry (sorted by obstacle; `at`: rows into `placed` (R, S,
+    """Per (obstacle, link, row) entry (sorted by obstacle; `at`: rows into `placed` (S, R,
     3)), the least gap of the link's spheres to the obstacle (sphere_gaps'
     sphere_obstacle_gaps numbers: `_obstacle_distances` less the radii)."""
     entry, sphere = expand(scene.first, link)
-    gap = _obstacle_distances(scene, placed[at[entry], sphere], o[entry])
+    gap = _obstacle_distances(scene, spheres_at(placed, sphere, at[entry]), o[entry])
     gap -= scene.radii[sphere]
     return least_per_entry(gap, entry, len(link))
 

@@ -106,10 +106,11 @@ GATHER_SPHERES = 256
 def _sphere_centres(
     scene: SceneArrays, rot, pos, rows: np.ndarray, link: np.ndarray, row: np.ndarray
 ) -> np.ndarray:
-    """The centres (R, S, 3) of the spheres at configurations `rows` (R,), base frame
-    (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the numbers of
-    sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by link, then
-    row), the others left unset (or set, for a few rows: all at once)."""
+    """The centres (S, R, 3), sphere-major, of the spheres at configurations `rows` (R,),
+    base frame (sphere_gaps._apply's arithmetic, t + R₀·x + R₁·y + R₂·z in that order: the
+    numbers of sphere_gaps.spheres_of), set for the entries (link, row) given (sorted by
+    link, then row), the others left unset (or set, for a few rows: all at once). Read them
+    with `spheres_at`."""
     if len(rows) <= GATHER_ROWS and len(scene.radii) <= GATHER_SPHERES:
         # one flat gather (np.take: ~2× faster than indexing by two arrays); t + R₀·x as
         # R₀·x added to t, the same float
@@ -120,8 +121,8 @@ def _sphere_centres(
         out += r[..., 0] * local[..., 0, None]
         out += r[..., 1] * local[..., 1, None]
         out += r[..., 2] * local[..., 2, None]
-        return out.swapaxes(0, 1)
-    out = np.empty((len(rows), len(scene.radii), 3))
+        return out
+    out = np.empty((len(scene.radii), len(rows), 3))
     if not len(link):
         return out
     starts = np.flatnonzero(np.concatenate(([True], link[1:] != link[:-1])))
@@ -131,5 +132,12 @@ def _sphere_centres(
         if b > a:
             mine = row[lo:hi]
             at = np.searchsorted(rows, mine)
-            out[at, a:b] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b])
+            out[a:b, at] = _apply(rot[k, mine], pos[k, mine], scene.centres[a:b]).swapaxes(0, 1)
     return out
+
+
+def spheres_at(placed: np.ndarray, sphere: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """(K, 3): the centres of spheres `sphere` (K,) at rows `at` (K,) of `placed` (S, R,
+    3) (`_sphere_centres`), by one flat gather (np.take: 3-6x faster than indexing by two
+    arrays, at 2,000-100,000 entries)."""
+    return np.take(placed.reshape(-1, 3), sphere * placed.shape[1] + at, axis=0)
