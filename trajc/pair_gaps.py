@@ -297,6 +297,8 @@ def least_pair_gaps(scene: SceneArrays, placed, rows, members, p, row) -> np.nda
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for. A
     `clustered` pair through its clusters, the others by their grids: the same floats
     either way."""
+    if not scene.clustered:
+        return _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))
     big = clustered(scene, p)
     if not big.any():
         return _least_sphere_pair_gaps(scene, placed, p, np.searchsorted(rows, row))

@@ -30,7 +30,7 @@ those of the trajectory check's model. Each gap is a lower bound of the exact ge
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -170,7 +170,8 @@ class SceneArrays:
     group, `sizes` (O, 3): its `ObstacleGroup.size` row. `clusters`: each link's spheres in
     clusters (trajc.sphere_clusters), `link_clustered` (L,): the links of more than
     sphere_clusters.CLUSTERED_SPHERES, whose gaps (to obstacles, in pairs) go through them.
-    `plain`: every obstacle an `ObstacleGroup.aligned` primitive."""
+    `plain`: every obstacle an `ObstacleGroup.aligned` primitive; `clustered` (derived):
+    whether some link is `link_clustered`."""
 
     robot: Robot
     body: Body
@@ -198,6 +199,7 @@ class SceneArrays:
     clusters: sphere_clusters.SphereClusters
     link_clustered: np.ndarray
     plain: bool
+    clustered: bool = field(init=False)
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -220,6 +222,7 @@ class SceneArrays:
         pair_first = np.array(self.pair_first, dtype=np.int64, copy=True)
         pair_first.setflags(write=False)
         object.__setattr__(self, "pair_first", pair_first)
+        object.__setattr__(self, "clustered", bool(np.any(self.link_clustered)))
 
 
 def prepare(
@@ -329,17 +332,19 @@ def configuration_gaps(
     o, link, row = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
     pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
     p, prow = np.nonzero(pair < pair_below)
-    many = scene.link_clustered[link]
-    small = ~pair_gaps.clustered(scene, p)
     # the (link, configuration) entries whose spheres are placed link by link
-    keys = [link[~many] * n + row[~many] if many.any() else link * n + row]
-    if small.all():
-        keys += [scene.pair_a[p] * n + prow, scene.pair_b[p] * n + prow]
-    elif small.any():
+    if scene.clustered:
+        many = scene.link_clustered[link]
+        small = ~pair_gaps.clustered(scene, p)
+        keys = [link[~many] * n + row[~many] if many.any() else link * n + row]
         keys += [scene.pair_a[p[small]] * n + prow[small], scene.pair_b[p[small]] * n + prow[small]]
+    else:  # no link through clusters: every entry's spheres placed
+        many = None
+        keys = [link * n + row, scene.pair_a[p] * n + prow, scene.pair_b[p] * n + prow]
     entry = _present(np.concatenate(keys), len(scene.body.links) * n)
-    rows = _present(entry % n, n)
-    placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)  # (S, R, 3)
+    at = entry % n
+    rows = _present(at, n)
+    placed = _sphere_centres(scene, rot, pos, rows, entry // n, at)  # (S, R, 3)
     members = PlacedMembers(scene.clusters, rot, pos)  # the clustered links', as asked for
     if len(o):
         bound[o, link, row] = _obstacle_least(scene, members, placed, rows, o, link, row, many)
@@ -364,8 +369,9 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     if len(scene.obstacles):
         o, link, row = np.nonzero(_bound_gaps(scene, centre, radius) < margin)
         if len(o):
-            many = scene.link_clustered[link]
-            entry = _present(link[~many] * n + row[~many], len(scene.body.links) * n)
+            many = scene.link_clustered[link] if scene.clustered else None
+            key = link * n + row if many is None else link[~many] * n + row[~many]
+            entry = _present(key, len(scene.body.links) * n)
             rows = _present(entry % n, n)
             placed = _sphere_centres(scene, rot, pos, rows, entry // n, entry % n)
             gap = _obstacle_least(scene, members, placed, rows, o, link, row, many)
@@ -466,7 +472,7 @@ def _obstacle_least(scene: SceneArrays, members, placed, rows, o, link, row, man
     `SceneArrays.link_clustered`) through its clusters (`_least_cluster_obstacle_gaps`), the
     others from `placed` (S, R, 3), the spheres at configurations `rows` (R,); `members`
     (sphere_clusters.PlacedMembers): the clusters' members, placed as asked for."""
-    if not many.any():
+    if many is None or not many.any():
         return _least_obstacle_gaps(scene, placed, o, link, np.searchsorted(rows, row))
     out = np.empty(len(o))
     plain = ~many
