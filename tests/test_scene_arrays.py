@@ -4,6 +4,8 @@ looked at only below the thresholds) tells free from not free as the full pass d
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import wall_free_space
@@ -14,6 +16,7 @@ from trajc import (
     roadmap,
     robot_body,
     scene_arrays,
+    scene_placement,
     sphere_clusters,
     sphere_gaps,
 )
@@ -126,6 +129,35 @@ def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float
     np.testing.assert_array_equal(space.free(q[:20]), full[:20])
 
 
+def test_aligned_obstacles_give_the_rotation_products_floats(tmp_path, monkeypatch):
+    """An obstacle whose rotation is exactly the identity (`ObstacleGroup.aligned`: the
+    wall cell's boxes, the mixed scene's table and ball) is placed by the subtraction
+    alone: the same gaps, bound and sphere by sphere, as the product by its rotation; and
+    so an obstacle at a time (BOUND_CHUNK)."""
+    for space, chunk in (
+        (wall_free_space(), None),
+        (wall_free_space(), 1),
+        (_mixed_space(tmp_path), None),
+    ):
+        if chunk is not None:
+            monkeypatch.setattr(scene_arrays, "BOUND_CHUNK", chunk)
+        scene = space.scene
+        assert any(g.aligned for g in scene.groups)
+        general = replace(
+            scene, groups=tuple(replace(g, aligned=False) for g in scene.groups), plain=False
+        )
+        q = _configurations(space, 150, 6)
+        for below in (space.margin, space.margin + sphere_gaps.DETAIL_BAND, 10.0):
+            got = scene_arrays.configuration_gaps(scene, q, below)
+            want = scene_arrays.configuration_gaps(general, q, below)
+            np.testing.assert_array_equal(got.obstacle, want.obstacle)
+            np.testing.assert_array_equal(got.pair, want.pair)
+        np.testing.assert_array_equal(
+            scene_arrays.configurations_free(scene, q, space.margin),
+            scene_arrays.configurations_free(general, q, space.margin),
+        )
+
+
 def test_pair_by_pair_and_all_at_once_give_the_same_gaps(space, monkeypatch):
     q = _configurations(space, 200, 5)
     limit = space.margin + sphere_gaps.DETAIL_BAND
@@ -161,10 +193,11 @@ def test_the_decision_pass_tells_free_as_the_full_pass(space, monkeypatch, chunk
         ("tests/data/gripper.urdf", "tcp"),  # mimic, continuous and prismatic joints
     ],
 )
-def test_link_frames_are_the_checks_float_for_float(urdf, tool):
+def test_link_frames_are_the_checks_float_for_float(urdf, tool, monkeypatch):
     """The planners' link frames (one array, each joint's products written in place) are
     the numbers of the trajectory check's robot_body.link_transforms on other chains than
-    the Panda's: mimic, prismatic and continuous joints, a link offset from its frame."""
+    the Panda's: mimic, prismatic and continuous joints, a link offset from its frame; and
+    so in passes of FRAME_ROWS configurations."""
     from dataclasses import replace
     from pathlib import Path
 
@@ -195,6 +228,10 @@ def test_link_frames_are_the_checks_float_for_float(urdf, tool):
         alone = scene_arrays.link_frames(scene, q[k : k + 1])
         np.testing.assert_array_equal(alone[0][:, 0], rot[:, k])
         np.testing.assert_array_equal(alone[1][:, 0], pos[:, k])
+    monkeypatch.setattr(scene_placement, "FRAME_ROWS", 10)
+    passes = scene_arrays.link_frames(scene, q)
+    np.testing.assert_array_equal(passes[0], rot)
+    np.testing.assert_array_equal(passes[1], pos)
 
 
 def _clustered(scene: scene_arrays.SceneArrays, monkeypatch, size: int):
