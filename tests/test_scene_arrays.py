@@ -35,6 +35,24 @@ def _configurations(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
     return np.concatenate([q, np.clip(near, space.lower, space.upper)])
 
 
+def _planned(space: roadmap.FreeSpace, per: list[np.ndarray]) -> np.ndarray:
+    """The trajectory check's per-obstacle gaps (O arrays of (N, L)) as the planners hold
+    them (N, O, L): +inf for the pairs of a still link and a still obstacle that the exact
+    geometry keeps the margin apart (`roadmap.cleared_still_links`)."""
+    expected = np.stack(per, axis=1)
+    expected[:, space.scene.cleared] = np.inf
+    return expected
+
+
+def test_the_still_links_cleared_are_the_base_and_no_moving_link(space):
+    """The wall scene's planners leave out the Panda's base link (panda_link0) against every
+    obstacle (the exact geometry keeps it clear of them), and no link a joint moves."""
+    cleared = space.scene.cleared
+    assert cleared.shape == (len(space.obstacles), len(space.body.links))
+    assert [space.body.links[k] for k in np.flatnonzero(cleared.any(axis=0))] == ["panda_link0"]
+    assert cleared[:, space.body.links.index("panda_link0")].all()
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
     q = _configurations(space, 200, seed)
@@ -53,7 +71,7 @@ def test_gaps_are_the_sphere_gap_passes_float_for_float(space, seed):
     assert (pair < sphere_gaps.DETAIL_BAND).sum() > 50  # the sphere-pair pass is exercised
     limit = space.margin + sphere_gaps.DETAIL_BAND
     got = scene_arrays.configuration_gaps(space.scene, q, limit)
-    np.testing.assert_array_equal(got.obstacle, np.stack(per, axis=1))
+    np.testing.assert_array_equal(got.obstacle, _planned(space, per))
     np.testing.assert_array_equal(got.pair, pair)
     # a row alone, and small batches (placed all at once) give the same numbers
     for k in (0, 7, n - 1):
@@ -114,7 +132,7 @@ def test_every_obstacle_kind_at_once_gives_the_sphere_gap_passes_float_for_float
     )
     limit = space.margin + sphere_gaps.DETAIL_BAND
     got = scene_arrays.configuration_gaps(space.scene, q, limit)
-    expected = np.stack(per, axis=1)
+    expected = _planned(space, per)
     detailed = expected < limit  # the sphere-by-sphere pass is exercised for every obstacle
     assert all(detailed[:, k].sum() > 10 for k in range(len(space.obstacles)))
     np.testing.assert_array_equal(got.obstacle, expected)
@@ -304,7 +322,7 @@ def test_gaps_through_clusters_are_the_sphere_gap_passes_float_for_float(space, 
     placed = _Placed(monkeypatch)
     monkeypatch.setattr(pair_gaps, "PAIR_CHUNK", 64)  # several passes
     got = scene_arrays.configuration_gaps(scene, q, limit)
-    expected = np.stack(per, axis=1)
+    expected = _planned(space, per)
     assert (expected < limit).sum() > 100 and (pair < sphere_gaps.DETAIL_BAND).sum() > 50
     np.testing.assert_array_equal(got.obstacle, expected)
     np.testing.assert_array_equal(got.pair, pair)
@@ -339,7 +357,7 @@ def test_clustered_obstacle_gaps_of_every_kind_are_the_sphere_gap_passes(tmp_pat
     per, pair = _check_gaps(space, q)
     limit = space.margin + sphere_gaps.DETAIL_BAND
     got = scene_arrays.configuration_gaps(scene, q, limit)
-    expected = np.stack(per, axis=1)
+    expected = _planned(space, per)
     assert all((expected[:, k] < limit).sum() > 10 for k in range(len(space.obstacles)))
     np.testing.assert_array_equal(got.obstacle, expected)
     np.testing.assert_array_equal(got.pair, pair)

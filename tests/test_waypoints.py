@@ -517,3 +517,47 @@ def test_a_local_minimum_names_the_joint_limit_and_the_self_pair_that_hold_it():
     assert clear.at_limit == () and clear.own_pair is None
     message, _ = avoidance._failure(clear, r, t, fs, (middle, middle))
     assert "at a limit" not in message and "apart" not in message
+
+
+def _with_floor(top_mm: float) -> str:
+    """examples/ur5e_around_post.yaml with a floor whose top is `top_mm` below the base's
+    underside (the base_link cylinder's bottom face, z = 0)."""
+    text = (EXAMPLES / "ur5e_around_post.yaml").read_text()
+    z = -(top_mm * 1e-3 + 0.025)
+    floor = (
+        "  - {name: floor, box: {size: [2, 2, 0.05]}, frame: base, "
+        f"pose: {{xyz: [0, 0, {z!r}], rpy: [0, 0, 0]}}}}\n"
+    )
+    return text.replace("obstacles:\n", "obstacles:\n" + floor)
+
+
+def test_a_still_link_the_exact_geometry_keeps_clear_does_not_block_the_planner():
+    """A link that no joint moves keeps one gap to a still obstacle: the planners decide it
+    once on the exact geometry (roadmap.cleared_still_links). The UR5e's base, 11 mm above a
+    floor by its geometry, is 45.8 mm into it by its spheres: every configuration was 'not
+    free' at a 10 mm margin, though the trajectory check (exact) passes the motion. Now the
+    pair is left out, the around-post task plans, and its trajectory is clear; 6 mm above
+    the floor the pair stays (closer than the margin: no configuration is free, as the
+    check would find a contact at every set-point)."""
+    from dataclasses import replace
+
+    from conftest import free_space_of
+
+    from trajc.scene_arrays import configuration_gaps, configurations_free
+
+    path = EXAMPLES / "ur5e_around_post.yaml"
+    start = np.array([[-0.6, -1.9, 1.9, -1.57, -1.57, 0]])
+    fs = free_space_of(_with_floor(11), path)
+    base = fs.body.links.index("base_link")
+    assert fs.scene.cleared[0, base] and fs.scene.cleared.sum(axis=0)[base] == 2  # floor, post
+    assert not fs.scene.cleared[:, base + 1 :].any()  # every other link moves
+    plain = replace(fs.scene, cleared=np.zeros_like(fs.scene.cleared))
+    assert configuration_gaps(plain, start, 1.0).obstacle[0, 0, base] < -0.04
+    assert not configurations_free(plain, start, fs.margin)[0]
+    gaps, _ = fs.link_gaps(start)
+    assert gaps[0, 0, base] == np.inf and np.isfinite(gaps[0, 0, base + 1 :]).all()
+    assert fs.free(start)[0]
+    compiled = compiler.compile_text(_with_floor(11), path.parent)
+    assert compiled.report.ok and compiled.avoided[0].names
+    near = free_space_of(_with_floor(6), path)
+    assert not near.scene.cleared[0, base] and not near.free(start)[0]

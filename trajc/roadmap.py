@@ -55,7 +55,7 @@ edges between them already checked).
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -203,6 +203,8 @@ def free_space(
     lever = _per_actuated(robot, anywhere[:, None])[:, 0]
     lever = np.where(lever > 0, lever, 1e-3)  # a joint moving no sphere still moves
     scene = prepare(robot, body, obstacles, pairs, station)
+    if scene.obstacles:
+        scene = replace(scene, cleared=cleared_still_links(scene, margin))
     return FreeSpace(
         scene,
         margin,
@@ -212,6 +214,40 @@ def free_space(
         _per_actuated(robot, per_link),
         _per_actuated(robot, per_pair),
     )
+
+
+def cleared_still_links(scene: SceneArrays, margin: float) -> np.ndarray:
+    """(O, L) bool: the (obstacle, link) pairs whose gap no configuration changes (a link
+    that no chain joint moves, an obstacle that does not move with the station) and that
+    the exact geometry keeps `margin` apart. Their sphere gap is the same everywhere, and
+    it is looser than the geometry: a UR10's base_link, 20 mm above the floor by the exact
+    geometry, was 5.89 mm by its spheres, so every configuration was "not free" within a
+    10 mm margin, while the trajectory check (which confirms on the exact geometry) passes
+    the same motion. Such a pair is left out of the planners' gaps; one closer than the
+    margin stays, and then no configuration is free, as none is."""
+    from trajc.exact import ExactDistance
+    from trajc.robot_body import link_poses
+
+    robot, body = scene.robot, scene.body
+    moving_joint = [robot.joint(name).kind != "fixed" for name in robot.chain]
+    still = [
+        link
+        for link in range(len(body.links))
+        if scene.first[link + 1] > scene.first[link] and not any(moving_joint[: body.frame[link]])
+    ]
+    cleared = np.zeros((len(scene.obstacles), len(body.links)), dtype=bool)
+    if not still:
+        return cleared
+    exact = ExactDistance(body)
+    poses = link_poses(robot, body, np.zeros((1, robot.n_joints)))[0]
+    for o, obstacle in enumerate(scene.obstacles):
+        if scene.moving[o]:
+            continue
+        for link in still:
+            cleared[o, link] = (
+                exact.to_obstacle(link, poses[link], obstacle, scene.frames[o]) >= margin
+            )
+    return cleared
 
 
 def _per_actuated(robot: Robot, per_chain: np.ndarray) -> np.ndarray:

@@ -171,7 +171,9 @@ class SceneArrays:
     clusters (trajc.sphere_clusters), `link_clustered` (L,): the links of more than
     sphere_clusters.CLUSTERED_SPHERES, whose gaps (to obstacles, in pairs) go through them.
     `plain`: every obstacle an `ObstacleGroup.aligned` primitive; `clustered` (derived):
-    whether some link is `link_clustered`."""
+    whether some link is `link_clustered`. `cleared` (O, L): (obstacle, link) pairs left
+    out, their gap +inf (a link that no joint moves, kept clear of a still obstacle by the
+    exact geometry: `roadmap.cleared_still_links`); `any_cleared` (derived)."""
 
     robot: Robot
     body: Body
@@ -199,7 +201,9 @@ class SceneArrays:
     clusters: sphere_clusters.SphereClusters
     link_clustered: np.ndarray
     plain: bool
+    cleared: np.ndarray
     clustered: bool = field(init=False)
+    any_cleared: bool = field(init=False)
 
     def __post_init__(self) -> None:
         for name in ("frames", "centres", "radii", "sizes"):
@@ -215,6 +219,7 @@ class SceneArrays:
             "chain_column",
             "group_of",
             "link_clustered",
+            "cleared",
         ):
             index = np.array(getattr(self, name), copy=True)
             index.setflags(write=False)
@@ -223,12 +228,19 @@ class SceneArrays:
         pair_first.setflags(write=False)
         object.__setattr__(self, "pair_first", pair_first)
         object.__setattr__(self, "clustered", bool(np.any(self.link_clustered)))
+        object.__setattr__(self, "any_cleared", bool(np.any(self.cleared)))
 
 
 def prepare(
-    robot: Robot, body: Body, obstacles: tuple[Obstacle, ...], pairs: Pairs, station: Station
+    robot: Robot,
+    body: Body,
+    obstacles: tuple[Obstacle, ...],
+    pairs: Pairs,
+    station: Station,
+    cleared: np.ndarray | None = None,
 ) -> SceneArrays:
-    """The scene's arrays (see SceneArrays), built once per task."""
+    """The scene's arrays (see SceneArrays), built once per task; `cleared` (O, L): the
+    (obstacle, link) pairs left out (none where None)."""
     s = body.spheres
     n_links = len(body.links)
     counts = np.bincount(s.link, minlength=n_links) if len(s.link) else np.zeros(n_links, int)
@@ -288,6 +300,7 @@ def prepare(
         sphere_clusters.clusters(first, s.centres, s.radii),
         counts > sphere_clusters.CLUSTERED_SPHERES,
         all(group.aligned for group in groups),
+        np.zeros((len(obstacles), n_links), dtype=bool) if cleared is None else cleared,
     )
 
 
@@ -329,6 +342,8 @@ def configuration_gaps(
     n = len(q)
     rot, pos, centre, radius = _placed_bounds(scene, q)
     bound = _bound_gaps(scene, centre, radius)  # (O, L, N)
+    if scene.any_cleared:
+        bound[scene.cleared] = np.inf
     o, link, row = np.nonzero(bound < obstacle_below)  # (obstacle, link, row), in that order
     pair = pair_gaps.bound_gaps(scene, centre, radius)  # (P, N)
     p, prow = np.nonzero(pair < pair_below)
@@ -367,7 +382,10 @@ def configurations_free(scene: SceneArrays, q: np.ndarray, margin: float) -> np.
     free = np.ones(n, dtype=bool)
     members = PlacedMembers(scene.clusters, rot, pos)  # the clustered links', as asked for
     if len(scene.obstacles):
-        o, link, row = np.nonzero(_bound_gaps(scene, centre, radius) < margin)
+        bound = _bound_gaps(scene, centre, radius)
+        if scene.any_cleared:
+            bound[scene.cleared] = np.inf
+        o, link, row = np.nonzero(bound < margin)
         if len(o):
             many = scene.link_clustered[link] if scene.clustered else None
             key = link * n + row if many is None else link[~many] * n + row[~many]
