@@ -79,6 +79,33 @@ def test_no_spline_spans_a_break():
     assert np.count_nonzero(coarse) == 7 + 11 + 17 + 1  # 0..48, 50..60, 68..196, 199
 
 
+def test_two_stretches_meet_at_a_break_with_one_slope(monkeypatch):
+    """Where two stretches meet at a break, their splines share the slope there (the mean
+    of their own: tracking._joined_slopes): a redundant arm's answers keep their seeds'
+    null-space part, and with a slope of each its own the samples turned with a kink at
+    the break (TIAGo's 497 rad/s³ jerk at a blend's jerk-phase end, ~30 beside it). On a
+    smooth Panda path split at sample 400, the split's kink in the answers (their second
+    difference from the unsplit ones' about the break) is a quarter of each spline on its
+    own's (a slope jump gone; the curvature one a C¹ join leaves stays)."""
+    solver, s, poses, seeds = panda_path(801)
+    breaks = np.array([400])
+    assert tracking._coarse_samples(len(s), breaks)[1] == [(0, 400), (400, 800)]
+    unsplit = tracking.solve_samples(solver, poses, seeds, s, "full")[0]
+
+    def kink() -> float:
+        """The largest second difference, about the break, of how the split answers differ
+        from the unsplit ones (the path is smooth: the split alone makes it)."""
+        q = tracking.solve_samples(solver, poses, seeds, s, "full", breaks)[0]
+        pos, rot = solver.errors(q, poses)
+        assert pos.max() <= 1e-9 and rot.max() <= 1e-9
+        return float(np.abs(np.diff(q - unsplit, 2, axis=0))[397:402].max())
+
+    joined = kink()
+    monkeypatch.setattr(tracking, "_joined_slopes", lambda *args: {})
+    alone = kink()
+    assert alone > 1e-10 and joined < alone / 3  # a slope jump gone, a curvature one left
+
+
 DATA = Path(__file__).resolve().parent / "data"
 
 

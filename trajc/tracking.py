@@ -110,8 +110,9 @@ def solve_samples(
     more), and that step is so small that pk's Jacobian and pose are carried to it
     (`second_order.carried`): pk evaluates a fine sample once, at its start. `breaks`:
     sample indices where the path's derivatives may jump (its pieces' ends: a blend edge
-    bends the path), which no spline spans; a stretch between them too short for the
-    predictor is solved from the seeds.
+    bends the path), which no spline spans (two that meet at one share their slope there:
+    `_joined_slopes`); a stretch between them too short for the predictor is solved from
+    the seeds.
     The null-space part of an answer is that of its start, as with Newton alone."""
     coarse, stretches = _coarse_samples(len(s), np.array([] if breaks is None else breaks))
     q, jac, pose = solver.newton(poses[coarse], seeds[coarse], constraint, near=True)
@@ -125,10 +126,11 @@ def solve_samples(
     out_q = np.empty_like(seeds)
     out_q[coarse] = q
     fine = ~coarse
+    joins = _joined_slopes(s, out_q, coarse, stretches)
     for a, b in stretches:  # the ends, a and b, are coarse samples
         nodes = np.nonzero(coarse[a : b + 1])[0] + a
         inside = np.nonzero(fine[a : b + 1])[0] + a
-        out_q[inside] = _through(s[nodes], out_q[nodes], s[inside])
+        out_q[inside] = _through(s[nodes], out_q[nodes], s[inside], joins.get(a), joins.get(b))
     q_f, jac_f, pose_f = solver.newton(poses[fine], out_q[fine], constraint, near=True)
     out_q[fine] = q_f
     out_jac = np.empty((len(s), *jac.shape[1:]))
@@ -156,13 +158,53 @@ def _coarse_samples(n: int, breaks: np.ndarray) -> tuple[np.ndarray, list[tuple[
     return coarse, stretches
 
 
-def _through(xs: np.ndarray, ys: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The C² cubic spline (not-a-knot) through samples ys (k, n) at non-decreasing xs (k,),
-    at x; samples of a hold (no progress) collapse to their first."""
-    keep = np.concatenate([[True], np.diff(xs) > 1e-12 * max(abs(xs[-1]), 1.0)])
+def _through(
+    xs: np.ndarray,
+    ys: np.ndarray,
+    x: np.ndarray,
+    start_slope: np.ndarray | None = None,
+    end_slope: np.ndarray | None = None,
+) -> np.ndarray:
+    """The C² cubic spline through samples ys (k, n) at non-decreasing xs (k,), at x, its
+    ends clamped to the slopes given (not-a-knot where None); samples of a hold (no
+    progress) collapse to their first."""
+    keep = _progress(xs)
     if np.count_nonzero(keep) < 4:
         return interpolate(x, xs[keep], ys[keep])
-    return cubic_spline.through(xs[keep], ys[keep], np.clip(x, xs[0], xs[-1]))
+    return cubic_spline.through(
+        xs[keep], ys[keep], np.clip(x, xs[0], xs[-1]), start_slope, end_slope
+    )
+
+
+def _progress(xs: np.ndarray) -> np.ndarray:
+    """The samples that advance along the path (a hold's repeats collapse to its first)."""
+    return np.concatenate([[True], np.diff(xs) > 1e-12 * max(abs(xs[-1]), 1.0)])
+
+
+def _joined_slopes(
+    s: np.ndarray, q: np.ndarray, coarse: np.ndarray, stretches: list[tuple[int, int]]
+) -> dict[int, np.ndarray]:
+    """dq/ds (n,) at each sample where two stretches meet (a break between them: the path's
+    second derivative may jump there, its slope does not), shared by both splines: the mean
+    of their own not-a-knot slopes there. Each on its own, the two splines met at the
+    break's answer with slopes of their own, and a redundant arm's samples, whose null-space
+    part is their seed's, turned with a kink there: on example-robot-data's TIAGo (8 joints)
+    a 497 rad/s³ jerk in the two pieces at a Cartesian blend's jerk-phase end, against
+    ~30 rad/s³ beside them."""
+    joins: dict[int, np.ndarray] = {}
+    for (a1, b1), (a2, b2) in itertools.pairwise(stretches):
+        if a2 != b1:  # all-coarse samples between them: no spline meets another
+            continue
+        slopes = []
+        for lo, hi, end in ((a1, b1, -1), (a2, b2, 0)):
+            nodes = np.nonzero(coarse[lo : hi + 1])[0] + lo
+            keep = _progress(s[nodes])
+            if np.count_nonzero(keep) < 4:
+                break
+            slopes.append(cubic_spline.knot_slopes(s[nodes][keep], q[nodes][keep])[end])
+        if len(slopes) == 2:
+            joins[b1] = (slopes[0] + slopes[1]) / 2
+    return joins
 
 
 def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
