@@ -359,6 +359,23 @@ def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, mon
     assert "free samples drawn about the cut-off ends found no way" in short.failure
 
 
+def test_a_move_and_its_reverse_draw_the_same_samples_about_the_same_pocket(session):
+    """The samples drawn about a cut-off end are keyed by its configuration, not by whether
+    it is the start or the goal: out of the cubby plans as into it does, over the same
+    graph (a UR10 pose beside a post found its way out as a start and, from samples of
+    another stream, none as the goal: 'goal enclosed')."""
+    t, fs, _, _ = _space(session, EXAMPLES / "panda_shelf.yaml")
+    start, goal = np.array(SHELF_START), np.array(SHELF_GOAL)
+    into = roadmap.plan(fs, start, goal, t.roadmap)
+    out = roadmap.plan(fs, goal, start, t.roadmap)
+    assert not into.failure and not out.failure
+    assert (out.nodes, out.edges) == (into.nodes, into.edges)
+    centres = goal[None]
+    drawn = roadmap._end_samples(fs, centres, 0, 2, goal.copy())
+    np.testing.assert_array_equal(drawn, roadmap._end_samples(fs, centres, 0, 2, goal))
+    assert not np.array_equal(drawn, roadmap._end_samples(fs, centres, 0, 2, start))
+
+
 # two cylinders stacked 3 mm apart, end to end: their sphere covers bulge past the flat ends
 # and overlap, whatever the turn about their common axis; the tilt brings them into contact
 STACK = """<robot name="stack">

@@ -54,6 +54,7 @@ edges between them already checked).
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 from dataclasses import dataclass, replace
 
@@ -378,7 +379,7 @@ def plan(
         parts = [np.isfinite(search.dist[end]) for end in (0, 1)]
         for end in cut:
             centres = search.q[np.nonzero(parts[end])[0]]
-            drawn = _end_samples(fs, centres, settings.seed, round_, end)
+            drawn = _end_samples(fs, centres, settings.seed, round_, ends[end])
             free = drawn[fs.free(drawn)]
             search.add(free, np.nonzero(parts[1 - end])[0])
             checked += len(drawn)
@@ -411,14 +412,20 @@ BRIDGES = 4
 
 
 def _end_samples(
-    fs: FreeSpace, centres: np.ndarray, seed: int, round_: int, which: int
+    fs: FreeSpace, centres: np.ndarray, seed: int, round_: int, end: np.ndarray
 ) -> np.ndarray:
     """END_NODES configurations within the joint limits, each about a centre drawn from
     `centres` (the cut-off end's part of the graph): a Gaussian direction in the
     lever-scaled joints (ρ_j·Δq_j), scaled to a metric distance log-uniform in the round's
-    radii (`numpy.random.default_rng((seed, 1, round_, which))`: deterministic, a stream of
-    its own beside the roadmap's)."""
-    rng = np.random.default_rng((seed, 1, round_, which))
+    radii (`numpy.random.default_rng((seed, 1, round_, key))`: deterministic, a stream of
+    its own beside the roadmap's). The key is the cut-off end's configuration `end` (its
+    bytes' digest), not whether it is the start or the goal: a move and its reverse draw
+    the same samples about the same pocket (a UR10 pose beside a post found its way out
+    as a start and, from other samples, none as the goal: 'goal enclosed')."""
+    key = int.from_bytes(
+        hashlib.blake2b(end.astype("<f8").tobytes(), digest_size=8).digest(), "little"
+    )
+    rng = np.random.default_rng((seed, 1, round_, key))
     low, high = (r * END_GROWTH**round_ for r in END_RADII)
     about = centres[rng.integers(0, len(centres), size=END_NODES)]
     direction = rng.standard_normal((END_NODES, centres.shape[1])) / fs.lever
