@@ -46,7 +46,7 @@ from dataclasses import dataclass, replace
 import bench_waypoints as bw
 import numpy as np
 
-from trajc import compiler, edge_checks, roadmap
+from trajc import compiler, edge_checks, free_space, roadmap
 from trajc.shortcut import _reduced, shortcut
 
 PENALTY = 3.0  # an inner node's edges weigh this much more per route found through it
@@ -55,7 +55,7 @@ PENALTY = 3.0  # an inner node's edges weigh this much more per route found thro
 def tcp_length(t, r, fs, path: np.ndarray) -> float:
     """The TCP's travel (m) along the path's straight joint-space edges, at their checked
     configurations (bench_waypoints.measure's)."""
-    delta = roadmap.resolution(t.roadmap, fs.margin)
+    delta = free_space.resolution(t.roadmap, fs.margin)
     dense = np.concatenate(
         [edge_checks.edge_points(fs, a, b, delta) for a, b in itertools.pairwise(path)]
     )
@@ -70,7 +70,7 @@ def joint_length(path: np.ndarray) -> float:
 def searched(fs, start, goal, settings):
     """trajc.roadmap.plan's search (its uniform roadmap grown while no path is found, then
     samples about the cut-off ends), replayed: the search and its route (node indices)."""
-    delta = roadmap.resolution(settings, fs.margin)
+    delta = free_space.resolution(settings, fs.margin)
     ends = np.stack([start, goal])
     shared = roadmap.Roadmap(fs, settings)
     size = min(settings.nodes, roadmap.FIRST_NODES)
@@ -166,7 +166,7 @@ def main() -> None:
         plan_cpu, extra_cpu, vertex_cpu = [], [], []
         for seed in range(args.seeds):
             settings = replace(t.roadmap, seed=seed)
-            delta = roadmap.resolution(settings, fs.margin)
+            delta = free_space.resolution(settings, fs.margin)
             began = time.process_time()
             found = roadmap.plan(fs, start, goal, settings)
             plan_cpu.append(time.process_time() - began)

@@ -53,7 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajc import compiler, edge_checks, plan, potential, roadmap
+from trajc import compiler, edge_checks, free_space, plan, potential, roadmap
 from trajc.avoidance import strip
 from trajc.collision import obstacle_poses, task_scene
 from trajc.exact import ExactDistance
@@ -178,7 +178,7 @@ def scene(name: str, session: compiler.Session, urdf: Path | None = None):
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
     b, obstacles = task_scene(t, r)
     pairs = self_pairs(r, b, t.collision) if t.collision.self_check else Pairs((), {})
-    fs = roadmap.free_space(
+    fs = free_space.free_space(
         r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
     )
     start = p0.positions[0] if problem.start is None else np.array(problem.start)
@@ -187,7 +187,7 @@ def scene(name: str, session: compiler.Session, urdf: Path | None = None):
 
 
 def measure(t, r, fs, path: np.ndarray, exact: ExactDistance) -> tuple[float, float, float]:
-    delta = roadmap.resolution(t.roadmap, fs.margin)
+    delta = free_space.resolution(t.roadmap, fs.margin)
     dense = np.concatenate(
         [edge_checks.edge_points(fs, a, b, delta) for a, b in itertools.pairwise(path)]
     )
@@ -508,7 +508,7 @@ def main() -> None:
             assert checker.valid(start) and checker.valid(goal)
             methods += [m for m in METHODS[3:6] if m in args.methods]
             extent = float(np.linalg.norm(fs.upper - fs.lower))
-            fine = roadmap.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
+            fine = free_space.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
         if with_pyroboplan:
             pyro = Pyroboplan(r, fs, package_dirs)
             methods += [m for m in METHODS[6:] if m in args.methods]

@@ -85,8 +85,8 @@ def compiled_example(name: str):
 
 def free_space_of(text: str, path: Path):
     """The free joint space of the task `text` (read as if from `path`) as the planner sees
-    it (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits)."""
-    from trajc import collision, compiler, link_pairs, roadmap
+    it (`free_space.FreeSpace`: its obstacles, self pairs, margin and joint limits)."""
+    from trajc import collision, compiler, free_space, link_pairs
 
     t = compiler.task.parse(text, path)
     r = compiler.Session().robot_of(t)
@@ -94,13 +94,15 @@ def free_space_of(text: str, path: Path):
     pairs = link_pairs.self_pairs(r, b, t.collision)
     lower = np.array([r.joint(j).limits.lower for j in r.actuated])
     upper = np.array([r.joint(j).limits.upper for j in r.actuated])
-    return roadmap.free_space(r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper)
+    return free_space.free_space(
+        r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper
+    )
 
 
 @cache
 def wall_free_space():
     """The free joint space of examples/panda_around_wall.yaml as the planner sees it
-    (`roadmap.FreeSpace`: its obstacles, self pairs, margin and joint limits), once per test
+    (`free_space.FreeSpace`: its obstacles, self pairs, margin and joint limits), once per test
     process."""
     path = EXAMPLES / "panda_around_wall.yaml"
     return free_space_of(path.read_text(), path)

@@ -18,6 +18,7 @@ from trajc import (
     collision,
     compiler,
     edge_checks,
+    free_space,
     link_pairs,
     roadmap,
     robot_body,
@@ -47,11 +48,11 @@ DEG = np.pi / 180
 
 
 @pytest.fixture(scope="module")
-def space() -> roadmap.FreeSpace:
+def space() -> free_space.FreeSpace:
     return wall_free_space()
 
 
-def _walk(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
+def _walk(space: free_space.FreeSpace, n: int, seed: int) -> np.ndarray:
     """A random smooth sequence of n configurations within the limits."""
     rng = np.random.default_rng(seed)
     start = rng.uniform(space.lower, space.upper)
@@ -117,7 +118,7 @@ def test_check_reports_what_computing_every_part_everywhere_gives():
         assert c.time == t[owner == c.segment][row]
 
 
-def _edges(space: roadmap.FreeSpace, count: int, seed: int):
+def _edges(space: free_space.FreeSpace, count: int, seed: int):
     rng = np.random.default_rng(seed)
     ends = rng.uniform(space.lower, space.upper, size=(count, 2, len(space.lower)))
     return [(a, b) for a, b in ends]
@@ -125,7 +126,7 @@ def _edges(space: roadmap.FreeSpace, count: int, seed: int):
 
 def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuration(space):
     edges = _edges(space, 12, 1)
-    delta = roadmap.resolution(cell.RoadmapSettings(), space.margin)
+    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
     points = [edge_checks.edge_points(space, a, b, delta) for a, b in edges]
     every = [bool(space.free(p).all()) for p in points]
     ok, count = edge_checks.edges_free(space, edges, delta)
@@ -158,7 +159,7 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
 
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
-    delta = roadmap.resolution(cell.RoadmapSettings(), space.margin)
+    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
     raws = [
         roadmap.plan(space, left, right, cell.RoadmapSettings(nodes=300, seed=seed)).raw
         for seed in range(2)

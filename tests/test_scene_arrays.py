@@ -11,9 +11,9 @@ import pytest
 from conftest import wall_free_space
 
 from trajc import (
+    free_space,
     link_pairs,
     pair_gaps,
-    roadmap,
     robot_body,
     scene_arrays,
     scene_placement,
@@ -23,11 +23,11 @@ from trajc import (
 
 
 @pytest.fixture(scope="module")
-def space() -> roadmap.FreeSpace:
+def space() -> free_space.FreeSpace:
     return wall_free_space()
 
 
-def _configurations(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
+def _configurations(space: free_space.FreeSpace, n: int, seed: int) -> np.ndarray:
     """Uniform within the limits, half of them folded near the table (mostly colliding)."""
     rng = np.random.default_rng(seed)
     q = rng.uniform(space.lower, space.upper, size=(n, len(space.lower)))
@@ -35,10 +35,10 @@ def _configurations(space: roadmap.FreeSpace, n: int, seed: int) -> np.ndarray:
     return np.concatenate([q, np.clip(near, space.lower, space.upper)])
 
 
-def _planned(space: roadmap.FreeSpace, per: list[np.ndarray]) -> np.ndarray:
+def _planned(space: free_space.FreeSpace, per: list[np.ndarray]) -> np.ndarray:
     """The trajectory check's per-obstacle gaps (O arrays of (N, L)) as the planners hold
     them (N, O, L): +inf for the pairs of a still link and a still obstacle that the exact
-    geometry keeps the margin apart (`roadmap.cleared_still_links`)."""
+    geometry keeps the margin apart (`free_space.cleared_still_links`)."""
     expected = np.stack(per, axis=1)
     expected[:, space.scene.cleared] = np.inf
     return expected
@@ -98,7 +98,7 @@ MIXED = (
 )
 
 
-def _mixed_space(folder) -> roadmap.FreeSpace:
+def _mixed_space(folder) -> free_space.FreeSpace:
     import trimesh
     from conftest import EXAMPLES, free_space_of
 

@@ -19,6 +19,7 @@ from trajc import (
     collision,
     compiler,
     edge_checks,
+    free_space,
     link_pairs,
     roadmap,
     robot_body,
@@ -168,7 +169,7 @@ def test_edges_are_checked_within_the_resolution(a, b, delta):
     """Consecutive checked configurations of an edge are at most Δ apart in the metric (the
     bound on any sphere point's motion), and the ends are checked."""
     lever = np.array([0.9, 0.6, 0.2])
-    fs = roadmap.FreeSpace(
+    fs = free_space.FreeSpace(
         None, 0.0, -np.ones(3), np.ones(3), lever, lever[:, None], lever[:, None]
     )  # type: ignore[arg-type]
     points = edge_checks.edge_points(fs, np.array(a), np.array(b), delta)
@@ -207,7 +208,7 @@ def _space(session, path: Path):
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
     b, obstacles = collision.task_scene(t, r)
     pairs = link_pairs.self_pairs(r, b, t.collision)
-    fs = roadmap.free_space(
+    fs = free_space.free_space(
         r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
     )
     return t, fs, p0.positions[0], p0.positions[1]
@@ -246,7 +247,7 @@ def test_edges_free_answers_as_checking_every_configuration(wall_space):
 
 def test_shortcut_keeps_the_ends_shortens_and_checks_every_edge(wall_space):
     t, fs, start, goal = wall_space
-    delta = roadmap.resolution(t.roadmap, fs.margin)
+    delta = free_space.resolution(t.roadmap, fs.margin)
     found = roadmap.plan(fs, start, goal, t.roadmap)
     assert not found.failure and len(found.raw) > 2
     short, _ = shortcut.shortcut(fs, found.raw, delta, seed=3)
@@ -340,7 +341,7 @@ def test_an_enclosed_goal_is_reached_through_samples_drawn_about_it(session, mon
     twice."""
     t, fs, _, _ = _space(session, EXAMPLES / "panda_shelf.yaml")
     start, goal = np.array(SHELF_START), np.array(SHELF_GOAL)
-    delta = roadmap.resolution(t.roadmap, fs.margin)
+    delta = free_space.resolution(t.roadmap, fs.margin)
     found = roadmap.plan(fs, start, goal, t.roadmap)
     assert not found.failure
     np.testing.assert_array_equal(found.path[[0, -1]], np.stack([start, goal]))
@@ -550,7 +551,7 @@ def _with_floor(top_mm: float) -> str:
 
 def test_a_still_link_the_exact_geometry_keeps_clear_does_not_block_the_planner():
     """A link that no joint moves keeps one gap to a still obstacle: the planners decide it
-    once on the exact geometry (roadmap.cleared_still_links). The UR5e's base, 11 mm above a
+    once on the exact geometry (free_space.cleared_still_links). The UR5e's base, 11 mm above a
     floor by its geometry, is 45.8 mm into it by its spheres: every configuration was 'not
     free' at a 10 mm margin, though the trajectory check (exact) passes the motion. Now the
     pair is left out, the around-post task plans, and its trajectory is clear; 6 mm above

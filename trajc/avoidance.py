@@ -32,6 +32,7 @@ from trajc.task import Task, Waypoint
 
 if TYPE_CHECKING:
     from trajc import roadmap
+    from trajc.free_space import FreeSpace
 
 REFINEMENTS = 4  # subdivisions of the path tried when the smoothed motion collides: 2, 4, 8, 16
 
@@ -169,6 +170,7 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
     from trajc import plan, potential, roadmap, validate
     from trajc.collision import task_scene
     from trajc.compiler import Compiled
+    from trajc.free_space import free_space
     from trajc.link_pairs import Pairs, self_pairs
 
     for w in t.waypoints:
@@ -201,10 +203,10 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         [p0.positions[k] for i, w in enumerate(t.waypoints) if w.avoid for k in (i, i + 1)]
     )
     lower, upper = planning_range(p0.limits.lower, p0.limits.upper, ends)
-    fs = roadmap.free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
+    fs = free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
     kept, left = planning_pairs(fs, ends)
     if left:
-        fs = roadmap.free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper)
+        fs = free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper)
     found: dict[int, roadmap.Found | potential.Descent] = {}
     shared = roadmap.Roadmap(fs, t.roadmap)  # one roadmap for every graph segment
     infeasible = []
@@ -263,7 +265,7 @@ def planning_range(
     return low, high
 
 
-def planning_pairs(fs: roadmap.FreeSpace, ends: np.ndarray):
+def planning_pairs(fs: FreeSpace, ends: np.ndarray):
     """The self-collision pairs the planners check, and a phrase for each left out: those
     whose sphere models overlap at an `avoid` segment's start or goal (`ends` (k, n_joints))
     while the exact geometry has them apart. A sphere cover is looser than the shape it
@@ -303,7 +305,7 @@ def planning_pairs(fs: roadmap.FreeSpace, ends: np.ndarray):
     return Pairs(checked, excluded), tuple(left[p] for p in sorted(left))
 
 
-def _failure(f, r: Robot, t: Task, fs: roadmap.FreeSpace, ends) -> tuple[str, str]:
+def _failure(f, r: Robot, t: Task, fs: FreeSpace, ends) -> tuple[str, str]:
     """The message and hint of a search that found no path."""
     from trajc.potential import Descent
 
@@ -350,7 +352,7 @@ def _gap_words(gap: float) -> str:
     return f"is {gap * 1e3:.3g} mm from" if gap >= 0 else f"reaches {-gap * 1e3:.3g} mm into"
 
 
-def why_not_free(fs: roadmap.FreeSpace, q: np.ndarray) -> tuple[str, str]:
+def why_not_free(fs: FreeSpace, q: np.ndarray) -> tuple[str, str]:
     """What keeps configuration q (n_joints,) out of the free space, as the planner sees it,
     and what else than moving it would free it ("" if nothing): the joints outside their
     limits, else the sphere model's closest obstacle and link within the margin, else the

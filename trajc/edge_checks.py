@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from trajc.roadmap import FreeSpace
+    from trajc.free_space import FreeSpace
 
 
 def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:

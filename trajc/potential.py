@@ -32,7 +32,7 @@ import numpy as np
 
 from trajc.cell import SEED, RoadmapSettings
 from trajc.edge_checks import edges_free
-from trajc.roadmap import FreeSpace, resolution
+from trajc.free_space import FreeSpace, resolution
 from trajc.shortcut import shortcut
 from trajc.sphere_gaps import DETAIL_BAND
 

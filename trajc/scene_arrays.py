@@ -173,7 +173,7 @@ class SceneArrays:
     `plain`: every obstacle an `ObstacleGroup.aligned` primitive; `clustered` (derived):
     whether some link is `link_clustered`. `cleared` (O, L): (obstacle, link) pairs left
     out, their gap +inf (a link that no joint moves, kept clear of a still obstacle by the
-    exact geometry: `roadmap.cleared_still_links`); `any_cleared` (derived)."""
+    exact geometry: `free_space.cleared_still_links`); `any_cleared` (derived)."""
 
     robot: Robot
     body: Body

@@ -28,7 +28,7 @@ import numpy as np
 from trajc.edge_checks import each_distance, settle
 
 if TYPE_CHECKING:
-    from trajc.roadmap import FreeSpace
+    from trajc.free_space import FreeSpace
 
 SHORTCUT_ROUNDS = 5  # rounds of random shortcuts
 SHORTCUT_TRIES = 32  # random shortcuts checked per round, in one batch
