@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import pytest
 from conftest import ROBOTS as BUNDLED
 from typer.testing import CliRunner
 
+from trajc import lowering, retime
 from trajc.cartesian import hermite
 from trajc.cli import ExitCode, app
 from trajc.compiler import compile_task
@@ -323,3 +325,80 @@ def test_a_static_torque_hint_names_a_point_of_its_own_segment_and_joint(tmp_pat
         joint, at = said.split(" at t=")[0], float(said.split(" at t=")[1].split(" s")[0])
         assert joint == v.joint
         assert v.segment <= at <= v.segment + 1  # segment k runs from k to k + 1 s
+
+
+def _over_stretched(write_task, extra: str = "limits: {acceleration: 2}"):
+    """The planar arm's cubic run retimed (its least stretch, exact: a joint path), then
+    stretched twice as long: the case of a Cartesian run whose first stretch followed a peak
+    of its tracking that did not scale."""
+    from trajc import plan as plan_module
+
+    compiled = compile_task(task(write_task, extra + "\nretime: on"))
+    (record,) = compiled.report.retimed
+    p = plan_module.stretched(compiled.plan, {0: 2.0})
+    records = (replace(record, after=2 * record.after),)
+    return compiled, record, p, lowering.build(p).trajectory, records
+
+
+def _counting(calls: list):
+    def lower(p):
+        calls.append(p)
+        return lowering.build(p).trajectory
+
+    return lower
+
+
+def test_an_over_stretched_run_is_brought_back_to_its_least_duration(write_task):
+    """From twice its least duration the run's slack (velocity, acceleration and jerk scale
+    exactly on a joint path) predicts the least one: one lowering lands on it, to the period,
+    and the run holds its limits there; the record names the limit that binds."""
+    compiled, record, p, traj, records = _over_stretched(write_task)
+    calls: list = []
+    failing = {record.segments: record.before}
+    p2, traj2, (back,) = retime.shrink(p, traj, compiled.model, failing, records, _counting(calls))
+    assert len(calls) == 1
+    assert back.after == pytest.approx(record.after, abs=1.5 / p.rate)
+    assert back.before == record.before and back.kind is LimitKind.ACCELERATION
+    assert float(p2.times[-1]) == pytest.approx(back.after)
+    assert retime.run_stretch(traj2, p2, p2.runs[0], compiled.model).factor <= 1 + 1e-12
+    assert traj2.duration == pytest.approx(back.after)
+
+
+def test_a_shrink_stays_above_the_longest_duration_known_to_fail(write_task):
+    """Where the predicted duration is not above the longest one known to fail (here told
+    1.2× the least), the try is halfway: 1.6×, then 1.4× (two rounds), each checked."""
+    compiled, record, p, traj, records = _over_stretched(write_task)
+    calls: list = []
+    failing = {record.segments: 1.2 * record.after}
+    _, _, (back,) = retime.shrink(p, traj, compiled.model, failing, records, _counting(calls))
+    assert len(calls) == retime.SHRINK_ROUNDS == 2
+    assert back.after == pytest.approx(1.4 * record.after, abs=1.5 / p.rate)
+
+
+def test_a_shrink_that_cannot_be_lowered_keeps_the_stretch_that_holds(write_task):
+    compiled, record, p, traj, records = _over_stretched(write_task)
+    failing = {record.segments: record.before}
+    p2, traj2, out = retime.shrink(p, traj, compiled.model, failing, records, lambda _: None)
+    assert p2 is p and traj2 is traj and out == records
+
+
+def test_a_first_stretch_beyond_the_need_comes_back_in_the_compile(write_task, monkeypatch):
+    """The compile's retime rounds, then the shrink: a first stretch made twice what the
+    limits need (as a tracking peak that does not scale makes it) ends at the least duration
+    all the same, the limits held, with the record's first duration the task's."""
+    least = compile_task(task(write_task, "limits: {acceleration: 2}\nretime: on"))
+    (want,) = least.report.retimed
+    real, calls = retime.run_stretch, []
+
+    def inflated(*args, **kwargs):
+        s = real(*args, **kwargs)
+        calls.append(s)
+        return replace(s, factor=2 * s.factor) if len(calls) == 1 else s
+
+    monkeypatch.setattr(retime, "run_stretch", inflated)
+    compiled = compile_task(task(write_task, "limits: {acceleration: 2}\nretime: on"))
+    assert compiled.report.ok
+    (record,) = compiled.report.retimed
+    assert record.before == want.before
+    assert record.after == pytest.approx(want.after, abs=1.5 / compiled.plan.rate)
+    assert max(dense_ratios(compiled).values()) <= 1 + 1e-9

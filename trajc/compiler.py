@@ -355,13 +355,22 @@ def retime_plan(
     RETIME_ROUNDS are spent: the check then reports what is left), its trajectory, and one
     record per stretched run (its first duration, its last)."""
     records: tuple[validate.Retiming, ...] = ()
+    failing: dict[tuple[int, ...], float] = {}  # per run, its last duration that failed
     for _ in range(RETIME_ROUNDS):
         p, more = retime.apply(p, traj, model)
         if not more:
+            if records:  # every run holds: back toward the least sufficient stretch
+                p, traj, records = retime.shrink(p, traj, model, failing, records, _lowered)
             break
+        failing.update({r.segments: r.before for r in more})
         traj = lowering.build(p).trajectory
         records = retime.merged(records, more)
     return p, traj, records
+
+
+def _lowered(p: plan.Plan) -> lowering.Trajectory | None:
+    lowered = lowering.build(p)
+    return None if lowered.infeasible else lowered.trajectory
 
 
 def _inverse_dynamics(model: dynamics.Model, p: plan.Plan):

@@ -384,17 +384,18 @@ class TorqueTerms:
     def at_scale(self, k: float) -> np.ndarray:
         return self.static + self.viscous / k + self.inertial / k**2
 
-    def least_stretch(self, cap: np.ndarray) -> float:
-        """The least uniform stretch k ≥ 1 of time at which |τ(k)| ≤ cap (n_joints,) at every
-        sample: doubling, then 60 bisection steps (the answer is the upper end, which fits).
-        Where the static part alone exceeds the cap no k fits; the doubling stops past 1e9."""
+    def least_stretch(self, cap: np.ndarray, floor: float = 1.0) -> float:
+        """The least uniform stretch k ≥ floor of time at which |τ(k)| ≤ cap (n_joints,) at
+        every sample: doubling, then 60 bisection steps (the answer is the upper end, which
+        fits). Where the static part alone exceeds the cap no k fits; the doubling stops past
+        1e9."""
 
         def fits(k: float) -> bool:
             return bool(np.all(np.abs(self.at_scale(k)) <= cap))
 
-        if fits(1.0):
-            return 1.0
-        lo, hi = 1.0, 2.0
+        if fits(floor):
+            return floor
+        lo, hi = floor, 2.0 * floor
         while not fits(hi):
             lo, hi = hi, hi * 2
             if hi > 1e9:

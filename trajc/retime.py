@@ -10,6 +10,7 @@ more densely than the controller rate.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -48,12 +49,15 @@ class Stretch:
     static_excess: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
-def run_stretch(traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | None) -> Stretch:
-    """The least uniform stretch of `run` that satisfies its velocity, acceleration, jerk and
-    effort limits (position limits do not depend on timing)."""
+def run_stretch(
+    traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | None, floor: float = 1.0
+) -> Stretch:
+    """The least uniform stretch ≥ floor of `run` that satisfies its velocity, acceleration,
+    jerk and effort limits (position limits do not depend on timing). A floor below 1: how
+    far a run that holds its limits could shrink, were its peaks to scale exactly."""
     t0, t1 = float(plan.times[run.first]), float(plan.times[run.last])
     limits = plan.limits
-    best = Stretch(1.0, LimitKind.VELOCITY, traj.joints[0])
+    best = Stretch(floor, LimitKind.VELOCITY, traj.joints[0])
     for kind, power, limit in (
         (LimitKind.VELOCITY, 1, limits.velocity),
         (LimitKind.ACCELERATION, 2, limits.acceleration),
@@ -83,7 +87,8 @@ def run_stretch(traj: Trajectory, plan: Plan, run: Run, model: dynamics.Model | 
             if factor > best.factor:
                 best = Stretch(factor, kind, traj.joints[j])
     if model is not None and np.any(np.isfinite(limits.effort)):
-        best = max(best, _torque_stretch(traj, t0, t1, limits, model, plan.rate), key=_factor)
+        torque = _torque_stretch(traj, t0, t1, limits, model, plan.rate, floor)
+        best = max(best, torque, key=_factor)
     return best
 
 
@@ -92,7 +97,13 @@ def _factor(s: Stretch) -> float:
 
 
 def _torque_stretch(
-    traj: Trajectory, t0: float, t1: float, limits: Limits, model: dynamics.Model, rate: float
+    traj: Trajectory,
+    t0: float,
+    t1: float,
+    limits: Limits,
+    model: dynamics.Model,
+    rate: float,
+    floor: float = 1.0,
 ) -> Stretch:
     t = effort_times(traj, rate * _DENSITY)
     t = t[(t >= t0) & (t <= t1)]
@@ -109,9 +120,9 @@ def _torque_stretch(
         excess = (t[rows], cols, static[rows, cols])
         worst = (traj.joints[j], float(t[i]))
         return Stretch(np.inf, LimitKind.EFFORT, traj.joints[j], worst, excess)
-    hi = terms.least_stretch(limits.effort * (1 - _TORQUE_MARGIN))
-    if hi == 1.0:
-        return Stretch(1.0, LimitKind.EFFORT, traj.joints[0])
+    hi = terms.least_stretch(limits.effort * (1 - _TORQUE_MARGIN), floor)
+    if hi == floor:
+        return Stretch(floor, LimitKind.EFFORT, traj.joints[0])
     ratio = np.abs(terms.at_scale(hi)) / limits.effort
     binding = int(np.argmax(ratio.max(axis=0)))
     return Stretch(hi, LimitKind.EFFORT, traj.joints[binding])
@@ -147,6 +158,100 @@ def apply(
             )
         )
     return (stretched(plan, scales) if scales else plan), tuple(records)
+
+
+#: once every stretched run holds its limits, SHRINK_ROUNDS rounds at most bring each back
+#: toward its least sufficient duration (`shrink`), while a round would save at least
+#: SHRINK_GAIN of it: each round lowers the plan again (a Cartesian run is tracked again).
+#: Where the peaks that bound a stretch are the tracking's own noise (a Panda line's jerk
+#: under a 50 rad/s³ limit) they do not fall with the duration, and the tries of a few per
+#: cent found none that held (three lowerings, +1.5× the compile): a try needs 5 %
+SHRINK_ROUNDS = 2
+SHRINK_GAIN = 0.05
+
+
+def shrink(
+    plan: Plan,
+    traj: Trajectory,
+    model: dynamics.Model | None,
+    failing: dict[tuple[int, ...], float],
+    records: tuple[Retiming, ...],
+    lower: Callable[[Plan], Trajectory | None],
+) -> tuple[Plan, Trajectory, tuple[Retiming, ...]]:
+    """The stretched runs (`records`, each holding its limits in `traj`) brought back toward
+    their least sufficient duration. A stretch is exact where a run's peaks scale as 1/kⁿ
+    (its joint path fixed), but a Cartesian run is tracked again at its stretched times, and
+    a peak of the tracking itself (a redundant arm's null-space motion, its kink at a break)
+    need not scale so: the stretch computed from it can be far more than the limits need
+    (TIAGo's Cartesian run stretched ×1.99 for its jerk held it at 0.27 of the limit, while
+    its velocity, which scales exactly, needed ×1.56). Per run, between the longest duration
+    known to fail (`failing`, by segments) and the shortest known to hold: the duration its
+    slack there predicts (`run_stretch` with a floor below 1), or halfway where that is not
+    above the failing one, in whole periods, lowered (`lower`: None where the lowering is
+    infeasible) and checked, each run on its own. The durations returned were checked
+    together: where the shortest ones found were not all in one lowered plan, that plan is
+    lowered and checked once more, else the last plan whose runs all held is kept."""
+    index = {tuple(range(r.first, r.last)): i for i, r in enumerate(plan.runs)}
+    record = {index[r.segments]: r for r in records}
+    start = {i: _duration(plan, i) for i in record}
+    lo = {i: failing[r.segments] for i, r in record.items()}
+    hi = dict(start)
+    seen = {i: (plan, traj) for i in record}  # a lowered plan with run i at hi[i]
+    held = (plan, traj, dict(hi))  # the last plan lowered whose runs all held
+    todo = set(record)
+    for _ in range(SHRINK_ROUNDS):
+        tries = {}
+        for i in sorted(todo):
+            p_i, traj_i = seen[i]
+            slack = run_stretch(traj_i, p_i, p_i.runs[i], model, lo[i] / hi[i]).factor
+            guess = hi[i] * slack if hi[i] * slack > lo[i] else (lo[i] + hi[i]) / 2
+            duration = n_periods(guess, plan.rate) / plan.rate
+            if duration > hi[i] * (1 - SHRINK_GAIN) or duration <= lo[i]:
+                todo.discard(i)
+            else:
+                tries[i] = duration
+        if not tries:
+            break
+        p_try = stretched(plan, {i: {**hi, **tries}[i] / start[i] for i in record})
+        traj_try = lower(p_try)
+        for i, duration in tries.items():
+            if traj_try is not None and _holds(traj_try, p_try, i, model):
+                hi[i], seen[i] = duration, (p_try, traj_try)
+            else:
+                lo[i] = duration
+        if traj_try is not None and all(hi[i] == d for i, d in tries.items()):
+            held = (p_try, traj_try, dict(hi))  # every run tried held: all at their hi
+    if held[2] != hi:  # each run's shortest found, not yet checked together
+        p_all = stretched(plan, {i: hi[i] / start[i] for i in record})
+        traj_all = lower(p_all)
+        if traj_all is not None and all(_holds(traj_all, p_all, i, model) for i in record):
+            held = (p_all, traj_all, dict(hi))
+    p_out, traj_out, durations = held
+    return (
+        p_out,
+        traj_out,
+        tuple(_rebound(record[i], durations[i], traj_out, p_out, i, model) for i in sorted(record)),
+    )
+
+
+def _duration(plan: Plan, i: int) -> float:
+    run = plan.runs[i]
+    return float(plan.times[run.last] - plan.times[run.first])
+
+
+def _holds(traj: Trajectory, plan: Plan, i: int, model: dynamics.Model | None) -> bool:
+    return run_stretch(traj, plan, plan.runs[i], model).factor <= 1.0 + 1e-12
+
+
+def _rebound(
+    r: Retiming, after: float, traj: Trajectory, plan: Plan, i: int, model: dynamics.Model | None
+) -> Retiming:
+    """The record of run i at its final duration `after`, naming the limit closest to
+    binding there (the largest least stretch, each found with a floor far below)."""
+    if after == r.after:
+        return r
+    s = run_stretch(traj, plan, plan.runs[i], model, 1e-3)
+    return replace(r, after=after, kind=s.kind, joint=s.joint)
 
 
 def merged(first: tuple[Retiming, ...], then: tuple[Retiming, ...]) -> tuple[Retiming, ...]:
