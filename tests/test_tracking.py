@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import pk_rows
+from conftest import compiled_example, pk_rows
 
 from trajc import rotations, second_order
 from trajc.robot import load, select_chain
@@ -104,6 +104,58 @@ def test_two_stretches_meet_at_a_break_with_one_slope(monkeypatch):
     monkeypatch.setattr(tracking, "_joined_slopes", lambda *args: {})
     alone = kink()
     assert alone > 1e-10 and joined < alone / 3  # a slope jump gone, a curvature one left
+
+
+def test_five_point_slopes_are_exact_for_quartics_on_each_side_of_a_break():
+    """On uneven spacing, the slope of the quartic through five samples is exact for a
+    quartic; none crosses a break, so a function whose second derivative jumps there (as a
+    path's does at a blend edge) is exact on both sides and its two sides there agree; a
+    stretch too short for five takes the three-point difference across its ends."""
+    rng = np.random.default_rng(3)
+    x = np.cumsum(rng.uniform(0.5, 1.5, 60)) * 1e-3
+    xb = x[30]
+    u = x - xb
+    left, right = 2 + 3 * u - u**2 + 4 * u**3 - u**4, 2 + 3 * u + 5 * u**2 - 2 * u**3 + u**4
+    y = np.where(x <= xb, left, right)[:, None] * [1.0, -2.0]
+    slope = np.where(x <= xb, 3 - 2 * u + 12 * u**2 - 4 * u**3, 3 + 10 * u - 6 * u**2 + 4 * u**3)
+    before, after = tracking.five_point_sides(y, x, np.array([30]))
+    np.testing.assert_allclose(before, slope[:, None] * [1.0, -2.0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(after, before, rtol=0, atol=1e-9)
+    # across the break the three-point difference is off by ~h·Δy″: what a break keeps out
+    assert np.abs(np.gradient(y[:, 0], x)[30] - 3) > 1e-3
+    # a stretch of three samples between two breaks: the centred differences, both sides
+    before, after = tracking.five_point_sides(y, x, np.array([30, 32]))
+    three = np.gradient(y, x, axis=0)
+    np.testing.assert_array_equal(before[30:33], three[30:33])
+    np.testing.assert_array_equal(after[30:33], three[30:33])
+    np.testing.assert_allclose(before[:29], slope[:29, None] * [1.0, -2.0], atol=1e-9)
+
+
+def test_a_redundant_arms_pieces_move_as_its_set_points_do():
+    """The rates' null-space part is the samples' own motion to fourth order: the quintic
+    pieces between a Panda's 1 ms knots then carry the motion of the set-points, not a
+    swing of their own. The three-point differences left 4e-6 rad/s of the samples' motion
+    out of the rates (h²·q‴/6), and the pieces met it with a jerk swinging by 110 rad/s³
+    (p99 within a piece, panda_shelf; its peak 175 rad/s³ where the set-points' accelerations
+    change at 24); now 0.8 and 39."""
+    compiled = compiled_example("panda_shelf.yaml")
+    traj = compiled.trajectory
+    from trajc.validate import kinematic_extremes
+
+    jerk = kinematic_extremes(traj, 3)
+    cartesian = np.zeros(len(traj.curve.durations), dtype=bool)
+    for run in compiled.plan.runs:
+        if run.first in compiled.plan.cartesian:
+            t0, t1 = compiled.plan.times[run.first], compiled.plan.times[run.last]
+            starts = traj.curve.breaks[:-1]
+            cartesian |= (starts >= t0) & (starts < t1)
+    assert cartesian.sum() > 1000
+    spread = (jerk.hi - jerk.lo)[cartesian]
+    assert np.percentile(spread, 99) < 5.0
+    t = np.arange(0, traj.duration, 1e-3)
+    set_point_jerk = np.abs(np.diff(traj.sample(t, 2), axis=0) / 1e-3).max()
+    peak = np.maximum(np.abs(jerk.hi), np.abs(jerk.lo))[cartesian].max()
+    assert peak < 2.5 * set_point_jerk
 
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -205,9 +257,14 @@ def held_by_differences(solver, q, qd, times, twists_at, constraint, length_scal
         qdd_after = tracking._rates(rows[k], after[k], zero, rank, length_scale)[0]
         qdd_before = tracking._rates(rows[k], before[k], zero, rank, length_scale)[0]
     before[0], after[-1] = after[0], before[-1]
-    null_fd = np.gradient(qd, times, axis=0)
-    null_fd[[0, -1]] = 0.0
-    return tuple(tracking._rates(rows, b, null_fd, rank, length_scale)[0] for b in (before, after))
+    # the null-space part: the rates' own change, five samples a side (tracking's estimate)
+    null_sides = tracking.five_point_sides(qd, times, np.nonzero(steps)[0])
+    for null in null_sides:
+        null[[0, -1]] = 0.0
+    return tuple(
+        tracking._rates(rows, b, null, rank, length_scale)[0]
+        for b, null in zip((before, after), null_sides, strict=True)
+    )
 
 
 @pytest.mark.parametrize(

@@ -76,7 +76,7 @@ def track(
     pose = solver.tcp(q)
     pos, rot = solver.errors(q, poses, constraint, pose)
     j = constrained_rows(jac, pose, constraint)
-    qd_fd = sample_rates(q, *(progress or (s, s_dot)))
+    qd_fd = sample_rates(q, *(progress or (s, s_dot)), breaks)
     twist = constrained_twist(twists, pose, constraint)
     rank = solver.rank(constraint)
     qd, manip = _rates(j, twist, qd_fd, rank, length_scale)
@@ -207,20 +207,89 @@ def _joined_slopes(
     return joins
 
 
-def sample_rates(q: np.ndarray, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
+def sample_rates(
+    q: np.ndarray, s: np.ndarray, s_dot: np.ndarray, breaks: np.ndarray | None = None
+) -> np.ndarray:
     """Finite-difference joint rates dq/ds·ṡ (N, n) of samples q (N, n) at path coordinates
     s (N,) advancing at ṡ (N,). With a coordinate that measures progress along the path
     (`cartesian.path_measure`), not time, the estimate vanishes where the tool stops, so
     the null-space motion a redundant arm's samples make stops with it (a time coordinate
     left the Panda's joint 1 turning at 0.0225 rad/s as its TCP came to rest, then forced
-    to 0 in one period: −92 rad/s²). A hold (ds = 0) has no rate."""
+    to 0 in one period: −92 rad/s²). A hold (ds = 0) has no rate.
+
+    Where s advances at every sample, dq/ds is the slope of the quartic through five
+    neighbouring samples (`_five_point_slopes`), none across a break (sample indices where
+    the path's derivatives may jump; at a break itself the mean of the two sides'). The
+    three-point difference's error, h²·q‴/6, is what the rates' null-space part kept: on a
+    Panda line under a 100 rad/s³ jerk limit 4e-6 rad/s against the samples' own motion,
+    which the quintic pieces between the 1 ms knots met with a jerk swinging ±240 rad/s³
+    within each piece, where the set-points' accelerations change at 24 rad/s³."""
     if len(q) <= 2:
         return np.zeros_like(q)
-    if np.all(np.diff(s) > 0):  # second order on uneven spacing (a break between samples)
-        return np.gradient(q, s, axis=0) * s_dot[:, None]
+    if np.all(np.diff(s) > 0):
+        return _five_point_slopes(q, s, breaks) * s_dot[:, None]
     fd = np.gradient(q, axis=0)
     ds = np.gradient(s)
     return fd / np.where(np.abs(ds) > 0, ds, 1.0)[:, None] * s_dot[:, None]
+
+
+def _five_point_slopes(y: np.ndarray, x: np.ndarray, breaks: np.ndarray | None) -> np.ndarray:
+    """dy/dx (N, n) at increasing x (N,) (`five_point_sides`), at a break the mean of its
+    two sides' (a slope that does not jump there)."""
+    before, after = five_point_sides(y, x, breaks)
+    return (before + after) / 2
+
+
+def five_point_sides(
+    y: np.ndarray, x: np.ndarray, breaks: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """dy/dx (N, n) at increasing x (N,) just before and just after each sample: the
+    derivative of the polynomial through five consecutive samples of the stretch between
+    breaks (sample indices) that the side lies in, centred where it can be, else shifted
+    inward at the stretch's ends; before and after differ only at the breaks. A stretch of
+    fewer than five samples (two breaks a few periods apart: an lspb blend's position and
+    orientation edges 2 ms apart) and both sides of its ends: the three-point centred
+    difference, across the breaks (one-sided ones within it put 2,296 rad/s³ into a
+    Panda line's pieces there, against 1,790)."""
+    n = len(x)
+    cuts = np.unique(np.concatenate([[0, n - 1], [] if breaks is None else breaks]))
+    cuts = np.unique(cuts.astype(int).clip(0, n - 1))
+    before, after = np.zeros_like(y), np.zeros_like(y)
+    short = np.zeros(n, dtype=bool)
+    for a, b in itertools.pairwise(cuts):
+        if b - a < 4:
+            short[a : b + 1] = True
+            continue
+        i = np.arange(a, b + 1)
+        part = _stencil_slopes(y, x, i, np.clip(i - 2, a, b - 4))
+        after[a:b] = part[:-1]
+        before[a + 1 : b + 1] = part[1:]
+    before[0], after[-1] = after[0], before[-1]
+    if np.any(short):
+        three = np.gradient(y, x, axis=0)
+        before[short] = after[short] = three[short]
+    return before, after
+
+
+def _stencil_slopes(y: np.ndarray, x: np.ndarray, i: np.ndarray, first: np.ndarray):
+    """The slope at x[i] of the Lagrange polynomial through y at x[first … first + 4]. At
+    the stencil's node c = i − first, with offsets d_m = x_m − x_c:
+    L_c' = −Σ_{m≠c} 1/d_m and, for k ≠ c, L_k' = Π_{m≠k,c}(−d_m) / Π_{m≠k}(d_k − d_m)."""
+    idx = first[:, None] + np.arange(5)  # (N, 5)
+    d = x[idx] - x[i][:, None]
+    at = np.arange(5)[None, :] == (i - first)[:, None]  # the evaluation node, d = 0
+    safe = np.where(at, 1.0, d)
+    out = np.zeros((len(i), y.shape[1]))
+    for k in range(5):
+        others = [m for m in range(5) if m != k]
+        top, bottom, own = np.ones(len(i)), np.ones(len(i)), np.zeros(len(i))
+        for m in others:
+            top *= np.where(at[:, m], 1.0, -d[:, m])
+            bottom *= d[:, k] - d[:, m]
+            own -= 1.0 / safe[:, m]
+        weight = np.where(at[:, k], own, top / bottom)
+        out += weight[:, None] * y[idx[:, k]]
+    return out
 
 
 #: Time step (s) of the differences in time that give second-order IK the path's d/dt V
@@ -283,10 +352,15 @@ def track_accelerations(
     rows = constrained_rows(jac, pose, constraint)
     jac_rate = solver.jacobian_rate(q, qd, jac)
     rank = solver.rank(constraint)
-    null_fd = np.gradient(qd, times, axis=0) if n > 2 else np.zeros_like(qd)
+    # the rates' own change, from five samples on the side of a step they lie on (three
+    # straddling one took half the step into both sides' null-space part)
+    if n > 2:
+        null_before, null_fd = five_point_sides(qd, times, np.nonzero(steps)[0])
+    else:
+        null_before, null_fd = np.zeros_like(qd), np.zeros_like(qd)
     # none at the ends, as the rates there have none (a run meets its neighbours at rest on
     # its station, or carried with it by J⁺·V alone): both sides of a junction then agree
-    null_fd[[0, -1]] = 0.0
+    null_fd[[0, -1]] = null_before[[0, -1]] = 0.0
     after_b = constrained_twist_rate(twists, after, jac, pose, qd, jac_rate, constraint)
     qdd_after = _rates_and_gram(rows, after_b, null_fd, rank, length_scale)[0]
     # before and after differ only where d/dt V was taken one-sided: the steps and the ends
@@ -294,7 +368,7 @@ def track_accelerations(
         twists[k], before[k], jac[k], pose[k], qd[k], jac_rate[k], constraint
     )
     qdd_before = qdd_after.copy()
-    qdd_before[k] = _rates_and_gram(rows[k], before_b, null_fd[k], rank, length_scale)[0]
+    qdd_before[k] = _rates_and_gram(rows[k], before_b, null_before[k], rank, length_scale)[0]
     return qdd_before, qdd_after
 
 
