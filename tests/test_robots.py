@@ -264,3 +264,22 @@ def test_a_missing_link_names_the_nearest_and_lists_a_long_tree_shortly(tmp_path
     with pytest.raises(RobotError) as error:  # a short list in full
         load_robot(DATA / "two_tips.urdf", tool="lefty")
     assert "did you mean 'left'?" in str(error.value) and "more:" not in str(error.value)
+
+
+def test_a_chain_of_finger_joints_alone_is_the_arm(tmp_path: Path):
+    """example-robot-data's finger_edu is one finger of three joints, all named finger_*: the
+    default tool stopped before the first of them, a chain that moves no joint, and every
+    task without 'tool:' was refused ("the chain base_link → finger_base_link moves no
+    joint"). An effector word ends the arm only behind an arm joint."""
+    joints = "".join(
+        f'<joint name="finger_j{k}" type="revolute"><parent link="l{k}"/>'
+        f'<child link="l{k + 1}"/><axis xyz="0 1 0"/><origin xyz="0 0 0.1"/>'
+        '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        for k in range(3)
+    )
+    links = "".join(f'<link name="l{k}"/>' for k in range(4))
+    path = tmp_path / "finger.urdf"
+    path.write_text(f'<robot name="finger">{links}{joints}</robot>')
+    found = tree(load(path))
+    assert found.leaves[0].arm_end == "l3" and found.default == "l3"
+    assert load_robot(path).actuated == ("finger_j0", "finger_j1", "finger_j2")

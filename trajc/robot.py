@@ -509,8 +509,8 @@ EFFECTOR_WORDS = ("gripper", "finger", "jaw", "claw", "thumb", "knuckle")
 class Leaf:
     """A link without children below the base: the joints from the base to it (`chain`),
     how many of them are independent (`actuated`), and where the arm ends on that path
-    (`arm_end`): the parent link of its first end-effector joint (EFFECTOR_WORDS), else the
-    leaf itself."""
+    (`arm_end`): the parent link of its first end-effector joint (EFFECTOR_WORDS) where an
+    independent joint comes before it, else the leaf itself."""
 
     link: str
     chain: tuple[str, ...]
@@ -591,9 +591,13 @@ def _moving_body(urdf: Urdf, link: str, base: str) -> str:
 
 def _leaf(urdf: Urdf, link: str, path: tuple[str, ...]) -> Leaf:
     joints = [urdf.joints[name] for name in path]
-    actuated = sum(1 for j in joints if j.kind in ACTUATED and j.mimic is None)
-    effector = next((j for j in joints if _is_effector(j)), None)
-    return Leaf(link, path, actuated, link if effector is None else effector.parent)
+    independent = [j.kind in ACTUATED and j.mimic is None for j in joints]
+    first = next((k for k, j in enumerate(joints) if _is_effector(j)), None)
+    # an effector joint ends the arm only behind an arm joint: where it is the first joint
+    # that moves (a finger alone, as example-robot-data's finger_edu), the leaf is the arm
+    if first is None or not any(independent[:first]):
+        return Leaf(link, path, sum(independent), link)
+    return Leaf(link, path, sum(independent), joints[first].parent)
 
 
 def _is_effector(joint: Joint) -> bool:
