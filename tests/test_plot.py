@@ -137,3 +137,17 @@ def test_the_text_says_when_the_worst_joints_own_limit_is_out_of_view():
     assert none.endswith("; limits beyond the view") and "its limit" not in none
     over, alarm = ratio_text([Peak(effort, "wrist", 60.0, 1.0, 54.0, 60 / 54)], effort, (0, 70))
     assert alarm and over == "peak/limit 1.11 (wrist, t=1 s)"
+
+
+def test_plot_to_stdout_writes_the_image_there(tmp_path, monkeypatch):
+    """`-o -` is stdout, as for compile: `trajc plot task -o - | display` wrote nothing to
+    stdout, exited 0 and left a file named '-' in the current folder (matplotlib's savefig
+    of a path). Now the image goes to the stream (png unless --format says otherwise)."""
+    monkeypatch.chdir(tmp_path)
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    png = CliRunner().invoke(app, ["plot", task, "-o", "-"])
+    assert png.exit_code == 0, png.output
+    assert png.stdout_bytes[:8] == b"\x89PNG\r\n\x1a\n" and len(png.stdout_bytes) > 40_000
+    svg = CliRunner().invoke(app, ["plot", task, "-o", "-", "--format", "svg"])
+    assert svg.exit_code == 0 and svg.stdout_bytes.startswith(b"<?xml")
+    assert not (tmp_path / "-").exists()

@@ -501,7 +501,8 @@ def scene(
                 "add 'obstacles:' or 'collision:'",
             )
         shown = plot_scene(compiled, output, time, paths)
-        print(f"wrote {output} (t = {shown:.6g} s)")
+        name = "<stdout>" if str(output) == "-" else output
+        print(f"wrote {name} (t = {shown:.6g} s)", file=sys.stderr)  # stdout may be the image
 
 
 def main() -> None:

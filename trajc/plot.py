@@ -95,9 +95,22 @@ def plot_trajectory(
     )  # fmt: skip
     fig.suptitle(f"{compiled.task.path.name} — {traj.robot}", fontsize=11)
     fig.tight_layout()
-    chosen = fmt or (output.suffix.lstrip(".").lower() if output.suffix else "png")
-    fig.savefig(output, dpi=110, format=chosen if chosen in FORMATS else "png")
+    save_figure(fig, output, fmt, dpi=110)
     plt.close(fig)
+
+
+def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
+    """Write a figure as `-o` writes (trajc.writers.write): "-" is stdout, a file is replaced
+    atomically, a FIFO written in place; `fmt` (png, svg, pdf) defaults to `output`'s
+    suffix, else png. matplotlib's savefig(path) would create a file named "-"."""
+    from io import BytesIO
+
+    from trajc.writers import write
+
+    chosen = fmt or (output.suffix.lstrip(".").lower() if output.suffix else "png")
+    image = BytesIO()
+    fig.savefig(image, dpi=dpi, format=chosen if chosen in FORMATS else "png")
+    write(output, [image.getvalue()])
 
 
 def _symmetric(limit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

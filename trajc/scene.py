@@ -9,6 +9,7 @@ import numpy as np
 
 from trajc import collision, robot_body, sphere_gaps
 from trajc.geometry import Box, Cylinder, Mesh, Sphere
+from trajc.plot import save_figure
 from trajc.sampling import grid
 
 
@@ -71,7 +72,7 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     ax.set_ylim(y0, y1)
     ax.set_zlim(z0, z1)
     ax.legend(loc="upper left")
-    fig.savefig(output, dpi=120)
+    save_figure(fig, output, None, dpi=120)
     plt.close(fig)
     return at
 
