@@ -458,3 +458,27 @@ def test_sidecar_spheres_are_used_only_if_they_contain_the_geometry(tmp_path):
     sidecar.write_text("panda_link2: [[0, 0, 0, 0.1]]\n")  # misses the capsule's ends
     with pytest.raises(RobotError, match=r"panda_link2.*uncovered by"):
         collision.load_body(load_robot(urdf))
+
+
+def test_info_collision_counts_shapes_in_english(tmp_path):
+    """`trajc info --collision` wrote '2 meshs' for example-robot-data's Go2 calf (and would
+    '2 boxs'): the plural of box and mesh is -es."""
+    from typer.testing import CliRunner
+
+    from trajc.cli import app
+
+    two_boxes = (
+        '<collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>'
+        '<collision><origin xyz="0 0 0.2"/><geometry><box size="0.1 0.1 0.1"/></geometry>'
+        "</collision>"
+    )
+    path = tmp_path / "arm.urdf"
+    path.write_text(
+        f'<robot name="arm"><link name="base"/><link name="l1">{two_boxes}</link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        "</robot>"
+    )
+    result = CliRunner().invoke(app, ["info", str(path), "--collision"])
+    assert result.exit_code == 0, result.output
+    assert "2 boxes" in result.output and "boxs" not in result.output

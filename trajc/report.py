@@ -94,6 +94,11 @@ def _found_contact(contacts, k) -> bool:
     )
 
 
+def _plural(kind: str) -> str:
+    """'boxes', 'meshes', 'spheres', 'cylinders'."""
+    return kind + ("es" if kind.endswith(("x", "s", "sh")) else "s")
+
+
 def collision_table(body, pairs) -> str:
     """`trajc info --collision`: every link's collision shapes, its sphere model (count,
     covering error: how far outside the geometry the spheres reach) and the self-collision
@@ -109,7 +114,7 @@ def collision_table(body, pairs) -> str:
         for placed in body.geometry[link]:
             kind = describe(placed.shape).split(" ")[0]
             kinds[kind] = kinds.get(kind, 0) + 1
-        shapes = ", ".join(f"{n} {k}{'s' if n > 1 else ''}" for k, n in kinds.items())
+        shapes = ", ".join(f"{n} {_plural(k) if n > 1 else k}" for k, n in kinds.items())
         rows.append([link, shapes, str(s.counts[k]), f"{errors[k] * 1e3:.3g}"])
     checked = ", ".join(f"{body.links[a]}–{body.links[c]}" for a, c in pairs.checked)
     reasons: dict[str, int] = {}
