@@ -151,3 +151,36 @@ def test_plot_to_stdout_writes_the_image_there(tmp_path, monkeypatch):
     svg = CliRunner().invoke(app, ["plot", task, "-o", "-", "--format", "svg"])
     assert svg.exit_code == 0 and svg.stdout_bytes.startswith(b"<?xml")
     assert not (tmp_path / "-").exists()
+
+
+@pytest.mark.parametrize("name", ["craig_7_1.yaml", "panda_lspb_lines.yaml", "via_spline.yaml"])
+def test_no_curve_runs_under_a_panels_text(monkeypatch, name):
+    """Each panel's text sits top left on a white box; the view left 12 % of the data's span
+    above it, so a peak early in the program ran under the box (panda_lspb_lines' TCP speed
+    at 0.163 m/s for its first 1.5 s looked cut off at the panel's top). No sample of any
+    curve lies behind a panel's text; and with more than ten joints each has its own colour
+    (tab10 alone gave the 11th the 1st one's)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    import trajc.plot
+    from trajc.plot import joint_colours, plot_trajectory
+
+    figures = []
+    monkeypatch.setattr(trajc.plot, "save_figure", lambda fig, *a, **k: figures.append(fig))
+    monkeypatch.setattr(plt, "close", lambda fig: None)
+    plot_trajectory(compiled_example(name), EXAMPLES / "unused.png", effort=True, jerk=True)
+    (fig,) = figures
+    fig.canvas.draw()  # places the texts' boxes
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:  # a twin axis (TCP angular speed) shares its panel's text
+        same = [a for a in fig.axes if a.get_position().bounds == ax.get_position().bounds]
+        texts = [t for a in same for t in a.texts]
+        boxes = [(t.get_bbox_patch() or t).get_window_extent(renderer) for t in texts]
+        for line in (c for c in ax.get_lines() if not c.get_label().startswith("_")):
+            xy = ax.transData.transform(np.column_stack(line.get_data()))
+            for box in boxes:
+                near = xy[:, 1] >= box.y0 - line.get_linewidth()  # points ~ pixels here
+                under = (xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & near
+                assert not under.any(), (name, ax.get_ylabel(), line.get_label())
+    assert len({tuple(c) for c in joint_colours()}) == 20

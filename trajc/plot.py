@@ -59,7 +59,7 @@ def plot_trajectory(
     rows = len(panels) + (1 if cartesian else 0)
     fig, axes = plt.subplots(rows, 1, figsize=(10, 1.0 + 2.1 * rows), sharex=True, squeeze=False)
     axes = axes[:, 0]
-    colours = [plt.get_cmap("tab10")(i) for i in range(10)]
+    colours = joint_colours()
     angular = [compiled.robot.joint(j).is_angular for j in traj.joints]
     for ax, (kind, values, (lower, upper)) in zip(axes, panels):
         for j, joint in enumerate(traj.joints):
@@ -89,14 +89,30 @@ def plot_trajectory(
     handles += [Patch(color=SCHEME_COLOURS.get(s, "0.8"), alpha=0.35, label=s) for s in schemes]
     if cartesian:
         handles.append(Patch(facecolor="white", edgecolor="0.4", hatch="///", label="Cartesian"))
-    axes[0].legend(
+    legend = axes[0].legend(
         handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
         frameon=False, title="joints, segments",
     )  # fmt: skip
     fig.suptitle(f"{compiled.task.path.name} — {traj.robot}", fontsize=11)
+    # the legend hangs beside the first panel: its height is no panel's, and tight_layout,
+    # counting it, spaced every row by what it hangs below that panel (a 13-joint arm's
+    # panels were a third gaps); it gets its width on the right instead
+    legend.set_in_layout(False)
     fig.tight_layout()
+    width = legend.get_window_extent().width / fig.bbox.width
+    fig.tight_layout(rect=(0.0, 0.0, 1.0 - width - 0.01, 1.0))
     save_figure(fig, output, fmt, dpi=110)
     plt.close(fig)
+
+
+def joint_colours() -> list:
+    """A colour per joint: tab10's ten, then tab20's lighter shade of each (tab20's even
+    entries are tab10's), so up to 20 joints are told apart; tab10 alone gave the 11th
+    joint the 1st one's colour (a human model's 13-joint arm)."""
+    from matplotlib import colormaps
+
+    tab20 = colormaps["tab20"]
+    return [tab20(2 * i) for i in range(10)] + [tab20(2 * i + 1) for i in range(10)]
 
 
 def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
@@ -122,10 +138,16 @@ def _unit(kind: LimitKind, angular: list[bool]) -> str:
     return " or ".join(units)
 
 
+#: the view's margin below the data and above it, as shares of the data's span: above, the
+#: panel's text (top left, on a white box) has the top ~10 % of the panel to itself (with
+#: 0.12 the box hid a curve's peak in the first seconds, panda_lspb_lines' TCP speed)
+MARGIN_BELOW, MARGIN_ABOVE = 0.12, 0.25
+
+
 def _view(values: np.ndarray) -> tuple[float, float]:
     lo, hi = float(np.min(values)), float(np.max(values))
     span = max(hi - lo, 0.05 * max(1.0, abs(hi)))  # a constant signal still gets an axis
-    return lo - 0.12 * span, hi + 0.12 * span
+    return lo - MARGIN_BELOW * span, hi + MARGIN_ABOVE * span
 
 
 def _widen(view: tuple[float, float], limit: float, values: np.ndarray) -> tuple[float, float]:
