@@ -184,3 +184,13 @@ def test_no_curve_runs_under_a_panels_text(monkeypatch, name):
                 under = (xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & near
                 assert not under.any(), (name, ax.get_ylabel(), line.get_label())
     assert len({tuple(c) for c in joint_colours()}) == 20
+
+
+def test_an_image_path_that_cannot_be_written_is_bad_input(tmp_path):
+    """`trajc plot task -o missing/x.png` (or -o a folder) was exit 3, 'internal error:
+    FileNotFoundError ... rerun with --debug'; compile says 'cannot write' and exits 2."""
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    for target in (tmp_path / "missing" / "x.png", tmp_path):
+        result = CliRunner().invoke(app, ["plot", task, "-o", str(target)])
+        assert result.exit_code == 2, result.output
+        assert f"cannot write {target}" in result.output and "internal" not in result.output

@@ -118,15 +118,22 @@ def joint_colours() -> list:
 def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
     """Write a figure as `-o` writes (trajc.writers.write): "-" is stdout, a file is replaced
     atomically, a FIFO written in place; `fmt` (png, svg, pdf) defaults to `output`'s
-    suffix, else png. matplotlib's savefig(path) would create a file named "-"."""
+    suffix, else png. matplotlib's savefig(path) would create a file named "-". A path that
+    cannot be written is bad input (TrajcError, exit 2), as for compile."""
     from io import BytesIO
 
+    from trajc.errors import TrajcError
     from trajc.writers import write
 
     chosen = fmt or (output.suffix.lstrip(".").lower() if output.suffix else "png")
     image = BytesIO()
     fig.savefig(image, dpi=dpi, format=chosen if chosen in FORMATS else "png")
-    write(output, [image.getvalue()])
+    try:
+        write(output, [image.getvalue()])
+    except BrokenPipeError:
+        raise  # the reader's choice: the CLI ends quietly
+    except OSError as exc:
+        raise TrajcError(f"cannot write {output}: {exc.strerror}") from None
 
 
 def _symmetric(limit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
