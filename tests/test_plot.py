@@ -137,3 +137,60 @@ def test_the_text_says_when_the_worst_joints_own_limit_is_out_of_view():
     assert none.endswith("; limits beyond the view") and "its limit" not in none
     over, alarm = ratio_text([Peak(effort, "wrist", 60.0, 1.0, 54.0, 60 / 54)], effort, (0, 70))
     assert alarm and over == "peak/limit 1.11 (wrist, t=1 s)"
+
+
+def test_plot_to_stdout_writes_the_image_there(tmp_path, monkeypatch):
+    """`-o -` is stdout, as for compile: `trajc plot task -o - | display` wrote nothing to
+    stdout, exited 0 and left a file named '-' in the current folder (matplotlib's savefig
+    of a path). Now the image goes to the stream (png unless --format says otherwise)."""
+    monkeypatch.chdir(tmp_path)
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    png = CliRunner().invoke(app, ["plot", task, "-o", "-"])
+    assert png.exit_code == 0, png.output
+    assert png.stdout_bytes[:8] == b"\x89PNG\r\n\x1a\n" and len(png.stdout_bytes) > 40_000
+    svg = CliRunner().invoke(app, ["plot", task, "-o", "-", "--format", "svg"])
+    assert svg.exit_code == 0 and svg.stdout_bytes.startswith(b"<?xml")
+    assert not (tmp_path / "-").exists()
+
+
+@pytest.mark.parametrize("name", ["craig_7_1.yaml", "panda_lspb_lines.yaml", "via_spline.yaml"])
+def test_no_curve_runs_under_a_panels_text(monkeypatch, name):
+    """Each panel's text sits top left on a white box; the view left 12 % of the data's span
+    above it, so a peak early in the program ran under the box (panda_lspb_lines' TCP speed
+    at 0.163 m/s for its first 1.5 s looked cut off at the panel's top). No sample of any
+    curve lies behind a panel's text; and with more than ten joints each has its own colour
+    (tab10 alone gave the 11th the 1st one's)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    import trajc.plot
+    from trajc.plot import joint_colours, plot_trajectory
+
+    figures = []
+    monkeypatch.setattr(trajc.plot, "save_figure", lambda fig, *a, **k: figures.append(fig))
+    monkeypatch.setattr(plt, "close", lambda fig: None)
+    plot_trajectory(compiled_example(name), EXAMPLES / "unused.png", effort=True, jerk=True)
+    (fig,) = figures
+    fig.canvas.draw()  # places the texts' boxes
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:  # a twin axis (TCP angular speed) shares its panel's text
+        same = [a for a in fig.axes if a.get_position().bounds == ax.get_position().bounds]
+        texts = [t for a in same for t in a.texts]
+        boxes = [(t.get_bbox_patch() or t).get_window_extent(renderer) for t in texts]
+        for line in (c for c in ax.get_lines() if not c.get_label().startswith("_")):
+            xy = ax.transData.transform(np.column_stack(line.get_data()))
+            for box in boxes:
+                near = xy[:, 1] >= box.y0 - line.get_linewidth()  # points ~ pixels here
+                under = (xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & near
+                assert not under.any(), (name, ax.get_ylabel(), line.get_label())
+    assert len({tuple(c) for c in joint_colours()}) == 20
+
+
+def test_an_image_path_that_cannot_be_written_is_bad_input(tmp_path):
+    """`trajc plot task -o missing/x.png` (or -o a folder) was exit 3, 'internal error:
+    FileNotFoundError ... rerun with --debug'; compile says 'cannot write' and exits 2."""
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    for target in (tmp_path / "missing" / "x.png", tmp_path):
+        result = CliRunner().invoke(app, ["plot", task, "-o", str(target)])
+        assert result.exit_code == 2, result.output
+        assert f"cannot write {target}" in result.output and "internal" not in result.output
