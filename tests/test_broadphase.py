@@ -136,6 +136,18 @@ def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuratio
     np.testing.assert_array_equal(grid.at(np.arange(count)), np.concatenate(points))  # exactly
 
 
+def test_a_stride_pass_skipped_or_not_gives_the_same_answers(space, monkeypatch):
+    """edge_looks skips a stride pass where the last pass would look at little more
+    (PASS_ROWS): whether it does changes which configurations are computed, never the
+    answers (every configuration is looked at or certified)."""
+    edges = _edges(space, 12, 1) + [(a, a + 0.02) for a, _ in _edges(space, 6, 2)]
+    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
+    every = [bool(space.free(edge_checks.edge_points(space, a, b, delta)).all()) for a, b in edges]
+    for rows in (0, 48, 10**9):
+        monkeypatch.setattr(edge_checks, "PASS_ROWS", rows)
+        assert edge_checks.edges_free(space, edges, delta)[0] == every
+
+
 def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG

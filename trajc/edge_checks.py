@@ -43,6 +43,11 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
 #: edges collide); one that is free certifies its neighbours within its clearance (below);
 #: the configurations left after the last stride are looked at all together
 STRIDES = (64, 8)
+#: a collision call's fixed cost, in configurations (~0.8 ms a call against ~16 µs a row on
+#: a Panda scene): a stride pass is skipped where it would leave the last pass no more than
+#: this many fewer configurations to look at (the answers are the same either way: every
+#: configuration is looked at or certified)
+PASS_ROWS = 48
 CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
 
 
@@ -61,12 +66,15 @@ def certified_steps(
     ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
         pair.min(axis=1, initial=np.inf) >= 0.0
     )
-    with np.errstate(divide="ignore", invalid="ignore"):
-        by_link = np.where(
-            link_step > 0, (link_gap - fs.margin - CERTIFY_SLACK) / link_step, np.inf
-        )
-        by_pair = np.where(pair_step > 0, (pair - CERTIFY_SLACK) / pair_step, np.inf)
-    steps = np.minimum(by_link.min(axis=1, initial=np.inf), by_pair.min(axis=1, initial=np.inf))
+    # each link's and pair's steps side by side (inf where the step moves it not at all),
+    # divided only where they move: one array, one least
+    links = link_gap.shape[1]
+    by = np.full((len(q), links + pair.shape[1]), np.inf)
+    np.divide(
+        link_gap - fs.margin - CERTIFY_SLACK, link_step, out=by[:, :links], where=link_step > 0
+    )
+    np.divide(pair - CERTIFY_SLACK, pair_step, out=by[:, links:], where=pair_step > 0)
+    steps = by.min(axis=1, initial=np.inf)
     return np.where(ok, np.floor(np.maximum(steps, 0.0)), -1.0)
 
 
@@ -97,8 +105,13 @@ def _repeats(q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         return np.arange(len(q)), None
     key = q @ np.arange(1.0, q.shape[1] + 1.0)
     order = np.argsort(key, kind="stable")
-    sorted_q = q[order]
-    same = (key[order][1:] == key[order][:-1]) & np.all(sorted_q[1:] == sorted_q[:-1], axis=1)
+    sorted_key = key[order]
+    # rows compared only where their keys are equal (few are)
+    tie = np.flatnonzero(sorted_key[1:] == sorted_key[:-1])
+    if not len(tie):
+        return order, None
+    same = np.zeros(len(q) - 1, dtype=bool)
+    same[tie] = np.all(q[order[tie + 1]] == q[order[tie]], axis=1)
     if not same.any():
         return order, None
     return order, np.concatenate(([0], np.cumsum(~same)))
@@ -144,11 +157,29 @@ def each_distance(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (np.abs(a - b)[:, None, :] @ fs.lever)[:, 0]
 
 
-def edge_grid(fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]], delta: float) -> EdgeGrid:
+@dataclass(frozen=True, slots=True)
+class Edges:
+    """Edges as two arrays, their starts and ends (E, n_joints) (what a caller holding node
+    indices gathers in one take each, where a list of (start, end) pairs costs a Python
+    step and a row copy an edge: a narrow end's look across has ~1,000)."""
+
+    start: np.ndarray
+    end: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+
+def edge_grid(
+    fs: FreeSpace, edges: list[tuple[np.ndarray, np.ndarray]] | Edges, delta: float
+) -> EdgeGrid:
     """Every edge's `edge_points` (the same steps: ⌈d/Δ⌉, at least 1), numbered in one
     sequence, placed only where looked at (`EdgeGrid.at`)."""
-    start = np.array([a for a, _ in edges])
-    end = np.array([b for _, b in edges])
+    if isinstance(edges, Edges):
+        start, end = edges.start, edges.end
+    else:
+        start = np.array([a for a, _ in edges])
+        end = np.array([b for _, b in edges])
     span = end - start
     d = each_distance(fs, start, end)
     steps = np.maximum(1, np.ceil(d / delta)).astype(np.int64)
@@ -192,7 +223,7 @@ def edges_free(
 
 def edge_looks(
     fs: FreeSpace,
-    edges: list[tuple[np.ndarray, np.ndarray]],
+    edges: list[tuple[np.ndarray, np.ndarray]] | Edges,
     delta: float,
     coarse: bool | list[bool] = False,
     looked: list[np.ndarray | None] | None = None,
@@ -213,24 +244,20 @@ def edge_looks(
     asked for when only the last pass is left and no edge has been found in collision, whose
     coarse look (`edge_looks(also(), coarse=True)`'s) is made in that pass's collision call
     and returned as `ahead`."""
-    if not edges:
+    if not len(edges):
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
     step = np.abs(grid.span) / grid.steps[:, None]
     link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
-    only = np.broadcast_to(np.asarray(coarse, dtype=bool), (len(edges),))
+    only = np.full(len(edges), coarse) if isinstance(coarse, bool) else np.array(coarse, dtype=bool)
     alive = np.ones(len(edges), dtype=bool)
     known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
-    at = _first_stride(grid, STRIDES[0])
-    owner = np.repeat(
-        np.arange(len(edges)), grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
-    )
+    at, owner, stride_first = _first_stride(grid)
     reach = np.empty(len(at))
     look = ~known[owner]
     if not look.all():
         assert looked is not None
-        reach[~look] = np.concatenate([looked[e] for e in np.unique(owner[~look])])
-    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
+        reach[~look] = np.concatenate([looked[e] for e in np.flatnonzero(known)])
     # where every edge checked in full has its first stride from an earlier look (a lazy
     # search's path, its corridor coarse), their second stride goes with the others' first
     together = bool(look.any() and (~only).any() and not (~only & ~known).any())
@@ -268,8 +295,8 @@ def edge_looks(
     if len(full):
         for stride in strides:
             pick = np.flatnonzero(unsettled & (index % stride == 0))
-            if not len(pick):
-                break
+            if not len(pick) or np.count_nonzero(unsettled) - len(pick) <= PASS_ROWS:
+                break  # the last pass looks at them all for less than one more pass costs
             at, owner = t[pick], t_owner[pick]
             reach = certified_steps(fs, grid.at(at, owner), link_step[owner], pair_step[owner])
             alive[owner[reach < 0]] = False
@@ -294,8 +321,7 @@ def _last_pass_with_coarse(fs: FreeSpace, q: np.ndarray, edges, delta: float):
     the certified steps are ≥ 0 and within the joint limits)."""
     grid = edge_grid(fs, edges, delta)
     step = np.abs(grid.span) / grid.steps[:, None]
-    at = _first_stride(grid, STRIDES[0])
-    owner = np.repeat(np.arange(len(edges)), np.diff(_first_stride_bounds(grid)))
+    at, owner, stride_first = _first_stride(grid)
     n = len(q)
     found = certified_steps(
         fs,
@@ -307,14 +333,7 @@ def _last_pass_with_coarse(fs: FreeSpace, q: np.ndarray, edges, delta: float):
     reach = found[n:]
     alive = np.ones(len(edges), dtype=bool)
     alive[owner[reach < 0]] = False
-    stride_first = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(edges)))))
     return free, EdgeLooks(tuple(alive.tolist()), grid.count, reach, stride_first)
-
-
-def _first_stride_bounds(grid: EdgeGrid) -> np.ndarray:
-    """Where each edge's entries begin in `_first_stride(grid, STRIDES[0])`'s (E + 1,)."""
-    counts = grid.steps // STRIDES[0] + 1 + (grid.steps % STRIDES[0] != 0)
-    return np.concatenate(([0], np.cumsum(counts)))
 
 
 def _full_configurations(grid: EdgeGrid, full: np.ndarray):
@@ -332,12 +351,15 @@ def _local_index(counts: np.ndarray) -> np.ndarray:
     return np.arange(int(counts.sum())) - np.repeat(starts, counts)
 
 
-def _first_stride(grid: EdgeGrid, stride: int) -> np.ndarray:
-    """The flat indices, in order, of every `stride`-th configuration of each edge and of
-    its end."""
+def _first_stride(grid: EdgeGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The flat indices, in order, of every STRIDES[0]-th configuration of each edge and of
+    its end (at least its two ends), the edge of each, and where each edge's begin (E + 1,)."""
+    stride = STRIDES[0]
     counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
-    owner = np.repeat(np.arange(len(grid.steps)), counts)
-    return grid.first[owner] + np.minimum(_local_index(counts) * stride, grid.steps[owner])
+    bounds = np.concatenate(([0], np.cumsum(counts)))
+    owner = np.repeat(np.arange(len(counts)), counts)
+    local = np.arange(bounds[-1]) - bounds[owner]  # 0 … counts[e] − 1 along each edge
+    return grid.first[owner] + np.minimum(local * stride, grid.steps[owner]), owner, bounds
 
 
 def _certify(t, t_owner, unsettled, at, at_owner, reach) -> None:
