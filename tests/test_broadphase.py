@@ -148,6 +148,40 @@ def test_a_stride_pass_skipped_or_not_gives_the_same_answers(space, monkeypatch)
         assert edge_checks.edges_free(space, edges, delta)[0] == every
 
 
+def test_edge_keys_told_apart_by_a_mask_are_numpys_unique(monkeypatch):
+    """roadmap._distinct marks keys in a mask where their range is small: np.unique's
+    answer, values and type, either way."""
+    keys = np.random.default_rng(3).integers(0, 5000, size=800)
+    for largest in (1 << 22, 0):
+        monkeypatch.setattr(roadmap, "DISTINCT_MASK", largest)
+        found = roadmap._distinct(keys, 5000)
+        np.testing.assert_array_equal(found, np.unique(keys))
+        assert found.dtype == np.unique(keys).dtype
+
+
+def test_coarse_looks_noted_at_once_are_each_edges_first_stride(space):
+    """_Search._note_coarse notes a batch's coarse looks at once: each edge PASSED with its
+    first stride (EdgeLooks.first) where that found no collision, 0 where it did."""
+    rng = np.random.default_rng(4)
+    q = rng.uniform(space.lower, space.upper, size=(40, len(space.lower)))
+    settings = cell.RoadmapSettings(nodes=300)
+    delta = free_space.resolution(settings, space.margin)
+    search = roadmap._Search(space, roadmap.Roadmap(space, settings), q, delta)
+    edges = np.arange(0, len(search.first), 3)
+    looks = edge_checks.edge_looks(
+        space, [(q[search.first[e]], q[search.second[e]]) for e in edges], delta, True
+    )
+    search._note_coarse(edges, looks, 0)
+    for k, e in enumerate(edges):
+        first = looks.first(k)
+        assert search.state[e] == (roadmap.PASSED if first is not None else 0)
+        noted = search.passed.get((int(search.first[e]), int(search.second[e])))
+        assert (noted is None) == (first is None)
+        if first is not None:
+            np.testing.assert_array_equal(noted, first)
+    assert 0 < len(search.passed) < len(edges)  # both kinds of look
+
+
 def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG

@@ -56,13 +56,12 @@ edges between them already checked).
 from __future__ import annotations
 
 import hashlib
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
 from trajc.cell import RoadmapSettings
-from trajc.edge_checks import STRIDES, EdgeLooks, edge_looks
+from trajc.edge_checks import STRIDES, EdgeLooks, Edges, edge_looks
 from trajc.free_space import FreeSpace, resolution
 from trajc.shortcut import shortcut
 
@@ -130,8 +129,22 @@ def _neighbour_edges(fs: FreeSpace, q: np.ndarray, k: int) -> tuple[np.ndarray, 
     cols = nearest.ravel()
     keep = cols != rows
     a, b = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
-    key = np.unique(a.astype(np.int64) * n + b)
+    key = _distinct(a.astype(np.int64) * n + b, n * n)
     return key // n, key % n
+
+
+def _distinct(keys: np.ndarray, size: int) -> np.ndarray:
+    """The distinct values of `keys` (integers in [0, size)), sorted: np.unique's answer, by
+    a mask where `size` is small enough (no sort; a roadmap of ~300 nodes has ~3,000 edge
+    keys in 90,000)."""
+    if size > DISTINCT_MASK:
+        return np.unique(keys)
+    mask = np.zeros(size, dtype=bool)
+    mask[keys] = True
+    return np.flatnonzero(mask)
+
+
+DISTINCT_MASK = 1 << 22  # the largest key range `_distinct` marks in a mask
 
 
 def plan(
@@ -249,9 +262,10 @@ class _Search:
         # samples, node i ≥ 2 being sample i − 2)
         state = np.full(len(first), -1, dtype=np.int8)
         if roadmap.known:
+            known = roadmap.known
             state[:] = [
-                roadmap.known.get((int(a) - 2, int(b) - 2), -1) if a >= 2 else -1
-                for a, b in zip(first, second)
+                known.get((a - 2, b - 2), -1) if a >= 2 else -1
+                for a, b in zip(first.tolist(), second.tolist())
             ]
         self._set_edges(first, second, state)
         self.passed: dict[tuple[int, int], np.ndarray] = {}  # PASSED edges' first stride
@@ -259,13 +273,15 @@ class _Search:
 
     def _set_edges(self, first: np.ndarray, second: np.ndarray, state: np.ndarray) -> None:
         self.first, self.second, self.state = first, second, state
+        self.key = first.astype(np.int64) * len(self.q) + second  # sorted, as the edges are
         self.weight = self.fs.distance(self.q[first], self.q[second])
         # the graph both ways as CSR arrays, rows in order and columns sorted within each
         # (the layout scipy gives the (row, column) form), of which each search keeps the
         # live edges
         rows, cols = np.concatenate([first, second]), np.concatenate([second, first])
-        order = np.lexsort((cols, rows))
-        self.both_rows, self.both_cols = rows[order], cols[order]
+        order = np.argsort(rows.astype(np.int64) * len(self.q) + cols)  # by row, then column
+        # int32 columns: the index type scipy's csgraph takes (no copy a search)
+        self.both_rows, self.both_cols = rows[order], cols[order].astype(np.int32)
         self.both_weight = np.concatenate([self.weight, self.weight])[order]
         self.both_edge = np.tile(np.arange(len(first)), 2)[order]
 
@@ -294,7 +310,7 @@ class _Search:
         keep = cols != rows
         a, b = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
         key_old = self.first.astype(np.int64) * n + self.second
-        key = np.union1d(key_old, a.astype(np.int64) * n + b)
+        key = _distinct(np.concatenate([key_old, a.astype(np.int64) * n + b]), n * n)
         state = np.full(len(key), -1, dtype=np.int8)
         state[np.searchsorted(key, key_old)] = self.state
         self._set_edges(key // n, key % n, state)
@@ -310,7 +326,7 @@ class _Search:
         across = np.nonzero((self.state == -1) & (self.second >= self.shared) & long)[0]
         looks = edge_looks(
             self.fs,
-            [(self.q[self.first[e]], self.q[self.second[e]]) for e in across],
+            Edges(self.q[self.first[across]], self.q[self.second[across]]),
             self.delta,
             True,
         )
@@ -320,11 +336,36 @@ class _Search:
     def _note_coarse(self, edges, looks: EdgeLooks, offset: int) -> None:
         """What coarse looks (`looks`' entries from `offset` on) found of `edges`: PASSED,
         their first stride kept for a full check later, or 0 (in collision)."""
-        for k, e in enumerate(edges, start=offset):
-            look = looks.first(k)
-            if look is not None:
-                self.passed[(int(self.first[e]), int(self.second[e]))] = look
-            self.state[e] = PASSED if look is not None else 0
+        edges = np.asarray(edges, dtype=np.int64)
+        if not len(edges):
+            return
+        bounds = looks.stride_first[offset : offset + len(edges) + 1]
+        assert (np.diff(bounds) > 0).all()  # an edge's first stride: its ends at least
+        reach = looks.stride_reach[bounds[0] : bounds[-1]]
+        ok = np.minimum.reduceat(reach, bounds[:-1] - bounds[0]) >= 0  # EdgeLooks.first's
+        self.state[edges] = np.where(ok, PASSED, 0)
+        k = np.flatnonzero(ok)
+        passed = zip(
+            self.first[edges[k]].tolist(),
+            self.second[edges[k]].tolist(),
+            bounds[k].tolist(),
+            bounds[k + 1].tolist(),
+        )
+        for a, b, lo, hi in passed:
+            self.passed[(a, b)] = looks.stride_reach[lo:hi]
+
+    def _edge_indices(self, path: list[int]) -> np.ndarray:
+        """The indices of a path's edges (consecutive nodes) in the sorted edge arrays."""
+        a, b = np.array(path[:-1], dtype=np.int64), np.array(path[1:], dtype=np.int64)
+        return np.searchsorted(self.key, np.minimum(a, b) * len(self.q) + np.maximum(a, b))
+
+    def _share(self, edges: np.ndarray) -> None:
+        """What the last check found of `edges` between two of the shared roadmap's samples
+        (free or in collision, not PASSED), kept in the Roadmap for its other segments."""
+        first, second, state = self.first[edges], self.second[edges], self.state[edges]
+        mine = (first >= 2) & (second < self.shared) & ((state == 0) | (state == 1))
+        for a, b, st in zip(first[mine].tolist(), second[mine].tolist(), state[mine].tolist()):
+            self.roadmap.known[(a - 2, b - 2)] = bool(st)
 
     def enclosed(self) -> list[str]:
         """The ends every edge of which is known to collide."""
@@ -359,7 +400,7 @@ class _Search:
                 (
                     self.both_weight[live],
                     self.both_cols[live],
-                    np.concatenate(([0], np.cumsum(counts))),
+                    np.concatenate(([0], np.cumsum(counts))).astype(np.int32),
                 ),
                 shape=(n, n),
             )
@@ -372,37 +413,27 @@ class _Search:
             while path[-1] != 0:
                 path.append(int(pred[0, path[-1]]))
             path.reverse()
-            on_path = [_edge_index(first, second, a, b) for a, b in itertools.pairwise(path)]
-            if all(state[e] == 1 for e in on_path):
+            on_path = self._edge_indices(path)
+            if (state[on_path] == 1).all():
                 return path, checked
-            todo = [e for e in on_path if state[e] != 1]
+            todo = on_path[state[on_path] != 1].tolist()
             near = [e for e in _corridor(state, first, second, self.weight, dist) if e not in todo]
+            both = np.array(todo + near, dtype=np.int64)
             looks = edge_looks(
                 fs,
-                [(q[first[e]], q[second[e]]) for e in todo + near],
+                Edges(q[first[both]], q[second[both]]),
                 delta,
                 [False] * len(todo) + [True] * len(near),
-                [self.passed.get((int(first[e]), int(second[e]))) for e in todo]
+                [self.passed.get(ends) for ends in zip(first[todo].tolist(), second[todo].tolist())]
                 + [None] * len(near),
             )
             ok, checked = looks.free, checked + looks.count
-            for e, good in zip(todo, ok):
-                state[e] = int(good)
+            state[todo] = ok[: len(todo)]
             self._note_coarse(near, looks, len(todo))
-            for e in todo + near:
-                if first[e] >= 2 and second[e] < self.shared and state[e] in (0, 1):
-                    self.roadmap.known[(int(first[e]) - 2, int(second[e]) - 2)] = bool(state[e])
+            self._share(both)
             if all(ok[: len(todo)]):
                 return path, checked
         return None, checked
-
-
-def _edge_index(first: np.ndarray, second: np.ndarray, a: int, b: int) -> int:
-    """The index of edge {a, b} in the sorted (first, second) arrays."""
-    lo, hi = min(a, b), max(a, b)
-    n_before = np.searchsorted(first, lo, side="left")
-    n_upto = np.searchsorted(first, lo, side="right")
-    return int(n_before + np.searchsorted(second[n_before:n_upto], hi))
 
 
 PASSED = 2  # an edge's state: the coarse stride found no collision (not yet a proof)

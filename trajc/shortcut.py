@@ -201,35 +201,38 @@ def _random_shortcuts(
     # a straight try's saving, all at once (each the float of _length of its two points)
     straight = (u[:, 1] - u[:, 0]) - each_distance(fs, points[:, 0], points[:, 1])
     tries, pieces, saving = [], [], []
-    for k in range(SHORTCUT_TRIES):
-        if edge[k, 0] == edge[k, 1]:
+    # the loop on Python numbers (a numpy scalar's every index and comparison costs more)
+    ends, joints, straights = edge.tolist(), joint.tolist(), straight.tolist()
+    for k, ((e0, e1), j, saves) in enumerate(zip(ends, joints, straights)):
+        if e0 == e1:
             continue
-        a, b = points[k, 0], points[k, 1]
-        if joint[k] < 0:
-            piece, saves = points[k], straight[k]
+        if j < 0:
+            piece = points[k]
         else:
-            inner = path[edge[k, 0] + 1 : edge[k, 1] + 1].copy()
-            f = (along[edge[k, 0] + 1 : edge[k, 1] + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
-            inner[:, joint[k]] = a[joint[k]] + f * (b[joint[k]] - a[joint[k]])
+            a, b = points[k, 0], points[k, 1]
+            inner = path[e0 + 1 : e1 + 1].copy()
+            f = (along[e0 + 1 : e1 + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
+            inner[:, j] = a[j] + f * (b[j] - a[j])
             piece = np.concatenate([a[None], inner, b[None]])
-            saves = (u[k, 1] - u[k, 0]) - _length(fs, piece)
+            saves = float((u[k, 1] - u[k, 0]) - _length(fs, piece))
         if saves > 1e-12:  # a try that saves nothing is never taken: not checked
             tries.append(k)
             pieces.append(piece)
-            saving.append(float(saves))
+            saving.append(saves)
     if not tries:
         return None
     order = sorted(range(len(tries)), key=lambda i: -saving[i])
+    begin, finish = u[tries, 0].tolist(), u[tries, 1].tolist()  # each try's span along the path
 
     def largest_first(state: np.ndarray) -> list[int]:
         """The tries spliced in: the largest saving first, each only where it overlaps none
         already taken (a try of state 0, in collision, left out)."""
         taken: list[int] = []
+        known = state.tolist()
         for i in order:
-            k = tries[i]
-            if state[i] == 0:
+            if known[i] == 0:
                 continue
-            if all(u[k, 1] <= u[tries[j], 0] or u[k, 0] >= u[tries[j], 1] for j in taken):
+            if all(begin[i] >= finish[j] or finish[i] <= begin[j] for j in taken):
                 taken.append(i)
         return taken
 
@@ -248,7 +251,7 @@ def _random_shortcuts(
         out.extend(path[at + 1 :])
         return _without_repeats(np.array(out))
 
-    candidates = [[(p[i], p[i + 1]) for i in range(len(p) - 1)] for p in pieces]
+    candidates = [list(itertools.pairwise(p)) for p in pieces]
     return _Stage(candidates, largest_first, result)
 
 
