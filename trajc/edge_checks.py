@@ -66,16 +66,23 @@ def certified_steps(
     ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
         pair.min(axis=1, initial=np.inf) >= 0.0
     )
+    out = np.full(len(q), -1.0)
+    free = np.flatnonzero(ok)  # a coarse look's rows mostly collide: steps only for the free
+    if not len(free):
+        return out
+    if len(free) < len(q):
+        link_gap, pair = link_gap[free], pair[free]
+        link_step, pair_step = link_step[free], pair_step[free]
     # each link's and pair's steps side by side (inf where the step moves it not at all),
     # divided only where they move: one array, one least
     links = link_gap.shape[1]
-    by = np.full((len(q), links + pair.shape[1]), np.inf)
+    by = np.full((len(free), links + pair.shape[1]), np.inf)
     np.divide(
         link_gap - fs.margin - CERTIFY_SLACK, link_step, out=by[:, :links], where=link_step > 0
     )
     np.divide(pair - CERTIFY_SLACK, pair_step, out=by[:, links:], where=pair_step > 0)
-    steps = by.min(axis=1, initial=np.inf)
-    return np.where(ok, np.floor(np.maximum(steps, 0.0)), -1.0)
+    out[free] = np.floor(np.maximum(by.min(axis=1, initial=np.inf), 0.0))
+    return out
 
 
 def _least_gaps(fs: FreeSpace, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -143,9 +150,10 @@ class EdgeGrid:
         k·(1/steps); a + s·(b − a); the end exactly b)."""
         e = self.owner(t) if e is None else e
         k = t - self.first[e]
-        s = k * (1.0 / self.steps[e]) + 0.0
+        steps = self.steps[e]
+        s = k * (1.0 / steps) + 0.0
         out = self.start[e] + s[:, None] * self.span[e]
-        last = k == self.steps[e]
+        last = k == steps
         out[last] = self.end[e[last]]
         return out
 
