@@ -240,7 +240,7 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
 
 def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
     """certified_steps computes a configuration a batch holds more than once a single time:
-    the answers are those of each row alone."""
+    the answers are those of each row alone, and those of not looking for repeats."""
     q = _walk(space, 30, 6)
     batch = np.concatenate([q, q[::3], q[5:9]])
     steps = np.random.default_rng(6).uniform(1e-4, 2e-3, size=(len(batch), len(q[0])))
@@ -253,6 +253,9 @@ def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
         for k in range(len(batch))
     ]
     np.testing.assert_array_equal(reach, alone)
+    # not looked for (a stride pass inside its edges), the repeats are computed each time
+    unsought = edge_checks.certified_steps(space, batch, link_step, pair_step, repeats=False)
+    np.testing.assert_array_equal(unsought, reach)
     _, group = edge_checks._repeats(batch)
     assert group is not None and group[-1] + 1 == len(q)  # every repeat found
 

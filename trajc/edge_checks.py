@@ -52,7 +52,11 @@ CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it rea
 
 
 def certified_steps(
-    fs: FreeSpace, q: np.ndarray, link_step: np.ndarray, pair_step: np.ndarray
+    fs: FreeSpace,
+    q: np.ndarray,
+    link_step: np.ndarray,
+    pair_step: np.ndarray,
+    repeats: bool = True,
 ) -> np.ndarray:
     """(N,) for configurations q (N, n_joints) within the joint limits, each on an edge
     whose step moves each link's spheres at most `link_step` (N, L) m and each checked
@@ -61,8 +65,15 @@ def certified_steps(
     stays free, −1 where it is not free here. A link's gap to a fixed obstacle falls by at
     most its motion, a pair's by at most their relative motion: the least over links of
     (gap − margin − CERTIFY_SLACK) / link_step and over pairs of (gap − CERTIFY_SLACK) /
-    pair_step (the gaps are the model's lower bounds: those of free())."""
-    link_gap, pair = _least_gaps(fs, q)
+    pair_step (the gaps are the model's lower bounds: those of free()). `repeats`: whether
+    q may hold a configuration more than once (the edges' ends: `_least_gaps` computes it
+    once); a stride pass past the first looks only inside its edges (their ends were
+    the first's), and a search for repeats there finds none."""
+    if repeats:
+        link_gap, pair = _least_gaps(fs, q)
+    else:
+        per_link, pair = fs._gaps(q, fs.margin, 0.0)
+        link_gap = per_link.min(axis=1, initial=np.inf)
     ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
         pair.min(axis=1, initial=np.inf) >= 0.0
     )
@@ -306,7 +317,9 @@ def edge_looks(
             if not len(pick) or np.count_nonzero(unsettled) - len(pick) <= PASS_ROWS:
                 break  # the last pass looks at them all for less than one more pass costs
             at, owner = t[pick], t_owner[pick]
-            reach = certified_steps(fs, grid.at(at, owner), link_step[owner], pair_step[owner])
+            reach = certified_steps(
+                fs, grid.at(at, owner), link_step[owner], pair_step[owner], repeats=False
+            )
             alive[owner[reach < 0]] = False
             unsettled &= alive[t_owner]  # a dead edge needs no more looks
             _certify(t, t_owner, unsettled, at, owner, reach)
