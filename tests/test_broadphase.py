@@ -136,6 +136,52 @@ def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuratio
     np.testing.assert_array_equal(grid.at(np.arange(count)), np.concatenate(points))  # exactly
 
 
+def test_a_stride_pass_skipped_or_not_gives_the_same_answers(space, monkeypatch):
+    """edge_looks skips a stride pass where the last pass would look at little more
+    (PASS_ROWS): whether it does changes which configurations are computed, never the
+    answers (every configuration is looked at or certified)."""
+    edges = _edges(space, 12, 1) + [(a, a + 0.02) for a, _ in _edges(space, 6, 2)]
+    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
+    every = [bool(space.free(edge_checks.edge_points(space, a, b, delta)).all()) for a, b in edges]
+    for rows in (0, 48, 10**9):
+        monkeypatch.setattr(edge_checks, "PASS_ROWS", rows)
+        assert edge_checks.edges_free(space, edges, delta)[0] == every
+
+
+def test_edge_keys_told_apart_by_a_mask_are_numpys_unique(monkeypatch):
+    """roadmap._distinct marks keys in a mask where their range is small: np.unique's
+    answer, values and type, either way."""
+    keys = np.random.default_rng(3).integers(0, 5000, size=800)
+    for largest in (1 << 22, 0):
+        monkeypatch.setattr(roadmap, "DISTINCT_MASK", largest)
+        found = roadmap._distinct(keys, 5000)
+        np.testing.assert_array_equal(found, np.unique(keys))
+        assert found.dtype == np.unique(keys).dtype
+
+
+def test_coarse_looks_noted_at_once_are_each_edges_first_stride(space):
+    """_Search._note_coarse notes a batch's coarse looks at once: each edge PASSED with its
+    first stride (EdgeLooks.first) where that found no collision, 0 where it did."""
+    rng = np.random.default_rng(4)
+    q = rng.uniform(space.lower, space.upper, size=(40, len(space.lower)))
+    settings = cell.RoadmapSettings(nodes=300)
+    delta = free_space.resolution(settings, space.margin)
+    search = roadmap._Search(space, roadmap.Roadmap(space, settings), q, delta)
+    edges = np.arange(0, len(search.first), 3)
+    looks = edge_checks.edge_looks(
+        space, [(q[search.first[e]], q[search.second[e]]) for e in edges], delta, True
+    )
+    search._note_coarse(edges, looks, 0)
+    for k, e in enumerate(edges):
+        first = looks.first(k)
+        assert search.state[e] == (roadmap.PASSED if first is not None else 0)
+        noted = search.passed.get((int(search.first[e]), int(search.second[e])))
+        assert (noted is None) == (first is None)
+        if first is not None:
+            np.testing.assert_array_equal(noted, first)
+    assert 0 < len(search.passed) < len(edges)  # both kinds of look
+
+
 def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
     right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
@@ -194,7 +240,7 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
 
 def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
     """certified_steps computes a configuration a batch holds more than once a single time:
-    the answers are those of each row alone."""
+    the answers are those of each row alone, and those of not looking for repeats."""
     q = _walk(space, 30, 6)
     batch = np.concatenate([q, q[::3], q[5:9]])
     steps = np.random.default_rng(6).uniform(1e-4, 2e-3, size=(len(batch), len(q[0])))
@@ -207,6 +253,9 @@ def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
         for k in range(len(batch))
     ]
     np.testing.assert_array_equal(reach, alone)
+    # not looked for (a stride pass inside its edges), the repeats are computed each time
+    unsought = edge_checks.certified_steps(space, batch, link_step, pair_step, repeats=False)
+    np.testing.assert_array_equal(unsought, reach)
     _, group = edge_checks._repeats(batch)
     assert group is not None and group[-1] + 1 == len(q)  # every repeat found
 
