@@ -254,41 +254,57 @@ def five_point_sides(
     n = len(x)
     cuts = np.unique(np.concatenate([[0, n - 1], [] if breaks is None else breaks]))
     cuts = np.unique(cuts.astype(int).clip(0, n - 1))
-    before, after = np.zeros_like(y), np.zeros_like(y)
-    short = np.zeros(n, dtype=bool)
-    for a, b in itertools.pairwise(cuts):
-        if b - a < 4:
-            short[a : b + 1] = True
-            continue
-        i = np.arange(a, b + 1)
-        part = _stencil_slopes(y, x, i, np.clip(i - 2, a, b - 4))
-        after[a:b] = part[:-1]
-        before[a + 1 : b + 1] = part[1:]
-    before[0], after[-1] = after[0], before[-1]
+    i = np.arange(n)
+    # the stretch (cuts[k], cuts[k + 1]) each sample's after side lies in, and at a cut the
+    # one its before side does (the stretch ending there)
+    ahead = np.clip(np.searchsorted(cuts, i, side="right") - 1, 0, len(cuts) - 2)
+    behind = np.clip(np.searchsorted(cuts, i, side="left") - 1, 0, len(cuts) - 2)
+    length = np.diff(cuts)  # samples in each stretch, less one
+    short = (length[ahead] < 4) | (length[behind] < 4)
+    if n < 5:
+        three = np.gradient(y, x, axis=0)
+        return three, three.copy()
+    dd = _divided_differences(y, x)
+    after = _stencil_slopes(dd, x, i, _first(i, cuts, ahead, n))
+    before = after.copy()
+    at_cut = np.nonzero(behind != ahead)[0]
+    before[at_cut] = _stencil_slopes(dd, x, at_cut, _first(at_cut, cuts, behind[at_cut], n))
     if np.any(short):
         three = np.gradient(y, x, axis=0)
         before[short] = after[short] = three[short]
     return before, after
 
 
-def _stencil_slopes(y: np.ndarray, x: np.ndarray, i: np.ndarray, first: np.ndarray):
-    """The slope at x[i] of the Lagrange polynomial through y at x[first … first + 4]. At
-    the stencil's node c = i − first, with offsets d_m = x_m − x_c:
-    L_c' = −Σ_{m≠c} 1/d_m and, for k ≠ c, L_k' = Π_{m≠k,c}(−d_m) / Π_{m≠k}(d_k − d_m)."""
-    idx = first[:, None] + np.arange(5)  # (N, 5)
-    d = x[idx] - x[i][:, None]
-    at = np.arange(5)[None, :] == (i - first)[:, None]  # the evaluation node, d = 0
-    safe = np.where(at, 1.0, d)
-    out = np.zeros((len(i), y.shape[1]))
-    for k in range(5):
-        others = [m for m in range(5) if m != k]
-        top, bottom, own = np.ones(len(i)), np.ones(len(i)), np.zeros(len(i))
-        for m in others:
-            top *= np.where(at[:, m], 1.0, -d[:, m])
-            bottom *= d[:, k] - d[:, m]
-            own -= 1.0 / safe[:, m]
-        weight = np.where(at[:, k], own, top / bottom)
-        out += weight[:, None] * y[idx[:, k]]
+def _first(i: np.ndarray, cuts: np.ndarray, stretch: np.ndarray, n: int) -> np.ndarray:
+    """The first of five samples about each sample i within its stretch (cuts[k], cuts[k + 1]):
+    centred where it can be, shifted inward at the ends (within the n samples where the
+    stretch is too short: that answer is not used)."""
+    a, b = cuts[stretch], cuts[stretch + 1]
+    return np.clip(np.minimum(np.maximum(i - 2, a), b - 4), 0, n - 5)
+
+
+def _divided_differences(y: np.ndarray, x: np.ndarray) -> list[np.ndarray]:
+    """f[x_j … x_{j+k}] for k = 1 … 4, each (N − k, n)."""
+    out, level = [], y
+    for k in range(1, 5):
+        level = (level[1:] - level[:-1]) / (x[k:] - x[:-k])[:, None]
+        out.append(level)
+    return out
+
+
+def _stencil_slopes(
+    dd: list[np.ndarray], x: np.ndarray, i: np.ndarray, first: np.ndarray
+) -> np.ndarray:
+    """The slope at x[i] of the quartic through the samples first … first + 4, in Newton's
+    form: p′(x_i) = Σ_k f[x_j … x_{j+k}]·ω_k′(x_i), ω_k(x) = Π_{m<k}(x − x_{j+m}), j = first
+    (`_divided_differences` dd)."""
+    e0, e1, e2, e3 = (x[i] - x[first + m] for m in range(4))
+    w2 = e0 + e1
+    w3 = e0 * e1 + w2 * e2
+    w4 = e0 * e1 * e2 + w3 * e3
+    out = dd[0][first].copy()
+    for w, level in ((w2, dd[1]), (w3, dd[2]), (w4, dd[3])):
+        out += w[:, None] * level[first]
     return out
 
 
