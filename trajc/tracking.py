@@ -252,6 +252,9 @@ def five_point_sides(
     difference, across the breaks (one-sided ones within it put 2,296 rad/s³ into a
     Panda line's pieces there, against 1,790)."""
     n = len(x)
+    if n < 5:
+        three = np.gradient(y, x, axis=0)
+        return three, three.copy()
     cuts = np.unique(np.concatenate([[0, n - 1], [] if breaks is None else breaks]))
     cuts = np.unique(cuts.astype(int).clip(0, n - 1))
     i = np.arange(n)
@@ -261,9 +264,6 @@ def five_point_sides(
     behind = np.clip(np.searchsorted(cuts, i, side="left") - 1, 0, len(cuts) - 2)
     length = np.diff(cuts)  # samples in each stretch, less one
     short = (length[ahead] < 4) | (length[behind] < 4)
-    if n < 5:
-        three = np.gradient(y, x, axis=0)
-        return three, three.copy()
     dd = _divided_differences(y, x)
     after = _stencil_slopes(dd, x, i, _first(i, cuts, ahead, n))
     before = after.copy()
