@@ -194,3 +194,16 @@ def test_an_image_path_that_cannot_be_written_is_bad_input(tmp_path):
         result = CliRunner().invoke(app, ["plot", task, "-o", str(target)])
         assert result.exit_code == 2, result.output
         assert f"cannot write {target}" in result.output and "internal" not in result.output
+
+
+def test_an_image_named_for_another_format_is_bad_input(tmp_path):
+    """`plot -o x.jpg` wrote PNG bytes under a .jpg name: now exit 2 naming the formats, and
+    nothing written; --format chooses one whatever the name."""
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    target = tmp_path / "x.jpg"
+    result = CliRunner().invoke(app, ["plot", task, "-o", str(target)])
+    assert result.exit_code == 2, result.output
+    assert "png, svg, pdf" in result.output and not target.exists()
+    result = CliRunner().invoke(app, ["plot", task, "-o", str(target), "--format", "svg"])
+    assert result.exit_code == 0, result.output
+    assert target.read_bytes().lstrip().startswith((b"<?xml", b"<svg"))

@@ -118,16 +118,23 @@ def joint_colours() -> list:
 def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
     """Write a figure as `-o` writes (trajc.writers.write): "-" is stdout, a file is replaced
     atomically, a FIFO written in place; `fmt` (png, svg, pdf) defaults to `output`'s
-    suffix, else png. matplotlib's savefig(path) would create a file named "-". A path that
-    cannot be written is bad input (TrajcError, exit 2), as for compile."""
+    suffix, else png (another suffix is bad input: x.jpg got PNG bytes). matplotlib's
+    savefig(path) would create a file named "-". A path that cannot be written is bad input
+    (TrajcError, exit 2), as for compile."""
     from io import BytesIO
 
     from trajc.errors import TrajcError
     from trajc.writers import write
 
     chosen = fmt or (output.suffix.lstrip(".").lower() if output.suffix else "png")
+    if chosen not in FORMATS:  # x.jpg held PNG bytes: a file that lies about its kind
+        raise TrajcError(
+            f"cannot tell the image format of {output}: '.{chosen}' is none of "
+            + ", ".join(FORMATS),
+            "name the file .png, .svg or .pdf, or give --format",
+        )
     image = BytesIO()
-    fig.savefig(image, dpi=dpi, format=chosen if chosen in FORMATS else "png")
+    fig.savefig(image, dpi=dpi, format=chosen)
     try:
         write(output, [image.getvalue()])
     except BrokenPipeError:
