@@ -404,6 +404,10 @@ def test_scene_draws_the_closest_approach(tmp_path):
     free = free.replace("../robots/", f"{ROBOTS}/")  # relative paths on stdin: from the cwd
     none = CliRunner().invoke(app, ["scene", "-", "-o", str(again)], input=free)
     assert none.exit_code == 2 and "<stdin>: the task checks no collisions" in none.output
+    # a name for a format it does not write: bad input (scene has no --format to offer)
+    jpg = CliRunner().invoke(app, ["scene", str(path), "-o", str(tmp_path / "scene.jpg")])
+    assert jpg.exit_code == 2 and "png, svg, pdf" in jpg.output
+    assert "--format" not in jpg.output and not (tmp_path / "scene.jpg").exists()
 
 
 def test_the_scene_view_holds_an_obstacle_beside_the_arm():

@@ -115,12 +115,13 @@ def joint_colours() -> list:
     return [tab20(2 * i) for i in range(10)] + [tab20(2 * i + 1) for i in range(10)]
 
 
-def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
+def save_figure(fig, output: Path, fmt: str | None, dpi: int, format_option: bool = True) -> None:
     """Write a figure as `-o` writes (trajc.writers.write): "-" is stdout, a file is replaced
     atomically, a FIFO written in place; `fmt` (png, svg, pdf) defaults to `output`'s
     suffix, else png (another suffix is bad input: x.jpg got PNG bytes). matplotlib's
     savefig(path) would create a file named "-". A path that cannot be written is bad input
-    (TrajcError, exit 2), as for compile."""
+    (TrajcError, exit 2), as for compile. format_option: whether the command has --format
+    (the hint names it)."""
     from io import BytesIO
 
     from trajc.errors import TrajcError
@@ -131,7 +132,7 @@ def save_figure(fig, output: Path, fmt: str | None, dpi: int) -> None:
         raise TrajcError(
             f"cannot tell the image format of {output}: '.{chosen}' is none of "
             + ", ".join(FORMATS),
-            "name the file .png, .svg or .pdf, or give --format",
+            "name the file .png, .svg or .pdf" + (", or give --format" if format_option else ""),
         )
     image = BytesIO()
     fig.savefig(image, dpi=dpi, format=chosen)

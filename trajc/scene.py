@@ -72,7 +72,7 @@ def plot_scene(compiled, output: Path, time: float | None = None, package_paths=
     ax.set_ylim(y0, y1)
     ax.set_zlim(z0, z1)
     ax.legend(loc="upper left")
-    save_figure(fig, output, None, dpi=120)
+    save_figure(fig, output, None, dpi=120, format_option=False)
     plt.close(fig)
     return at
 
