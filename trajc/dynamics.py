@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajc._frozen import readonly
-from trajc.robot import Entry, Inertial, Robot, joint_motion, motion_entries
+from trajc.robot import Inertial, Robot, joint_motion
+from trajc.transform_entries import Entry, motion_entries
 
 STANDARD_GRAVITY = np.array([0.0, 0.0, -9.81])  # m/s², base frame
 
@@ -242,14 +243,14 @@ def _carrying(m: Model) -> int:
 
 
 #: a rotation (3, 3) along the samples as its nine entries, rows of columns: each a (N,)
-#: array, a constant, or None where it is exactly zero (`trajc.robot.Entries`)
+#: array, a constant, or None where it is exactly zero (`trajc.transform_entries.Entries`)
 Rotation = tuple[tuple[Entry, ...], ...]
 
 
 def _child_in_parent(joint, value: np.ndarray) -> tuple[Rotation, np.ndarray]:
     """Rotation and origin (3, N) of the child frame in the parent frame; the origin is
     (3, 1) where it does not move with the joint, and the entries of a rotation that does
-    not are constants. A revolute joint's are those of `trajc.robot.motion_entries`:
+    not are constants. A revolute joint's are those of `trajc.transform_entries.motion_entries`:
     cos θ·R0(I − aaᵀ) + sin θ·R0[a]× + R0aaᵀ, its zero terms left out (±cos θ, ±sin θ and
     a constant for an axis along a coordinate axis of a right-angle origin)."""
     r0, p0 = joint.origin[:3, :3], joint.origin[:3, 3]
