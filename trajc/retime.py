@@ -186,9 +186,9 @@ def shrink(
     (TIAGo's Cartesian run stretched ×1.99 for its jerk held it at 0.27 of the limit, while
     its velocity, which scales exactly, needed ×1.56). Per run, between the longest duration
     known to fail (`failing`, by segments) and the shortest known to hold: the duration its
-    slack there predicts (`run_stretch` with a floor below 1), or halfway where that is not
-    above the failing one, in whole periods, lowered (`lower`: None where the lowering is
-    infeasible) and checked, each run on its own. The durations returned were checked
+    slack there predicts (`_slack`: `run_stretch` from a floor below 1), or halfway where
+    that is not above the failing one, in whole periods, lowered (`lower`: None where the
+    lowering is infeasible) and checked, each run on its own. The durations returned were checked
     together: where the shortest ones found were not all in one lowered plan, that plan is
     lowered and checked once more, else the last plan whose runs all held is kept."""
     index = {tuple(range(r.first, r.last)): i for i, r in enumerate(plan.runs)}
@@ -196,15 +196,17 @@ def shrink(
     start = {i: _duration(plan, i) for i in record}
     lo = {i: failing[r.segments] for i, r in record.items()}
     hi = dict(start)
-    seen = {i: (plan, traj) for i in record}  # a lowered plan with run i at hi[i]
-    held = (plan, traj, dict(hi))  # the last plan lowered whose runs all held
+    # each run's least stretch where it is at hi[i] (from a floor far below: whether it holds,
+    # its slack, and the limit closest to binding, from one look at its lowered plan)
+    slack = {i: _slack(traj, plan, i, model) for i in record}
+    held = (plan, traj, dict(hi), dict(slack))  # the last plan lowered whose runs all held
     todo = set(record)
     for _ in range(SHRINK_ROUNDS):
         tries = {}
         for i in sorted(todo):
-            p_i, traj_i = seen[i]
-            slack = run_stretch(traj_i, p_i, p_i.runs[i], model, lo[i] / hi[i]).factor
-            guess = hi[i] * slack if hi[i] * slack > lo[i] else (lo[i] + hi[i]) / 2
+            guess = hi[i] * slack[i].factor
+            if guess <= lo[i]:
+                guess = (lo[i] + hi[i]) / 2
             duration = n_periods(guess, plan.rate) / plan.rate
             if duration > hi[i] * (1 - SHRINK_GAIN) or duration <= lo[i]:
                 todo.discard(i)
@@ -215,23 +217,28 @@ def shrink(
         p_try = stretched(plan, {i: {**hi, **tries}[i] / start[i] for i in record})
         traj_try = lower(p_try)
         for i, duration in tries.items():
-            if traj_try is not None and _holds(traj_try, p_try, i, model):
-                hi[i], seen[i] = duration, (p_try, traj_try)
+            found = _slack(traj_try, p_try, i, model) if traj_try is not None else None
+            if found is not None and _holds(found):
+                hi[i], slack[i] = duration, found
             else:
                 lo[i] = duration
         if traj_try is not None and all(hi[i] == d for i, d in tries.items()):
-            held = (p_try, traj_try, dict(hi))  # every run tried held: all at their hi
+            held = (p_try, traj_try, dict(hi), dict(slack))  # every run tried held
     if held[2] != hi:  # each run's shortest found, not yet checked together
         p_all = stretched(plan, {i: hi[i] / start[i] for i in record})
         traj_all = lower(p_all)
-        if traj_all is not None and all(_holds(traj_all, p_all, i, model) for i in record):
-            held = (p_all, traj_all, dict(hi))
-    p_out, traj_out, durations = held
-    return (
-        p_out,
-        traj_out,
-        tuple(_rebound(record[i], durations[i], traj_out, p_out, i, model) for i in sorted(record)),
+        if traj_all is not None:
+            found_all = {i: _slack(traj_all, p_all, i, model) for i in record}
+            if all(_holds(f) for f in found_all.values()):
+                held = (p_all, traj_all, dict(hi), found_all)
+    p_out, traj_out, durations, at_out = held
+    out = tuple(
+        record[i]
+        if durations[i] == record[i].after
+        else replace(record[i], after=durations[i], kind=at_out[i].kind, joint=at_out[i].joint)
+        for i in sorted(record)
     )
+    return p_out, traj_out, out
 
 
 def _duration(plan: Plan, i: int) -> float:
@@ -239,19 +246,20 @@ def _duration(plan: Plan, i: int) -> float:
     return float(plan.times[run.last] - plan.times[run.first])
 
 
-def _holds(traj: Trajectory, plan: Plan, i: int, model: dynamics.Model | None) -> bool:
-    return run_stretch(traj, plan, plan.runs[i], model).factor <= 1.0 + 1e-12
+#: the floor of `_slack`'s least stretch: far below any shrink (a run's failing duration
+#: bounds the tries from below), so the factor is the limits' own
+_SLACK_FLOOR = 1e-3
 
 
-def _rebound(
-    r: Retiming, after: float, traj: Trajectory, plan: Plan, i: int, model: dynamics.Model | None
-) -> Retiming:
-    """The record of run i at its final duration `after`, naming the limit closest to
-    binding there (the largest least stretch, each found with a floor far below)."""
-    if after == r.after:
-        return r
-    s = run_stretch(traj, plan, plan.runs[i], model, 1e-3)
-    return replace(r, after=after, kind=s.kind, joint=s.joint)
+def _slack(traj: Trajectory, plan: Plan, i: int, model: dynamics.Model | None) -> Stretch:
+    """Run i's least uniform stretch in `traj`, from a floor far below 1: ≤ 1 where it holds
+    its limits (how far it could shrink, were its peaks to scale exactly), and the limit
+    closest to binding."""
+    return run_stretch(traj, plan, plan.runs[i], model, _SLACK_FLOOR)
+
+
+def _holds(slack: Stretch) -> bool:
+    return slack.factor <= 1.0 + 1e-12
 
 
 def merged(first: tuple[Retiming, ...], then: tuple[Retiming, ...]) -> tuple[Retiming, ...]:
