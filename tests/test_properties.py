@@ -32,6 +32,15 @@ def make(times, q, blend=np.nan):
     return RunInput(times, q, nan, nan, np.full(q.shape, blend))
 
 
+_T6 = np.array([0.0, 1.0, 2.0, 3.0, 6.0, 7.0])
+
+
+def _subnormal_move(size: float) -> np.ndarray:
+    q = np.zeros((6, 2))
+    q[4, 1] = size
+    return q
+
+
 def left_right(curve: Piecewise, t: float, order: int):
     i = int(np.searchsorted(curve.breaks, t)) - 1  # piece ending at t
     from trajc.piecewise import derivative, horner
@@ -111,6 +120,10 @@ def test_lspb_multi_via_feasible_above_reported_acceleration(data):
 
 
 @given(runs(), st.sampled_from(LOWERED), st.floats(0, 1))
+# found by hypothesis: a move of 5e-324 (subnormal): its preassigned limits underflowed to 0
+# (a division by zero), and at 1e-323 their few bits disagreed (Infeasible)
+@example((_T6, _subnormal_move(5e-324)), Scheme.SCURVE, 0.0)
+@example((_T6, _subnormal_move(1e-323)), Scheme.SCURVE, 0.7)
 def test_derivatives_agree_with_finite_differences(data, scheme, frac):
     times, q = data
     try:

@@ -94,29 +94,35 @@ def preassigned_durations(duration: float) -> tuple[float, ...]:
     return (tj, ta - 2 * tj, tj, duration - 2 * ta, tj, ta - 2 * tj, tj)
 
 
+_SMALLEST_NORMAL = float(np.finfo(np.float64).tiny)  # 2.2e-308
+
+
 def _preassigned(run: RunInput) -> Piecewise:
     """Rest to rest over each segment with B&M's preassigned phase proportions, no limits."""
     parts = []
     for k, duration in enumerate(np.diff(run.times)):
         t = float(duration)
-        if np.all(run.positions[k + 1] == run.positions[k]):  # no motion: hold the point
+        syncs, moving = [], False
+        for j in range(run.positions.shape[1]):
+            h = abs(float(run.positions[k + 1, j] - run.positions[k, j]))
+            a, b = _ALPHA, _BETA
+            lim = AxisLimits(
+                h / ((1 - a) * t),
+                h / (a * (1 - a) * (1 - b) * t * t),
+                h / (a * a * b * (1 - a) * (1 - b) * t**3),
+            )
+            # still, or a move so small (≲ 1e-290 rad) that it or its limits are subnormal
+            # floats, whose few bits make the limits disagree (or underflow to 0)
+            if min(h, lim.velocity, lim.acceleration, lim.jerk) < _SMALLEST_NORMAL:
+                lim = AxisLimits(math.inf, math.inf, math.inf)
+            else:
+                moving = True
+            syncs.append(lim)
+        if not moving:  # no motion (or none a float's limits can hold): hold the point
             still = np.zeros((1, run.positions.shape[1], 4))
             still[0, :, 0] = run.positions[k]
             parts.append(Piecewise(run.times[k : k + 2].copy(), still))
             continue
-        syncs = []
-        for j in range(run.positions.shape[1]):
-            h = abs(float(run.positions[k + 1, j] - run.positions[k, j]))
-            if h == 0.0:
-                lim = AxisLimits(math.inf, math.inf, math.inf)
-            else:
-                a, b = _ALPHA, _BETA
-                lim = AxisLimits(
-                    h / ((1 - a) * t),
-                    h / (a * (1 - a) * (1 - b) * t * t),
-                    h / (a * a * b * (1 - a) * (1 - b) * t**3),
-                )
-            syncs.append(lim)
         sync = double_s.synchronised(
             run.positions[k],
             run.positions[k + 1],
