@@ -1,23 +1,25 @@
 """The planners' free space (Method I, trajc.roadmap; Method II, trajc.potential): the
 collision stage's own model (trajc.collision) on the task's scene arrays
-(trajc.scene_arrays) — a configuration is free when every joint is within its limits, the
-sphere model keeps the task's margin from every obstacle and no checked self-collision
-pair's spheres overlap (`FreeSpace.free`, batched) — with the metric's lever arms ρ_j and
-the edge checks' per-link and per-pair levers (`free_space`), and the resolution Δ edges
-are checked at (`resolution`; see trajc.roadmap's docstring for the metric's guarantee).
+(trajc.scene_arrays, packed for the compiled loops of trajc.scene_kernel) — a configuration
+is free when every joint is within its limits, the sphere model keeps the task's margin from
+every obstacle and no checked self-collision pair's spheres overlap (`FreeSpace.free`,
+batched) — with the metric's lever arms ρ_j and the edge checks' per-link and per-pair
+levers (`free_space`), and the resolution Δ edges are checked at (`resolution`; see
+trajc.roadmap's docstring for the metric's guarantee).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from trajc import scene_kernel
 from trajc.cell import Obstacle, RoadmapSettings
 from trajc.link_pairs import Pairs
 from trajc.robot import Robot
 from trajc.robot_body import Body
-from trajc.scene_arrays import SceneArrays, configuration_gaps, configurations_free, prepare
+from trajc.scene_arrays import SceneArrays, prepare
 from trajc.sphere_gaps import DETAIL_BAND
 from trajc.station import Station
 
@@ -42,6 +44,12 @@ class FreeSpace:
     lever: np.ndarray
     link_lever: np.ndarray
     pair_lever: np.ndarray
+    kernel: scene_kernel.Packed = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        """The scene packed for the planners' loops (trajc.scene_kernel), once."""
+        if self.scene is not None:  # a metric alone (tests) has none
+            object.__setattr__(self, "kernel", scene_kernel.pack(self.scene))
 
     @property
     def robot(self) -> Robot:
@@ -72,10 +80,10 @@ class FreeSpace:
         return self._gaps(q, self.margin + reach + DETAIL_BAND, DETAIL_BAND)
 
     def _gaps(self, q: np.ndarray, obstacle_below: float, pair_below: float):
-        """trajc.scene_arrays.configuration_gaps, BATCH configurations at a time."""
+        """trajc.scene_kernel.gaps (trajc.scene_arrays.configuration_gaps' numbers), BATCH
+        configurations at a time."""
         if len(q) <= BATCH:
-            g = configuration_gaps(self.scene, q, obstacle_below, pair_below)
-            return g.obstacle, g.pair
+            return scene_kernel.gaps(self.kernel, q, obstacle_below, pair_below)
         parts = [
             self._gaps(q[k : k + BATCH], obstacle_below, pair_below)
             for k in range(0, len(q), BATCH)
@@ -108,11 +116,10 @@ class FreeSpace:
 
     def free(self, q: np.ndarray) -> np.ndarray:
         """(N,) bool: within the joint limits, margin kept from every obstacle, no self
-        contact (sphere model): `gaps(q, decide=True)`'s answer, each configuration's
-        spheres looked at only until it is known to collide
-        (trajc.scene_arrays.configurations_free), BATCH at a time."""
+        contact (sphere model): `gaps(q, decide=True)`'s answer, each configuration looked
+        at only until it is known to collide (trajc.scene_kernel.free), BATCH at a time."""
         parts = [
-            configurations_free(self.scene, q[k : k + BATCH], self.margin)
+            scene_kernel.free(self.kernel, q[k : k + BATCH], self.margin)
             for k in range(0, len(q), BATCH)
         ]
         inside = np.concatenate(parts) if parts else np.zeros(0, dtype=bool)

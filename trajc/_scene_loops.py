@@ -1,0 +1,289 @@
+"""trajc.scene_kernel's compiled loops (numba; compiled on first use, cached on disk). The
+scene comes as `scene_kernel.Packed.arrays()`: tuples (chain, spheres, clusters, obstacles,
+pairs) of arrays in Packed's order; see that module for what the loops compute."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from trajc.sphere_clusters import CLUSTER_SLACK
+
+FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
+BOX, CYLINDER, SPHERE, MESH = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def _product(left, right, out):
+    """out (3, 3) = left (3, 3) · right (3, 3), each entry's sum in index order."""
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = (left[a, 0] * right[0, b] + left[a, 1] * right[1, b]) + left[a, 2] * right[
+                2, b
+            ]
+
+
+@njit(cache=True)
+def _turned(rot, v, out, add):
+    """out (3,) = add (3,) + rot (3, 3) · v (3,)."""
+    for a in range(3):
+        out[a] = add[a] + ((rot[a, 0] * v[0] + rot[a, 1] * v[1]) + rot[a, 2] * v[2])
+
+
+@njit(cache=True)
+def _place(q, chain, rot, pos, work_rot, work_pos, values, turn):
+    """Every link's rotation rot (L, 3, 3) and position pos (L, 3), base frame, at one
+    configuration q (n_joints,): the chain frames (work_rot (J + 1, 3, 3), work_pos (J +
+    1, 3): the base's, then each joint's: its origin, then its rotation about or translation
+    along its axis, Rodrigues' R₀ + sin θ·R₀K + (1 − cos θ)·R₀K²), then each link's frame
+    and offset. values (J,), turn (3, 3): work arrays."""
+    kind, offset, rotation, terms, axis, column, mimic, gain, frame, link_offset, shifted = chain
+    n_chain = len(kind)
+    for c in range(n_chain):
+        values[c] = q[column[c]] if column[c] >= 0 else 0.0
+    for m in range(len(mimic)):
+        values[mimic[m, 0]] = gain[m, 0] * q[mimic[m, 1]] + gain[m, 1]
+    for a in range(3):
+        for b in range(3):
+            work_rot[0, a, b] = 1.0 if a == b else 0.0
+        work_pos[0, a] = 0.0
+    for i in range(n_chain):
+        _turned(work_rot[i], offset[i], work_pos[i + 1], work_pos[i])
+        if kind[i] == REVOLUTE:
+            s = math.sin(values[i])
+            v = 1.0 - math.cos(values[i])
+            for a in range(3):
+                for b in range(3):
+                    turn[a, b] = (terms[i, 0, a, b] + s * terms[i, 1, a, b]) + v * terms[i, 2, a, b]
+            _product(work_rot[i], turn, work_rot[i + 1])
+        else:
+            _product(work_rot[i], rotation[i], work_rot[i + 1])
+        if kind[i] == PRISMATIC:
+            for a in range(3):
+                work_pos[i + 1, a] += values[i] * (
+                    (work_rot[i + 1, a, 0] * axis[i, 0] + work_rot[i + 1, a, 1] * axis[i, 1])
+                    + work_rot[i + 1, a, 2] * axis[i, 2]
+                )
+    for link in range(len(frame)):
+        f = frame[link]
+        if shifted[link]:
+            off = link_offset[link]
+            _turned(work_rot[f], off[:3, 3], pos[link], work_pos[f])
+            _product(work_rot[f], off[:3, :3], rot[link])
+        else:
+            for a in range(3):  # entry by entry: a slice assignment costs seconds to compile
+                pos[link, a] = work_pos[f, a]
+                for b in range(3):
+                    rot[link, a, b] = work_rot[f, a, b]
+
+
+@njit(cache=True)
+def _place_points(rot, pos, link, local, lo, hi, out):
+    """Rows lo … hi − 1 of local (X, 3), points of link `link`, placed into the same rows of
+    out: pos + R₀·x + R₁·y + R₂·z (sphere_gaps._apply's order)."""
+    for s in range(lo, hi):
+        for a in range(3):
+            out[s, a] = (
+                (pos[link, a] + rot[link, a, 0] * local[s, 0]) + rot[link, a, 1] * local[s, 1]
+            ) + rot[link, a, 2] * local[s, 2]
+
+
+@njit(cache=True)
+def _distance(o, points, i, obstacles):
+    """Signed distance (m) of base-frame point points[i] to obstacle o: trajc.geometry's
+    closed forms in the obstacle's frame; a mesh's, the least over its cover's spheres."""
+    kind, aligned, rot, trans, size, cover_first, cover_centres, cover_radii, _ = obstacles
+    dx = points[i, 0] - trans[o, 0]
+    dy = points[i, 1] - trans[o, 1]
+    dz = points[i, 2] - trans[o, 2]
+    if aligned[o]:
+        x, y, z = dx, dy, dz
+    else:
+        x = (dx * rot[o, 0, 0] + dy * rot[o, 1, 0]) + dz * rot[o, 2, 0]
+        y = (dx * rot[o, 0, 1] + dy * rot[o, 1, 1]) + dz * rot[o, 2, 1]
+        z = (dx * rot[o, 0, 2] + dy * rot[o, 1, 2]) + dz * rot[o, 2, 2]
+    k = kind[o]
+    if k == BOX:
+        q0 = abs(x) - size[o, 0]
+        q1 = abs(y) - size[o, 1]
+        q2 = abs(z) - size[o, 2]
+        m0, m1, m2 = max(q0, 0.0), max(q1, 0.0), max(q2, 0.0)
+        outside = math.sqrt((m0 * m0 + m1 * m1) + m2 * m2)
+        return outside + min(max(max(q0, q1), q2), 0.0)
+    if k == CYLINDER:
+        radial = math.hypot(x, y) - size[o, 0]
+        axial = abs(z) - size[o, 1]
+        outside = math.hypot(max(radial, 0.0), max(axial, 0.0))
+        return outside + min(max(radial, axial), 0.0)
+    if k == SPHERE:
+        return math.sqrt((x * x + y * y) + z * z) - size[o, 0]
+    least = np.inf
+    for c in range(cover_first[o], cover_first[o + 1]):
+        ex = x - cover_centres[c, 0]
+        ey = y - cover_centres[c, 1]
+        ez = z - cover_centres[c, 2]
+        d = math.sqrt((ex * ex + ey * ey) + ez * ez) - cover_radii[c]
+        if d < least:
+            least = d
+    return least
+
+
+@njit(cache=True)
+def _apart(a, i, b, j):
+    """|a[i] − b[j]| for rows of (X, 3) arrays: √((x·x + y·y) + z·z) (sphere_gaps.distance's
+    order)."""
+    x = a[i, 0] - b[j, 0]
+    y = a[i, 1] - b[j, 1]
+    z = a[i, 2] - b[j, 2]
+    return math.sqrt((x * x + y * y) + z * z)
+
+
+@njit(cache=True)
+def _rows(q, obstacle_below, pair_below, stop, slack, scene):
+    """Per configuration q[k]: its gaps, obstacle_out[k] (O, L) and pair_out[k] (P,); with
+    `stop`, only whether it is free (margin obstacle_below, pair_below): ok[k] False at its
+    first sphere gap below them (the gaps are then work rows, (1, O, L) and (1, P)).
+
+    A link's spheres are looked at through its clusters (trajc.sphere_clusters: a
+    cluster's bounding sphere's gap is a lower bound of its members'): a cluster whose
+    bound is no less than the least found so far (less `slack`, m, for rounding) cannot
+    hold a smaller one, and is passed over; for a pair, a cluster, then a member, whose gap
+    to the other link's bounding sphere is no less, and a cluster pair whose bounds' gap is
+    no less. The leasts are those of every sphere (a least is exact whatever subset holds
+    it). A link's spheres and clusters are placed once a configuration, where looked at."""
+    chain, spheres, clusters, obstacles, pairs = scene
+    radii, bound_centre, bound_radius = spheres[2], spheres[3], spheres[4]
+    cluster_first, members, cluster_radius = clusters[0], clusters[1], clusters[3]
+    kind, cleared = obstacles[0], obstacles[8]
+    pair_a, pair_b = pairs
+    n, n_links, n_obstacles, n_pairs = len(q), len(chain[8]), len(kind), len(pair_a)
+    n_chain, width = len(chain[0]), members.shape[1]
+    obstacle_out = np.empty((1 if stop else n, n_obstacles, n_links))
+    pair_out = np.empty((1 if stop else n, n_pairs))
+    ok = np.ones(n, dtype=np.bool_)
+    rot = np.empty((n_links, 3, 3))
+    pos = np.empty((n_links, 3))
+    work_rot = np.empty((n_chain + 1, 3, 3))
+    work_pos = np.empty((n_chain + 1, 3))
+    values = np.empty(n_chain)
+    turn = np.empty((3, 3))
+    bound = np.empty((n_links, 3))
+    at = np.empty((len(radii), 3))  # the spheres placed, where looked at
+    cluster_at = np.empty((len(cluster_radius), 3))
+    placed = np.zeros(n_links, dtype=np.bool_)
+    for k in range(n):
+        w = 0 if stop else k
+        _place(q[k], chain, rot, pos, work_rot, work_pos, values, turn)
+        for link in range(n_links):
+            _place_points(rot, pos, link, bound_centre, link, link + 1, bound)
+            placed[link] = False
+        hit = False
+        for o in range(n_obstacles):
+            for link in range(n_links):
+                if cleared[o, link]:
+                    obstacle_out[w, o, link] = np.inf
+                    continue
+                g = _distance(o, bound, link, obstacles) - bound_radius[link]
+                if g < obstacle_below:  # the link's spheres, through its clusters
+                    if not placed[link]:
+                        _place_link(rot, pos, link, scene, at, cluster_at)
+                        placed[link] = True
+                    g = np.inf
+                    for c in range(cluster_first[link], cluster_first[link + 1]):
+                        if _distance(o, cluster_at, c, obstacles) - cluster_radius[c] - slack >= g:
+                            continue
+                        for m in range(width):
+                            s = members[c, m]
+                            if m > 0 and s == members[c, 0]:  # a short cluster's padding
+                                break
+                            d = _distance(o, at, s, obstacles) - radii[s]
+                            if d < g:
+                                g = d
+                        if stop and g < obstacle_below:
+                            break
+                    hit = stop and g < obstacle_below
+                obstacle_out[w, o, link] = g
+                if hit:
+                    break
+            if hit:
+                break
+        if hit:
+            ok[k] = False
+            continue
+        for p in range(n_pairs):
+            a, b = pair_a[p], pair_b[p]
+            g = (_apart(bound, a, bound, b) - bound_radius[a]) - bound_radius[b]
+            if g < pair_below:  # the two links' sphere pairs, through their clusters
+                if not placed[a]:
+                    _place_link(rot, pos, a, scene, at, cluster_at)
+                    placed[a] = True
+                if not placed[b]:
+                    _place_link(rot, pos, b, scene, at, cluster_at)
+                    placed[b] = True
+                g = _least_pair(a, b, scene, bound, at, cluster_at, slack, stop, pair_below)
+                if stop and g < pair_below:
+                    ok[k] = False
+                    break
+            pair_out[w, p] = g
+    return ok, obstacle_out, pair_out
+
+
+@njit(cache=True)
+def _place_link(rot, pos, link, scene, at, cluster_at):
+    """Link `link`'s spheres (into at) and its clusters' bounding spheres' centres (into
+    cluster_at) placed."""
+    first, centres = scene[1][0], scene[1][1]
+    cluster_first, cluster_centre = scene[2][0], scene[2][2]
+    _place_points(rot, pos, link, centres, first[link], first[link + 1], at)
+    lo, hi = cluster_first[link], cluster_first[link + 1]
+    _place_points(rot, pos, link, cluster_centre, lo, hi, cluster_at)
+
+
+@njit(cache=True)
+def _least_pair(a, b, scene, bound, at, cluster_at, slack, stop, below):
+    """The least gap between the spheres of links a and b (placed: at, cluster_at), through
+    their clusters (see `_rows`); with `stop`, any gap below `below` as soon as found."""
+    radii, bound_radius = scene[1][2], scene[1][4]
+    cluster_first, members, cluster_radius = scene[2][0], scene[2][1], scene[2][3]
+    width = members.shape[1]
+    g = np.inf
+    for ca in range(cluster_first[a], cluster_first[a + 1]):
+        near = (_apart(cluster_at, ca, bound, b) - cluster_radius[ca]) - bound_radius[b]
+        if near - slack >= g:
+            continue
+        for cb in range(cluster_first[b], cluster_first[b + 1]):
+            apart = _apart(cluster_at, ca, cluster_at, cb) - cluster_radius[ca]
+            if apart - cluster_radius[cb] - slack >= g:
+                continue
+            for i in range(width):
+                si = members[ca, i]
+                if i > 0 and si == members[ca, 0]:  # a short cluster's padding
+                    break
+                if (_apart(at, si, bound, b) - radii[si]) - bound_radius[b] >= g:
+                    continue
+                for j in range(width):
+                    sj = members[cb, j]
+                    if j > 0 and sj == members[cb, 0]:
+                        break
+                    d = (_apart(at, si, at, sj) - radii[si]) - radii[sj]
+                    if d < g:
+                        g = d
+            if stop and g < below:
+                return g
+    return g
+
+
+def gaps(q, obstacle_below, pair_below, scene):
+    """(N, O, L), (N, P): the gaps (see trajc.scene_kernel)."""
+    _, obstacle, pair = _rows(
+        q, float(obstacle_below), float(pair_below), False, CLUSTER_SLACK, scene
+    )
+    return obstacle, pair
+
+
+def free(q, margin, scene):
+    """(N,) bool: margin kept from every obstacle, no pair's spheres overlapping."""
+    ok, _, _ = _rows(q, float(margin), 0.0, True, CLUSTER_SLACK, scene)
+    return ok

@@ -1,0 +1,215 @@
+"""The planners' collision kernel in compiled loops (numba): the sphere model's gaps at N
+static configurations (`gaps`) and whether they are free (`free`), the numbers of
+trajc.scene_arrays' `configuration_gaps` and `configurations_free` (the same model, the
+same closed forms, the same order of operations but for the matrix products' summation,
+which numpy leaves to BLAS: ~1e-16 m apart).
+
+Why compiled: a batch of configurations through the array passes costs ~200 numpy
+operations whatever its size (~0.6-0.8 ms a call on the Panda), and the planners make
+20-45 calls a plan; here a call costs ~50 µs and a configuration is placed and looked at in
+one loop, each link's spheres only where its bounding sphere comes within reach, and `free`
+stops at a configuration's first contact.
+
+The scene is packed once (`pack`: flat float64 and int64 arrays, `Packed`), and the loops
+are compiled on first use and cached on disk (numba's `cache=True`: a later process loads
+them). numba is imported here only: the planners' path, never a plain compile's.
+
+A configuration, per row:
+- every chain frame (the base's, then each joint's: origin, then rotation about or
+  translation along its axis, Rodrigues' R₀ + sin θ·R₀K + (1 − cos θ)·R₀K², as
+  trajc.scene_placement), each link's frame (its chain frame, then its offset), its
+  bounding sphere's centre;
+- per obstacle and link (not `cleared`): the bounding sphere's signed gap; where it is
+  below `obstacle_below`, the least of the link's spheres' gaps, found through the link's
+  clusters (trajc.sphere_clusters: only a cluster whose bound can hold a smaller gap than
+  the least so far is looked into);
+- per checked pair: the bounding spheres' gap; below `pair_below`, the least over the
+  pair's sphere pairs, through the cluster pairs and each sphere's gap to the other link's
+  bounding sphere in the same way.
+Obstacles: a box, cylinder or sphere by its closed form in its frame (an axis-aligned one
+by the subtraction alone), a mesh through its sphere cover (trajc.mesh_cover: the least
+over the cover's spheres), as trajc.sphere_gaps. Measured on the bench scenes
+(benchmarks/bench_waypoints.py, 2,000 configurations): within 9e-16 m of the array passes,
+the same free-or-not answers; 2-3 µs a configuration for the bundled Panda by the wall.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from trajc.geometry import Mesh
+from trajc.mesh_cover import cover
+from trajc.scene_arrays import _aligned, _shape_kind
+
+if TYPE_CHECKING:
+    from trajc.scene_arrays import SceneArrays
+
+FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
+BOX, CYLINDER, SPHERE, MESH = 0, 1, 2, 3
+_KIND = {"box": BOX, "cylinder": CYLINDER, "sphere": SPHERE, "mesh": MESH}
+
+
+@dataclass(frozen=True, slots=True)
+class Packed:
+    """A scene (trajc.scene_arrays.SceneArrays) as the loops read it. Chain joints (J):
+    `joint_kind` (J,) FIXED, REVOLUTE or PRISMATIC, `offset` (J, 3), `rotation` (J, 3,
+    3) R₀, `terms` (J, 3, 3, 3) R₀, R₀K, R₀K², `axis` (J, 3); `column` (J,) each joint's
+    column of q (−1: 0, or a mimic's), `mimic` (M, 2) int chain index and leader column,
+    `mimic_gain` (M, 2) multiplier and offset. Links (L): `frame` (L,) chain frame
+    index, `link_offset` (L, 4, 4) (identity where none), `has_offset` (L,), `first` (L
+    + 1,) where each link's spheres begin, `centres` (S, 3), `radii` (S,),
+    `bound_centre` (L, 3), `bound_radius` (L,); each link's spheres in clusters
+    (trajc.sphere_clusters): `cluster_first` (L + 1,), `members` (C, CLUSTER_SIZE) (a
+    short one's padded with its first), `cluster_centre` (C, 3) in the link frame,
+    `cluster_radius` (C,). Obstacles (O): `kind` (O,), `aligned` (O,), `rot` (O, 3, 3),
+    `trans` (O, 3), `size` (O, 3) (`ObstacleGroup.size`'s rows), a mesh's cover spheres
+    `cover_first` (O + 1,), `cover_centres` (K, 3) and `cover_radii` (K,) in its frame;
+    `cleared` (O, L). Pairs (P): `pair_a`, `pair_b` (P,)."""
+
+    joint_kind: np.ndarray
+    offset: np.ndarray
+    rotation: np.ndarray
+    terms: np.ndarray
+    axis: np.ndarray
+    column: np.ndarray
+    mimic: np.ndarray
+    mimic_gain: np.ndarray
+    frame: np.ndarray
+    link_offset: np.ndarray
+    has_offset: np.ndarray
+    first: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+    bound_centre: np.ndarray
+    bound_radius: np.ndarray
+    cluster_first: np.ndarray
+    members: np.ndarray
+    cluster_centre: np.ndarray
+    cluster_radius: np.ndarray
+    kind: np.ndarray
+    aligned: np.ndarray
+    rot: np.ndarray
+    trans: np.ndarray
+    size: np.ndarray
+    cover_first: np.ndarray
+    cover_centres: np.ndarray
+    cover_radii: np.ndarray
+    cleared: np.ndarray
+    pair_a: np.ndarray
+    pair_b: np.ndarray
+
+    def arrays(self) -> tuple[tuple[np.ndarray, ...], ...]:
+        """The loops' arguments: (chain, spheres, clusters, obstacles, pairs), each a tuple
+        of arrays in this class's order."""
+        at = self.__slots__.index
+        cut = (0, at("first"), at("cluster_first"), at("kind"), at("pair_a"), len(self.__slots__))
+        names = self.__slots__
+        return tuple(
+            tuple(getattr(self, n) for n in names[a:b]) for a, b in itertools.pairwise(cut)
+        )
+
+
+def _frozen(x, dtype, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only contiguous copy: every packed array alike, so the loops compile once."""
+    out = np.array(x, dtype=dtype).reshape(shape)
+    out.setflags(write=False)
+    return out
+
+
+def _f64(x, shape: tuple[int, ...]) -> np.ndarray:
+    return _frozen(x, np.float64, shape)
+
+
+def _i64(x) -> np.ndarray:
+    return _frozen(x, np.int64, (-1,))
+
+
+def _flags(x, shape: tuple[int, ...] = (-1,)) -> np.ndarray:
+    return _frozen(x, bool, shape)
+
+
+def pack(scene: SceneArrays) -> Packed:
+    """The scene's arrays for the loops (see `Packed`)."""
+    joints = scene.joints
+    n_links = len(scene.body.links)
+    mimic = [(c, leader) for c, leader, _, _ in scene.mimics]
+    gain = [(m, off) for _, _, m, off in scene.mimics]
+    link_offset = np.tile(np.eye(4), (n_links, 1, 1))
+    has_offset = np.zeros(n_links, dtype=bool)
+    for link, off in enumerate(scene.link_offset):
+        if off is not None:
+            link_offset[link], has_offset[link] = off, True
+    n_obstacles = len(scene.obstacles)
+    kinds, cover_first, cover_c, cover_r = [], [0], [], []
+    for obstacle in scene.obstacles:
+        kinds.append(_KIND[_shape_kind(obstacle.shape)])
+        if isinstance(obstacle.shape, Mesh):
+            c, r = cover(obstacle.shape)
+            cover_c.append(np.asarray(c, dtype=np.float64).reshape(-1, 3))
+            cover_r.append(np.asarray(r, dtype=np.float64).reshape(-1))
+        cover_first.append(cover_first[-1] + (len(cover_r[-1]) if kinds[-1] == MESH else 0))
+    frames = scene.frames.reshape(n_obstacles, 4, 4)
+    return Packed(
+        _i64([REVOLUTE if j.revolute else PRISMATIC if j.prismatic else FIXED for j in joints]),
+        _f64([j.offset for j in joints], (len(joints), 3)),
+        _f64([j.rotation for j in joints], (len(joints), 3, 3)),
+        _f64([j.terms for j in joints], (len(joints), 3, 3, 3)),
+        _f64([j.axis for j in joints], (len(joints), 3)),
+        _i64(scene.chain_column),
+        _frozen(mimic, np.int64, (-1, 2)),
+        _f64(gain, (len(gain), 2)),
+        _i64(scene.body.frame),
+        _f64(link_offset, (n_links, 4, 4)),
+        _flags(has_offset),
+        _i64(scene.first),
+        _f64(scene.centres, (-1, 3)),
+        _f64(scene.radii, (-1,)),
+        _f64(scene.body.bound_centres, (n_links, 3)),
+        _f64(scene.body.bound_radii, (n_links,)),
+        _i64(scene.clusters.first),
+        _frozen(scene.clusters.members, np.int64, scene.clusters.members.shape),
+        _f64(scene.clusters.centre, (-1, 3)),
+        _f64(scene.clusters.radius, (-1,)),
+        _i64(kinds),
+        _flags([_aligned(f) and k != MESH for f, k in zip(frames, kinds)]),
+        _f64(frames[:, :3, :3], (n_obstacles, 3, 3)),
+        _f64(frames[:, :3, 3], (n_obstacles, 3)),
+        _f64(scene.sizes, (n_obstacles, 3)),
+        _i64(cover_first),
+        _f64(np.concatenate(cover_c) if cover_c else np.zeros((0, 3)), (-1, 3)),
+        _f64(np.concatenate(cover_r) if cover_r else np.zeros(0), (-1,)),
+        _flags(scene.cleared, (n_obstacles, n_links)),
+        _i64(scene.pair_a),
+        _i64(scene.pair_b),
+    )
+
+
+def gaps(packed: Packed, q: np.ndarray, obstacle_below: float, pair_below: float):
+    """(N, O, L) per obstacle and link, (N, P) per checked pair, m: trajc.scene_arrays'
+    `configuration_gaps` numbers at configurations q (N, n_joints)."""
+    return _loops().gaps(_rows(q), obstacle_below, pair_below, packed.arrays())
+
+
+def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
+    """(N,) bool: trajc.scene_arrays' `configurations_free` answer (joint limits not looked
+    at), each configuration looked at until its first contact."""
+    return _loops().free(_rows(q), margin, packed.arrays())
+
+
+def _rows(q: np.ndarray) -> np.ndarray:
+    """q as the loops take it (contiguous, writable float64: one compiled version)."""
+    return np.require(q, np.float64, ["C", "W"])
+
+
+@cache
+def _loops() -> Any:
+    """The compiled loops (numba imported and the module compiled, or loaded from its
+    on-disk cache, on the first call)."""
+    from trajc import _scene_loops
+
+    return _scene_loops
