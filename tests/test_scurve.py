@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 from conftest import compiled_example
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -233,6 +233,9 @@ def _on_line(traj, q0, q1) -> bool:
     f0=_magnitude(-1.0, 1.0),
     f1=_magnitude(-1.0, 1.0),
 )
+# found by hypothesis: cruising at V all along (v0 = v1 = V, Δ = 1e-4) lost to a root whose
+# dip below V (7e-11) was found to 1e-15 and so missed Δ by 3e-10 (3e-6 of the duration)
+@example(lim=ds.AxisLimits(3.0, 1.0, 1.0), h=0.0001, f0=1.0, f1=1.0)
 def test_single_joint_with_boundary_velocities_equals_ruckig(lim, h, f0, f1):
     v0, v1 = f0 * lim.velocity, f1 * lim.velocity
     ours = ds.least(h, v0, v1, lim).duration

@@ -245,6 +245,10 @@ def _check_ends(v0: float, v1: float, lim: AxisLimits) -> None:
             )
 
 
+#: the largest relative miss of Δ a profile without cruise may have where another reaches it
+ROOT_MISS = 1e-9
+
+
 def least(delta: float, v0: float, v1: float, lim: AxisLimits, p0: float = 0.0) -> Profile:
     """The fastest double-S moving by `delta` from v0 to v1 (zero acceleration at both)."""
     _check_ends(v0, v1, lim)
@@ -264,7 +268,17 @@ def least(delta: float, v0: float, v1: float, lim: AxisLimits, p0: float = 0.0) 
         return _no_cruise_displacement(vc, v0, v1, lim) - delta
 
     grid = _refine_extrema(h, _grid(v0, v1, lim))
-    for vc in _roots(h, grid):
+    roots = _roots(h, grid)
+    # A root's vc is found to ~1e-15 of V, but where the cruise velocity differs from a
+    # boundary one by ~1e-10 the displacement grows like the square root of that
+    # difference: the root's profile then misses Δ (1e-4 at v0 = v1 = V: 3e-10, and so
+    # "faster" than cruising at V all along). Such a root is taken only where no profile
+    # reaches Δ to within ROOT_MISS of it.
+    miss = np.abs(h(roots)) if len(roots) else np.zeros(0)
+    close = miss <= ROOT_MISS * max(abs(delta), np.finfo(float).tiny)
+    if best is None and len(roots) and not close.any():
+        close = miss == miss.min()
+    for vc in roots[close]:
         t = float(_tau(vc - v0, a, j) + _tau(vc - v1, a, j))
         if best is None or t < best[0]:
             best = (t, float(vc), 0.0)
