@@ -25,11 +25,7 @@ set so that no sphere point moves more than trajc's Δ between checked states (�
 joint space), and, as OMPL users run it, at its default (1 % of the space's extent). OMPL's
 generator is seeded once per run (ompl.util.RNG.setSeed(1); it cannot be reseeded once
 sampling has begun), so each of its `--seeds` runs is a further draw of that stream; time
-limit `--limit` s. `--scenes` picks scenes by name, `--methods` rows by name. "graph,
-spheres" is Method I on the same model with every link's gaps sphere by sphere, not through
-its sphere clusters (trajc.sphere_clusters: the same gaps, so the same paths): what the
-clusters save on a mesh description (`--urdf`; the bundled robots' links are looked at
-sphere by sphere either way).
+limit `--limit` s. `--scenes` picks scenes by name, `--methods` rows by name.
 
 And pyroboplan 1.3.1's RRT-Connect and PRM (`Pyroboplan`: the same pinocchio models and
 collision pairs, the obstacles grown by the margin; seeded per run; `--limit` s), each path
@@ -434,7 +430,6 @@ def pyroboplan_installed() -> bool:
 #: the rows, in the order they are run and printed (`--methods` picks some)
 METHODS = (
     "graph",
-    "graph, spheres",
     "potential",
     "ompl rrt-connect Δ",
     "ompl rrt-connect",
@@ -496,31 +491,26 @@ def main() -> None:
         )
         print(f"{name}: {ends} rad", flush=True)
         exact = ExactDistance(fs.body)
-        # the reference for the sphere clusters: the same model, every link sphere by sphere
-        # (the same gaps, so the same paths; a mesh cover's 64 spheres a link all looked at)
-        unclustered = np.zeros(len(fs.body.links), dtype=bool)
-        spheres = replace(fs, scene=replace(fs.scene, link_clustered=unclustered))
-        methods = [m for m in METHODS[:3] if m in args.methods]
+        methods = [m for m in METHODS[:2] if m in args.methods]
         checker = pyro = None
         fine = extent = 0.0
         if references:
             checker = PinocchioChecker(t, r, fs, package_dirs)
             assert checker.valid(start) and checker.valid(goal)
-            methods += [m for m in METHODS[3:6] if m in args.methods]
+            methods += [m for m in METHODS[2:5] if m in args.methods]
             extent = float(np.linalg.norm(fs.upper - fs.lower))
             fine = free_space.resolution(t.roadmap, fs.margin) / float(np.linalg.norm(fs.lever))
         if with_pyroboplan:
             pyro = Pyroboplan(r, fs, package_dirs)
-            methods += [m for m in METHODS[6:] if m in args.methods]
+            methods += [m for m in METHODS[5:] if m in args.methods]
         for method in methods:
             row = Row()
             for seed in range(1) if method == "potential" else range(args.seeds):
                 row.runs += 1
                 settings = replace(t.roadmap, seed=seed)
                 began, began_cpu = time.perf_counter(), time.process_time()
-                if method.startswith("graph"):
-                    space = fs if method == "graph" else spheres
-                    found = roadmap.plan(space, start, goal, settings)
+                if method == "graph":
+                    found = roadmap.plan(fs, start, goal, settings)
                     path = None if found.failure else found.path
                 elif method == "potential":
                     descent = potential.descend(fs, start, goal, settings)

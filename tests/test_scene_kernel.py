@@ -1,20 +1,107 @@
-"""The planners' compiled collision loops (trajc.scene_kernel) give the trajectory check's
-sphere-model gaps (trajc.sphere_gaps) at static configurations, to rounding (numpy leaves
-its matrix products' sums to BLAS; the loops sum in their own order), whatever the batch,
-and their decision-only pass (`free`) tells free from not free as the full gaps do."""
+"""The planners' collision scene (trajc.scene_arrays, packed for the compiled loops of
+trajc.scene_kernel) gives the trajectory check's sphere-model gaps (trajc.sphere_gaps) at
+static configurations, to rounding (numpy leaves its matrix products' sums to BLAS; the
+loops sum in their own order), whatever the batch, through clusters of any size, and its
+decision-only pass (`free`) tells free from not free as the full gaps do."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import wall_free_space
-from test_scene_arrays import _check_gaps, _configurations, _mixed_space, _planned
 
-from trajc import link_pairs, robot_body, scene_arrays, scene_kernel, sphere_gaps
+from trajc import (
+    free_space,
+    link_pairs,
+    robot_body,
+    scene_arrays,
+    scene_kernel,
+    sphere_clusters,
+    sphere_gaps,
+)
 
 ROUNDING = 1e-12  # m: ~1e-16 measured; a wrong frame, sphere or formula is off by mm
+
+
+def _configurations(space: free_space.FreeSpace, n: int, seed: int) -> np.ndarray:
+    """Uniform within the limits, half of them folded near the table (mostly colliding)."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(space.lower, space.upper, size=(n, len(space.lower)))
+    near = np.array([0.0, 0.9, 0.0, -1.2, 0.0, 2.0, 0.8]) + rng.normal(0, 0.4, (n // 2, 7))
+    return np.concatenate([q, np.clip(near, space.lower, space.upper)])
+
+
+def _planned(space: free_space.FreeSpace, per: list[np.ndarray]) -> np.ndarray:
+    """The trajectory check's per-obstacle gaps (O arrays of (N, L)) as the planners hold
+    them (N, O, L): +inf for the pairs of a still link and a still obstacle that the exact
+    geometry keeps the margin apart (`free_space.cleared_still_links`)."""
+    expected = np.stack(per, axis=1)
+    expected[:, space.scene.cleared] = np.inf
+    return expected
+
+
+def _check_gaps(space, q):
+    """The trajectory check's sphere gaps (sphere_gaps.sphere_gaps) at configurations q."""
+    n = len(q)
+    return sphere_gaps.sphere_gaps(
+        space.body,
+        robot_body.link_poses(space.robot, space.body, q),
+        np.zeros((n, len(space.robot.chain))),
+        space.obstacles,
+        [np.broadcast_to(f, (n, 4, 4)) for f in space.frames],
+        [np.zeros(n) for _ in space.obstacles],
+        space.pairs,
+        space.margin,
+    )
+
+
+#: the wall cell's obstacles replaced by one of every kind, several of some, turned and
+#: interleaved
+MIXED = (
+    "  - {name: table, box: {size: [0.6, 1.2, 0.04]}, pose: {xyz: [0.50, 0, -0.02], "
+    "rpy: [0, 0, 0]}}\n"
+    "  - {name: post, cylinder: {radius: 0.03, length: 0.5}, pose: {xyz: [0.45, 0.1, 0.25], "
+    "rpy: [0.2, -0.1, 0]}}\n"
+    "  - {name: crate, box: {size: [0.2, 0.1, 0.3]}, pose: {xyz: [0.55, -0.15, 0.15], "
+    "rpy: [0, 0, 0.7]}}\n"
+    "  - {name: ball, sphere: {radius: 0.08}, pose: {xyz: [0.4, 0.0, 0.45], rpy: [0, 0, 0]}}\n"
+    "  - {name: rod, mesh: rod.stl, pose: {xyz: [0.3, -0.3, 0.3], rpy: [0, 0.4, 0]}}\n"
+    "  - {name: bar, cylinder: {radius: 0.02, length: 0.4}, pose: {xyz: [0.6, 0.25, 0.2], "
+    "rpy: [1.2, 0, 0.3]}}\n"
+)
+
+
+def _mixed_space(folder) -> free_space.FreeSpace:
+    import trimesh
+    from conftest import EXAMPLES, free_space_of
+
+    trimesh.creation.cylinder(radius=0.04, height=0.5).export(folder / "rod.stl")
+    text = (EXAMPLES / "panda_around_wall.yaml").read_text()
+    start, end = text.index("obstacles:\n") + len("obstacles:\n"), text.index("collision:")
+    text = text[:start] + MIXED + text[end:]
+    text = text.replace("robot: ../robots/", f"robot: {EXAMPLES.parent / 'robots'}/")
+    path = folder / "mixed.yaml"
+    path.write_text(text)
+    return free_space_of(text, path)
+
+
+def _clustered(space: free_space.FreeSpace, monkeypatch, size: int) -> free_space.FreeSpace:
+    """The free space with its spheres in clusters of `size` (every bundled link then of
+    several clusters, as a mesh cover's links of up to 64 spheres are)."""
+    scene = space.scene
+    monkeypatch.setattr(sphere_clusters, "CLUSTER_SIZE", size)
+    clusters = sphere_clusters.clusters(scene.first, scene.centres, scene.radii)
+    for k in range(len(clusters.radius)):  # every member inside its cluster's bound
+        members = scene.centres[clusters.members[k]]
+        reach = (
+            np.linalg.norm(members - clusters.centre[k], axis=1) + scene.radii[clusters.members[k]]
+        )
+        assert reach.max() <= clusters.radius[k]
+    assert np.diff(clusters.first).max() > 2  # links of several clusters
+    return replace(space, scene=replace(scene, clusters=clusters))
 
 
 def _kernel_gaps(space, q, below=None):
@@ -27,6 +114,23 @@ def _same(got: np.ndarray, want: np.ndarray) -> None:
     np.testing.assert_array_equal(np.isinf(got), np.isinf(want))
     finite = np.isfinite(want)
     np.testing.assert_allclose(got[finite], want[finite], rtol=0, atol=ROUNDING)
+
+
+def _decided(space, q, per, pair) -> np.ndarray:
+    """Free by the check's gaps: within the limits, the margin kept, no pair below 0."""
+    near = _planned(space, per).min(axis=2)
+    free = (near >= space.margin).all(axis=1) & (pair >= 0.0).all(axis=1)
+    return free & space.within_limits(q)
+
+
+def test_the_still_links_cleared_are_the_base_and_no_moving_link():
+    """The wall scene's planners leave out the Panda's base link (panda_link0) against every
+    obstacle (the exact geometry keeps it clear of them), and no link a joint moves."""
+    space = wall_free_space()
+    cleared = space.scene.cleared
+    assert cleared.shape == (len(space.obstacles), len(space.body.links))
+    assert [space.body.links[k] for k in np.flatnonzero(cleared.any(axis=0))] == ["panda_link0"]
+    assert cleared[:, space.body.links.index("panda_link0")].all()
 
 
 @pytest.mark.parametrize("seed", range(2))
@@ -50,29 +154,31 @@ def test_the_loops_give_the_trajectory_checks_gaps_on_the_wall(seed):
         np.testing.assert_array_equal(alone[1][0], pairs[k])
 
 
-def test_every_obstacle_kind_turned_and_a_mesh_give_the_checks_gaps(tmp_path):
+@pytest.mark.parametrize("size", [None, 4])
+def test_every_obstacle_kind_turned_and_a_mesh_give_the_checks_gaps(tmp_path, monkeypatch, size):
     """Boxes (one turned), cylinders (turned), a sphere and a mesh (through its sphere cover):
     each obstacle's gaps are the trajectory check's, and `free` is the gaps' decision
-    (margin kept from every obstacle, no pair below 0), in a batch and in a few rows."""
+    (margin kept from every obstacle, no pair below 0), in a batch and in a few rows; and so
+    through clusters of 4 (a point's signed distance to each kind, or to a mesh's cover,
+    moves by at most how far the point does: the bound the clusters rest on)."""
     space = _mixed_space(tmp_path)
     assert scene_kernel.MESH in space.kernel.kind.tolist()
     assert not space.kernel.aligned.all()
+    looked = space if size is None else _clustered(space, monkeypatch, size)
     q = _configurations(space, 300, 4)
     per, pair = _check_gaps(space, q)
     limit = space.margin + sphere_gaps.DETAIL_BAND
     expected = _planned(space, per)
     assert all((expected[:, k] < limit).sum() > 10 for k in range(len(space.obstacles)))
-    obstacle, pairs = _kernel_gaps(space, q)
+    obstacle, pairs = _kernel_gaps(looked, q)
     _same(obstacle, expected)
     _same(pairs, pair)
-    near = expected.min(axis=2)
-    decided = (near >= space.margin).all(axis=1) & (pair >= 0.0).all(axis=1)
-    decided &= space.within_limits(q)
+    decided = _decided(space, q, per, pair)
     assert 30 < decided.sum() < len(q) - 30
-    np.testing.assert_array_equal(space.free(q), decided)
-    np.testing.assert_array_equal(space.free(q[100:120]), decided[100:120])
+    np.testing.assert_array_equal(looked.free(q), decided)
+    np.testing.assert_array_equal(looked.free(q[100:120]), decided[100:120])
     # every link sphere by sphere: where the bound stood in, it was below the spheres' least
-    everything, _ = _kernel_gaps(space, q[:40], below=np.inf)
+    everything, _ = _kernel_gaps(looked, q[:40], below=np.inf)
     detailed = obstacle[:40] < limit
     np.testing.assert_array_equal(everything[detailed], obstacle[:40][detailed])
     bounded = ~detailed & np.isfinite(everything)
@@ -90,8 +196,6 @@ def test_the_loops_place_links_of_other_chains_as_the_check(urdf, tool):
     """Mimic, prismatic and continuous joints and a link offset from its frame: each link's
     ball, off its link's origin, is where the trajectory check places it — its gaps to
     three balls around the robot, sphere by sphere everywhere, are the check's."""
-    from dataclasses import replace
-
     from trajc.cell import Obstacle
     from trajc.errors import Span
     from trajc.geometry import Placed, Sphere
@@ -135,6 +239,81 @@ def test_the_loops_place_links_of_other_chains_as_the_check(urdf, tool):
     _same(obstacle, np.stack(per, axis=1))
     moved = (np.ptp(obstacle, axis=0) > 0.01).all(axis=0)  # per link, against every ball
     assert moved.sum() >= len(b.links) - 1  # all but the base
+
+
+def test_aligned_obstacles_give_the_rotation_products_floats(tmp_path):
+    """An obstacle whose rotation is exactly the identity (the wall's boxes, the mixed
+    scene's table and ball) is placed by the subtraction alone: the same gaps, bound and
+    sphere by sphere, as the product by its rotation, and the same free answers."""
+    for space in (wall_free_space(), _mixed_space(tmp_path)):
+        packed = space.kernel
+        assert packed.aligned.any()
+        general = replace(packed, aligned=scene_kernel._flags(np.zeros_like(packed.aligned)))
+        q = _configurations(space, 150, 6)
+        for below in (space.margin, space.margin + sphere_gaps.DETAIL_BAND, 10.0):
+            for got, want in zip(
+                scene_kernel.gaps(packed, q, below, sphere_gaps.DETAIL_BAND),
+                scene_kernel.gaps(general, q, below, sphere_gaps.DETAIL_BAND),
+            ):
+                np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(
+            scene_kernel.free(packed, q, space.margin), scene_kernel.free(general, q, space.margin)
+        )
+
+
+def test_the_decision_pass_tells_free_as_the_full_pass():
+    """`free` stops at a configuration's first contact (obstacles, then the pairs only for
+    the configurations not known to collide): the full gaps' answers, and the bounds that
+    stand in where `gaps(decide=True)` does not look are lower."""
+    space = wall_free_space()
+    q = _configurations(space, 600, 11)
+    obstacle, _, own = space.gaps(q)
+    full = space.within_limits(q) & (obstacle >= space.margin) & (own >= 0.0)
+    assert 50 < full.sum() < len(q) - 50
+    assert 50 < (own >= 0.0).sum() < len(q) - 50  # the pairs' pass decides some
+    np.testing.assert_array_equal(space.free(q), full)
+    for k in (0, 299, 599):
+        np.testing.assert_array_equal(space.free(q[k : k + 20]), full[k : k + 20])
+    quick, _, quick_own = space.gaps(q, decide=True)
+    assert np.all(quick <= obstacle) and np.all(quick_own <= own)
+
+
+@pytest.mark.parametrize("size", [2, 4])
+def test_gaps_through_clusters_of_any_size_are_the_checks(monkeypatch, size):
+    """Links of many clusters (here the bundled Panda's spheres in clusters of 2 or 4, as a
+    mesh cover's 64 spheres a link are in 8): a cluster whose bound cannot hold a smaller
+    gap than the least so far is passed over, to each obstacle and in each pair — the
+    check's numbers and decisions all the same."""
+    space = wall_free_space()
+    clustered = _clustered(space, monkeypatch, size)
+    q = _configurations(space, 300, 11)
+    per, pair = _check_gaps(space, q)
+    limit = space.margin + sphere_gaps.DETAIL_BAND
+    assert (_planned(space, per) < limit).sum() > 100 and (
+        pair < sphere_gaps.DETAIL_BAND
+    ).sum() > 50
+    obstacle, pairs = _kernel_gaps(clustered, q)
+    _same(obstacle, _planned(space, per))
+    _same(pairs, pair)
+    decided = _decided(space, q, per, pair)
+    assert 30 < decided.sum() < len(q) - 30
+    np.testing.assert_array_equal(clustered.free(q), decided)
+    # every pair sphere by sphere (no bound stands in): the least over all its sphere pairs
+    _, every = scene_kernel.gaps(clustered.kernel, q, limit, np.inf)
+    _same(every, _every_sphere_pair(space, q))
+
+
+def _every_sphere_pair(space, q) -> np.ndarray:
+    """(N, P): per checked pair, the least gap over all sphere pairs of its two links."""
+    b = space.body
+    centres = sphere_gaps.sphere_centres(b, robot_body.link_poses(space.robot, b, q))
+    out = np.empty((len(q), len(space.pairs.checked)))
+    for p, (la, lb) in enumerate(space.pairs.checked):
+        ia, ib = np.flatnonzero(b.spheres.link == la), np.flatnonzero(b.spheres.link == lb)
+        d = np.linalg.norm(centres[:, ia, None] - centres[:, None, ib], axis=-1)
+        gap = d - b.spheres.radii[ia][:, None] - b.spheres.radii[ib][None, :]
+        out[:, p] = gap.reshape(len(q), -1).min(axis=1)
+    return out
 
 
 def test_the_scenes_compile_the_loops_once():

@@ -561,17 +561,15 @@ def test_a_still_link_the_exact_geometry_keeps_clear_does_not_block_the_planner(
 
     from conftest import free_space_of
 
-    from trajc.scene_arrays import configuration_gaps, configurations_free
-
     path = EXAMPLES / "ur5e_around_post.yaml"
     start = np.array([[-0.6, -1.9, 1.9, -1.57, -1.57, 0]])
     fs = free_space_of(_with_floor(11), path)
     base = fs.body.links.index("base_link")
     assert fs.scene.cleared[0, base] and fs.scene.cleared.sum(axis=0)[base] == 2  # floor, post
     assert not fs.scene.cleared[:, base + 1 :].any()  # every other link moves
-    plain = replace(fs.scene, cleared=np.zeros_like(fs.scene.cleared))
-    assert configuration_gaps(plain, start, 1.0).obstacle[0, 0, base] < -0.04
-    assert not configurations_free(plain, start, fs.margin)[0]
+    plain = replace(fs, scene=replace(fs.scene, cleared=np.zeros_like(fs.scene.cleared)))
+    assert plain.link_gaps(start, 1.0)[0][0, 0, base] < -0.04
+    assert not plain.free(start)[0]
     gaps, _ = fs.link_gaps(start)
     assert gaps[0, 0, base] == np.inf and np.isfinite(gaps[0, 0, base + 1 :]).all()
     assert fs.free(start)[0]

@@ -3,7 +3,8 @@ edges are free in a `FreeSpace`, each at its `edge_points` (⌈d/Δ⌉ + 1 evenl
 configurations, d the roadmap's metric), with the answers of checking every one of them.
 
 Speed, with the same answers: the collision model is prepared once per task as arrays
-(trajc.scene_arrays: a batch of configurations costs a fixed number of array passes);
+(trajc.scene_arrays, looked at by the compiled loops of trajc.scene_kernel: a call costs
+~50 µs, a configuration a few);
 the configurations of all edges of a batch form one array (`edge_grid`) looked at in
 strides (STRIDES), each stride one pass; one in collision settles its edge; one that is
 free certifies its neighbours on the edge within `certified_steps` (each link's gap less

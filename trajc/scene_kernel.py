@@ -1,11 +1,11 @@
 """The planners' collision kernel in compiled loops (numba): the sphere model's gaps at N
-static configurations (`gaps`) and whether they are free (`free`), the numbers of
-trajc.scene_arrays' `configuration_gaps` and `configurations_free` (the same model, the
-same closed forms, the same order of operations but for the matrix products' summation,
-which numpy leaves to BLAS: ~1e-16 m apart).
+static configurations (`gaps`) and whether they are free (`free`), the numbers of the
+trajectory check's model (trajc.sphere_gaps: the same model and closed forms, the same
+order of operations but for the matrix products' sums, which numpy leaves to BLAS: ~1e-16
+m apart).
 
-Why compiled: a batch of configurations through the array passes costs ~200 numpy
-operations whatever its size (~0.6-0.8 ms a call on the Panda), and the planners make
+Why compiled: the array passes that did this before (numpy, a batch at a time) cost ~200
+numpy operations a call whatever its size (~0.6-0.8 ms on the Panda), and the planners make
 20-45 calls a plan; here a call costs ~50 µs and a configuration is placed and looked at in
 one loop, each link's spheres only where its bounding sphere comes within reach, and `free`
 stops at a configuration's first contact.
@@ -17,7 +17,7 @@ them). numba is imported here only: the planners' path, never a plain compile's.
 A configuration, per row:
 - every chain frame (the base's, then each joint's: origin, then rotation about or
   translation along its axis, Rodrigues' R₀ + sin θ·R₀K + (1 − cos θ)·R₀K², as
-  trajc.scene_placement), each link's frame (its chain frame, then its offset), its
+  trajc.robot_body's link transforms), each link's frame (its chain frame, then its offset), its
   bounding sphere's centre;
 - per obstacle and link (not `cleared`): the bounding sphere's signed gap; where it is
   below `obstacle_below`, the least of the link's spheres' gaps, found through the link's
@@ -29,8 +29,8 @@ A configuration, per row:
 Obstacles: a box, cylinder or sphere by its closed form in its frame (an axis-aligned one
 by the subtraction alone), a mesh through its sphere cover (trajc.mesh_cover: the least
 over the cover's spheres), as trajc.sphere_gaps. Measured on the bench scenes
-(benchmarks/bench_waypoints.py, 2,000 configurations): within 9e-16 m of the array passes,
-the same free-or-not answers; 2-3 µs a configuration for the bundled Panda by the wall.
+(benchmarks/bench_waypoints.py, 2,000 configurations): within 9e-16 m of the array passes
+it replaced, the same free-or-not answers; 2-3 µs a configuration for the bundled Panda by the wall.
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ class Packed:
     (trajc.sphere_clusters): `cluster_first` (L + 1,), `members` (C, CLUSTER_SIZE) (a
     short one's padded with its first), `cluster_centre` (C, 3) in the link frame,
     `cluster_radius` (C,). Obstacles (O): `kind` (O,), `aligned` (O,), `rot` (O, 3, 3),
-    `trans` (O, 3), `size` (O, 3) (`ObstacleGroup.size`'s rows), a mesh's cover spheres
+    `trans` (O, 3), `size` (O, 3) (`SceneArrays.sizes`' rows), a mesh's cover spheres
     `cover_first` (O + 1,), `cover_centres` (K, 3) and `cover_radii` (K,) in its frame;
     `cleared` (O, L). Pairs (P): `pair_a`, `pair_b` (P,)."""
 
