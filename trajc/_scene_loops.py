@@ -1,5 +1,5 @@
 """trajc.scene_kernel's compiled loops (numba; compiled on first use, cached on disk). The
-scene comes as `scene_kernel.Packed.arrays()`: tuples (chain, spheres, clusters, obstacles,
+scene comes as `scene_kernel.Packed.arrays`: tuples (chain, spheres, clusters, obstacles,
 pairs) of arrays in Packed's order; see that module for what the loops compute."""
 
 from __future__ import annotations

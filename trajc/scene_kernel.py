@@ -36,7 +36,7 @@ it replaced, the same free-or-not answers; 2-3 µs a configuration for the bundl
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
@@ -103,15 +103,19 @@ class Packed:
     pair_a: np.ndarray
     pair_b: np.ndarray
 
-    def arrays(self) -> tuple[tuple[np.ndarray, ...], ...]:
-        """The loops' arguments: (chain, spheres, clusters, obstacles, pairs), each a tuple
-        of arrays in this class's order."""
-        at = self.__slots__.index
-        cut = (0, at("first"), at("cluster_first"), at("kind"), at("pair_a"), len(self.__slots__))
-        names = self.__slots__
-        return tuple(
+    arrays: tuple[tuple[np.ndarray, ...], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        """`arrays`: the loops' arguments, (chain, spheres, clusters, obstacles, pairs), each
+        a tuple of arrays in this class's order (built once: a planner calls the loops
+        20-45 times a plan)."""
+        names = [f.name for f in fields(self) if f.init]
+        at = names.index
+        cut = (0, at("first"), at("cluster_first"), at("kind"), at("pair_a"), len(names))
+        groups = tuple(
             tuple(getattr(self, n) for n in names[a:b]) for a, b in itertools.pairwise(cut)
         )
+        object.__setattr__(self, "arrays", groups)
 
 
 def _frozen(x, dtype, shape: tuple[int, ...]) -> np.ndarray:
@@ -192,13 +196,13 @@ def pack(scene: SceneArrays) -> Packed:
 def gaps(packed: Packed, q: np.ndarray, obstacle_below: float, pair_below: float):
     """(N, O, L) per obstacle and link, (N, P) per checked pair, m: trajc.scene_arrays'
     `configuration_gaps` numbers at configurations q (N, n_joints)."""
-    return _loops().gaps(_rows(q), obstacle_below, pair_below, packed.arrays())
+    return _loops().gaps(_rows(q), obstacle_below, pair_below, packed.arrays)
 
 
 def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
     """(N,) bool: trajc.scene_arrays' `configurations_free` answer (joint limits not looked
     at), each configuration looked at until its first contact."""
-    return _loops().free(_rows(q), margin, packed.arrays())
+    return _loops().free(_rows(q), margin, packed.arrays)
 
 
 def _rows(q: np.ndarray) -> np.ndarray:
