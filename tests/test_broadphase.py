@@ -136,15 +136,16 @@ def test_edges_checked_coarse_to_fine_and_in_blocks_answer_as_every_configuratio
     np.testing.assert_array_equal(grid.at(np.arange(count)), np.concatenate(points))  # exactly
 
 
-def test_a_stride_pass_skipped_or_not_gives_the_same_answers(space, monkeypatch):
-    """edge_looks skips a stride pass where the last pass would look at little more
-    (PASS_ROWS): whether it does changes which configurations are computed, never the
-    answers (every configuration is looked at or certified)."""
+def test_the_strides_change_what_is_computed_never_the_answers(space, monkeypatch):
+    """The walk's stages (STRIDES: the first stride, then every k-th unsettled, then each
+    one left) change which configurations are computed, never the answers (every
+    configuration is looked at or certified): long edges, and short ones of a few steps."""
     edges = _edges(space, 12, 1) + [(a, a + 0.02) for a, _ in _edges(space, 6, 2)]
     delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
     every = [bool(space.free(edge_checks.edge_points(space, a, b, delta)).all()) for a, b in edges]
-    for rows in (0, 48, 10**9):
-        monkeypatch.setattr(edge_checks, "PASS_ROWS", rows)
+    assert 0 < sum(every) < len(every)
+    for strides in ((64, 8), (16, 4), (2, 1), (1, 1)):
+        monkeypatch.setattr(edge_checks, "STRIDES", strides)
         assert edge_checks.edges_free(space, edges, delta)[0] == every
 
 
@@ -238,26 +239,30 @@ def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(spa
         assert space.distance(path[1:], path[:-1]).sum() < space.distance(raw[1:], raw[:-1]).sum()
 
 
-def test_a_configuration_repeated_in_a_batch_gets_the_gaps_it_gets_alone(space):
-    """certified_steps computes a configuration a batch holds more than once a single time:
-    the answers are those of each row alone, and those of not looking for repeats."""
-    q = _walk(space, 30, 6)
-    batch = np.concatenate([q, q[::3], q[5:9]])
-    steps = np.random.default_rng(6).uniform(1e-4, 2e-3, size=(len(batch), len(q[0])))
-    link_step, pair_step = steps @ space.link_lever, steps @ space.pair_lever
-    reach = edge_checks.certified_steps(space, batch, link_step, pair_step)
-    alone = [
-        edge_checks.certified_steps(
-            space, batch[k : k + 1], link_step[k : k + 1], pair_step[k : k + 1]
-        )[0]
-        for k in range(len(batch))
-    ]
-    np.testing.assert_array_equal(reach, alone)
-    # not looked for (a stride pass inside its edges), the repeats are computed each time
-    unsought = edge_checks.certified_steps(space, batch, link_step, pair_step, repeats=False)
-    np.testing.assert_array_equal(unsought, reach)
-    _, group = edge_checks._repeats(batch)
-    assert group is not None and group[-1] + 1 == len(q)  # every repeat found
+def test_a_first_strides_certified_steps_are_free_configurations(space):
+    """A coarse look's certified steps (EdgeLooks.stride_reach): where a first-stride
+    configuration reads r ≥ 0, every configuration of its edge within r steps of it is free
+    (the clearance it certifies), and −1 exactly where it is not free itself."""
+    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
+    edges = [(a, a + 0.3 * (b - a)) for a, b in _edges(space, 30, 7)]
+    looks = edge_checks.edge_looks(space, edges, delta, coarse=True)
+    certified = 0
+    for e, (a, b) in enumerate(edges):
+        points = edge_checks.edge_points(space, a, b, delta)
+        assert space.within_limits(points).all()
+        free = space.free(points)
+        reach = looks.stride_reach[looks.stride_first[e] : looks.stride_first[e + 1]]
+        where = np.minimum(np.arange(len(reach)) * edge_checks.STRIDES[0], len(points) - 1)
+        np.testing.assert_array_equal(reach < 0, ~free[where])
+        for k, r in zip(where, reach):
+            if r >= 0:
+                lo, hi = (
+                    max(0, k - int(min(r, len(points)))),
+                    min(len(points), k + int(min(r, len(points))) + 1),
+                )
+                assert free[lo:hi].all()
+                certified += hi - lo - 1
+    assert certified > 100  # the steps certify more than the configurations looked at
 
 
 @pytest.mark.parametrize("seed", range(3))

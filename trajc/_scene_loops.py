@@ -142,91 +142,19 @@ def _apart(a, i, b, j):
 
 @njit(cache=True)
 def _rows(q, obstacle_below, pair_below, stop, slack, scene):
-    """Per configuration q[k]: its gaps, obstacle_out[k] (O, L) and pair_out[k] (P,); with
-    `stop`, only whether it is free (margin obstacle_below, pair_below): ok[k] False at its
-    first sphere gap below them (the gaps are then work rows, (1, O, L) and (1, P)).
-
-    A link's spheres are looked at through its clusters (trajc.sphere_clusters: a
-    cluster's bounding sphere's gap is a lower bound of its members'): a cluster whose
-    bound is no less than the least found so far (less `slack`, m, for rounding) cannot
-    hold a smaller one, and is passed over; for a pair, a cluster, then a member, whose gap
-    to the other link's bounding sphere is no less, and a cluster pair whose bounds' gap is
-    no less. The leasts are those of every sphere (a least is exact whatever subset holds
-    it). A link's spheres and clusters are placed once a configuration, where looked at."""
-    chain, spheres, clusters, obstacles, pairs = scene
-    radii, bound_centre, bound_radius = spheres[2], spheres[3], spheres[4]
-    cluster_first, members, cluster_radius = clusters[0], clusters[1], clusters[3]
-    kind, cleared = obstacles[0], obstacles[8]
-    pair_a, pair_b = pairs
-    n, n_links, n_obstacles, n_pairs = len(q), len(chain[8]), len(kind), len(pair_a)
-    n_chain, width = len(chain[0]), members.shape[1]
+    """Per configuration q[k] (`_row`): its gaps, obstacle_out[k] (O, L) and pair_out[k]
+    (P,); with `stop`, only whether it is free, ok[k] (the gaps are then work rows, (1, O,
+    L) and (1, P))."""
+    n, n_links, n_obstacles, n_pairs = len(q), len(scene[0][8]), len(scene[3][0]), len(scene[4][0])
     obstacle_out = np.empty((1 if stop else n, n_obstacles, n_links))
     pair_out = np.empty((1 if stop else n, n_pairs))
     ok = np.ones(n, dtype=np.bool_)
-    rot = np.empty((n_links, 3, 3))
-    pos = np.empty((n_links, 3))
-    work_rot = np.empty((n_chain + 1, 3, 3))
-    work_pos = np.empty((n_chain + 1, 3))
-    values = np.empty(n_chain)
-    turn = np.empty((3, 3))
-    bound = np.empty((n_links, 3))
-    at = np.empty((len(radii), 3))  # the spheres placed, where looked at
-    cluster_at = np.empty((len(cluster_radius), 3))
-    placed = np.zeros(n_links, dtype=np.bool_)
+    work = _work(scene)
     for k in range(n):
         w = 0 if stop else k
-        _place(q[k], chain, rot, pos, work_rot, work_pos, values, turn)
-        for link in range(n_links):
-            _place_points(rot, pos, link, bound_centre, link, link + 1, bound)
-            placed[link] = False
-        hit = False
-        for o in range(n_obstacles):
-            for link in range(n_links):
-                if cleared[o, link]:
-                    obstacle_out[w, o, link] = np.inf
-                    continue
-                g = _distance(o, bound, link, obstacles) - bound_radius[link]
-                if g < obstacle_below:  # the link's spheres, through its clusters
-                    if not placed[link]:
-                        _place_link(rot, pos, link, scene, at, cluster_at)
-                        placed[link] = True
-                    g = np.inf
-                    for c in range(cluster_first[link], cluster_first[link + 1]):
-                        if _distance(o, cluster_at, c, obstacles) - cluster_radius[c] - slack >= g:
-                            continue
-                        for m in range(width):
-                            s = members[c, m]
-                            if m > 0 and s == members[c, 0]:  # a short cluster's padding
-                                break
-                            d = _distance(o, at, s, obstacles) - radii[s]
-                            if d < g:
-                                g = d
-                        if stop and g < obstacle_below:
-                            break
-                    hit = stop and g < obstacle_below
-                obstacle_out[w, o, link] = g
-                if hit:
-                    break
-            if hit:
-                break
-        if hit:
-            ok[k] = False
-            continue
-        for p in range(n_pairs):
-            a, b = pair_a[p], pair_b[p]
-            g = (_apart(bound, a, bound, b) - bound_radius[a]) - bound_radius[b]
-            if g < pair_below:  # the two links' sphere pairs, through their clusters
-                if not placed[a]:
-                    _place_link(rot, pos, a, scene, at, cluster_at)
-                    placed[a] = True
-                if not placed[b]:
-                    _place_link(rot, pos, b, scene, at, cluster_at)
-                    placed[b] = True
-                g = _least_pair(a, b, scene, bound, at, cluster_at, slack, stop, pair_below)
-                if stop and g < pair_below:
-                    ok[k] = False
-                    break
-            pair_out[w, p] = g
+        ok[k] = _row(
+            q[k], obstacle_below, pair_below, stop, slack, scene, work, obstacle_out[w], pair_out[w]
+        )
     return ok, obstacle_out, pair_out
 
 
@@ -273,6 +201,227 @@ def _least_pair(a, b, scene, bound, at, cluster_at, slack, stop, below):
             if stop and g < below:
                 return g
     return g
+
+
+@njit(cache=True)
+def _work(scene):
+    """`_row`'s work arrays: (rot, pos, chain rot, chain pos, values, turn, bound, spheres
+    placed, clusters placed, placed flags)."""
+    chain, spheres, clusters = scene[0], scene[1], scene[2]
+    n_links, n_chain = len(chain[8]), len(chain[0])
+    return (
+        np.empty((n_links, 3, 3)),
+        np.empty((n_links, 3)),
+        np.empty((n_chain + 1, 3, 3)),
+        np.empty((n_chain + 1, 3)),
+        np.empty(n_chain),
+        np.empty((3, 3)),
+        np.empty((n_links, 3)),
+        np.empty((len(spheres[2]), 3)),
+        np.empty((len(clusters[3]), 3)),
+        np.zeros(n_links, dtype=np.bool_),
+    )
+
+
+@njit(cache=True)
+def _row(qk, obstacle_below, pair_below, stop, slack, scene, work, obstacle_out, pair_out):
+    """One configuration qk's gaps into obstacle_out (O, L) and pair_out (P,): per obstacle
+    and link the bounding sphere's gap, or below obstacle_below the least of the link's
+    spheres'; per pair the bounding spheres' gap, or below pair_below the least of their
+    sphere pairs'. With `stop`, False at its first gap below the thresholds (the outputs
+    then partly written). Returns whether it is free (the thresholds kept).
+
+    A link's spheres are looked at through its clusters (trajc.sphere_clusters: a
+    cluster's bounding sphere's gap is a lower bound of its members'): a cluster whose
+    bound is no less than the least found so far (less `slack`, m, for rounding) cannot
+    hold a smaller one, and is passed over; for a pair, a cluster, then a member, whose gap
+    to the other link's bounding sphere is no less, and a cluster pair whose bounds' gap is
+    no less. The leasts are those of every sphere (a least is exact whatever subset holds
+    it). A link's spheres and clusters are placed once a configuration, where looked at."""
+    chain, spheres, clusters, obstacles, pairs = scene
+    radii, bound_centre, bound_radius = spheres[2], spheres[3], spheres[4]
+    cluster_first, members, cluster_radius = clusters[0], clusters[1], clusters[3]
+    kind, cleared = obstacles[0], obstacles[8]
+    pair_a, pair_b = pairs
+    rot, pos, work_rot, work_pos, values, turn, bound, at, cluster_at, placed = work
+    n_links, width = len(chain[8]), members.shape[1]
+    _place(qk, chain, rot, pos, work_rot, work_pos, values, turn)
+    for link in range(n_links):
+        _place_points(rot, pos, link, bound_centre, link, link + 1, bound)
+        placed[link] = False
+    free = True
+    for o in range(len(kind)):
+        for link in range(n_links):
+            if cleared[o, link]:
+                obstacle_out[o, link] = np.inf
+                continue
+            g = _distance(o, bound, link, obstacles) - bound_radius[link]
+            if g < obstacle_below:  # the link's spheres, through its clusters
+                if not placed[link]:
+                    _place_link(rot, pos, link, scene, at, cluster_at)
+                    placed[link] = True
+                g = np.inf
+                for c in range(cluster_first[link], cluster_first[link + 1]):
+                    if _distance(o, cluster_at, c, obstacles) - cluster_radius[c] - slack >= g:
+                        continue
+                    for m in range(width):
+                        s = members[c, m]
+                        if m > 0 and s == members[c, 0]:  # a short cluster's padding
+                            break
+                        d = _distance(o, at, s, obstacles) - radii[s]
+                        if d < g:
+                            g = d
+                    if stop and g < obstacle_below:
+                        return False
+                free = free and g >= obstacle_below
+            obstacle_out[o, link] = g
+    for p in range(len(pair_a)):
+        a, b = pair_a[p], pair_b[p]
+        g = (_apart(bound, a, bound, b) - bound_radius[a]) - bound_radius[b]
+        if g < pair_below:  # the two links' sphere pairs, through their clusters
+            for link in (a, b):
+                if not placed[link]:
+                    _place_link(rot, pos, link, scene, at, cluster_at)
+                    placed[link] = True
+            g = _least_pair(a, b, scene, bound, at, cluster_at, slack, stop, pair_below)
+            if stop and g < pair_below:
+                return False
+            free = free and g >= pair_below
+        pair_out[p] = g
+    return free
+
+
+@njit(cache=True)
+def _point(start, span, end, steps, e, k, out):
+    """Configuration k of edge e into out: numpy's linspace, start + (k·(1/steps))·span, the
+    end exactly (trajc.edge_checks.EdgeGrid.at's floats)."""
+    if k == steps[e]:
+        for j in range(out.shape[0]):
+            out[j] = end[e, j]
+        return
+    s = k * (1.0 / steps[e]) + 0.0
+    for j in range(out.shape[0]):
+        out[j] = start[e, j] + s * span[e, j]
+
+
+@njit(cache=True)
+def _reach(
+    qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work, gaps, pairs
+):
+    """How many steps along edge e the sphere model stays free from configuration qk (−1
+    where it is not free there): the least over links of (gap − margin − certify_slack) /
+    link_step[e] and over pairs of (gap − certify_slack) / pair_step[e] (a link's gap to a
+    fixed obstacle falls by at most its motion, a pair's by their relative motion;
+    trajc.edge_checks.certified_steps' numbers)."""
+    if not _row(qk, margin, 0.0, full, slack, scene, work, gaps, pairs):
+        return -1.0
+    least = np.inf
+    for link in range(gaps.shape[1]):
+        if link_step[e, link] > 0.0:
+            g = np.inf
+            for o in range(gaps.shape[0]):
+                g = min(g, gaps[o, link])
+            least = min(least, (g - margin - certify_slack) / link_step[e, link])
+    for p in range(len(pairs)):
+        if pair_step[e, p] > 0.0:
+            least = min(least, (pairs[p] - certify_slack) / pair_step[e, p])
+    return np.floor(max(least, 0.0))
+
+
+@njit(cache=True)
+def _settle(settled, k, r):
+    """Configurations k − r … k + r of an edge settled (certified free)."""
+    hi = len(settled) - 1 if r >= len(settled) else min(len(settled) - 1, k + int(r))
+    lo = 0 if r >= len(settled) else max(0, k - int(r))
+    for i in range(lo, hi + 1):
+        settled[i] = True
+
+
+@njit(cache=True)
+def _walk(
+    edges, coarse, known, known_reach, strides, limits, margin, slack, certify_slack, stops, scene
+):
+    """Edge checks (trajc.edge_checks.edge_looks): per edge, its first stride (every
+    strides[0]-th configuration and its end) looked at, or taken from an earlier look
+    (`known`, `known_reach` edge after edge); an edge not `coarse` and free so far then
+    looked at every strides[1]-th configuration not yet certified, then at each one left
+    (within `limits` and free). Returns free per edge, the first stride's certified steps
+    edge after edge, and where each edge's begin."""
+    start, span, end, steps, link_step, pair_step = edges
+    lower, upper = limits
+    full, stop = stops  # (False, True) as values: a constant would compile _row once more
+    n_edges, n_joints = len(steps), start.shape[1]
+    first = np.zeros(n_edges + 1, dtype=np.int64)
+    for e in range(n_edges):
+        first[e + 1] = first[e] + steps[e] // strides[0] + 1 + (steps[e] % strides[0] != 0)
+    reach = np.empty(first[-1])
+    free = np.ones(n_edges, dtype=np.bool_)
+    work = _work(scene)
+    gaps = np.empty((len(scene[3][0]), len(scene[0][8])))
+    pairs = np.empty(len(scene[4][0]))
+    qk = np.empty(n_joints)
+    used = 0  # of known_reach
+    for e in range(n_edges):
+        for i in range(first[e + 1] - first[e]):
+            if known[e]:
+                r = known_reach[used]
+                used += 1
+            else:
+                _point(start, span, end, steps, e, min(i * strides[0], steps[e]), qk)
+                r = _reach(
+                    qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
+                    gaps, pairs,
+                )  # fmt: skip
+            reach[first[e] + i] = r
+            if r < 0.0:
+                free[e] = False
+        if coarse[e] or not free[e]:
+            continue
+        settled = np.zeros(steps[e] + 1, dtype=np.bool_)
+        for i in range(first[e + 1] - first[e]):
+            _settle(settled, min(i * strides[0], steps[e]), reach[first[e] + i])
+        for k in range(0, steps[e] + 1, strides[1]):
+            if settled[k]:
+                continue
+            _point(start, span, end, steps, e, k, qk)
+            r = _reach(
+                qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
+                gaps, pairs,
+            )  # fmt: skip
+            if r < 0.0:
+                free[e] = False
+                break
+            _settle(settled, k, r)
+        if not free[e]:
+            continue
+        for k in range(steps[e] + 1):
+            if settled[k]:
+                continue
+            _point(start, span, end, steps, e, k, qk)
+            inside = True
+            for j in range(n_joints):
+                inside = inside and lower[j] <= qk[j] <= upper[j]
+            if not inside or not _row(qk, margin, 0.0, stop, slack, scene, work, gaps, pairs):
+                free[e] = False
+                break
+    return free, reach, first
+
+
+def walk(edges, coarse, known, known_reach, strides, limits, margin, certify_slack, scene):
+    """(free per edge, first-stride certified steps, their edges' starts): see `_walk`."""
+    return _walk(
+        edges,
+        coarse,
+        known,
+        known_reach,
+        strides,
+        limits,
+        float(margin),
+        CLUSTER_SLACK,
+        float(certify_slack),
+        (False, True),
+        scene,
+    )
 
 
 def gaps(q, obstacle_below, pair_below, scene):

@@ -2,20 +2,16 @@
 edges are free in a `FreeSpace`, each at its `edge_points` (⌈d/Δ⌉ + 1 evenly spaced
 configurations, d the roadmap's metric), with the answers of checking every one of them.
 
-Speed, with the same answers: the collision model is prepared once per task as arrays
-(trajc.scene_arrays, looked at by the compiled loops of trajc.scene_kernel: a call costs
-~50 µs, a configuration a few);
-the configurations of all edges of a batch form one array (`edge_grid`) looked at in
-strides (STRIDES), each stride one pass; one in collision settles its edge; one that is
-free certifies its neighbours on the edge within `certified_steps` (each link's gap less
-the margin over how far one step moves that link's spheres, each pair's gap over how far
-it moves them relative to each other: per-link and per-pair levers, tighter than the
-metric's), which then need no look; what is left is looked at in one pass. A stride
-pass covers only the edges still to be checked in full; where those all have their first
-stride from an earlier look, their second stride shares the collision call of the others'
-first. A choice among candidate edges is made lazily (`settle`): every candidate looked at
-coarsely, then in full only those the choice would take. A configuration that a batch holds
-more than once (the ends its edges share) is computed once.
+Speed, with the same answers: the edges of a batch are walked in one call of the compiled
+loops (trajc.scene_kernel.walk_edges), edge by edge, in stages (STRIDES): every STRIDES[0]-th
+configuration and the end first (an edge's first stride: a coarse look stops there), then
+every STRIDES[1]-th of those not yet settled, then each one left. One in collision settles
+its edge (most tried edges collide); one that is free certifies its neighbours on the edge
+within its clearance (each link's gap less the margin over how far one step moves that
+link's spheres, each pair's gap over how far it moves them relative to each other: per-link
+and per-pair levers, tighter than the metric's), which then need no look. A choice among
+candidate edges is made lazily (`settle`): every candidate looked at coarsely, then in full
+only those the choice would take.
 """
 
 from __future__ import annotations
@@ -25,6 +21,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from trajc import scene_kernel
 
 if TYPE_CHECKING:
     from trajc.free_space import FreeSpace
@@ -39,101 +37,12 @@ def edge_points(fs: FreeSpace, a: np.ndarray, b: np.ndarray, delta: float) -> np
     return out
 
 
-#: an edge's checked configurations are looked at in stages, every STRIDES[k]-th of those not
-#: yet settled, all edges of a batch together; one in collision settles its edge (most tried
-#: edges collide); one that is free certifies its neighbours within its clearance (below);
-#: the configurations left after the last stride are looked at all together
+#: an edge's checked configurations are looked at in stages: every STRIDES[0]-th and its end
+#: (its first stride: a coarse look's), then every STRIDES[1]-th of those not yet settled,
+#: then each one left; one in collision settles its edge, one that is free certifies its
+#: neighbours within its clearance (`edge_looks`)
 STRIDES = (64, 8)
-#: a collision call's fixed cost, in configurations (~0.8 ms a call against ~16 µs a row on
-#: a Panda scene): a stride pass is skipped where it would leave the last pass no more than
-#: this many fewer configurations to look at (the answers are the same either way: every
-#: configuration is looked at or certified)
-PASS_ROWS = 48
 CERTIFY_SLACK = 1e-9  # m: a clearance certifies only this much less than it reads
-
-
-def certified_steps(
-    fs: FreeSpace,
-    q: np.ndarray,
-    link_step: np.ndarray,
-    pair_step: np.ndarray,
-    repeats: bool = True,
-) -> np.ndarray:
-    """(N,) for configurations q (N, n_joints) within the joint limits, each on an edge
-    whose step moves each link's spheres at most `link_step` (N, L) m and each checked
-    pair's spheres relative to each other at most `pair_step` (N, P) m (FreeSpace's link
-    and pair levers times the step's |Δq|): how many steps along its edge the sphere model
-    stays free, −1 where it is not free here. A link's gap to a fixed obstacle falls by at
-    most its motion, a pair's by at most their relative motion: the least over links of
-    (gap − margin − CERTIFY_SLACK) / link_step and over pairs of (gap − CERTIFY_SLACK) /
-    pair_step (the gaps are the model's lower bounds: those of free()). `repeats`: whether
-    q may hold a configuration more than once (the edges' ends: `_least_gaps` computes it
-    once); a stride pass past the first looks only inside its edges (their ends were
-    the first's), and a search for repeats there finds none."""
-    if repeats:
-        link_gap, pair = _least_gaps(fs, q)
-    else:
-        per_link, pair = fs._gaps(q, fs.margin, 0.0)
-        link_gap = per_link.min(axis=1, initial=np.inf)
-    ok = (link_gap.min(axis=1, initial=np.inf) >= fs.margin) & (
-        pair.min(axis=1, initial=np.inf) >= 0.0
-    )
-    out = np.full(len(q), -1.0)
-    free = np.flatnonzero(ok)  # a coarse look's rows mostly collide: steps only for the free
-    if not len(free):
-        return out
-    if len(free) < len(q):
-        link_gap, pair = link_gap[free], pair[free]
-        link_step, pair_step = link_step[free], pair_step[free]
-    # each link's and pair's steps side by side (inf where the step moves it not at all),
-    # divided only where they move: one array, one least
-    links = link_gap.shape[1]
-    by = np.full((len(free), links + pair.shape[1]), np.inf)
-    np.divide(
-        link_gap - fs.margin - CERTIFY_SLACK, link_step, out=by[:, :links], where=link_step > 0
-    )
-    np.divide(pair - CERTIFY_SLACK, pair_step, out=by[:, links:], where=pair_step > 0)
-    out[free] = np.floor(np.maximum(by.min(axis=1, initial=np.inf), 0.0))
-    return out
-
-
-def _least_gaps(fs: FreeSpace, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Each configuration's least gap per link to the obstacles (N, L) and per checked pair
-    (N, P) (`FreeSpace._gaps` at the margin: a configuration's gaps are its own, whatever
-    else is in the batch), a configuration repeated in q computed once: a batch's edges
-    share their ends (a search's path and corridor share nodes, a partial shortcut's
-    edges their inner vertices; up to a quarter of a batch's rows)."""
-    order, group = _repeats(q)
-    if group is None:  # no row repeated: the rows as they are
-        per_link, pair = fs._gaps(q, fs.margin, 0.0)
-        return per_link.min(axis=1, initial=np.inf), pair
-    first = order[np.concatenate(([True], group[1:] != group[:-1]))]
-    per_link, pair = fs._gaps(q[first], fs.margin, 0.0)
-    inverse = np.empty(len(q), dtype=np.int64)
-    inverse[order] = group
-    return per_link.min(axis=1, initial=np.inf)[inverse], pair[inverse]
-
-
-def _repeats(q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-    """Rows q (N, n) in an order that puts equal rows side by side (sorted by one linear
-    key, stable), and the group of each row in that order (0, 1, …: a row equal, float for
-    float, to the one before it is in its group); None where every row is its own group.
-    Rows of one key that differ may part equal ones: those are then computed twice, never
-    merged wrongly."""
-    if len(q) < 2:
-        return np.arange(len(q)), None
-    key = q @ np.arange(1.0, q.shape[1] + 1.0)
-    order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
-    # rows compared only where their keys are equal (few are)
-    tie = np.flatnonzero(sorted_key[1:] == sorted_key[:-1])
-    if not len(tie):
-        return order, None
-    same = np.zeros(len(q) - 1, dtype=bool)
-    same[tie] = np.all(q[order[tie + 1]] == q[order[tie]], axis=1)
-    if not same.any():
-        return order, None
-    return order, np.concatenate(([0], np.cumsum(~same)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -252,154 +161,45 @@ def edge_looks(
     """Which edges are free: an edge is free when all of its configurations `edge_points`
     are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
     stages (STRIDES), a configuration looked at either is not free (its edge is not) or
-    certifies those of its edge within its `certified_steps` (the straight edge's points
+    certifies those of its edge within its certified steps (the straight edge's points
     i, k lie |i − k| steps apart, each moving a link's or a pair's spheres at most the
-    step's |Δq| times their levers), which are then free without a look; the ones still
-    unsettled after the strides are looked at together (`FreeSpace.free`). All edges'
-    configurations in one array (`edge_grid`), every stage one pass over it. `coarse`
-    (for all edges or per edge): the first stride only, False where it finds a collision,
-    True where it finds none (not yet a proof that the edge is free). `looked` (per edge,
-    or None): the first stride's `certified_steps` from an earlier look at the same edge
-    (`EdgeLooks.first`, free there), used in place of looking again. `also()`: more edges,
-    asked for when only the last pass is left and no edge has been found in collision, whose
-    coarse look (`edge_looks(also(), coarse=True)`'s) is made in that pass's collision call
-    and returned as `ahead`."""
+    step's |Δq| times their levers: the least over links of (gap − margin −
+    CERTIFY_SLACK) / link step and over pairs of (gap − CERTIFY_SLACK) / pair step), which
+    are then free without a look; the ones left after the strides are looked at one by one
+    (within the joint limits and free). Every edge of the batch in one call of the compiled
+    loops (trajc.scene_kernel.walk_edges). `coarse` (for all edges or per edge): the first
+    stride only, False where it finds a collision, True where it finds none (not yet a
+    proof that the edge is free). `looked` (per edge, or None): the first stride's
+    certified steps from an earlier look at the same edge (`EdgeLooks.first`, free there),
+    used in place of looking again. `also()`: more edges, asked for where every edge is
+    found free, whose coarse look (`edge_looks(also(), coarse=True)`'s) is returned as
+    `ahead`."""
     if not len(edges):
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
     step = np.abs(grid.span) / grid.steps[:, None]
     link_step, pair_step = step @ fs.link_lever, step @ fs.pair_lever  # (E, L), (E, P)
     only = np.full(len(edges), coarse) if isinstance(coarse, bool) else np.array(coarse, dtype=bool)
-    alive = np.ones(len(edges), dtype=bool)
-    known = np.array([x is not None for x in looked or [None] * len(edges)], dtype=bool)
-    at, owner, stride_first = _first_stride(grid)
-    reach = np.empty(len(at))
-    look = ~known[owner]
-    if not look.all():
-        assert looked is not None
-        reach[~look] = np.concatenate([looked[e] for e in np.flatnonzero(known)])
-    # where every edge checked in full has its first stride from an earlier look (a lazy
-    # search's path, its corridor coarse), their second stride goes with the others' first
-    together = bool(look.any() and (~only).any() and not (~only & ~known).any())
-    strides: tuple[int, ...] = STRIDES[1:]
-    if together:
-        full = np.flatnonzero(~only)
-        t, t_owner, index, unsettled = _full_configurations(grid, full)
-        _certify(t, t_owner, unsettled, at[~look], owner[~look], reach[~look])
-        pick = np.flatnonzero(unsettled & (index % STRIDES[1] == 0))
-        with_first = np.concatenate([owner[look], t_owner[pick]])
-        found = certified_steps(
-            fs,
-            grid.at(np.concatenate([at[look], t[pick]]), with_first),
-            link_step[with_first],
-            pair_step[with_first],
-        )
-        reach[look] = found[: look.sum()]
-        alive[with_first[found < 0]] = False
-        unsettled &= alive[t_owner]
-        _certify(t, t_owner, unsettled, t[pick], t_owner[pick], found[look.sum() :])
-        strides = STRIDES[2:]
-    elif look.any():
-        reach[look] = certified_steps(
-            fs, grid.at(at[look], owner[look]), link_step[owner[look]], pair_step[owner[look]]
-        )
-    looks = reach.copy()
-    alive[owner[reach < 0]] = False
-    # the rest only for the edges still alive and not coarse, on their configurations
-    # alone (a coarse batch's many edges need no pass over all their configurations)
-    if not together:
-        full = np.flatnonzero(alive & ~only)
-        if len(full):
-            t, t_owner, index, unsettled = _full_configurations(grid, full)
-            _certify(t, t_owner, unsettled, at, owner, reach)
-    if len(full):
-        for stride in strides:
-            pick = np.flatnonzero(unsettled & (index % stride == 0))
-            if not len(pick) or np.count_nonzero(unsettled) - len(pick) <= PASS_ROWS:
-                break  # the last pass looks at them all for less than one more pass costs
-            at, owner = t[pick], t_owner[pick]
-            reach = certified_steps(
-                fs, grid.at(at, owner), link_step[owner], pair_step[owner], repeats=False
-            )
-            alive[owner[reach < 0]] = False
-            unsettled &= alive[t_owner]  # a dead edge needs no more looks
-            _certify(t, t_owner, unsettled, at, owner, reach)
-        todo = np.flatnonzero(unsettled & alive[t_owner])
-        more = also() if also is not None and len(todo) and alive.all() else []
-        if more:
-            q = grid.at(t[todo], t_owner[todo])
-            free, ahead = _last_pass_with_coarse(fs, q, more, delta)
-            alive[t_owner[todo[~free]]] = False
-            return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first, ahead)
-        if len(todo):
-            bad = t_owner[todo[~fs.free(grid.at(t[todo], t_owner[todo]))]]
-            alive[bad] = False
-    return EdgeLooks(tuple(alive.tolist()), grid.count, looks, stride_first)
-
-
-def _last_pass_with_coarse(fs: FreeSpace, q: np.ndarray, edges, delta: float):
-    """The last pass's answer at configurations q (`FreeSpace.free`'s), and the coarse look
-    at other edges (`edge_looks(edges, coarse=True)`'s), in one collision call (free where
-    the certified steps are ≥ 0 and within the joint limits)."""
-    grid = edge_grid(fs, edges, delta)
-    step = np.abs(grid.span) / grid.steps[:, None]
-    at, owner, stride_first = _first_stride(grid)
-    n = len(q)
-    found = certified_steps(
-        fs,
-        np.concatenate([q, grid.at(at, owner)]),
-        np.concatenate([np.zeros((n, fs.link_lever.shape[1])), (step @ fs.link_lever)[owner]]),
-        np.concatenate([np.zeros((n, fs.pair_lever.shape[1])), (step @ fs.pair_lever)[owner]]),
+    given = looked or [None] * len(edges)
+    known = np.array([x is not None for x in given], dtype=bool)
+    reach_given = [x for x in given if x is not None]
+    free, reach, stride_first = scene_kernel.walk_edges(
+        fs.kernel,
+        (grid.start, grid.span, grid.end, grid.steps, link_step, pair_step),
+        only,
+        known,
+        np.concatenate(reach_given) if reach_given else np.empty(0),
+        STRIDES,
+        (fs.lower, fs.upper),
+        fs.margin,
+        CERTIFY_SLACK,
     )
-    free = (found[:n] >= 0) & fs.within_limits(q)
-    reach = found[n:]
-    alive = np.ones(len(edges), dtype=bool)
-    alive[owner[reach < 0]] = False
-    return free, EdgeLooks(tuple(alive.tolist()), grid.count, reach, stride_first)
-
-
-def _full_configurations(grid: EdgeGrid, full: np.ndarray):
-    """The configurations of edges `full`, in order: flat indices t, their edges, their
-    index along their edge, and an all-unsettled mask."""
-    counts = grid.steps[full] + 1
-    t_owner = np.repeat(full, counts)
-    t = grid.first[t_owner] + _local_index(counts)
-    return t, t_owner, t - grid.first[t_owner], np.ones(len(t), dtype=bool)
-
-
-def _local_index(counts: np.ndarray) -> np.ndarray:
-    """0 … counts[k] − 1 for each k, one after the other."""
-    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
-    return np.arange(int(counts.sum())) - np.repeat(starts, counts)
-
-
-def _first_stride(grid: EdgeGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The flat indices, in order, of every STRIDES[0]-th configuration of each edge and of
-    its end (at least its two ends), the edge of each, and where each edge's begin (E + 1,)."""
-    stride = STRIDES[0]
-    counts = grid.steps // stride + 1 + (grid.steps % stride != 0)
-    bounds = np.concatenate(([0], np.cumsum(counts)))
-    owner = np.repeat(np.arange(len(counts)), counts)
-    local = np.arange(bounds[-1]) - bounds[owner]  # 0 … counts[e] − 1 along each edge
-    return grid.first[owner] + np.minimum(local * stride, grid.steps[owner]), owner, bounds
-
-
-def _certify(t, t_owner, unsettled, at, at_owner, reach) -> None:
-    """Of configurations t (flat indices, in order, of edges t_owner), settle (`unsettled`
-    False) those looked at (`at`, flat indices in order, of edges at_owner) and those of
-    their edge within their reach (in steps) of the nearest looked-at one below or
-    above."""
-    i = np.flatnonzero(unsettled)
-    ti, ei = t[i], t_owner[i]
-    lo = np.searchsorted(at, ti, side="right") - 1  # nearest looked-at at or below
-    low = np.maximum(lo, 0)
-    below = (lo >= 0) & (at_owner[low] == ei) & (ti - at[low] <= reach[low])
-    hi = lo + 1
-    top = np.minimum(hi, len(at) - 1)
-    above = (hi < len(at)) & (at_owner[top] == ei) & (at[top] - ti <= reach[top])
-    unsettled[i[below | above]] = False
-    where = np.minimum(np.searchsorted(t, at), len(t) - 1)
-    unsettled[where[t[where] == at]] = False
+    ahead = None
+    if also is not None and free.all() and not only.all():
+        more = also()
+        if more:
+            ahead = edge_looks(fs, more, delta, coarse=True)
+    return EdgeLooks(tuple(free.tolist()), grid.count, reach, stride_first, ahead)
 
 
 def settle(

@@ -206,7 +206,8 @@ def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
 
 
 def _rows(q: np.ndarray) -> np.ndarray:
-    """q as the loops take it (contiguous, writable float64: one compiled version)."""
+    """An array as the loops take it (contiguous, writable float64: one compiled
+    version)."""
     return np.require(q, np.float64, ["C", "W"])
 
 
@@ -217,3 +218,42 @@ def _loops() -> Any:
     from trajc import _scene_loops
 
     return _scene_loops
+
+
+def walk_edges(
+    packed: Packed,
+    grid: tuple[np.ndarray, ...],
+    coarse: np.ndarray,
+    known: np.ndarray,
+    known_reach: np.ndarray,
+    strides: tuple[int, int],
+    limits: tuple[np.ndarray, np.ndarray],
+    margin: float,
+    certify_slack: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """trajc.edge_checks.edge_looks' walk over edges, in the loops: `grid` (start, span,
+    end (E, n_joints), steps (E,), link_step (E, L), pair_step (E, P)); per edge `coarse`
+    (its first stride only) and `known` (its first stride's certified steps given, edge
+    after edge, in `known_reach`); `limits` (lower, upper). Returns free (E,) bool, the
+    first stride's certified steps (−1: not free there) and where each edge's begin (E +
+    1,)."""
+    start, span, end, steps, link_step, pair_step = grid
+    edges = (
+        _rows(start),
+        _rows(span),
+        _rows(end),
+        np.require(steps, np.int64, ["C", "W"]),
+        _rows(link_step),
+        _rows(pair_step),
+    )
+    return _loops().walk(
+        edges,
+        np.require(coarse, bool, ["C", "W"]),
+        np.require(known, bool, ["C", "W"]),
+        np.require(known_reach, np.float64, ["C", "W"]),
+        (int(strides[0]), int(strides[1])),
+        (_rows(limits[0]), _rows(limits[1])),
+        margin,
+        certify_slack,
+        packed.arrays,
+    )
