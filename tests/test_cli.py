@@ -464,6 +464,16 @@ def test_a_task_without_obstacles_loads_no_collision_or_planning_code():
     assert loaded == ["trajc.cell"]
 
 
+def test_numba_is_imported_only_where_a_segment_plans():
+    """The planners' compiled loops (trajc.scene_kernel) import numba (~0.3 s) on the
+    planning path only: a task checked against obstacles without `avoid:` loads none of
+    it; one that plans does."""
+    loaded, _ = _loaded_after(_compile_run(EXAMPLES / "table_pick_panda.yaml"), ("numba",))
+    assert loaded == []
+    loaded, _ = _loaded_after(_compile_run(EXAMPLES / "panda_around_wall.yaml"), ("numba",))
+    assert loaded == ["numba"]
+
+
 @pytest.mark.parametrize(("code", "status", "stderr"), [(3, 3, ""), (None, 0, ""), ("no", 1, "no")])
 def test_the_exit_keeps_the_code_the_atexit_handlers_and_buffered_output(code, status, stderr):
     """`python -m trajc` ends by os._exit (no interpreter teardown: torch's takes ~0.5 s):
