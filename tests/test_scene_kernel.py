@@ -6,6 +6,7 @@ decision-only pass (`free`) tells free from not free as the full gaps do."""
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -325,3 +326,19 @@ def test_the_scenes_compile_the_loops_once():
     space.gaps(q)
     loops = scene_kernel._loops()
     assert len(loops._rows.signatures) == 1
+
+
+def test_the_loops_cache_in_the_temp_dir_where_numba_has_no_writable_place(tmp_path):
+    """numba caches beside the package or in the user's cache folder, and refuses to compile
+    the loops (RuntimeError as their module is imported) where neither is writable: then
+    NUMBA_CACHE_DIR names a folder of the temp dir; otherwise numba's own choice stands."""
+    package, user = tmp_path / "trajc", tmp_path / "home" / ".cache" / "numba"
+    package.mkdir()
+    nowhere = tmp_path / "missing" / "trajc"  # an install this process cannot write to
+    no_home = tmp_path / "no-home" / ".cache" / "numba"
+    assert scene_kernel.cache_folder({}, package, no_home) is None  # beside the package
+    user.parent.mkdir(parents=True)
+    assert scene_kernel.cache_folder({}, nowhere, user) is None  # the user's cache folder
+    assert scene_kernel.cache_folder({"NUMBA_CACHE_DIR": "/x"}, nowhere, no_home) is None
+    folder = scene_kernel.cache_folder({}, nowhere, no_home)
+    assert folder is not None and Path(folder).parent == Path(tempfile.gettempdir())

@@ -36,8 +36,11 @@ it replaced, the same free-or-not answers; 2-3 µs a configuration for the bundl
 from __future__ import annotations
 
 import itertools
+import os
+import tempfile
 from dataclasses import dataclass, field, fields
 from functools import cache
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -215,9 +218,38 @@ def _rows(q: np.ndarray) -> np.ndarray:
 def _loops() -> Any:
     """The compiled loops (numba imported and the module compiled, or loaded from its
     on-disk cache, on the first call)."""
+    cache_dir = cache_folder(os.environ, Path(__file__).parent, _user_cache())
+    if cache_dir is not None:
+        os.environ["NUMBA_CACHE_DIR"] = cache_dir
     from trajc import _scene_loops
 
     return _scene_loops
+
+
+def cache_folder(environ, package: Path, user: Path) -> str | None:
+    """Where numba is to cache the loops, where it would refuse to: it caches beside the
+    package (`package`/__pycache__) or in the user's cache folder (`user`, …/numba) and,
+    where neither is writable (a read-only install run by a user without a home), raises
+    RuntimeError ("no locator available") as the loops' module is imported. Then a folder
+    of the temp dir, per user; None where numba finds a place itself or NUMBA_CACHE_DIR
+    names one."""
+    if environ.get("NUMBA_CACHE_DIR") or _writable(package / "__pycache__", package):
+        return None
+    if _writable(user, user.parent):
+        return None
+    return str(Path(tempfile.gettempdir()) / f"trajc-numba-{os.getuid()}")
+
+
+def _writable(folder: Path, parent: Path) -> bool:
+    """Whether `folder` is, or can be made in `parent`, a folder this process can write."""
+    where = folder if folder.is_dir() else parent
+    return where.is_dir() and os.access(where, os.W_OK | os.X_OK)
+
+
+def _user_cache() -> Path:
+    """numba's user-wide cache folder (its appdirs' user_cache_dir for "numba")."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "numba"
 
 
 def walk_edges(
