@@ -93,3 +93,17 @@ def test_examples_makefile_rebuilds_exactly_the_tasks_whose_inputs_changed(tmp_p
     assert rebuilt() == {"craig_7_1"}
     (tmp_path / "robots" / "ur5e.urdf").touch()
     assert rebuilt() == {"craig_7_1", "on_belt", "ur5e_payload_retime"}
+
+
+def test_a_depfile_is_written_even_where_every_output_goes_to_a_stream(tmp_path, monkeypatch):
+    """`-o -` leaves no file for a rule to name: the depfile is written all the same (empty,
+    so that make never includes a stale one from an earlier run) and a note says why it
+    holds no rule; before, nothing was written and nothing said."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.d").write_text("old.csv: gone.yaml\n")
+    task = str(EXAMPLES / "craig_7_1.yaml")
+    result = CliRunner().invoke(app, ["compile", task, "-o", "-", "--depfile", "a.d"])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "a.d").read_text() == ""
+    assert f"{task}: note: --depfile: no make rule, its outputs went to streams" in result.stderr
+    assert result.stdout.startswith("time,")

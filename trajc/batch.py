@@ -130,23 +130,28 @@ def compile_tasks(
     depfile: Path | None,
 ) -> ExitCode:
     """Compile, report and write each task as if alone, then write the make rules of all
-    to `depfile`; the worst exit code."""
+    to `depfile` (where given: always, so that make never includes a stale one; empty where
+    no task wrote a file); the worst exit code."""
     from trajc.compiler import Session
 
     session = Session(package_paths)
     worst = ExitCode.OK
-    rules: list[str] = []
+    rules: list[str] | None = None if depfile is None else []
     with _progress(tasks, request) as step:
         for task in tasks:
             with step(task):
                 worst = max(worst, _compile_one(task, request, session, debug, rules))
-    if depfile is not None and rules:
+    if depfile is not None and rules is not None:
         _write_depfile(depfile, rules)
     return worst
 
 
-def _compile_one(task: Path, request: Request, session, debug: bool, rules: list[str]) -> ExitCode:
-    """One task: compile, report, write, and add its make rule to `rules`; its exit code.
+def _compile_one(
+    task: Path, request: Request, session, debug: bool, rules: list[str] | None
+) -> ExitCode:
+    """One task: compile, report, write, and add its make rule to `rules` (None: no
+    --depfile; a task whose outputs all went to streams has none, and a note says so); its
+    exit code.
     Bad input and internal errors end this task only (a broken stdout ends the run, as for
     one task)."""
     try:
@@ -171,10 +176,14 @@ def _compile_one(task: Path, request: Request, session, debug: bool, rules: list
 
             error(summary(compiled, targets))
         files = [t for t in targets if t != "-" and not _is_stream(t)]
-        if files:
+        if rules is not None and files:
             from trajc.inputs import make_rule
 
             rules.append(make_rule(files, list(compiled.inputs), compiled.task.path))
+        elif rules is not None:
+            error(
+                f"{compiled.task.path}: note: --depfile: no make rule, its outputs went to streams"
+            )
         return ExitCode.OK
     except TrajcError as exc:
         error(str(exc))
