@@ -636,3 +636,20 @@ def test_a_chain_that_moves_no_joint_is_bad_input(tmp_path, chain, waypoint):
     result = cli("compile", task, "-o", tmp_path / "t.csv")
     assert result.exit_code == 2, result.output
     assert "moves no joint" in result.stderr and "t.yaml:" in result.stderr
+
+
+def test_a_robot_without_moving_joints_is_told_as_such(tmp_path):
+    """example-robot-data's hector quadrotor: one link, no joints. The message said "the chain
+    base_link → base_link moves no joint", a chain the user never chose; it now says what the
+    URDF lacks, at the task's robot line."""
+    (tmp_path / "body.urdf").write_text('<robot name="body"><link name="base_link"/></robot>')
+    task = tmp_path / "t.yaml"
+    task.write_text(
+        "robot: body.urdf\nstart: {joints: []}\n"
+        "waypoints:\n  - {name: a, joints: [], duration: 1}\n"
+    )
+    result = cli("compile", task, "-o", tmp_path / "t.csv")
+    assert result.exit_code == 2, result.output
+    assert f"{task}:1:8: error: the robot " in result.stderr
+    assert "has no joints that move (1 link, 0 fixed joints)" in result.stderr
+    assert not (tmp_path / "t.csv").exists()

@@ -269,8 +269,19 @@ def load_robot(t: task.Task) -> robot.Robot:
         raise TaskError(named[0].span, exc.message, exc.hint) from None
     if not chain.actuated:  # nothing to move: every stage after this assumes a joint
         chosen = t.tool_link or t.base
+        where = chosen.span if chosen is not None else Span(str(t.path), 1, 1)
+        if all(j.kind == "fixed" for j in urdf.joints.values()):  # hector's quadrotor
+            links = len(urdf.inertials)
+            raise TaskError(
+                t.robot_span if chosen is None else where,
+                f"the robot {t.robot} has no joints that move ({links} link"
+                f"{'s' if links != 1 else ''}, {len(urdf.joints)} fixed joint"
+                f"{'s' if len(urdf.joints) != 1 else ''})",
+                "trajc moves a manipulator's joints: give a URDF with revolute, continuous "
+                "or prismatic joints",
+            )
         raise TaskError(
-            chosen.span if chosen is not None else Span(str(t.path), 1, 1),
+            where,
             f"the chain {chain.base} → {chain.tool} moves no joint",
             f"choose a base and tool with joints between them (trajc info {t.robot})",
         )
