@@ -245,8 +245,9 @@ def _check_ends(v0: float, v1: float, lim: AxisLimits) -> None:
             )
 
 
-#: the largest relative miss of Δ a profile without cruise may have where another reaches it
-ROOT_MISS = 1e-9
+#: a profile without cruise whose cruise velocity is within this of a feasible cruise at ±V,
+#: relative to V, is that cruise (`least`)
+CRUISE_SAME = 1e-8
 
 
 def least(delta: float, v0: float, v1: float, lim: AxisLimits, p0: float = 0.0) -> Profile:
@@ -257,9 +258,11 @@ def least(delta: float, v0: float, v1: float, lim: AxisLimits, p0: float = 0.0) 
         return _profile(p0, 0.0, 0.0, 0.0, 0.0, lim)
     a, j, vmax = lim.acceleration, lim.jerk, lim.velocity
     best: tuple[float, float, float] | None = None  # (T, vc, Tc)
+    cruising = []  # the cruise velocities that reach Δ
     for vc in (vmax, -vmax):  # cruising at the velocity limit
         tc = (delta - float(_no_cruise_displacement(vc, v0, v1, lim))) / vc
         if tc >= 0.0:
+            cruising.append(vc)
             t = float(_tau(vc - v0, a, j) + _tau(vc - v1, a, j)) + tc
             if best is None or t < best[0]:
                 best = (t, vc, tc)
@@ -268,17 +271,14 @@ def least(delta: float, v0: float, v1: float, lim: AxisLimits, p0: float = 0.0) 
         return _no_cruise_displacement(vc, v0, v1, lim) - delta
 
     grid = _refine_extrema(h, _grid(v0, v1, lim))
-    roots = _roots(h, grid)
-    # A root's vc is found to ~1e-15 of V, but where the cruise velocity differs from a
-    # boundary one by ~1e-10 the displacement grows like the square root of that
-    # difference: the root's profile then misses Δ (1e-4 at v0 = v1 = V: 3e-10, and so
-    # "faster" than cruising at V all along). Such a root is taken only where no profile
-    # reaches Δ to within ROOT_MISS of it.
-    miss = np.abs(h(roots)) if len(roots) else np.zeros(0)
-    close = miss <= ROOT_MISS * max(abs(delta), np.finfo(float).tiny)
-    if best is None and len(roots) and not close.any():
-        close = miss == miss.min()
-    for vc in roots[close]:
+    for vc in _roots(h, grid):
+        # a root within CRUISE_SAME of a cruise velocity that reaches Δ is that profile with
+        # no cruise to speak of, found less exactly: its vc is known to ~1e-15 of V, and near
+        # a boundary velocity the displacement grows like the square root of the difference
+        # (v0 = v1 = V = 3, Δ = 1e-4: a dip of 7e-11 below V missed Δ by 3e-10 and came out
+        # 3e-6 "faster" than cruising at V all along)
+        if any(abs(vc - c) <= CRUISE_SAME * vmax for c in cruising):
+            continue
         t = float(_tau(vc - v0, a, j) + _tau(vc - v1, a, j))
         if best is None or t < best[0]:
             best = (t, float(vc), 0.0)
