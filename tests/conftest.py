@@ -26,7 +26,12 @@ settings.register_profile("long", max_examples=50 * LONG_FACTOR, deadline=None)
 # test process's own, not the user's
 os.environ["TRAJC_CACHE_DIR"] = tempfile.mkdtemp(prefix="trajc-test-cache-")
 atexit.register(shutil.rmtree, os.environ["TRAJC_CACHE_DIR"], ignore_errors=True)
-PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")
+# CI (CI=true, as .ci/run runs on a submission) draws the same examples every run: a rare
+# case that random exploration finds (today's: a subnormal move, a cruise 13 ulps above its
+# boundary velocity) is added as an @example where it is found, not found again at random in
+# a landing's one run; `make test` elsewhere keeps exploring
+settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True)
+PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "quick")
 settings.load_profile(PROFILE)
 
 
