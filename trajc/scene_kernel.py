@@ -199,16 +199,16 @@ def pack(scene: SceneArrays) -> Packed:
 def gaps(packed: Packed, q: np.ndarray, obstacle_below: float, pair_below: float):
     """(N, O, L) per obstacle and link, (N, P) per checked pair, m: trajc.scene_arrays'
     `configuration_gaps` numbers at configurations q (N, n_joints)."""
-    return _loops().gaps(_rows(q), obstacle_below, pair_below, packed.arrays)
+    return _loops().gaps(_loop_array(q), obstacle_below, pair_below, packed.arrays)
 
 
 def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
     """(N,) bool: trajc.scene_arrays' `configurations_free` answer (joint limits not looked
     at), each configuration looked at until its first contact."""
-    return _loops().free(_rows(q), margin, packed.arrays)
+    return _loops().free(_loop_array(q), margin, packed.arrays)
 
 
-def _rows(q: np.ndarray) -> np.ndarray:
+def _loop_array(q: np.ndarray) -> np.ndarray:
     """An array as the loops take it (contiguous, writable float64: one compiled
     version)."""
     return np.require(q, np.float64, ["C", "W"])
@@ -271,12 +271,12 @@ def walk_edges(
     1,)."""
     start, span, end, steps, link_step, pair_step = grid
     edges = (
-        _rows(start),
-        _rows(span),
-        _rows(end),
+        _loop_array(start),
+        _loop_array(span),
+        _loop_array(end),
         np.require(steps, np.int64, ["C", "W"]),
-        _rows(link_step),
-        _rows(pair_step),
+        _loop_array(link_step),
+        _loop_array(pair_step),
     )
     return _loops().walk(
         edges,
@@ -284,7 +284,7 @@ def walk_edges(
         np.require(known, bool, ["C", "W"]),
         np.require(known_reach, np.float64, ["C", "W"]),
         (int(strides[0]), int(strides[1])),
-        (_rows(limits[0]), _rows(limits[1])),
+        (_loop_array(limits[0]), _loop_array(limits[1])),
         margin,
         certify_slack,
         packed.arrays,
