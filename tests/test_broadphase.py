@@ -198,47 +198,6 @@ def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
     np.testing.assert_array_equal(back.raw, fresh.raw)
 
 
-def test_shortening_with_the_next_stage_looked_at_ahead_is_stage_after_stage(space, monkeypatch):
-    """The shortening's stages look at the next stage's candidates in the last collision
-    call of their own check (edge_looks' `also`); the paths and counts are those of
-    running the stages one after the other, and the look ahead is taken."""
-    from trajc import shortcut
-
-    left = np.array([-30, 30, 0, -120, 0, 150, 45]) * DEG
-    right = np.array([30, 30, 0, -120, 0, 150, 45]) * DEG
-    delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
-    raws = [
-        roadmap.plan(space, left, right, cell.RoadmapSettings(nodes=300, seed=seed)).raw
-        for seed in range(2)
-    ]
-    edge_looks, asked = edge_checks.edge_looks, []
-
-    def counting(*args, also=None, **kwargs):
-        if also is not None:
-
-            def also_counted():
-                edges = also()
-                asked.append(len(edges))
-                return edges
-
-            return edge_looks(*args, also=also_counted, **kwargs)
-        return edge_looks(*args, **kwargs)
-
-    monkeypatch.setattr(edge_checks, "edge_looks", counting)
-    ahead = [shortcut.shortcut(space, raw, delta, 5) for raw in raws]
-    assert sum(n > 0 for n in asked) >= 2  # the look ahead was taken
-
-    def alone(*args, also=None, **kwargs):
-        return edge_looks(*args, **kwargs)
-
-    monkeypatch.setattr(edge_checks, "edge_looks", alone)
-    for raw, (path, count) in zip(raws, ahead):
-        one_by_one, one_count = shortcut.shortcut(space, raw, delta, 5)
-        np.testing.assert_array_equal(path, one_by_one)
-        assert count == one_count
-        assert space.distance(path[1:], path[:-1]).sum() < space.distance(raw[1:], raw[:-1]).sum()
-
-
 def test_a_first_strides_certified_steps_are_free_configurations(space):
     """A coarse look's certified steps (EdgeLooks.stride_reach): where a first-stride
     configuration reads r ≥ 0, every configuration of its edge within r steps of it is free

@@ -311,8 +311,8 @@ def _reach(
     """How many steps along edge e the sphere model stays free from configuration qk (−1
     where it is not free there): the least over links of (gap − margin − certify_slack) /
     link_step[e] and over pairs of (gap − certify_slack) / pair_step[e] (a link's gap to a
-    fixed obstacle falls by at most its motion, a pair's by their relative motion;
-    trajc.edge_checks.certified_steps' numbers)."""
+    fixed obstacle falls by at most its motion, a pair's by their relative motion: see
+    trajc.edge_checks.edge_looks)."""
     if not _row(qk, margin, 0.0, full, slack, scene, work, gaps, pairs):
         return -1.0
     least = np.inf

@@ -120,7 +120,7 @@ def edge_grid(
 class EdgeLooks:
     """What a check of edges found (`edge_looks`): `free` per edge (bool; under `coarse`,
     no collision found by the first stride); `count`, how many configurations the edges
-    stand for (⌈d/Δ⌉ + 1 each); the `certified_steps` of the first stride's
+    stand for (⌈d/Δ⌉ + 1 each); the certified steps (−1: not free) of the first stride's
     configurations (those of STRIDES[0] and each edge's end), edge after edge
     (`stride_reach`, edge e's from `stride_first[e]` to `stride_first[e + 1]`): a later
     full check of an edge starts from them (`first`) instead of looking again."""
@@ -129,7 +129,6 @@ class EdgeLooks:
     count: int
     stride_reach: np.ndarray
     stride_first: np.ndarray
-    ahead: EdgeLooks | None = None  # the coarse look at `also`'s edges (see edge_looks)
 
     def first(self, e: int) -> np.ndarray | None:
         """Edge e's first stride's certified steps, in order; None where that stride found
@@ -156,7 +155,6 @@ def edge_looks(
     delta: float,
     coarse: bool | list[bool] = False,
     looked: list[np.ndarray | None] | None = None,
-    also=None,
 ) -> EdgeLooks:
     """Which edges are free: an edge is free when all of its configurations `edge_points`
     are (`FreeSpace.free`). The same answers, with fewer configurations computed: in
@@ -171,9 +169,7 @@ def edge_looks(
     stride only, False where it finds a collision, True where it finds none (not yet a
     proof that the edge is free). `looked` (per edge, or None): the first stride's
     certified steps from an earlier look at the same edge (`EdgeLooks.first`, free there),
-    used in place of looking again. `also()`: more edges, asked for where every edge is
-    found free, whose coarse look (`edge_looks(also(), coarse=True)`'s) is returned as
-    `ahead`."""
+    used in place of looking again."""
     if not len(edges):
         return EdgeLooks((), 0, np.empty(0), np.zeros(1, dtype=np.int64))
     grid = edge_grid(fs, edges, delta)
@@ -194,12 +190,7 @@ def edge_looks(
         fs.margin,
         CERTIFY_SLACK,
     )
-    ahead = None
-    if also is not None and free.all() and not only.all():
-        more = also()
-        if more:
-            ahead = edge_looks(fs, more, delta, coarse=True)
-    return EdgeLooks(tuple(free.tolist()), grid.count, reach, stride_first, ahead)
+    return EdgeLooks(tuple(free.tolist()), grid.count, reach, stride_first)
 
 
 def settle(
@@ -207,56 +198,35 @@ def settle(
     candidates: list[list[tuple[np.ndarray, np.ndarray]]],
     delta,
     choose,
-    coarse: EdgeLooks | None = None,
-    ahead=None,
 ):
     """Which candidates (each a chain of edges) a choice needs to know free, checked
     lazily: all candidates' edges looked at coarsely in one batch (a collision found
     settles a candidate as not free), then, until the candidates `choose(state)` returns
     (state per candidate: 1 free, 0 not, −1 unknown, treated as free) are all known free,
-    its unknown ones checked in full, one batch per round. A choice that depends only on
-    which candidates are free (larger ones preferred) then equals the choice made knowing
-    every candidate. `coarse`: that coarse look, made earlier (an `ahead` look).
-    `ahead(state)`: the next stage (with its `candidates`; or None) as it is if the
-    candidates being checked are free (`state`); its edges are looked at coarsely in the
-    last pass of that check (`edge_looks`' `also`), and where the check finds them all
-    free, the next stage and that look are returned with the answer. Returns the state,
-    how many configurations the candidates' edges stand for (⌈d/Δ⌉ + 1 each, all of them:
-    edges_free's count), and the next stage and its coarse look (or None, None)."""
+    its unknown ones checked in full (from their coarse look's first stride), one batch per
+    round. A choice that depends only on which candidates are free (larger ones preferred)
+    then equals the choice made knowing every candidate. Returns the state and how many
+    configurations the candidates' edges stand for (⌈d/Δ⌉ + 1 each, all of them:
+    edges_free's count)."""
     flat = [e for c in candidates for e in c]
     owner = np.repeat(np.arange(len(candidates)), [len(c) for c in candidates])
     state = np.full(len(candidates), -1, dtype=np.int8)
-    if coarse is None:
-        coarse = edge_looks(fs, flat, delta, coarse=True)
+    coarse = edge_looks(fs, flat, delta, coarse=True)
     state[owner[~np.array(coarse.free, dtype=bool)]] = 0
     begin = np.concatenate(([0], np.cumsum([len(c) for c in candidates])))
     while True:
         todo = [int(k) for k in choose(state) if state[k] == -1]
         if not todo:
-            return state, coarse.count, None, None
+            return state, coarse.count
         flat_todo = [i for k in todo for i in range(begin[k], begin[k + 1])]
-        following: list = []  # the next stage `also` built
-
-        def also(todo=todo, following=following):
-            hoped = state.copy()
-            hoped[todo] = 1
-            stage = ahead(hoped)
-            following.append(stage)
-            return [e for c in stage.candidates for e in c] if stage is not None else []
-
         looks = edge_looks(
             fs,
             [flat[i] for i in flat_todo],
             delta,
             looked=[coarse.first(i) for i in flat_todo],
-            also=also if ahead is not None else None,
         )
         ok = looks.free
         at = 0
         for k in todo:
             state[k] = int(all(ok[at : at + len(candidates[k])]))
             at += len(candidates[k])
-        if all(state[k] == 1 for k in todo):  # known free: the state `ahead` was given
-            if looks.ahead is None:
-                return state, coarse.count, None, None
-            return state, coarse.count, following[0], looks.ahead

@@ -80,8 +80,7 @@ class FreeSpace:
         return self._gaps(q, self.margin + reach + DETAIL_BAND, DETAIL_BAND)
 
     def _gaps(self, q: np.ndarray, obstacle_below: float, pair_below: float):
-        """trajc.scene_kernel.gaps (trajc.scene_arrays.configuration_gaps' numbers), BATCH
-        configurations at a time."""
+        """trajc.scene_kernel.gaps, BATCH configurations at a time."""
         if len(q) <= BATCH:
             return scene_kernel.gaps(self.kernel, q, obstacle_below, pair_below)
         parts = [

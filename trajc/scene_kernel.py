@@ -197,13 +197,16 @@ def pack(scene: SceneArrays) -> Packed:
 
 
 def gaps(packed: Packed, q: np.ndarray, obstacle_below: float, pair_below: float):
-    """(N, O, L) per obstacle and link, (N, P) per checked pair, m: trajc.scene_arrays'
-    `configuration_gaps` numbers at configurations q (N, n_joints)."""
+    """(N, O, L) per obstacle and link, (N, P) per checked pair, m, at configurations q (N,
+    n_joints): a link's bounding sphere's gap, or below `obstacle_below` the least of its
+    spheres'; a pair's bounding spheres' gap, or below `pair_below` the least of their sphere
+    pairs' (see the module docstring)."""
     return _loops().gaps(_loop_array(q), obstacle_below, pair_below, packed.arrays)
 
 
 def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
-    """(N,) bool: trajc.scene_arrays' `configurations_free` answer (joint limits not looked
+    """(N,) bool: whether each configuration keeps `margin` (m) from every obstacle and no
+    checked pair's spheres overlap (`gaps(q, margin, 0)`'s answer; joint limits not looked
     at), each configuration looked at until its first contact."""
     return _loops().free(_loop_array(q), margin, packed.arrays)
 

@@ -9,11 +9,7 @@ looked at; nor is the ends' own straight edge (the planners shorten only where i
 free).
 
 The stages (the vertices, each round, the vertices again: `_Stage`) run one after the other,
-each on the path the last gave; the last full check of a stage takes, in the same collision
-calls, the coarse look at the next stage's candidates as they would be if every edge it
-checks is free (`settle`'s `ahead`: they mostly are). Where one is not, that look is dropped
-and made again on the path the stage gave; the answers, the paths and the counts are those
-of one stage after the other.
+each on the path the last gave.
 """
 
 from __future__ import annotations
@@ -61,30 +57,14 @@ def shortcut(fs: FreeSpace, path: np.ndarray, delta: float, seed: int) -> tuple[
             draws.append((uniforms, joints))
         return _random_shortcuts(fs, path, draws[k - 1], k > SHORTCUT_ROUNDS - PARTIAL_ROUNDS)
 
-    checked, k = 0, 0
-    current, looks = stage(0, path), None
-    while k <= last:
+    checked = 0
+    for k in range(last + 1):
+        current = stage(k, path)
         if current is None:  # nothing to check: the path as it is
-            k += 1
-            current, looks = (stage(k, path) if k <= last else None), None
             continue
-        this, following = current, k + 1
-        ahead = None
-        if following <= last:
-
-            def ahead(state: np.ndarray, this=this, following=following):
-                return stage(following, this.result(state))
-
-        state, count, next_stage, next_looks = settle(
-            fs, this.candidates, delta, this.choose, looks, ahead
-        )
+        state, count = settle(fs, current.candidates, delta, current.choose)
         checked += count
-        path = this.result(state)
-        k = following
-        if next_stage is not None:  # its coarse look came with this stage's last check
-            current, looks = next_stage, next_looks
-        else:
-            current, looks = (stage(k, path) if k <= last else None), None
+        path = current.result(state)
     return path, checked
 
 
