@@ -9,8 +9,6 @@ import math
 import numpy as np
 from numba import njit
 
-from trajc.sphere_clusters import CLUSTER_SLACK
-
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 BOX, CYLINDER, SPHERE, MESH = 0, 1, 2, 3
 
@@ -405,34 +403,3 @@ def _walk(
                 free[e] = False
                 break
     return free, reach, first
-
-
-def walk(edges, coarse, known, known_reach, strides, limits, margin, certify_slack, scene):
-    """(free per edge, first-stride certified steps, their edges' starts): see `_walk`."""
-    return _walk(
-        edges,
-        coarse,
-        known,
-        known_reach,
-        strides,
-        limits,
-        float(margin),
-        CLUSTER_SLACK,
-        float(certify_slack),
-        (False, True),
-        scene,
-    )
-
-
-def gaps(q, obstacle_below, pair_below, scene):
-    """(N, O, L), (N, P): the gaps (see trajc.scene_kernel)."""
-    _, obstacle, pair = _rows(
-        q, float(obstacle_below), float(pair_below), False, CLUSTER_SLACK, scene
-    )
-    return obstacle, pair
-
-
-def free(q, margin, scene):
-    """(N,) bool: margin kept from every obstacle, no pair's spheres overlapping."""
-    ok, _, _ = _rows(q, float(margin), 0.0, True, CLUSTER_SLACK, scene)
-    return ok

@@ -48,6 +48,7 @@ import numpy as np
 from trajc.geometry import Mesh
 from trajc.mesh_cover import cover
 from trajc.scene_arrays import _aligned, _shape_kind
+from trajc.sphere_clusters import CLUSTER_SLACK
 
 if TYPE_CHECKING:
     from trajc.scene_arrays import SceneArrays
@@ -201,14 +202,19 @@ def gaps(packed: Packed, q: np.ndarray, obstacle_below: float, pair_below: float
     n_joints): a link's bounding sphere's gap, or below `obstacle_below` the least of its
     spheres'; a pair's bounding spheres' gap, or below `pair_below` the least of their sphere
     pairs' (see the module docstring)."""
-    return _loops().gaps(_loop_array(q), obstacle_below, pair_below, packed.arrays)
+    below = (float(obstacle_below), float(pair_below))
+    _, obstacle, pair = _loops()._rows(_loop_array(q), *below, False, CLUSTER_SLACK, packed.arrays)
+    return obstacle, pair
 
 
 def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
     """(N,) bool: whether each configuration keeps `margin` (m) from every obstacle and no
     checked pair's spheres overlap (`gaps(q, margin, 0)`'s answer; joint limits not looked
     at), each configuration looked at until its first contact."""
-    return _loops().free(_loop_array(q), margin, packed.arrays)
+    ok, _, _ = _loops()._rows(
+        _loop_array(q), float(margin), 0.0, True, CLUSTER_SLACK, packed.arrays
+    )
+    return ok
 
 
 def _loop_array(q: np.ndarray) -> np.ndarray:
@@ -281,14 +287,16 @@ def walk_edges(
         _loop_array(link_step),
         _loop_array(pair_step),
     )
-    return _loops().walk(
+    return _loops()._walk(
         edges,
         np.require(coarse, bool, ["C", "W"]),
         np.require(known, bool, ["C", "W"]),
         np.require(known_reach, np.float64, ["C", "W"]),
         (int(strides[0]), int(strides[1])),
         (_loop_array(limits[0]), _loop_array(limits[1])),
-        margin,
-        certify_slack,
+        float(margin),
+        CLUSTER_SLACK,
+        float(certify_slack),
+        (False, True),  # the row's stop flags as values: constants would compile it again
         packed.arrays,
     )
