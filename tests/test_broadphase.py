@@ -201,18 +201,22 @@ def test_a_shared_roadmap_gives_the_paths_a_fresh_one_gives(space):
 def test_a_first_strides_certified_steps_are_free_configurations(space):
     """A coarse look's certified steps (EdgeLooks.stride_reach): where a first-stride
     configuration reads r ≥ 0, every configuration of its edge within r steps of it is free
-    (the clearance it certifies), and −1 exactly where it is not free itself."""
+    (the clearance it certifies); −1 where it is not free itself, and on an edge whose
+    stride found a collision at those not looked at after it (the walk stops there): an
+    edge reads −1 somewhere exactly where a first-stride configuration is not free."""
     delta = free_space.resolution(cell.RoadmapSettings(), space.margin)
     edges = [(a, a + 0.3 * (b - a)) for a, b in _edges(space, 30, 7)]
     looks = edge_checks.edge_looks(space, edges, delta, coarse=True)
-    certified = 0
+    certified = stopped = 0
     for e, (a, b) in enumerate(edges):
         points = edge_checks.edge_points(space, a, b, delta)
         assert space.within_limits(points).all()
         free = space.free(points)
         reach = looks.stride_reach[looks.stride_first[e] : looks.stride_first[e + 1]]
         where = np.minimum(np.arange(len(reach)) * edge_checks.STRIDES[0], len(points) - 1)
-        np.testing.assert_array_equal(reach < 0, ~free[where])
+        assert (reach < 0).any() == (~free[where]).any()
+        assert (reach < 0)[~free[where]].all()
+        stopped += (reach < 0).sum() > (~free[where]).sum()
         for k, r in zip(where, reach):
             if r >= 0:
                 lo, hi = (
@@ -222,6 +226,7 @@ def test_a_first_strides_certified_steps_are_free_configurations(space):
                 assert free[lo:hi].all()
                 certified += hi - lo - 1
     assert certified > 100  # the steps certify more than the configurations looked at
+    assert stopped  # some edge's walk stopped at its collision
 
 
 @pytest.mark.parametrize("seed", range(3))

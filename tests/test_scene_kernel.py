@@ -15,6 +15,7 @@ import pytest
 from conftest import wall_free_space
 
 from trajc import (
+    _scene_loops,
     free_space,
     link_pairs,
     robot_body,
@@ -342,3 +343,16 @@ def test_the_loops_cache_in_the_temp_dir_where_numba_has_no_writable_place(tmp_p
     assert scene_kernel.cache_folder({"NUMBA_CACHE_DIR": "/x"}, nowhere, no_home) is None
     folder = scene_kernel.cache_folder({}, nowhere, no_home)
     assert folder is not None and Path(folder).parent == Path(tempfile.gettempdir())
+
+
+@pytest.mark.parametrize("m", [2, 3, 4, 5, 9, 17, 64])
+def test_a_first_stride_is_looked_at_from_the_middle_by_halves_ends_last(m):
+    """The walk's order of a first stride's m configurations: each once, the middle first,
+    then the quarters' before any eighth, and both ends last."""
+    order = _scene_loops._bisection(m, np.empty(m, dtype=np.int64)).tolist()
+    assert sorted(order) == list(range(m))
+    assert order[-2:] == [0, m - 1]
+    if m > 2:
+        assert order[0] == (m - 1) // 2
+    if m >= 5:
+        assert set(order[1:3]) == {(m - 1) // 4, ((m - 1) // 2 + m - 1) // 2}

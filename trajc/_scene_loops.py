@@ -336,12 +336,35 @@ def _settle(settled, k, r):
 
 
 @njit(cache=True)
+def _bisection(m, order):
+    """The first stride's m configurations (m ≥ 2) in the order a collision is found
+    soonest: the interior breadth first by halves (the middle, then the quarters' …: an
+    edge between free ends collides mostly away from them), then both ends; in order[:m]."""
+    lo, hi = np.empty(2 * m, dtype=np.int64), np.empty(2 * m, dtype=np.int64)
+    lo[0], hi[0] = 0, m - 1
+    head, tail, n = 0, 1, 0
+    while head < tail:
+        a, b = lo[head], hi[head]
+        head += 1
+        if b - a >= 2:
+            mid = (a + b) // 2
+            order[n] = mid
+            n += 1
+            lo[tail], hi[tail] = a, mid
+            lo[tail + 1], hi[tail + 1] = mid, b
+            tail += 2
+    order[n], order[n + 1] = 0, m - 1
+    return order[: n + 2]
+
+
+@njit(cache=True)
 def _walk(
     edges, coarse, known, known_reach, strides, limits, margin, slack, certify_slack, stops, scene
 ):
     """Edge checks (trajc.edge_checks.edge_looks): per edge, its first stride (every
-    strides[0]-th configuration and its end) looked at, or taken from an earlier look
-    (`known`, `known_reach` edge after edge); an edge not `coarse` and free so far then
+    strides[0]-th configuration and its end) looked at in `_bisection`'s order up to the
+    first collision (the rest −1, not looked at), or taken from an earlier look (`known`,
+    `known_reach` edge after edge); an edge not `coarse` and free so far then
     looked at every strides[1]-th configuration not yet certified, then at each one left
     (within `limits` and free). Returns free per edge, the first stride's certified steps
     edge after edge, and where each edge's begin."""
@@ -358,21 +381,29 @@ def _walk(
     gaps = np.empty((len(scene[3][0]), len(scene[0][8])))
     pairs = np.empty(len(scene[4][0]))
     qk = np.empty(n_joints)
+    order = np.empty(first[-1], dtype=np.int64)
     used = 0  # of known_reach
     for e in range(n_edges):
-        for i in range(first[e + 1] - first[e]):
-            if known[e]:
-                r = known_reach[used]
-                used += 1
-            else:
+        m = first[e + 1] - first[e]
+        if known[e]:
+            for i in range(m):
+                reach[first[e] + i] = known_reach[used + i]
+                if known_reach[used + i] < 0.0:
+                    free[e] = False
+            used += m
+        else:
+            for i in range(m):  # not looked at (after a collision): −1 (entry by entry: a
+                reach[first[e] + i] = -1.0  # slice assignment costs seconds of compile)
+            for i in _bisection(m, order):
                 _point(start, span, end, steps, e, min(i * strides[0], steps[e]), qk)
                 r = _reach(
                     qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
                     gaps, pairs,
                 )  # fmt: skip
-            reach[first[e] + i] = r
-            if r < 0.0:
-                free[e] = False
+                reach[first[e] + i] = r
+                if r < 0.0:
+                    free[e] = False
+                    break
         if coarse[e] or not free[e]:
             continue
         settled = np.zeros(steps[e] + 1, dtype=np.bool_)

@@ -4,12 +4,14 @@ configurations, d the roadmap's metric), with the answers of checking every one 
 
 Speed, with the same answers: the edges of a batch are walked in one call of the compiled
 loops (trajc.scene_kernel.walk_edges), edge by edge, in stages (STRIDES): every STRIDES[0]-th
-configuration and the end first (an edge's first stride: a coarse look stops there), then
-every STRIDES[1]-th of those not yet settled, then each one left. One in collision settles
-its edge (most tried edges collide); one that is free certifies its neighbours on the edge
-within its clearance (each link's gap less the margin over how far one step moves that
-link's spheres, each pair's gap over how far it moves them relative to each other: per-link
-and per-pair levers, tighter than the metric's), which then need no look. A choice among
+configuration and the end first (an edge's first stride: a coarse look stops there; its
+middle first, then by halves, the ends last: an edge between free ends collides mostly away
+from them), then every STRIDES[1]-th of those not yet settled, then each one left. One in
+collision settles its edge (most tried edges collide); one that is free certifies its
+neighbours on the edge within its clearance (each link's gap less the margin over how far
+one step moves that link's spheres, each pair's gap over how far it moves them relative to
+each other: per-link and per-pair levers, tighter than the metric's), which then need no
+look. A choice among
 candidate edges is made lazily (`settle`): every candidate looked at coarsely, then in full
 only those the choice would take.
 """
@@ -120,10 +122,11 @@ def edge_grid(
 class EdgeLooks:
     """What a check of edges found (`edge_looks`): `free` per edge (bool; under `coarse`,
     no collision found by the first stride); `count`, how many configurations the edges
-    stand for (⌈d/Δ⌉ + 1 each); the certified steps (−1: not free) of the first stride's
-    configurations (those of STRIDES[0] and each edge's end), edge after edge
-    (`stride_reach`, edge e's from `stride_first[e]` to `stride_first[e + 1]`): a later
-    full check of an edge starts from them (`first`) instead of looking again."""
+    stand for (⌈d/Δ⌉ + 1 each); the certified steps (−1: not free, or not looked at on
+    an edge whose stride found a collision) of the first stride's configurations (those
+    of STRIDES[0] and each edge's end), edge after edge (`stride_reach`, edge e's from
+    `stride_first[e]` to `stride_first[e + 1]`): a later full check of an edge starts from
+    them (`first`) instead of looking again."""
 
     free: tuple[bool, ...]
     count: int

@@ -162,13 +162,11 @@ def plan(
     search goes on, up to END_ROUNDS times."""
     delta = resolution(settings, fs.margin)
     ends = np.stack([start, goal])
-    # the straight edge's check looks at its ends first (its first stride): whether they
-    # are free (FreeSpace.free's answer, with the joint limits) comes with it
-    direct = edge_looks(fs, [(start, goal)], delta)
-    ends_free = fs.within_limits(ends) & (direct.stride_reach[[0, -1]] >= 0)
+    ends_free = fs.free(ends)
     if not ends_free.all():
         which = " and ".join(n for n, ok in zip(("start", "goal"), ends_free) if not ok)
         return Found(np.empty((0, len(start))), np.empty((0, len(start))), 0, 0, 2, which)
+    direct = edge_looks(fs, [(start, goal)], delta)
     checked = direct.count
     if direct.free[0]:
         return Found(ends, ends, 2, 1, checked)
