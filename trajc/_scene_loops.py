@@ -359,18 +359,19 @@ def _bisection(m, order):
 
 @njit(cache=True)
 def _walk(
-    edges, coarse, known, known_reach, strides, limits, margin, slack, certify_slack, stops, scene
+    edges, coarse, known, known_reach, strides, limits, margin, slack, certify_slack, full, scene
 ):
     """Edge checks (trajc.edge_checks.edge_looks): per edge, its first stride (every
     strides[0]-th configuration and its end) looked at in `_bisection`'s order up to the
     first collision (the rest −1, not looked at), or taken from an earlier look (`known`,
     `known_reach` edge after edge); an edge not `coarse` and free so far then
     looked at every strides[1]-th configuration not yet certified, then at each one left
-    (within `limits` and free). Returns free per edge, the first stride's certified steps
+    (within `limits` and free), each look certifying its neighbours within its reach.
+    Returns free per edge, the first stride's certified steps
     edge after edge, and where each edge's begin."""
     start, span, end, steps, link_step, pair_step = edges
     lower, upper = limits
-    full, stop = stops  # (False, True) as values: a constant would compile _row once more
+    # full: False, the row's stop flag, as a value (a constant would compile _row once more)
     n_edges, n_joints = len(steps), start.shape[1]
     first = np.zeros(n_edges + 1, dtype=np.int64)
     for e in range(n_edges):
@@ -430,7 +431,14 @@ def _walk(
             inside = True
             for j in range(n_joints):
                 inside = inside and lower[j] <= qk[j] <= upper[j]
-            if not inside or not _row(qk, margin, 0.0, stop, slack, scene, work, gaps, pairs):
+            r = -1.0
+            if inside:
+                r = _reach(
+                    qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
+                    gaps, pairs,
+                )  # fmt: skip
+            if r < 0.0:
                 free[e] = False
                 break
+            _settle(settled, k, r)
     return free, reach, first

@@ -297,6 +297,6 @@ def walk_edges(
         float(margin),
         CLUSTER_SLACK,
         float(certify_slack),
-        (False, True),  # the row's stop flags as values: constants would compile it again
+        False,  # the row's stop flag as a value: a constant would compile it again
         packed.arrays,
     )
