@@ -175,7 +175,15 @@ def scene(name: str, session: compiler.Session, urdf: Path | None = None):
     b, obstacles = task_scene(t, r)
     pairs = self_pairs(r, b, t.collision) if t.collision.self_check else Pairs((), {})
     fs = free_space.free_space(
-        r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
+        r,
+        b,
+        obstacles,
+        p0.station,
+        pairs,
+        t.collision.margin,
+        p0.limits.lower,
+        p0.limits.upper,
+        t.tool_offset[:3, 3],
     )
     start = p0.positions[0] if problem.start is None else np.array(problem.start)
     goal = p0.positions[1] if problem.goal is None else np.array(problem.goal)

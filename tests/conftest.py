@@ -100,7 +100,7 @@ def free_space_of(text: str, path: Path):
     lower = np.array([r.joint(j).limits.lower for j in r.actuated])
     upper = np.array([r.joint(j).limits.upper for j in r.actuated])
     return free_space.free_space(
-        r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper
+        r, b, obstacles, t.station, pairs, t.collision.margin, lower, upper, t.tool_offset[:3, 3]
     )
 
 

@@ -356,3 +356,43 @@ def test_a_first_stride_is_looked_at_from_the_middle_by_halves_ends_last(m):
         assert order[0] == (m - 1) // 2
     if m >= 5:
         assert set(order[1:3]) == {(m - 1) // 4, ((m - 1) // 2 + m - 1) // 2}
+
+
+@pytest.mark.parametrize(
+    "urdf, tool", [("robots/ur5e.urdf", None), ("tests/data/gripper.urdf", "tcp")]
+)
+def test_the_tools_travel_is_its_steps_between_the_robots_own_poses(urdf, tool):
+    """scene_kernel.tool_travel: the sum of the tool point's straight steps between the
+    edge's evenly spaced configurations, placed by Robot.fk (mimic, prismatic and
+    continuous joints included), to rounding."""
+    from trajc.robot import load_robot
+    from trajc.station import Fixed
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / urdf, tool=tool)
+    b = robot_body.body(robot, {})
+    scene = scene_arrays.prepare(robot, b, (), link_pairs.Pairs((), {}), Fixed(np.eye(4)))
+    lower = np.array([max(robot.joint(j).limits.lower, -4.0) for j in robot.actuated])
+    upper = np.array([min(robot.joint(j).limits.upper, 4.0) for j in robot.actuated])
+    rng = np.random.default_rng(5)
+    a, c = (rng.uniform(lower, upper, size=(9, len(lower))) for _ in range(2))
+    point = np.array([0.02, -0.03, 0.11])
+    travel = scene_kernel.tool_travel(scene_kernel.pack(scene), a, c, point, 6)
+    s = np.linspace(0.0, 1.0, 7)[None, :, None]
+    q = a[:, None] + s * (c - a)[:, None]
+    at = robot.fk(q) @ np.append(point, 1.0)  # (9, 7, 4)
+    steps = np.linalg.norm(np.diff(at[..., :3], axis=1), axis=2).sum(axis=1)
+    np.testing.assert_allclose(travel, steps, rtol=0, atol=1e-12)
+    assert (travel > 0.01).all()
+
+
+def test_a_turn_about_the_tool_axis_moves_the_tcp_nothing():
+    """The Panda's TCP lies on its last joint's axis: turning that joint alone moves it
+    (to rounding) nowhere, turning the shoulder does."""
+    space = wall_free_space()
+    a = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.0])
+    wrist, shoulder = a.copy(), a.copy()
+    wrist[6] += 1.5
+    shoulder[0] += 0.5
+    travel = space.tool_travel(np.stack([a, a]), np.stack([wrist, shoulder]))
+    assert travel[0] < 1e-12
+    assert travel[1] > 0.1

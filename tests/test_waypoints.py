@@ -208,8 +208,9 @@ def _space(session, path: Path):
     p0 = plan.resolve(bare, r, lambda: session.solver_of(bare, r))
     b, obstacles = collision.task_scene(t, r)
     pairs = link_pairs.self_pairs(r, b, t.collision)
+    limits, tcp = p0.limits, t.tool_offset[:3, 3]
     fs = free_space.free_space(
-        r, b, obstacles, p0.station, pairs, t.collision.margin, p0.limits.lower, p0.limits.upper
+        r, b, obstacles, p0.station, pairs, t.collision.margin, limits.lower, limits.upper, tcp
     )
     return t, fs, p0.positions[0], p0.positions[1]
 
@@ -252,8 +253,7 @@ def test_shortcut_keeps_the_ends_shortens_and_checks_every_edge(wall_space):
     assert not found.failure and len(found.raw) > 2
     short, _ = shortcut.shortcut(fs, found.raw, delta, seed=3)
     np.testing.assert_array_equal(short[[0, -1]], found.raw[[0, -1]])
-    length = lambda p: float(fs.distance(p[1:], p[:-1]).sum())  # noqa: E731
-    assert length(short) < length(found.raw)
+    assert shortcut._length(fs, short) < shortcut._length(fs, found.raw)
     assert all(_every_point_free(fs, list(itertools.pairwise(short)), delta))
     again, _ = shortcut.shortcut(fs, found.raw, delta, seed=3)
     np.testing.assert_array_equal(again, short)

@@ -33,11 +33,30 @@ def _turned(rot, v, out, add):
 @njit(cache=True)
 def _place(q, chain, rot, pos, work_rot, work_pos, values, turn):
     """Every link's rotation rot (L, 3, 3) and position pos (L, 3), base frame, at one
-    configuration q (n_joints,): the chain frames (work_rot (J + 1, 3, 3), work_pos (J +
-    1, 3): the base's, then each joint's: its origin, then its rotation about or translation
-    along its axis, Rodrigues' R₀ + sin θ·R₀K + (1 − cos θ)·R₀K²), then each link's frame
-    and offset. values (J,), turn (3, 3): work arrays."""
-    kind, offset, rotation, terms, axis, column, mimic, gain, frame, link_offset, shifted = chain
+    configuration q (n_joints,): the chain frames (`_frames`), then each link's frame and
+    offset."""
+    _frames(q, chain, work_rot, work_pos, values, turn)
+    frame, link_offset, shifted = chain[8:]
+    for link in range(len(frame)):
+        f = frame[link]
+        if shifted[link]:
+            off = link_offset[link]
+            _turned(work_rot[f], off[:3, 3], pos[link], work_pos[f])
+            _product(work_rot[f], off[:3, :3], rot[link])
+        else:
+            for a in range(3):  # entry by entry: a slice assignment costs seconds to compile
+                pos[link, a] = work_pos[f, a]
+                for b in range(3):
+                    rot[link, a, b] = work_rot[f, a, b]
+
+
+@njit(cache=True)
+def _frames(q, chain, work_rot, work_pos, values, turn):
+    """The chain frames at one configuration q (n_joints,) (work_rot (J + 1, 3, 3),
+    work_pos (J + 1, 3): the base's, then each joint's: its origin, then its rotation about
+    or translation along its axis, Rodrigues' R₀ + sin θ·R₀K + (1 − cos θ)·R₀K²; the last
+    the tool link's). values (J,), turn (3, 3): work arrays."""
+    kind, offset, rotation, terms, axis, column, mimic, gain = chain[:8]
     n_chain = len(kind)
     for c in range(n_chain):
         values[c] = q[column[c]] if column[c] >= 0 else 0.0
@@ -64,17 +83,31 @@ def _place(q, chain, rot, pos, work_rot, work_pos, values, turn):
                     (work_rot[i + 1, a, 0] * axis[i, 0] + work_rot[i + 1, a, 1] * axis[i, 1])
                     + work_rot[i + 1, a, 2] * axis[i, 2]
                 )
-    for link in range(len(frame)):
-        f = frame[link]
-        if shifted[link]:
-            off = link_offset[link]
-            _turned(work_rot[f], off[:3, 3], pos[link], work_pos[f])
-            _product(work_rot[f], off[:3, :3], rot[link])
-        else:
-            for a in range(3):  # entry by entry: a slice assignment costs seconds to compile
-                pos[link, a] = work_pos[f, a]
-                for b in range(3):
-                    rot[link, a, b] = work_rot[f, a, b]
+
+
+@njit(cache=True)
+def _tool_travel(start, end, pieces, tool, chain):
+    """How far the point `tool` (3,) of the tool link moves along each straight edge from
+    start[k] to end[k] (K, n_joints), m: the sum of its straight steps between pieces + 1
+    evenly spaced configurations, the ends included (K,)."""
+    n_chain = len(chain[0])
+    work_rot, work_pos = np.empty((n_chain + 1, 3, 3)), np.empty((n_chain + 1, 3))
+    values, turn = np.empty(n_chain), np.empty((3, 3))
+    q, here, last = np.empty(start.shape[1]), np.empty(3), np.empty(3)
+    out = np.zeros(len(start))
+    for k in range(len(start)):
+        for s in range(pieces + 1):
+            f = s / pieces
+            for j in range(len(q)):
+                q[j] = start[k, j] + f * (end[k, j] - start[k, j])
+            _frames(q, chain, work_rot, work_pos, values, turn)
+            _turned(work_rot[n_chain], tool, here, work_pos[n_chain])
+            if s > 0:
+                x, y, z = here[0] - last[0], here[1] - last[1], here[2] - last[2]
+                out[k] += math.sqrt((x * x + y * y) + z * z)
+            for a in range(3):
+                last[a] = here[a]
+    return out
 
 
 @njit(cache=True)

@@ -203,10 +203,11 @@ def compile_avoiding(t: Task, r: Robot, model, session, stages):
         [p0.positions[k] for i, w in enumerate(t.waypoints) if w.avoid for k in (i, i + 1)]
     )
     lower, upper = planning_range(p0.limits.lower, p0.limits.upper, ends)
-    fs = free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper)
+    tcp = t.tool_offset[:3, 3]  # the shortening weighs the TCP's travel (trajc.shortcut)
+    fs = free_space(r, b, obstacles, p0.station, pairs, settings.margin, lower, upper, tcp)
     kept, left = planning_pairs(fs, ends)
     if left:
-        fs = free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper)
+        fs = free_space(r, b, obstacles, p0.station, kept, settings.margin, lower, upper, tcp)
     found: dict[int, roadmap.Found | potential.Descent] = {}
     shared = roadmap.Roadmap(fs, t.roadmap)  # one roadmap for every graph segment
     infeasible = []

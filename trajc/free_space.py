@@ -25,6 +25,7 @@ from trajc.station import Station
 
 RESOLUTION_M = 0.005  # largest motion of any sphere point between checked configurations
 BATCH = 4096  # configurations per collision batch
+TOOL_PIECES = 4  # straight steps a tool's travel along an edge is measured in
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +45,7 @@ class FreeSpace:
     lever: np.ndarray
     link_lever: np.ndarray
     pair_lever: np.ndarray
+    tool: np.ndarray = field(default_factory=lambda: np.zeros(3))
     kernel: scene_kernel.Packed = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -128,6 +130,11 @@ class FreeSpace:
         """The metric d (bound on any sphere point's motion, m) between rows of a and b."""
         return np.abs(a - b) @ self.lever
 
+    def tool_travel(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(K,) m: how far the tool point (`tool`, the TCP) moves along the straight edge
+        from each row of a to the same row of b (K, n_joints), over TOOL_PIECES steps."""
+        return scene_kernel.tool_travel(self.kernel, a, b, self.tool, TOOL_PIECES)
+
 
 def free_space(
     robot: Robot,
@@ -138,8 +145,10 @@ def free_space(
     margin: float,
     lower: np.ndarray,
     upper: np.ndarray,
+    tool: np.ndarray | None = None,
 ) -> FreeSpace:
-    """The free space of a task; ρ_j per actuated joint from the body's reach (a mimic
+    """The free space of a task (`tool`: the TCP in the tool link's frame, m, (3,); None:
+    the tool link's origin); ρ_j per actuated joint from the body's reach (a mimic
     joint's lever counts on its leader, times its multiplier): the largest of any sphere
     (the metric's), of each link's spheres, and per checked pair of the later link's
     spheres about the joints after the earlier link's frame (the joints before it move
@@ -169,6 +178,7 @@ def free_space(
         lever,
         _per_actuated(robot, per_link),
         _per_actuated(robot, per_pair),
+        np.zeros(3) if tool is None else np.array(tool, dtype=np.float64).reshape(3),
     )
 
 

@@ -217,6 +217,18 @@ def free(packed: Packed, q: np.ndarray, margin: float) -> np.ndarray:
     return ok
 
 
+def tool_travel(
+    packed: Packed, start: np.ndarray, end: np.ndarray, tool: np.ndarray, pieces: int
+) -> np.ndarray:
+    """(K,) m: how far the point `tool` (3,), in the tool link's frame, moves along each
+    straight joint-space edge from start[k] to end[k] (K, n_joints): the sum of its
+    straight steps between `pieces` + 1 evenly spaced configurations, ends included (the
+    chain frames as the gaps' rows place them)."""
+    return _loops()._tool_travel(
+        _loop_array(start), _loop_array(end), int(pieces), _loop_array(tool), packed.arrays[0]
+    )
+
+
 def _loop_array(q: np.ndarray) -> np.ndarray:
     """An array as the loops take it (contiguous, writable float64: one compiled
     version)."""

@@ -2,11 +2,14 @@
 shortest subsequence of its configurations joined by free edges, then rounds of random
 shortcuts between points anywhere along it (the last round's half partial: one joint moved
 straight while the others keep to the path), the free ones spliced in largest saving first,
-then the vertices again. Every edge is checked (trajc.edge_checks), lazily (`settle`): every
-candidate looked at coarsely in one batch, then in full only the candidates the choice would
-take, until those are all known free. A try that saves no length is never taken, so never
-looked at; nor is the ends' own straight edge (the planners shorten only where it is not
-free).
+then the vertices again. Length here is the TCP's travel plus the joints' (`_travel`,
+JOINT_WEIGHT m a radian): the roadmap's metric bounds how far any sphere moves, which keeps
+the checks sound but counts a wrist's turn as nearly free, so a path short in it could take
+the tool the long way round. Every edge is checked (trajc.edge_checks), lazily (`settle`):
+every candidate looked at coarsely in one batch, then in full only the candidates the choice
+would take, until those are all known free. A try that saves less than LEAST_SAVING of the
+path's length is never taken, so never looked at; nor is the ends' own straight edge (the
+planners shorten only where it is not free).
 
 The stages (the vertices, each round, the vertices again: `_Stage`) run one after the other,
 each on the path the last gave.
@@ -21,18 +24,37 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from trajc.edge_checks import each_distance, settle
+from trajc.edge_checks import settle
 
 if TYPE_CHECKING:
     from trajc.free_space import FreeSpace
 
+#: the shortening's length of a path: how far the TCP travels along it (m) plus
+#: JOINT_WEIGHT times how far the joints do (|Δq|₂, rad): the metric alone (a bound on any
+#: sphere's motion) let the wrist wander and the tool take the long way; the tool's travel
+#: alone, the joints. On the bench's seven scenes (20 seeds), against the metric: the TCP's
+#: travel 1-4 % shorter on six (the shelf's the same), the joints' 0.5-4 % shorter on four
+#: and 1-5 % longer on three
+JOINT_WEIGHT = 1.0  # m/rad
+
+
+def _travel(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The shortening's length (see JOINT_WEIGHT) of each straight edge from a row of a to
+    the same row of b (K,)."""
+    return fs.tool_travel(a, b) + JOINT_WEIGHT * np.sqrt(((a - b) ** 2).sum(axis=1))
+
+
 SHORTCUT_ROUNDS = 5  # rounds of random shortcuts
 SHORTCUT_TRIES = 32  # random shortcuts checked per round, in one batch
 PARTIAL_ROUNDS = 1  # the last rounds' tries are half partial shortcuts
+#: a try is checked only where it saves more than this share of the path's length: the
+#: tool's travel counts many tries as saving a little, whose checks cost more than they give
+#: (on the bench's scenes, 0.3 % checks ~20 % fewer edges for the same lengths)
+LEAST_SAVING = 0.003
 
 
 def shortcut(fs: FreeSpace, path: np.ndarray, delta: float, seed: int) -> tuple[np.ndarray, int]:
-    """A path from the first configuration of `path` to its last, no longer in the metric,
+    """A path from the first configuration of `path` to its last, no longer (`_travel`),
     every edge checked free: the fewest-vertex shortest subsequence of the path's
     configurations joined by free edges (`_reduced`); then SHORTCUT_ROUNDS rounds of random
     shortcuts between points anywhere along the path (`numpy.random.default_rng(seed)`: the
@@ -81,11 +103,11 @@ class _Stage:
 
 
 def _length(fs: FreeSpace, path: np.ndarray) -> float:
-    return float(fs.distance(path[1:], path[:-1]).sum())
+    return float(_travel(fs, path[1:], path[:-1]).sum())
 
 
 def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
-    """The shortest path (in the metric; the fewest vertices among equals) over the path's
+    """The shortest path (`_travel`; the fewest vertices among equals) over the path's
     own configurations in order, joined by the path's edges (free) or by a later one that a
     checked edge reaches (`_later`), as a stage (None: a path of two vertices). Lazily
     (`settle`): the shortest path treating the edges not yet checked as free, its unchecked
@@ -98,9 +120,7 @@ def _reduced(fs: FreeSpace, path: np.ndarray) -> _Stage | None:
         return None
     steps = [(i, i + 1) for i in range(n - 1)]
     ends = np.array(pairs + steps)
-    length = dict(
-        zip(pairs + steps, each_distance(fs, path[ends[:, 0]], path[ends[:, 1]]).tolist())
-    )
+    length = dict(zip(pairs + steps, _travel(fs, path[ends[:, 0]], path[ends[:, 1]]).tolist()))
 
     def shortest(state: np.ndarray) -> list[int]:
         kept = _shortest_subsequence(n, pairs, state, length)
@@ -159,15 +179,15 @@ def _random_shortcuts(
     fs: FreeSpace, path: np.ndarray, draws: tuple[np.ndarray, np.ndarray], partial: bool
 ) -> _Stage | None:
     """One round of random shortcuts (see `shortcut`), as a stage (None: no try): SHORTCUT_TRIES
-    pairs of points drawn uniformly along the path's length (in the metric) on different
+    pairs of points drawn uniformly along the path's length (`_travel`) on different
     edges (`draws`: the round's uniforms in [0, 1) (TRIES, 2), scaled by the length, and its
     joints); for half of them (drawn) the straight edge between the two, for the others a
     partial shortcut: one joint (drawn) moved linearly in the path's length between the two
     points while the others keep to the path (its vertices between them kept, that joint
     replaced). Every edge of every try that saves length checked in one batch; the free
-    tries spliced in, the largest saving in the metric first, each only where it overlaps
+    tries spliced in, the largest saving first, each only where it overlaps
     none already taken."""
-    along = np.concatenate(([0.0], np.cumsum(fs.distance(path[1:], path[:-1]))))
+    along = np.concatenate(([0.0], np.cumsum(_travel(fs, path[1:], path[:-1]))))
     total = along[-1]
     u = np.sort(total * draws[0], axis=1)  # numpy's uniform(0, total): the same floats
     joint = draws[1].copy()  # < 0: all joints
@@ -178,8 +198,17 @@ def _random_shortcuts(
     # the points, all at once (each the float of path[e] + f·(path[e + 1] − path[e]))
     f = (u - along[edge]) / np.maximum(along[edge + 1] - along[edge], 1e-300)
     points = path[edge] + f[..., None] * (path[edge + 1] - path[edge])  # (tries, 2, n)
-    # a straight try's saving, all at once (each the float of _length of its two points)
-    straight = (u[:, 1] - u[:, 0]) - each_distance(fs, points[:, 0], points[:, 1])
+    # a try's saving, exactly: the length of its points' edges whole, less that of what
+    # splices in for them (the first edge's start to the first point, the try, the second
+    # point to its edge's end: a part of an edge is not its share of the edge's length)
+    replaced = along[edge[:, 1] + 1] - along[edge[:, 0]]
+    firsts, seconds = path[edge[:, 0]], path[edge[:, 1] + 1]
+    lead, across, tail = _travel(
+        fs,
+        np.concatenate([firsts, points[:, 0], points[:, 1]]),
+        np.concatenate([points[:, 0], points[:, 1], seconds]),
+    ).reshape(3, -1)
+    straight = replaced - ((lead + across) + tail)
     tries, pieces, saving = [], [], []
     # the loop on Python numbers (a numpy scalar's every index and comparison costs more)
     ends, joints, straights = edge.tolist(), joint.tolist(), straight.tolist()
@@ -194,8 +223,8 @@ def _random_shortcuts(
             f = (along[e0 + 1 : e1 + 1] - u[k, 0]) / (u[k, 1] - u[k, 0])
             inner[:, j] = a[j] + f * (b[j] - a[j])
             piece = np.concatenate([a[None], inner, b[None]])
-            saves = float((u[k, 1] - u[k, 0]) - _length(fs, piece))
-        if saves > 1e-12:  # a try that saves nothing is never taken: not checked
+            saves = float(replaced[k] - ((lead[k] + _length(fs, piece)) + tail[k]))
+        if saves > max(1e-12, LEAST_SAVING * total):  # a try not taken is not checked
             tries.append(k)
             pieces.append(piece)
             saving.append(saves)
