@@ -34,8 +34,9 @@ checks q_low → q_high, then joins the vertex before q_low to q_high), so every
 every path it returns, as planned and shortcut, is checked again with the exact checker
 above every Δ/‖ρ‖₂ rad, and the number refused is printed under its rows. pyroboplan is
 not a dependency (its pins, pin==4.0.0, drake and matplotlib==3.10.9, conflict with
-trajc's): install it by hand with `pip install --no-deps pyroboplan==1.3.1`; without it
-the script says so in one line and leaves its rows out.
+trajc's): install it by hand with `pip install --no-deps pyroboplan==1.3.1 && pip install
+meshcat` (its planners import meshcat's visualisation); without them the script says so in
+one line and leaves its rows out.
 """
 
 from __future__ import annotations
@@ -428,8 +429,10 @@ class Row:
 
 
 def pyroboplan_installed() -> bool:
+    """pyroboplan and what its planners import (meshcat, which --no-deps leaves out)."""
     try:
-        import pyroboplan  # noqa: F401
+        import pyroboplan.planning.prm
+        import pyroboplan.planning.rrt  # noqa: F401
     except ImportError:
         return False
     return True
@@ -480,7 +483,7 @@ def main() -> None:
         if not with_pyroboplan:
             print(
                 "pyroboplan is not installed: its rows are left out "
-                "(pip install --no-deps pyroboplan==1.3.1)"
+                "(pip install --no-deps pyroboplan==1.3.1 && pip install meshcat)"
             )
     package_dirs = tuple(args.package_path)
     session = compiler.Session(package_dirs)
