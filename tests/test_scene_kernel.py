@@ -396,3 +396,20 @@ def test_a_turn_about_the_tool_axis_moves_the_tcp_nothing():
     travel = space.tool_travel(np.stack([a, a]), np.stack([wrist, shoulder]))
     assert travel[0] < 1e-12
     assert travel[1] > 0.1
+
+
+def test_arrays_go_to_the_loops_as_they_are_only_where_they_are_what_the_loops_take():
+    """scene_kernel._loop_array passes a contiguous, writable array of the type on as it is
+    and makes one of any other (a view's transpose, a read-only array, another type)."""
+    q = np.zeros((4, 7))
+    assert scene_kernel._loop_array(q) is q
+    read_only = q.copy()
+    read_only.setflags(write=False)
+    for other in (q.T, read_only, q.astype(np.float32), q[:, ::2]):
+        made = scene_kernel._loop_array(other)
+        assert made is not other and made.dtype == np.float64
+        assert made.flags.c_contiguous and made.flags.writeable
+        np.testing.assert_array_equal(made, other)
+    steps = np.arange(3)
+    assert scene_kernel._loop_array(steps, np.dtype(np.int64)) is steps
+    assert scene_kernel._loop_array(steps, np.dtype(bool)).dtype == bool

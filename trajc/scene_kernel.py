@@ -56,6 +56,7 @@ if TYPE_CHECKING:
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 BOX, CYLINDER, SPHERE, MESH = 0, 1, 2, 3
 _KIND = {"box": BOX, "cylinder": CYLINDER, "sphere": SPHERE, "mesh": MESH}
+_FLOAT64, _INT64, _BOOL = np.dtype(np.float64), np.dtype(np.int64), np.dtype(bool)
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,10 +230,15 @@ def tool_travel(
     )
 
 
-def _loop_array(q: np.ndarray) -> np.ndarray:
-    """An array as the loops take it (contiguous, writable float64: one compiled
-    version)."""
-    return np.require(q, np.float64, ["C", "W"])
+def _loop_array(q: np.ndarray, dtype: np.dtype = _FLOAT64) -> np.ndarray:
+    """An array as the loops take it (contiguous, writable, of `dtype`: one compiled
+    version): q itself where it is one already (np.require costs ~2 µs a call even then,
+    and a plan makes ~300)."""
+    if isinstance(q, np.ndarray) and q.dtype == dtype:
+        flags = q.flags
+        if flags.c_contiguous and flags.writeable:
+            return q
+    return np.require(q, dtype, ["C", "W"])
 
 
 @cache
@@ -295,15 +301,15 @@ def walk_edges(
         _loop_array(start),
         _loop_array(span),
         _loop_array(end),
-        np.require(steps, np.int64, ["C", "W"]),
+        _loop_array(steps, _INT64),
         _loop_array(link_step),
         _loop_array(pair_step),
     )
     return _loops()._walk(
         edges,
-        np.require(coarse, bool, ["C", "W"]),
-        np.require(known, bool, ["C", "W"]),
-        np.require(known_reach, np.float64, ["C", "W"]),
+        _loop_array(coarse, _BOOL),
+        _loop_array(known, _BOOL),
+        _loop_array(known_reach),
         (int(strides[0]), int(strides[1])),
         (_loop_array(limits[0]), _loop_array(limits[1])),
         float(margin),
