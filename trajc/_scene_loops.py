@@ -398,8 +398,8 @@ def _walk(
     strides[0]-th configuration and its end) looked at in `_bisection`'s order up to the
     first collision (the rest −1, not looked at), or taken from an earlier look (`known`,
     `known_reach` edge after edge); an edge not `coarse` and free so far then
-    looked at every strides[1]-th configuration not yet certified, then at each one left
-    (within `limits` and free), each look certifying its neighbours within its reach.
+    looked at every strides[1]-th configuration not yet certified, then at each one left,
+    each within `limits` and free, each look certifying its neighbours within its reach.
     Returns free per edge, the first stride's certified steps
     edge after edge, and where each edge's begin."""
     start, span, end, steps, link_step, pair_step = edges
@@ -443,35 +443,24 @@ def _walk(
         settled = np.zeros(steps[e] + 1, dtype=np.bool_)
         for i in range(first[e + 1] - first[e]):
             _settle(settled, min(i * strides[0], steps[e]), reach[first[e] + i])
-        for k in range(0, steps[e] + 1, strides[1]):
-            if settled[k]:
-                continue
-            _point(start, span, end, steps, e, k, qk)
-            r = _reach(
-                qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
-                gaps, pairs,
-            )  # fmt: skip
-            if r < 0.0:
-                free[e] = False
+        for stride in (strides[1], 1):  # every strides[1]-th not yet settled, then the rest
+            for k in range(0, steps[e] + 1, stride):
+                if settled[k]:
+                    continue
+                _point(start, span, end, steps, e, k, qk)
+                inside = True
+                for j in range(n_joints):
+                    inside = inside and lower[j] <= qk[j] <= upper[j]
+                r = -1.0
+                if inside:
+                    r = _reach(
+                        qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene,
+                        work, gaps, pairs,
+                    )  # fmt: skip
+                if r < 0.0:
+                    free[e] = False
+                    break
+                _settle(settled, k, r)
+            if not free[e]:
                 break
-            _settle(settled, k, r)
-        if not free[e]:
-            continue
-        for k in range(steps[e] + 1):
-            if settled[k]:
-                continue
-            _point(start, span, end, steps, e, k, qk)
-            inside = True
-            for j in range(n_joints):
-                inside = inside and lower[j] <= qk[j] <= upper[j]
-            r = -1.0
-            if inside:
-                r = _reach(
-                    qk, e, link_step, pair_step, margin, slack, certify_slack, full, scene, work,
-                    gaps, pairs,
-                )  # fmt: skip
-            if r < 0.0:
-                free[e] = False
-                break
-            _settle(settled, k, r)
     return free, reach, first
