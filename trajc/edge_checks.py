@@ -11,9 +11,8 @@ collision settles its edge (most tried edges collide); one that is free certifie
 neighbours on the edge within its clearance (each link's gap less the margin over how far
 one step moves that link's spheres, each pair's gap over how far it moves them relative to
 each other: per-link and per-pair levers, tighter than the metric's), which then need no
-look. A choice among
-candidate edges is made lazily (`settle`): every candidate looked at coarsely, then in full
-only those the choice would take.
+look. A choice among candidate edges is made lazily (`settle`): every candidate looked at
+coarsely, then in full only those the choice would take.
 """
 
 from __future__ import annotations

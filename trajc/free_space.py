@@ -36,7 +36,8 @@ class FreeSpace:
     (n_joints,), lever arms ρ (n_joints,) m/rad (the metric's: any sphere's), and per
     link (n_joints, L) and per checked pair (n_joints, P) (`link_lever`, `pair_lever`:
     how far a joint's motion moves the link's spheres, or one link's spheres relative to
-    the other's, m/rad; see `free_space`)."""
+    the other's, m/rad; see `free_space`); `tool` (3,) m, the TCP in the tool link's frame,
+    whose travel the shortening weighs (`tool_travel`)."""
 
     scene: SceneArrays
     margin: float
