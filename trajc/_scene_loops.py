@@ -93,7 +93,7 @@ def _tool_travel(start, end, pieces, tool, chain):
     n_chain = len(chain[0])
     work_rot, work_pos = np.empty((n_chain + 1, 3, 3)), np.empty((n_chain + 1, 3))
     values, turn = np.empty(n_chain), np.empty((3, 3))
-    q, here, last = np.empty(start.shape[1]), np.empty(3), np.empty(3)
+    q, at = np.empty(start.shape[1]), np.empty((2, 3))  # the point now (row s % 2), before
     out = np.zeros(len(start))
     for k in range(len(start)):
         for s in range(pieces + 1):
@@ -101,12 +101,9 @@ def _tool_travel(start, end, pieces, tool, chain):
             for j in range(len(q)):
                 q[j] = start[k, j] + f * (end[k, j] - start[k, j])
             _frames(q, chain, work_rot, work_pos, values, turn)
-            _turned(work_rot[n_chain], tool, here, work_pos[n_chain])
+            _turned(work_rot[n_chain], tool, at[s % 2], work_pos[n_chain])
             if s > 0:
-                x, y, z = here[0] - last[0], here[1] - last[1], here[2] - last[2]
-                out[k] += math.sqrt((x * x + y * y) + z * z)
-            for a in range(3):
-                last[a] = here[a]
+                out[k] += _apart(at, s % 2, at, 1 - s % 2)
     return out
 
 

@@ -210,6 +210,7 @@ def _random_shortcuts(
     ).reshape(3, -1)
     straight = replaced - ((lead + across) + tail)
     tries, pieces, saving = [], [], []
+    least = max(1e-12, LEAST_SAVING * total)  # a try saving less is not taken: not checked
     # the loop on Python numbers (a numpy scalar's every index and comparison costs more)
     ends, joints, straights = edge.tolist(), joint.tolist(), straight.tolist()
     for k, ((e0, e1), j, saves) in enumerate(zip(ends, joints, straights)):
@@ -224,7 +225,7 @@ def _random_shortcuts(
             inner[:, j] = a[j] + f * (b[j] - a[j])
             piece = np.concatenate([a[None], inner, b[None]])
             saves = float(replaced[k] - ((lead[k] + _length(fs, piece)) + tail[k]))
-        if saves > max(1e-12, LEAST_SAVING * total):  # a try not taken is not checked
+        if saves > least:
             tries.append(k)
             pieces.append(piece)
             saving.append(saves)
